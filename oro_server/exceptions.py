@@ -1,0 +1,121 @@
+"""The knowledge core's one exception hierarchy.
+
+Every error the core raises on purpose is an :class:`OroError`. The wire layers (REST, the ORO
+socket protocol) map this tree to their own status codes in one place each; nothing else catches
+broadly.
+
+    OroError
+    ├── BadRequest                 the caller sent something wrong (HTTP 400)
+    │   ├── ParseError             a statement or pattern does not parse: names the statement and
+    │   │   │                      the column
+    │   │   └── UnknownPrefix      a prefixed name whose prefix is not declared
+    │   ├── InvalidStatement       parses, but cannot be stored (a variable in an added statement,
+    │   │                          a literal as a subject, a non-functional property in an update)
+    │   ├── FilterError            a FILTER constraint of a find is malformed
+    │   └── InvalidArgument        another argument is out of range (a negative lifespan, an
+    │                              unknown trigger, an empty pattern list, a bad model name)
+    ├── NotFound                   (HTTP 404)
+    │   ├── UnknownModel           no model by that name
+    │   └── UnknownTerm            the term appears nowhere in the model
+    ├── Conflict                   (HTTP 409)
+    │   ├── InconsistentChange     a change was refused because it makes a model inconsistent
+    │   └── ModelExists            creating a model that already exists, when asked to refuse
+    ├── OntologyError              an ontology file cannot be read or parsed
+    └── StorageError               the durable store failed underneath (disk full, corrupt data)
+
+Each error carries a human message and a ``detail`` mapping with machine-readable fields (the
+statement, the column, the model, ...). Messages name what is wrong and where.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+
+class OroError(Exception):
+    """Base of every error the knowledge core raises on purpose."""
+
+    kind = "error"
+
+    def __init__(self, message: str, **detail: Any) -> None:
+        super().__init__(message)
+        self.message = message
+        self.detail: Mapping[str, Any] = detail
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class BadRequest(OroError):
+    kind = "bad_request"
+
+
+class ParseError(BadRequest):
+    """A statement or pattern does not follow ORO's short syntax."""
+
+    kind = "parse_error"
+
+    def __init__(self, statement: str, column: int, reason: str) -> None:
+        pointer = f"{statement}\n{' ' * (column - 1)}^"
+        super().__init__(
+            f"cannot parse statement {statement!r} at column {column}: {reason}\n{pointer}",
+            statement=statement,
+            column=column,
+            reason=reason,
+        )
+        self.statement = statement
+        self.column = column
+        self.reason = reason
+
+
+class UnknownPrefix(ParseError):
+    kind = "unknown_prefix"
+
+
+class InvalidStatement(BadRequest):
+    kind = "invalid_statement"
+
+
+class FilterError(BadRequest):
+    kind = "filter_error"
+
+
+class InvalidArgument(BadRequest):
+    kind = "invalid_argument"
+
+
+class NotFound(OroError):
+    kind = "not_found"
+
+
+class UnknownModel(NotFound):
+    kind = "unknown_model"
+
+    def __init__(self, model: str) -> None:
+        super().__init__(f"no model named {model!r}", model=model)
+        self.model = model
+
+
+class UnknownTerm(NotFound):
+    kind = "unknown_term"
+
+
+class Conflict(OroError):
+    kind = "conflict"
+
+
+class InconsistentChange(Conflict):
+    kind = "inconsistent"
+
+
+class ModelExists(Conflict):
+    kind = "model_exists"
+
+
+class OntologyError(OroError):
+    kind = "ontology_error"
+
+
+class StorageError(OroError):
+    kind = "storage_error"

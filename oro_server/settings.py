@@ -1,0 +1,39 @@
+"""The knowledge core's tunable values, with their units, in one typed object.
+
+Code takes these from a :class:`CoreSettings` instance; no threshold is a literal elsewhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from oro_server.types import Memory
+
+
+@dataclass(frozen=True, slots=True)
+class CoreSettings:
+    #: Where the durable store keeps its files; ``None`` keeps everything in memory.
+    data_dir: Path | None = None
+    #: The robot's own id; its model is ``myself`` and this id is an alias of it.
+    robot_id: str = "ROBOT"
+    #: Extra ontology files loaded after the bundled common-sense ontology.
+    ontology_files: tuple[Path, ...] = ()
+    #: Whether the bundled common-sense ontology is loaded.
+    load_commonsense: bool = True
+    #: Lifespan of each memory profile, in seconds (``None``: forever). ORO's values.
+    memory_lifespans_s: dict[Memory, float | None] = field(
+        default_factory=lambda: {
+            Memory.LONGTERM: None,
+            Memory.EPISODIC: 300.0,
+            Memory.SHORTTERM: 10.0,
+        }
+    )
+    #: Lookup by label: the lowest similarity ratio (0 to 1) an approximate match must reach.
+    lookup_min_similarity: float = 0.6
+    #: How many approximate lookup matches are returned at most.
+    lookup_max_results: int = 10
+    #: History older than this many seconds is forgotten (``None``: keep it all).
+    history_retention_s: float | None = None
+    #: The longest a statement, pattern or filter may be, in characters.
+    max_statement_chars: int = 10_000
