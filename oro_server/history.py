@@ -1,0 +1,370 @@
+"""Each model's timeline of asserted changes, and its compact RDF encoding.
+
+The :class:`Timeline` of a model records, revision after revision, which asserted statements
+were added (with the time they expire, if any) and removed. It answers what the model held at a
+past time (:meth:`Timeline.asserted_at`), lists the changes (:meth:`Timeline.entries`), forgets
+old changes without losing exactness after the cut (:meth:`Timeline.prune`), and gives the
+deadlines the expiry queue must be rebuilt with after a restart
+(:meth:`Timeline.latest_expiries`). Inferred facts are not recorded: they follow from the
+asserted ones.
+
+The durable store keeps a model's timeline in a history graph, one resource per revision::
+
+    <urn:oro:revision/42> hist:time "1700000000.5"^^xsd:double ;
+        hist:added "<http://kb.openrobots.org#a> <http://kb.openrobots.org#p> \\"x\\"@en ." ;
+        hist:removed "..." ;
+        hist:expires "1700000010.5"^^xsd:double .
+
+with ``hist:`` = ``urn:oro:history#`` and each statement written as one N-Triples line. A pruned
+timeline also records its horizon: ``<urn:oro:history> hist:horizon "t"^^xsd:double``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Final
+
+from pyoxigraph import RdfFormat, parse
+
+from oro_server.exceptions import InvalidArgument, StorageError
+from oro_server.namespaces import XSD
+from oro_server.types import BlankNode, ChangeKind, Literal, NamedNode, Term, Triple
+
+HIST: Final = "urn:oro:history#"
+REVISION_PREFIX: Final = "urn:oro:revision/"
+#: The subject of the timeline-wide facts of a history graph (its horizon).
+HISTORY_NODE: Final = NamedNode("urn:oro:history")
+_TIME: Final = NamedNode(HIST + "time")
+_ADDED: Final = NamedNode(HIST + "added")
+_REMOVED: Final = NamedNode(HIST + "removed")
+_EXPIRES: Final = NamedNode(HIST + "expires")
+_HORIZON: Final = NamedNode(HIST + "horizon")
+_DOUBLE: Final = NamedNode(XSD + "double")
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    """One asserted statement added to or removed from a model, at one revision."""
+
+    revision: int
+    time: float
+    kind: ChangeKind
+    triple: Triple
+    #: When an added statement expires (epoch seconds); ``None`` for forever and for removals.
+    expires_at: float | None
+
+
+class Timeline:
+    """One model's asserted changes, in revision order (times never go backwards).
+
+    Within a revision, removals are applied before additions: a statement both removed and
+    added by one revision holds after it.
+    """
+
+    def __init__(self, *, horizon: float | None = None) -> None:
+        """An empty timeline; ``horizon`` is for a timeline decoded after a prune."""
+        self._entries: list[Entry] = []
+        #: ``_entries[i].time``, for bisection.
+        self._times: list[float] = []
+        #: The statements asserted now, with the expiry their latest addition carried.
+        self._current: dict[Triple, float | None] = {}
+        self._last_revision: int | None = None
+        self._last_time: float | None = None
+        self._horizon = horizon
+
+    def record(
+        self,
+        revision: int,
+        time: float,
+        added: Iterable[Triple],
+        removed: Iterable[Triple],
+        expires_at: float | None = None,
+    ) -> None:
+        """Record what ``revision`` (at ``time``) changed in the model's asserted statements.
+
+        Revisions must come in increasing order and times must not go backwards (the core passes
+        a monotonic commit time); ``InvalidArgument`` otherwise. ``expires_at`` applies to every
+        added statement.
+        """
+        _check_time(time, "time")
+        if expires_at is not None:
+            _check_time(expires_at, "expires_at")
+        if self._last_revision is not None and revision <= self._last_revision:
+            raise InvalidArgument(
+                f"revision {revision} recorded after revision {self._last_revision}",
+                field="revision",
+                revision=revision,
+            )
+        if self._last_time is not None and time < self._last_time:
+            raise InvalidArgument(
+                f"revision {revision} at time {time} is earlier than the last recorded time "
+                f"{self._last_time}",
+                field="time",
+                revision=revision,
+            )
+        self._last_revision = revision
+        self._last_time = time
+        for triple in sorted(set(removed), key=_line):
+            self._append(Entry(revision, time, ChangeKind.REMOVED, triple, None))
+            self._current.pop(triple, None)
+        for triple in sorted(set(added), key=_line):
+            self._append(Entry(revision, time, ChangeKind.ADDED, triple, expires_at))
+            self._current[triple] = expires_at
+
+    def entries(
+        self,
+        *,
+        since: float | None = None,
+        until: float | None = None,
+        subject: Term | None = None,
+        predicate: Term | None = None,
+        object: Term | None = None,
+    ) -> list[Entry]:
+        """The recorded changes with ``since <= time <= until``, whose statement matches the
+        given terms (``None`` matches anything), in revision order."""
+        start = 0 if since is None else bisect.bisect_left(self._times, since)
+        stop = len(self._entries) if until is None else bisect.bisect_right(self._times, until)
+        return [
+            entry
+            for entry in self._entries[start:stop]
+            if (subject is None or entry.triple[0] == subject)
+            and (predicate is None or entry.triple[1] == predicate)
+            and (object is None or entry.triple[2] == object)
+        ]
+
+    def asserted_at(self, time: float) -> set[Triple]:
+        """The asserted statements the model held at ``time`` (after every revision at or
+        before it). Expiry is not applied here: an expired statement was removed by a revision
+        of its own. Before the :attr:`horizon` the answer is lost: ``InvalidArgument``."""
+        if self._horizon is not None and time < self._horizon:
+            raise InvalidArgument(
+                f"the history before {self._horizon} was forgotten; cannot tell what held at "
+                f"{time}",
+                field="time",
+                horizon=self._horizon,
+            )
+        if self._last_time is not None and time >= self._last_time:
+            return set(self._current)
+        held: set[Triple] = set()
+        for entry in self._entries[: bisect.bisect_right(self._times, time)]:
+            if entry.kind is ChangeKind.ADDED:
+                held.add(entry.triple)
+            else:
+                held.discard(entry.triple)
+        return held
+
+    def current(self) -> set[Triple]:
+        """The asserted statements the model holds now (after the last revision)."""
+        return set(self._current)
+
+    @property
+    def horizon(self) -> float | None:
+        """The earliest time :meth:`asserted_at` is exact from, once something was pruned."""
+        return self._horizon
+
+    @property
+    def last_revision(self) -> int | None:
+        return self._last_revision
+
+    def prune(self, before: float) -> None:
+        """Forget the changes older than ``before``, keeping what :meth:`asserted_at` needs for
+        every time from ``before`` on: of the older changes, only the latest addition of each
+        statement that still held at the cut is kept (that is the baseline snapshot, with its
+        original revision, time and expiry). :attr:`horizon` becomes the time of the last older
+        change."""
+        cut = bisect.bisect_left(self._times, before)
+        if cut == 0:
+            return
+        latest_add: dict[Triple, int] = {}
+        for index, entry in enumerate(self._entries[:cut]):
+            if entry.kind is ChangeKind.ADDED:
+                latest_add[entry.triple] = index
+            else:
+                latest_add.pop(entry.triple, None)
+        if len(latest_add) == cut:
+            return  # every older change is still needed: nothing to forget
+        horizon = self._times[cut - 1]
+        self._horizon = horizon if self._horizon is None else max(self._horizon, horizon)
+        kept = [self._entries[index] for index in sorted(latest_add.values())]
+        self._entries = kept + self._entries[cut:]
+        self._times = [entry.time for entry in self._entries]
+
+    def latest_expiries(self) -> dict[Triple, float]:
+        """For the statements asserted now whose latest addition carried an expiry: that expiry
+        (to rebuild the expiry queue after a restart)."""
+        return {triple: at for triple, at in self._current.items() if at is not None}
+
+    def __len__(self) -> int:
+        """How many changes are recorded (after pruning)."""
+        return len(self._entries)
+
+    def _append(self, entry: Entry) -> None:
+        self._entries.append(entry)
+        self._times.append(entry.time)
+
+
+def encode_revision(
+    revision: int,
+    time: float,
+    added: Iterable[Triple],
+    removed: Iterable[Triple],
+    expires_at: float | None,
+) -> list[Triple]:
+    """The history-graph triples of one revision of one model (see the module docstring)."""
+    _check_time(time, "time")
+    node = NamedNode(f"{REVISION_PREFIX}{revision}")
+    triples: list[Triple] = [(node, _TIME, _double(time))]
+    triples.extend((node, _ADDED, Literal(line)) for line in sorted({_line(t) for t in added}))
+    triples.extend((node, _REMOVED, Literal(line)) for line in sorted({_line(t) for t in removed}))
+    if expires_at is not None:
+        _check_time(expires_at, "expires_at")
+        triples.append((node, _EXPIRES, _double(expires_at)))
+    return triples
+
+
+def encode_timeline(timeline: Timeline) -> list[Triple]:
+    """A whole timeline as a history graph (its horizon, then every revision it keeps): what a
+    store rewrites after :meth:`Timeline.prune`."""
+    triples: list[Triple] = []
+    if timeline.horizon is not None:
+        triples.append((HISTORY_NODE, _HORIZON, _double(timeline.horizon)))
+    group: list[Entry] = []
+    for entry in [*timeline.entries(), None]:
+        if group and (entry is None or entry.revision != group[0].revision):
+            adds = [e for e in group if e.kind is ChangeKind.ADDED]
+            triples += encode_revision(
+                group[0].revision,
+                group[0].time,
+                [e.triple for e in adds],
+                [e.triple for e in group if e.kind is ChangeKind.REMOVED],
+                adds[0].expires_at if adds else None,
+            )
+            group = []
+        if entry is not None:
+            group.append(entry)
+    return triples
+
+
+class _Revision:
+    __slots__ = ("added", "expires", "removed", "times")
+
+    def __init__(self) -> None:
+        self.times: list[Term] = []
+        self.expires: list[Term] = []
+        self.added: list[Term] = []
+        self.removed: list[Term] = []
+
+
+def decode_timeline(triples: Iterable[Triple]) -> Timeline:
+    """The timeline a history graph encodes (the inverse of :func:`encode_revision` and
+    :func:`encode_timeline`). Anything malformed raises ``StorageError`` naming the revision."""
+    revisions: dict[int, _Revision] = {}
+    horizons: list[Term] = []
+    for s, p, o in triples:
+        if s == HISTORY_NODE and p == _HORIZON:
+            horizons.append(o)
+            continue
+        revision = _revision_number(s)
+        fields = revisions.setdefault(revision, _Revision())
+        if p == _TIME:
+            fields.times.append(o)
+        elif p == _ADDED:
+            fields.added.append(o)
+        elif p == _REMOVED:
+            fields.removed.append(o)
+        elif p == _EXPIRES:
+            fields.expires.append(o)
+        else:
+            raise StorageError(
+                f"history entry of revision {revision} has an unknown property {p}",
+                revision=revision,
+            )
+    if len(horizons) > 1:
+        raise StorageError(f"history graph has {len(horizons)} horizons, not one")
+    timeline = Timeline(horizon=_decode_double(horizons[0], None) if horizons else None)
+    for revision in sorted(revisions):
+        fields = revisions[revision]
+        if len(fields.times) != 1:
+            raise StorageError(
+                f"history entry of revision {revision} has {len(fields.times)} times, not one",
+                revision=revision,
+            )
+        if len(fields.expires) > 1:
+            raise StorageError(
+                f"history entry of revision {revision} has {len(fields.expires)} expiries",
+                revision=revision,
+            )
+        time = _decode_double(fields.times[0], revision)
+        expires = _decode_double(fields.expires[0], revision) if fields.expires else None
+        added = [_decode_line(line, revision) for line in fields.added]
+        removed = [_decode_line(line, revision) for line in fields.removed]
+        try:
+            timeline.record(revision, time, added, removed, expires)
+        except InvalidArgument as error:
+            raise StorageError(
+                f"history entry of revision {revision} is out of order: {error}",
+                revision=revision,
+            ) from error
+    return timeline
+
+
+def _line(triple: Triple) -> str:
+    s, p, o = triple
+    return f"{s} {p} {o} ."
+
+
+def _double(value: float) -> Literal:
+    return Literal(repr(float(value)), datatype=_DOUBLE)
+
+
+def _check_time(value: float, name: str) -> None:
+    if not math.isfinite(value):
+        raise InvalidArgument(f"{name} must be a finite time, not {value!r}", field=name)
+
+
+def _revision_number(subject: Term) -> int:
+    if isinstance(subject, NamedNode) and subject.value.startswith(REVISION_PREFIX):
+        digits = subject.value[len(REVISION_PREFIX) :]
+        if digits.isascii() and digits.isdigit():
+            return int(digits)
+    raise StorageError(f"history graph holds an unexpected subject {subject}", subject=str(subject))
+
+
+def _decode_double(term: Term, revision: int | None) -> float:
+    where = "history graph" if revision is None else f"history entry of revision {revision}"
+    if isinstance(term, Literal) and term.datatype == _DOUBLE:
+        try:
+            value = float(term.value)
+        except ValueError:
+            pass
+        else:
+            if math.isfinite(value):
+                return value
+    raise StorageError(f"{where} has a malformed time {term}", revision=revision)
+
+
+def _decode_line(term: Term, revision: int) -> Triple:
+    where = f"history entry of revision {revision}"
+    if not isinstance(term, Literal):
+        raise StorageError(f"{where} holds {term}, not a statement line", revision=revision)
+    try:
+        quads = list(parse(input=term.value, format=RdfFormat.N_TRIPLES))
+    except SyntaxError as error:
+        raise StorageError(
+            f"{where} holds a malformed statement {term.value!r}: {error}", revision=revision
+        ) from error
+    if len(quads) != 1:
+        raise StorageError(
+            f"{where} holds {len(quads)} statements in one line {term.value!r}", revision=revision
+        )
+    s, p, o = quads[0].subject, quads[0].predicate, quads[0].object
+    if not isinstance(s, NamedNode | BlankNode) or not isinstance(
+        o, NamedNode | BlankNode | Literal
+    ):
+        raise StorageError(
+            f"{where} holds a statement with a quoted triple {term.value!r}", revision=revision
+        )
+    return (s, p, o)

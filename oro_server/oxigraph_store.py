@@ -1,0 +1,288 @@
+"""The real store: pyoxigraph, on disk (RocksDB) or in memory.
+
+A :class:`~oro_server.store.Transaction` becomes ONE SPARQL update request, and oxigraph runs an
+update request in one transaction, so a commit is all or nothing::
+
+    DROP SILENT GRAPH <g> ;
+    DELETE DATA { GRAPH <g> { ... } } ;
+    DELETE { GRAPH ?g { ?S ?p ?O } } WHERE { VALUES ... } ;   # triples with blank nodes
+    INSERT DATA { GRAPH <g> { ... } } ;
+    INSERT { GRAPH ?g { ?S ?p ?O } } WHERE { VALUES ... }     # triples with blank nodes
+
+Terms are written with ``str(term)``, their N-Triples form. Blank nodes need the ``WHERE`` form:
+SPARQL gives a blank node written in ``INSERT DATA`` a fresh identity and forbids it in
+``DELETE DATA``, so a triple that holds one is passed as a ``VALUES`` row carrying the blank
+node's id as a string, which a custom function (``<urn:oro:fn:bnode>``) turns back into that very
+blank node while the update runs.
+
+oxigraph keeps the XSD literals it understands by value, in canonical form (see
+:func:`~oro_server.store.canonical_literal`).
+
+Durability: oxigraph commits each transaction to RocksDB's write-ahead log before returning (with
+the default write options: log on, no fsync), so a commit survives the process being killed. It
+does not promise to survive a power cut or an OS crash; :meth:`OxigraphStore.close` flushes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Final, cast
+
+import pyoxigraph
+from pyoxigraph import BlankNode, DefaultGraph, Literal, NamedNode
+
+from oro_server.exceptions import InvalidArgument, StorageError
+from oro_server.store import (
+    QueryResult,
+    Transaction,
+    check_graph,
+    check_transaction,
+    invalid_sparql,
+    wrong_query_form,
+)
+from oro_server.types import Term, Triple
+
+_BNODE_FUNCTION: Final = NamedNode("urn:oro:fn:bnode")
+
+
+def _bnode_from_id(blank_node_id: object) -> BlankNode | None:
+    if isinstance(blank_node_id, Literal):
+        return BlankNode(blank_node_id.value)
+    return None
+
+
+_CustomFunction = Callable[..., NamedNode | BlankNode | Literal | pyoxigraph.Triple | None]
+_CUSTOM_FUNCTIONS: Final[dict[NamedNode, _CustomFunction]] = {_BNODE_FUNCTION: _bnode_from_id}
+_COUNT: Final = "SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH {graph} {{ ?s ?p ?o }} }}"
+
+
+class OxigraphStore:
+    """A :class:`~oro_server.store.Store` over pyoxigraph; ``path=None`` keeps it in memory."""
+
+    def __init__(self, path: Path | None = None) -> None:
+        self.path = path
+        try:
+            store = pyoxigraph.Store(str(path)) if path is not None else pyoxigraph.Store()
+        except OSError as e:
+            raise StorageError(f"cannot open the store at {path}: {e}", path=str(path)) from e
+        self._store: pyoxigraph.Store | None = store
+
+    def __repr__(self) -> str:
+        where = str(self.path) if self.path is not None else "memory"
+        return f"OxigraphStore({where}{', closed' if self._store is None else ''})"
+
+    # --- writing -----------------------------------------------------------------------------
+
+    def commit(self, tx: Transaction) -> None:
+        store = self._open()
+        check_transaction(tx)
+        request, needs_functions = update_request(tx)
+        if not request:
+            return
+        try:
+            store.update(request, custom_functions=_CUSTOM_FUNCTIONS if needs_functions else None)
+        except SyntaxError as e:  # the triples were checked: a term oxigraph cannot write back
+            raise InvalidArgument(f"cannot write the transaction: {e}") from e
+        except OSError as e:
+            raise self._storage_error("cannot commit", e) from e
+
+    # --- reading -----------------------------------------------------------------------------
+
+    def triples(self, graph: NamedNode) -> Iterator[Triple]:
+        store = self._open()
+        check_graph(graph)
+        try:
+            quads = store.quads_for_pattern(None, None, None, graph)
+        except OSError as e:
+            raise self._storage_error("cannot read", e) from e
+        return self._iter_triples(quads)
+
+    def _iter_triples(self, quads: Iterator[pyoxigraph.Quad]) -> Iterator[Triple]:
+        try:
+            for quad in quads:
+                yield cast(Triple, (quad.subject, quad.predicate, quad.object))
+        except OSError as e:
+            raise self._storage_error("cannot read", e) from e
+
+    def count(self, graph: NamedNode) -> int:
+        store = self._open()
+        check_graph(graph)
+        try:
+            solutions = store.query(_COUNT.format(graph=graph))
+            (n,) = next(cast(pyoxigraph.QuerySolutions, solutions))
+            return int(cast(Literal, n).value)
+        except OSError as e:
+            raise self._storage_error("cannot count", e) from e
+
+    def graphs(self) -> set[NamedNode]:
+        store = self._open()
+        try:
+            # oxigraph keeps a graph emptied by DELETE as an empty named graph: skip those
+            return {
+                graph
+                for graph in store.named_graphs()
+                if isinstance(graph, NamedNode)
+                and next(store.quads_for_pattern(None, None, None, graph), None) is not None
+            }
+        except OSError as e:
+            raise self._storage_error("cannot list graphs", e) from e
+
+    def select(
+        self,
+        query: str,
+        default_graphs: Sequence[NamedNode],
+        prefixes: Mapping[str, str] | None = None,
+    ) -> QueryResult:
+        results = self._query(query, default_graphs, prefixes)
+        if not isinstance(results, pyoxigraph.QuerySolutions):
+            raise wrong_query_form(query, "SELECT", _form(results))
+        variables = [variable.value for variable in results.variables]
+        rows: list[dict[str, Term]] = []
+        try:
+            for solution in results:
+                row: dict[str, Term] = {}
+                for name, value in zip(variables, solution, strict=True):
+                    if value is not None:
+                        row[name] = _term(value, query)
+                rows.append(row)
+        except OSError as e:
+            raise self._storage_error("cannot query", e) from e
+        return QueryResult(variables, rows)
+
+    def ask(
+        self,
+        query: str,
+        default_graphs: Sequence[NamedNode],
+        prefixes: Mapping[str, str] | None = None,
+    ) -> bool:
+        results = self._query(query, default_graphs, prefixes)
+        if not isinstance(results, pyoxigraph.QueryBoolean):
+            raise wrong_query_form(query, "ASK", _form(results))
+        return bool(results)
+
+    def construct(
+        self,
+        query: str,
+        default_graphs: Sequence[NamedNode],
+        prefixes: Mapping[str, str] | None = None,
+    ) -> list[Triple]:
+        results = self._query(query, default_graphs, prefixes)
+        if not isinstance(results, pyoxigraph.QueryTriples):
+            raise wrong_query_form(query, "CONSTRUCT or DESCRIBE", _form(results))
+        try:
+            return [(_term(t.subject, query), t.predicate, _term(t.object, query)) for t in results]
+        except OSError as e:
+            raise self._storage_error("cannot query", e) from e
+
+    def _query(
+        self, query: str, default_graphs: Sequence[NamedNode], prefixes: Mapping[str, str] | None
+    ) -> pyoxigraph.QuerySolutions | pyoxigraph.QueryBoolean | pyoxigraph.QueryTriples:
+        store = self._open()
+        for graph in default_graphs:
+            check_graph(graph)
+        # the query sees the given graphs only, also through GRAPH clauses, and whatever its
+        # FROM clauses say. A graph listed twice would be matched twice: list each once.
+        unique = list(dict.fromkeys(default_graphs))
+        graphs: list[NamedNode | BlankNode | DefaultGraph] = list(unique)
+        named: list[NamedNode | BlankNode] = list(unique)
+        try:
+            return store.query(
+                query,
+                prefixes=dict(prefixes) if prefixes else None,
+                default_graph=graphs,
+                named_graphs=named,
+            )
+        except SyntaxError as e:
+            raise invalid_sparql(query, str(e)) from e
+        except OSError as e:
+            raise self._storage_error("cannot query", e) from e
+
+    # --- lifecycle ---------------------------------------------------------------------------
+
+    def close(self) -> None:
+        store, self._store = self._store, None
+        if store is not None and self.path is not None:
+            try:
+                store.flush()
+            except OSError as e:
+                raise self._storage_error("cannot flush", e) from e
+        # dropping the last reference closes RocksDB and releases the directory's lock
+
+    def _open(self) -> pyoxigraph.Store:
+        if self._store is None:
+            raise StorageError("the store is closed", path=str(self.path))
+        return self._store
+
+    def _storage_error(self, what: str, error: OSError) -> StorageError:
+        where = f" at {self.path}" if self.path is not None else ""
+        return StorageError(f"{what}{where}: {error}", path=str(self.path))
+
+
+def update_request(tx: Transaction) -> tuple[str, bool]:
+    """The one SPARQL update that applies ``tx``, and whether it needs the blank node function.
+
+    ``""`` for an empty transaction.
+    """
+    operations = [f"DROP SILENT GRAPH {graph}" for graph in tx.drop]
+    delete_data, delete_rows = _split(tx.remove)
+    insert_data, insert_rows = _split(tx.add)
+    if delete_data:
+        operations.append(f"DELETE DATA {{ {delete_data} }}")
+    if delete_rows:
+        operations.append(f"DELETE {_BNODE_TEMPLATE} WHERE {{ {_bnode_where(delete_rows)} }}")
+    if insert_data:
+        operations.append(f"INSERT DATA {{ {insert_data} }}")
+    if insert_rows:
+        operations.append(f"INSERT {_BNODE_TEMPLATE} WHERE {{ {_bnode_where(insert_rows)} }}")
+    return " ;\n".join(operations), bool(delete_rows or insert_rows)
+
+
+_BNODE_TEMPLATE: Final = "{ GRAPH ?g { ?S ?p ?O } }"
+
+
+def _split(part: Mapping[NamedNode, set[Triple]]) -> tuple[str, list[str]]:
+    """The ``GRAPH <g> { ... }`` blocks of the ground triples and the VALUES rows of the others."""
+    blocks: list[str] = []
+    rows: list[str] = []
+    for graph, triples in part.items():
+        ground: list[str] = []
+        for s, p, o in triples:
+            if isinstance(s, BlankNode) or isinstance(o, BlankNode):
+                rows.append(f"({graph} {_cells(s)} {p} {_cells(o)})")
+            else:
+                ground.append(f"{s} {p} {o} .")
+        if ground:
+            blocks.append(f"GRAPH {graph} {{ {' '.join(ground)} }}")
+    return " ".join(blocks), rows
+
+
+def _cells(term: Term) -> str:
+    """A term as two VALUES cells: itself, or UNDEF and a blank node's id."""
+    if isinstance(term, BlankNode):
+        return f"UNDEF {Literal(term.value)}"
+    return f"{term} UNDEF"
+
+
+def _bnode_where(rows: list[str]) -> str:
+    f = _BNODE_FUNCTION
+    return (
+        f"VALUES (?g ?s ?sb ?p ?o ?ob) {{ {' '.join(rows)} }} "
+        f"BIND(COALESCE(?s, {f}(?sb)) AS ?S) BIND(COALESCE(?o, {f}(?ob)) AS ?O)"
+    )
+
+
+def _term(value: object, query: str) -> Term:
+    if isinstance(value, NamedNode | BlankNode | Literal):
+        return value
+    raise InvalidArgument(
+        f"the query returned {value!r}: RDF 1.2 triple terms are not supported", query=query
+    )
+
+
+def _form(results: object) -> str:
+    if isinstance(results, pyoxigraph.QuerySolutions):
+        return "a SELECT"
+    if isinstance(results, pyoxigraph.QueryBoolean):
+        return "an ASK"
+    return "a CONSTRUCT or DESCRIBE"

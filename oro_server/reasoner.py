@@ -1,0 +1,243 @@
+"""The reasoner seam: keeps one model's A-box closed under the OWL 2 RL rules as facts change.
+
+:class:`Reasoner` is the seam. Two implementations run the same contract tests:
+
+- :class:`IncrementalReasoner`, the real one: semi-naive forward chaining on insertion, and
+  delete-and-rederive (DRed) on removal, so a change costs in proportion to what it touches, not
+  to the model's size;
+- :class:`RecomputingReasoner`, the plain one beside it: re-closes everything from the asserted
+  facts at each change. Obviously right, and slow.
+
+Asserted and inferred facts stay apart: the closure knows which facts were asserted, so an
+inference is withdrawn as soon as nothing supports it any more, and a removed assertion that is
+still entailed stays, as an inference.
+
+A model that asserts schema axioms of its own (``Cup rdfs:subClassOf Container``) gets its own
+compiled T-box (the shared axioms plus its own) and a full re-closure: schema changes are rare.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterable, Set
+from typing import Protocol
+
+from oro_server.index import TripleIndex
+from oro_server.rules import consequences, derivable, inconsistencies
+from oro_server.tbox import CompiledTBox, is_schema_triple
+from oro_server.types import Delta, Inconsistency, Triple
+
+
+class Reasoner(Protocol):
+    """One model's asserted facts and their closure."""
+
+    @property
+    def tbox(self) -> CompiledTBox: ...
+
+    @property
+    def facts(self) -> TripleIndex:
+        """Asserted and inferred facts together (read-only for callers)."""
+        ...
+
+    @property
+    def asserted(self) -> Set[Triple]: ...
+
+    def is_inferred(self, t: Triple) -> bool: ...
+
+    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+        """Remove, then add; returns what changed (asserted, inferred)."""
+        ...
+
+    def revert(self, asserted: Delta, inferred: Delta) -> None:
+        """Undo exactly a change that :meth:`apply` returned."""
+        ...
+
+    def inconsistencies(self, among: Iterable[Triple] | None = None) -> list[Inconsistency]: ...
+
+
+class _Base:
+    """What both reasoners share: the asserted set, the closure index, the T-box."""
+
+    def __init__(self, shared_tbox: CompiledTBox, asserted: Iterable[Triple] = ()) -> None:
+        self._shared_tbox = shared_tbox
+        self._tbox = shared_tbox
+        self._asserted: set[Triple] = set()
+        self._facts = TripleIndex()
+        self._local_schema: set[Triple] = set()
+        initial = list(asserted)
+        if initial:
+            self._asserted.update(initial)
+            self._local_schema = {t for t in initial if is_schema_triple(t)}
+            self._recompile()
+            self._reclose()
+
+    @property
+    def tbox(self) -> CompiledTBox:
+        return self._tbox
+
+    @property
+    def facts(self) -> TripleIndex:
+        return self._facts
+
+    @property
+    def asserted(self) -> Set[Triple]:
+        return self._asserted
+
+    def is_inferred(self, t: Triple) -> bool:
+        return t in self._facts and t not in self._asserted
+
+    def inconsistencies(self, among: Iterable[Triple] | None = None) -> list[Inconsistency]:
+        return inconsistencies(self._facts, self._tbox, among)
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _recompile(self) -> None:
+        if self._local_schema:
+            self._tbox = CompiledTBox.compile(self._shared_tbox.axioms | self._local_schema)
+        else:
+            self._tbox = self._shared_tbox
+
+    def _reclose(self) -> None:
+        """Recompute the closure from the asserted facts alone."""
+        facts = TripleIndex()
+        queue: list[Triple] = []
+        for t in self._asserted:
+            if facts.add(t):
+                queue.append(t)
+        self._saturate(facts, queue)
+        self._facts = facts
+
+    def _saturate(
+        self, facts: TripleIndex, queue: list[Triple], log: dict[Triple, bool] | None = None
+    ) -> None:
+        tbox = self._tbox
+        while queue:
+            t = queue.pop()
+            for c in consequences(t, facts, tbox):
+                if c not in facts:
+                    if log is not None and c not in log:
+                        log[c] = False
+                    facts.add(c)
+                    queue.append(c)
+
+    def _schema_change(self, add: Collection[Triple], remove: Collection[Triple]) -> bool:
+        return any(is_schema_triple(t) for t in add) or any(
+            is_schema_triple(t) and t in self._asserted for t in remove
+        )
+
+    def _full_apply(
+        self, add: Collection[Triple], remove: Collection[Triple]
+    ) -> tuple[Delta, Delta]:
+        before_asserted = set(self._asserted)
+        before_inferred = {t for t in self._facts if t not in self._asserted}
+        self._asserted.difference_update(remove)
+        self._asserted.update(add)
+        self._local_schema = {t for t in self._asserted if is_schema_triple(t)}
+        self._recompile()
+        self._reclose()
+        after_inferred = {t for t in self._facts if t not in self._asserted}
+        return (
+            Delta(
+                frozenset(self._asserted - before_asserted),
+                frozenset(before_asserted - self._asserted),
+            ),
+            Delta(
+                frozenset(after_inferred - before_inferred),
+                frozenset(before_inferred - after_inferred),
+            ),
+        )
+
+    def revert(self, asserted: Delta, inferred: Delta) -> None:
+        schema = any(is_schema_triple(t) for t in asserted.added | asserted.removed)
+        self._asserted.difference_update(asserted.added)
+        self._asserted.update(asserted.removed)
+        if schema:
+            self._local_schema = {t for t in self._asserted if is_schema_triple(t)}
+            self._recompile()
+            self._reclose()
+            return
+        now_held = (asserted.added | inferred.added) - (asserted.removed | inferred.removed)
+        held_before = (asserted.removed | inferred.removed) - (asserted.added | inferred.added)
+        for t in now_held:
+            self._facts.remove(t)
+        for t in held_before:
+            self._facts.add(t)
+
+
+class IncrementalReasoner(_Base):
+    """Semi-naive insertion and delete-and-rederive removal over a compiled T-box."""
+
+    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+        if self._schema_change(add, remove):
+            return self._full_apply(add, remove)
+        facts = self._facts
+        asserted = self._asserted
+        tbox = self._tbox
+        # For every triple whose closure membership changes: was it in the closure before?
+        log: dict[Triple, bool] = {}
+        add_set = set(add)
+        gone = [t for t in remove if t in asserted and t not in add_set]
+        added_asserted = [t for t in add_set if t not in asserted]
+        removed_asserted = set(gone)
+
+        if gone:
+            asserted.difference_update(gone)
+            # 1. over-delete: everything derivable from what goes, using the old closure
+            doomed: set[Triple] = set(gone)
+            queue = list(gone)
+            while queue:
+                t = queue.pop()
+                for c in consequences(t, facts, tbox):
+                    if c not in doomed and c in facts and c not in asserted:
+                        doomed.add(c)
+                        queue.append(c)
+            for t in doomed:
+                log[t] = True
+                facts.remove(t)
+            # 2. re-derive what still has a one-step derivation from what is left, then propagate
+            survivors = [t for t in doomed if derivable(t, facts, tbox)]
+            for t in survivors:
+                facts.add(t)
+            self._saturate(facts, survivors, log)
+
+        if added_asserted:
+            asserted.update(added_asserted)
+            queue = []
+            for t in added_asserted:
+                if t not in facts:
+                    log.setdefault(t, False)
+                    facts.add(t)
+                    queue.append(t)
+            self._saturate(facts, queue, log)
+
+        return self._deltas(log, set(added_asserted), removed_asserted)
+
+    def _deltas(
+        self, log: dict[Triple, bool], added_asserted: set[Triple], removed_asserted: set[Triple]
+    ) -> tuple[Delta, Delta]:
+        facts = self._facts
+        asserted = self._asserted
+        inferred_added: set[Triple] = set()
+        inferred_removed: set[Triple] = set()
+        for t, was_held in log.items():
+            was_asserted = (t in asserted and t not in added_asserted) or t in removed_asserted
+            was_inferred = was_held and not was_asserted
+            now_inferred = t in facts and t not in asserted
+            if now_inferred and not was_inferred:
+                inferred_added.add(t)
+            elif was_inferred and not now_inferred:
+                inferred_removed.add(t)
+        for t in added_asserted:
+            # an assertion of something that was inferred: it is no longer (only) inferred
+            if t not in log and t in facts:
+                inferred_removed.add(t)
+        return (
+            Delta(frozenset(added_asserted), frozenset(removed_asserted)),
+            Delta(frozenset(inferred_added), frozenset(inferred_removed)),
+        )
+
+
+class RecomputingReasoner(_Base):
+    """Re-closes the whole model from its asserted facts at every change."""
+
+    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+        return self._full_apply(add, remove)
