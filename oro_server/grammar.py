@@ -32,6 +32,7 @@ from typing import Final, NoReturn
 from pyoxigraph import BlankNode, Literal, NamedNode, Variable
 
 from oro_server.exceptions import InvalidArgument, InvalidStatement, ParseError, UnknownPrefix
+from oro_server.literals import canonical_literal
 from oro_server.namespaces import DEFAULT_PREFIXES, RDF, XSD
 from oro_server.settings import CoreSettings
 from oro_server.types import Pattern, PatternTerm, Term, Triple
@@ -366,7 +367,7 @@ def _term(
         number = _NUMBER.match(text, pos)
         if number is not None:
             datatype = _NUMBER_TYPES[number.lastgroup or "integer"]
-            return Literal(number.group(0), datatype=datatype), number.end()
+            return canonical_literal(Literal(number.group(0), datatype=datatype)), number.end()
     return _name(text, pos, prefixes, predicate)
 
 
@@ -507,7 +508,7 @@ def _literal(text: str, pos: int, quote: str, prefixes: Mapping[str, str]) -> tu
                 _fail(text, end, "expected '^^' before a datatype")
             datatype, end = _datatype(text, end + 2, prefixes)
             try:
-                return Literal(value, datatype=datatype), end
+                return canonical_literal(Literal(value, datatype=datatype)), end
             except ValueError as error:
                 _fail(text, pos, f"invalid literal: {error}")
     return Literal(value), end

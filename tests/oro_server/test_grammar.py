@@ -24,6 +24,7 @@ from oro_server.grammar import (
     pattern_variables,
     to_sparql_term,
 )
+from oro_server.literals import canonical_literal
 from oro_server.namespaces import DEFAULT_PREFIXES, ORO, RDF, RDFS, XSD
 from oro_server.types import PatternTerm, Term
 
@@ -149,17 +150,18 @@ def test_a_name_starting_with_underscore_is_not_a_blank_node() -> None:
     ],
 )
 def test_literal_forms_in_object_position(text: str, expected: Literal) -> None:
-    assert parse_statement(f"x p {text}")[2] == expected
-    assert parse_term(text) == expected
+    # numbers and booleans come out in the canonical form the store keeps
+    assert parse_statement(f"x p {text}")[2] == canonical_literal(expected)
+    assert parse_term(text) == canonical_literal(expected)
 
 
-def test_numbers_keep_their_lexical_form_as_written() -> None:
-    # As in Turtle. Note that a pyoxigraph Store canonicalises them when storing ("1e3" -> "1000").
+def test_numbers_come_out_in_the_canonical_form_the_store_keeps() -> None:
+    # the store keeps "1e3" as "1000": parsing to the same form keeps memory and store equal
     assert [parse_term(t) for t in ("1e3", "+7", "007", "1.50")] == [
-        Literal("1e3", datatype=xsd("double")),
-        Literal("+7", datatype=xsd("integer")),
-        Literal("007", datatype=xsd("integer")),
-        Literal("1.50", datatype=xsd("decimal")),
+        Literal("1000", datatype=xsd("double")),
+        Literal("7", datatype=xsd("integer")),
+        Literal("7", datatype=xsd("integer")),
+        Literal("1.5", datatype=xsd("decimal")),
     ]
 
 
