@@ -1,0 +1,370 @@
+"""The knowledge base: every agent's model, kept closed, durable, observable.
+
+:class:`KnowledgeBase` is the core's one entry point. It owns the store, the models, the event bus
+and the expiry queue, and runs every change as one atomic revision:
+
+1. parse and validate everything (a bad statement changes nothing);
+2. apply the change to each target model's reasoner (and create the models of agents that appear
+   in the robot's model);
+3. refuse it if asked to and it makes a model inconsistent;
+4. write asserted facts, inferred facts and history in one store transaction;
+5. only then record it in the timelines and the expiry queue, and tell the subscribers.
+
+If any step before 5 fails, every reasoner is reverted: memory and store never disagree.
+Lifespans are honoured without a timer: every operation first retracts what has expired, and
+:meth:`KnowledgeBase.next_expiry` tells a server when to call :meth:`KnowledgeBase.expire`.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable, Sequence
+from typing import Final, TypeVar
+
+from oro_server import categorisation, lookup
+from oro_server.changes import Plan, plan_change
+from oro_server.clock import Clock, SystemClock
+from oro_server.events import Callback, EventBus
+from oro_server.exceptions import InvalidArgument, OroError
+from oro_server.grammar import parse_patterns, parse_statements, parse_term
+from oro_server.history import Entry
+from oro_server.index import TripleIndex, UnionFacts
+from oro_server.lifespans import ExpiryQueue, lifespan_for
+from oro_server.models import ALL, MYSELF, Model, ModelRegistry
+from oro_server.ontology import load_ontology
+from oro_server.oxigraph_store import OxigraphStore
+from oro_server.queries import build_query, run_ask, run_find
+from oro_server.reasoner import IncrementalReasoner, Reasoner
+from oro_server.revisions import RevisionWriter
+from oro_server.settings import CoreSettings
+from oro_server.store import Store
+from oro_server.tbox import CompiledTBox
+from oro_server.types import (
+    Binding,
+    Inconsistency,
+    LookupKind,
+    Memory,
+    NamedNode,
+    Pattern,
+    Revision,
+    Term,
+    Trigger,
+    Triple,
+    Variable,
+)
+
+ReasonerFactory = Callable[[CompiledTBox], Reasoner]
+Target = str | Sequence[str]
+
+_DEFAULT_FACTORY: Final[ReasonerFactory] = IncrementalReasoner
+
+
+class KnowledgeBase:
+    """Every agent's model, with inference, history, lifespans and events."""
+
+    def __init__(
+        self,
+        settings: CoreSettings | None = None,
+        *,
+        store: Store | None = None,
+        clock: Clock | None = None,
+        reasoner: ReasonerFactory = _DEFAULT_FACTORY,
+    ) -> None:
+        self.settings = settings or CoreSettings()
+        self._clock = clock or SystemClock()
+        self._store = store if store is not None else OxigraphStore(self.settings.data_dir)
+        ontology = load_ontology(
+            list(self.settings.ontology_files), commonsense=self.settings.load_commonsense
+        )
+        self.tbox = CompiledTBox.compile(ontology.triples)
+        self._tbox_facts = TripleIndex(ontology.triples | self.tbox.entailed_axioms())
+        self._lock = threading.RLock()
+        self._bus = EventBus()
+        self._expiry = ExpiryQueue()
+        self._registry = ModelRegistry(
+            self.settings.robot_id, lambda name: Model(name, reasoner(self.tbox))
+        )
+        self._writer = RevisionWriter(
+            self._store, self._registry, self._bus, self._expiry, self._evaluate, self.settings
+        )
+        self._writer.load(ontology.triples, self.tbox, self._clock.now())
+
+    # -- models --------------------------------------------------------------------------------
+
+    def models(self) -> list[str]:
+        with self._lock:
+            return self._registry.names()
+
+    def create_model(self, name: str) -> Revision:
+        """A new, empty model (the T-box and ``myself owl:sameAs NAME``); idempotent."""
+        with self._lock:
+            self._expire_due()
+            return self._writer.create_models([name], self._clock.now())
+
+    def delete_model(self, name: str) -> None:
+        with self._lock:
+            self._expire_due()
+            self._writer.delete_model(name)
+
+    def has_model(self, name: str) -> bool:
+        with self._lock:
+            return name in self._registry
+
+    # -- changes -------------------------------------------------------------------------------
+
+    def revise(
+        self,
+        add: Sequence[str] = (),
+        remove: Sequence[str] = (),
+        update: Sequence[str] = (),
+        *,
+        models: Target = MYSELF,
+        lifespan_s: float | None = None,
+        memory: Memory | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """Apply additions, removals (with wildcards) and updates to each model, atomically."""
+        added = _parsed("add", add, parse_statements, self.settings)
+        removed = _parsed("remove", remove, parse_patterns, self.settings)
+        updated = _parsed("update", update, parse_statements, self.settings)
+        lifespan = lifespan_for(memory, lifespan_s, self.settings)
+        with self._lock:
+            self._expire_due()
+            now = self._clock.now()
+            plans: list[tuple[Model, Plan]] = []
+            for model in self._registry.resolve(models):
+                r = model.reasoner
+                plans.append(
+                    (model, plan_change(r.facts, r.asserted, r.tbox, added, removed, updated))
+                )
+            expires_at = None if lifespan is None else now + lifespan
+            return self._writer.commit(plans, now, expires_at, refuse_inconsistent)
+
+    def add(self, statements: Sequence[str], *, models: Target = MYSELF, **kw: object) -> Revision:
+        return self.revise(add=statements, models=models, **kw)  # type: ignore[arg-type]
+
+    def remove(self, statements: Sequence[str], *, models: Target = MYSELF) -> Revision:
+        return self.revise(remove=statements, models=models)
+
+    def update(self, statements: Sequence[str], *, models: Target = MYSELF) -> Revision:
+        return self.revise(update=statements, models=models)
+
+    def expire(self) -> Revision | None:
+        """Retract every statement whose lifespan is over; ``None`` if none was due."""
+        with self._lock:
+            return self._writer.expire(self._clock.now())
+
+    def next_expiry(self) -> float | None:
+        """When the next statement expires (epoch seconds), for a server to schedule a call."""
+        with self._lock:
+            return self._expiry.next_deadline()
+
+    def _expire_due(self) -> None:
+        deadline = self._expiry.next_deadline()
+        if deadline is not None and deadline <= self._clock.now():
+            self._writer.expire(self._clock.now())
+
+    # -- queries -------------------------------------------------------------------------------
+
+    def find(
+        self,
+        patterns: Sequence[str],
+        *,
+        vars: Sequence[str] | None = None,
+        filters: Sequence[str] = (),
+        model: str = MYSELF,
+    ) -> list[dict[str, Term]]:
+        """Every solution of the patterns (and filters) in one model."""
+        parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
+        query = build_query(parsed, vars, filters)
+        with self._lock:
+            self._expire_due()
+            name = self._registry.get(model).name
+        return run_find(self._store, name, query)
+
+    def check(self, statements: Sequence[str], *, model: str = MYSELF) -> bool:
+        """Whether the statements (patterns allowed) hold in the model, inferences included."""
+        parsed = _parsed("statements", statements, parse_patterns, self.settings)
+        with self._lock:
+            self._expire_due()
+            m = self._registry.get(model)
+            if _ground(parsed):
+                view = self._view(m)
+                return all(p in view for p in parsed)
+            name = m.name
+        return run_ask(self._store, name, build_query(parsed, [], ()))
+
+    def about(self, term: str, *, model: str = MYSELF) -> list[Triple]:
+        with self._lock:
+            return lookup.about(self._view_of(model), parse_term(term))
+
+    def lookup(self, query: str, *, model: str = MYSELF) -> list[tuple[Term, LookupKind]]:
+        with self._lock:
+            return lookup.lookup(self._view_of(model), query, self.settings)
+
+    def label(self, term: str, *, model: str = MYSELF, lang: str = "en") -> str:
+        with self._lock:
+            return lookup.label(self._view_of(model), parse_term(term), lang)
+
+    def classes_of(
+        self, term: str, *, model: str = MYSELF, direct: bool = False
+    ) -> list[NamedNode]:
+        with self._lock:
+            return lookup.classes_of(self._view_of(model), parse_term(term), direct=direct)
+
+    def instances_of(self, cls: str, *, model: str = MYSELF, direct: bool = False) -> list[Term]:
+        with self._lock:
+            return lookup.instances_of(self._view_of(model), parse_term(cls), direct=direct)
+
+    def superclasses_of(
+        self, cls: str, *, model: str = MYSELF, direct: bool = False
+    ) -> list[NamedNode]:
+        with self._lock:
+            return lookup.superclasses_of(self._view_of(model), parse_term(cls), direct=direct)
+
+    def subclasses_of(
+        self, cls: str, *, model: str = MYSELF, direct: bool = False
+    ) -> list[NamedNode]:
+        with self._lock:
+            return lookup.subclasses_of(self._view_of(model), parse_term(cls), direct=direct)
+
+    def similarities(self, a: str, b: str, *, model: str = MYSELF) -> list[tuple[NamedNode, Term]]:
+        with self._lock:
+            return categorisation.similarities(self._view_of(model), parse_term(a), parse_term(b))
+
+    def differences(
+        self, a: str, b: str, *, model: str = MYSELF
+    ) -> list[categorisation.Difference]:
+        with self._lock:
+            return categorisation.differences(self._view_of(model), parse_term(a), parse_term(b))
+
+    def discriminate(
+        self, candidates: Sequence[str], *, model: str = MYSELF
+    ) -> categorisation.Discrimination:
+        with self._lock:
+            terms = [parse_term(c) for c in candidates]
+            return categorisation.discriminate(self._view_of(model), terms)
+
+    def inconsistencies(self, *, model: str = MYSELF) -> list[Inconsistency]:
+        """The OWL RL inconsistencies in a model (empty when it is consistent)."""
+        with self._lock:
+            self._expire_due()
+            return self._registry.get(model).reasoner.inconsistencies()
+
+    def facts(self, *, model: str = MYSELF, inferred: bool = True) -> list[Triple]:
+        """The model's A-box: asserted facts, and the inferred ones unless told otherwise."""
+        with self._lock:
+            self._expire_due()
+            r = self._registry.get(model).reasoner
+            return list(r.facts) if inferred else list(r.asserted)
+
+    # -- history -------------------------------------------------------------------------------
+
+    def history(
+        self,
+        *,
+        model: str = MYSELF,
+        since: float | None = None,
+        until: float | None = None,
+        about: str | None = None,
+    ) -> list[Entry]:
+        """The model's asserted changes, oldest first (``about``: only those involving a term)."""
+        term = parse_term(about) if about is not None else None
+        with self._lock:
+            timeline = self._registry.get(model).timeline
+            entries = timeline.entries(since=since, until=until)
+        if term is None:
+            return entries
+        return [e for e in entries if term in e.triple]
+
+    def find_at(
+        self,
+        time: float,
+        patterns: Sequence[str],
+        *,
+        vars: Sequence[str] | None = None,
+        filters: Sequence[str] = (),
+        model: str = MYSELF,
+    ) -> list[dict[str, Term]]:
+        """A find over what the model held at a past time (its inferences re-derived)."""
+        parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
+        query = build_query(parsed, vars, filters)
+        with self._lock:
+            m = self._registry.get(model)
+            asserted = m.timeline.asserted_at(time)
+            tbox_triples = list(self._tbox_facts)
+        return self._writer.query_snapshot(m.name, asserted, tbox_triples, self.tbox, query)
+
+    # -- events --------------------------------------------------------------------------------
+
+    def subscribe(
+        self,
+        patterns: Sequence[str],
+        callback: Callback,
+        *,
+        models: Target = MYSELF,
+        trigger: Trigger = Trigger.NEW_MATCHES,
+        one_shot: bool = False,
+    ) -> str:
+        """Call ``callback`` right after each change that gives the patterns new matches."""
+        parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
+        build_query(parsed, None, ())
+        with self._lock:
+            names = [models] if isinstance(models, str) else list(models)
+            every = ALL in names
+            chosen = [] if every else [m.name for m in self._registry.resolve(names)]
+            return self._bus.subscribe(
+                parsed,
+                chosen,
+                callback,
+                self._evaluate,
+                trigger=trigger,
+                one_shot=one_shot,
+                all_models=every,
+            )
+
+    def unsubscribe(self, subscription: str) -> bool:
+        with self._lock:
+            return self._bus.unsubscribe(subscription)
+
+    def close(self) -> None:
+        with self._lock:
+            self._store.close()
+
+    def __enter__(self) -> KnowledgeBase:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- internals -----------------------------------------------------------------------------
+
+    def _evaluate(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
+        return list(run_find(self._store, model, build_query(patterns, None, ())))
+
+    def _view(self, model: Model) -> UnionFacts:
+        return UnionFacts(model.reasoner.facts, self._tbox_facts)
+
+    def _view_of(self, model: str) -> UnionFacts:
+        self._expire_due()
+        return self._view(self._registry.get(model))
+
+
+def _ground(patterns: Sequence[Pattern]) -> bool:
+    return not any(isinstance(t, Variable) for p in patterns for t in p)
+
+
+_T = TypeVar("_T")
+
+
+def _parsed(
+    field: str, texts: Sequence[str], parse: Callable[..., list[_T]], settings: CoreSettings
+) -> list[_T]:
+    """Parse a list of statements, naming the request field in the error."""
+    if isinstance(texts, str):
+        raise InvalidArgument(f"{field} must be a list of statements, not one string", field=field)
+    try:
+        return parse(texts, max_chars=settings.max_statement_chars)
+    except OroError as error:
+        error.detail = {**error.detail, "field": field}
+        raise

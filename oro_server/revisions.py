@@ -1,0 +1,304 @@
+"""The write path: turning planned changes into one atomic, durable, observable revision.
+
+:class:`RevisionWriter` is where memory (the reasoners, the timelines, the expiry queue) and the
+durable store are kept in step. Its callers hold the knowledge base's lock.
+
+Store layout: each model has an asserted, an inferred and a history graph
+(:func:`~oro_server.store.asserted_graph` and siblings); the T-box and its entailments have their
+own graphs; the meta graph lists the models and the last revision number.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Sequence
+from typing import Final
+
+from pyoxigraph import Literal, NamedNode
+
+from oro_server.changes import Plan, new_agents
+from oro_server.events import Evaluate, EventBus
+from oro_server.exceptions import InconsistentChange, InvalidArgument, OroError
+from oro_server.history import decode_timeline, encode_revision
+from oro_server.lifespans import ExpiryQueue
+from oro_server.models import MYSELF, Model, ModelRegistry, check_model_name, seed_facts
+from oro_server.namespaces import XSD, short_name
+from oro_server.oxigraph_store import OxigraphStore
+from oro_server.queries import Query, run_find
+from oro_server.reasoner import IncrementalReasoner
+from oro_server.settings import CoreSettings
+from oro_server.store import (
+    META_GRAPH,
+    TBOX_GRAPH,
+    TBOX_INFERRED_GRAPH,
+    Store,
+    Transaction,
+    asserted_graph,
+    history_graph,
+    inferred_graph,
+)
+from oro_server.tbox import CompiledTBox
+from oro_server.types import Delta, ModelChange, Revision, Term, Triple
+
+_log = logging.getLogger(__name__)
+
+_META: Final = "urn:oro:meta#"
+_MODEL_NAME: Final = NamedNode(_META + "modelName")
+_REVISION: Final = NamedNode(_META + "revision")
+_KB: Final = NamedNode("urn:oro:kb")
+_INTEGER: Final = NamedNode(XSD + "integer")
+
+
+def _model_node(name: str) -> NamedNode:
+    return NamedNode(asserted_graph(name).value + "#model")
+
+
+class RevisionWriter:
+    def __init__(
+        self,
+        store: Store,
+        registry: ModelRegistry,
+        bus: EventBus,
+        expiry: ExpiryQueue,
+        evaluate: Evaluate,
+        settings: CoreSettings,
+    ) -> None:
+        self._store = store
+        self._registry = registry
+        self._bus = bus
+        self._expiry = expiry
+        self._evaluate = evaluate
+        self._settings = settings
+        self.revision = 0
+        self._last_time = 0.0
+
+    # -- start-up --------------------------------------------------------------------------------
+
+    def load(
+        self,
+        ontology: Iterable[Triple],
+        tbox: CompiledTBox,
+        now: float,
+    ) -> None:
+        """Bring back every model from the store (or start one ``myself`` model)."""
+        tx = Transaction()
+        _replace_graph(self._store, tx, TBOX_GRAPH, set(ontology))
+        _replace_graph(self._store, tx, TBOX_INFERRED_GRAPH, tbox.entailed_axioms())
+        for _, p, o in self._store.triples(META_GRAPH):
+            if p == _REVISION and isinstance(o, Literal):
+                self.revision = int(o.value)
+        names = sorted(
+            (o.value for _, p, o in self._store.triples(META_GRAPH) if p == _MODEL_NAME),
+            key=lambda n: (n != MYSELF, n),
+        )
+        for name in names:
+            model = self._registry.make(name)
+            asserted = set(self._store.triples(asserted_graph(name)))
+            if asserted:
+                model.reasoner.apply(asserted, [])
+            # the closure is re-derived, so a changed ontology or an interrupted write is healed
+            stored_inferred = set(self._store.triples(inferred_graph(name)))
+            inferred = {t for t in model.reasoner.facts if t not in model.reasoner.asserted}
+            if stored_inferred != inferred:
+                tx.remove_triples(inferred_graph(name), stored_inferred - inferred)
+                tx.add_triples(inferred_graph(name), inferred - stored_inferred)
+            model.timeline = decode_timeline(self._store.triples(history_graph(name)))
+            last = model.timeline.entries()
+            if last:
+                self._last_time = max(self._last_time, last[-1].time)
+            for triple, deadline in model.timeline.latest_expiries().items():
+                self._expiry.schedule(model.name, [triple], deadline)
+            self._registry.register(model)
+        if tx:
+            self._store.commit(tx)
+        if MYSELF not in self._registry:
+            self.create_models([MYSELF], now)
+
+    # -- changes -------------------------------------------------------------------------------
+
+    def commit(
+        self,
+        plans: Sequence[tuple[Model, Plan]],
+        now: float,
+        expires_at: float | None,
+        refuse_inconsistent: bool,
+        created: Sequence[Model] = (),
+    ) -> Revision:
+        now = max(now, self._last_time)
+        applied: list[tuple[Model, Delta, Delta]] = []
+        new_models: list[Model] = list(created)
+        try:
+            for model, plan in plans:
+                asserted, inferred = model.reasoner.apply(plan.add, plan.remove)
+                applied.append((model, asserted, inferred))
+            for model in new_models:
+                asserted, inferred = model.reasoner.apply(
+                    seed_facts(model.name, self._registry.robot_id), []
+                )
+                applied.append((model, asserted, inferred))
+            self._create_agent_models(applied, new_models)
+            changes = [ModelChange(m.name, a, i) for m, a, i in applied if a or i]
+            if refuse_inconsistent:
+                self._refuse_inconsistencies(applied)
+            if not changes and not new_models:
+                return Revision(self.revision, now, ())
+            number = self.revision + 1
+            self._store.commit(self._transaction(applied, new_models, number, now, expires_at))
+        except BaseException:
+            for model, asserted, inferred in reversed(applied):
+                if model not in new_models:
+                    model.reasoner.revert(asserted, inferred)
+            raise
+        self.revision = number
+        self._last_time = now
+        for model in new_models:
+            self._registry.register(model)
+        for model, asserted, _ in applied:
+            if asserted:
+                model.timeline.record(number, now, asserted.added, asserted.removed, expires_at)
+        self._schedule(plans, expires_at)
+        revision = Revision(number, now, tuple(changes), tuple(m.name for m in new_models))
+        self._bus.notify(revision, self._evaluate)
+        return revision
+
+    def create_models(self, names: Sequence[str], now: float) -> Revision:
+        fresh: list[Model] = []
+        for name in names:
+            if name in self._registry or any(m.name == name for m in fresh):
+                continue
+            fresh.append(self._registry.make(name))
+        if not fresh:
+            return Revision(self.revision, now, ())
+        return self.commit([], now, None, False, created=fresh)
+
+    def delete_model(self, name: str) -> None:
+        model = self._registry.get(name)
+        if model.name == MYSELF:
+            raise InvalidArgument("the robot's own model cannot be deleted", model=name)
+        tx = Transaction()
+        for graph in (asserted_graph(model.name), inferred_graph(model.name)):
+            tx.drop_graph(graph)
+        tx.drop_graph(history_graph(model.name))
+        tx.remove_triples(META_GRAPH, [(_model_node(model.name), _MODEL_NAME, Literal(model.name))])
+        self._store.commit(tx)
+        self._registry.forget(model.name)
+        self._expiry.drop_model(model.name)
+        self._bus.model_deleted(model.name)
+
+    def expire(self, now: float) -> Revision | None:
+        due = self._expiry.due(now)
+        plans = []
+        for name, triples in due.items():
+            if name in self._registry:
+                plans.append((self._registry.get(name), Plan(remove=set(triples))))
+        if not plans:
+            return None
+        return self.commit(plans, now, None, False)
+
+    def query_snapshot(
+        self,
+        model: str,
+        asserted: set[Triple],
+        tbox_triples: list[Triple],
+        tbox: CompiledTBox,
+        query: Query,
+    ) -> list[dict[str, Term]]:
+        """Run a find over a past state, in a throw-away in-memory store."""
+        reasoner = IncrementalReasoner(tbox, asserted)
+        snapshot = OxigraphStore(None)
+        tx = Transaction()
+        tx.add_triples(TBOX_GRAPH, tbox_triples)
+        tx.add_triples(asserted_graph(model), asserted)
+        tx.add_triples(inferred_graph(model), (t for t in reasoner.facts if t not in asserted))
+        snapshot.commit(tx)
+        try:
+            return run_find(snapshot, model, query)
+        finally:
+            snapshot.close()
+
+    # -- internals -----------------------------------------------------------------------------
+
+    def _create_agent_models(
+        self, applied: list[tuple[Model, Delta, Delta]], new_models: list[Model]
+    ) -> None:
+        for model, asserted, inferred in list(applied):
+            if model.name != MYSELF:
+                continue
+            existing = set(self._registry.names()) | {m.name for m in new_models}
+            for name in new_agents(
+                asserted.added | inferred.added, self._registry.robot_id, existing
+            ):
+                try:
+                    check_model_name(name)
+                except OroError:
+                    _log.warning("agent %s gets no model: its id is not a valid model name", name)
+                    continue
+                agent_model = self._registry.make(name)
+                a, i = agent_model.reasoner.apply(seed_facts(name, self._registry.robot_id), [])
+                new_models.append(agent_model)
+                applied.append((agent_model, a, i))
+
+    def _refuse_inconsistencies(self, applied: list[tuple[Model, Delta, Delta]]) -> None:
+        for model, asserted, inferred in applied:
+            added = asserted.added | inferred.added
+            problems = model.reasoner.inconsistencies(among=added)
+            if problems:
+                raise InconsistentChange(
+                    f"the change makes model {model.name!r} inconsistent: "
+                    + "; ".join(p.message for p in problems),
+                    model=model.name,
+                    inconsistencies=[
+                        {
+                            "rule": p.rule,
+                            "message": p.message,
+                            "statements": [" ".join(short_name(x) for x in t) for t in p.triples],
+                        }
+                        for p in problems
+                    ],
+                )
+
+    def _transaction(
+        self,
+        applied: list[tuple[Model, Delta, Delta]],
+        new_models: list[Model],
+        number: int,
+        now: float,
+        expires_at: float | None,
+    ) -> Transaction:
+        tx = Transaction()
+        for model, asserted, inferred in applied:
+            tx.remove_triples(asserted_graph(model.name), asserted.removed)
+            tx.add_triples(asserted_graph(model.name), asserted.added)
+            tx.remove_triples(inferred_graph(model.name), inferred.removed)
+            tx.add_triples(inferred_graph(model.name), inferred.added)
+            if asserted:
+                tx.add_triples(
+                    history_graph(model.name),
+                    encode_revision(number, now, asserted.added, asserted.removed, expires_at),
+                )
+        for model in new_models:
+            tx.add_triples(
+                META_GRAPH, [(_model_node(model.name), _MODEL_NAME, Literal(model.name))]
+            )
+        tx.remove_triples(META_GRAPH, [(_KB, _REVISION, _count(self.revision))])
+        tx.add_triples(META_GRAPH, [(_KB, _REVISION, _count(number))])
+        return tx
+
+    def _schedule(self, plans: Sequence[tuple[Model, Plan]], expires_at: float | None) -> None:
+        for model, plan in plans:
+            self._expiry.cancel(model.name, plan.remove)
+            if expires_at is None:
+                self._expiry.cancel(model.name, plan.add)
+            else:
+                self._expiry.schedule(model.name, plan.add, expires_at)
+
+
+def _count(n: int) -> Literal:
+    return Literal(str(n), datatype=_INTEGER)
+
+
+def _replace_graph(store: Store, tx: Transaction, graph: NamedNode, wanted: set[Triple]) -> None:
+    stored = set(store.triples(graph))
+    if stored != wanted:
+        tx.remove_triples(graph, stored - wanted)
+        tx.add_triples(graph, wanted - stored)
