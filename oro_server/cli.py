@@ -14,18 +14,13 @@ from collections.abc import Callable, Sequence
 from importlib.metadata import entry_points
 from pathlib import Path
 
-import platformdirs
-
 from oro_server.exceptions import OroError
 from oro_server.ontology import describe, load_ontology
+from oro_server.settings import default_data_dir
+from oro_server.tour import run_tour
 
 Handler = Callable[[argparse.Namespace], int]
 Register = Callable[["argparse._SubParsersAction[argparse.ArgumentParser]"], None]
-
-
-def default_data_dir() -> Path:
-    """Where the embedded default keeps its data: the user's data directory."""
-    return Path(platformdirs.user_data_dir("oro-shoes")) / "kb"
 
 
 def register_check_ontology(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -68,8 +63,6 @@ def register_tour(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
 
 
 def _tour(args: argparse.Namespace) -> int:
-    from oro_server.tour import run_tour
-
     data_dir = None if args.memory else (args.data_dir or default_data_dir())
     run_tour(data_dir, print)
     return 0

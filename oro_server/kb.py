@@ -271,6 +271,7 @@ class KnowledgeBase:
         """The model's asserted changes, oldest first (``about``: only those involving a term)."""
         term = parse_term(about) if about is not None else None
         with self._lock:
+            self._expire_due()
             timeline = self._registry.get(model).timeline
             entries = timeline.entries(since=since, until=until)
         if term is None:
@@ -290,6 +291,7 @@ class KnowledgeBase:
         parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
         query = build_query(parsed, vars, filters)
         with self._lock:
+            self._expire_due()
             m = self._registry.get(model)
             asserted = m.timeline.asserted_at(time)
             tbox_triples = list(self._tbox_facts)
@@ -310,9 +312,10 @@ class KnowledgeBase:
         parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
         build_query(parsed, None, ())
         with self._lock:
+            self._expire_due()
             names = [models] if isinstance(models, str) else list(models)
             every = ALL in names
-            chosen = [] if every else [m.name for m in self._registry.resolve(names)]
+            chosen = [m.name for m in self._registry.resolve(names)]
             return self._bus.subscribe(
                 parsed,
                 chosen,
@@ -322,6 +325,18 @@ class KnowledgeBase:
                 one_shot=one_shot,
                 all_models=every,
             )
+
+    def add_revision_listener(self, listener: Callable[[Revision], None]) -> None:
+        """Call ``listener`` after every committed revision (the API uses it to push events
+        and to re-arm its expiry timer). Listeners run on the committing thread, under the lock:
+        they must be quick and must not raise."""
+        with self._lock:
+            self._writer.listeners.append(listener)
+
+    def remove_revision_listener(self, listener: Callable[[Revision], None]) -> None:
+        with self._lock:
+            if listener in self._writer.listeners:
+                self._writer.listeners.remove(listener)
 
     def unsubscribe(self, subscription: str) -> bool:
         with self._lock:

@@ -11,7 +11,7 @@ own graphs; the meta graph lists the models and the last revision number.
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Final
 
 from pyoxigraph import Literal, NamedNode
@@ -71,6 +71,8 @@ class RevisionWriter:
         self._settings = settings
         self.revision = 0
         self._last_time = 0.0
+        #: called after every committed revision, after the event bus
+        self.listeners: list[Callable[[Revision], None]] = []
 
     # -- start-up --------------------------------------------------------------------------------
 
@@ -125,6 +127,17 @@ class RevisionWriter:
         created: Sequence[Model] = (),
     ) -> Revision:
         now = max(now, self._last_time)
+        # statements added again while asserted, with another lifespan: the latest addition sets
+        # when they expire, so they are recorded (in the history, hence durably) as added again
+        renewed = {
+            model.name: frozenset(
+                t
+                for t in plan.add
+                if t in model.reasoner.asserted
+                and self._expiry.deadline_of(model.name, t) != expires_at
+            )
+            for model, plan in plans
+        }
         applied: list[tuple[Model, Delta, Delta]] = []
         new_models: list[Model] = list(created)
         try:
@@ -140,10 +153,12 @@ class RevisionWriter:
             changes = [ModelChange(m.name, a, i) for m, a, i in applied if a or i]
             if refuse_inconsistent:
                 self._refuse_inconsistencies(applied)
-            if not changes and not new_models:
+            if not changes and not new_models and not any(renewed.values()):
                 return Revision(self.revision, now, ())
             number = self.revision + 1
-            self._store.commit(self._transaction(applied, new_models, number, now, expires_at))
+            self._store.commit(
+                self._transaction(applied, renewed, new_models, number, now, expires_at)
+            )
         except BaseException:
             for model, asserted, inferred in reversed(applied):
                 if model not in new_models:
@@ -154,11 +169,16 @@ class RevisionWriter:
         for model in new_models:
             self._registry.register(model)
         for model, asserted, _ in applied:
-            if asserted:
-                model.timeline.record(number, now, asserted.added, asserted.removed, expires_at)
+            again = renewed.get(model.name, frozenset())
+            if asserted or again:
+                model.timeline.record(
+                    number, now, asserted.added | again, asserted.removed, expires_at
+                )
         self._schedule(plans, expires_at)
         revision = Revision(number, now, tuple(changes), tuple(m.name for m in new_models))
         self._bus.notify(revision, self._evaluate)
+        for listener in list(self.listeners):
+            listener(revision)
         return revision
 
     def create_models(self, names: Sequence[str], now: float) -> Revision:
@@ -186,14 +206,21 @@ class RevisionWriter:
         self._bus.model_deleted(model.name)
 
     def expire(self, now: float) -> Revision | None:
-        due = self._expiry.due(now)
+        due = self._expiry.pop_due(now)
         plans = []
-        for name, triples in due.items():
+        for name, deadlines in due.items():
             if name in self._registry:
-                plans.append((self._registry.get(name), Plan(remove=set(triples))))
+                plans.append((self._registry.get(name), Plan(remove=set(deadlines))))
         if not plans:
             return None
-        return self.commit(plans, now, None, False)
+        try:
+            return self.commit(plans, now, None, False)
+        except BaseException:
+            # nothing was retracted: the statements stay due, for the next operation to retry
+            for name, deadlines in due.items():
+                for triple, deadline in deadlines.items():
+                    self._expiry.schedule(name, [triple], deadline)
+            raise
 
     def query_snapshot(
         self,
@@ -260,6 +287,7 @@ class RevisionWriter:
     def _transaction(
         self,
         applied: list[tuple[Model, Delta, Delta]],
+        renewed: dict[str, frozenset[Triple]],
         new_models: list[Model],
         number: int,
         now: float,
@@ -271,10 +299,12 @@ class RevisionWriter:
             tx.add_triples(asserted_graph(model.name), asserted.added)
             tx.remove_triples(inferred_graph(model.name), inferred.removed)
             tx.add_triples(inferred_graph(model.name), inferred.added)
-            if asserted:
+            again = renewed.get(model.name, frozenset())
+            if asserted or again:
+                added = asserted.added | again
                 tx.add_triples(
                     history_graph(model.name),
-                    encode_revision(number, now, asserted.added, asserted.removed, expires_at),
+                    encode_revision(number, now, added, asserted.removed, expires_at),
                 )
         for model in new_models:
             tx.add_triples(

@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import platformdirs
+
 from oro_server.types import Memory
 
 
@@ -37,3 +39,8 @@ class CoreSettings:
     history_retention_s: float | None = None
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
+
+
+def default_data_dir() -> Path:
+    """Where the embedded default keeps its data: the user's data directory."""
+    return Path(platformdirs.user_data_dir("oro-shoes")) / "kb"

@@ -1,0 +1,62 @@
+"""The app factory: ``create_app(settings)`` builds the FastAPI application.
+
+The knowledge base, the query runner and the expiry timer live in the app's lifespan (no
+import-time singletons). Tests pass a ready :class:`KnowledgeBase` to share it with the test.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+from collections.abc import AsyncIterator
+
+from fastapi import FastAPI
+
+from api import errors
+from api.auth import require_token
+from api.expiry import ExpiryTimer
+from api.limits import BodyLimit
+from api.routes import ROUTERS
+from api.runner import QueryRunner
+from api.settings import ServerSettings
+from api.websockets import EventHub
+from api.websockets import router as events_router
+from oro_server.kb import KnowledgeBase
+
+
+def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None = None) -> FastAPI:
+    settings = settings or ServerSettings()
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        owned = kb is None
+        base = kb if kb is not None else KnowledgeBase(settings.core())
+        runner = QueryRunner(settings.query_workers, settings.query_timeout_s)
+        hub = EventHub(base, asyncio.get_running_loop(), settings)
+        app.state.kb = base
+        app.state.runner = runner
+        app.state.hub = hub
+        app.state.settings = settings
+        expiry = ExpiryTimer(base, asyncio.get_running_loop())
+        try:
+            yield
+        finally:
+            expiry.close()
+            hub.close()
+            runner.close()
+            if owned:
+                base.close()
+
+    app = FastAPI(
+        title="oro-shoes knowledge server",
+        summary="One RDF model per agent, OWL-RL inference, beliefs, events.",
+        version="0.1.0",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    errors.install(app)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    for router in ROUTERS:
+        app.include_router(router, dependencies=[require_token])
+    app.include_router(events_router)
+    return app

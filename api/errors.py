@@ -1,0 +1,98 @@
+"""The one place that maps errors to HTTP: every error is ``{"error", "message", "detail"}``.
+
+OroError subclass        status
+BadRequest (parse, ...)  400
+NotFound                 404
+Conflict (inconsistent)  409
+request schema           422
+body too large           413
+query past its limit     503
+missing/invalid token    401
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from oro_server.exceptions import (
+    BadRequest,
+    Conflict,
+    NotFound,
+    OntologyError,
+    OroError,
+    StorageError,
+)
+
+_log = logging.getLogger(__name__)
+
+
+class ApiError(Exception):
+    """An error of the wire itself (not of the core): too large, unauthorised, timed out."""
+
+    def __init__(self, status: int, kind: str, message: str, **detail: Any) -> None:
+        super().__init__(message)
+        self.status = status
+        self.kind = kind
+        self.message = message
+        self.detail = detail
+
+
+def status_of(error: OroError) -> int:
+    if isinstance(error, BadRequest):
+        return 400
+    if isinstance(error, NotFound):
+        return 404
+    if isinstance(error, Conflict):
+        return 409
+    if isinstance(error, OntologyError):
+        return 400
+    if isinstance(error, StorageError):
+        return 503
+    return 400
+
+
+def body(kind: str, message: str, detail: Any) -> dict[str, Any]:
+    return {"error": kind, "message": message, "detail": detail}
+
+
+def install(app: FastAPI) -> None:
+    @app.exception_handler(OroError)
+    async def oro_error(request: Request, error: OroError) -> JSONResponse:
+        status = status_of(error)
+        if status >= 500:
+            _log.error("%s %s: %s", request.method, request.url.path, error.message)
+        return JSONResponse(body(error.kind, error.message, dict(error.detail)), status)
+
+    @app.exception_handler(ApiError)
+    async def api_error(request: Request, error: ApiError) -> JSONResponse:
+        headers = {"WWW-Authenticate": "Bearer"} if error.status == 401 else None
+        return JSONResponse(
+            body(error.kind, error.message, error.detail), error.status, headers=headers
+        )
+
+    @app.exception_handler(RequestValidationError)
+    async def schema_error(request: Request, error: RequestValidationError) -> JSONResponse:
+        problems = [
+            {
+                "field": ".".join(str(p) for p in e.get("loc", ())),
+                "problem": e.get("msg", ""),
+            }
+            for e in error.errors()
+        ]
+        message = "; ".join(f"{p['field']}: {p['problem']}" for p in problems)
+        return JSONResponse(body("schema", f"invalid request: {message}", problems), 422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, error: StarletteHTTPException) -> JSONResponse:
+        kind = {404: "not_found", 405: "method_not_allowed"}.get(error.status_code, "http")
+        return JSONResponse(
+            body(kind, str(error.detail), {"path": request.url.path}),
+            error.status_code,
+            headers=getattr(error, "headers", None),
+        )

@@ -1,0 +1,48 @@
+"""Retracting expired statements on time: a wake-up at the next deadline, never a polling loop.
+
+After every revision (whichever thread made it) the timer is re-armed for the earliest deadline;
+when it fires, the knowledge base retracts what is due, which is itself a revision that re-arms it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+
+from oro_server.kb import KnowledgeBase
+from oro_server.types import Revision
+
+
+class ExpiryTimer:
+    def __init__(self, kb: KnowledgeBase, loop: asyncio.AbstractEventLoop) -> None:
+        self._kb = kb
+        self._loop = loop
+        self._handle: asyncio.TimerHandle | None = None
+        self._closed = False
+        kb.add_revision_listener(self._on_revision)
+        self._arm()
+
+    def _on_revision(self, revision: Revision) -> None:
+        if not self._closed:
+            self._loop.call_soon_threadsafe(self._arm)
+
+    def _arm(self) -> None:
+        if self._handle is not None:
+            self._handle.cancel()
+            self._handle = None
+        deadline = self._kb.next_expiry()
+        if deadline is None or self._closed:
+            return
+        delay = max(0.0, deadline - time.time())
+        self._handle = self._loop.call_later(delay, self._fire)
+
+    def _fire(self) -> None:
+        self._handle = None
+        self._kb.expire()
+        self._arm()
+
+    def close(self) -> None:
+        self._closed = True
+        self._kb.remove_revision_listener(self._on_revision)
+        if self._handle is not None:
+            self._handle.cancel()

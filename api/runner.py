@@ -1,0 +1,47 @@
+"""Running core calls off the event loop, with a time limit.
+
+Short core operations (a revision, a find over a model) run on the loop: they take well under a
+millisecond and a thread hop would cost more. Anything that may run long (user SPARQL, history
+snapshots) goes through :class:`QueryRunner`: a bounded pool of worker threads (pyoxigraph
+releases the GIL while it evaluates, so other clients keep being served) and a deadline after which
+the client gets 503. A query past its deadline cannot be interrupted inside oxigraph: its thread
+finishes it and the result is dropped; the bounded pool keeps such queries from piling up.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import TypeVar
+
+from api.errors import ApiError
+
+T = TypeVar("T")
+
+
+class QueryRunner:
+    def __init__(self, workers: int, timeout_s: float) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="oro-query")
+        self.timeout_s = timeout_s
+        self._slots = asyncio.Semaphore(workers)
+
+    async def run(self, call: Callable[[], T], what: str) -> T:
+        loop = asyncio.get_running_loop()
+        try:
+            async with asyncio.timeout(self.timeout_s):
+                await self._slots.acquire()
+                future = loop.run_in_executor(self._pool, call)
+                # the slot is freed when the thread is really done, not when we stop waiting
+                future.add_done_callback(lambda _: self._slots.release())
+                return await asyncio.shield(future)
+        except TimeoutError:
+            raise ApiError(
+                503,
+                "timeout",
+                f"{what} ran past the {self.timeout_s:g} s limit and was cut",
+                limit_s=self.timeout_s,
+            ) from None
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)

@@ -1,0 +1,46 @@
+"""The server's settings: command-line flags, or ``ORO_*`` environment variables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+from oro_server.settings import CoreSettings, default_data_dir
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+class ServerSettings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="ORO_", frozen=True)
+
+    host: str = "127.0.0.1"
+    port: int = Field(default=6970, ge=0, le=65535)
+    #: where the durable store lives; ``None`` with ``memory=False`` means the user data dir
+    data_dir: Path | None = None
+    #: keep everything in memory (nothing survives a restart)
+    memory: bool = False
+    #: ontology files loaded after the common-sense one
+    ontology: tuple[Path, ...] = ()
+    robot_id: str = "ROBOT"
+    #: when set, every endpoint and the websocket require ``Authorization: Bearer <token>``
+    token: str | None = None
+    #: a SPARQL query or find running longer than this is answered 503, in seconds
+    query_timeout_s: float = Field(default=5.0, gt=0)
+    #: at most this many user SPARQL queries run at once (each on a worker thread)
+    query_workers: int = Field(default=4, ge=1)
+    #: the largest request body accepted, in bytes
+    max_body_bytes: int = Field(4 * 1024 * 1024, gt=0)
+    #: the largest websocket message accepted, in bytes
+    max_ws_message_bytes: int = Field(256 * 1024, gt=0)
+
+    def core(self) -> CoreSettings:
+        data_dir = None if self.memory else (self.data_dir or default_data_dir())
+        return CoreSettings(
+            data_dir=data_dir, robot_id=self.robot_id, ontology_files=tuple(self.ontology)
+        )
+
+    @property
+    def exposed_without_token(self) -> bool:
+        return self.host not in LOOPBACK and not self.token

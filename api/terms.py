@@ -1,0 +1,28 @@
+"""Terms on the wire: short names for resources (``B_BOX``, ``rdf:type``), JSON values for
+literals (``true``, ``42``, ``"white"``)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+from oro_server.namespaces import python_value, short_name
+from oro_server.types import Term, Triple
+
+JSONValue = str | int | float | bool
+
+
+def value(term: Term) -> JSONValue:
+    return python_value(term)
+
+
+def statement(triple: Triple) -> str:
+    """A triple in ORO's short syntax, parseable back (literals in Turtle form)."""
+    return " ".join(short_name(t) for t in triple)
+
+
+def statements(triples: Iterable[Triple]) -> list[str]:
+    return sorted(statement(t) for t in triples)
+
+
+def binding(row: Mapping[str, Term]) -> dict[str, JSONValue]:
+    return {name: value(term) for name, term in row.items()}
