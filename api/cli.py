@@ -1,0 +1,76 @@
+"""``oro serve``: the knowledge server on uvicorn (uvloop, httptools).
+
+Flags override ``ORO_*`` environment variables, which override the defaults of
+:class:`api.settings.ServerSettings`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+import uvicorn
+
+from api.app import create_app
+from api.settings import ServerSettings
+
+
+def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = sub.add_parser("serve", help="serve every agent's model over HTTP and websocket")
+    parser.add_argument("--host", help="address to bind (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, help="port to bind (default 6970)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--data-dir", type=Path, help="where the durable store lives")
+    where.add_argument("--memory", action="store_true", default=None, help="keep nothing on disk")
+    parser.add_argument(
+        "--ontology", type=Path, action="append", help="a further ontology file (repeatable)"
+    )
+    parser.add_argument("--robot-id", help="the robot's id, an alias of `myself` (default ROBOT)")
+    parser.add_argument("--token", help="require 'Authorization: Bearer TOKEN' everywhere")
+    parser.add_argument("--query-timeout", type=float, dest="query_timeout_s", help="seconds")
+    parser.set_defaults(handler=serve)
+
+
+def settings_from(args: argparse.Namespace) -> ServerSettings:
+    """Flags given on the command line, over the environment, over the defaults."""
+    given: dict[str, Any] = {
+        name: getattr(args, name)
+        for name in (
+            "host",
+            "port",
+            "data_dir",
+            "memory",
+            "robot_id",
+            "token",
+            "query_timeout_s",
+        )
+        if getattr(args, name, None) is not None
+    }
+    if args.ontology:
+        given["ontology"] = tuple(args.ontology)
+    return ServerSettings(**given)
+
+
+def serve(args: argparse.Namespace) -> int:
+    settings = settings_from(args)
+    if settings.exposed_without_token:
+        print(
+            f"warning: serving on {settings.host} without a token: anyone who can reach this"
+            " address can read and change every model (use --token)",
+            file=sys.stderr,
+        )
+    where = "memory" if settings.memory else str(settings.core().data_dir)
+    print(f"oro: serving on http://{settings.host}:{settings.port} (data: {where})", flush=True)
+    uvicorn.run(
+        create_app(settings),
+        host=settings.host,
+        port=settings.port,
+        loop="uvloop",
+        http="httptools",
+        ws="websockets-sansio",
+        ws_max_size=settings.max_ws_message_bytes,
+        log_level="warning",
+    )
+    return 0
