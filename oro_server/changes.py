@@ -40,8 +40,14 @@ def plan_change(
         plan.remove.update(matching_asserted(facts, asserted, pattern))
     for s, p, o in update:
         if p in tbox.functional:
+            # the old value may be asserted on an alias of the subject (ROBOT for myself)
+            subjects = {s, *facts.objects(s, V.sameAs)}
             plan.remove.update(
-                (s, p, old) for old in facts.objects(s, p) if old != o and (s, p, old) in asserted
+                (alias, p, old)
+                for old in facts.objects(s, p)
+                if old != o
+                for alias in subjects
+                if (alias, p, old) in asserted
             )
         plan.add.add((s, p, o))
     plan.add.update(add)
@@ -70,7 +76,8 @@ def _consistent(pattern: Pattern, t: Triple) -> bool:
 
 
 def new_agents(added: Iterable[Triple], robot_id: str, existing: Set[str]) -> list[str]:
-    """Models to create: each new instance of ``Agent`` that is not the robot itself."""
+    """Models to create: each new instance of ``Agent`` that is not the robot itself, sorted
+    (``added`` is usually a set: the models of one revision are made in a stable order)."""
     names = []
     for s, p, o in added:
         if p != V.type or o != V.Agent:
@@ -81,4 +88,4 @@ def new_agents(added: Iterable[Triple], robot_id: str, existing: Set[str]) -> li
         if s == V.myself:
             continue
         names.append(name)
-    return names
+    return sorted(names)

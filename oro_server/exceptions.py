@@ -10,7 +10,7 @@ broadly.
     │   │   │                      the column
     │   │   └── UnknownPrefix      a prefixed name whose prefix is not declared
     │   ├── InvalidStatement       parses, but cannot be stored (a variable in an added statement,
-    │   │                          a literal as a subject, a non-functional property in an update)
+    │   │                          a literal as a subject, a statement over the length limit)
     │   ├── FilterError            a FILTER constraint of a find is malformed
     │   └── InvalidArgument        another argument is out of range (a negative lifespan, an
     │                              unknown trigger, an empty pattern list, a bad model name)

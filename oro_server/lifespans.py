@@ -77,17 +77,22 @@ class ExpiryQueue:
 
     def due(self, now: float) -> dict[str, set[Triple]]:
         """Pop every statement whose deadline is ``<= now``, grouped by model."""
-        result: dict[str, set[Triple]] = {}
+        return {model: set(deadlines) for model, deadlines in self.pop_due(now).items()}
+
+    def pop_due(self, now: float) -> dict[str, dict[Triple, float]]:
+        """Like :meth:`due`, with each statement's deadline (to re-schedule it if the revision
+        that retracts it fails)."""
+        result: dict[str, dict[Triple, float]] = {}
         heap = self._heap
         while heap and heap[0][0] <= now:
-            _, sequence, model, triple = heapq.heappop(heap)
+            deadline, sequence, model, triple = heapq.heappop(heap)
             if self._is_live(sequence, model, triple):
                 live = self._live[model]
                 del live[triple]
                 if not live:
                     del self._live[model]
                 self._count -= 1
-                result.setdefault(model, set()).add(triple)
+                result.setdefault(model, {})[triple] = deadline
         return result
 
     def next_deadline(self) -> float | None:

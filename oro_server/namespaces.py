@@ -94,6 +94,20 @@ def short_name(term: Term, prefixes: Mapping[str, str] = DEFAULT_PREFIXES) -> st
         return f"<{iri}>"
     if isinstance(term, BlankNode):
         return f"_:{term.value}"
+    return _short_literal(term, prefixes)
+
+
+def _short_literal(term: Literal, prefixes: Mapping[str, str]) -> str:
+    """Turtle's short forms where they read back the same: ``true``, ``42``, ``1.5``."""
+    datatype = term.datatype.value
+    if term.language is None:
+        if datatype in (XSD + "boolean", XSD + "integer"):
+            return term.value
+        if datatype == XSD + "decimal" and "." in term.value:
+            return term.value
+        if datatype != XSD + "string":
+            quoted = str(Literal(term.value))
+            return f"{quoted}^^{short_name(term.datatype, prefixes)}"
     return str(term)
 
 

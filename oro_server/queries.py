@@ -110,7 +110,13 @@ def _check_filter(text: str, index: int) -> None:
 
 
 def run_find(store: Store, model: str, query: Query) -> list[dict[str, Term]]:
-    """Every solution, each with the selected variables that are bound."""
+    """Every solution, each with the selected variables that are bound.
+
+    With no variable to select (the patterns have only ``*``, or ``vars`` is empty), the one
+    empty solution when the patterns match, else none: the ``*`` are never returned.
+    """
+    if not query.variables:
+        return [{}] if run_ask(store, model, query) else []
     try:
         result = store.select(query.sparql, model_graphs(model), DEFAULT_PREFIXES)
     except InvalidArgument as error:

@@ -19,7 +19,7 @@ from pyoxigraph import Literal, NamedNode
 from oro_server.changes import Plan, new_agents
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, OroError
-from oro_server.history import decode_timeline, encode_revision
+from oro_server.history import Timeline, decode_timeline, encode_revision
 from oro_server.lifespans import ExpiryQueue
 from oro_server.models import MYSELF, Model, ModelRegistry, check_model_name, seed_facts
 from oro_server.namespaces import XSD, short_name
@@ -89,10 +89,13 @@ class RevisionWriter:
         for _, p, o in self._store.triples(META_GRAPH):
             if p == _REVISION and isinstance(o, Literal):
                 self.revision = int(o.value)
-        names = sorted(
-            (o.value for _, p, o in self._store.triples(META_GRAPH) if p == _MODEL_NAME),
-            key=lambda n: (n != MYSELF, n),
-        )
+        timelines = {
+            o.value: decode_timeline(self._store.triples(history_graph(o.value)))
+            for _, p, o in self._store.triples(META_GRAPH)
+            if p == _MODEL_NAME
+        }
+        # myself first, then the others in the order they were made (their first revision)
+        names = sorted(timelines, key=lambda n: (n != MYSELF, _first_revision(timelines[n]), n))
         for name in names:
             model = self._registry.make(name)
             asserted = set(self._store.triples(asserted_graph(name)))
@@ -104,7 +107,7 @@ class RevisionWriter:
             if stored_inferred != inferred:
                 tx.remove_triples(inferred_graph(name), stored_inferred - inferred)
                 tx.add_triples(inferred_graph(name), inferred - stored_inferred)
-            model.timeline = decode_timeline(self._store.triples(history_graph(name)))
+            model.timeline = timelines[name]
             last = model.timeline.entries()
             if last:
                 self._last_time = max(self._last_time, last[-1].time)
@@ -321,6 +324,11 @@ class RevisionWriter:
                 self._expiry.cancel(model.name, plan.add)
             else:
                 self._expiry.schedule(model.name, plan.add, expires_at)
+
+
+def _first_revision(timeline: Timeline) -> int:
+    entries = timeline.entries()
+    return entries[0].revision if entries else 0
 
 
 def _count(n: int) -> Literal:

@@ -1,0 +1,133 @@
+"""The model registry: names, the robot's alias, ``all``, and which names can be models."""
+
+from __future__ import annotations
+
+import pytest
+
+from oro_server.exceptions import InvalidArgument, UnknownModel
+from oro_server.models import ALL, MYSELF, Model, ModelRegistry, check_model_name, seed_facts
+from oro_server.namespaces import V, oro
+from oro_server.reasoner import IncrementalReasoner
+from oro_server.tbox import CompiledTBox
+
+TBOX = CompiledTBox.compile([])
+
+
+def make(name: str) -> Model:
+    return Model(name, IncrementalReasoner(TBOX))
+
+
+@pytest.fixture
+def registry() -> ModelRegistry:
+    """A registry with the robot's model and PATRICK's, as after the scene's first step."""
+    models = ModelRegistry("ROBOT", make)
+    for name in (MYSELF, "PATRICK"):
+        models.register(models.make(name))
+    return models
+
+
+def test_the_robot_id_names_the_robots_own_model(registry: ModelRegistry) -> None:
+    assert registry.canonical("ROBOT") == MYSELF
+    assert registry.canonical("PATRICK") == "PATRICK"
+    assert registry.get("ROBOT") is registry.get(MYSELF)
+    assert "ROBOT" in registry
+    assert registry.names() == [MYSELF, "PATRICK"]
+
+
+def test_an_unknown_name_is_an_unknown_model(registry: ModelRegistry) -> None:
+    with pytest.raises(UnknownModel) as raised:
+        registry.get("BOB")
+    assert raised.value.model == "BOB"
+    assert "BOB" not in registry
+    assert 42 not in registry
+
+
+def test_names_are_case_sensitive(registry: ModelRegistry) -> None:
+    assert "patrick" not in registry
+    assert "Myself" not in registry
+
+
+def test_resolve_one_name_or_several(registry: ModelRegistry) -> None:
+    assert [m.name for m in registry.resolve("PATRICK")] == ["PATRICK"]
+    assert [m.name for m in registry.resolve(["PATRICK", MYSELF])] == ["PATRICK", MYSELF]
+    # a model named twice, once by the robot's alias, is resolved once
+    assert [m.name for m in registry.resolve([MYSELF, "ROBOT", "PATRICK", "PATRICK"])] == [
+        MYSELF,
+        "PATRICK",
+    ]
+
+
+def test_resolve_all_is_every_model(registry: ModelRegistry) -> None:
+    registry.register(registry.make("BOB"))
+    assert [m.name for m in registry.resolve(ALL)] == [MYSELF, "PATRICK", "BOB"]
+    assert [m.name for m in registry.resolve(["PATRICK", ALL])] == [MYSELF, "PATRICK", "BOB"]
+
+
+def test_resolve_refuses_unknown_models_and_no_models(registry: ModelRegistry) -> None:
+    with pytest.raises(UnknownModel):
+        registry.resolve([MYSELF, "BOB"])
+    with pytest.raises(InvalidArgument) as raised:
+        registry.resolve([])
+    assert raised.value.detail["field"] == "models"
+
+
+def test_make_does_not_register(registry: ModelRegistry) -> None:
+    bob = registry.make("BOB")
+
+    assert bob.name == "BOB"
+    assert "BOB" not in registry
+    registry.register(bob)
+    assert registry.get("BOB") is bob
+
+
+def test_make_with_the_robot_id_makes_myself() -> None:
+    registry = ModelRegistry("ROBOT", make)
+    assert registry.make("ROBOT").name == MYSELF
+
+
+@pytest.mark.parametrize(
+    "bad", ["", ALL, "a/b", "a\\b", "x#y", "what?", "<x>", 'say"', "two words"]
+)
+def test_make_refuses_invalid_names(registry: ModelRegistry, bad: str) -> None:
+    with pytest.raises(InvalidArgument):
+        registry.make(bad)
+
+
+def test_forget_a_model(registry: ModelRegistry) -> None:
+    patrick = registry.get("PATRICK")
+
+    assert registry.forget("PATRICK") is patrick
+    assert registry.names() == [MYSELF]
+    with pytest.raises(UnknownModel):
+        registry.forget("PATRICK")
+
+
+def test_iterating_is_safe_while_forgetting(registry: ModelRegistry) -> None:
+    for model in registry:
+        if model.name != MYSELF:
+            registry.forget(model.name)
+    assert registry.names() == [MYSELF]
+
+
+@pytest.mark.parametrize("good", ["PATRICK", "bob_2", "Ørjan", "a" * 200, "x.y-z", "ALL"])
+def test_check_model_name_accepts_plain_names(good: str) -> None:
+    assert check_model_name(good) == good
+
+
+@pytest.mark.parametrize(
+    "bad", ["", "a" * 201, ALL, "a/b", "tab\there", "new\nline", "x#y", "q?", 3, None]
+)
+def test_check_model_name_refuses(bad: object) -> None:
+    with pytest.raises(InvalidArgument) as raised:
+        check_model_name(bad)
+    assert raised.value.detail["field"] == "model"
+
+
+def test_seed_facts_say_who_myself_is() -> None:
+    assert seed_facts(MYSELF, "ROBOT") == [(V.myself, V.sameAs, oro("ROBOT"))]
+    assert seed_facts("PATRICK", "ROBOT") == [(V.myself, V.sameAs, oro("PATRICK"))]
+
+
+def test_a_models_agent() -> None:
+    assert make(MYSELF).agent == V.myself
+    assert make("PATRICK").agent == oro("PATRICK")
