@@ -9,12 +9,13 @@ import pytest
 import rdflib
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from pyoxigraph import BlankNode, Literal, NamedNode
+from pyoxigraph import Literal, NamedNode
 
 from oro_server.namespaces import V
+from oro_server.ontology import rdflib_to_term, term_to_rdflib
 from oro_server.reasoner import IncrementalReasoner, Reasoner, RecomputingReasoner
 from oro_server.tbox import CompiledTBox
-from oro_server.types import Term, Triple
+from oro_server.types import Triple
 from tests.oro_server.reasoning_fixtures import (
     AGENT,
     BOX,
@@ -188,23 +189,6 @@ def test_literals_never_become_subjects(reasoner: Reasoner) -> None:
 # -- the incremental reasoner against owlrl's closure --------------------------------------
 
 
-def _to_rdflib(term: Term) -> rdflib.term.Identifier:
-    if isinstance(term, NamedNode):
-        return rdflib.URIRef(term.value)
-    if isinstance(term, BlankNode):
-        return rdflib.BNode(term.value)
-    return rdflib.Literal(term.value, datatype=rdflib.URIRef(term.datatype.value))
-
-
-def _from_rdflib(node: rdflib.term.Node) -> Term:
-    if isinstance(node, rdflib.URIRef):
-        return NamedNode(str(node))
-    if isinstance(node, rdflib.BNode):
-        return BlankNode(str(node))
-    assert isinstance(node, rdflib.Literal)
-    return Literal(str(node), datatype=NamedNode(str(node.datatype)))
-
-
 _ABOX_PREDICATES = {*OBJECT_PROPERTIES, HAS_ID, KNOWN, V.type, V.sameAs}
 _INDIVIDUALS = set(INDIVIDUALS)
 
@@ -226,11 +210,11 @@ def _abox(triples: Iterable[Triple]) -> set[Triple]:
 def owlrl_closure(asserted: Iterable[Triple]) -> set[Triple]:
     graph = rdflib.Graph()
     for t in [*TBOX, *asserted]:
-        graph.add((_to_rdflib(t[0]), _to_rdflib(t[1]), _to_rdflib(t[2])))
+        graph.add((term_to_rdflib(t[0]), term_to_rdflib(t[1]), term_to_rdflib(t[2])))
     owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
     individuals = {rdflib.URIRef(i.value) for i in INDIVIDUALS}
     return _abox(
-        (_from_rdflib(s), _from_rdflib(p), _from_rdflib(o))
+        (rdflib_to_term(s), rdflib_to_term(p), rdflib_to_term(o))
         for s, p, o in graph
         if s in individuals  # owlrl also adds axioms and error reports we do not compare
     )
