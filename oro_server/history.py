@@ -166,6 +166,11 @@ class Timeline:
         return self._horizon
 
     @property
+    def first_time(self) -> float | None:
+        """The time of the oldest change kept."""
+        return self._times[0] if self._times else None
+
+    @property
     def last_revision(self) -> int | None:
         return self._last_revision
 

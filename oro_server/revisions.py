@@ -19,7 +19,7 @@ from pyoxigraph import Literal, NamedNode
 from oro_server.changes import Plan, new_agents
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, OroError
-from oro_server.history import Timeline, decode_timeline, encode_revision
+from oro_server.history import Timeline, decode_timeline, encode_revision, encode_timeline
 from oro_server.lifespans import ExpiryQueue
 from oro_server.models import MYSELF, Model, ModelRegistry, check_model_name, seed_facts
 from oro_server.namespaces import XSD, short_name
@@ -178,6 +178,7 @@ class RevisionWriter:
                     number, now, asserted.added | again, asserted.removed, expires_at
                 )
         self._schedule(plans, expires_at)
+        self._prune_history(now)
         revision = Revision(number, now, tuple(changes), tuple(m.name for m in new_models))
         self._bus.notify(revision, self._evaluate)
         for listener in list(self.listeners):
@@ -247,6 +248,30 @@ class RevisionWriter:
             snapshot.close()
 
     # -- internals -----------------------------------------------------------------------------
+
+    def _prune_history(self, now: float) -> None:
+        """Forget history older than the retention, once it is older by a margin (so the
+        history graph is rewritten now and then, not at every revision)."""
+        retention = self._settings.history_retention_s
+        if retention is None:
+            return
+        cut = now - retention
+        margin = max(self._settings.history_prune_margin_s, 0.1 * retention)
+        tx = Transaction()
+        pruned = []
+        for model in self._registry:
+            first = model.timeline.first_time
+            if first is None or first >= cut - margin:
+                continue
+            before = len(model.timeline)
+            model.timeline.prune(cut)
+            if len(model.timeline) != before:
+                tx.drop_graph(history_graph(model.name))
+                tx.add_triples(history_graph(model.name), encode_timeline(model.timeline))
+                pruned.append(model.name)
+        if tx:
+            self._store.commit(tx)
+            _log.info("history older than %.0f s pruned in %s", retention, ", ".join(pruned))
 
     def _create_agent_models(
         self, applied: list[tuple[Model, Delta, Delta]], new_models: list[Model]

@@ -37,6 +37,10 @@ class CoreSettings:
     lookup_max_results: int = 10
     #: History older than this many seconds is forgotten (``None``: keep it all).
     history_retention_s: float | None = None
+    #: History is pruned once its oldest change is older than the retention by this much (or by
+    #: 10 % of the retention, whichever is more), in seconds: the history graph is rewritten
+    #: now and then, not at every revision.
+    history_prune_margin_s: float = 60.0
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
 

@@ -5,6 +5,8 @@ Time only moves when a test moves the clock, so every revision's time is known e
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from oro_server.clock import FakeClock
@@ -12,6 +14,7 @@ from oro_server.exceptions import InvalidArgument, UnknownModel
 from oro_server.history import Entry
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import V, oro
+from oro_server.settings import CoreSettings
 from oro_server.types import ChangeKind, Term, Triple
 
 W_BOX, TABLE, SHELF, CUP, KITCHEN = (
@@ -281,3 +284,28 @@ def test_revision_times_never_go_backwards_even_if_the_clock_does(
 
     times = [e.time for e in kb.history()]
     assert times == sorted(times)
+
+
+def test_history_older_than_the_retention_is_forgotten_but_the_past_state_stays_exact(
+    data_dir: Path,
+) -> None:
+    clock = FakeClock()
+    settings = CoreSettings(
+        data_dir=data_dir, history_retention_s=100.0, history_prune_margin_s=1.0
+    )
+    with KnowledgeBase(settings, clock=clock) as kb:
+        kb.add(["W_BOX isOn TABLE"])
+        for i in range(5):
+            clock.advance(10)
+            kb.add([f"OBJ{i} isOn TABLE"])
+            kb.remove([f"OBJ{i} isOn TABLE"])
+        clock.advance(200)
+        kb.add(["B_BOX isOn TABLE"])
+        entries = kb.history()
+        # the OBJ changes are gone; what still held at the cut (W_BOX) is kept as a baseline
+        assert not any("OBJ" in str(e.triple[0]) for e in entries)
+        assert any("W_BOX" in str(e.triple[0]) for e in entries)
+        recent = clock.now() - 50
+        assert kb.find_at(recent, ["?x isOn TABLE"]) == [{"x": oro("W_BOX")}]
+    with KnowledgeBase(settings, clock=clock) as again:
+        assert [e.triple for e in again.history()] == [e.triple for e in entries]
