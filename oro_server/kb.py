@@ -21,7 +21,7 @@ import threading
 from collections.abc import Callable, Sequence
 from typing import Final, TypeVar
 
-from oro_server import categorisation, lookup
+from oro_server import categorisation, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
 from oro_server.events import Callback, EventBus
@@ -33,7 +33,7 @@ from oro_server.lifespans import ExpiryQueue, lifespan_for
 from oro_server.models import ALL, MYSELF, Model, ModelRegistry
 from oro_server.ontology import load_ontology
 from oro_server.oxigraph_store import OxigraphStore
-from oro_server.queries import build_query, run_ask, run_find
+from oro_server.queries import build_query, run_find
 from oro_server.reasoner import IncrementalReasoner, Reasoner
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
@@ -174,12 +174,18 @@ class KnowledgeBase:
         filters: Sequence[str] = (),
         model: str = MYSELF,
     ) -> list[dict[str, Term]]:
-        """Every solution of the patterns (and filters) in one model."""
+        """Every solution of the patterns (and filters) in one model.
+
+        Without filters it is answered in memory from the model's closed facts; with filters,
+        by the store's SPARQL engine (outside the lock)."""
         parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
         query = build_query(parsed, vars, filters)
         with self._lock:
             self._expire_due()
-            name = self._registry.get(model).name
+            m = self._registry.get(model)
+            if not query.filters:
+                return matching.solutions(self._view(m), query.patterns, query.variables)
+            name = m.name
         return run_find(self._store, name, query)
 
     def check(self, statements: Sequence[str], *, model: str = MYSELF) -> bool:
@@ -188,11 +194,10 @@ class KnowledgeBase:
         with self._lock:
             self._expire_due()
             m = self._registry.get(model)
+            view = self._view(m)
             if _ground(parsed):
-                view = self._view(m)
                 return all(p in view for p in parsed)
-            name = m.name
-        return run_ask(self._store, name, build_query(parsed, [], ()))
+            return matching.holds(view, parsed)
 
     def about(self, term: str, *, model: str = MYSELF) -> list[Triple]:
         with self._lock:
@@ -355,7 +360,10 @@ class KnowledgeBase:
     # -- internals -----------------------------------------------------------------------------
 
     def _evaluate(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
-        return list(run_find(self._store, model, build_query(patterns, None, ())))
+        """Current solutions, for the event bus (called under the lock, right after a commit)."""
+        query = build_query(patterns, None, ())
+        view = self._view(self._registry.get(model))
+        return list(matching.solutions(view, query.patterns, query.variables))
 
     def _view(self, model: Model) -> UnionFacts:
         return UnionFacts(model.reasoner.facts, self._tbox_facts)
