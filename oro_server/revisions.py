@@ -108,6 +108,7 @@ class RevisionWriter:
                 tx.remove_triples(inferred_graph(name), stored_inferred - inferred)
                 tx.add_triples(inferred_graph(name), inferred - stored_inferred)
             model.timeline = timelines[name]
+            self.revision = max(self.revision, model.timeline.last_revision or 0)
             last = model.timeline.entries()
             if last:
                 self._last_time = max(self._last_time, last[-1].time)
@@ -204,6 +205,7 @@ class RevisionWriter:
             tx.drop_graph(graph)
         tx.drop_graph(history_graph(model.name))
         tx.remove_triples(META_GRAPH, [(_model_node(model.name), _MODEL_NAME, Literal(model.name))])
+        self._record_revision_number(tx)
         self._store.commit(tx)
         self._registry.forget(model.name)
         self._expiry.drop_model(model.name)
@@ -270,6 +272,7 @@ class RevisionWriter:
                 tx.add_triples(history_graph(model.name), encode_timeline(model.timeline))
                 pruned.append(model.name)
         if tx:
+            self._record_revision_number(tx)
             self._store.commit(tx)
             _log.info("history older than %.0f s pruned in %s", retention, ", ".join(pruned))
 
@@ -338,9 +341,18 @@ class RevisionWriter:
             tx.add_triples(
                 META_GRAPH, [(_model_node(model.name), _MODEL_NAME, Literal(model.name))]
             )
-        tx.remove_triples(META_GRAPH, [(_KB, _REVISION, _count(self.revision))])
-        tx.add_triples(META_GRAPH, [(_KB, _REVISION, _count(number))])
         return tx
+
+    def _record_revision_number(self, tx: Transaction) -> None:
+        """Keep the last revision number in the meta graph.
+
+        Revision numbers are otherwise recovered from the timelines at start-up (every revision
+        records an asserted change somewhere); only when history goes (a model deleted, old
+        changes pruned) must the number be written down, so that it never goes backwards.
+        """
+        stored = [t for t in self._store.triples(META_GRAPH) if t[1] == _REVISION]
+        tx.remove_triples(META_GRAPH, stored)
+        tx.add_triples(META_GRAPH, [(_KB, _REVISION, _count(self.revision))])
 
     def _schedule(self, plans: Sequence[tuple[Model, Plan]], expires_at: float | None) -> None:
         for model, plan in plans:

@@ -539,3 +539,16 @@ def test_a_revision_is_one_store_commit(flaky_kb: KnowledgeBase, flaky: FlakySto
     kb.revise(remove=["W_BOX isOn TABLE"], add=["W_BOX isOn SHELF"], models="all")
 
     assert flaky.commits == commits + 2
+
+
+def test_revision_numbers_never_go_back_when_the_latest_changes_left_with_a_deleted_model(
+    data_dir: Path, clock: FakeClock
+) -> None:
+    settings = CoreSettings(data_dir=data_dir)
+    with KnowledgeBase(settings, clock=clock) as kb:
+        kb.add(["PATRICK rdf:type Human"])
+        for i in range(5):
+            last = kb.add([f"OBJ{i} isOn TABLE"], models="PATRICK").number
+        kb.delete_model("PATRICK")
+    with KnowledgeBase(settings, clock=clock) as again:
+        assert again.add(["W_BOX isOn TABLE"]).number > last
