@@ -11,6 +11,8 @@ import contextlib
 from collections.abc import AsyncIterator
 
 from fastapi import FastAPI
+from fastapi.openapi.docs import get_swagger_ui_html
+from fastapi.responses import HTMLResponse, JSONResponse
 
 from api import errors
 from api.auth import require_token
@@ -47,16 +49,33 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
             if owned:
                 base.close()
 
+    protected = bool(settings.token)
     app = FastAPI(
         title="oro-shoes knowledge server",
         summary="One RDF model per agent, OWL-RL inference, beliefs, events.",
         version="0.1.0",
         lifespan=lifespan,
+        # with a token, the API description is an endpoint like the others (below)
+        openapi_url=None if protected else "/openapi.json",
+        docs_url=None if protected else "/docs",
+        redoc_url=None,
     )
     app.state.settings = settings
+    if protected:
+        _protected_docs(app)
     errors.install(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     for router in ROUTERS:
         app.include_router(router, dependencies=[require_token])
     app.include_router(events_router)
     return app
+
+
+def _protected_docs(app: FastAPI) -> None:
+    @app.get("/openapi.json", include_in_schema=False, dependencies=[require_token])
+    async def openapi() -> JSONResponse:
+        return JSONResponse(app.openapi())
+
+    @app.get("/docs", include_in_schema=False, dependencies=[require_token])
+    async def docs() -> HTMLResponse:
+        return get_swagger_ui_html(openapi_url="/openapi.json", title=app.title)

@@ -29,29 +29,39 @@ class BodyLimit:
                 if declared > self.max_bytes:
                     await self._refuse(send, declared)
                     return
+        # Read the body before the app does (it is at most max_bytes, so buffering it costs no
+        # more than the app reading it), then replay it. Raising from inside the app's receive
+        # would not do: FastAPI turns any error while it reads a body into a 400.
+        chunks: list[bytes] = []
         received = 0
-        started = False
-
-        async def limited_receive() -> Message:
-            nonlocal received
+        pending: Message | None = None
+        while True:
             message = await receive()
-            if message["type"] == "http.request":
-                received += len(message.get("body", b""))
-                if received > self.max_bytes:
-                    raise _TooLarge(received)
-            return message
+            if message["type"] != "http.request":
+                pending = message  # the client went away: let the app see it
+                break
+            chunk = message.get("body", b"")
+            received += len(chunk)
+            if received > self.max_bytes:
+                await self._refuse(send, received)
+                return
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                break
+        replayed = False
 
-        async def tracking_send(message: Message) -> None:
-            nonlocal started
-            if message["type"] == "http.response.start":
-                started = True
-            await send(message)
+        async def replay() -> Message:
+            nonlocal replayed, pending
+            if not replayed:
+                replayed = True
+                if pending is None:
+                    return {"type": "http.request", "body": b"".join(chunks), "more_body": False}
+            if pending is not None:
+                message, pending = pending, None
+                return message
+            return await receive()
 
-        try:
-            await self.app(scope, limited_receive, tracking_send)
-        except _TooLarge as error:
-            if not started:
-                await self._refuse(send, error.size)
+        await self.app(scope, replay, send)
 
     async def _refuse(self, send: Send, size: int) -> None:
         payload = json.dumps(
@@ -72,9 +82,3 @@ class BodyLimit:
             }
         )
         await send({"type": "http.response.body", "body": payload})
-
-
-class _TooLarge(Exception):
-    def __init__(self, size: int) -> None:
-        super().__init__(size)
-        self.size = size

@@ -106,6 +106,12 @@ class KnowledgeBase:
             self._expire_due()
             self._writer.delete_model(name)
 
+    @property
+    def revision(self) -> int:
+        """The number of the last committed revision."""
+        with self._lock:
+            return self._writer.revision
+
     def has_model(self, name: str) -> bool:
         with self._lock:
             return name in self._registry

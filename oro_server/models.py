@@ -18,8 +18,8 @@ from oro_server.types import NamedNode, Triple
 
 MYSELF = "myself"
 ALL = "all"
-#: Characters a model name may not hold (they would be ambiguous in paths and lists).
-_FORBIDDEN = set("/\\?#<>\"' \t\r\n")
+#: Characters a model name may not hold (ambiguous in paths, IRIs and comma-separated lists).
+_FORBIDDEN = set("/\\?#<>\"', \t\r\n")
 _MAX_NAME = 200
 
 

@@ -7,6 +7,7 @@ namespace), ``rdf:type`` for a known prefix, the full ``<iri>`` otherwise.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Final
 
@@ -124,9 +125,11 @@ def python_value(term: Term) -> str | int | float | bool:
                 return term.value
         if datatype in (XSD + "double", XSD + "float", XSD + "decimal"):
             try:
-                return float(term.value)
+                number = float(term.value)
             except ValueError:
                 return term.value
+            # NaN and the infinities have no JSON number: keep their lexical form
+            return number if math.isfinite(number) else term.value
         return term.value
     return short_name(term)
 

@@ -4,4 +4,12 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-ROUTERS: list[APIRouter] = []
+from api.routes import history, knowledge, models, queries, statements
+
+ROUTERS: list[APIRouter] = [
+    models.router,
+    statements.router,
+    queries.router,
+    knowledge.router,
+    history.router,
+]

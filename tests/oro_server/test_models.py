@@ -131,3 +131,8 @@ def test_seed_facts_say_who_myself_is() -> None:
 def test_a_models_agent() -> None:
     assert make(MYSELF).agent == V.myself
     assert make("PATRICK").agent == oro("PATRICK")
+
+
+def test_a_comma_is_refused_in_a_model_name_since_it_separates_models_in_paths() -> None:
+    with pytest.raises(InvalidArgument):
+        check_model_name("PATRICK,BOB")

@@ -1,0 +1,40 @@
+"""Health and the models themselves: list, create, delete."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Request, Response, status
+
+from api.deps import KB
+from api.schemas import Health, ModelCreated, ModelDeleted, ModelList
+
+router = APIRouter(tags=["models"])
+
+
+@router.get("/health", summary="Whether the server answers, with its size and last revision")
+async def health(kb: KB, request: Request) -> Health:
+    # an empty change is no revision: it answers the number of the last one
+    return Health(models=len(kb.models()), revision=kb.revision, version=request.app.version)
+
+
+@router.get("/models", summary="Every model: `myself` first, then the agents'")
+async def list_models(kb: KB) -> ModelList:
+    return ModelList(models=kb.models())
+
+
+@router.put(
+    "/models/{model}",
+    status_code=status.HTTP_201_CREATED,
+    summary="Create an empty model (201); 200 with `created: false` if it exists",
+    responses={200: {"model": ModelCreated, "description": "The model already existed"}},
+)
+async def create_model(model: str, kb: KB, response: Response) -> ModelCreated:
+    created = bool(kb.create_model(model).created_models)
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    return ModelCreated(model=model, created=created)
+
+
+@router.delete("/models/{model}", summary="Forget an agent's model (not the robot's own)")
+async def delete_model(model: str, kb: KB) -> ModelDeleted:
+    kb.delete_model(model)
+    return ModelDeleted(model=model, deleted=True)

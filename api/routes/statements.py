@@ -1,0 +1,81 @@
+"""Changing a model (add, remove, update: one atomic revision), and reading its facts."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from api import terms
+from api.deps import KB
+from api.schemas import (
+    Consistency,
+    Facts,
+    InconsistencyOut,
+    ModelChanges,
+    RevisionResult,
+    StatementsRequest,
+)
+from oro_server.types import Revision
+
+router = APIRouter(tags=["statements"])
+
+
+def targets(model: str) -> str | list[str]:
+    """A write's ``{model}``: one id, ``all``, or several ids joined by commas."""
+    names = model.split(",")
+    return names[0] if len(names) == 1 else names
+
+
+def revision_result(revision: Revision) -> RevisionResult:
+    return RevisionResult(
+        revision=revision.number,
+        created_models=list(revision.created_models),
+        changes={
+            change.model: ModelChanges(
+                added=terms.statements(change.asserted.added),
+                removed=terms.statements(change.asserted.removed),
+                inferred_added=terms.statements(change.inferred.added),
+                inferred_removed=terms.statements(change.inferred.removed),
+            )
+            for change in revision.changes
+        },
+    )
+
+
+@router.post(
+    "/models/{model}/statements",
+    summary="Remove, add and update statements in one atomic revision",
+    description="`{model}`: a model id, `all`, or ids joined by commas (`myself,PATRICK`). "
+    "A statement that does not parse changes nothing (400 naming it); with "
+    "`refuse_inconsistent`, a change making a model inconsistent changes nothing (409).",
+)
+async def revise(model: str, request: StatementsRequest, kb: KB) -> RevisionResult:
+    revision = kb.revise(
+        add=request.add,
+        remove=request.remove,
+        update=request.update,
+        models=targets(model),
+        lifespan_s=request.lifespan,
+        memory=request.memory,
+        refuse_inconsistent=request.refuse_inconsistent,
+    )
+    return revision_result(revision)
+
+
+@router.get("/models/{model}/consistency", summary="The OWL RL inconsistencies of a model, if any")
+async def consistency(model: str, kb: KB) -> Consistency:
+    problems = kb.inconsistencies(model=model)
+    return Consistency(
+        consistent=not problems,
+        inconsistencies=[
+            InconsistencyOut(rule=p.rule, message=p.message, statements=terms.statements(p.triples))
+            for p in problems
+        ],
+    )
+
+
+@router.get(
+    "/models/{model}/facts",
+    summary="A model's facts: asserted, and inferred ones unless `inferred=false`",
+)
+async def facts(model: str, kb: KB, inferred: bool = True) -> Facts:
+    return Facts(statements=terms.statements(kb.facts(model=model, inferred=inferred)))
