@@ -1,0 +1,685 @@
+"""The knowledge clients: :class:`KnowledgeClient` (sync) and :class:`AsyncKnowledgeClient`.
+
+Both speak the HTTP API of ``docs/http-api.md``: each method builds its request and parses its
+answer with the pure functions of :mod:`clients._protocol`, so the twins only send. Every
+non-2xx answer raises the matching :mod:`clients.errors` exception (with the server's ``kind``,
+``message``, ``detail`` and ``status``); a server that cannot be reached raises
+:class:`~clients.errors.TransportError`, one that does not answer in time
+:class:`~clients.errors.Timeout`.
+
+A client is bound to a *model* (``myself`` by default: the robot's own); :meth:`model` gives a
+view of the same client (same connection, same events socket) bound to another one, e.g. an
+agent's (``kb.model("PATRICK")``), several at once for writes (``kb.model("myself", "PATRICK")``)
+or every model (``kb.model("all")``). Closing any view closes the connection they share.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Iterable, Sequence
+from typing import Self, TypeVar
+
+import httpx
+
+from clients import _protocol as P
+from clients._protocol import ALL, DEFAULT_URL, MYSELF, Call, Models, Statements
+from clients.errors import TransportError
+from clients.subscriptions import (
+    AsyncCloseCallback,
+    AsyncEventCallback,
+    AsyncEventStream,
+    AsyncSubscription,
+    CloseCallback,
+    EventCallback,
+    EventStream,
+    Subscription,
+)
+from clients.types import (
+    JSON,
+    Binding,
+    Consistency,
+    Difference,
+    Discrimination,
+    Health,
+    HistoryEntry,
+    LookupResult,
+    Memory,
+    Revision,
+    Similarity,
+    Trigger,
+    Value,
+)
+
+T = TypeVar("T")
+
+__all__ = ["ALL", "DEFAULT_URL", "MYSELF", "AsyncKnowledgeClient", "KnowledgeClient"]
+
+
+class _Endpoint:
+    """Where the server is and how to authenticate: what every view of a client shares."""
+
+    def __init__(
+        self, base_url: str | None, http_base: str, token: str | None, timeout: float | None
+    ) -> None:
+        # with a given base URL, requests use absolute URLs; without, the http client's own
+        self.prefix = base_url.rstrip("/") if base_url is not None else ""
+        self.base_url = base_url if base_url is not None else http_base or DEFAULT_URL
+        self.headers = P.auth_headers(token)
+        self.timeout = timeout
+        self.closed = False
+
+    def url(self, call: Call[T]) -> str:
+        return self.prefix + call.path
+
+    def headers_for(self, call: Call[T]) -> dict[str, str]:
+        return {**self.headers, **call.headers}
+
+    def events_url(self) -> str:
+        return P.events_url(self.base_url)
+
+    def check_open(self) -> None:
+        if self.closed:
+            raise TransportError("closed", f"this client of {self.base_url} is closed", {})
+
+
+class _SyncConnection(_Endpoint):
+    def __init__(
+        self,
+        base_url: str | None,
+        token: str | None,
+        timeout: float | None,
+        http: httpx.Client | None,
+    ) -> None:
+        self.owned = http is None
+        if http is None:
+            http = httpx.Client(timeout=timeout)
+            base_url = base_url or DEFAULT_URL
+        super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
+        self.http = http
+        self.stream: EventStream | None = None
+
+    def send(self, call: Call[T]) -> T:
+        self.check_open()
+        url = self.url(call)
+        try:
+            response = self.http.request(
+                call.method,
+                url,
+                params=call.params or None,
+                json=call.json,
+                content=call.content,
+                headers=self.headers_for(call),
+            )
+        except httpx.TransportError as error:
+            raise P.transport_error(error, url, self.timeout) from error
+        return P.finish(call, response)
+
+    def events(self) -> EventStream:
+        self.check_open()
+        if self.stream is None or self.stream.closed:
+            self.stream = EventStream(self.events_url(), self.headers, self.timeout)
+        return self.stream
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        if self.stream is not None:
+            self.stream.close()
+        if self.owned:
+            self.http.close()
+
+
+class _AsyncConnection(_Endpoint):
+    def __init__(
+        self,
+        base_url: str | None,
+        token: str | None,
+        timeout: float | None,
+        http: httpx.AsyncClient | None,
+    ) -> None:
+        self.owned = http is None
+        if http is None:
+            http = httpx.AsyncClient(timeout=timeout)
+            base_url = base_url or DEFAULT_URL
+        super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
+        self.http = http
+        self.stream: AsyncEventStream | None = None
+        self._opening = asyncio.Lock()
+
+    async def send(self, call: Call[T]) -> T:
+        self.check_open()
+        url = self.url(call)
+        try:
+            response = await self.http.request(
+                call.method,
+                url,
+                params=call.params or None,
+                json=call.json,
+                content=call.content,
+                headers=self.headers_for(call),
+            )
+        except httpx.TransportError as error:
+            raise P.transport_error(error, url, self.timeout) from error
+        return P.finish(call, response)
+
+    async def events(self) -> AsyncEventStream:
+        self.check_open()
+        async with self._opening:
+            if self.stream is None or self.stream.closed:
+                self.stream = await AsyncEventStream.open(
+                    self.events_url(), self.headers, self.timeout
+                )
+            return self.stream
+
+    async def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        if self.stream is not None:
+            await self.stream.close()
+        if self.owned:
+            await self.http.aclose()
+
+
+class KnowledgeClient:
+    """A sync client of the knowledge server, bound to one model (``myself`` by default).
+
+    ::
+
+        with KnowledgeClient("http://127.0.0.1:6970") as kb:
+            kb += ["W_BOX isOn TABLE", "W_BOX rdf:type Box"]   # add to this view's model
+            kb["?x isOn TABLE"]                # -> [{"x": "W_BOX"}]
+            "W_BOX isOn TABLE" in kb           # -> True
+            kb -= ["W_BOX isOn *"]             # remove (wildcards allowed)
+            patrick = kb.model("PATRICK")      # the same connection, PATRICK's model
+            patrick.add(["W_BOX isOn TABLE"], memory="shortterm")
+
+    The sugar (``kb[...]``, ``+=``, ``-=``, ``in``) exists on this sync client only:
+
+    * ``kb[patterns]`` is :meth:`find` with one pattern (a string) or several (a list): a list of
+      solutions, each a dict from variable name (without ``?``) to value. ORO's "one variable
+      gives a list of values" is not applied: the type is always ``list[dict[str, Value]]``
+      (``[row["x"] for row in kb["?x isOn TABLE"]]`` for the values).
+    * ``kb += statements`` is :meth:`add`, ``kb -= patterns`` is :meth:`remove`.
+    * ``statements in kb`` is :meth:`check`.
+
+    Statements and patterns may be given as one string or an iterable of strings.
+
+    ``base_url`` is the server's address. For tests in-process, pass ``http=`` an
+    ``httpx.Client`` already pointing at the app (a Starlette ``TestClient``): requests then go
+    to its ``base_url`` (unless ``base_url`` is given) and it is not closed with this client.
+    Subscriptions need a real socket: they are opened at ``base_url`` (or the http client's).
+    """
+
+    def __init__(
+        self,
+        base_url: str | None = None,
+        *,
+        token: str | None = None,
+        timeout: float | None = 5.0,
+        http: httpx.Client | None = None,
+        model: Models = MYSELF,
+    ) -> None:
+        self._conn = _SyncConnection(base_url, token, timeout, http)
+        self._model = P.model_id(model)
+
+    @classmethod
+    def _view(cls, conn: _SyncConnection, model: str) -> KnowledgeClient:
+        view = cls.__new__(cls)
+        view._conn = conn
+        view._model = model
+        return view
+
+    # -- views ---------------------------------------------------------------------------------
+
+    @property
+    def model_id(self) -> str:
+        """This view's model target (``myself``, ``PATRICK``, ``myself,PATRICK``, ``all``)."""
+        return self._model
+
+    @property
+    def base_url(self) -> str:
+        return self._conn.base_url
+
+    def model(self, *models: str) -> KnowledgeClient:
+        """A view of this client bound to other model(s): ``kb.model("PATRICK")``,
+        ``kb.model("myself", "PATRICK")`` (writes to both, atomically), ``kb.model("all")``."""
+        return self._view(self._conn, P.model_id(models))
+
+    # -- changes -------------------------------------------------------------------------------
+
+    def revise(
+        self,
+        add: Statements = (),
+        remove: Statements = (),
+        update: Statements = (),
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """Add, remove (patterns with ``*`` / variables) and update (replace the value of a
+        functional property) statements, as one atomic revision over this view's model(s).
+
+        ``lifespan`` (seconds) or ``memory`` (``"shortterm"``, ``"episodic"``) make the added
+        statements expire. With ``refuse_inconsistent``, a change that makes a model
+        inconsistent is refused (:class:`~clients.errors.Inconsistent`) and nothing changes.
+        """
+        return self._conn.send(
+            P.revise(
+                self._model,
+                add=add,
+                remove=remove,
+                update=update,
+                lifespan=lifespan,
+                memory=memory,
+                refuse_inconsistent=refuse_inconsistent,
+            )
+        )
+
+    def add(
+        self,
+        statements: Statements,
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """Add statements (see :meth:`revise`)."""
+        return self.revise(
+            add=statements,
+            lifespan=lifespan,
+            memory=memory,
+            refuse_inconsistent=refuse_inconsistent,
+        )
+
+    def remove(self, patterns: Statements) -> Revision:
+        """Remove statements; ``*`` and variables match anything (see :meth:`revise`)."""
+        return self.revise(remove=patterns)
+
+    def update(
+        self,
+        statements: Statements,
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+    ) -> Revision:
+        """Set the value of functional properties, replacing the old one (see :meth:`revise`)."""
+        return self.revise(update=statements, lifespan=lifespan, memory=memory)
+
+    def __iadd__(self, statements: Statements) -> Self:
+        self.add(statements)
+        return self
+
+    def __isub__(self, patterns: Statements) -> Self:
+        self.remove(patterns)
+        return self
+
+    # -- queries -------------------------------------------------------------------------------
+
+    def find(
+        self,
+        patterns: Statements,
+        vars: Sequence[str] | None = None,
+        filters: Statements | None = None,
+    ) -> list[Binding]:
+        """Every solution of the patterns (a conjunction), inferences included: one dict per
+        solution, variable name (without ``?``) to value. ``vars`` keeps only those variables;
+        ``filters`` are SPARQL FILTER constraints (``"?x != :W_BOX"``)."""
+        return self._conn.send(P.find(self._model, patterns, vars, filters))
+
+    def __getitem__(self, patterns: Statements) -> list[Binding]:
+        return self.find(patterns)
+
+    def check(self, statements: Statements) -> bool:
+        """Whether the statements hold (patterns allowed), inferences included."""
+        return self._conn.send(P.check(self._model, statements))
+
+    def __contains__(self, statements: object) -> bool:
+        if not isinstance(statements, str | Iterable):
+            return False
+        return self.check(statements)
+
+    def about(self, term: str) -> list[str]:
+        """Every statement that mentions the term."""
+        return self._conn.send(P.about(self._model, term))
+
+    def lookup(self, query: str) -> list[LookupResult]:
+        """The things whose id or label matches the query."""
+        return self._conn.send(P.lookup(self._model, query))
+
+    def label(self, term: str, lang: str = "en") -> str:
+        """The term's label in ``lang`` (else any label, else its name)."""
+        return self._conn.send(P.label(self._model, term, lang))
+
+    def classes_of(self, term: str, direct: bool = False) -> list[str]:
+        """The classes of an instance (only the most specific ones with ``direct``)."""
+        return self._conn.send(P.classes_of(self._model, term, direct))
+
+    def instances_of(self, cls: str, direct: bool = False) -> list[Value]:
+        """The instances of a class (only those not in a subclass with ``direct``)."""
+        return self._conn.send(P.instances_of(self._model, cls, direct))
+
+    def superclasses_of(self, cls: str, direct: bool = False) -> list[str]:
+        return self._conn.send(P.superclasses_of(self._model, cls, direct))
+
+    def subclasses_of(self, cls: str, direct: bool = False) -> list[str]:
+        return self._conn.send(P.subclasses_of(self._model, cls, direct))
+
+    def similarities(self, a: str, b: str) -> list[Similarity]:
+        """The (property, value) pairs both have."""
+        return self._conn.send(P.similarities(self._model, a, b))
+
+    def differences(self, a: str, b: str) -> list[Difference]:
+        """The properties both have, with different values."""
+        return self._conn.send(P.differences(self._model, a, b))
+
+    def discriminate(self, candidates: Iterable[str]) -> Discrimination:
+        """Which properties tell the candidates apart."""
+        return self._conn.send(P.discriminate(self._model, candidates))
+
+    def consistency(self) -> Consistency:
+        """Whether the model is consistent, and the inconsistencies if not."""
+        return self._conn.send(P.consistency(self._model))
+
+    def facts(self, inferred: bool = True) -> list[str]:
+        """The model's statements (asserted, and inferred unless ``inferred=False``)."""
+        return self._conn.send(P.facts(self._model, inferred))
+
+    def history(
+        self, since: float | None = None, until: float | None = None, about: str | None = None
+    ) -> list[HistoryEntry]:
+        """The model's asserted changes, oldest first (epoch seconds; ``about`` a term)."""
+        return self._conn.send(P.history(self._model, since, until, about))
+
+    def find_at(
+        self,
+        time: float,
+        patterns: Statements,
+        vars: Sequence[str] | None = None,
+        filters: Statements | None = None,
+    ) -> list[Binding]:
+        """:meth:`find` over what the model held at ``time`` (epoch seconds)."""
+        return self._conn.send(P.find_at(self._model, time, patterns, vars, filters))
+
+    def sparql(self, query: str) -> dict[str, JSON]:
+        """A read-only SPARQL SELECT or ASK query over the model: the SPARQL 1.1 JSON results
+        document (terms as full IRIs). CONSTRUCT and DESCRIBE are refused (406)."""
+        return self._conn.send(P.sparql(self._model, query))
+
+    def graph(
+        self, inferred: bool = False, media_type: str = "text/turtle", tbox: bool = False
+    ) -> str:
+        """The model's asserted facts (and inferred ones with ``inferred``, the shared ontology
+        with ``tbox``) as RDF text: ``text/turtle``, ``application/n-triples``,
+        ``application/ld+json`` or ``application/rdf+xml``."""
+        return self._conn.send(P.graph(self._model, inferred, media_type, tbox))
+
+    # -- models and the server -----------------------------------------------------------------
+
+    def models(self) -> list[str]:
+        """Every model's id (``myself`` first)."""
+        return self._conn.send(P.models())
+
+    def create_model(self, name: str) -> bool:
+        """Create an empty model; ``False`` if it already existed."""
+        return self._conn.send(P.create_model(name))
+
+    def delete_model(self, name: str) -> None:
+        """Delete a model (:class:`~clients.errors.UnknownModel` if there is none)."""
+        self._conn.send(P.delete_model(name))
+
+    def health(self) -> Health:
+        return self._conn.send(P.health())
+
+    # -- events --------------------------------------------------------------------------------
+
+    def subscribe(
+        self,
+        patterns: Statements,
+        callback: EventCallback,
+        *,
+        models: Models | None = None,
+        trigger: Trigger | str = Trigger.NEW_MATCHES,
+        one_shot: bool = False,
+        on_close: CloseCallback | None = None,
+    ) -> Subscription:
+        """Call ``callback(event)`` (on a background thread) after each change that fires the
+        patterns in this view's model(s) (or ``models``). ``one_shot``: only the first time.
+        ``on_close(error)`` is called if the server closes the socket under the subscription.
+        See :mod:`clients.subscriptions`."""
+        target = P.model_list(P.model_id(models) if models is not None else self._model)
+        return self._conn.events().subscribe(
+            P.statements(patterns, "patterns"),
+            callback,
+            models=target,
+            trigger=trigger,
+            one_shot=one_shot,
+            on_close=on_close,
+        )
+
+    # -- closing -------------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Close the events socket and (unless it was given) the HTTP client; idempotent."""
+        self._conn.close()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.base_url!r}, model={self._model!r})"
+
+
+class AsyncKnowledgeClient:
+    """The async twin of :class:`KnowledgeClient`: the same methods, awaited, and
+    ``async with``. There is no sugar (``[]``, ``+=``, ``-=``, ``in``): call :meth:`find`,
+    :meth:`add`, :meth:`remove`, :meth:`check`.
+
+    For tests in-process, pass ``http=httpx.AsyncClient(transport=httpx.ASGITransport(app),
+    base_url="http://test")`` (the app's lifespan must be running).
+    """
+
+    def __init__(
+        self,
+        base_url: str | None = None,
+        *,
+        token: str | None = None,
+        timeout: float | None = 5.0,
+        http: httpx.AsyncClient | None = None,
+        model: Models = MYSELF,
+    ) -> None:
+        self._conn = _AsyncConnection(base_url, token, timeout, http)
+        self._model = P.model_id(model)
+
+    @classmethod
+    def _view(cls, conn: _AsyncConnection, model: str) -> AsyncKnowledgeClient:
+        view = cls.__new__(cls)
+        view._conn = conn
+        view._model = model
+        return view
+
+    @property
+    def model_id(self) -> str:
+        """This view's model target (``myself``, ``PATRICK``, ``myself,PATRICK``, ``all``)."""
+        return self._model
+
+    @property
+    def base_url(self) -> str:
+        return self._conn.base_url
+
+    def model(self, *models: str) -> AsyncKnowledgeClient:
+        """A view of this client bound to other model(s) (see :meth:`KnowledgeClient.model`)."""
+        return self._view(self._conn, P.model_id(models))
+
+    async def revise(
+        self,
+        add: Statements = (),
+        remove: Statements = (),
+        update: Statements = (),
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """See :meth:`KnowledgeClient.revise`."""
+        return await self._conn.send(
+            P.revise(
+                self._model,
+                add=add,
+                remove=remove,
+                update=update,
+                lifespan=lifespan,
+                memory=memory,
+                refuse_inconsistent=refuse_inconsistent,
+            )
+        )
+
+    async def add(
+        self,
+        statements: Statements,
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        return await self.revise(
+            add=statements,
+            lifespan=lifespan,
+            memory=memory,
+            refuse_inconsistent=refuse_inconsistent,
+        )
+
+    async def remove(self, patterns: Statements) -> Revision:
+        return await self.revise(remove=patterns)
+
+    async def update(
+        self,
+        statements: Statements,
+        *,
+        lifespan: float | None = None,
+        memory: Memory | str | None = None,
+    ) -> Revision:
+        return await self.revise(update=statements, lifespan=lifespan, memory=memory)
+
+    async def find(
+        self,
+        patterns: Statements,
+        vars: Sequence[str] | None = None,
+        filters: Statements | None = None,
+    ) -> list[Binding]:
+        """See :meth:`KnowledgeClient.find`."""
+        return await self._conn.send(P.find(self._model, patterns, vars, filters))
+
+    async def check(self, statements: Statements) -> bool:
+        return await self._conn.send(P.check(self._model, statements))
+
+    async def about(self, term: str) -> list[str]:
+        return await self._conn.send(P.about(self._model, term))
+
+    async def lookup(self, query: str) -> list[LookupResult]:
+        return await self._conn.send(P.lookup(self._model, query))
+
+    async def label(self, term: str, lang: str = "en") -> str:
+        return await self._conn.send(P.label(self._model, term, lang))
+
+    async def classes_of(self, term: str, direct: bool = False) -> list[str]:
+        return await self._conn.send(P.classes_of(self._model, term, direct))
+
+    async def instances_of(self, cls: str, direct: bool = False) -> list[Value]:
+        return await self._conn.send(P.instances_of(self._model, cls, direct))
+
+    async def superclasses_of(self, cls: str, direct: bool = False) -> list[str]:
+        return await self._conn.send(P.superclasses_of(self._model, cls, direct))
+
+    async def subclasses_of(self, cls: str, direct: bool = False) -> list[str]:
+        return await self._conn.send(P.subclasses_of(self._model, cls, direct))
+
+    async def similarities(self, a: str, b: str) -> list[Similarity]:
+        return await self._conn.send(P.similarities(self._model, a, b))
+
+    async def differences(self, a: str, b: str) -> list[Difference]:
+        return await self._conn.send(P.differences(self._model, a, b))
+
+    async def discriminate(self, candidates: Iterable[str]) -> Discrimination:
+        return await self._conn.send(P.discriminate(self._model, candidates))
+
+    async def consistency(self) -> Consistency:
+        return await self._conn.send(P.consistency(self._model))
+
+    async def facts(self, inferred: bool = True) -> list[str]:
+        return await self._conn.send(P.facts(self._model, inferred))
+
+    async def history(
+        self, since: float | None = None, until: float | None = None, about: str | None = None
+    ) -> list[HistoryEntry]:
+        return await self._conn.send(P.history(self._model, since, until, about))
+
+    async def find_at(
+        self,
+        time: float,
+        patterns: Statements,
+        vars: Sequence[str] | None = None,
+        filters: Statements | None = None,
+    ) -> list[Binding]:
+        return await self._conn.send(P.find_at(self._model, time, patterns, vars, filters))
+
+    async def sparql(self, query: str) -> dict[str, JSON]:
+        return await self._conn.send(P.sparql(self._model, query))
+
+    async def graph(
+        self, inferred: bool = False, media_type: str = "text/turtle", tbox: bool = False
+    ) -> str:
+        return await self._conn.send(P.graph(self._model, inferred, media_type, tbox))
+
+    async def models(self) -> list[str]:
+        return await self._conn.send(P.models())
+
+    async def create_model(self, name: str) -> bool:
+        return await self._conn.send(P.create_model(name))
+
+    async def delete_model(self, name: str) -> None:
+        await self._conn.send(P.delete_model(name))
+
+    async def health(self) -> Health:
+        return await self._conn.send(P.health())
+
+    async def subscribe(
+        self,
+        patterns: Statements,
+        callback: AsyncEventCallback,
+        *,
+        models: Models | None = None,
+        trigger: Trigger | str = Trigger.NEW_MATCHES,
+        one_shot: bool = False,
+        on_close: AsyncCloseCallback | None = None,
+    ) -> AsyncSubscription:
+        """See :meth:`KnowledgeClient.subscribe`; ``callback`` may be a coroutine function
+        (run on the client's dispatcher task)."""
+        target = P.model_list(P.model_id(models) if models is not None else self._model)
+        stream = await self._conn.events()
+        return await stream.subscribe(
+            P.statements(patterns, "patterns"),
+            callback,
+            models=target,
+            trigger=trigger,
+            one_shot=one_shot,
+            on_close=on_close,
+        )
+
+    async def close(self) -> None:
+        """Close the events socket and (unless it was given) the HTTP client; idempotent."""
+        await self._conn.close()
+
+    async def __aenter__(self) -> Self:
+        return self
+
+    async def __aexit__(self, *exc: object) -> None:
+        await self.close()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.base_url!r}, model={self._model!r})"

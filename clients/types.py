@@ -1,0 +1,206 @@
+"""The client's own types: what the server's answers are parsed into.
+
+The client does not import the server package; these enums mirror the wire's strings (they are
+``StrEnum``s, so ``Trigger.NEW_MATCHES == "new_matches"`` and plain strings are accepted wherever
+an enum is).
+
+Terms in results are :data:`Value`s: short names for resources (``"W_BOX"``, ``"rdf:type"``,
+``"<http://...>"``) and JSON values for literals (``True``, ``42``, ``1.5``, ``"white"``).
+Statements in results are strings in ORO's short syntax (``"W_BOX isOn TABLE"``), sorted.
+
+Every result record is a frozen dataclass; its collections are tuples and read-only mappings.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TypeAlias, Union
+
+#: A term in a result: a resource's short name, or a literal's JSON value.
+Value: TypeAlias = str | int | float | bool
+#: One solution of a find: variable name (without ``?``) to value.
+Binding: TypeAlias = dict[str, Value]
+#: Any JSON document, as :func:`json.loads` returns it.
+JSON: TypeAlias = Union[bool, int, float, str, list["JSON"], dict[str, "JSON"], None]  # noqa: UP007
+
+
+class Trigger(enum.StrEnum):
+    """When a subscription fires (ORO's triggers)."""
+
+    #: with the bindings that did not match before the change
+    NEW_MATCHES = "new_matches"
+    #: when the whole pattern set starts to hold
+    BECOMES_TRUE = "becomes_true"
+    #: when the whole pattern set stops holding (no bindings)
+    BECOMES_FALSE = "becomes_false"
+
+
+class Memory(enum.StrEnum):
+    """ORO's memory profiles: how long an added statement lives unless told otherwise."""
+
+    LONGTERM = "longterm"
+    EPISODIC = "episodic"
+    SHORTTERM = "shortterm"
+
+
+class ChangeKind(enum.StrEnum):
+    """What happened to a statement in a model's history."""
+
+    ADDED = "added"
+    REMOVED = "removed"
+
+
+class LookupKind(enum.StrEnum):
+    """What a looked-up id names."""
+
+    INSTANCE = "instance"
+    CLASS = "class"
+    OBJECT_PROPERTY = "object_property"
+    DATATYPE_PROPERTY = "datatype_property"
+    PROPERTY = "property"
+    LITERAL = "literal"
+
+
+@dataclass(frozen=True, slots=True)
+class Change:
+    """What one revision changed in one model: asserted and inferred statements apart."""
+
+    model: str
+    added: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
+    inferred_added: tuple[str, ...] = ()
+    inferred_removed: tuple[str, ...] = ()
+
+    def __bool__(self) -> bool:
+        return bool(self.added or self.removed or self.inferred_added or self.inferred_removed)
+
+
+@dataclass(frozen=True, slots=True)
+class Revision:
+    """One atomic change of the knowledge base, over one or more models."""
+
+    #: the revision number (the knowledge base's counter after this change)
+    number: int
+    #: model -> what changed in it
+    changes: Mapping[str, Change] = field(default_factory=dict)
+    #: the models this change created (agents that appeared in the robot's model)
+    created_models: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class LookupResult:
+    """One thing a :meth:`~clients.KnowledgeClient.lookup` found."""
+
+    id: Value
+    kind: LookupKind
+    #: its label, when it has one
+    label: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Similarity:
+    """A ``(property, value)`` pair two resources share."""
+
+    property: str
+    value: Value
+
+
+@dataclass(frozen=True, slots=True)
+class Difference:
+    """A property two resources both have, with different values: resource -> its values."""
+
+    property: str
+    values: Mapping[str, tuple[Value, ...]]
+
+
+@dataclass(frozen=True, slots=True)
+class Discrimination:
+    """Which properties tell candidates apart.
+
+    ``complete``: each alone names every candidate. ``partial``: splits them, not completely,
+    best first. ``values``: property -> candidate -> its values.
+    """
+
+    complete: tuple[str, ...]
+    partial: tuple[str, ...]
+    values: Mapping[str, Mapping[str, tuple[Value, ...]]]
+
+
+@dataclass(frozen=True, slots=True)
+class Inconsistency:
+    """One OWL RL inconsistency in a model, with the statements that cause it."""
+
+    rule: str
+    message: str
+    statements: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Consistency:
+    """A model's consistency report."""
+
+    consistent: bool
+    inconsistencies: tuple[Inconsistency, ...] = ()
+
+    def __bool__(self) -> bool:
+        return self.consistent
+
+
+@dataclass(frozen=True, slots=True)
+class HistoryEntry:
+    """One asserted statement added to or removed from a model, at one revision."""
+
+    revision: int
+    #: when (epoch seconds)
+    time: float
+    change: ChangeKind
+    statement: str
+    #: when an added statement expires (epoch seconds); ``None`` for forever and for removals
+    expires_at: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Health:
+    """``GET /health``."""
+
+    status: str
+    models: int
+    revision: int
+    version: str
+
+
+@dataclass(frozen=True, slots=True)
+class Event:
+    """One firing of a subscription, in one model, after one revision."""
+
+    subscription: str
+    model: str
+    revision: int
+    trigger: Trigger
+    #: the new solutions (``NEW_MATCHES``), all of them (``BECOMES_TRUE``) or none
+    #: (``BECOMES_FALSE``)
+    bindings: tuple[Binding, ...] = ()
+
+
+__all__ = [
+    "JSON",
+    "Binding",
+    "Change",
+    "ChangeKind",
+    "Consistency",
+    "Difference",
+    "Discrimination",
+    "Event",
+    "Health",
+    "HistoryEntry",
+    "Inconsistency",
+    "LookupKind",
+    "LookupResult",
+    "Memory",
+    "Revision",
+    "Similarity",
+    "Trigger",
+    "Value",
+]
