@@ -1,0 +1,51 @@
+# The knowledge server's image: `oro serve` on 0.0.0.0:6970, its durable store in /data.
+#
+# Build and run from the project's root (the build context is the root):
+#
+#   docker build -f docker/Dockerfile -t oro-shoes .
+#   docker run -p 6970:6970 -v oro-data:/data -e ORO_TOKEN="$(openssl rand -hex 32)" oro-shoes
+#
+# or `docker compose -f docker/compose.yaml up`. Every `oro serve` flag has an ORO_* variable
+# (api/settings.py): ORO_PORT, ORO_ROBOT_ID, ORO_QUERY_TIMEOUT_S, ...
+#
+# ORO_TOKEN: the server binds beyond loopback here, so anyone who can reach the port can read
+# and change every model unless a token is set. Pass ORO_TOKEN at run time (never bake it into
+# the image); clients then send `Authorization: Bearer <token>`. Without it the server prints a
+# warning at start-up and serves everyone.
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1
+
+# A non-root user owns the data volume; the directory is made (and chowned) before VOLUME so
+# a fresh named volume starts out owned by it.
+RUN useradd --system --create-home --uid 10001 --user-group oro \
+    && mkdir /data \
+    && chown oro:oro /data
+
+WORKDIR /src
+COPY pyproject.toml README.md ./
+COPY oro_server ./oro_server
+COPY api ./api
+COPY geometry ./geometry
+COPY clients ./clients
+COPY ontologies ./ontologies
+# a regular (not editable) install: the sources are not needed afterwards
+RUN pip install --no-cache-dir . && rm -rf /src
+WORKDIR /home/oro
+
+VOLUME /data
+USER oro
+
+ENV ORO_HOST=0.0.0.0 \
+    ORO_DATA_DIR=/data
+
+EXPOSE 6970
+
+# No curl in the slim image: python's urllib, with the token when one is set. A non-2xx answer
+# or no answer raises, so the exit status is non-zero.
+HEALTHCHECK --interval=30s --timeout=5s --start-period=30s --retries=3 \
+    CMD ["python", "-c", "import os, urllib.request as u; t = os.environ.get('ORO_TOKEN'); u.urlopen(u.Request('http://127.0.0.1:' + os.environ.get('ORO_PORT', '6970') + '/health', headers={'Authorization': 'Bearer ' + t} if t else {}), timeout=4)"]
+
+CMD ["oro", "serve"]

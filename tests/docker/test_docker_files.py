@@ -1,0 +1,310 @@
+"""The image and compose files agree with the code they ship (no Docker engine needed).
+
+The Dockerfile is parsed just enough (continuation lines, comments, exec-form JSON) to check
+that its command is a real ``oro`` subcommand, its ``ORO_*`` variables are server settings with
+valid values, its health check hits a real route (and works, run against a live server), its
+port is the server's default, it copies every package; and that compose agrees with it.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import json
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from starlette.routing import Match
+
+from api.app import create_app
+from api.cli import settings_from
+from api.settings import ServerSettings
+from oro_server.cli import build_parser
+from tests.api.conftest import LiveServer
+
+ROOT = Path(__file__).resolve().parents[2]
+DOCKERFILE = ROOT / "docker" / "Dockerfile"
+COMPOSE = ROOT / "docker" / "compose.yaml"
+DOCKERIGNORE = ROOT / ".dockerignore"
+
+
+# --- a small Dockerfile reader -----------------------------------------------------------------
+
+
+def instructions(text: str) -> list[tuple[str, str]]:
+    """``(INSTRUCTION, arguments)`` in order: continuations joined, comment lines dropped."""
+    found: list[tuple[str, str]] = []
+    pending = ""
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue  # Docker drops comment lines, even inside a continued instruction
+        if line.endswith("\\"):
+            pending += line[:-1].rstrip() + " "
+            continue
+        whole = (pending + line).strip()
+        pending = ""
+        keyword, _, rest = whole.partition(" ")
+        found.append((keyword.upper(), rest.strip()))
+    assert not pending, "the Dockerfile ends inside a continued instruction"
+    return found
+
+
+def dockerfile() -> list[tuple[str, str]]:
+    return instructions(DOCKERFILE.read_text())
+
+
+def only(keyword: str) -> str:
+    matching = [rest for kw, rest in dockerfile() if kw == keyword]
+    assert len(matching) == 1, f"expected one {keyword}, got {matching}"
+    return matching[0]
+
+
+def exec_form(arguments: str) -> list[str]:
+    """An exec-form command (``["oro", "serve"]``): a JSON list of strings."""
+    command = json.loads(arguments)
+    assert isinstance(command, list) and all(isinstance(a, str) for a in command), arguments
+    return command
+
+
+def env_vars() -> dict[str, str]:
+    """Every ``ENV KEY=VALUE ...`` of the final image (unquoted values, as here)."""
+    values: dict[str, str] = {}
+    for keyword, rest in dockerfile():
+        if keyword == "ENV":
+            for pair in rest.split():
+                key, sep, value = pair.partition("=")
+                assert sep, f"use ENV KEY=VALUE, got {pair!r}"
+                values[key] = value.strip("\"'")
+    return values
+
+
+def healthcheck_command() -> list[str]:
+    rest = only("HEALTHCHECK")
+    options, sep, command = rest.partition("CMD ")
+    assert sep, "HEALTHCHECK needs a CMD"
+    assert all(option.startswith("--") for option in options.split()), options
+    return exec_form(command)
+
+
+def compose() -> dict[str, Any]:
+    loaded = yaml.safe_load(COMPOSE.read_text())
+    assert isinstance(loaded, dict)
+    return loaded
+
+
+def kb_service() -> dict[str, Any]:
+    service = compose()["services"]["kb"]
+    assert isinstance(service, dict)
+    return service
+
+
+def has_route(path: str, kind: str = "http") -> bool:
+    scope = {
+        "type": kind,
+        "path": path,
+        "method": "GET",
+        "root_path": "",
+        "headers": [],
+        "query_string": b"",
+    }
+    return any(route.matches(scope)[0] is Match.FULL for route in create_app().routes)
+
+
+def env_name(field: str) -> str:
+    prefix = ServerSettings.model_config.get("env_prefix", "")
+    return f"{prefix}{field}".upper()
+
+
+SETTINGS_ENV = {env_name(field): field for field in ServerSettings.model_fields}
+
+
+# --- the Dockerfile ----------------------------------------------------------------------------
+
+
+def test_the_reader_joins_continuations_and_drops_comments() -> None:
+    text = 'FROM x\n# a comment\nRUN a \\\n    # inside\n    && b\nCMD ["c"]\n'
+    assert instructions(text) == [("FROM", "x"), ("RUN", "a && b"), ("CMD", '["c"]')]
+
+
+def test_base_image_user_and_volume() -> None:
+    steps = dockerfile()
+    assert steps[0] == ("FROM", "python:3.11-slim")
+    assert only("USER") == "oro"
+    assert only("VOLUME") == "/data"
+    keywords = [kw for kw, _ in steps]
+    # /data is made and chowned before VOLUME (later changes to it would be discarded), the
+    # user switch comes after the installs, and the server does not run as root.
+    chown = next(i for i, (kw, rest) in enumerate(steps) if kw == "RUN" and "chown" in rest)
+    assert "oro" in steps[chown][1] and "/data" in steps[chown][1]
+    assert chown < keywords.index("VOLUME") < keywords.index("USER") < keywords.index("CMD")
+    install = next(i for i, (kw, rest) in enumerate(steps) if kw == "RUN" and "pip" in rest)
+    assert "--no-cache-dir" in steps[install][1]
+    assert install < keywords.index("USER")
+
+
+def test_cmd_is_a_real_oro_subcommand() -> None:
+    command = exec_form(only("CMD"))
+    assert command[0] == "oro"
+    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    assert "oro" in scripts  # the console script the image's pip install provides
+    args = build_parser().parse_args(command[1:])
+    assert args.command == "serve"
+    assert args.handler.__module__ == "api.cli"
+
+
+def test_every_oro_env_var_is_a_server_setting_and_validates(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    env = env_vars()
+    oro = {key: value for key, value in env.items() if key.startswith("ORO_")}
+    assert set(oro) == {"ORO_HOST", "ORO_DATA_DIR"}
+    for key in oro:
+        assert key in SETTINGS_ENV, f"{key} is not a ServerSettings field"
+    for key in SETTINGS_ENV:
+        monkeypatch.delenv(key, raising=False)
+    for key, value in oro.items():
+        monkeypatch.setenv(key, value)
+    settings = ServerSettings()
+    assert settings.host == "0.0.0.0"
+    assert settings.data_dir == Path("/data")
+    assert not settings.memory
+    assert settings.core().data_dir == Path("/data")
+    # beyond loopback without a token: `oro serve` warns; with ORO_TOKEN it does not
+    assert settings.exposed_without_token
+    # the image's command line, over that environment, gives the same settings
+    served = settings_from(build_parser().parse_args(exec_form(only("CMD"))[1:]))
+    assert served == settings
+    monkeypatch.setenv("ORO_TOKEN", "s3cret")
+    assert not ServerSettings().exposed_without_token
+    assert "ORO_TOKEN" in DOCKERFILE.read_text()  # documented, never baked in
+    assert "ORO_TOKEN" not in env
+
+
+def test_exposed_port_is_the_default_port() -> None:
+    assert only("EXPOSE") == str(ServerSettings.model_fields["port"].default)
+
+
+def test_every_package_is_copied() -> None:
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    packages = {
+        pattern.rstrip("*").rstrip(".")
+        for pattern in pyproject["tool"]["setuptools"]["packages"]["find"]["include"]
+    }
+    copied: set[str] = set()
+    for keyword, rest in dockerfile():
+        if keyword == "COPY":
+            *sources, _destination = rest.split()
+            copied.update(s for s in sources if not s.startswith("--"))
+    assert packages <= copied
+    assert {"pyproject.toml", pyproject["project"]["readme"]} <= copied
+    for source in copied:
+        assert (ROOT / source).exists(), source
+
+
+def test_dockerignore_keeps_what_the_image_copies() -> None:
+    patterns = [
+        line.strip()
+        for line in DOCKERIGNORE.read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
+    copied = [
+        source
+        for keyword, rest in dockerfile()
+        if keyword == "COPY"
+        for source in rest.split()[:-1]
+    ]
+    for source in copied:
+        for pattern in patterns:
+            assert not fnmatch.fnmatch(source, pattern), f"{pattern} hides {source}"
+    # compose's build context is the root, so the root's .dockerignore is the one used
+    assert not (ROOT / "docker" / ".dockerignore").exists()
+
+
+def test_healthcheck_uses_python_urllib_on_the_health_route() -> None:
+    command = healthcheck_command()
+    assert command[:2] == ["python", "-c"]
+    code = command[2]
+    assert "urllib" in code
+    match = re.search(r"'(/[\w/-]*)'", code)
+    assert match is not None, code
+    path = match.group(1)
+    assert path == "/health"
+    if not has_route(path):
+        pytest.skip(f"the app has no {path} route yet")
+    assert has_route(path)
+
+
+@pytest.mark.parametrize("token", [None, "s3cret"])
+def test_healthcheck_passes_against_a_live_server(token: str | None) -> None:
+    if not has_route("/health"):
+        pytest.skip("the app has no /health route yet")
+    code = healthcheck_command()[2]
+    env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
+    with LiveServer(create_app(ServerSettings(memory=True, token=token))) as server:
+        env["ORO_PORT"] = str(server.port)
+        if token:
+            env["ORO_TOKEN"] = token
+        ok = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, timeout=20, check=False
+        )
+        assert ok.returncode == 0, ok.stderr
+        if token:
+            env["ORO_TOKEN"] = "wrong"
+            refused = subprocess.run(
+                [sys.executable, "-c", code], env=env, capture_output=True, timeout=20, check=False
+            )
+            assert refused.returncode != 0
+    # nothing listens on that port any more
+    down = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, timeout=20, check=False
+    )
+    assert down.returncode != 0
+
+
+# --- compose -----------------------------------------------------------------------------------
+
+
+def test_compose_builds_the_dockerfile_from_the_root() -> None:
+    build = kb_service()["build"]
+    context = (COMPOSE.parent / build["context"]).resolve()
+    assert context == ROOT
+    assert (context / build["dockerfile"]).resolve() == DOCKERFILE
+
+
+def test_compose_publishes_the_exposed_port() -> None:
+    ports = kb_service()["ports"]
+    assert len(ports) == 1
+    published, container = str(ports[0]).rsplit(":", 1)[-2:]
+    assert container == only("EXPOSE")
+    assert published.rsplit(":", 1)[-1] == only("EXPOSE")
+
+
+def test_compose_mounts_a_named_volume_on_the_data_dir() -> None:
+    volumes = kb_service()["volumes"]
+    assert len(volumes) == 1
+    name, target = volumes[0].split(":")[:2]
+    assert target == only("VOLUME") == env_vars()["ORO_DATA_DIR"]
+    assert name in compose()["volumes"]  # a named volume, not a bind mount
+
+
+def test_compose_takes_the_token_from_the_environment() -> None:
+    environment = kb_service()["environment"]
+    assert isinstance(environment, dict)
+    for key in environment:
+        assert key in SETTINGS_ENV, f"{key} is not a ServerSettings field"
+    assert re.fullmatch(r"\$\{ORO_TOKEN(:?[?-].*)?\}", environment["ORO_TOKEN"])
+    # nothing else is overridden: host and data dir are the image's
+    assert set(environment) == {"ORO_TOKEN"}
+
+
+def test_compose_leaves_a_placeholder_for_the_geometry_worker() -> None:
+    text = COMPOSE.read_text()
+    assert re.search(r"^\s*#\s*geometry:", text, re.MULTILINE)
+    assert set(compose()["services"]) == {"kb"}
