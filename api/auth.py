@@ -19,7 +19,7 @@ def token_ok(settings: ServerSettings, authorization: str | None) -> bool:
     return hmac.compare_digest(given.encode(), settings.token.encode())
 
 
-def _check(request: Request) -> None:
+async def _check(request: Request) -> None:
     settings: ServerSettings = request.app.state.settings
     if not token_ok(settings, request.headers.get("authorization")):
         raise ApiError(

@@ -1,4 +1,7 @@
-"""The dependencies routes declare with ``Annotated``: the knowledge base, the query runner."""
+"""The dependencies routes declare with ``Annotated``: the knowledge base, the query runner.
+
+They are ``async`` so FastAPI runs them on the loop: a plain ``def`` dependency costs a
+thread hop per request."""
 
 from __future__ import annotations
 
@@ -11,17 +14,17 @@ from api.settings import ServerSettings
 from oro_server.kb import KnowledgeBase
 
 
-def _kb(request: Request) -> KnowledgeBase:
+async def _kb(request: Request) -> KnowledgeBase:
     kb: KnowledgeBase = request.app.state.kb
     return kb
 
 
-def _runner(request: Request) -> QueryRunner:
+async def _runner(request: Request) -> QueryRunner:
     runner: QueryRunner = request.app.state.runner
     return runner
 
 
-def _settings(request: Request) -> ServerSettings:
+async def _settings(request: Request) -> ServerSettings:
     settings: ServerSettings = request.app.state.settings
     return settings
 

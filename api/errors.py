@@ -26,6 +26,7 @@ from oro_server.exceptions import (
     NotFound,
     OntologyError,
     OroError,
+    QueryTimeout,
     StorageError,
 )
 
@@ -52,7 +53,7 @@ def status_of(error: OroError) -> int:
         return 409
     if isinstance(error, OntologyError):
         return 400
-    if isinstance(error, StorageError):
+    if isinstance(error, StorageError | QueryTimeout):
         return 503
     return 400
 

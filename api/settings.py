@@ -28,6 +28,9 @@ class ServerSettings(BaseSettings):
     token: str | None = None
     #: a SPARQL query or find running longer than this is answered 503, in seconds
     query_timeout_s: float = Field(default=5.0, gt=0)
+    #: a find or check is first tried in memory on the event loop for at most this long (s);
+    #: past it, the store's SPARQL engine answers it on a worker thread
+    inline_query_budget_s: float = Field(default=0.005, gt=0)
     #: at most this many user SPARQL queries run at once (each on a worker thread)
     query_workers: int = Field(default=4, ge=1)
     #: the largest request body accepted, in bytes

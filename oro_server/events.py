@@ -6,7 +6,25 @@ matches that already hold do not fire. After each commit the core calls :meth:`E
 with the :class:`~oro_server.types.Revision`; for each subscription watching a changed model the
 bus first decides cheaply whether the change can touch the patterns at all (the predicates of the
 visible changes against the predicates of the patterns, and the classes for ``rdf:type``
-patterns), and only then re-evaluates the patterns and compares with the stored solutions.
+patterns), and only then updates the stored solutions.
+
+The update is incremental (semi-naive, as in incremental view maintenance), so a revision costs
+what it changes, not what the subscription already matches:
+
+* a solution that is new must use one of the triples the revision added: the
+  :class:`Matcher` gives the solutions that use at least one (each added triple unified with
+  each pattern, the other patterns joined against the current facts); those not stored are new;
+* a stored solution that is gone must have used one of the removed triples: the matcher gives
+  the solutions that use at least one over the current facts *plus* the removed ones (a
+  superset of the old state), and each of those that is stored is checked again on the new
+  state (:meth:`Matcher.holds`, the stored binding substituted, any variable the binding does
+  not hold, such as a ``*``, left free) and dropped if it no longer holds.
+
+A stored solution none of whose supports was removed still holds, and a current solution that
+uses no added triple held before: the stored set stays what a full evaluation would give. The
+baselines (at subscribe time, when a model is created, and for a model the revision created)
+are full evaluations. A plain evaluation function (:data:`EvaluateFn`) is accepted in place of a
+matcher: then every revision that may touch the patterns re-evaluates them in full.
 
 Triggers (ORO's):
 
@@ -25,17 +43,66 @@ from __future__ import annotations
 
 import logging
 import uuid
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
-from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Trigger
+from oro_server.types import (
+    Binding,
+    ModelChange,
+    NamedNode,
+    Pattern,
+    Revision,
+    Term,
+    Trigger,
+    Triple,
+)
 
 _log = logging.getLogger(__name__)
 
 #: ``(model, patterns) -> current solutions``, every variable of the patterns bound.
-Evaluate = Callable[[str, Sequence[Pattern]], list[Binding]]
+EvaluateFn = Callable[[str, Sequence[Pattern]], list[Binding]]
+
+
+@runtime_checkable
+class Matcher(Protocol):
+    """How the bus evaluates patterns in a model, in full and incrementally.
+
+    Solutions are bindings as the subscribers get them: the matcher may project some variables
+    out (the knowledge base drops the ``*``), as long as it does so the same way in every method.
+    The model's facts are the ones right after the revision being delivered.
+    """
+
+    def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
+        """Every current solution (distinct)."""
+        ...
+
+    def new_solutions(
+        self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
+    ) -> list[Binding]:
+        """The current solutions with at least one of ``added`` (all present) in their support:
+        each added triple unified with each pattern, the other patterns joined."""
+        ...
+
+    def lost_candidates(
+        self, model: str, patterns: Sequence[Pattern], removed: Collection[Triple]
+    ) -> list[Binding]:
+        """The solutions with at least one of ``removed`` (all absent now) in their support,
+        over the current facts plus ``removed``: every solution that held before and used a
+        removed triple is among them (and maybe some that never held)."""
+        ...
+
+    def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
+        """Whether the patterns have a current solution that agrees with ``binding`` (the
+        variables it does not bind are free)."""
+        ...
+
+
+#: What the bus is given to evaluate patterns with: a :class:`Matcher`, or a plain function
+#: (every evaluation is then a full one).
+Evaluate = Matcher | EvaluateFn
 
 
 @dataclass(frozen=True)
@@ -108,8 +175,8 @@ class _Subscription:
         self.trigger = trigger
         self.one_shot = one_shot
         self.all_models = all_models
-        #: model -> the solutions at the last evaluation (insertion order = watch order)
-        self.solutions: dict[str, frozenset[_Key]] = {}
+        #: model -> the current solutions, kept up to date (insertion order = watch order)
+        self.solutions: dict[str, set[_Key]] = {}
         # The cheap filter. A pattern whose predicate is not a constant IRI may match anything.
         self.any_predicate = False
         # An rdf:type pattern whose class is not a constant: any rdf:type change may matter.
@@ -153,12 +220,14 @@ class _Subscription:
 class _Touched:
     """What the visible part of one model change touches, computed once per change."""
 
-    __slots__ = ("has_type", "predicates", "type_objects")
+    __slots__ = ("added", "has_type", "predicates", "removed", "type_objects")
 
     def __init__(self, change: ModelChange) -> None:
+        self.added = change.visible_added
+        self.removed = change.visible_removed
         predicates: set[Term] = set()
         type_objects: set[Term] = set()
-        for triples in (change.visible_added, change.visible_removed):
+        for triples in (self.added, self.removed):
             for _, p, o in triples:
                 predicates.add(p)
                 if p == V.type:
@@ -245,56 +314,93 @@ class EventBus:
         subscription made during delivery does not see this revision.
         """
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
+        matcher = evaluate if isinstance(evaluate, Matcher) else None
         delivered: list[Event] = []
         for sub in list(self._subscriptions.values()):
             fresh: set[str] = set()
             if sub.all_models:
                 for model in revision.created_models:
                     if model not in sub.solutions:
-                        sub.solutions[model] = frozenset()
+                        sub.solutions[model] = set()
                         fresh.add(model)
             for model, touch in touched:
                 if sub.id not in self._subscriptions:
                     break  # dropped by a callback, or a one-shot that has fired
                 if model not in sub.solutions:
                     continue
-                if model not in fresh and not sub.may_be_affected(touch):
+                if model in fresh:
+                    event = self._compare(sub, model, revision.number, evaluate)
+                elif not sub.may_be_affected(touch):
                     continue
-                event = self._compare(sub, model, revision.number, evaluate)
+                elif matcher is not None:
+                    event = self._update(sub, model, revision.number, touch, matcher)
+                else:
+                    event = self._compare(sub, model, revision.number, evaluate)
                 if event is not None:
                     self._deliver(sub, event)
                     delivered.append(event)
         return delivered
 
-    def _evaluate(self, evaluate: Evaluate, model: str, sub: _Subscription) -> frozenset[_Key]:
-        return frozenset(_key(binding) for binding in evaluate(model, sub.patterns))
+    def _evaluate(self, evaluate: Evaluate, model: str, sub: _Subscription) -> set[_Key]:
+        full = evaluate.solutions if isinstance(evaluate, Matcher) else evaluate
+        return {_key(binding) for binding in full(model, sub.patterns)}
 
     def _compare(
         self, sub: _Subscription, model: str, revision: int, evaluate: Evaluate
     ) -> Event | None:
-        current = evaluate(model, sub.patterns)
-        current_keys = frozenset(_key(binding) for binding in current)
+        """A full evaluation, diffed with the stored solutions."""
         before = sub.solutions[model]
-        sub.solutions[model] = current_keys
-        bindings: Iterable[Binding]
+        current = self._evaluate(evaluate, model, sub)
+        sub.solutions[model] = current
+        return self._event(sub, model, revision, bool(before), current - before)
+
+    def _update(
+        self, sub: _Subscription, model: str, revision: int, touch: _Touched, matcher: Matcher
+    ) -> Event | None:
+        """The stored solutions brought up to date from the change alone (module docstring)."""
+        stored = sub.solutions[model]
+        was_true = bool(stored)
+        if touch.removed and stored:
+            checked: set[_Key] = set()
+            for binding in matcher.lost_candidates(model, sub.patterns, touch.removed):
+                key = _key(binding)
+                if key in checked or key not in stored:
+                    continue
+                checked.add(key)
+                if not matcher.holds(model, sub.patterns, binding):
+                    stored.discard(key)
+        new: set[_Key] = set()
+        if touch.added:
+            for binding in matcher.new_solutions(model, sub.patterns, touch.added):
+                key = _key(binding)
+                if key not in stored:
+                    stored.add(key)
+                    new.add(key)
+        return self._event(sub, model, revision, was_true, new)
+
+    def _event(
+        self, sub: _Subscription, model: str, revision: int, was_true: bool, new: set[_Key]
+    ) -> Event | None:
+        """What the trigger makes of the stored solutions now, given what they were."""
+        current = sub.solutions[model]
+        keys: Iterable[_Key]
         if sub.trigger is Trigger.NEW_MATCHES:
-            new_keys = current_keys - before
-            if not new_keys:
+            if not new:
                 return None
-            bindings = [dict(key) for key in new_keys]
+            keys = new
         elif sub.trigger is Trigger.BECOMES_TRUE:
-            if before or not current_keys:
+            if was_true or not current:
                 return None
-            bindings = [dict(key) for key in current_keys]
+            keys = current
         else:
-            if not before or current_keys:
+            if not was_true or current:
                 return None
-            bindings = []
+            keys = ()
         return Event(
             subscription=sub.id,
             model=model,
             revision=revision,
-            bindings=tuple(sorted(bindings, key=_sort_key)),
+            bindings=tuple(sorted((dict(key) for key in keys), key=_sort_key)),
             trigger=sub.trigger,
         )
 

@@ -20,6 +20,7 @@ broadly.
     ├── Conflict                   (HTTP 409)
     │   ├── InconsistentChange     a change was refused because it makes a model inconsistent
     │   └── ModelExists            creating a model that already exists, when asked to refuse
+    ├── QueryTimeout               a query ran past the time it was given
     ├── OntologyError              an ontology file cannot be read or parsed
     └── StorageError               the durable store failed underneath (disk full, corrupt data)
 
@@ -111,6 +112,10 @@ class InconsistentChange(Conflict):
 
 class ModelExists(Conflict):
     kind = "model_exists"
+
+
+class QueryTimeout(OroError):
+    kind = "timeout"
 
 
 class OntologyError(OroError):

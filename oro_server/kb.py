@@ -31,13 +31,15 @@ from oro_server.history import Entry
 from oro_server.index import TripleIndex, UnionFacts
 from oro_server.lifespans import ExpiryQueue, lifespan_for
 from oro_server.models import ALL, MYSELF, Model, ModelRegistry
+from oro_server.namespaces import DEFAULT_PREFIXES
 from oro_server.ontology import load_ontology
 from oro_server.oxigraph_store import OxigraphStore
-from oro_server.queries import build_query, run_find
+from oro_server.queries import build_query, model_graphs, run_ask, run_find
 from oro_server.reasoner import IncrementalReasoner, Reasoner
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
-from oro_server.store import Store
+from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
+from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
 from oro_server.types import (
     Binding,
@@ -179,23 +181,36 @@ class KnowledgeBase:
         vars: Sequence[str] | None = None,
         filters: Sequence[str] = (),
         model: str = MYSELF,
+        budget_s: float | None = None,
+        use_store: bool = False,
     ) -> list[dict[str, Term]]:
         """Every solution of the patterns (and filters) in one model.
 
-        Without filters it is answered in memory from the model's closed facts; with filters,
-        by the store's SPARQL engine (outside the lock)."""
+        Without filters it is answered in memory from the model's closed facts, under the lock;
+        ``budget_s`` bounds that evaluation (:class:`QueryTimeout` past it). With filters, or
+        ``use_store``, the store's SPARQL engine answers, outside the lock (it releases the GIL):
+        what a caller uses for a query that may run long."""
         parsed = _parsed("patterns", patterns, parse_patterns, self.settings)
         query = build_query(parsed, vars, filters)
         with self._lock:
             self._expire_due()
             m = self._registry.get(model)
-            if not query.filters:
-                return matching.solutions(self._view(m), query.patterns, query.variables)
+            if not query.filters and not use_store:
+                view = self._view(m)
+                return matching.solutions(view, query.patterns, query.variables, budget_s=budget_s)
             name = m.name
         return run_find(self._store, name, query)
 
-    def check(self, statements: Sequence[str], *, model: str = MYSELF) -> bool:
-        """Whether the statements (patterns allowed) hold in the model, inferences included."""
+    def check(
+        self,
+        statements: Sequence[str],
+        *,
+        model: str = MYSELF,
+        budget_s: float | None = None,
+        use_store: bool = False,
+    ) -> bool:
+        """Whether the statements (patterns allowed) hold in the model, inferences included
+        (``budget_s`` and ``use_store`` as for :meth:`find`)."""
         parsed = _parsed("statements", statements, parse_patterns, self.settings)
         with self._lock:
             self._expire_due()
@@ -203,7 +218,10 @@ class KnowledgeBase:
             view = self._view(m)
             if _ground(parsed):
                 return all(p in view for p in parsed)
-            return matching.holds(view, parsed)
+            if not use_store:
+                return matching.holds(view, parsed, budget_s=budget_s)
+            name = m.name
+        return run_ask(self._store, name, build_query(parsed, [], ()))
 
     def about(self, term: str, *, model: str = MYSELF) -> list[Triple]:
         with self._lock:
@@ -362,6 +380,62 @@ class KnowledgeBase:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    # -- SPARQL and RDF export (what the wire's SPARQL endpoint and graph route run) -----------
+
+    def sparql(self, query: str, *, model: str = MYSELF) -> SparqlResult:
+        """Run a user's SPARQL query (SELECT, ASK, CONSTRUCT, DESCRIBE) over one model.
+
+        The query's default graph is the model's graphs (the T-box and its entailments, the
+        model's asserted and inferred facts): ``FROM`` clauses cannot widen it and ``GRAPH``
+        clauses see those graphs only. The default prefixes (``oro:``, ``:``, ``rdf:``, ...) are
+        declared. Refused: updates (:class:`~oro_server.sparql.ReadOnlyEndpoint`) and ``SERVICE``
+        (:class:`~oro_server.sparql.ServiceRefused`); a query that does not parse raises
+        :class:`~oro_server.sparql.SparqlSyntaxError` with the line and column.
+
+        The query runs without the knowledge base's lock (the store answers from a consistent
+        snapshot), so a slow one holds back no other call; it may run long: call it off any
+        event loop, with a time limit.
+        """
+        if not isinstance(query, str) or not query.strip():
+            raise InvalidArgument("the SPARQL query is empty", field="query")
+        form = check_query(query)
+        with self._lock:
+            self._expire_due()
+            graphs = model_graphs(self._registry.get(model).name)
+        try:
+            if form is QueryForm.ASK:
+                return SparqlResult(form, boolean=self._store.ask(query, graphs, DEFAULT_PREFIXES))
+            if form is QueryForm.CONSTRUCT or form is QueryForm.DESCRIBE:
+                triples = self._store.construct(query, graphs, DEFAULT_PREFIXES)
+                return SparqlResult(form, triples=triples)
+            # a SELECT, or no form recognised: the parser says what is wrong
+            result = self._store.select(query, graphs, DEFAULT_PREFIXES)
+        except InvalidArgument as error:
+            located = syntax_error(query, error.message)
+            if located is None:
+                raise
+            raise located from error
+        return SparqlResult(QueryForm.SELECT, variables=tuple(result.variables), rows=result.rows)
+
+    def graph(
+        self, *, model: str = MYSELF, inferred: bool = False, tbox: bool = False
+    ) -> list[Triple]:
+        """A model's triples, as one RDF graph, sorted (N-Triples order).
+
+        Its asserted facts; with ``inferred``, also what the reasoner derives. The shared T-box
+        is left out unless ``tbox`` (then the ontology as loaded, and with ``inferred`` its
+        entailments too).
+        """
+        with self._lock:
+            self._expire_due()
+            r = self._registry.get(model).reasoner
+            triples = set(r.facts) if inferred else set(r.asserted)
+            if tbox:
+                triples.update(self._store.triples(TBOX_GRAPH))
+                if inferred:
+                    triples.update(self._store.triples(TBOX_INFERRED_GRAPH))
+        return sorted(triples, key=lambda t: (str(t[0]), str(t[1]), str(t[2])))
 
     # -- internals -----------------------------------------------------------------------------
 

@@ -12,21 +12,30 @@ positions given what is already bound (ties: the order written).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator, Sequence
 
 from pyoxigraph import Variable
 
+from oro_server.exceptions import QueryTimeout
 from oro_server.facts import FactView
 from oro_server.types import Pattern, Term
 
 
 def solutions(
-    facts: FactView, patterns: Sequence[Pattern], variables: Sequence[str]
+    facts: FactView,
+    patterns: Sequence[Pattern],
+    variables: Sequence[str],
+    *,
+    budget_s: float | None = None,
 ) -> list[dict[str, Term]]:
-    """The distinct solutions of the patterns, projected on ``variables`` (in first-seen order)."""
+    """The distinct solutions of the patterns, projected on ``variables`` (in first-seen order).
+
+    With ``budget_s``, gives up with :class:`QueryTimeout` once that much time has gone (so a
+    caller can hand a pathological query to an engine that runs off the caller's thread)."""
     seen: set[tuple[Term | None, ...]] = set()
     rows: list[dict[str, Term]] = []
-    for binding in _join(facts, list(patterns), {}):
+    for binding in _join(facts, list(patterns), {}, _Budget(budget_s)):
         key = tuple(binding.get(v) for v in variables)
         if key in seen:
             continue
@@ -35,13 +44,40 @@ def solutions(
     return rows
 
 
-def holds(facts: FactView, patterns: Sequence[Pattern]) -> bool:
-    """Whether the patterns have at least one solution."""
-    return next(_join(facts, list(patterns), {}), None) is not None
+def holds(facts: FactView, patterns: Sequence[Pattern], *, budget_s: float | None = None) -> bool:
+    """Whether the patterns have at least one solution (``budget_s`` as for :func:`solutions`)."""
+    return next(_join(facts, list(patterns), {}, _Budget(budget_s)), None) is not None
+
+
+#: How many candidate triples are examined between two looks at the clock.
+_CLOCK_EVERY = 256
+
+
+class _Budget:
+    """Counts the work of a join and stops it once its time is up."""
+
+    __slots__ = ("budget_s", "count", "deadline")
+
+    def __init__(self, budget_s: float | None) -> None:
+        self.budget_s = budget_s
+        self.deadline = None if budget_s is None else time.perf_counter() + budget_s
+        self.count = 0
+
+    def tick(self) -> None:
+        self.count += 1
+        if (
+            self.deadline is not None
+            and self.count % _CLOCK_EVERY == 0
+            and time.perf_counter() > self.deadline
+        ):
+            raise QueryTimeout(
+                f"the in-memory evaluation took more than {self.budget_s:g} s",
+                budget_s=self.budget_s,
+            )
 
 
 def _join(
-    facts: FactView, remaining: list[Pattern], binding: dict[str, Term]
+    facts: FactView, remaining: list[Pattern], binding: dict[str, Term], budget: _Budget
 ) -> Iterator[dict[str, Term]]:
     if not remaining:
         yield binding
@@ -51,9 +87,10 @@ def _join(
     rest = remaining[:index] + remaining[index + 1 :]
     bound = [_resolve(t, binding) for t in pattern]
     for triple in facts.match(*bound):
+        budget.tick()
         extended = _extend(pattern, triple, binding)
         if extended is not None:
-            yield from _join(facts, rest, extended)
+            yield from _join(facts, rest, extended, budget)
 
 
 def _resolve(part: Term | Variable, binding: dict[str, Term]) -> Term | None:

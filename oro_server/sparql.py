@@ -13,21 +13,28 @@ pyoxigraph does not expose its SPARQL parser, so both are decided by a lexical s
 :func:`service_position` is conservative: it refuses every query in which the keyword could be
 read as code. Its rules, and why they cannot miss a clause that oxigraph would run:
 
-- the text inside strings, IRIs and comments is skipped. The only ambiguity of SPARQL's lexis is
-  ``<``: an IRI or the less-than operator. A wrong guess would desynchronise the scan from the
-  parser (``FILTER(?a<'x>')SERVICE<u>{}#'`` holds a string for one reading and a ``SERVICE``
-  clause for the other), so the scan follows *every* reading at once: at each ``<``, at each
-  string that could be long or short, at each comment that could end at ``\\r`` or ``\\n``, it
-  goes on from each possible end. A position is visited once, so the scan stays linear;
-- oxigraph's parser does not need a boundary after a keyword (``{}SERVICE<u>{}``,
-  ``?o.SERVICE<u>{}``, ``"x"SERVICE<u>{}`` and ``1SERVICE<u>{}`` all parse as ``SERVICE``), so
-  the word is refused wherever it starts in code, in any case, whatever follows it;
-- but not inside a variable (``?service``: a variable name is read greedily) or the local part of
-  a prefixed name or blank node (``schema:Service``, ``ex:a-service``, ``_:service1``), which are
-  read greedily too.
+- the text of strings, IRIs and comments is skipped. SPARQL's lexis is ambiguous about ``<``:
+  an IRI, the less-than operator (in an expression), or the start of ``<<``. A wrong guess would
+  put the scan out of step with the parser (``FILTER(?a<'x>')SERVICE<u>{}#'`` holds a string
+  for one reading and a ``SERVICE`` clause for the other), so the scan follows *every* reading
+  at once: at each ``<``, at each string that could be long or short (``''''``), at each
+  comment that could end at a ``\r`` or a ``\n``, it goes on from each possible end. A reading
+  is a position and the brackets open there, each followed once (a reading whose brackets do
+  not nest is not the parser's, and is dropped), so the scan stays linear in practice; past
+  :data:`MAX_READINGS` the query is refused;
+- oxigraph's parser needs no boundary around a keyword (``{}SERVICE<u>{}``, ``?o.SERVICE<u>{}``,
+  ``"x"SERVICE<u>{}``, ``1SERVICE<u>{}`` and ``SERVICE:x{}`` all parse as ``SERVICE``), so the
+  word is refused wherever it starts in code, in any case, whatever follows it;
+- but not inside a variable (``?service``) or the local part of a prefixed name or blank node
+  label (``schema:Service``, ``ex:a-service``, ``_:service1``, escapes such as ``ex:a\'``
+  included), all read greedily by the parser; nor where the innermost open bracket is ``(``
+  (an expression, a collection, a ``VALUES`` row: no graph pattern starts there without a
+  ``{``).
 
-The price of being conservative: a prefix named ``service:`` (or any word ``service...`` outside
-names, strings and IRIs) makes a query refused, with a message that says so.
+The price of being conservative: a prefix spelt ``...service:``, a word ``service`` elsewhere in
+code, or an IRI holding ``service`` inside an expression's operand that could be read as a
+comparison, refuses the query, with a message that says so. ``tests/api/test_sparql.py`` checks
+these rules against pyoxigraph's parser.
 """
 
 from __future__ import annotations
@@ -140,8 +147,17 @@ def query_form(query: str) -> QueryForm | None:
 
 # --- SERVICE -----------------------------------------------------------------------------------
 
-#: where the scan has to decide something: a possible IRI, string, comment, or the keyword
-_INTERESTING: Final = re.compile(r"""[<#'"]|service""", re.IGNORECASE)
+#: an escape or a percent-encoded byte in a prefixed name's local part
+_PLX: Final = r"(?:%[0-9A-Fa-f]{2}|\\[_~.\-!$&'()*+,;=/?#@%])"
+#: where the scan has to decide something: a possible IRI, string or comment, a bracket, a name
+#: (read greedily by the parser: a word inside it is no keyword), or the keyword itself
+_INTERESTING: Final = re.compile(
+    r"""[<#'"(){}]"""
+    r"|[?$][A-Za-z0-9_]*"  # a variable
+    # the local part of a prefixed name (or a blank node label)
+    r"|:(?:(?:[A-Za-z0-9_:]|" + _PLX + r")(?:[A-Za-z0-9_\-.:]|" + _PLX + r")*)?"
+    r"|(?i:service)"
+)
 _IRI: Final = re.compile(r"""<(?:[^<>"{}|^`\\\x00-\x20]|\\u[0-9A-Fa-f]{4}|\\U[0-9A-Fa-f]{8})*>""")
 _LONG_STRINGS: Final = {
     "'": re.compile(r"'''(?:[^\\]|\\.)*?'''", re.DOTALL),
@@ -151,69 +167,97 @@ _SHORT_STRINGS: Final = {
     "'": re.compile(r"'(?:[^'\\\n\r]|\\.)*'"),
     '"': re.compile(r'"(?:[^"\\\n\r]|\\.)*"'),
 }
-#: the characters of variables, prefixed names and blank node labels that are read greedily
-_NAME_RUN: Final = re.compile(r"[A-Za-z0-9_\-.:?$]*\Z")
-_VARIABLE_TAIL: Final = re.compile(r"[?$][A-Za-z0-9_]*\Z")
-_LOCAL_TAIL: Final = re.compile(r":(?:[A-Za-z0-9_][A-Za-z0-9_\-.]*)?\Z")
-#: how far back the name context of a word is looked for (a longer name: refused, conservative)
-_MAX_NAME_CONTEXT: Final = 256
+_MAYBE: Final = re.compile("service", re.IGNORECASE)
+_CLOSING: Final = {")": "(", "}": "{"}
+#: the most readings the scan follows; a query needing more is refused (it would have to be
+#: huge and contrived)
+MAX_READINGS: Final = 2_000_000
+
+
+class _Stacks:
+    """Stacks of open brackets, interned as ints (``0`` is the empty stack)."""
+
+    def __init__(self) -> None:
+        self._ids: dict[tuple[int, str], int] = {}
+        self._parent = [0]
+        self._top = [""]
+
+    def push(self, stack: int, bracket: str) -> int:
+        key = (stack, bracket)
+        found = self._ids.get(key)
+        if found is None:
+            found = self._ids[key] = len(self._top)
+            self._parent.append(stack)
+            self._top.append(bracket)
+        return found
+
+    def pop(self, stack: int, bracket: str) -> int | None:
+        """The stack under its top if the top is ``bracket``; ``None`` if it is not."""
+        return self._parent[stack] if stack and self._top[stack] == bracket else None
+
+    def top(self, stack: int) -> str:
+        return self._top[stack]
 
 
 def service_position(query: str) -> int | None:
-    """Where the first ``SERVICE`` keyword may be, as an index; ``None`` if there is none."""
-    ends = _line_ends(query)
+    """Where the first ``SERVICE`` keyword may be, as an index; ``None`` if there is none.
+
+    Follows every reading of the query at once (see the module's doc): a reading is where it is
+    in code and which brackets are open there; each is followed once.
+    """
+    maybe = _MAYBE.search(query)
+    if maybe is None:
+        return None
+    line_ends = [m.start() for m in re.finditer(r"[\r\n]", query)]
+    stacks = _Stacks()
     todo = [0]
     seen = {0}
 
-    def go(pos: int) -> None:
-        if pos not in seen:
-            seen.add(pos)
-            todo.append(pos)
+    def go(pos: int, stack: int) -> None:
+        reading = stack << 32 | pos
+        if reading not in seen:
+            seen.add(reading)
+            todo.append(reading)
 
     while todo:
-        found = _INTERESTING.search(query, todo.pop())
+        if len(seen) > MAX_READINGS:
+            return maybe.start()
+        reading = todo.pop()
+        stack = reading >> 32
+        found = _INTERESTING.search(query, reading & 0xFFFFFFFF)
         if found is None:
             continue
         pos, char = found.start(), query[found.start()]
         if char == "<":
-            go(pos + 1)  # the less-than operator
             iri = _IRI.match(query, pos)
             if iri is not None:
-                go(iri.end())
-        elif char == "#":
-            # a comment ends at the end of the line: at a \r or at a \n, be it either
-            i = bisect.bisect_right(ends, pos)
-            go(ends[i] if i < len(ends) else len(query))
+                go(iri.end(), stack)
+            if query.startswith("<<", pos):  # a triple term or reified triple
+                go(pos + 2, stack)
+            if stacks.top(stack) == "(":  # in an expression: maybe the less-than operator
+                go(pos + 1, stack)
+        elif char == "#":  # a comment: to the end of the line, be it a \r or a \n
+            i = bisect.bisect_right(line_ends, pos)
+            go(line_ends[i] if i < len(line_ends) else len(query), stack)
             newline = query.find("\n", pos)
-            go(newline if newline >= 0 else len(query))
-        elif char in "'\"":
-            matched = False
+            go(newline if newline >= 0 else len(query), stack)
+        elif char in "'\"":  # long or short ('''' may be either)
             for strings in (_LONG_STRINGS, _SHORT_STRINGS):
                 string = strings[char].match(query, pos)
                 if string is not None:
-                    go(string.end())
-                    matched = True
-            if not matched:  # the parser fails here: no token starts with a lone quote
-                continue
+                    go(string.end(), stack)
+        elif char in "({":
+            go(pos + 1, stacks.push(stack, char))
+        elif char in ")}":
+            under = stacks.pop(stack, _CLOSING[char])
+            if under is not None:  # else this reading is not the parser's: brackets nest
+                go(pos + 1, under)
+        elif char in "?$:" or stacks.top(stack) == "(":
+            # a name; or the word in an expression, where it is no keyword
+            go(found.end(), stack)
         else:
-            if not _inside_name(query, pos):
-                return pos
-            go(found.end())
+            return pos
     return None
-
-
-def _line_ends(query: str) -> list[int]:
-    """The positions of every ``\\r`` and ``\\n`` (a comment ends at the first one)."""
-    return [m.start() for m in re.finditer(r"[\r\n]", query)]
-
-
-def _inside_name(query: str, pos: int) -> bool:
-    """Whether the word at ``pos`` is read as part of a variable, a prefixed name's local part
-    or a blank node label (all read greedily), rather than as a keyword."""
-    before = query[max(0, pos - _MAX_NAME_CONTEXT) : pos]
-    run = _NAME_RUN.search(before)
-    context = run.group() if run is not None else ""
-    return bool(_VARIABLE_TAIL.search(context) or _LOCAL_TAIL.search(context))
 
 
 def check_query(query: str) -> QueryForm | None:
@@ -253,8 +297,7 @@ def syntax_error(query: str, message: str) -> SparqlSyntaxError | None:
         return None
     line, column, reason = int(found[1]), int(found[2]), found[3].strip()
     return SparqlSyntaxError(
-        f"invalid SPARQL at line {line}, column {column}: {reason}"
-        f"\n{pointer(query, line, column)}",
+        f"invalid SPARQL at line {line}, column {column}: {reason}\n{pointer(query, line, column)}",
         query=query,
         line=line,
         column=column,

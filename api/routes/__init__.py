@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from api.routes import history, knowledge, models, queries, statements
+from api.routes import graph, history, knowledge, models, queries, sparql, statements
 
 ROUTERS: list[APIRouter] = [
     models.router,
@@ -12,4 +12,6 @@ ROUTERS: list[APIRouter] = [
     queries.router,
     knowledge.router,
     history.router,
+    sparql.router,
+    graph.router,
 ]

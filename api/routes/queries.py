@@ -5,8 +5,9 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from api import terms
-from api.deps import KB, Runner
+from api.deps import KB, Runner, Settings
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
+from oro_server.exceptions import QueryTimeout
 
 router = APIRouter(tags=["queries"])
 
@@ -14,11 +15,34 @@ router = APIRouter(tags=["queries"])
 @router.post(
     "/models/{model}/find",
     summary="Every solution of the patterns (and filters), inferences included",
-    description="Runs on a worker thread; past the server's query time limit it is 503.",
+    description=(
+        "Answered in memory when it is quick; a find with filters, or one that takes longer"
+        " than the inline budget, runs on a worker thread; past the server's query time limit"
+        " it is 503."
+    ),
 )
-async def find(model: str, request: FindRequest, kb: KB, runner: Runner) -> FindResult:
+async def find(
+    model: str, request: FindRequest, kb: KB, runner: Runner, settings: Settings
+) -> FindResult:
+    if not request.filters:
+        try:
+            rows = kb.find(
+                request.patterns,
+                vars=request.vars,
+                model=model,
+                budget_s=settings.inline_query_budget_s,
+            )
+            return FindResult(results=[terms.binding(row) for row in rows])
+        except QueryTimeout:
+            pass  # too long for the event loop: the store's engine takes it, on a thread
     rows = await runner.run(
-        lambda: kb.find(request.patterns, vars=request.vars, filters=request.filters, model=model),
+        lambda: kb.find(
+            request.patterns,
+            vars=request.vars,
+            filters=request.filters,
+            model=model,
+            use_store=True,
+        ),
         "find",
     )
     return FindResult(results=[terms.binding(row) for row in rows])
@@ -34,9 +58,15 @@ def _may_have_variables(statements: list[str]) -> bool:
     "/models/{model}/check",
     summary="Whether every statement (patterns allowed) holds, inferences included",
 )
-async def check(model: str, request: CheckRequest, kb: KB, runner: Runner) -> CheckResult:
-    if _may_have_variables(request.statements):
-        holds = await runner.run(lambda: kb.check(request.statements, model=model), "check")
-    else:
-        holds = kb.check(request.statements, model=model)
+async def check(
+    model: str, request: CheckRequest, kb: KB, runner: Runner, settings: Settings
+) -> CheckResult:
+    budget = settings.inline_query_budget_s if _may_have_variables(request.statements) else None
+    try:
+        return CheckResult(holds=kb.check(request.statements, model=model, budget_s=budget))
+    except QueryTimeout:
+        pass  # too long for the event loop: the store's engine takes it, on a thread
+    holds = await runner.run(
+        lambda: kb.check(request.statements, model=model, use_store=True), "check"
+    )
     return CheckResult(holds=holds)

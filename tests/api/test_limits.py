@@ -112,3 +112,31 @@ def test_a_pathological_history_find_is_cut_too(
 
     error(response, 503, "timeout")
     assert ok(client.get("/health"))["status"] == "ok"
+
+
+def test_a_find_too_long_for_the_event_loop_is_answered_by_the_store_in_full(
+    client: TestClient, server_kb: KnowledgeBase
+) -> None:
+    server_kb.add([f"OBJ_{i} isOn TABLE_{i % 3}" for i in range(40)])
+    patterns = ["?a isOn ?t", "?b isOn ?t"]
+    expected = server_kb.find(patterns)  # in memory, no budget: the reference
+    assert len(expected) > 256  # more work than one look at the clock: the budget is checked
+
+    server = client.app.state.settings  # type: ignore[attr-defined]
+    assert server.inline_query_budget_s < 0.01
+    response = client.post("/models/myself/find", json={"patterns": patterns})
+
+    rows = ok(response)["results"]
+    assert {frozenset(r.items()) for r in rows} == {
+        frozenset((k, v.value.split("#")[1]) for k, v in row.items()) for row in expected
+    }
+
+
+def test_an_unconstrained_find_without_filters_is_cut_too(client: TestClient) -> None:
+    client.post(
+        "/models/myself/statements",
+        json={"add": [f"OBJ_{i} isOn TABLE_{i % 7}" for i in range(40)]},
+    )
+    response = client.post("/models/myself/find", json={"patterns": ["?a ?b ?c", "?d ?e ?f"]})
+    error(response, 503, "timeout")
+    assert ok(client.get("/health"))["status"] == "ok"

@@ -664,13 +664,13 @@ def literals(draw: st.DrawFn) -> Literal:
 
 @given(literals())
 def test_any_literal_round_trips_through_its_sparql_form(literal: Literal) -> None:
-    assert parse_term(to_sparql_term(literal)) == literal
+    assert parse_term(to_sparql_term(literal)) == canonical_literal(literal)
 
 
 @given(literals())
 def test_any_literal_round_trips_as_the_object_of_a_statement(literal: Literal) -> None:
     text = f"W_BOX rdfs:label {to_sparql_term(literal)} ."
-    assert parse_statement(text)[2] == literal
+    assert parse_statement(text)[2] == canonical_literal(literal)
 
 
 @given(st.from_regex(r"[A-Za-z_][A-Za-z0-9_\-]*", fullmatch=True))

@@ -1,0 +1,193 @@
+"""The W3C SPARQL 1.1 Protocol over one model, for queries only (``/models/{model}/sparql``).
+
+- The query: ``GET ?query=...``, ``POST`` an ``application/x-www-form-urlencoded`` form with a
+  ``query`` field, or ``POST`` it as the ``application/sparql-query`` body. Exactly one.
+- The dataset is the model: its default graph is the T-box, its entailments and the model's
+  asserted and inferred facts; ``FROM`` clauses cannot widen it. ``default-graph-uri`` and
+  ``named-graph-uri`` would choose another dataset: they are refused (400), not ignored.
+- Read-only: an update (an ``update`` field, an ``application/sparql-update`` body, or a query
+  that is an update) is 400 ``read_only``; a ``SERVICE`` clause is 400 ``service_refused``
+  (:mod:`oro_server.sparql` says how it is found).
+- Results by ``Accept`` (:mod:`api.rdf_formats`): SPARQL JSON (the default), XML, CSV or TSV for
+  SELECT and ASK; Turtle (the default), N-Triples, JSON-LD or RDF/XML for CONSTRUCT and DESCRIBE;
+  406 otherwise. Terms are full IRIs, as the protocol has them.
+- The query runs on a worker thread, past the server's query time limit it is 503; a syntax error
+  is 400 ``sparql_syntax`` with the line and column.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Annotated, Any, Final
+
+from fastapi import APIRouter, Query, Request, Response
+from starlette.datastructures import FormData, QueryParams
+
+from api import rdf_formats
+from api.deps import KB, Runner
+from api.errors import ApiError
+from oro_server.exceptions import UnknownModel
+from oro_server.kb import KnowledgeBase
+from oro_server.sparql import QueryForm, ReadOnlyEndpoint, query_form
+
+router = APIRouter(tags=["sparql"])
+
+_PATH: Final = "/models/{model}/sparql"
+_FORM: Final = "application/x-www-form-urlencoded"
+_QUERY_BODY: Final = "application/sparql-query"
+_UPDATE_BODY: Final = "application/sparql-update"
+_DATASET_PARAMS: Final = ("default-graph-uri", "named-graph-uri")
+
+_RESPONSES: Final[dict[int | str, dict[str, Any]]] = {
+    200: {
+        "description": "SELECT and ASK: SPARQL results; CONSTRUCT and DESCRIBE: RDF",
+        "content": {
+            f.media_type: {} for f in (*rdf_formats.RESULT_FORMATS, *rdf_formats.GRAPH_FORMATS)
+        },
+    },
+    400: {"description": "no query, a syntax error, an update, SERVICE, a dataset given"},
+    404: {"description": "no such model"},
+    406: {"description": "no format the Accept header takes"},
+    415: {"description": "POST: neither a form nor application/sparql-query"},
+    503: {"description": "the query ran past the time limit"},
+}
+
+QueryParam = Annotated[
+    str | None, Query(description="the SPARQL query (SELECT, ASK, CONSTRUCT or DESCRIBE)")
+]
+
+
+@router.get(
+    _PATH,
+    summary="A SPARQL query over the model (SPARQL 1.1 Protocol, read-only)",
+    response_class=Response,
+    responses=_RESPONSES,
+)
+async def sparql_get(
+    model: str, request: Request, kb: KB, runner: Runner, query: QueryParam = None
+) -> Response:
+    params = request.query_params
+    _refuse_update(params)
+    _refuse_dataset(params)
+    text = _one_query(params.getlist("query"), "query parameter")
+    return await _answer(model, text, request, kb, runner)
+
+
+@router.post(
+    _PATH,
+    summary="A SPARQL query over the model, in a form or as the body (read-only)",
+    response_class=Response,
+    responses=_RESPONSES,
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {
+                _FORM: {
+                    "schema": {
+                        "type": "object",
+                        "properties": {"query": {"type": "string"}},
+                        "required": ["query"],
+                    }
+                },
+                _QUERY_BODY: {"schema": {"type": "string"}},
+            },
+        }
+    },
+)
+async def sparql_post(model: str, request: Request, kb: KB, runner: Runner) -> Response:
+    content_type = request.headers.get("content-type", "")
+    media = content_type.split(";")[0].strip().lower()
+    params = request.query_params
+    _refuse_dataset(params)
+    if media == _UPDATE_BODY:
+        raise ReadOnlyEndpoint()
+    if "query" in params:
+        raise ApiError(
+            400,
+            "bad_request",
+            "a POSTed query goes in the body (a form field or application/sparql-query),"
+            " not in the URL",
+        )
+    if media == _FORM:
+        form = await request.form()
+        _refuse_update(form)
+        _refuse_dataset(form)
+        values = form.getlist("query")
+        if not all(isinstance(v, str) for v in values):
+            raise ApiError(400, "bad_request", "the query field must be text")
+        query = _one_query([str(v) for v in values], "query form field")
+    elif media == _QUERY_BODY:
+        body = await request.body()
+        try:
+            query = body.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise ApiError(
+                400, "bad_request", f"the query is not UTF-8: {e}", position=e.start
+            ) from None
+    else:
+        raise ApiError(
+            415,
+            "unsupported_media_type",
+            f"POST a query as {_FORM} (a 'query' field) or as {_QUERY_BODY},"
+            f" not {content_type or 'a body without Content-Type'}",
+            content_type=content_type,
+            accepted=[_FORM, _QUERY_BODY],
+        )
+    return await _answer(model, query, request, kb, runner)
+
+
+def _refuse_update(fields: QueryParams | FormData) -> None:
+    if "update" in fields:
+        raise ReadOnlyEndpoint()
+
+
+def _refuse_dataset(fields: QueryParams | FormData) -> None:
+    given = [name for name in _DATASET_PARAMS if name in fields]
+    if given:
+        raise ApiError(
+            400,
+            "dataset_fixed",
+            f"{' and '.join(given)} cannot be given: the dataset of /models/{{model}}/sparql is"
+            " the model (its default graph holds the T-box and the model's asserted and"
+            " inferred facts); query another model at its own endpoint",
+            parameters=given,
+        )
+
+
+def _one_query(values: Sequence[str], where: str) -> str:
+    if not values:
+        raise ApiError(400, "bad_request", f"a SPARQL query is needed (the 'query' {where})")
+    if len(values) > 1:
+        raise ApiError(400, "bad_request", f"one SPARQL query at a time, got {len(values)}")
+    return values[0]
+
+
+async def _answer(
+    model: str, query: str, request: Request, kb: KnowledgeBase, runner: Runner
+) -> Response:
+    if not kb.has_model(model):
+        raise UnknownModel(model)
+    form = query_form(query)
+    if form is QueryForm.UPDATE:
+        raise ReadOnlyEndpoint(query=query)
+    accept = request.headers.get("accept")
+    # negotiated before the query runs when its form is known; else the parser will say why
+    chosen = _negotiate(accept, form) if form is not None else None
+
+    def run() -> tuple[bytes, rdf_formats.Format]:
+        result = kb.sparql(query, model=model)
+        fmt = chosen or _negotiate(accept, result.form)
+        return rdf_formats.serialize_result(result, fmt), fmt
+
+    content, fmt = await runner.run(run, "the SPARQL query")
+    return Response(content, media_type=fmt.media_type, headers={"Vary": "Accept"})
+
+
+def _negotiate(accept: str | None, form: QueryForm) -> rdf_formats.Format:
+    if form.is_graph:
+        return rdf_formats.negotiate(
+            accept, rdf_formats.GRAPH_FORMATS, f"a {form.value.upper()} query"
+        )
+    return rdf_formats.negotiate(
+        accept, rdf_formats.RESULT_FORMATS, f"a {form.value.upper()} query"
+    )
