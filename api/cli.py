@@ -7,6 +7,7 @@ Flags override ``ORO_*`` environment variables, which override the defaults of
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 from pathlib import Path
 from typing import Any
@@ -61,6 +62,11 @@ def serve(args: argparse.Namespace) -> int:
             " address can read and change every model (use --token)",
             file=sys.stderr,
         )
+    # what start-up allocated (ontology, compiled T-box, code) is never garbage: keep the
+    # collector off it, and collect less often
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(*settings.gc_thresholds)
     where = "memory" if settings.memory else str(settings.core().data_dir)
     print(f"oro: serving on http://{settings.host}:{settings.port} (data: {where})", flush=True)
     uvicorn.run(
