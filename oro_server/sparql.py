@@ -31,10 +31,10 @@ read as code. Its rules, and why they cannot miss a clause that oxigraph would r
   (an expression, a collection, a ``VALUES`` row: no graph pattern starts there without a
   ``{``).
 
-The price of being conservative: a prefix spelt ``...service:``, a word ``service`` elsewhere in
-code, or an IRI holding ``service`` inside an expression's operand that could be read as a
-comparison, refuses the query, with a message that says so. ``tests/api/test_sparql.py`` checks
-these rules against pyoxigraph's parser.
+The price of being conservative: a prefix spelt ``...service:`` or the word ``service`` anywhere
+else in code refuses the query, with a message that says so. ``tests/api/test_sparql.py`` checks
+the scan against pyoxigraph's parser (on mutated queries: whenever oxigraph would call a
+service, the scan refuses the query).
 """
 
 from __future__ import annotations

@@ -4,7 +4,8 @@
   ``query`` field, or ``POST`` it as the ``application/sparql-query`` body. Exactly one.
 - The dataset is the model: its default graph is the T-box, its entailments and the model's
   asserted and inferred facts; ``FROM`` clauses cannot widen it. ``default-graph-uri`` and
-  ``named-graph-uri`` would choose another dataset: they are refused (400), not ignored.
+  ``named-graph-uri`` would choose another dataset: they are refused (400), not ignored. The
+  prefixes ``oro:`` (and ``:``), ``rdf:``, ``rdfs:``, ``owl:`` and ``xsd:`` need no declaring.
 - Read-only: an update (an ``update`` field, an ``application/sparql-update`` body, or a query
   that is an update) is 400 ``read_only``; a ``SERVICE`` clause is 400 ``service_refused``
   (:mod:`oro_server.sparql` says how it is found).
