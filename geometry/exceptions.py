@@ -1,0 +1,33 @@
+"""The geometry worker's errors: a branch of the project's one hierarchy
+(:mod:`oro_server.exceptions`), so every wire layer maps them like the core's.
+
+    OroError
+    └── BadRequest
+        └── GeometryError          bad perception input
+            ├── InvalidFrame       a frame names an unknown entity, has NaN or infinite
+            │                      coordinates, a non-unit quaternion, a time going back:
+            │                      the frame is rejected whole, the state untouched
+            ├── InvalidScenario    a scenario file is malformed (names the file, the line
+            │                      where YAML gives one, and the field)
+            └── InvalidShape       a mesh file cannot be read, a box has a non-positive size
+"""
+
+from __future__ import annotations
+
+from oro_server.exceptions import BadRequest
+
+
+class GeometryError(BadRequest):
+    kind = "geometry_error"
+
+
+class InvalidFrame(GeometryError):
+    kind = "invalid_frame"
+
+
+class InvalidScenario(GeometryError):
+    kind = "invalid_scenario"
+
+
+class InvalidShape(GeometryError):
+    kind = "invalid_shape"
