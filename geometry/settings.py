@@ -1,8 +1,8 @@
 """Every threshold of the geometry worker, with its unit, in one typed object.
 
 Relations have hysteresis (:class:`Below`, :class:`Above`): a looser threshold to leave a
-relation than to enter it, so that noisy perception does not make facts flap. The defaults follow established situation-assessment
-systems (SPARK, and its successors) where they give one.
+relation than to enter it, so that noisy perception does not make facts flap. The defaults
+follow established situation-assessment systems (SPARK and its successors) where they give one.
 """
 
 from __future__ import annotations

@@ -26,6 +26,12 @@ baselines (at subscribe time, when a model is created, and for a model the revis
 are full evaluations. A plain evaluation function (:data:`EvaluateFn`) is accepted in place of a
 matcher: then every revision that may touch the patterns re-evaluates them in full.
 
+A callback may commit during a delivery: the bus is then called again, before the outer
+delivery goes on. The subscriptions the outer delivery has not visited yet catch up with both
+revisions at once in the nested one (their added triples still present, their removed ones, all
+against the facts as they are then), and fire once, with the nested revision's number, as a
+full evaluation would.
+
 Triggers (ORO's):
 
 * ``NEW_MATCHES``: fires with the solutions now present that were not before; solutions that
@@ -82,16 +88,16 @@ class Matcher(Protocol):
     def new_solutions(
         self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
     ) -> list[Binding]:
-        """The current solutions with at least one of ``added`` (all present) in their support:
-        each added triple unified with each pattern, the other patterns joined."""
+        """The current solutions with at least one of ``added`` in their support: each added
+        triple that is present unified with each pattern, the other patterns joined."""
         ...
 
     def lost_candidates(
         self, model: str, patterns: Sequence[Pattern], removed: Collection[Triple]
     ) -> list[Binding]:
-        """The solutions with at least one of ``removed`` (all absent now) in their support,
-        over the current facts plus ``removed``: every solution that held before and used a
-        removed triple is among them (and maybe some that never held)."""
+        """The solutions with at least one of ``removed`` in their support, over the current
+        facts plus ``removed``: every solution that held before and used a removed triple is
+        among them (and maybe some that never held; the bus checks them with :meth:`holds`)."""
         ...
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
@@ -153,6 +159,7 @@ class _Subscription:
         "id",
         "one_shot",
         "patterns",
+        "pending",
         "predicates",
         "solutions",
         "trigger",
@@ -177,6 +184,10 @@ class _Subscription:
         self.all_models = all_models
         #: model -> the current solutions, kept up to date (insertion order = watch order)
         self.solutions: dict[str, set[_Key]] = {}
+        #: model -> the changes of the revisions being delivered not yet applied to its
+        #: solutions (more than one when a callback commits during a delivery); ``None``: the
+        #: model was created by the revision, its solutions are to be evaluated in full
+        self.pending: dict[str, list[_Touched] | None] = {}
         # The cheap filter. A pattern whose predicate is not a constant IRI may match anything.
         self.any_predicate = False
         # An rdf:type pattern whose class is not a constant: any rdf:type change may matter.
@@ -300,6 +311,7 @@ class EventBus:
         """Stop watching ``model``. A subscription left watching nothing, that would not pick up
         new models either, can never fire again and is dropped."""
         for sub_id, sub in list(self._subscriptions.items()):
+            sub.pending.pop(model, None)
             if sub.solutions.pop(model, None) is not None and not (sub.solutions or sub.all_models):
                 del self._subscriptions[sub_id]
 
@@ -315,27 +327,41 @@ class EventBus:
         """
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
         matcher = evaluate if isinstance(evaluate, Matcher) else None
-        delivered: list[Event] = []
-        for sub in list(self._subscriptions.values()):
-            fresh: set[str] = set()
+        subscriptions = list(self._subscriptions.values())
+        # First, every subscription is told what it has to catch up with. A callback that
+        # commits while this revision is being delivered makes a nested call: the subscriptions
+        # not visited yet here then catch up with both revisions there, in one event (the facts
+        # they are evaluated against are already past both).
+        for sub in subscriptions:
+            created: Collection[str] = ()
             if sub.all_models:
-                for model in revision.created_models:
-                    if model not in sub.solutions:
-                        sub.solutions[model] = set()
-                        fresh.add(model)
+                created = [m for m in revision.created_models if m not in sub.solutions]
+                for model in created:
+                    sub.solutions[model] = set()
             for model, touch in touched:
-                if sub.id not in self._subscriptions:
-                    break  # dropped by a callback, or a one-shot that has fired
                 if model not in sub.solutions:
                     continue
-                if model in fresh:
-                    event = self._compare(sub, model, revision.number, evaluate)
-                elif not sub.may_be_affected(touch):
+                if model in created:
+                    sub.pending[model] = None
+                elif sub.may_be_affected(touch):
+                    if model not in sub.pending:
+                        sub.pending[model] = [touch]
+                    elif (waiting := sub.pending[model]) is not None:
+                        waiting.append(touch)
+        delivered: list[Event] = []
+        for sub in subscriptions:
+            for model, _ in touched:
+                if sub.id not in self._subscriptions:
+                    break  # dropped by a callback, or a one-shot that has fired
+                if model not in sub.pending:
                     continue
-                elif matcher is not None:
-                    event = self._update(sub, model, revision.number, touch, matcher)
-                else:
+                waiting = sub.pending.pop(model)
+                if model not in sub.solutions:
+                    continue
+                if waiting is None or matcher is None:
                     event = self._compare(sub, model, revision.number, evaluate)
+                else:
+                    event = self._update(sub, model, revision.number, waiting, matcher)
                 if event is not None:
                     self._deliver(sub, event)
                     delivered.append(event)
@@ -355,14 +381,27 @@ class EventBus:
         return self._event(sub, model, revision, bool(before), current - before)
 
     def _update(
-        self, sub: _Subscription, model: str, revision: int, touch: _Touched, matcher: Matcher
+        self,
+        sub: _Subscription,
+        model: str,
+        revision: int,
+        touches: list[_Touched],
+        matcher: Matcher,
     ) -> Event | None:
-        """The stored solutions brought up to date from the change alone (module docstring)."""
+        """The stored solutions brought up to date from the changes alone (module docstring).
+
+        Several changes are applied as one: their added triples that are present and their
+        removed ones (the matcher evaluates against the facts as they are now)."""
+        if len(touches) == 1:
+            added, removed = touches[0].added, touches[0].removed
+        else:
+            added = frozenset[Triple]().union(*(touch.added for touch in touches))
+            removed = frozenset[Triple]().union(*(touch.removed for touch in touches))
         stored = sub.solutions[model]
         was_true = bool(stored)
-        if touch.removed and stored:
+        if removed and stored:
             checked: set[_Key] = set()
-            for binding in matcher.lost_candidates(model, sub.patterns, touch.removed):
+            for binding in matcher.lost_candidates(model, sub.patterns, removed):
                 key = _key(binding)
                 if key in checked or key not in stored:
                     continue
@@ -370,8 +409,8 @@ class EventBus:
                 if not matcher.holds(model, sub.patterns, binding):
                     stored.discard(key)
         new: set[_Key] = set()
-        if touch.added:
-            for binding in matcher.new_solutions(model, sub.patterns, touch.added):
+        if added:
+            for binding in matcher.new_solutions(model, sub.patterns, added):
                 key = _key(binding)
                 if key not in stored:
                     stored.add(key)

@@ -42,7 +42,6 @@ from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
 from oro_server.types import (
-    Binding,
     Inconsistency,
     LookupKind,
     Memory,
@@ -82,12 +81,13 @@ class KnowledgeBase:
         self._tbox_facts = TripleIndex(ontology.triples | self.tbox.entailed_axioms())
         self._lock = threading.RLock()
         self._bus = EventBus()
+        self._matcher = matching.ModelMatcher(self._model_facts)
         self._expiry = ExpiryQueue()
         self._registry = ModelRegistry(
             self.settings.robot_id, lambda name: Model(name, reasoner(self.tbox))
         )
         self._writer = RevisionWriter(
-            self._store, self._registry, self._bus, self._expiry, self._evaluate, self.settings
+            self._store, self._registry, self._bus, self._expiry, self._matcher, self.settings
         )
         self._writer.load(ontology.triples, self.tbox, self._clock.now())
 
@@ -349,7 +349,7 @@ class KnowledgeBase:
                 parsed,
                 chosen,
                 callback,
-                self._evaluate,
+                self._matcher,
                 trigger=trigger,
                 one_shot=one_shot,
                 all_models=every,
@@ -439,11 +439,10 @@ class KnowledgeBase:
 
     # -- internals -----------------------------------------------------------------------------
 
-    def _evaluate(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
-        """Current solutions, for the event bus (called under the lock, right after a commit)."""
-        query = build_query(patterns, None, ())
-        view = self._view(self._registry.get(model))
-        return list(matching.solutions(view, query.patterns, query.variables))
+    def _model_facts(self, model: str) -> UnionFacts:
+        """A model's facts as they are, for the event bus's matcher (called under the lock,
+        right after a commit: no expiry here)."""
+        return self._view(self._registry.get(model))
 
     def _view(self, model: Model) -> UnionFacts:
         return UnionFacts(model.reasoner.facts, self._tbox_facts)

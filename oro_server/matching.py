@@ -8,18 +8,25 @@ solutions.
 
 Patterns are joined one at a time, each time picking the pattern with the fewest unbound
 positions given what is already bound (ties: the order written).
+
+The event bus keeps its subscriptions' solutions up to date incrementally with
+:func:`solutions_using` (the solutions that use one of some triples: a change's added or
+removed ones) and :func:`holds_with` (is a stored solution still true), through
+:class:`ModelMatcher`.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 from pyoxigraph import Variable
 
 from oro_server.exceptions import QueryTimeout
 from oro_server.facts import FactView
-from oro_server.types import Pattern, Term
+from oro_server.grammar import pattern_variables
+from oro_server.index import TripleIndex
+from oro_server.types import Binding, Pattern, Term, Triple
 
 
 def solutions(
@@ -128,3 +135,104 @@ def _extend(
         elif current != term:
             return None
     return extended
+
+
+# -- incremental evaluation, for the event bus -------------------------------------------------
+
+
+def solutions_using(
+    facts: FactView,
+    patterns: Sequence[Pattern],
+    variables: Sequence[str],
+    triples: Collection[Triple],
+) -> list[dict[str, Term]]:
+    """The distinct solutions (projected as by :func:`solutions`) that use at least one of
+    ``triples``: each triple that is in ``facts`` unified with each pattern it fits, the other
+    patterns joined against ``facts``. Its cost follows ``triples``, not the solutions."""
+    by_predicate: dict[Term, list[Triple]] | None = None
+    seen: set[tuple[Term | None, ...]] = set()
+    rows: list[dict[str, Term]] = []
+    budget = _Budget(None)
+    pattern_list = list(patterns)
+    for i, pattern in enumerate(pattern_list):
+        predicate = pattern[1]
+        candidates: Collection[Triple]
+        if isinstance(predicate, Variable):
+            candidates = triples
+        else:
+            if by_predicate is None:
+                by_predicate = {}
+                for triple in triples:
+                    by_predicate.setdefault(triple[1], []).append(triple)
+            candidates = by_predicate.get(predicate, ())
+        rest = pattern_list[:i] + pattern_list[i + 1 :]
+        for triple in candidates:
+            seed = _unify(pattern, triple)
+            if seed is None or triple not in facts:
+                continue
+            for binding in _join(facts, rest, seed, budget):
+                key = tuple(binding.get(v) for v in variables)
+                if key in seen:
+                    continue
+                seen.add(key)
+                rows.append({v: binding[v] for v in variables if v in binding})
+    return rows
+
+
+def holds_with(facts: FactView, patterns: Sequence[Pattern], binding: Mapping[str, Term]) -> bool:
+    """Whether the patterns have a solution that agrees with ``binding`` (the variables it does
+    not bind are free)."""
+    return next(_join(facts, list(patterns), dict(binding), _Budget(None)), None) is not None
+
+
+def _unify(pattern: Pattern, triple: Triple) -> dict[str, Term] | None:
+    for part, term in zip(pattern, triple, strict=True):
+        if not isinstance(part, Variable) and part != term:
+            return None
+    return _extend(pattern, triple, {})
+
+
+class WithTriples:
+    """A :class:`FactView`: ``facts`` and some more triples (what held before a removal)."""
+
+    def __init__(self, facts: FactView, extra: Collection[Triple]) -> None:
+        self._facts = facts
+        self._extra = TripleIndex(t for t in extra if t not in facts)
+
+    def match(
+        self, s: Term | None = None, p: Term | None = None, o: Term | None = None
+    ) -> Iterator[Triple]:
+        yield from self._facts.match(s, p, o)
+        yield from self._extra.match(s, p, o)
+
+    def __contains__(self, triple: object) -> bool:
+        return triple in self._facts or triple in self._extra
+
+    def __len__(self) -> int:
+        return len(self._facts) + len(self._extra)
+
+
+class ModelMatcher:
+    """The event bus's :class:`~oro_server.events.Matcher` over each model's facts (``view``
+    gives them, as they are now), projecting the ``*`` out as a find does."""
+
+    def __init__(self, view: Callable[[str], FactView]) -> None:
+        self._view = view
+
+    def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
+        return list(solutions(self._view(model), patterns, pattern_variables(patterns)))
+
+    def new_solutions(
+        self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
+    ) -> list[Binding]:
+        variables = pattern_variables(patterns)
+        return list(solutions_using(self._view(model), patterns, variables, added))
+
+    def lost_candidates(
+        self, model: str, patterns: Sequence[Pattern], removed: Collection[Triple]
+    ) -> list[Binding]:
+        before = WithTriples(self._view(model), removed)
+        return list(solutions_using(before, patterns, pattern_variables(patterns), removed))
+
+    def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
+        return holds_with(self._view(model), patterns, binding)

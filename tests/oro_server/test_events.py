@@ -1,12 +1,17 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from oro_server.events import Event, EventBus
 from oro_server.exceptions import InvalidArgument
+from oro_server.facts import SetFacts
+from oro_server.grammar import is_generated_variable
+from oro_server.matching import ModelMatcher
 from oro_server.namespaces import V, oro
 from oro_server.types import (
     Binding,
@@ -368,3 +373,245 @@ def test_empty_patterns_or_models_rejected() -> None:
     with pytest.raises(InvalidArgument):
         bus.subscribe([(X, IS_IN, Y)], [], lambda event: None, world.evaluate)
     assert bus.subscriptions() == []
+
+
+# -- incremental evaluation (a Matcher) ---------------------------------------------------------
+
+STAR, STAR2 = Variable("_star0"), Variable("_star1")  # what the grammar makes of ``*``
+Z = Variable("z")
+
+
+class CountingMatcher:
+    """The knowledge base's matcher over a World's sets, counting each kind of evaluation."""
+
+    def __init__(self, world: World) -> None:
+        self.inner = ModelMatcher(lambda model: SetFacts(world.models[model]))
+        self.full = 0
+        self.incremental = 0
+
+    def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
+        self.full += 1
+        return self.inner.solutions(model, patterns)
+
+    def new_solutions(
+        self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
+    ) -> list[Binding]:
+        self.incremental += 1
+        return self.inner.new_solutions(model, patterns, added)
+
+    def lost_candidates(
+        self, model: str, patterns: Sequence[Pattern], removed: Collection[Triple]
+    ) -> list[Binding]:
+        self.incremental += 1
+        return self.inner.lost_candidates(model, patterns, removed)
+
+    def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
+        self.incremental += 1
+        return self.inner.holds(model, patterns, binding)
+
+
+def _oracle(
+    world: World, model: str, patterns: Sequence[Pattern]
+) -> set[frozenset[tuple[str, Term]]]:
+    """A full evaluation by the World's naive join (not the matcher's), ``*`` projected out."""
+    return {
+        frozenset((k, v) for k, v in binding.items() if not is_generated_variable(k))
+        for binding in world.evaluate(model, patterns)
+    }
+
+
+def _stored(bus: EventBus, sub: str, model: str) -> set[frozenset[tuple[str, Term]]]:
+    return set(bus._subscriptions[sub].solutions[model])  # what the bus keeps, to compare
+
+
+def _keys(event: Event) -> set[frozenset[tuple[str, Term]]]:
+    return {frozenset(b.items()) for b in event.bindings}
+
+
+def test_a_matcher_is_used_incrementally_and_fires_like_a_full_evaluation() -> None:
+    world = World("myself")
+    for i in range(1000):
+        world.models["myself"].add((oro(f"obj{i}"), IS_IN, TABLE))
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    received: list[Event] = []
+    sub = bus.subscribe([(X, IS_IN, TABLE)], ["myself"], received.append, matcher)
+    assert matcher.full == 1  # the baseline
+
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE)]), matcher)
+    bus.notify(world.commit("myself", [(CUP, IS_IN, SHELF)]), matcher)  # isIn, but no match
+    bus.notify(world.commit("myself", removed=[(oro("obj7"), IS_IN, TABLE)]), matcher)
+    bus.notify(world.commit("myself", removed=[(CUP, IS_IN, SHELF)]), matcher)
+    bus.notify(world.commit("myself", [(oro("obj7"), IS_IN, TABLE)]), matcher)
+
+    assert matcher.full == 1  # no revision re-evaluated the subscription in full
+    assert [e.bindings for e in received] == [({"x": CUP},), ({"x": oro("obj7")},)]
+    assert _stored(bus, sub, "myself") == _oracle(world, "myself", [(X, IS_IN, TABLE)])
+
+
+def test_a_revision_unrelated_to_the_matches_costs_no_full_evaluation() -> None:
+    world = World("myself")
+    world.models["myself"].update({(CUP, IS_IN, TABLE), (TABLE, V.type, oro("Table"))})
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    received: list[Event] = []
+    bus.subscribe([(X, IS_IN, Y), (Y, V.type, oro("Table"))], ["myself"], received.append, matcher)
+    full = matcher.full
+
+    bus.notify(world.commit("myself", [(BOOK, IS_IN, SHELF)]), matcher)
+    bus.notify(world.commit("myself", removed=[(BOOK, IS_IN, SHELF)]), matcher)
+    bus.notify(world.commit("myself", [(SHELF, V.type, oro("Shelf"))]), matcher)
+
+    assert matcher.full == full
+    assert received == []
+
+
+def test_projected_stars_keep_a_match_while_one_support_is_left() -> None:
+    world = World("myself")
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    received: list[Event] = []
+    sub = bus.subscribe([(X, IS_IN, STAR)], ["myself"], received.append, matcher)
+
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE), (CUP, IS_IN, SHELF)]), matcher)
+    bus.notify(world.commit("myself", removed=[(CUP, IS_IN, TABLE)]), matcher)
+    assert _stored(bus, sub, "myself") == {frozenset({("x", CUP)})}  # still in the shelf
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE)]), matcher)  # nothing new
+    bus.notify(world.commit("myself", removed=[(CUP, IS_IN, TABLE), (CUP, IS_IN, SHELF)]), matcher)
+    assert _stored(bus, sub, "myself") == set()
+    bus.notify(world.commit("myself", [(CUP, IS_IN, SHELF)]), matcher)  # back: fires again
+
+    assert [e.bindings for e in received] == [({"x": CUP},), ({"x": CUP},)]
+
+
+def test_a_star_only_subscription_fires_once_when_it_starts_to_match() -> None:
+    world = World("myself")
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    received: list[Event] = []
+    bus.subscribe([(STAR, IS_IN, TABLE)], ["myself"], received.append, matcher)
+
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE), (BOOK, IS_IN, TABLE)]), matcher)
+    bus.notify(world.commit("myself", removed=[(CUP, IS_IN, TABLE)]), matcher)  # still matches
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE)]), matcher)
+    assert [e.bindings for e in received] == [({},)]
+    bus.notify(world.commit("myself", removed=[(CUP, IS_IN, TABLE), (BOOK, IS_IN, TABLE)]), matcher)
+    bus.notify(world.commit("myself", [(BOOK, IS_IN, TABLE)]), matcher)
+    assert [e.bindings for e in received] == [({},), ({},)]
+
+
+def test_a_callback_that_commits_during_delivery_leaves_every_subscription_exact() -> None:
+    """The later subscriptions catch up with both revisions at once, in the nested delivery."""
+    world = World("myself")
+    world.models["myself"].update({(CUP, IS_IN, TABLE), (TABLE, V.type, oro("Table"))})
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    patterns: list[Pattern] = [(X, IS_IN, Y), (Y, V.type, oro("Table"))]
+    nested: list[Event] = []
+
+    def commit_more(event: Event) -> None:
+        # removes the other support of the match the first revision's removal also breaks
+        nested.extend(
+            bus.notify(world.commit("myself", removed=[(TABLE, V.type, oro("Table"))]), matcher)
+        )
+
+    bus.subscribe([(BOOK, IS_IN, SHELF)], ["myself"], commit_more, matcher, one_shot=True)
+    later = [
+        bus.subscribe(patterns, ["myself"], lambda e: None, matcher, trigger=t) for t in Trigger
+    ]
+
+    outer = bus.notify(
+        world.commit("myself", [(BOOK, IS_IN, SHELF)], removed=[(CUP, IS_IN, TABLE)]), matcher
+    )
+
+    for sub in later:
+        assert _stored(bus, sub, "myself") == _oracle(world, "myself", patterns) == set()
+    # the BECOMES_FALSE subscription fired once, in the nested revision
+    assert [(e.revision, e.trigger) for e in nested] == [(2, Trigger.BECOMES_FALSE)]
+    assert [e.revision for e in outer] == [1]
+
+
+# Random subscriptions and random changes: after each revision the stored solutions are what a
+# full evaluation gives, and the events are what the set differences say.
+
+_NODES = [CUP, BOOK, TABLE, SHELF]
+_PREDICATES = [IS_IN, LIKES, V.type]
+_VARIABLES = [X, Y, Z, STAR, STAR2]
+_triples = st.tuples(st.sampled_from(_NODES), st.sampled_from(_PREDICATES), st.sampled_from(_NODES))
+_slot = st.one_of(st.sampled_from(_VARIABLES), st.sampled_from(_NODES))
+_patterns = st.lists(
+    st.tuples(_slot, st.one_of(st.sampled_from(_PREDICATES), st.sampled_from([X, Y, STAR])), _slot),
+    min_size=1,
+    max_size=3,
+)
+_changes = st.lists(
+    st.tuples(st.sets(_triples, max_size=4), st.sets(_triples, max_size=4)), min_size=1, max_size=12
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sets(_triples, max_size=10),
+    st.lists(_patterns, min_size=1, max_size=3),
+    _changes,
+)
+def test_incremental_updates_equal_full_re_evaluation(
+    initial: set[Triple],
+    subscriptions: list[list[Pattern]],
+    changes: list[tuple[set[Triple], set[Triple]]],
+) -> None:
+    world = World("myself")
+    world.models["myself"].update(initial)
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+    received: dict[str, list[Event]] = {}
+    subs: list[tuple[str, list[Pattern], Trigger]] = []
+    for patterns in subscriptions:
+        for trigger in Trigger:
+            events: list[Event] = []
+            sub = bus.subscribe(patterns, ["myself"], events.append, matcher, trigger=trigger)
+            received[sub] = events
+            subs.append((sub, patterns, trigger))
+    full = matcher.full
+
+    for added, removed in changes:
+        before = {sub: _oracle(world, "myself", patterns) for sub, patterns, _ in subs}
+        # what a revision reports: the visible difference (a triple both added and removed is
+        # added); the ones that were already there (or absent) are reported too, sometimes
+        revision = world.commit("myself", sorted(added, key=str), sorted(removed - added, key=str))
+        for events in received.values():
+            events.clear()
+        bus.notify(revision, matcher)
+
+        for sub, patterns, trigger in subs:
+            after = _oracle(world, "myself", patterns)
+            assert _stored(bus, sub, "myself") == after
+            fired = received[sub]
+            if trigger is Trigger.NEW_MATCHES:
+                expected = after - before[sub]
+                assert [_keys(e) for e in fired] == ([expected] if expected else [])
+            elif trigger is Trigger.BECOMES_TRUE:
+                assert [_keys(e) for e in fired] == ([after] if after and not before[sub] else [])
+            else:
+                assert [_keys(e) for e in fired] == ([set()] if before[sub] and not after else [])
+    assert matcher.full == full  # never a full evaluation after the baselines
+
+
+def test_a_match_added_and_withdrawn_during_delivery_does_not_fire_later_subscriptions() -> None:
+    world = World("myself")
+    matcher = CountingMatcher(world)
+    bus = EventBus()
+
+    def withdraw(event: Event) -> None:
+        bus.notify(world.commit("myself", removed=[(CUP, IS_IN, TABLE)]), matcher)
+
+    bus.subscribe([(CUP, IS_IN, TABLE)], ["myself"], withdraw, matcher, one_shot=True)
+    later: list[Event] = []
+    sub = bus.subscribe([(X, IS_IN, TABLE)], ["myself"], later.append, matcher)
+
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE)]), matcher)
+
+    assert later == []  # by the time it is visited, the match is gone
+    assert _stored(bus, sub, "myself") == set()
+    bus.notify(world.commit("myself", [(CUP, IS_IN, TABLE)]), matcher)
+    assert [e.bindings for e in later] == [({"x": CUP},)]

@@ -6,14 +6,21 @@ There is no polling: when ``kb.add`` returns, every callback the change concerns
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
+from oro_server import matching
 from oro_server.clock import FakeClock
 from oro_server.events import Event
 from oro_server.exceptions import InvalidArgument, ParseError, UnknownModel
+from oro_server.grammar import parse_patterns
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import oro
+from oro_server.queries import build_query
+from oro_server.settings import CoreSettings
 from oro_server.types import Term, Trigger
 
 CUP, BOOK, W_BOX, TABLE = oro("CUP"), oro("BOOK"), oro("W_BOX"), oro("TABLE")
@@ -389,3 +396,100 @@ def test_a_callback_that_raises_breaks_neither_the_add_nor_the_other_subscribers
     # and the knowledge base goes on working, the broken subscriber included
     kb.add(["BOOK isOn TABLE"])
     assert after.bindings() == [[{"x": CUP}], [{"x": BOOK}]]
+
+
+# -- incremental evaluation ------------------------------------------------------------------
+
+
+def test_a_change_costs_no_full_evaluation_of_a_subscription_with_many_matches(
+    kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    kb.add([f"OBJ_{i} isOn TABLE" for i in range(1000)])
+    seen = Recorder()
+    kb.subscribe(["?x isOn TABLE"], seen)
+    on_table = kb.subscribe(["* isOn TABLE"], Recorder(), trigger=Trigger.BECOMES_FALSE)
+    calls: list[int] = []
+    full = matching.solutions
+
+    def counted(*args: Any, **kwargs: Any) -> list[dict[str, Term]]:
+        calls.append(1)
+        return full(*args, **kwargs)
+
+    monkeypatch.setattr(matching, "solutions", counted)
+
+    kb.add(["CUP isOn TABLE"])
+    kb.add(["BOOK isOn W_BOX"])  # isOn, but unrelated to the matches
+    kb.remove(["OBJ_7 isOn TABLE"])
+    kb.remove(["BOOK isOn W_BOX"])
+    kb.add(["OBJ_7 isOn TABLE"])
+
+    assert calls == []
+    assert seen.bindings() == [[{"x": CUP}], [{"x": oro("OBJ_7")}]]
+    assert kb._bus.subscriptions()[1].id == on_table
+
+
+FACT_NAMES = ["CUP", "BOOK", "W_BOX", "TABLE"]
+FACT_PROPS = ["isOn", "isAt", "isIn", "isNextTo"]
+FACT_CLASSES = ["Box", "Container", "Table"]
+kb_fact = st.one_of(
+    st.builds(
+        lambda s, p, o: f"{s} {p} {o}",
+        *(st.sampled_from(x) for x in (FACT_NAMES, FACT_PROPS, FACT_NAMES)),
+    ),
+    st.builds(
+        lambda s, c: f"{s} rdf:type {c}", st.sampled_from(FACT_NAMES), st.sampled_from(FACT_CLASSES)
+    ),
+)
+kb_slot = st.sampled_from(["?x", "?y", "*"])
+kb_term = st.one_of(kb_slot, st.sampled_from(FACT_NAMES))
+kb_pattern = st.one_of(
+    st.builds(
+        lambda s, p, o: f"{s} {p} {o}",
+        kb_term,
+        st.one_of(st.sampled_from(["?p", "*"]), st.sampled_from(FACT_PROPS)),
+        kb_term,
+    ),
+    st.builds(
+        lambda s, c: f"{s} rdf:type {c}", kb_term, st.one_of(kb_slot, st.sampled_from(FACT_CLASSES))
+    ),
+)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.lists(kb_pattern, min_size=1, max_size=3), min_size=1, max_size=3),
+    st.lists(
+        st.tuples(st.booleans(), st.lists(kb_fact, min_size=1, max_size=3)), min_size=1, max_size=10
+    ),
+)
+def test_incremental_events_equal_full_re_evaluation_with_inference(
+    subscriptions: list[list[str]], changes: list[tuple[bool, list[str]]]
+) -> None:
+    """After every revision (inferences added and withdrawn too), each subscription keeps what a
+    full evaluation gives, and NEW_MATCHES fires with exactly the difference."""
+    with KnowledgeBase(CoreSettings()) as kb:
+        model = kb._registry.get("myself")
+
+        def full(patterns: list[str]) -> set[frozenset[tuple[str, Term]]]:
+            query = build_query(parse_patterns(patterns), None, ())
+            rows = matching.solutions(kb._view(model), query.patterns, query.variables)
+            return {frozenset(row.items()) for row in rows}
+
+        subs: list[tuple[str, list[str], Recorder]] = []
+        for patterns in subscriptions:
+            seen = Recorder()
+            subs.append((kb.subscribe(patterns, seen), patterns, seen))
+        for add, statements in changes:
+            before = [full(patterns) for _, patterns, _ in subs]
+            for _, _, seen in subs:
+                seen.events.clear()
+            if add:
+                kb.add(statements)
+            else:
+                kb.remove(statements)
+            for (sub, patterns, seen), was in zip(subs, before, strict=True):
+                now = full(patterns)
+                assert set(kb._bus._subscriptions[sub].solutions["myself"]) == now
+                new = now - was
+                fired = [{frozenset(b.items()) for b in e.bindings} for e in seen.events]
+                assert fired == ([new] if new else [])

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from oro_server.grammar import parse_patterns
+from oro_server.facts import SetFacts
+from oro_server.grammar import parse_patterns, pattern_variables
 from oro_server.kb import KnowledgeBase
-from oro_server.matching import holds, solutions
+from oro_server.matching import WithTriples, holds, holds_with, solutions, solutions_using
+from oro_server.namespaces import oro
 from oro_server.queries import build_query, run_ask, run_find
 from oro_server.settings import CoreSettings
 from oro_server.store import Store
+from oro_server.types import Pattern, Term, Triple, Variable
 
 NAMES = ["A", "B", "C", "TABLE"]
 CLASSES = ["Box", "Container", "Table", "Human", "Agent"]
@@ -50,3 +55,62 @@ def test_in_memory_solutions_equal_the_store_sparql_solutions(
         assert len(as_set) == len(in_memory)  # distinct
         assert as_set == {frozenset(row.items()) for row in by_sparql}
         assert holds(view, parsed) == run_ask(_store(kb), "myself", query)
+
+
+# -- the incremental pieces the event bus uses -------------------------------------------------
+
+A, B, C = oro("A"), oro("B"), oro("C")
+P, Q = oro("p"), oro("q")
+VX, VY, VSTAR = Variable("x"), Variable("y"), Variable("_star0")
+ground = st.tuples(st.sampled_from([A, B, C]), st.sampled_from([P, Q]), st.sampled_from([A, B, C]))
+part = st.sampled_from([A, B, VX, VY, VSTAR])
+part_term = st.sampled_from([A, B, C])
+bgp = st.lists(st.tuples(part, st.sampled_from([P, Q, VY]), part), min_size=1, max_size=3)
+
+
+def _substitute(pattern: Pattern, binding: Mapping[str, Term]) -> Triple:
+    s, p, o = (binding[t.value] if isinstance(t, Variable) else t for t in pattern)
+    return (s, p, o)
+
+
+def _full(facts: set[Triple], patterns: list[Pattern]) -> list[dict[str, Term]]:
+    """Every solution, nothing projected out (``*`` included)."""
+    names = sorted({t.value for p in patterns for t in p if isinstance(t, Variable)})
+    return solutions(SetFacts(facts), patterns, names)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sets(ground, max_size=10), st.sets(ground, max_size=4), bgp)
+def test_solutions_using_are_the_projected_solutions_with_one_of_the_triples(
+    facts: set[Triple], triples: set[Triple], patterns: list[Pattern]
+) -> None:
+    variables = pattern_variables(patterns)
+    expected = {
+        frozenset((v, b[v]) for v in variables)
+        for b in _full(facts, patterns)
+        if any(_substitute(p, b) in triples for p in patterns)
+    }
+    got = solutions_using(SetFacts(facts), patterns, variables, triples)
+    assert len({frozenset(row.items()) for row in got}) == len(got)  # distinct
+    assert {frozenset(row.items()) for row in got} == expected
+    # over the facts plus the triples (what the bus asks after a removal)
+    plus = WithTriples(SetFacts(facts), triples)
+    expected_plus = {
+        frozenset((v, b[v]) for v in variables)
+        for b in _full(facts | triples, patterns)
+        if any(_substitute(p, b) in triples for p in patterns)
+    }
+    assert {frozenset(r.items()) for r in solutions_using(plus, patterns, variables, triples)} == (
+        expected_plus
+    )
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sets(ground, max_size=10), bgp, st.dictionaries(st.sampled_from(["x", "y"]), part_term))
+def test_holds_with_a_binding_is_some_solution_agreeing_with_it(
+    facts: set[Triple], patterns: list[Pattern], binding: dict[str, Term]
+) -> None:
+    expected = any(
+        all(b.get(k, v) == v for k, v in binding.items()) for b in _full(facts, patterns)
+    )
+    assert holds_with(SetFacts(facts), patterns, binding) is expected
