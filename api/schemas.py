@@ -75,6 +75,21 @@ class StatementsRequest(_Request):
     )
 
 
+class ModelEdit(_Request):
+    """What one model gets in a multi-model revision."""
+
+    add: Statements = Field(default_factory=list)
+    remove: Annotated[list[str], Field(max_length=MAX_STATEMENTS)] = Field(default_factory=list)
+    update: Annotated[list[str], Field(max_length=MAX_STATEMENTS)] = Field(default_factory=list)
+
+
+class RevisionRequest(_Request):
+    """A different edit for each model, applied as one atomic revision."""
+
+    changes: Annotated[dict[str, ModelEdit], Field(min_length=1, max_length=1_000)]
+    refuse_inconsistent: bool = False
+
+
 class FindRequest(_Request):
     patterns: Patterns
     vars: Annotated[list[str], Field(max_length=MAX_PATTERNS)] | None = Field(

@@ -18,7 +18,7 @@ Lifespans are honoured without a timer: every operation first retracts what has 
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Final, TypeVar
 
 from oro_server import categorisation, lookup, matching
@@ -42,6 +42,7 @@ from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
 from oro_server.types import (
+    Edit,
     Inconsistency,
     LookupKind,
     Memory,
@@ -148,8 +149,53 @@ class KnowledgeBase:
             expires_at = None if lifespan is None else now + lifespan
             return self._writer.commit(plans, now, expires_at, refuse_inconsistent)
 
-    def add(self, statements: Sequence[str], *, models: Target = MYSELF, **kw: object) -> Revision:
-        return self.revise(add=statements, models=models, **kw)  # type: ignore[arg-type]
+    def revise_each(
+        self, edits: Mapping[str, Edit], *, refuse_inconsistent: bool = False
+    ) -> Revision:
+        """Apply a different edit to each model, all in one atomic revision (what the geometry
+        worker pushes after a frame: each agent's own fact changes)."""
+        parsed = {
+            name: (
+                _parsed(f"{name}.add", edit.add, parse_statements, self.settings),
+                _parsed(f"{name}.remove", edit.remove, parse_patterns, self.settings),
+                _parsed(f"{name}.update", edit.update, parse_statements, self.settings),
+            )
+            for name, edit in edits.items()
+        }
+        with self._lock:
+            self._expire_due()
+            now = self._clock.now()
+            plans: list[tuple[Model, Plan]] = []
+            seen: set[str] = set()
+            for name, (added, removed, updated) in parsed.items():
+                model = self._registry.get(name)
+                if model.name in seen:
+                    raise InvalidArgument(
+                        f"model {model.name!r} is named twice (as {name!r})", model=name
+                    )
+                seen.add(model.name)
+                r = model.reasoner
+                plans.append(
+                    (model, plan_change(r.facts, r.asserted, r.tbox, added, removed, updated))
+                )
+            return self._writer.commit(plans, now, None, refuse_inconsistent)
+
+    def add(
+        self,
+        statements: Sequence[str],
+        *,
+        models: Target = MYSELF,
+        lifespan_s: float | None = None,
+        memory: Memory | None = None,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        return self.revise(
+            add=statements,
+            models=models,
+            lifespan_s=lifespan_s,
+            memory=memory,
+            refuse_inconsistent=refuse_inconsistent,
+        )
 
     def remove(self, statements: Sequence[str], *, models: Target = MYSELF) -> Revision:
         return self.revise(remove=statements, models=models)

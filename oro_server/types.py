@@ -8,7 +8,7 @@ three terms (hashable and cheap, which the reasoner's indexes need). A *pattern*
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from pyoxigraph import BlankNode, Literal, NamedNode, Variable
@@ -120,6 +120,15 @@ class Revision:
 
 
 @dataclass(frozen=True, slots=True)
+class Edit:
+    """What to do to one model: statements to add, patterns to remove, statements to update."""
+
+    add: Sequence[str] = ()
+    remove: Sequence[str] = ()
+    update: Sequence[str] = ()
+
+
+@dataclass(frozen=True, slots=True)
 class Inconsistency:
     """One OWL RL inconsistency found in a model, with the facts that cause it."""
 
@@ -133,6 +142,7 @@ __all__ = [
     "BlankNode",
     "ChangeKind",
     "Delta",
+    "Edit",
     "Inconsistency",
     "Literal",
     "LookupKind",

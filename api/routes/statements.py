@@ -11,10 +11,11 @@ from api.schemas import (
     Facts,
     InconsistencyOut,
     ModelChanges,
+    RevisionRequest,
     RevisionResult,
     StatementsRequest,
 )
-from oro_server.types import Revision
+from oro_server.types import Edit, Revision
 
 router = APIRouter(tags=["statements"])
 
@@ -56,6 +57,23 @@ async def revise(model: str, request: StatementsRequest, kb: KB) -> RevisionResu
         models=targets(model),
         lifespan_s=request.lifespan,
         memory=request.memory,
+        refuse_inconsistent=request.refuse_inconsistent,
+    )
+    return revision_result(revision)
+
+
+@router.post(
+    "/revisions",
+    summary="A different edit for each model, in one atomic revision",
+    description="What the geometry worker sends after a frame: each agent's model gets its own "
+    "fact changes. One bad statement anywhere changes nothing (400 naming the model and field).",
+)
+async def revise_each(request: RevisionRequest, kb: KB) -> RevisionResult:
+    revision = kb.revise_each(
+        {
+            name: Edit(add=edit.add, remove=edit.remove, update=edit.update)
+            for name, edit in request.changes.items()
+        },
         refuse_inconsistent=request.refuse_inconsistent,
     )
     return revision_result(revision)

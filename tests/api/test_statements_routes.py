@@ -9,7 +9,19 @@ from fastapi.testclient import TestClient
 
 from oro_server.kb import KnowledgeBase
 from oro_server.types import Memory
-from tests.api.rest import SCENE, add, change, error, facts, find, holds, models, revision, values
+from tests.api.rest import (
+    SCENE,
+    add,
+    change,
+    error,
+    facts,
+    find,
+    holds,
+    models,
+    ok,
+    revision,
+    values,
+)
 
 
 def snapshot(client: TestClient) -> tuple[list[str], dict[str, set[str]], int]:
@@ -364,3 +376,32 @@ def test_longterm_statements_never_expire(client: TestClient, server_kb: Knowled
     (entry,) = history_of(client, "W_BOX")
     assert entry["expires_at"] is None
     assert server_kb.next_expiry() is None
+
+
+def test_a_revision_gives_each_model_its_own_edit(client: TestClient) -> None:
+    ok(client.post("/models/myself/statements", json={"add": ["PATRICK rdf:type Human"]}))
+    response = client.post(
+        "/revisions",
+        json={
+            "changes": {
+                "myself": {"add": ["W_BOX isIn PINK_TRASHBIN"]},
+                "PATRICK": {"add": ["W_BOX isOn TABLE", "B_BOX hasKnownLocation false"]},
+            }
+        },
+    )
+    body = ok(response)
+    assert set(body["changes"]) == {"myself", "PATRICK"}
+    assert find(client, ["W_BOX isAt ?w"]) == [{"w": "PINK_TRASHBIN"}]
+    assert find(client, ["W_BOX isAt ?w"], model="PATRICK") == [{"w": "TABLE"}]
+
+
+def test_a_revision_with_one_bad_statement_changes_no_model(client: TestClient) -> None:
+    ok(client.post("/models/myself/statements", json={"add": ["PATRICK rdf:type Human"]}))
+    before = (facts(client), facts(client, "PATRICK"))
+    response = client.post(
+        "/revisions",
+        json={"changes": {"myself": {"add": ["A isOn B"]}, "PATRICK": {"add": ["A isOn"]}}},
+    )
+    body = error(response, 400, "parse_error")
+    assert body["detail"]["field"] == "PATRICK.add"
+    assert (facts(client), facts(client, "PATRICK")) == before

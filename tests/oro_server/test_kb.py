@@ -30,7 +30,7 @@ from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import oro, python_value, short_name
 from oro_server.rdflib_store import RdflibStore
 from oro_server.settings import CoreSettings
-from oro_server.types import LookupKind, Term, Triple
+from oro_server.types import Edit, LookupKind, Term, Triple
 
 SCENE = [
     "ROBOT rdf:type Robot",
@@ -1076,3 +1076,38 @@ def test_without_the_extra_ontology_a_mug_is_just_a_mug(kb: KnowledgeBase) -> No
 
     assert not kb.check(["MY_MUG rdf:type Container"])
     assert not kb.check(["MY_MUG isAt TABLE"])
+
+
+# -- one revision, a different edit per model (what the geometry worker pushes) --------------
+
+
+def test_each_model_gets_its_own_edit_in_one_revision(kb: KnowledgeBase) -> None:
+    kb.add(["PATRICK rdf:type Human", "W_BOX isOn TABLE"])
+    kb.add(["W_BOX isOn TABLE"], models="PATRICK")
+    revision = kb.revise_each(
+        {
+            "myself": Edit(add=["W_BOX isIn PINK_TRASHBIN"], remove=["W_BOX isOn TABLE"]),
+            "PATRICK": Edit(add=["B_BOX hasKnownLocation false"]),
+        }
+    )
+    assert {c.model for c in revision.changes} == {"myself", "PATRICK"}
+    assert kb.find(["W_BOX isAt ?where"]) == [{"where": oro("PINK_TRASHBIN")}]
+    assert kb.find(["W_BOX isAt ?where"], model="PATRICK") == [{"where": oro("TABLE")}]
+    assert kb.check(["B_BOX hasKnownLocation false"], model="PATRICK")
+
+
+def test_one_bad_edit_changes_no_model_and_names_where_it_is(kb: KnowledgeBase) -> None:
+    kb.add(["PATRICK rdf:type Human"])
+    before = (facts(kb), facts(kb, "PATRICK"), kb.revision)
+    with pytest.raises(ParseError) as error:
+        kb.revise_each(
+            {"myself": Edit(add=["W_BOX isOn TABLE"]), "PATRICK": Edit(add=["W_BOX isOn"])}
+        )
+    assert error.value.detail["field"] == "PATRICK.add"
+    assert (facts(kb), facts(kb, "PATRICK"), kb.revision) == before
+
+
+def test_an_edit_for_a_model_named_twice_is_refused(kb: KnowledgeBase) -> None:
+    with pytest.raises(InvalidArgument):
+        kb.revise_each({"myself": Edit(add=["A isOn B"]), "ROBOT": Edit(add=["C isOn D"])})
+    assert not kb.check(["A isOn B"])
