@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import uvicorn
+from fastapi import FastAPI
 
 from api.app import create_app
 from api.settings import ServerSettings
@@ -69,14 +70,23 @@ def serve(args: argparse.Namespace) -> int:
     gc.set_threshold(*settings.gc_thresholds)
     where = "memory" if settings.memory else str(settings.core().data_dir)
     print(f"oro: serving on http://{settings.host}:{settings.port} (data: {where})", flush=True)
-    uvicorn.run(
-        create_app(settings),
+    uvicorn.Server(uvicorn_config(create_app(settings), settings)).run()
+    return 0
+
+
+def uvicorn_config(app: FastAPI, settings: ServerSettings) -> uvicorn.Config:
+    """How ``oro serve`` runs the app: uvloop, httptools, websockets.
+
+    The protocol layer lets websocket messages up to twice the app's limit through, so that a
+    message a little over it gets a ``too_large`` answer on an open socket; one over twice the
+    limit closes the socket (1009, message too big) before it is read whole."""
+    return uvicorn.Config(
+        app,
         host=settings.host,
         port=settings.port,
         loop="uvloop",
         http="httptools",
         ws="websockets-sansio",
-        ws_max_size=settings.max_ws_message_bytes,
+        ws_max_size=2 * settings.max_ws_message_bytes,
         log_level="warning",
     )
-    return 0

@@ -7,7 +7,8 @@ Protocol (JSON text messages):
 - client: ``{"unsubscribe": "<id>"}`` → server: ``{"unsubscribed": "<id>"}``
 - server, right after each change that causes it: ``{"event": "<id>", "model": "PATRICK",
   "revision": 12, "trigger": "new_matches", "bindings": [{"x": "W_BOX"}]}``
-- on bad input: ``{"error": kind, "message": ..., "detail": ...}``; the socket stays open.
+- on bad input: ``{"error": kind, "message": ..., "detail": ...}``; the socket stays open (a message
+  over twice the size limit is refused by the protocol layer: the socket closes with 1009).
 
 A closed socket drops its subscriptions. The core calls subscribers on the committing thread;
 the hub hands each event to the socket's queue on the event loop, thread-safely.
@@ -47,8 +48,10 @@ class EventHub:
         self._closed = False
 
     def subscribe(
-        self, request: Any, queue: asyncio.Queue[dict[str, Any]]
+        self, request: Any, queue: asyncio.Queue[dict[str, Any]], live: set[str]
     ) -> tuple[str, list[str]]:
+        """Subscribe for one socket; its events go to ``queue`` while their id is in ``live``
+        (checked on the loop, so that no event follows the ``unsubscribed`` reply)."""
         if not isinstance(request, dict):
             raise InvalidArgument("'subscribe' takes an object", field="subscribe")
         patterns = request.get("patterns")
@@ -80,7 +83,7 @@ class EventHub:
                 "bindings": [terms.binding(b) for b in event.bindings],
             }
             if not self._closed:
-                self.loop.call_soon_threadsafe(queue.put_nowait, message)
+                self.loop.call_soon_threadsafe(_put_if_live, queue, live, message)
 
         subscription = self.kb.subscribe(
             patterns, deliver, models=models, trigger=trigger, one_shot=one_shot
@@ -89,6 +92,13 @@ class EventHub:
 
     def close(self) -> None:
         self._closed = True
+
+
+def _put_if_live(
+    queue: asyncio.Queue[dict[str, Any]], live: set[str], message: dict[str, Any]
+) -> None:
+    if message["event"] in live:
+        queue.put_nowait(message)
 
 
 @router.websocket("/events")
@@ -106,16 +116,21 @@ async def events(websocket: WebSocket) -> None:
     sender = asyncio.create_task(_send_events(websocket, queue))
     try:
         while True:
-            text = await websocket.receive_text()
-            reply = _handle(hub, text, queue, mine)
+            received = await websocket.receive()
+            if received["type"] == "websocket.disconnect":
+                break
+            text = received.get("text")
+            if text is None:
+                reply = body("invalid_argument", "send JSON in text messages, not binary", {})
+            else:
+                reply = _handle(hub, text, queue, mine)
             await queue.put(reply)
-    except WebSocketDisconnect:
-        pass
     finally:
         for subscription in mine:
             hub.kb.unsubscribe(subscription)
         sender.cancel()
-        with contextlib.suppress(asyncio.CancelledError):
+        # the sender stops when cancelled, or earlier if the client went away mid-send
+        with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect):
             await sender
 
 
@@ -137,7 +152,7 @@ def _handle(
         )
     try:
         if "subscribe" in message:
-            subscription, models = hub.subscribe(message["subscribe"], queue)
+            subscription, models = hub.subscribe(message["subscribe"], queue, mine)
             mine.add(subscription)
             return {"subscribed": subscription, "models": models}
         if "unsubscribe" in message:

@@ -315,7 +315,7 @@ def test_a_lifespan_that_is_not_a_finite_number_of_seconds_is_refused_and_change
 @pytest.mark.parametrize("lifespan", ["10", True])
 def test_a_lifespan_that_is_not_a_number_is_refused(kb: KnowledgeBase, lifespan: object) -> None:
     with pytest.raises(InvalidArgument):
-        kb.add(["CUP isOn TABLE"], lifespan_s=lifespan)
+        kb.add(["CUP isOn TABLE"], lifespan_s=lifespan)  # type: ignore[arg-type]  # on purpose
     assert not kb.check(["CUP isOn TABLE"])
 
 
