@@ -65,8 +65,10 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
         _protected_docs(app)
     errors.install(app)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    # without a token there is nothing to check: no per-request dependency at all
+    guard = [require_token] if protected else []
     for router in ROUTERS:
-        app.include_router(router, dependencies=[require_token])
+        app.include_router(router, dependencies=guard)
     app.include_router(events_router)
     return app
 

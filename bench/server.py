@@ -20,7 +20,7 @@ Rows:
 7. event delivery: a websocket subscriber (the ``websockets`` library) to ``?x isOn TABLE``;
    from just before the POST adding ``X_i isOn TABLE`` to the matching event's receipt. Each
    ``X_i`` is removed again (untimed) so the subscription's solutions stay as they were: none
-   (7a), or 1,000 other objects on TABLE (7b), since each change re-evaluates the patterns.
+   (7a), or 1,000 other objects on TABLE (7b), since then the stored matches are many.
 
 The load generator is threads in this one process, not asyncio. Sync ``http.client`` costs the
 least CPU per request of the clients at hand (httpx costs more per request, see row 0), and the

@@ -7,6 +7,7 @@ namespace), ``rdf:type`` for a known prefix, the full ``<iri>`` otherwise.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from typing import Final
@@ -81,6 +82,17 @@ class V:
 
 def short_name(term: Term, prefixes: Mapping[str, str] = DEFAULT_PREFIXES) -> str:
     """Write a term the way ORO users read it: ``B_BOX``, ``rdf:type``, ``"Bob"@en``."""
+    if prefixes is DEFAULT_PREFIXES:
+        return _short_name_default(term)
+    return _short_name(term, prefixes)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _short_name_default(term: Term) -> str:
+    return _short_name(term, DEFAULT_PREFIXES)
+
+
+def _short_name(term: Term, prefixes: Mapping[str, str]) -> str:
     if isinstance(term, NamedNode):
         iri = term.value
         if iri.startswith(ORO):
