@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
+from fastapi.responses import JSONResponse
 
 from api import terms
 from api.deps import KB, Runner, Settings
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
 from oro_server.exceptions import QueryTimeout
+from oro_server.types import Term
 
 router = APIRouter(tags=["queries"])
 
 
 @router.post(
     "/models/{model}/find",
+    response_model=FindResult,
     summary="Every solution of the patterns (and filters), inferences included",
     description=(
         "Answered in memory when it is quick; a find with filters, or one that takes longer"
@@ -23,7 +26,7 @@ router = APIRouter(tags=["queries"])
 )
 async def find(
     model: str, request: FindRequest, kb: KB, runner: Runner, settings: Settings
-) -> FindResult:
+) -> JSONResponse:
     if not request.filters:
         try:
             rows = kb.find(
@@ -32,7 +35,7 @@ async def find(
                 model=model,
                 budget_s=settings.inline_query_budget_s,
             )
-            return FindResult(results=[terms.binding(row) for row in rows])
+            return _found(rows)
         except QueryTimeout:
             pass  # too long for the event loop: the store's engine takes it, on a thread
     rows = await runner.run(
@@ -45,7 +48,12 @@ async def find(
         ),
         "find",
     )
-    return FindResult(results=[terms.binding(row) for row in rows])
+    return _found(rows)
+
+
+def _found(rows: list[dict[str, Term]]) -> JSONResponse:
+    # the response model's shape, sent as is: no second validation on this hot path
+    return JSONResponse({"results": [terms.binding(row) for row in rows]})
 
 
 def _may_have_variables(statements: list[str]) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter
+from fastapi.responses import JSONResponse
 
 from api import terms
 from api.deps import KB
@@ -44,12 +45,13 @@ def revision_result(revision: Revision) -> RevisionResult:
 
 @router.post(
     "/models/{model}/statements",
+    response_model=RevisionResult,
     summary="Remove, add and update statements in one atomic revision",
     description="`{model}`: a model id, `all`, or ids joined by commas (`myself,PATRICK`). "
     "A statement that does not parse changes nothing (400 naming it); with "
     "`refuse_inconsistent`, a change making a model inconsistent changes nothing (409).",
 )
-async def revise(model: str, request: StatementsRequest, kb: KB) -> RevisionResult:
+async def revise(model: str, request: StatementsRequest, kb: KB) -> JSONResponse:
     revision = kb.revise(
         add=request.add,
         remove=request.remove,
@@ -59,7 +61,8 @@ async def revise(model: str, request: StatementsRequest, kb: KB) -> RevisionResu
         memory=request.memory,
         refuse_inconsistent=request.refuse_inconsistent,
     )
-    return revision_result(revision)
+    # built as the response model, sent as is: no second validation on this hot path
+    return JSONResponse(revision_result(revision).model_dump())
 
 
 @router.post(
