@@ -1,0 +1,340 @@
+"""The belief algorithm: the paper's Algorithm 2 (``computeFactsWithDistinctBeliefs``), as a pure
+function of the previous belief state and the robot's new view of the world.
+
+Perception is injected (:class:`Perception`): the algorithm only ever asks "would this agent see
+that object if it were at that pose, with the other objects there". Facts are computed outside,
+from the :class:`AgentView` each present agent gets.
+
+One call of :func:`update_beliefs` is one pass of Algorithm 2, for every non-robot agent of the
+scene and every movable entity (``Entity.movable``: the small objects the paper tracks):
+
+- ``hasJustDisappeared`` (present last frame, not now): ``saveCurrentSharedPositions``, every
+  object the agent knows and shares gets the robot's current pose as its distinct position;
+- else, present: ``hasJustAppeared`` (absent last frame) → ``previouslyUnseenAreUnknown``; then
+  every object with a distinct position, or whose position the agent doesn't know, that the agent
+  sees at the robot's position is shared again (``deleteDistinctPosition``,
+  ``positionKnown := true``); then ``setDistinctPositionsInModel``;
+- present: ``computeFacts`` (here: the returned view), then every object with a distinct position
+  that the agent could see at that position is one he now knows he doesn't know
+  (``positionKnown := false``, ``deleteDistinctPosition``).
+
+Representation (see :mod:`geometry.types`):
+
+- ``robot.positionKnown(o)`` is ``o in World.objects``. The robot has its own entry in
+  :class:`BeliefState` (under ``Scene.robot``): ``position_known`` mirrors ``World.objects``, it
+  never has a distinct position, and its ``seen`` is every movable object it has ever located
+  (so that an object it has lost is one it *knows* it doesn't know). With it, the paper's table
+  is a lookup in one structure.
+- ``agent.positionKnown(o)`` / ``agent.distinctPosition(o)``: :class:`ObjectBelief`.
+  ``hasDistinctPosition`` is ``distinct_position is not None``.
+- The agent's believed position of ``o``: its distinct position if it has one; else, if it knows
+  the position, the robot's (``World.objects[o]``); else none.
+- The table's fourth case, "Patrick believes a position the robot doesn't know"
+  (``robot.positionKnown = false``, ``patrick.positionKnown = true``, no distinct position), is
+  taken literally: the robot does not know what Patrick believes either, so the object has no
+  placement in Patrick's view and is not in his ``unknown`` (he is not known not to know): no
+  facts about it in his model. It arises when the robot loses an object while Patrick is present
+  (by the paper's assumption Patrick saw what happened to it). When the robot locates it again
+  Patrick shares the new position (same assumption).
+- A *distinct* position is one that differs from the robot's (the variable's definition): for an
+  agent present in the frame, a stored distinct position equal to the robot's current pose is
+  dropped (he shares it) right after the ``isSeenAtRobotPosition`` step. This only happens when
+  an agent returns and the object did not move while he was away but he can't see it: his
+  placement, hence his facts, are the same either way, and he then follows the object's later
+  moves like every present agent. An *absent* agent's distinct position is the snapshot taken when
+  he left: it may equal the robot's pose while nobody has moved the object (it has to be stored,
+  the robot's pose may change before he comes back).
+- "Seen" (for ``previouslyUnseenAreUnknown``): an object the agent sees at the robot's position,
+  in any frame where he is present (and one he is told about, :func:`tell`).
+- Initially (:func:`initial_beliefs`) no agent is present, knows or has seen anything: an agent
+  present in the first frame just appeared, and knows what he sees.
+
+The order of the last check: the paper computes an agent's facts *before* checking whether he
+can see the place where he believes an object is. So the view returned for a frame holds the
+placements used for ``computeFacts`` (the object still at its distinct position), and the state
+holds the variables *after* that check: the change (the object now unknown to him) shows in the
+next frame's view, or at once with :func:`agent_view` on the returned state.
+
+Occluders: the robot-position checks run with the 3D model at the robot's positions
+(``World.objects``); the distinct-position check with the model as ``setDistinctPositionsInModel``
+leaves it (the robot's positions, overridden by the agent's distinct ones; objects the agent
+doesn't know are still in the 3D model, at the robot's positions).
+
+Not modelled: areas (an agent present in another room does not notice what happens in this one).
+``AgentState`` has no area: a caller that wants it reports such an agent as not present.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, replace
+from typing import Protocol
+
+from geometry.exceptions import GeometryError
+from geometry.types import (
+    AgentBeliefs,
+    AgentState,
+    BeliefState,
+    ObjectBelief,
+    Pose,
+    Scene,
+    World,
+)
+
+__all__ = [
+    "AgentView",
+    "Algorithm",
+    "BeliefUpdate",
+    "Perception",
+    "agent_view",
+    "initial_beliefs",
+    "tell",
+    "update_beliefs",
+]
+
+_SHARED = ObjectBelief(position_known=True, distinct_position=None)
+_UNKNOWN = ObjectBelief(position_known=False, distinct_position=None)
+
+
+class Perception(Protocol):
+    def sees_at(
+        self,
+        agent: str,
+        state: AgentState,
+        obj: str,
+        pose: Pose,
+        placements: Mapping[str, Pose],
+    ) -> bool:
+        """Whether the agent, in that state, would see object ``obj`` if it were at ``pose``,
+        with the other objects at ``placements`` (occluders). The algorithm always passes
+        ``placements[obj] == pose`` (the object itself is part of the model it asks about)."""
+        ...
+
+
+class Algorithm(enum.Enum):
+    #: Algorithm 1: every present agent shares the robot's state (a returning agent is assumed
+    #: to know every change)
+    SIMPLE = "simple"
+    #: Algorithm 2: distinct and missing beliefs of agents who were away
+    DISTINCT_BELIEFS = "distinct_beliefs"
+
+
+@dataclass(frozen=True, slots=True)
+class AgentView:
+    """What one agent believes, for computing the facts of its model.
+
+    ``placements``: where this agent believes each entity is: the static entities and the objects
+    it shares at the robot's pose, the others at its distinct position; an object whose position
+    it doesn't know (or, the table's 4th case, believes at a place the robot doesn't know) is
+    absent. ``unknown``: the movable objects it knows it doesn't know the position of
+    (``X hasKnownLocation false`` in its model).
+    """
+
+    agent: str
+    placements: Mapping[str, Pose]
+    unknown: frozenset[str]
+
+
+@dataclass(frozen=True, slots=True)
+class BeliefUpdate:
+    """The new state (the variables after the whole pass, the last check included) and one view
+    per present agent, the robot included (the views used for this frame's ``computeFacts``)."""
+
+    state: BeliefState
+    views: Mapping[str, AgentView]
+
+
+def _movable(scene: Scene) -> tuple[str, ...]:
+    return tuple(eid for eid, entity in scene.entities.items() if entity.movable)
+
+
+def _fresh(movable: Iterable[str]) -> AgentBeliefs:
+    return AgentBeliefs(present=False, objects=dict.fromkeys(movable, _UNKNOWN))
+
+
+def initial_beliefs(scene: Scene) -> BeliefState:
+    """Before the first frame: nobody present, nothing known or seen (the robot included)."""
+    movable = _movable(scene)
+    return BeliefState(agents={agent: _fresh(movable) for agent in scene.agents})
+
+
+def _robot_beliefs(
+    before: AgentBeliefs | None, world: World, movable: tuple[str, ...]
+) -> AgentBeliefs:
+    located = frozenset(obj for obj in movable if obj in world.objects)
+    seen = located if before is None else before.seen | located
+    return AgentBeliefs(
+        present=True,
+        objects={obj: _SHARED if obj in located else _UNKNOWN for obj in movable},
+        seen=seen,
+    )
+
+
+def _robot_view(robot: str, beliefs: AgentBeliefs, world: World) -> AgentView:
+    unknown = frozenset(
+        obj for obj in beliefs.objects if obj in beliefs.seen and obj not in world.objects
+    )
+    return AgentView(agent=robot, placements=dict(world.objects), unknown=unknown)
+
+
+def _believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
+    """The agent's believed world: static entities and shared objects at the robot's pose,
+    distinct ones at theirs, unknown ones (and the table's 4th case) absent."""
+    placements = {eid: pose for eid, pose in world.objects.items() if eid not in beliefs.objects}
+    for obj, belief in beliefs.objects.items():
+        if not belief.position_known:
+            continue
+        if belief.distinct_position is not None:
+            placements[obj] = belief.distinct_position
+        elif obj in world.objects:
+            placements[obj] = world.objects[obj]
+    return placements
+
+
+def _model_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
+    """The 3D model after ``setDistinctPositionsInModel``: the robot's positions, overridden by
+    the agent's distinct positions."""
+    placements = dict(world.objects)
+    for obj, belief in beliefs.objects.items():
+        if belief.distinct_position is not None:
+            placements[obj] = belief.distinct_position
+    return placements
+
+
+def _agent_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
+    unknown = frozenset(obj for obj, belief in beliefs.objects.items() if not belief.position_known)
+    return AgentView(agent=agent, placements=_believed_placements(beliefs, world), unknown=unknown)
+
+
+def agent_view(state: BeliefState, agent: str, world: World, scene: Scene) -> AgentView:
+    """The view of ``agent`` (the robot included) from a belief state, as
+    ``setDistinctPositionsInModel`` would give it: e.g. after :func:`tell`, or the post-check
+    view of a frame (``agent_view(update.state, ...)``)."""
+    if agent not in state.agents:
+        raise GeometryError(f"no beliefs for agent {agent!r}")
+    if agent == scene.robot:
+        return _robot_view(agent, state.agents[agent], world)
+    return _agent_view(agent, state.agents[agent], world)
+
+
+def _save_current_shared_positions(before: AgentBeliefs, world: World) -> AgentBeliefs:
+    """``agent.saveCurrentSharedPositions(objects)``: the agent leaves; what he knows and shares
+    is, from now on, the robot's current pose (what the robot doesn't know stays as it is: the
+    table's 4th case)."""
+    objects = dict(before.objects)
+    for obj, belief in before.objects.items():
+        if belief.position_known and belief.distinct_position is None and obj in world.objects:
+            objects[obj] = ObjectBelief(position_known=True, distinct_position=world.objects[obj])
+    return replace(before, present=False, objects=objects)
+
+
+def _present_agent(
+    agent: str,
+    state: AgentState,
+    before: AgentBeliefs,
+    world: World,
+    movable: tuple[str, ...],
+    perception: Perception,
+) -> tuple[AgentBeliefs, AgentView]:
+    objects = {obj: before.objects.get(obj, _UNKNOWN) for obj in movable}
+    if not before.present:  # hasJustAppeared: previouslyUnseenAreUnknown
+        for obj in movable:
+            if obj not in before.seen:
+                objects[obj] = _UNKNOWN
+    # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
+    visible = frozenset(
+        obj
+        for obj in movable
+        if obj in world.objects
+        and perception.sees_at(agent, state, obj, world.objects[obj], world.objects)
+    )
+    for obj in movable:
+        belief = objects[obj]
+        if belief.distinct_position is None and belief.position_known:
+            continue
+        seen_there = obj in visible  # then deleteDistinctPosition, positionKnown := true
+        # a "distinct" position equal to the robot's is not distinct: shared
+        same_place = belief.distinct_position is not None and (
+            belief.distinct_position == world.objects.get(obj)
+        )
+        if seen_there or same_place:
+            objects[obj] = _SHARED
+    checked = AgentBeliefs(present=True, objects=objects, seen=before.seen | visible)
+    # setDistinctPositionsInModel, computeFacts (the caller, from this view)
+    view = _agent_view(agent, checked, world)
+    model = _model_placements(checked, world)
+    # isSeenAtDistinctPosition: he'd see the place, the object isn't there
+    after = dict(objects)
+    for obj, belief in objects.items():
+        if belief.distinct_position is not None and perception.sees_at(
+            agent, state, obj, belief.distinct_position, model
+        ):
+            after[obj] = _UNKNOWN
+    return replace(checked, objects=after), view
+
+
+def update_beliefs(
+    previous: BeliefState,
+    world: World,
+    scene: Scene,
+    perception: Perception,
+    algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
+) -> BeliefUpdate:
+    """One pass of the belief algorithm on a new world (see the module's docstring).
+
+    Pure: ``previous`` is not modified; the same inputs give the same outputs. An agent of the
+    scene missing from ``world.agents`` is absent; one missing from ``previous`` starts from
+    :func:`initial_beliefs`. With :attr:`Algorithm.SIMPLE`, every present agent's view is the
+    robot's and the agents' object beliefs are left as they were (only presence is updated).
+    """
+    movable = _movable(scene)
+    agents: dict[str, AgentBeliefs] = dict(previous.agents)
+    robot = _robot_beliefs(previous.agents.get(scene.robot), world, movable)
+    agents[scene.robot] = robot
+    robot_view = _robot_view(scene.robot, robot, world)
+    views: dict[str, AgentView] = {scene.robot: robot_view}
+    for agent in scene.agents:
+        if agent == scene.robot:
+            continue
+        before = previous.agents.get(agent)
+        if before is None:
+            before = _fresh(movable)
+        state = world.agents.get(agent)
+        if state is None or not state.present:
+            if before.present and algorithm is Algorithm.DISTINCT_BELIEFS:
+                agents[agent] = _save_current_shared_positions(before, world)
+            else:
+                agents[agent] = replace(before, present=False)
+            continue
+        if algorithm is Algorithm.SIMPLE:
+            agents[agent] = replace(before, present=True)
+            views[agent] = replace(robot_view, agent=agent)
+            continue
+        agents[agent], views[agent] = _present_agent(
+            agent, state, before, world, movable, perception
+        )
+    return BeliefUpdate(state=BeliefState(agents=agents), views=views)
+
+
+def tell(previous: BeliefState, agent: str, obj: str, world: World) -> BeliefState:
+    """``inform`` / ``contradict``: the agent's belief about ``obj`` becomes the robot's.
+
+    He knows the position and, if he was present last frame, shares it (no distinct position); if
+    he is away, he holds the robot's current pose as his distinct position, as if he had left just
+    now (he won't notice later moves). ``obj`` becomes seen. The robot must know where ``obj`` is.
+    """
+    if agent not in previous.agents:
+        raise GeometryError(f"no beliefs for agent {agent!r}")
+    before = previous.agents[agent]
+    if obj not in before.objects:
+        raise GeometryError(f"{obj!r} is not a movable object of the scene")
+    if obj not in world.objects:
+        raise GeometryError(f"the robot does not know where {obj!r} is: nothing to tell")
+    belief = (
+        _SHARED
+        if before.present
+        else ObjectBelief(position_known=True, distinct_position=world.objects[obj])
+    )
+    told = replace(before, objects={**before.objects, obj: belief}, seen=before.seen | {obj})
+    return BeliefState(agents={**previous.agents, agent: told})

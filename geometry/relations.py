@@ -1,0 +1,494 @@
+"""Symbolic spatial facts from boxes: ``isOn``, ``isIn``, ``isNextTo``, the directions relative to
+an agent, ``isReachableBy``, ``isMoving`` (SPARK-like rules).
+
+Every function is pure: the scene comes in as :class:`Placed` boxes (world AABBs), the facts go out
+as ORO statements (``"W_BOX isOn TABLE"``). Hysteresis is decided per fact: a fact in
+``previous`` (the facts the same model held last frame) is kept with the looser *leave* threshold
+of its :class:`~geometry.settings.Below` / :class:`~geometry.settings.Above` setting, a new one
+needs the stricter *enter* threshold. Only the measure a rule has such a setting for (a gap, a
+protrusion, a distance, an angle, a speed) has hysteresis; its other conditions are plain tests.
+Outputs do not depend on the order of the inputs.
+
+Pairs are pruned with whole-array numpy tests (every object against every entity), and only the
+few candidates left are looked up in ``previous``: about 2 ms for ``spatial_facts`` on 220
+entities, 1 ms for ``agent_relative_facts`` with 200 objects and 10 agents.
+
+Who the facts are about
+-----------------------
+
+The *subjects* of ``isOn``, ``isIn``, the directions, ``isReachableBy`` are movable objects only:
+furniture is static, so its relations do not change from frame to frame nor differ between the
+agents' models (a scenario states them in :attr:`~geometry.types.Entity.facts` if it needs them).
+For the same reason ``isNextTo`` needs at least one movable object in the pair (furniture-furniture
+pairs are skipped). The *object* of ``isOn``, ``isIn``, ``isNextTo`` may be anything (a box on a
+box, a box next to a trashbin).
+
+The rules
+---------
+
+``A isIn B`` (B a container, open or closed; A movable, ``A != B``)
+    A's footprint is smaller than B's and lies inside it, sticking out by at most
+    ``in_margin_m`` on its worst side; A's bottom is between B's bottom (less
+    ``on_penetration_m``, for noise) and B's top less ``on_penetration_m`` (the band around B's top
+    is ``isOn``'s: a thing resting on a closed lid is on the container, not in it).
+
+``A isOn B`` (A movable, ``A != B``)
+    At least ``on_min_overlap`` of A's footprint overlaps B's; A's bottom is within
+    ``[B.top - on_penetration_m, B.top + on_gap_m]``; A's centre is above B's (so of two stacked
+    boxes only the upper one is on the other). An object that is in a container is on nothing:
+    it is not on the container, nor on what the container stands on.
+
+``A isNextTo B`` (at least one movable; emitted once, ``A < B`` in id order)
+    The ontology makes ``isNextTo`` symmetric, so the knowledge base infers ``B isNextTo A``; only
+    the pair in sorted-id order is emitted (either direction found in ``previous`` counts as
+    held). The distance between their footprints is at most
+    ``min(next_to_factor * L, next_to_cap_m)``, ``L`` the larger horizontal dimension of the two
+    boxes; to leave the relation both terms are loosened by the cap's ratio
+    ``next_to_cap_m.leave / next_to_cap_m.enter``, so that small objects (whose threshold is the
+    factor term) get the same hysteresis as big ones. And they stand side by side: their vertical
+    extents overlap by more than ``min(on_penetration_m, half the lower one's height)`` (so that
+    what rests on a support is not next to another support at the same height), and their
+    footprints overlap by less than ``on_min_overlap`` of the smaller one (one is not above the
+    other). Never between two boxes one of which is on or in the other; an object in a container
+    is next to nothing outside it (only to what is in the same containers).
+
+Directions, ``OBJ isLeftOf AGENT`` (the object is on the agent's left)
+    The bearing of the object's centre seen from the agent's body position, relative to the
+    body's heading (the yaw of its orientation), in the xy plane: ``isInFrontOf`` within
+    ``±sector_half_deg`` (45°), ``isBehind`` within ``±sector_half_deg`` of the back,
+    ``isLeftOf`` / ``isRightOf`` the sectors between (exact boundaries go to front and back). An
+    object keeps the sector it had in ``previous`` while it stays within
+    ``sector_hysteresis_deg`` past that sector's edges. An object directly above or below the
+    body centre (closer than 1 mm horizontally) has no direction. One direction per object and
+    agent.
+
+``OBJ isReachableBy AGENT``
+    The distance from the agent's body centre (its body pose's position) to the closest point of
+    the object's box is at most the agent's reach: ``robot_reach_m`` for an agent of class
+    ``Robot``, ``human_reach_m`` otherwise; an :class:`~geometry.types.AgentSpec` with its own
+    ``reach_m`` enters at that distance and leaves with the default's margin
+    (``leave - enter``) on top.
+
+``OBJ isMoving true``
+    Its speed between two frames, ``|p - p_prev| / dt``, is at least ``moving_speed_m_s``. Only
+    ``true`` is ever emitted (the paper's ``(BOX isMoving true)``): a still object has no
+    ``isMoving`` fact, and the worker's fact diff removes ``true`` when it stops.
+
+Agents that are not present get no direction nor reachability facts.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from geometry import boxes
+from geometry.boxes import Box
+from geometry.settings import Above, Below, GeometrySettings
+from geometry.types import (
+    AgentSpec,
+    AgentState,
+    ContainerState,
+    Entity,
+    Pose,
+    Quat,
+    Statement,
+    Vec3,
+)
+
+__all__ = [
+    "Placed",
+    "agent_relative_facts",
+    "motion_facts",
+    "place",
+    "place_all",
+    "spatial_facts",
+]
+
+Array = NDArray[np.float64]
+
+#: the direction predicates, by sector: front, left, back, right (counter-clockwise from the
+#: heading, as angles grow in a right-handed frame with z up)
+_SECTORS = ("isInFrontOf", "isLeftOf", "isBehind", "isRightOf")
+_SECTOR_CENTRES_DEG = (0.0, 90.0, 180.0, -90.0)
+
+#: below this horizontal distance from the body centre, an object has no direction, metres
+_NO_DIRECTION_M = 1e-3
+
+
+@dataclass(frozen=True, slots=True)
+class Placed:
+    """An entity where it is (or where an agent believes it is): its world AABB ``lo .. hi``."""
+
+    id: str
+    cls: str
+    movable: bool
+    container: ContainerState | None
+    lo: Vec3
+    hi: Vec3
+
+    def __post_init__(self) -> None:
+        if not all(a <= b for a, b in zip(self.lo, self.hi, strict=True)):
+            raise ValueError(f"{self.id}: inverted box {self.lo} .. {self.hi}")
+
+    @property
+    def box(self) -> Box:
+        return self.lo, self.hi
+
+
+def place(entity: Entity, pose: Pose, bounds: Mapping[str, Box] | None = None) -> Placed:
+    """``entity`` at ``pose``, as its world AABB; ``bounds`` gives mesh shapes' local bounds by
+    entity id (see :func:`geometry.boxes.local_bounds`)."""
+    lo, hi = boxes.world_aabb(pose, boxes.local_bounds(entity.shape, entity.id, bounds or {}))
+    return Placed(entity.id, entity.cls, entity.movable, entity.container, lo, hi)
+
+
+def place_all(
+    entities: Mapping[str, Entity],
+    poses: Mapping[str, Pose],
+    bounds: Mapping[str, Box] | None = None,
+) -> tuple[Placed, ...]:
+    """Every entity that has a pose in ``poses`` (the others' positions are unknown: left out),
+    in id order. Poses of ids that are not entities are ignored."""
+    return tuple(place(entities[i], poses[i], bounds) for i in sorted(entities) if i in poses)
+
+
+# -- helpers ---------------------------------------------------------------------------------
+
+
+def _sorted_unique(placed: Sequence[Placed]) -> list[Placed]:
+    items = sorted(placed, key=lambda p: p.id)
+    for a, b in itertools.pairwise(items):
+        if a.id == b.id:
+            raise ValueError(f"{a.id} placed twice")
+    return items
+
+
+def _corners(items: Sequence[Placed]) -> tuple[Array, Array]:
+    lo = np.array([p.lo for p in items], dtype=np.float64).reshape(len(items), 3)
+    hi = np.array([p.hi for p in items], dtype=np.float64).reshape(len(items), 3)
+    return lo, hi
+
+
+def _keep_below(
+    value: float, threshold: Below, fact: Statement, previous: frozenset[Statement]
+) -> bool:
+    """For a value already known to be ``<= threshold.leave``: does the fact hold?"""
+    return value <= threshold.enter or fact in previous
+
+
+def _yaw(q: Quat) -> float:
+    """The heading, radians, of a rotation's +x axis in the xy plane (private: quaternion math
+    belongs to :mod:`geometry.transforms`)."""
+    x, y, z, w = q
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _wrap_deg(a: Array) -> Array:
+    """Angles in degrees, wrapped to ``[-180, 180)``."""
+    result: Array = (a + 180.0) % 360.0 - 180.0
+    return result
+
+
+def _reach(spec: AgentSpec, settings: GeometrySettings) -> Below:
+    default = settings.robot_reach_m if spec.cls == "Robot" else settings.human_reach_m
+    if spec.reach_m is None:
+        return default
+    return Below(spec.reach_m, spec.reach_m + (default.leave - default.enter))
+
+
+@dataclass(frozen=True, slots=True)
+class _Boxes:
+    """The placed entities in id order, as arrays (``lo``, ``hi``: ``(N, 3)``); ``objects``:
+    the indices of the movable ones, ``containers``: of the containers."""
+
+    ids: list[str]
+    lo: Array
+    hi: Array
+    objects: NDArray[np.intp]
+    containers: NDArray[np.intp]
+
+    @classmethod
+    def of(cls, items: Sequence[Placed]) -> _Boxes:
+        lo, hi = _corners(items)
+        return cls(
+            ids=[p.id for p in items],
+            lo=lo,
+            hi=hi,
+            objects=np.array([k for k, p in enumerate(items) if p.movable], dtype=np.intp),
+            containers=np.array(
+                [k for k, p in enumerate(items) if p.container is not None], dtype=np.intp
+            ),
+        )
+
+
+#: pairs of indices ``(i, j)``, ``i < j``, one on or in the other
+_Related = set[tuple[int, int]]
+#: index of an object -> indices of the containers it is in
+_Inside = dict[int, set[int]]
+
+
+Pairs = tuple[NDArray[np.intp], NDArray[np.intp]]
+
+
+def _pairs(mask: NDArray[np.bool_], rows: NDArray[np.intp], cols: NDArray[np.intp]) -> Pairs:
+    """The entity indices ``(i, j)`` of the true cells of a ``(rows, cols)`` mask."""
+    r, c = np.nonzero(mask)
+    return rows[r], cols[c]
+
+
+def _axis_overlap(b: _Boxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int) -> Array:
+    """For candidate pairs (1-D index arrays): the overlap of their extents along ``axis``."""
+    result: Array = np.minimum(b.hi[i, axis], b.hi[j, axis]) - np.maximum(
+        b.lo[i, axis], b.lo[j, axis]
+    )
+    return result
+
+
+def _in_facts(
+    b: _Boxes, previous: frozenset[Statement], settings: GeometrySettings, related: _Related
+) -> tuple[set[Statement], _Inside]:
+    """The ``isIn`` facts, and what each object that is in something is in."""
+    facts: set[Statement] = set()
+    inside: _Inside = {}
+    rows, cols = b.objects, b.containers
+    if not (len(rows) and len(cols)):
+        return facts, inside
+    margin, pen = settings.in_margin_m, settings.on_penetration_m
+    lo, hi = b.lo, b.hi
+    protrusion = boxes.cross_footprint_protrusion(lo[rows], hi[rows], lo[cols], hi[cols])
+    area = (hi[:, 0] - lo[:, 0]) * (hi[:, 1] - lo[:, 1])
+    bottom, top = lo[:, 2], hi[:, 2]
+    mask = protrusion <= margin.leave
+    mask &= np.less.outer(area[rows], area[cols])  # smaller, so never itself
+    mask &= np.greater_equal.outer(bottom[rows], bottom[cols] - pen)
+    mask &= np.less.outer(bottom[rows], top[cols] - pen)
+    r, c = np.nonzero(mask)
+    for i, j, value in zip(
+        rows[r].tolist(), cols[c].tolist(), protrusion[r, c].tolist(), strict=True
+    ):
+        fact = f"{b.ids[i]} isIn {b.ids[j]}"
+        if _keep_below(value, margin, fact, previous):
+            facts.add(fact)
+            inside.setdefault(i, set()).add(j)
+            related.add((min(i, j), max(i, j)))
+    return facts, inside
+
+
+def _on_facts(
+    b: _Boxes,
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+    inside: _Inside,
+    related: _Related,
+) -> set[Statement]:
+    facts: set[Statement] = set()
+    rows = np.array([k for k in b.objects.tolist() if k not in inside], dtype=np.intp)
+    if not len(rows):
+        return facts
+    lo, hi = b.lo, b.hi
+    cols = np.arange(len(b.ids), dtype=np.intp)
+    gap = np.subtract.outer(lo[rows, 2], hi[:, 2])
+    mid_z = (lo[:, 2] + hi[:, 2]) / 2
+    mask = (gap >= -settings.on_penetration_m) & (gap <= settings.on_gap_m.leave)
+    mask &= np.greater.outer(mid_z[rows], mid_z)  # higher, so never itself
+    r, c = np.nonzero(mask)
+    i, j = rows[r], cols[c]
+    overlap = np.maximum(_axis_overlap(b, i, j, 0), 0.0) * np.maximum(_axis_overlap(b, i, j, 1), 0)
+    area = (hi[i, 0] - lo[i, 0]) * (hi[i, 1] - lo[i, 1])
+    keep = overlap >= settings.on_min_overlap * area
+    for x, y, value in zip(
+        i[keep].tolist(), j[keep].tolist(), gap[r[keep], c[keep]].tolist(), strict=True
+    ):
+        fact = f"{b.ids[x]} isOn {b.ids[y]}"
+        if _keep_below(value, settings.on_gap_m, fact, previous):
+            facts.add(fact)
+            related.add((min(x, y), max(x, y)))
+    return facts
+
+
+def _next_to_facts(
+    b: _Boxes,
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+    inside: _Inside,
+    related: _Related,
+) -> set[Statement]:
+    """``isNextTo``, once per pair, ``i < j`` (ids are sorted): each object against every entity
+    of a higher index and every piece of furniture."""
+    facts: set[Statement] = set()
+    rows = b.objects
+    if not len(rows):
+        return facts
+    lo, hi = b.lo, b.hi
+    n = len(b.ids)
+    cols = np.arange(n, dtype=np.intp)
+    movable = np.zeros(n, dtype=bool)
+    movable[rows] = True
+    cap, pen = settings.next_to_cap_m, settings.on_penetration_m
+    height = hi[:, 2] - lo[:, 2]
+    # whole-array pruning: each pair once (an object against a later object or furniture), side
+    # by side, close enough along x
+    mask = np.less.outer(rows, cols) | ~movable[None, :]
+    mask &= boxes.cross_vertical_overlap(lo[rows], hi[rows], lo, hi) > np.minimum(
+        pen, np.minimum.outer(height[rows], height) / 2
+    )
+    mask &= boxes.interval_overlaps(lo[rows, 0], hi[rows, 0], lo[:, 0], hi[:, 0]) >= -cap.leave
+    i, j = _pairs(mask, rows, cols)
+    ox, oy = _axis_overlap(b, i, j, 0), _axis_overlap(b, i, j, 1)
+    distance = np.hypot(np.maximum(-ox, 0.0), np.maximum(-oy, 0.0))
+    # side by side, not one above the other: their footprints overlap less than isOn needs
+    overlap = np.maximum(ox, 0.0) * np.maximum(oy, 0.0)
+    area = (hi[:, 0] - lo[:, 0]) * (hi[:, 1] - lo[:, 1])
+    apart = (overlap == 0) | (overlap < settings.on_min_overlap * np.minimum(area[i], area[j]))
+    size = np.maximum(hi[:, 0] - lo[:, 0], hi[:, 1] - lo[:, 1])
+    scaled = settings.next_to_factor * np.maximum(size[i], size[j])
+    enter = np.minimum(scaled, cap.enter)
+    loosen = cap.leave / cap.enter if cap.enter > 0 else 1.0
+    leave = np.minimum(scaled * loosen, cap.leave)
+    keep = (distance <= leave) & apart
+    nowhere: set[int] = set()
+    for x, y, d, e in zip(
+        i[keep].tolist(),
+        j[keep].tolist(),
+        distance[keep].tolist(),
+        enter[keep].tolist(),
+        strict=True,
+    ):
+        lower, upper = (x, y) if x < y else (y, x)
+        if (lower, upper) in related or inside.get(x, nowhere) != inside.get(y, nowhere):
+            continue
+        a, z = b.ids[lower], b.ids[upper]
+        fact = f"{a} isNextTo {z}"
+        if d <= e or fact in previous or f"{z} isNextTo {a}" in previous:
+            facts.add(fact)
+    return facts
+
+
+# -- isOn, isIn, isNextTo ------------------------------------------------------------------------
+
+
+def spatial_facts(
+    placed: Sequence[Placed], previous: frozenset[Statement], settings: GeometrySettings
+) -> frozenset[Statement]:
+    """``isIn``, ``isOn`` and ``isNextTo`` between the placed entities (rules: module docstring).
+
+    Candidate pairs are found with whole-array tests at the looser (leave) thresholds; only they
+    are checked against ``previous`` one by one.
+    """
+    items = _sorted_unique(placed)
+    if len(items) < 2:
+        return frozenset()
+    b = _Boxes.of(items)
+    related: _Related = set()
+    in_facts, inside = _in_facts(b, previous, settings, related)
+    on_facts = _on_facts(b, previous, settings, inside, related)
+    next_to = _next_to_facts(b, previous, settings, inside, related)
+    return frozenset(in_facts | on_facts | next_to)
+
+
+# -- directions and reachability ------------------------------------------------------------
+
+
+def agent_relative_facts(
+    placed: Sequence[Placed],
+    agents: Mapping[str, AgentState],
+    specs: Mapping[str, AgentSpec],
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+) -> frozenset[Statement]:
+    """``isInFrontOf``, ``isLeftOf``, ``isBehind``, ``isRightOf`` and ``isReachableBy`` of every
+    movable object relative to every present agent (rules: module docstring). ``specs`` must
+    have every agent of ``agents``."""
+    objects = [p for p in _sorted_unique(placed) if p.movable]
+    if not objects:
+        return frozenset()
+    ids = [p.id for p in objects]
+    lo, hi = _corners(objects)
+    mid_xy = (lo[:, :2] + hi[:, :2]) / 2
+    facts: set[Statement] = set()
+    for agent in sorted(agents):
+        state = agents[agent]
+        if not state.present:
+            continue
+        facts.update(_direction_facts(ids, mid_xy, agent, state.body, previous, settings))
+        reach = _reach(specs[agent], settings)
+        body = np.asarray(state.body.position, dtype=np.float64)
+        distance = boxes.points_box_distance(body[None, :], lo, hi)[0]
+        for k in np.nonzero(distance <= reach.leave)[0].tolist():
+            fact = f"{ids[k]} isReachableBy {agent}"
+            if _keep_below(float(distance[k]), reach, fact, previous):
+                facts.add(fact)
+    return frozenset(facts)
+
+
+def _direction_facts(
+    ids: list[str],
+    mid_xy: Array,
+    agent: str,
+    body: Pose,
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+) -> list[Statement]:
+    """One direction fact per object (centres ``mid_xy``, ``(M, 2)``) relative to ``agent``."""
+    front = settings.sector_half_deg
+    halves = (front, 90.0 - front, front, 90.0 - front)
+    widen = settings.sector_hysteresis_deg
+    d = mid_xy - np.asarray(body.position[:2], dtype=np.float64)
+    far = np.hypot(d[:, 0], d[:, 1]) >= _NO_DIRECTION_M
+    heading = math.degrees(_yaw(body.orientation))
+    bearing = _wrap_deg(np.degrees(np.arctan2(d[:, 1], d[:, 0])) - heading)
+    off = np.abs(bearing)
+    sector = np.where(
+        off <= front, 0, np.where(off >= 180.0 - front, 2, np.where(bearing > 0, 1, 3))
+    )
+    # only near a sector's edge can the previous sector differ from the plain one and be kept
+    edge = (np.abs(off - front) <= widen) | (np.abs(off - (180.0 - front)) <= widen)
+    chosen: list[int] = sector.tolist()
+    for k in np.nonzero(far & edge)[0].tolist():
+        b = float(bearing[k])
+        for t, predicate in enumerate(_SECTORS):
+            if (
+                t != chosen[k]
+                and f"{ids[k]} {predicate} {agent}" in previous
+                and abs((b - _SECTOR_CENTRES_DEG[t] + 180.0) % 360.0 - 180.0) <= halves[t] + widen
+            ):
+                chosen[k] = t
+                break
+    return [f"{ids[k]} {_SECTORS[chosen[k]]} {agent}" for k in np.nonzero(far)[0].tolist()]
+
+
+# -- motion -------------------------------------------------------------------------------------
+
+
+def motion_facts(
+    previous_positions: Mapping[str, Vec3],
+    positions: Mapping[str, Vec3],
+    dt: float,
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+) -> frozenset[Statement]:
+    """``X isMoving true`` for every ``X`` in both position maps whose speed over ``dt`` seconds
+    reaches ``moving_speed_m_s`` (rules: module docstring). An id in only one map has no speed:
+    no fact. With ``dt <= 0`` (two frames at the same time) no speed can be measured: the
+    ``isMoving`` facts of ``previous`` are kept for the ids in both maps."""
+    common = sorted(set(previous_positions) & set(positions))
+    if not common:
+        return frozenset()
+    facts = [f"{i} isMoving true" for i in common]
+    if dt <= 0:
+        return frozenset(f for f in facts if f in previous)
+    before = np.array([previous_positions[i] for i in common], dtype=np.float64)
+    now = np.array([positions[i] for i in common], dtype=np.float64)
+    speed = np.linalg.norm(now - before, axis=1) / dt
+    threshold: Above = settings.moving_speed_m_s
+    return frozenset(
+        facts[k]
+        for k in np.nonzero(speed >= threshold.leave)[0].tolist()
+        if speed[k] >= threshold.enter or facts[k] in previous
+    )
