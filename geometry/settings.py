@@ -73,6 +73,9 @@ class GeometrySettings:
     human_fov_deg: float = 120.0
     #: full horizontal field of view of the robot's cameras, degrees
     robot_fov_deg: float = 90.0
+    #: full vertical field of view of every agent, degrees (generous: people tilt their head,
+    #: and a robot's pan-tilt unit its cameras)
+    vertical_fov_deg: float = 120.0
     #: how far an agent sees, metres
     view_range_m: float = 8.0
     #: sample points per object for occlusion rays (corners and centre of its box, at most)

@@ -161,7 +161,7 @@ class ObjectBelief:
 
 @dataclass(frozen=True, slots=True)
 class AgentBeliefs:
-    """One non-robot agent's beliefs about the movable objects, and its presence last frame."""
+    """One agent's beliefs about the movable objects, and its presence last frame."""
 
     present: bool
     objects: Mapping[str, ObjectBelief]
@@ -171,7 +171,8 @@ class AgentBeliefs:
 
 @dataclass(frozen=True, slots=True)
 class BeliefState:
-    """Every non-robot agent's beliefs; the input and output of the belief algorithm."""
+    """Every agent's beliefs (the robot's too, under ``scene.robot``: it knows where an object
+    is exactly when the world has a pose for it); the input and output of the belief algorithm."""
 
     agents: Mapping[str, AgentBeliefs]
 
