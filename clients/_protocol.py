@@ -463,6 +463,24 @@ def revise(
     return _call("POST", _model_path(model, "statements"), _parse_revision, body=body)
 
 
+def revise_each(
+    edits: Mapping[str, Mapping[str, Statements]], *, refuse_inconsistent: bool = False
+) -> Call[Revision]:
+    """A different edit (``{"add": ..., "remove": ..., "update": ...}``) for each model, as one
+    atomic revision (``POST /revisions``)."""
+    changes: dict[str, dict[str, list[str]]] = {}
+    for model, edit in edits.items():
+        unknown = set(edit) - {"add", "remove", "update"}
+        if unknown:
+            raise ValueError(f"edit of {model!r}: unknown keys {sorted(unknown)}")
+        changes[model] = {
+            key: statements(edit.get(key, ()), f"{key} statements of {model}")
+            for key in ("add", "remove", "update")
+        }
+    body = {"changes": changes, "refuse_inconsistent": refuse_inconsistent}
+    return _call("POST", "/revisions", _parse_revision, body=body)
+
+
 def _find_body(
     patterns: Statements, vars: Sequence[str] | None, filters: Statements | None
 ) -> dict[str, Any]:

@@ -16,7 +16,7 @@ or every model (``kb.model("all")``). Closing any view closes the connection the
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Self, TypeVar
 
 import httpx
@@ -278,6 +278,16 @@ class KnowledgeClient:
             )
         )
 
+    def revise_each(
+        self,
+        edits: Mapping[str, Mapping[str, Statements]],
+        *,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """A different edit for each model (``{"PATRICK": {"add": [...], "remove": [...]}}``),
+        as one atomic revision: what the geometry worker sends after a frame."""
+        return self._conn.send(P.revise_each(edits, refuse_inconsistent=refuse_inconsistent))
+
     def add(
         self,
         statements: Statements,
@@ -538,6 +548,15 @@ class AsyncKnowledgeClient:
                 refuse_inconsistent=refuse_inconsistent,
             )
         )
+
+    async def revise_each(
+        self,
+        edits: Mapping[str, Mapping[str, Statements]],
+        *,
+        refuse_inconsistent: bool = False,
+    ) -> Revision:
+        """A different edit for each model, as one atomic revision (see the sync twin)."""
+        return await self._conn.send(P.revise_each(edits, refuse_inconsistent=refuse_inconsistent))
 
     async def add(
         self,

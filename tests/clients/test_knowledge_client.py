@@ -434,3 +434,18 @@ def test_a_closed_client_refuses_and_leaves_a_given_http_client_open(
     with pytest.raises(TransportError, match="closed"):
         view.models()
     assert client.get("/models").status_code == 200
+
+
+def test_revise_each_gives_every_model_its_own_edit(
+    kb: KnowledgeClient, server_kb: KnowledgeBase
+) -> None:
+    server_kb.add(["PATRICK rdf:type Human"])
+    revision = kb.revise_each(
+        {
+            "myself": {"add": ["W_BOX isIn PINK_TRASHBIN"]},
+            "PATRICK": {"add": ["W_BOX isOn TABLE"], "remove": ["B_BOX ?p ?o"]},
+        }
+    )
+    assert {c.model for c in revision.changes} == {"myself", "PATRICK"}
+    assert server_kb.check(["W_BOX isAt PINK_TRASHBIN"])
+    assert server_kb.check(["W_BOX isAt TABLE"], model="PATRICK")
