@@ -446,6 +446,6 @@ def test_revise_each_gives_every_model_its_own_edit(
             "PATRICK": {"add": ["W_BOX isOn TABLE"], "remove": ["B_BOX ?p ?o"]},
         }
     )
-    assert {c.model for c in revision.changes} == {"myself", "PATRICK"}
+    assert set(revision.changes) == {"myself", "PATRICK"}
     assert server_kb.check(["W_BOX isAt PINK_TRASHBIN"])
     assert server_kb.check(["W_BOX isAt TABLE"], model="PATRICK")
