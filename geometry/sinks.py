@@ -1,0 +1,74 @@
+"""The fact sink seam: where the worker pushes each frame's fact changes.
+
+- :class:`KnowledgeBaseSink`: an in-process :class:`~oro_server.kb.KnowledgeBase` (the embedded
+  mode, and tests);
+- :class:`ClientSink`: a knowledge server over HTTP, through :mod:`clients`;
+- :class:`MemorySink`: keeps what it was given (the fake beside them).
+
+A push is one atomic revision over every model it names; an empty push sends nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from clients import KnowledgeClient
+from geometry.types import FactChanges, Statement
+from oro_server.kb import KnowledgeBase
+from oro_server.types import Edit
+
+
+class FactSink(Protocol):
+    def push(self, changes: Mapping[str, FactChanges]) -> None:
+        """Apply each model's changes (model id -> changes) as one atomic revision."""
+        ...
+
+
+def _non_empty(changes: Mapping[str, FactChanges]) -> dict[str, FactChanges]:
+    return {model: change for model, change in changes.items() if change}
+
+
+class KnowledgeBaseSink:
+    def __init__(self, kb: KnowledgeBase) -> None:
+        self.kb = kb
+
+    def push(self, changes: Mapping[str, FactChanges]) -> None:
+        edits = {
+            model: Edit(add=sorted(c.added), remove=sorted(c.removed))
+            for model, c in _non_empty(changes).items()
+        }
+        if edits:
+            self.kb.revise_each(edits)
+
+
+class ClientSink:
+    def __init__(self, client: KnowledgeClient) -> None:
+        self.client = client
+
+    def push(self, changes: Mapping[str, FactChanges]) -> None:
+        edits = {
+            model: {"add": sorted(c.added), "remove": sorted(c.removed)}
+            for model, c in _non_empty(changes).items()
+        }
+        if edits:
+            self.client.revise_each(edits)
+
+
+@dataclass
+class MemorySink:
+    """Every push it was given, and the facts each model would hold."""
+
+    pushes: list[dict[str, FactChanges]] = field(default_factory=list)
+    models: dict[str, set[Statement]] = field(default_factory=dict)
+
+    def push(self, changes: Mapping[str, FactChanges]) -> None:
+        kept = _non_empty(changes)
+        if not kept:
+            return
+        self.pushes.append(kept)
+        for model, change in kept.items():
+            facts = self.models.setdefault(model, set())
+            facts -= change.removed
+            facts |= change.added

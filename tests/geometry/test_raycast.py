@@ -1,0 +1,153 @@
+"""The ray-caster contract, for every implementation: nearest mesh hit by each ray, or none."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+import trimesh
+
+from geometry.raycast import (
+    EmbreeRayCaster,
+    NumpyRayCaster,
+    RayCaster,
+    first_hits_skipping,
+)
+
+Mesh = tuple[np.ndarray, np.ndarray]
+
+
+def box(centre: tuple[float, float, float], size: tuple[float, float, float] = (1, 1, 1)) -> Mesh:
+    mesh = trimesh.creation.box(extents=size)
+    return np.asarray(mesh.vertices) + np.asarray(centre), np.asarray(mesh.faces)
+
+
+def sphere(centre: tuple[float, float, float], radius: float) -> Mesh:
+    mesh = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    return np.asarray(mesh.vertices) + np.asarray(centre), np.asarray(mesh.faces)
+
+
+@pytest.fixture(params=[EmbreeRayCaster, NumpyRayCaster], ids=["embree", "numpy"])
+def caster(request: pytest.FixtureRequest) -> RayCaster:
+    factory: Callable[[], RayCaster] = request.param
+    return factory()
+
+
+def test_each_implementation_is_a_ray_caster(caster: RayCaster) -> None:
+    assert isinstance(caster, RayCaster)
+
+
+def test_a_ray_toward_a_box_hits_it_at_its_near_face(caster: RayCaster) -> None:
+    caster.build({"BOX": box((5, 0, 0))})
+    ids, distances = caster.first_hits([[0, 0, 0]], [[1, 0, 0]])
+    assert ids == ["BOX"]
+    assert distances[0] == pytest.approx(4.5, abs=1e-4)
+
+
+def test_a_ray_passing_beside_a_box_misses(caster: RayCaster) -> None:
+    caster.build({"BOX": box((5, 0, 0))})
+    ids, distances = caster.first_hits([[0, 2, 0], [0, 0, 0]], [[1, 0, 0], [-1, 0, 0]])
+    assert ids == [None, None]
+    assert np.all(np.isinf(distances))
+
+
+def test_of_two_meshes_along_a_ray_the_nearer_is_hit(caster: RayCaster) -> None:
+    caster.build({"FAR": box((8, 0, 0)), "NEAR": box((3, 0, 0))})
+    ids, distances = caster.first_hits([[0, 0, 0], [10, 0, 0]], [[1, 0, 0], [-1, 0, 0]])
+    assert ids == ["NEAR", "FAR"]
+    assert distances == pytest.approx([2.5, 1.5], abs=1e-4)
+
+
+def test_a_ray_from_inside_a_mesh_hits_it_where_it_leaves(caster: RayCaster) -> None:
+    caster.build({"ROOM": box((0, 0, 0), (4, 4, 4)), "BALL": sphere((10, 0, 0), 1)})
+    ids, distances = caster.first_hits([[0, 0, 0], [0, 0, 0]], [[1, 0, 0], [0, 0, 1]])
+    assert ids == ["ROOM", "ROOM"]
+    assert distances == pytest.approx([2.0, 2.0], abs=1e-4)
+
+
+def test_directions_need_not_be_unit_and_a_zero_direction_hits_nothing(caster: RayCaster) -> None:
+    caster.build({"BOX": box((5, 0, 0))})
+    ids, distances = caster.first_hits([[0, 0, 0], [0, 0, 0]], [[10, 0, 0], [0, 0, 0]])
+    assert ids == ["BOX", None]
+    assert distances[0] == pytest.approx(4.5, abs=1e-4)
+    assert np.isinf(distances[1])
+
+
+def test_many_rays_at_once_answer_as_one_at_a_time(caster: RayCaster) -> None:
+    rng = np.random.default_rng(7)
+    meshes = {f"B{k}": box(tuple(rng.uniform(-4, 4, 3)), (0.6, 0.6, 0.6)) for k in range(30)}
+    meshes["BALL"] = sphere((0, 0, 0), 0.8)
+    caster.build(meshes)
+    origins = np.tile([[0.0, 0.0, 6.0]], (500, 1))
+    directions = rng.normal(size=(500, 3)) - [0, 0, 2.0]
+    ids, distances = caster.first_hits(origins, directions)
+    assert len(ids) == 500 and distances.shape == (500,)
+    assert sum(i is not None for i in ids) > 50
+    for k in range(0, 500, 25):
+        one_id, one_distance = caster.first_hits(origins[k : k + 1], directions[k : k + 1])
+        assert one_id == [ids[k]]
+        assert one_distance[0] == pytest.approx(distances[k], abs=1e-6)
+
+
+def test_an_empty_scene_is_missed_by_every_ray(caster: RayCaster) -> None:
+    caster.build({})
+    ids, distances = caster.first_hits([[0, 0, 0], [1, 1, 1]], [[1, 0, 0], [0, 1, 0]])
+    assert caster.names == ()
+    assert ids == [None, None]
+    assert np.all(np.isinf(distances))
+    no_ids, no_distances = caster.first_hits(np.zeros((0, 3)), np.zeros((0, 3)))
+    assert no_ids == [] and no_distances.shape == (0,)
+
+
+def test_ids_follow_the_scene_after_a_rebuild(caster: RayCaster) -> None:
+    caster.build({"A": box((5, 0, 0)), "B": box((0, 5, 0))})
+    caster.build({"C": box((0, 5, 0)), "B": box((5, 0, 0))})
+    ids, _ = caster.first_hits([[0, 0, 0], [0, 0, 0]], [[1, 0, 0], [0, 1, 0]])
+    assert ids == ["B", "C"]
+    assert caster.names == ("C", "B")
+    index, _ = caster.first_hit_indices([[0, 0, 0]], [[0, 1, 0]])
+    assert caster.names[index[0]] == "C"
+
+
+def test_mismatched_origins_and_directions_are_refused(caster: RayCaster) -> None:
+    caster.build({"BOX": box((5, 0, 0))})
+    with pytest.raises(ValueError, match=r"\(k, 3\)"):
+        caster.first_hits([[0, 0, 0]], [[1, 0, 0], [0, 1, 0]])
+
+
+def test_skipping_the_nearer_mesh_finds_the_one_behind_it(caster: RayCaster) -> None:
+    caster.build({"FAR": box((8, 0, 0)), "NEAR": box((3, 0, 0))})
+    near = caster.names.index("NEAR")
+    index, distance = first_hits_skipping(caster, [[0, 0, 0]], [[1, 0, 0]], [near])
+    assert caster.names[index[0]] == "FAR"
+    assert distance[0] == pytest.approx(7.5, abs=1e-4)
+
+
+def test_skipping_the_mesh_a_ray_starts_in_lets_it_out(caster: RayCaster) -> None:
+    caster.build({"BODY": box((0, 0, 0), (0.4, 0.5, 1.8)), "WALL": box((3, 0, 0))})
+    body = caster.names.index("BODY")
+    index, distance = first_hits_skipping(caster, [[0.1, 0, 0.3]], [[1, 0, 0]], [body])
+    assert caster.names[index[0]] == "WALL"
+    assert distance[0] == pytest.approx(2.4, abs=1e-4)
+    missed, _ = first_hits_skipping(caster, [[0.1, 0, 0.3]], [[-1, 0, 0]], [body])
+    assert missed[0] == -1
+
+
+def test_embree_agrees_with_the_plain_numpy_caster() -> None:
+    rng = np.random.default_rng(3)
+    meshes = {
+        f"B{k}": box(tuple(rng.uniform(-3, 3, 3)), tuple(rng.uniform(0.2, 1, 3))) for k in range(20)
+    }
+    meshes.update({f"S{k}": sphere(tuple(rng.uniform(-3, 3, 3)), 0.5) for k in range(3)})
+    embree, plain = EmbreeRayCaster(), NumpyRayCaster()
+    embree.build(meshes)
+    plain.build(meshes)
+    origins = rng.uniform(-5, 5, size=(400, 3))
+    directions = rng.normal(size=(400, 3))
+    fast_ids, fast_distances = embree.first_hits(origins, directions)
+    ref_ids, ref_distances = plain.first_hits(origins, directions)
+    agree = np.array([a == b for a, b in zip(fast_ids, ref_ids, strict=True)])
+    assert agree.mean() > 0.99  # a ray grazing an edge may go either way in single precision
+    hit = agree & np.isfinite(ref_distances)
+    assert fast_distances[hit] == pytest.approx(ref_distances[hit], abs=1e-4)
