@@ -86,11 +86,17 @@ def perspective_facts(
     facts |= spatial_facts(placed, previous, settings)
     facts |= agent_relative_facts(placed, present, scene.agents, previous, settings)
     if previous_world is not None:
+        # motion is what perception saw move: only for objects this agent places where the
+        # robot perceives them (a believed position elsewhere does not move)
         dt = world.time - previous_world.time
-        before = {k: p.position for k, p in previous_world.objects.items() if k in placements}
-        now = {k: p.position for k, p in placements.items()}
+        shared = [k for k, p in placements.items() if world.objects.get(k) == p]
+        before = {
+            k: previous_world.objects[k].position for k in shared if k in previous_world.objects
+        }
+        now = {k: placements[k].position for k in shared}
         facts |= motion_facts(before, now, dt, previous, settings)
-    facts |= _perception_facts(placements, present, visibility, previous)
+    movable = frozenset(e.id for e in scene.entities.values() if e.movable)
+    facts |= _perception_facts(placements, present, visibility, previous, movable)
     facts |= {f"{obj} hasKnownLocation false" for obj in view.unknown}
     return frozenset(facts)
 
@@ -100,7 +106,14 @@ def _perception_facts(
     present: Mapping[str, AgentState],
     visibility: Visibility,
     previous: frozenset[Statement],
+    movable: frozenset[str],
 ) -> set[Statement]:
+    """``X isVisibleBy A`` and ``A looksAt X`` for every present agent.
+
+    What an agent looks at is the nearest thing in the cone along its gaze among what it sees
+    and the small movable objects placed in this model, seen or hidden: looking behind the grey
+    box where one believes the white box is, is looking at the white box (the paper's
+    ``W_BOX isLookedAtBy PATRICK`` in Patrick's model)."""
     facts: set[Statement] = set()
     targets = sorted(placements)
     for agent, state in sorted(present.items()):
@@ -113,10 +126,9 @@ def _perception_facts(
             )
         ]
         facts.update(f"{target} isVisibleBy {agent}" for target in seen)
-        before = next(
-            (s.split()[2] for s in previous if s.startswith(f"{agent} looksAt ")), None
-        )
-        looked = visibility.looked_at(agent, state, seen, before, placements)
+        before = next((s.split()[2] for s in previous if s.startswith(f"{agent} looksAt ")), None)
+        candidates = sorted(set(seen) | (movable & placements.keys()))
+        looked = visibility.looked_at(agent, state, candidates, before, placements)
         if looked is not None:
             facts.add(f"{agent} looksAt {looked}")
     return facts
