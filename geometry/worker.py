@@ -24,7 +24,7 @@ from geometry.perspective import VisibilityPerception, mesh_bounds, perspective_
 from geometry.raycast import EmbreeRayCaster, RayCaster
 from geometry.settings import GeometrySettings
 from geometry.sinks import FactSink
-from geometry.types import BeliefState, FactChanges, Frame, Scene, Statement, World
+from geometry.types import BeliefState, FactChanges, Frame, Pose, Scene, Statement, World
 from geometry.visibility import Visibility
 
 _log = logging.getLogger(__name__)
@@ -71,18 +71,27 @@ class Worker:
         self._visibility.prepare(world.objects, self.scene, world.agents)
         update = update_beliefs(self.beliefs, world, self.scene, self._perception, self.algorithm)
         facts: dict[str, frozenset[Statement]] = {}
-        for agent, view in update.views.items():
+        # agents that believe what the robot believes (most of them, most of the time) get the
+        # same facts: each distinct view is computed once, the robot's first
+        computed: dict[
+            tuple[frozenset[tuple[str, Pose]], frozenset[str]], frozenset[Statement]
+        ] = {}
+        robot_first = sorted(update.views.items(), key=lambda kv: kv[0] != self.scene.robot)
+        for agent, view in robot_first:
             model = self.model_of(agent)
-            facts[model] = perspective_facts(
-                view,
-                world,
-                self.scene,
-                self._visibility,
-                self.facts.get(model, frozenset()),
-                self.world,
-                self.settings,
-                self._bounds,
-            )
+            key = (frozenset(view.placements.items()), view.unknown)
+            if key not in computed:
+                computed[key] = perspective_facts(
+                    view,
+                    world,
+                    self.scene,
+                    self._visibility,
+                    self.facts.get(model, frozenset()),
+                    self.world,
+                    self.settings,
+                    self._bounds,
+                )
+            facts[model] = computed[key]
         changes = diff(self.facts, facts)
         self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
         self.world = world
