@@ -1,0 +1,150 @@
+"""Perception frames: checking one against the scene, and folding it into the robot's world.
+
+:func:`validate_frame` refuses a frame whole (:class:`~geometry.exceptions.InvalidFrame`, naming
+the entity and the field) when it names an id the scene does not have, gives an agent's state
+for an object or an object's pose for an agent, has a NaN or infinite coordinate or time, a
+quaternion whose norm is further from 1 than ``settings.quaternion_tolerance``, or a time before
+the previous frame's (an equal time is accepted: two reports of one instant).
+
+:func:`apply_frame` validates, then builds the next :class:`~geometry.types.World`: perceived
+object poses replace the old ones, ``removed`` ids drop out (the robot no longer knows where
+they are), the agents listed get their new state, everything else is carried over. It is pure:
+the previous world is never changed, so a refused frame leaves nothing changed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from geometry.exceptions import InvalidFrame
+from geometry.settings import GeometrySettings
+from geometry.transforms import quaternion_norm
+from geometry.types import AgentState, Frame, Pose, Scene, World
+
+__all__ = ["apply_frame", "validate_frame"]
+
+#: quaternions closer to unit norm than this are stored as given, further ones re-normalised
+_RENORMALISE_ABOVE = 1e-9
+
+
+def _fail(frame_time: float, entity: str, field: str, reason: str) -> InvalidFrame:
+    return InvalidFrame(
+        f"frame at t={frame_time}: {entity}: {field}: {reason}",
+        entity=entity,
+        field=field,
+        time=frame_time,
+    )
+
+
+def _check_numbers(
+    values: object, size: int, frame_time: float, entity: str, field: str
+) -> tuple[float, ...]:
+    if not isinstance(values, Sequence) or isinstance(values, str) or len(values) != size:
+        raise _fail(frame_time, entity, field, f"expected {size} numbers, got {values!r}")
+    out: list[float] = []
+    for i, value in enumerate(values):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise _fail(frame_time, entity, f"{field}[{i}]", f"not a number: {value!r}")
+        if not math.isfinite(value):
+            raise _fail(frame_time, entity, f"{field}[{i}]", f"not finite: {value!r}")
+        out.append(float(value))
+    return tuple(out)
+
+
+def _check_pose(
+    pose: object, frame_time: float, entity: str, field: str, settings: GeometrySettings
+) -> None:
+    if not isinstance(pose, Pose):
+        raise _fail(frame_time, entity, field, f"expected a Pose, got {type(pose).__name__}")
+    _check_numbers(pose.position, 3, frame_time, entity, f"{field}.position")
+    q = _check_numbers(pose.orientation, 4, frame_time, entity, f"{field}.orientation")
+    n = quaternion_norm((q[0], q[1], q[2], q[3]))
+    if abs(n - 1.0) > settings.quaternion_tolerance:
+        raise _fail(
+            frame_time,
+            entity,
+            f"{field}.orientation",
+            f"not a unit quaternion: norm {n:.6g} (tolerance {settings.quaternion_tolerance})",
+        )
+
+
+def validate_frame(
+    frame: Frame, scene: Scene, previous_time: float | None, settings: GeometrySettings
+) -> None:
+    """Raise :class:`InvalidFrame` if ``frame`` cannot be applied after a frame at
+    ``previous_time`` (``None``: it is the first); return quietly otherwise."""
+    t = frame.time
+    if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
+        raise _fail(t, "frame", "time", f"not a finite number: {t!r}")
+    if previous_time is not None and t < previous_time:
+        raise _fail(t, "frame", "time", f"goes back: {t} is before the previous {previous_time}")
+
+    for entity_id, pose in frame.objects.items():
+        where = f"objects[{entity_id!r}]"
+        if entity_id not in scene.entities:
+            reason = (
+                "is an agent: its state goes in agents, not objects"
+                if entity_id in scene.agents
+                else "unknown entity"
+            )
+            raise _fail(t, entity_id, where, reason)
+        _check_pose(pose, t, entity_id, where, settings)
+
+    for agent_id, state in frame.agents.items():
+        where = f"agents[{agent_id!r}]"
+        if agent_id not in scene.agents:
+            reason = (
+                "is an object: its pose goes in objects, not agents"
+                if agent_id in scene.entities
+                else "unknown agent"
+            )
+            raise _fail(t, agent_id, where, reason)
+        if not isinstance(state, AgentState):
+            raise _fail(t, agent_id, where, f"expected an AgentState, got {type(state).__name__}")
+        _check_pose(state.body, t, agent_id, f"{where}.body", settings)
+        _check_pose(state.head, t, agent_id, f"{where}.head", settings)
+        if not isinstance(state.present, bool):
+            raise _fail(t, agent_id, f"{where}.present", f"not a boolean: {state.present!r}")
+
+    for entity_id in sorted(frame.removed):
+        where = f"removed[{entity_id!r}]"
+        if entity_id not in scene.entities:
+            reason = (
+                "is an agent: agents leave with present=false, they are not removed"
+                if entity_id in scene.agents
+                else "unknown entity"
+            )
+            raise _fail(t, entity_id, where, reason)
+        if entity_id in frame.objects:
+            raise _fail(t, entity_id, where, "both perceived (in objects) and removed")
+
+
+def _normalised_pose(pose: Pose) -> Pose:
+    n = quaternion_norm(pose.orientation)
+    if abs(n - 1.0) <= _RENORMALISE_ABOVE:
+        return pose
+    x, y, z, w = pose.orientation
+    return Pose(pose.position, (x / n, y / n, z / n, w / n))
+
+
+def apply_frame(
+    world: World | None, frame: Frame, scene: Scene, settings: GeometrySettings
+) -> World:
+    """The robot's world after ``frame`` (``world``: the one before, ``None`` for the first
+    frame). Raises :class:`InvalidFrame`, changing nothing, if the frame is refused."""
+    validate_frame(frame, scene, None if world is None else world.time, settings)
+    objects = {} if world is None else dict(world.objects)
+    for entity_id, pose in frame.objects.items():
+        objects[entity_id] = _normalised_pose(pose)
+    for entity_id in frame.removed:
+        objects.pop(entity_id, None)
+    agents = {} if world is None else dict(world.agents)
+    for agent_id, state in frame.agents.items():
+        body, head = _normalised_pose(state.body), _normalised_pose(state.head)
+        agents[agent_id] = (
+            state
+            if body is state.body and head is state.head
+            else AgentState(body, head, state.present)
+        )
+    return World(time=float(frame.time), objects=objects, agents=agents)
