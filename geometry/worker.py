@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from geometry.beliefs import Algorithm, agent_view, initial_beliefs, tell, update_beliefs
 from geometry.diff import diff
@@ -24,7 +24,16 @@ from geometry.perspective import VisibilityPerception, mesh_bounds, perspective_
 from geometry.raycast import EmbreeRayCaster, RayCaster
 from geometry.settings import GeometrySettings
 from geometry.sinks import FactSink
-from geometry.types import BeliefState, FactChanges, Frame, Pose, Scene, Statement, World
+from geometry.types import (
+    BeliefState,
+    FactChanges,
+    Frame,
+    Pose,
+    Scene,
+    Statement,
+    Vec3,
+    World,
+)
 from geometry.visibility import Visibility
 
 _log = logging.getLogger(__name__)
@@ -67,7 +76,8 @@ class Worker:
 
     def process(self, frame: Frame) -> FrameResult:
         """One perception frame in, the fact changes out (and pushed)."""
-        world = apply_frame(self.world, frame, self.scene, self.settings)
+        perceived = apply_frame(self.world, frame, self.scene, self.settings)
+        world = within_the_robots_area(perceived, self.scene)
         self._visibility.prepare(world.objects, self.scene, world.agents)
         update = update_beliefs(self.beliefs, world, self.scene, self._perception, self.algorithm)
         facts: dict[str, frozenset[Statement]] = {}
@@ -94,7 +104,7 @@ class Worker:
             facts[model] = computed[key]
         changes = diff(self.facts, facts)
         self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
-        self.world = world
+        self.world = perceived
         self.beliefs = update.state
         self.facts.update(facts)
         return FrameResult(world.time, changes)
@@ -103,16 +113,17 @@ class Worker:
         """Inform or contradict: the agent now believes the robot's position of ``obj``."""
         if self.world is None:
             raise GeometryError("nothing perceived yet: there is no position to tell")
-        beliefs = tell(self.beliefs, agent, obj, self.world)
-        view = agent_view(beliefs, agent, self.world, self.scene)
+        world = within_the_robots_area(self.world, self.scene)
+        beliefs = tell(self.beliefs, agent, obj, world)
+        view = agent_view(beliefs, agent, world, self.scene)
         model = self.model_of(agent)
         changes: dict[str, FactChanges] = {}
-        state = self.world.agents.get(agent)
+        state = world.agents.get(agent)
         if state is not None and state.present:
-            self._visibility.prepare(self.world.objects, self.scene, self.world.agents)
+            self._visibility.prepare(world.objects, self.scene, world.agents)
             new = perspective_facts(
                 view,
-                self.world,
+                world,
                 self.scene,
                 self._visibility,
                 self.facts.get(model, frozenset()),
@@ -124,4 +135,33 @@ class Worker:
             self.sink.push(changes)
             self.facts[model] = new
         self.beliefs = beliefs
-        return FrameResult(self.world.time, changes)
+        return FrameResult(world.time, changes)
+
+
+def area_of(position: Vec3, scene: Scene) -> str | None:
+    """The area (room) a point is in, if the scene has areas and one holds it."""
+    x, y, z = position
+    for area in sorted(scene.areas.values(), key=lambda a: a.id):
+        lo, hi = area.min_corner, area.max_corner
+        if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1] and lo[2] <= z <= hi[2]:
+            return area.id
+    return None
+
+
+def within_the_robots_area(world: World, scene: Scene) -> World:
+    """An agent present in another area than the robot's does not notice what happens in the
+    robot's: for the beliefs and the facts it is away (``present`` false)."""
+    if not scene.areas or scene.robot not in world.agents:
+        return world
+    here = area_of(world.agents[scene.robot].body.position, scene)
+    agents = {
+        agent: (
+            replace(state, present=False)
+            if state.present
+            and agent != scene.robot
+            and area_of(state.body.position, scene) != here
+            else state
+        )
+        for agent, state in world.agents.items()
+    }
+    return replace(world, agents=agents)
