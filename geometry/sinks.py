@@ -5,7 +5,9 @@
 - :class:`ClientSink`: a knowledge server over HTTP, through :mod:`clients`;
 - :class:`MemorySink`: keeps what it was given (the fake beside them).
 
-A push is one atomic revision over every model it names; an empty push sends nothing.
+A push is one atomic revision over every model it names; an empty push sends nothing. A model
+the knowledge base does not have yet (an agent's, on the worker's first push) is created first
+(``create_model``, idempotent; once per model and sink).
 """
 
 from __future__ import annotations
@@ -33,27 +35,38 @@ def _non_empty(changes: Mapping[str, FactChanges]) -> dict[str, FactChanges]:
 class KnowledgeBaseSink:
     def __init__(self, kb: KnowledgeBase) -> None:
         self.kb = kb
+        self._created: set[str] = set()
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         edits = {
             model: Edit(add=sorted(c.added), remove=sorted(c.removed))
             for model, c in _non_empty(changes).items()
         }
-        if edits:
-            self.kb.revise_each(edits)
+        if not edits:
+            return
+        for model in edits.keys() - self._created:
+            if not self.kb.has_model(model):
+                self.kb.create_model(model)
+            self._created.add(model)
+        self.kb.revise_each(edits)
 
 
 class ClientSink:
     def __init__(self, client: KnowledgeClient) -> None:
         self.client = client
+        self._created: set[str] = set()
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         edits = {
             model: {"add": sorted(c.added), "remove": sorted(c.removed)}
             for model, c in _non_empty(changes).items()
         }
-        if edits:
-            self.client.revise_each(edits)
+        if not edits:
+            return
+        for model in edits.keys() - self._created:
+            self.client.create_model(model)  # idempotent: False when it already exists
+            self._created.add(model)
+        self.client.revise_each(edits)
 
 
 @dataclass

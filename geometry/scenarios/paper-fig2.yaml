@@ -9,7 +9,10 @@
 #     sees that its former place, next to the grey box, is empty: he knows that he does not know
 #     where it is ("B_BOX hasKnownLocation false" in his model). The white box stays behind the
 #     grey box: Patrick does not see it ("W_BOX notVisibleBy PATRICK") but still knows where it
-#     is; the robot sees both (section VI-A's extract of the two models).
+#     is; the robot sees both (section VI-A's extract of the two models). That extract also
+#     has "B_BOX isVisibleBy PATRICK" in the robot's model: it cannot hold beside "B_BOX
+#     hasKnownLocation false" in Patrick's (an object he sees where the robot sees it is one he
+#     knows the place of); here, as in the story, the black box is hidden from him.
 #
 # The scene is Fig. 1's (paper-fig1.yaml has the top view and every place's coordinates), but
 # for the black box, which starts at B_b (-0.15, -0.08), next to the grey box:

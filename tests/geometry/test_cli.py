@@ -1,0 +1,179 @@
+"""``oro worker``, run in-process: a scenario replayed into a real server on a loopback socket,
+and the bad inputs (a broken scenario, an unreachable server, a refused token)."""
+
+from __future__ import annotations
+
+import socket
+import sys
+import types
+from pathlib import Path
+
+import pytest
+
+from api.settings import ServerSettings
+from clients import KnowledgeClient
+from geometry.beliefs import Algorithm
+from geometry.cli import find_serve_live
+from geometry.scenario import SCENARIOS_DIR
+from geometry.sinks import ClientSink
+from geometry.worker import Worker
+from oro_server.cli import main
+from tests.geometry.conftest import LiveServer
+
+FIG1 = str(SCENARIOS_DIR / "paper-fig1.yaml")
+FIG2 = str(SCENARIOS_DIR / "paper-fig2.yaml")
+
+
+def step_block(out: str, step: str) -> str:
+    """The lines printed for one step (up to the next step's header)."""
+    start = out.index(f"] {step}")
+    end = out.find("\n[", start)
+    return out[start:] if end < 0 else out[start:end]
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def test_worker_replays_a_scenario_into_the_server_and_prints_each_step(
+    live_server: LiveServer, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["worker", "--scenario", FIG1, "--kb", live_server.url]) == 0
+
+    out = capsys.readouterr().out
+    assert out.startswith("oro worker: paper-fig1: 4 steps")
+    for index, step in enumerate(
+        ["a_all_present", "b_patrick_away", "c_patrick_back", "d_patrick_looks_behind_grey_box"],
+        start=1,
+    ):
+        assert f"[{index}/4] {step}" in out
+    back = step_block(out, "c_patrick_back")
+    robot, patrick = back.split("myself", 1)[1].split("PATRICK", 1)
+    assert "W_BOX  isOn TABLE; isNextTo PINK_TRASHBIN" in robot
+    assert "W_BOX  isOn TABLE; isNextTo GREY_BOX" in patrick  # his false belief
+    assert "BOB      same as myself" in back
+    assert "(away" in step_block(out, "b_patrick_away")
+    assert "isLookedAtBy PATRICK" in step_block(out, "d_patrick_looks_behind_grey_box")
+    assert out.rstrip().endswith("done (7 revisions sent)")
+
+    # the server has it
+    with KnowledgeClient(live_server.url) as kb:
+        assert kb.model("PATRICK").check(["W_BOX isNextTo GREY_BOX"])
+        assert kb.check(["W_BOX isNextTo PINK_TRASHBIN"])
+
+
+def test_worker_without_beliefs_gives_patrick_the_robots_model(
+    live_server: LiveServer, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["worker", "--scenario", FIG2, "--kb", live_server.url, "--no-beliefs"]) == 0
+
+    out = capsys.readouterr().out
+    assert "Algorithm 1" in out.splitlines()[0]
+    assert "PATRICK  same as myself" in step_block(out, "c_patrick_back")
+    with KnowledgeClient(live_server.url) as kb:
+        assert not kb.model("PATRICK").check(["B_BOX hasKnownLocation false"])
+
+
+def test_a_broken_scenario_exits_2_naming_the_file_and_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    text = Path(FIG1).read_text(encoding="utf-8")
+    broken = text.replace("event: PATRICK looks at [-0.4, 0.26, 0.81]", "event: PATRICK flies")
+    assert broken != text
+    line = next(i for i, row in enumerate(broken.splitlines(), 1) if "PATRICK flies" in row)
+    path = tmp_path / "broken.yaml"
+    path.write_text(broken, encoding="utf-8")
+
+    # no server is needed to find out: nothing is sent
+    assert main(["worker", "--scenario", str(path), "--kb", "http://127.0.0.1:1"]) == 2
+
+    captured = capsys.readouterr()
+    assert f"{path}:{line}: steps[3].event: unknown verb 'flies'" in captured.err
+    assert "Traceback" not in captured.err
+    assert captured.out == ""
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        ("steps: [\n", ":2: not valid YAML"),
+        ("entities: []\nagents: []\nsteps: []\n", ":2: agents: expected exactly one Robot"),
+    ],
+)
+def test_malformed_yaml_exits_2_with_the_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, where: str
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text, encoding="utf-8")
+    assert main(["worker", "--scenario", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}{where}" in err
+    assert "Traceback" not in err
+
+
+def test_a_missing_scenario_file_exits_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    missing = tmp_path / "nowhere.yaml"
+    assert main(["worker", "--scenario", str(missing)]) == 2
+    assert f"{missing}: cannot read the file" in capsys.readouterr().err
+
+
+def test_an_unreachable_server_is_reported_clearly(capsys: pytest.CaptureFixture[str]) -> None:
+    url = f"http://127.0.0.1:{free_port()}"
+    assert main(["worker", "--scenario", FIG1, "--kb", url]) == 1
+    captured = capsys.readouterr()
+    assert f"cannot reach the knowledge server at {url}" in captured.err
+    assert "is `oro serve` running there?" in captured.err
+    assert "Traceback" not in captured.err
+
+
+@pytest.mark.parametrize("server_settings", [ServerSettings(memory=True, token="s3cret")])
+def test_a_server_with_a_token_needs_it(
+    live_server: LiveServer, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["worker", "--scenario", FIG1, "--kb", live_server.url]) == 1
+    assert "--token" in capsys.readouterr().err
+    assert main(["worker", "--scenario", FIG1, "--kb", live_server.url, "--token", "s3cret"]) == 0
+
+
+LIVE = find_serve_live() is not None
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--kb", "127.0.0.1:6970", "--scenario", FIG1], "--kb: expected http://HOST:PORT"),
+        ([], "give --scenario FILE" if LIVE else "--scenario FILE is required: live mode"),
+        (["--listen", "6999"], "--listen needs --scene FILE" if LIVE else "needs geometry.live"),
+        (["--listen", "x:y", "--scene", FIG1], "--listen: expected" if LIVE else "geometry.live"),
+        (["--scenario", FIG1, "--scene", FIG1], "--scene is for live mode"),
+    ],
+)
+def test_bad_arguments_exit_2(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["worker", *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_live_mode_hands_a_worker_on_the_scene_to_serve_live(
+    live_server: LiveServer, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    calls: list[tuple[Worker, str, int]] = []
+    fake = types.ModuleType("geometry.live")
+    fake.serve_live = lambda worker, host, port: calls.append((worker, host, port))  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "geometry.live", fake)
+
+    argv = ["worker", "--kb", live_server.url, "--scene", FIG2, "--listen", "0.0.0.0:7123"]
+    assert main([*argv, "--no-beliefs"]) == 0
+
+    [(worker, host, port)] = calls
+    assert (host, port) == ("0.0.0.0", 7123)
+    assert set(worker.scene.entities) >= {"W_BOX", "B_BOX", "GREY_BOX", "PINK_TRASHBIN"}
+    assert worker.algorithm is Algorithm.SIMPLE
+    assert isinstance(worker.sink, ClientSink)
+    assert "live frames on 0.0.0.0:7123" in capsys.readouterr().out
