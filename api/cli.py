@@ -89,4 +89,5 @@ def uvicorn_config(app: FastAPI, settings: ServerSettings) -> uvicorn.Config:
         ws="websockets-sansio",
         ws_max_size=2 * settings.max_ws_message_bytes,
         log_level="warning",
+        access_log=False,
     )
