@@ -40,9 +40,16 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
         app.state.hub = hub
         app.state.settings = settings
         expiry = ExpiryTimer(base, asyncio.get_running_loop())
+        geometry = None
         try:
+            if settings.scenario is not None:
+                from api.geometry import EmbeddedGeometry  # noqa: PLC0415 - only with a scene
+
+                geometry = app.state.geometry = await EmbeddedGeometry.start(settings, base)
             yield
         finally:
+            if geometry is not None:
+                geometry.close()
             expiry.close()
             hub.close()
             runner.close()
@@ -70,6 +77,10 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
     for router in ROUTERS:
         app.include_router(router, dependencies=guard)
     app.include_router(events_router)
+    if settings.scenario is not None:  # the embedded geometry worker's live frames
+        from api.geometry import router as geometry_router  # noqa: PLC0415 - only with a scene
+
+        app.include_router(geometry_router(settings, guard), prefix="/geometry")
     return app
 
 

@@ -32,6 +32,13 @@ def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     parser.add_argument("--robot-id", help="the robot's id, an alias of `myself` (default ROBOT)")
     parser.add_argument("--token", help="require 'Authorization: Bearer TOKEN' everywhere")
     parser.add_argument("--query-timeout", type=float, dest="query_timeout_s", help="seconds")
+    parser.add_argument(
+        "--scenario",
+        type=Path,
+        metavar="FILE",
+        help="replay a scenario into the models at start-up and take live frames under"
+        " /geometry (a file, or a shipped one: paper-fig1, paper-fig2, paper-fig5)",
+    )
     parser.set_defaults(handler=serve)
 
 
@@ -47,6 +54,7 @@ def settings_from(args: argparse.Namespace) -> ServerSettings:
             "robot_id",
             "token",
             "query_timeout_s",
+            "scenario",
         )
         if getattr(args, name, None) is not None
     }
@@ -63,6 +71,13 @@ def serve(args: argparse.Namespace) -> int:
             " address can read and change every model (use --token)",
             file=sys.stderr,
         )
+    if settings.scenario is not None:
+        from api.geometry import check_scenario  # noqa: PLC0415 - geometry only when asked
+
+        problem = check_scenario(settings.scenario)
+        if problem is not None:
+            print(f"oro serve: --scenario: {problem}", file=sys.stderr)
+            return 2
     # what start-up allocated (ontology, compiled T-box, code) is never garbage: keep the
     # collector off it, and collect less often
     gc.collect()

@@ -13,6 +13,8 @@ missing/invalid token    401
 from __future__ import annotations
 
 import logging
+import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -59,7 +61,30 @@ def status_of(error: OroError) -> int:
 
 
 def body(kind: str, message: str, detail: Any) -> dict[str, Any]:
-    return {"error": kind, "message": message, "detail": detail}
+    return {"error": kind, "message": message, "detail": _json_safe(detail)}
+
+
+def _json_safe(value: Any) -> Any:
+    """``value`` with its non-finite floats as text (``"nan"``, ``"inf"``): JSON has none, and
+    an error may well be about one (a perception frame's NaN time)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def schema_body(errors: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The 422 body for pydantic's validation errors: each problem's field (its path, dotted)
+    and what is wrong with it (also what a websocket answers a message of the wrong shape)."""
+    problems = [
+        {"field": ".".join(str(p) for p in e.get("loc", ())), "problem": e.get("msg", "")}
+        for e in errors
+    ]
+    message = "; ".join(f"{p['field']}: {p['problem']}" for p in problems)
+    return body("schema", f"invalid request: {message}", problems)
 
 
 def install(app: FastAPI) -> None:
@@ -79,15 +104,7 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def schema_error(request: Request, error: RequestValidationError) -> JSONResponse:
-        problems = [
-            {
-                "field": ".".join(str(p) for p in e.get("loc", ())),
-                "problem": e.get("msg", ""),
-            }
-            for e in error.errors()
-        ]
-        message = "; ".join(f"{p['field']}: {p['problem']}" for p in problems)
-        return JSONResponse(body("schema", f"invalid request: {message}", problems), 422)
+        return JSONResponse(schema_body(error.errors()), 422)
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(request: Request, error: StarletteHTTPException) -> JSONResponse:

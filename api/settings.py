@@ -41,6 +41,9 @@ class ServerSettings(BaseSettings):
     gc_thresholds: tuple[int, int, int] = (20_000, 20, 50)
     #: the largest websocket message accepted, in bytes
     max_ws_message_bytes: int = Field(256 * 1024, gt=0)
+    #: a scenario (a file, or a shipped one's name): its story is replayed into the models at
+    #: start-up by an embedded geometry worker, which takes live frames under ``/geometry``
+    scenario: Path | None = None
 
     def core(self) -> CoreSettings:
         data_dir = None if self.memory else (self.data_dir or default_data_dir())

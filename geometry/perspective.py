@@ -50,10 +50,29 @@ def mesh_bounds(scene: Scene) -> dict[str, Box]:
 
 
 class VisibilityPerception:
-    """The belief algorithm's :class:`~geometry.beliefs.Perception`, through ray casting."""
+    """The belief algorithm's :class:`~geometry.beliefs.Perception`, through ray casting.
+
+    The algorithm asks about one object at a time, each time with the same placements (the
+    robot's positions, or one agent's model): the first question about some placements answers
+    every object those placements hold, or only the ones placed away from the prepared
+    placements (an agent's distinct positions), in one batch of rays; the others are answered
+    from it. Batches last until :meth:`new_frame` (the worker calls it after each
+    :meth:`Visibility.prepare`).
+    """
 
     def __init__(self, visibility: Visibility) -> None:
         self.visibility = visibility
+        #: (agent, id of the placements) -> (the placements, the state, object -> share)
+        self._batches: dict[
+            tuple[str, int], tuple[Mapping[str, Pose], AgentState, dict[str, float]]
+        ] = {}
+        #: whether this frame's batch for every present agent at the prepared placements is done
+        self._everyone = False
+
+    def new_frame(self) -> None:
+        """Forget the batches (the prepared placements changed)."""
+        self._batches.clear()
+        self._everyone = False
 
     def sees_at(
         self,
@@ -63,7 +82,47 @@ class VisibilityPerception:
         pose: Pose,
         placements: Mapping[str, Pose],
     ) -> bool:
-        return self.visibility.visible_at(agent, state, obj, pose, placements)
+        placed = placements.get(obj)
+        if placed is not pose and placed != pose:  # not asked by the algorithm: no batch
+            return self.visibility.visible_at(agent, state, obj, pose, placements)
+        key = (agent, id(placements))
+        batch = self._batches.get(key)
+        if (
+            batch is None
+            or batch[0] is not placements
+            or (batch[1] is not state and batch[1] != state)
+        ):
+            batch = (placements, state, self._batch(agent, state, placements))
+            self._batches[key] = batch
+        share = batch[2].get(obj)
+        if share is None:
+            share = self.visibility.visible_share(agent, state, obj, placements)
+            batch[2][obj] = share
+        return self.visibility.settings.visible_share.holds(share, held_before=False)
+
+    def _batch(
+        self, agent: str, state: AgentState, placements: Mapping[str, Pose]
+    ) -> dict[str, float]:
+        """For the prepared placements: the shares of everything placed, for every present
+        agent at once (the visibility facts of the views that agree with the robot's find them
+        remembered). For other placements: the agent's shares of the movable objects placed
+        away from the prepared placements."""
+        visibility = self.visibility
+        prepared = visibility.placements
+        if placements is prepared or placements == prepared:
+            targets = sorted(placements)
+            present = visibility.present
+            if not self._everyone and present.get(agent) == state:
+                self._everyone = True  # the others' shares are remembered from now on
+                others = [(a, s, targets) for a, s in present.items() if a != agent]
+                mine, *_ = visibility.visible_shares_many(
+                    [(agent, state, targets), *others], placements
+                )
+                return mine
+            return visibility.visible_shares(agent, state, targets, placements)
+        entities = visibility.scene.entities
+        targets = [i for i, p in placements.items() if entities[i].movable and prepared.get(i) != p]
+        return visibility.visible_shares(agent, state, targets, placements)
 
 
 def perspective_facts(
@@ -116,17 +175,24 @@ def _perception_facts(
     ``W_BOX isLookedAtBy PATRICK`` in Patrick's model)."""
     facts: set[Statement] = set()
     targets = sorted(placements)
-    for agent, state in sorted(present.items()):
-        shares = visibility.visible_shares(agent, state, targets, placements)
+    agents = sorted(present.items())
+    all_shares = visibility.visible_shares_many(
+        [(agent, state, targets) for agent, state in agents], placements
+    )
+    looked_before: dict[str, str] = {}
+    for statement in previous:
+        if " looksAt " in statement:
+            subject, _, obj = statement.split(" ", 2)
+            looked_before[subject] = obj
+    threshold = visibility.settings.visible_share
+    for (agent, state), shares in zip(agents, all_shares, strict=True):
         seen = [
             target
             for target, share in shares.items()
-            if visibility.settings.visible_share.holds(
-                share, f"{target} isVisibleBy {agent}" in previous
-            )
+            if threshold.holds(share, f"{target} isVisibleBy {agent}" in previous)
         ]
         facts.update(f"{target} isVisibleBy {agent}" for target in seen)
-        before = next((s.split()[2] for s in previous if s.startswith(f"{agent} looksAt ")), None)
+        before = looked_before.get(agent)
         candidates = sorted(set(seen) | (movable & placements.keys()))
         looked = visibility.looked_at(agent, state, candidates, before, placements)
         if looked is not None:

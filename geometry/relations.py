@@ -154,8 +154,45 @@ def place_all(
     bounds: Mapping[str, Box] | None = None,
 ) -> tuple[Placed, ...]:
     """Every entity that has a pose in ``poses`` (the others' positions are unknown: left out),
-    in id order. Poses of ids that are not entities are ignored."""
-    return tuple(place(entities[i], poses[i], bounds) for i in sorted(entities) if i in poses)
+    in id order. Poses of ids that are not entities are ignored. The same boxes as
+    :func:`place`'s, computed for all at once."""
+    ids = [i for i in sorted(entities) if i in poses]
+    if not ids:
+        return ()
+    local = [boxes.local_bounds(entities[i].shape, i, bounds or {}) for i in ids]
+    lo = np.array([b[0] for b in local], dtype=np.float64)
+    hi = np.array([b[1] for b in local], dtype=np.float64)
+    rot = _rotation_matrices(np.array([poses[i].orientation for i in ids], dtype=np.float64))
+    position = np.array([poses[i].position for i in ids], dtype=np.float64)
+    centre = position + np.einsum("nij,nj->ni", rot, (lo + hi) / 2)
+    half = np.einsum("nij,nj->ni", np.abs(rot), (hi - lo) / 2)
+    world_lo, world_hi = (centre - half).tolist(), (centre + half).tolist()
+    out: list[Placed] = []
+    for k, i in enumerate(ids):
+        e = entities[i]
+        a, b = world_lo[k], world_hi[k]
+        out.append(Placed(i, e.cls, e.movable, e.container, (a[0], a[1], a[2]), (b[0], b[1], b[2])))
+    return tuple(out)
+
+
+def _rotation_matrices(q: Array) -> Array:
+    """``(N, 4)`` quaternions ``(x, y, z, w)`` (normalised here) as ``(N, 3, 3)`` rotations: the
+    same arithmetic as :mod:`geometry.boxes`' one at a time."""
+    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
+    if np.any(norm == 0.0):
+        raise ValueError("a zero quaternion is not a rotation")
+    x, y, z, w = (q / norm[:, None]).T
+    r = np.empty((len(q), 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - z * w)
+    r[:, 0, 2] = 2 * (x * z + y * w)
+    r[:, 1, 0] = 2 * (x * y + z * w)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - x * w)
+    r[:, 2, 0] = 2 * (x * z - y * w)
+    r[:, 2, 1] = 2 * (y * z + x * w)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return r
 
 
 # -- helpers ---------------------------------------------------------------------------------

@@ -44,7 +44,7 @@ class KnowledgeBaseSink:
         }
         if not edits:
             return
-        for model in edits.keys() - self._created:
+        for model in sorted(edits.keys() - self._created):
             if not self.kb.has_model(model):
                 self.kb.create_model(model)
             self._created.add(model)
@@ -63,7 +63,7 @@ class ClientSink:
         }
         if not edits:
             return
-        for model in edits.keys() - self._created:
+        for model in sorted(edits.keys() - self._created):
             self.client.create_model(model)  # idempotent: False when it already exists
             self._created.add(model)
         self.client.revise_each(edits)

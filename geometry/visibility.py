@@ -4,25 +4,29 @@ and not hidden behind another mesh; and what it looks at.
 :meth:`Visibility.prepare` takes a frame's placements (entity id -> pose) and the agents' bodies;
 every query after it is pure from the caller's view: placements passed to a query (an agent's
 believed positions, say) are used for that query only, and built ray-casting scenes are cached,
-keyed by the placements they hold.
+keyed by the placements they hold. Within a frame (until the next :meth:`Visibility.prepare`),
+the visible shares computed against the prepared placements are remembered per agent and state,
+so that the belief algorithm's checks and the facts of every view that agrees with the robot's
+cast each ray once.
 
-The occluders live in two ray-casting layers: the static entities (furniture, ``movable=False``:
-large meshes, rebuilt only when one of them moves) and the dynamic ones (movable objects and the
-present agents' bodies: small, rebuilt when anything in them moves). A ray's first hit is the
-nearest over the layers.
+The occluders live in ray-casting layers: the static entities (furniture, ``movable=False``:
+large meshes, rebuilt only when one of them moves), the dynamic ones (the movable objects: small,
+rebuilt when one of them moves), and, for each observer, the bodies of the other present agents
+(a handful of meshes, rebuilt only when one of them moves). A ray's first hit is the nearest
+over the layers.
 
 A sample point counts as seen when it lies in the agent's field of view (horizontal angle from
 the gaze at most half the horizontal field of view, vertical angle at most half
 ``settings.vertical_fov_deg``, both in the head's frame), within range, and its ray from the eye
-hits the target's own mesh first, or nothing before the point. The agent's own body is skipped
-(rays pass through it: the eye is inside it).
+hits the target's own mesh first, or nothing before the point. The agent's own body is not in
+its layers (rays pass through it: the eye is inside it).
 """
 
 from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +39,7 @@ from geometry.meshes import (
     sample_count,
     sample_points_many,
 )
-from geometry.raycast import EmbreeRayCaster, RayCaster, first_hits_skipping
+from geometry.raycast import MAX_SKIPS, SKIP_STEP, EmbreeRayCaster, RayCaster
 from geometry.settings import GeometrySettings
 from geometry.types import AgentState, Pose, Scene
 
@@ -45,6 +49,9 @@ FloatArray = NDArray[np.float64]
 _POINT_TOLERANCE = 1e-6
 
 _LayerKey = tuple[tuple[str, Pose], ...]
+
+#: how many sets of placements other than the prepared ones a frame remembers the layers of
+_LAYERS_MEMO_SIZE = 64
 
 
 def _first(item: tuple[str, Pose]) -> str:
@@ -56,6 +63,105 @@ class _Layer:
     caster: RayCaster
     #: mesh name -> its index in the caster
     index: Mapping[str, int]
+    #: the furniture's layer (cast last, from the sample points back to the eyes)
+    static: bool = False
+    #: each mesh's world axis-aligned box, ``(n, 2, 3)``: lo and hi, in index order
+    boxes: FloatArray | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class _Query:
+    """One agent's visibility question: the share of each target (its mesh at its pose)."""
+
+    agent_id: str
+    state: AgentState
+    ids: Sequence[str]
+    meshes: Sequence[MeshData]
+    poses: Sequence[Pose]
+    #: the ids whose meshes its rays pass through (the target, when asked about another pose)
+    passing: frozenset[str]
+    #: the caller's reference
+    tag: int = 0
+
+
+def _box_exit(
+    origins: FloatArray, directions: FloatArray, box: tuple[FloatArray, FloatArray, FloatArray]
+) -> FloatArray:
+    """How far each ray (from inside the box) goes before it leaves the box (rotation, centre,
+    half size)."""
+    rotation, centre, half = box
+    local_origins = (origins - centre) @ rotation
+    local_directions = directions @ rotation
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = (half - local_origins) / local_directions
+        b = (-half - local_origins) / local_directions
+    far = np.where(np.isnan(a), np.inf, np.maximum(a, b))
+    result: FloatArray = np.min(far, axis=1)
+    return result
+
+
+def _aabb(box: tuple[FloatArray, FloatArray, FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """The world axis-aligned box around a box (rotation, centre, half size)."""
+    rotation, centre, half = box
+    extent = np.abs(rotation) @ half
+    return centre - extent, centre + extent
+
+
+@dataclass(slots=True)
+class _Rays:
+    """A batch of rays from the agents' eyes to sample points, and what each hits first so far."""
+
+    origins: FloatArray
+    #: unit
+    directions: FloatArray
+    #: from the eye to the sample point
+    lengths: FloatArray
+    #: the index of each ray's target among the batch's targets
+    owner: NDArray[np.intp]
+    #: the index of each ray's query
+    query: NDArray[np.intp]
+    best: FloatArray = field(init=False)
+    best_is_target: NDArray[np.bool_] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.best = np.full(len(self.owner), np.inf)
+        self.best_is_target = np.zeros(len(self.owner), dtype=bool)
+
+    def reached(self) -> NDArray[np.bool_]:
+        """The rays whose first hit so far is their target, or nothing before their point."""
+        reached: NDArray[np.bool_] = self.best_is_target | (
+            self.best >= self.lengths - _POINT_TOLERANCE
+        )
+        return reached
+
+
+def _first_hits_skipping_rays(
+    caster: RayCaster,
+    origins: FloatArray,
+    directions: FloatArray,
+    skip: NDArray[np.intp] | None,
+) -> tuple[NDArray[np.intp], FloatArray]:
+    """:func:`geometry.raycast.first_hits_skipping` with a skip list per ray: ``skip[r]`` holds
+    the mesh indices ray ``r`` passes through (padded with indices no mesh has); directions are
+    unit. A ray that hits one of its skipped meshes starts again just past the hit (at most
+    ``MAX_SKIPS`` times; then it counts as a miss)."""
+    index, distance = caster.first_hit_indices(origins, directions)
+    if skip is None or len(index) == 0:
+        return index, distance
+    for _ in range(MAX_SKIPS):
+        again = np.flatnonzero((index[:, None] == skip).any(axis=1))
+        if len(again) == 0:
+            return index, distance
+        travelled = distance[again] + SKIP_STEP
+        i, t = caster.first_hit_indices(
+            origins[again] + directions[again] * travelled[:, None], directions[again]
+        )
+        index[again] = i
+        distance[again] = travelled + t
+    give_up = (index[:, None] == skip).any(axis=1)
+    index[give_up] = -1
+    distance[give_up] = np.inf
+    return index, distance
 
 
 def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
@@ -91,7 +197,8 @@ class Visibility:
 
     :param caster: makes an empty ray caster (one per cached layer)
     :param cache_size: how many built layers of each kind (static, dynamic, a single object at
-        a hypothetical pose) are kept, the least recently used going first
+        a hypothetical pose) are kept, the least recently used going first (of the other agents'
+        bodies: at least two per agent of the scene)
     """
 
     def __init__(
@@ -103,14 +210,25 @@ class Visibility:
         self.settings = settings or GeometrySettings()
         self._new_caster = caster
         size = max(2, cache_size)
+        self._cache_size = size
         self._static = _LayerCache(size)
         self._dynamic = _LayerCache(size)
         self._single = _LayerCache(4 * size)
         self._scene: Scene | None = None
         self._placements: Mapping[str, Pose] = {}
         self._bodies: dict[str, Pose] = {}
+        self._present: dict[str, AgentState] = {}
         self._meshes: dict[str, MeshData] = {}
+        self._halves: dict[str, FloatArray] = {}
         self._prepared: list[_Layer] = []
+        #: this frame's observers whose rays may start where they leave their own body's box,
+        #: by observer and layer, with that box (its rotation, centre, half size)
+        self._leaving_of: dict[str, tuple[FloatArray, FloatArray, FloatArray] | None] = {}
+        #: this frame's visible shares against the prepared placements: agent -> (its state,
+        #: target -> share)
+        self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
+        #: this frame's layers of other placements: (a copy of the placements, their layers)
+        self._layers_memo: list[tuple[dict[str, Pose], list[_Layer]]] = []
 
     # -- the frame -------------------------------------------------------------------------------
 
@@ -127,20 +245,44 @@ class Visibility:
         """
         _check(placements, scene)
         bodies: dict[str, Pose] = {}
+        present: dict[str, AgentState] = {}
         for agent_id, state in (agents or {}).items():
             if agent_id not in scene.agents:
                 raise KeyError(f"unknown agent {agent_id!r}")
             if state.present:
                 bodies[agent_id] = state.body
+                present[agent_id] = state
         if scene is not self._scene:
             for cache in (self._static, self._dynamic, self._single):
                 cache.clear()
             self._meshes.clear()
+            self._halves.clear()
             self._scene = scene
         self._placements = dict(placements)
         self._bodies = bodies
+        self._present = present
         self._prepared = []
+        self._shares_memo.clear()
+        self._layers_memo.clear()
+        self._leaving_of.clear()
         self._prepared = self._layers(self._placements)  # built now, not in the first query
+
+    @property
+    def scene(self) -> Scene:
+        """The prepared scene."""
+        return self._require_scene()
+
+    @property
+    def placements(self) -> Mapping[str, Pose]:
+        """The prepared placements."""
+        self._require_scene()
+        return self._placements
+
+    @property
+    def present(self) -> Mapping[str, AgentState]:
+        """The prepared agents that are present, with their states."""
+        self._require_scene()
+        return self._present
 
     # -- queries ---------------------------------------------------------------------------------
 
@@ -156,22 +298,75 @@ class Visibility:
         A target is an entity or an agent (its body); one with no placement has share 0.
         :param placements: where the entities are for this query (default: the prepared ones)
         """
+        return self.visible_shares_many([(agent_id, state, targets)], placements)[0]
+
+    def visible_shares_many(
+        self,
+        requests: Sequence[tuple[str, AgentState, Iterable[str]]],
+        placements: Mapping[str, Pose] | None = None,
+    ) -> list[dict[str, float]]:
+        """:meth:`visible_shares` for several ``(agent, state, targets)`` at once, every ray of
+        every agent in one batch per layer (the same placements for all). Requests that pass
+        the same list of targets share the work of resolving them."""
         placed = self._resolve(placements)
-        ids = list(targets)
-        shares = dict.fromkeys(ids, 0.0)
-        known = [(i, pose) for i in ids if (pose := self._pose_of(i, placed)) is not None]
-        if not known or not state.present:
-            return shares
-        computed = self._shares(
-            agent_id,
-            state,
-            [self._shape(i) for i, _ in known],
-            [pose for _, pose in known],
-            [i for i, _ in known],
-            [(layer, frozenset({agent_id})) for layer in self._layers(placed)],
-        )
-        shares.update(zip((i for i, _ in known), computed.tolist(), strict=True))
-        return shares
+        results: list[dict[str, float]] = []
+        queries: list[_Query] = []
+        #: per request asked: its shares, what was computed for it (``None``: all of them), its
+        #: memo
+        pending: list[tuple[dict[str, float], list[str] | None, dict[str, float] | None]] = []
+        resolved: dict[int, tuple[list[str], list[MeshData], list[Pose]]] = {}
+        for agent_id, state, targets in requests:
+            ids = targets if isinstance(targets, list) else list(targets)
+            shares = dict.fromkeys(ids, 0.0)
+            results.append(shares)
+            if not state.present:
+                continue
+            memo = self._memo_of(agent_id, state, placed)
+            todo = ids if not memo else [i for i in ids if i not in memo]
+            if not todo:
+                assert memo is not None
+                results[-1] = {i: memo[i] for i in ids}
+                continue
+            pending.append((shares, None if todo is ids else todo, memo))
+            entry = resolved.get(id(todo))
+            if entry is None:
+                entry = self._targets(todo, placed)
+                if todo is ids:  # the caller's list: others may pass it too
+                    resolved[id(todo)] = entry
+            if entry[0]:
+                queries.append(_Query(agent_id, state, *entry, frozenset(), len(pending) - 1))
+        if queries:
+            layers = [(layer, True) for layer in self._layers(placed)]
+            for query, computed in zip(queries, self._shares(queries, layers), strict=True):
+                pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))
+        for shares, part, memo in pending:
+            if memo is None:
+                continue
+            if part is None:
+                memo.update(shares)
+            else:
+                memo.update({i: shares[i] for i in part})
+                shares.update({i: memo[i] for i in shares})
+        return results
+
+    def _targets(
+        self, ids: Sequence[str], placements: Mapping[str, Pose]
+    ) -> tuple[list[str], list[MeshData], list[Pose]]:
+        """The targets among ``ids`` that have a pose (the others have share 0), their meshes
+        and their poses."""
+        known: list[str] = []
+        meshes: list[MeshData] = []
+        poses: list[Pose] = []
+        for i in ids:
+            pose = placements.get(i)
+            if pose is None:
+                pose = self._pose_of(i, placements)
+                if pose is None:
+                    continue
+            known.append(i)
+            meshes.append(self._shape(i))
+            poses.append(pose)
+        return known, meshes, poses
 
     def visible_share(
         self,
@@ -198,10 +393,17 @@ class Visibility:
         placed = self._resolve(placements)
         if not state.present:
             return 0.0
-        mesh = self._shape(target_id)
-        layers = [(layer, frozenset({agent_id, target_id})) for layer in self._layers(placed)]
-        layers.append((self._layer(((target_id, pose),), self._single), frozenset()))
-        share = self._shares(agent_id, state, [mesh], [pose], [target_id], layers)
+        query = _Query(
+            agent_id,
+            state,
+            [target_id],
+            [self._shape(target_id)],
+            [pose],
+            frozenset({target_id}),
+        )
+        layers = [(layer, True) for layer in self._layers(placed)]
+        layers.append((self._layer(((target_id, pose),), self._single), False))
+        (share,) = self._shares([query], layers)
         return float(share[0])
 
     def visible(
@@ -247,23 +449,27 @@ class Visibility:
         ids: list[str] = []
         centres: list[tuple[float, float, float]] = []
         for candidate in candidates:
-            pose = self._pose_of(candidate, placed)
+            pose = placed.get(candidate)
+            if pose is None:
+                pose = self._pose_of(candidate, placed)
             if pose is not None and candidate != agent_id:
                 ids.append(candidate)
                 centres.append(pose.position)
         if not ids:
             return None
         vectors = np.asarray(centres) - np.asarray(state.head.position)
-        distances = np.linalg.norm(vectors, axis=1)
+        distances = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
         gaze = rotation_matrix(state.head)[:, 0]
         with np.errstate(divide="ignore", invalid="ignore"):
             cosines = np.clip((vectors @ gaze) / distances, -1.0, 1.0)
         angles = np.degrees(np.arccos(np.where(distances > 0, cosines, 1.0)))
         cone = self.settings.look_cone_half_deg
+        # the looser threshold (leave) first: only what passes it may hold
+        near = np.flatnonzero(angles <= max(cone.enter, cone.leave)).tolist()
         in_cone = [
-            (float(distances[k]), i)
-            for k, i in enumerate(ids)
-            if cone.holds(float(angles[k]), held_before=i == previous)
+            (float(distances[k]), ids[k])
+            for k in near
+            if cone.holds(float(angles[k]), held_before=ids[k] == previous)
         ]
         return min(in_cone)[1] if in_cone else None
 
@@ -286,52 +492,282 @@ class Visibility:
     # -- internals -------------------------------------------------------------------------------
 
     def _shares(
-        self,
-        agent_id: str,
-        state: AgentState,
-        meshes: Sequence[MeshData],
-        poses: Sequence[Pose],
-        target_ids: Sequence[str],
-        layers: Sequence[tuple[_Layer, frozenset[str]]],
-    ) -> FloatArray:
-        """The visible share of each target (mesh at pose), over ``layers`` (each with the ids
-        its rays pass through)."""
+        self, queries: Sequence[_Query], layers: Sequence[tuple[_Layer, bool]]
+    ) -> list[FloatArray]:
+        """The visible share of each query's targets (meshes at poses) over ``layers``, all the
+        queries' rays in one batch per layer; in a layer marked ``True`` a query's rays pass
+        through the meshes of its ``passing`` ids."""
         count = sample_count(self.settings.visibility_samples)
-        points = sample_points_many(meshes, poses, count).reshape(-1, 3)
-        owner = np.repeat(np.arange(len(meshes)), count)
-        eye = np.asarray(state.head.position, dtype=np.float64)
+        parts: list[tuple[FloatArray, FloatArray, FloatArray, NDArray[np.intp]]] = []
+        query_of_target: list[int] = []
+        offset = 0
+        for q, (query, points) in enumerate(
+            zip(queries, self._points(queries, count), strict=True)
+        ):
+            vectors, lengths, kept = self._in_view(query, points)
+            eye = np.broadcast_to(np.asarray(query.state.head.position), (len(kept), 3))
+            parts.append((eye, vectors, lengths, kept // count + offset))
+            query_of_target.extend([q] * len(query.ids))
+            offset += len(query.ids)
+        seen = np.zeros(offset)
+        ray_owner = np.concatenate([p[3] for p in parts]) if parts else np.zeros(0, np.intp)
+        if len(ray_owner):
+            lengths = np.concatenate([p[2] for p in parts])
+            rays = _Rays(
+                origins=np.concatenate([p[0] for p in parts]),
+                directions=np.concatenate([p[1] for p in parts]) / lengths[:, None],
+                lengths=lengths,
+                owner=ray_owner,
+                query=np.asarray(query_of_target, dtype=np.intp)[ray_owner],
+            )
+            # the small layers first, so that the furniture's is cast for fewer rays
+            for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
+                targets = self._indices_in(layer, queries)
+                skip = self._skip_matrix(layer, queries, rays.query) if passes else None
+                if layer.static:
+                    self._cast_static(rays, layer, targets, skip)
+                else:
+                    self._cast_past_bodies(rays, layer, queries, targets, passes)
+            seen += np.bincount(ray_owner[rays.reached()], minlength=offset)
+        shares = seen / count
+        bounds = np.cumsum([0, *(len(query.ids) for query in queries)])
+        return [shares[bounds[q] : bounds[q + 1]] for q in range(len(queries))]
+
+    def _cast_past_bodies(
+        self,
+        rays: _Rays,
+        layer: _Layer,
+        queries: Sequence[_Query],
+        targets: NDArray[np.intp],
+        passes: bool,
+    ) -> None:
+        """A layer that may hold the observers' own bodies, which their rays pass through.
+
+        An observer whose eye is inside its body's box, which nothing else in the layer
+        overlaps (most, most of the time), has its rays start where they leave that box: its
+        own body is then behind them, and only its own. The others' rays start at the eye and
+        skip their own body's mesh (cast again past it: costlier)."""
+        leaving: list[NDArray[np.intp]] = []
+        starts: list[FloatArray] = []
+        skipping: list[int] = []
+        passing: list[frozenset[str]] = []
+        for q, query in enumerate(queries):
+            through = query.passing if passes else frozenset()
+            own = query.agent_id in layer.index
+            box = self._leaving(query.agent_id, query.state, layer) if own else None
+            if box is not None and not (through & layer.index.keys()):
+                selected = np.flatnonzero(rays.query == q)
+                leaving.append(selected)
+                starts.append(_box_exit(rays.origins[selected], rays.directions[selected], box))
+            else:
+                skipping.append(q)
+            passing.append(through | {query.agent_id} if own else through)
+        if skipping:
+            selected = np.flatnonzero(np.isin(rays.query, skipping))
+            passing_queries = [
+                replace(query, passing=p) for query, p in zip(queries, passing, strict=True)
+            ]
+            skip = self._skip_matrix(layer, passing_queries, rays.query[selected])
+            self._cast(rays, layer, targets, skip, selected)
+        if leaving:
+            self._cast(rays, layer, targets, None, np.concatenate(leaving), np.concatenate(starts))
+
+    def _leaving(
+        self, observer: str, state: AgentState, layer: _Layer
+    ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+        """The observer's body box (rotation, centre, half size) if its eye is inside it and
+        nothing else in ``layer`` overlaps it (``None`` otherwise)."""
+        key = f"{observer}@{id(layer)}"
+        if key in self._leaving_of:
+            return self._leaving_of[key]
+        box: tuple[FloatArray, FloatArray, FloatArray] | None = None
+        body = self._bodies.get(observer)
+        if body is not None and layer.boxes is not None:
+            box = self._box_of(observer, body)
+            rotation, centre, half = box
+            eye = (np.asarray(state.head.position) - centre) @ rotation
+            lo, hi = _aabb(box)
+            others = np.ones(len(layer.boxes), dtype=bool)
+            others[layer.index[observer]] = False
+            overlap = np.all(layer.boxes[others, 0] <= hi, axis=1) & np.all(
+                layer.boxes[others, 1] >= lo, axis=1
+            )
+            if not (np.all(np.abs(eye) < half) and not overlap.any()):
+                box = None
+        self._leaving_of[key] = box
+        return box
+
+    def _box_of(self, agent: str, body: Pose) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """An agent's body box: its rotation, its centre, its half size."""
+        return (
+            rotation_matrix(body),
+            np.asarray(body.position, dtype=np.float64),
+            self._half_size(agent),
+        )
+
+    def _half_size(self, item: str) -> FloatArray:
+        """Half the size of an entity's or agent's mesh (centred on its bounds)."""
+        half = self._halves.get(item)
+        if half is None:
+            half = self._halves[item] = self._shape(item).extents / 2.0
+        return half
+
+    @staticmethod
+    def _cast(
+        rays: _Rays,
+        layer: _Layer,
+        targets: NDArray[np.intp],
+        skip: NDArray[np.intp] | None,
+        selected: NDArray[np.intp],
+        starts: FloatArray | None = None,
+    ) -> None:
+        """The ``selected`` rays' first hits in ``layer``, from the eyes (or from ``starts``
+        along them): each ray's nearest hit so far, and whether it is its target (``targets``:
+        each target's index in the layer; ``skip``: per selected ray, the meshes it passes
+        through)."""
+        if len(selected) == 0:
+            return
+        origins, directions = rays.origins[selected], rays.directions[selected]
+        if starts is not None:
+            travelled = starts + SKIP_STEP
+            origins = origins + directions * travelled[:, None]
+        index, distance = _first_hits_skipping_rays(layer.caster, origins, directions, skip)
+        if starts is not None:
+            distance = distance + travelled
+        is_target = index == targets[rays.owner[selected]]
+        nearer = distance < rays.best[selected]
+        rays.best[selected] = np.where(nearer, distance, rays.best[selected])
+        rays.best_is_target[selected] = np.where(nearer, is_target, rays.best_is_target[selected])
+
+    def _cast_static(
+        self,
+        rays: _Rays,
+        layer: _Layer,
+        targets: NDArray[np.intp],
+        skip: NDArray[np.intp] | None,
+    ) -> None:
+        """The furniture's layer, cast last. A ray already hidden by something else stays so,
+        unless its target is furniture (then it may be entered before what hides it): those,
+        and the rays that pass through something here, are cast from the eye. The others are
+        cast from their sample point back to the eye: a hit between the two (nearer the eye than
+        what the ray reaches first so far) hides the point, a miss leaves it seen. Most miss,
+        and misses cost less than hits; the rare ray whose hit from the point is not nearer is
+        cast again from the eye (a surface may lie before it)."""
+        forward = targets[rays.owner] >= 0
+        if skip is not None:
+            forward |= (skip >= 0).any(axis=1)
+        self._cast(
+            rays, layer, targets, None if skip is None else skip[forward], np.flatnonzero(forward)
+        )
+        back = np.flatnonzero(rays.reached() & ~forward)
+        if len(back) == 0:
+            return
+        lengths = rays.lengths[back]
+        points = rays.origins[back] + rays.directions[back] * lengths[:, None]
+        index, distance = layer.caster.first_hit_indices(points, -rays.directions[back])
+        between = (index >= 0) & (distance < lengths)
+        at = lengths - distance  # from the eye
+        hidden = between & (at < np.minimum(rays.best[back], lengths - _POINT_TOLERANCE))
+        rays.best[back[hidden]] = at[hidden]
+        rays.best_is_target[back[hidden]] = False
+        again = back[between & ~hidden]
+        self._cast(rays, layer, targets, None, again)
+
+    @staticmethod
+    def _points(queries: Sequence[_Query], count: int) -> list[FloatArray]:
+        """Each query's sample points, ``(targets x count, 3)``; each target's computed once,
+        however many queries ask about it (the same id at the same pose object)."""
+        unique: dict[tuple[str, int], int] = {}
+        meshes: list[MeshData] = []
+        poses: list[Pose] = []
+        rows: list[list[int]] = []
+        for q, query in enumerate(queries):
+            if q and query.ids is queries[q - 1].ids and query.poses is queries[q - 1].poses:
+                rows.append(rows[-1])
+                continue
+            row: list[int] = []
+            for ident, mesh, pose in zip(query.ids, query.meshes, query.poses, strict=True):
+                key = (ident, id(pose))
+                k = unique.get(key)
+                if k is None:
+                    k = unique[key] = len(meshes)
+                    meshes.append(mesh)
+                    poses.append(pose)
+                row.append(k)
+            rows.append(row)
+        samples = sample_points_many(meshes, poses, count)
+        points: dict[int, FloatArray] = {}
+        for row in rows:
+            if id(row) not in points:
+                points[id(row)] = samples[np.asarray(row, dtype=np.intp)].reshape(-1, 3)
+        return [points[id(row)] for row in rows]
+
+    def _in_view(
+        self, query: _Query, points: FloatArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+        """The vectors from the eye to the points in the agent's field of view and range, their
+        lengths, and their indices among ``points``."""
+        eye = np.asarray(query.state.head.position, dtype=np.float64)
         vectors = points - eye
-        lengths = np.linalg.norm(vectors, axis=1)
-        local = vectors @ rotation_matrix(state.head)  # in the head's frame: x along the gaze
+        lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+        local = vectors @ rotation_matrix(query.state.head)  # x along the gaze
         horizontal = np.degrees(np.arctan2(np.abs(local[:, 1]), local[:, 0]))
         vertical = np.degrees(np.arctan2(np.abs(local[:, 2]), np.hypot(local[:, 0], local[:, 1])))
         in_view = (
-            (horizontal <= self.fov_deg(agent_id) / 2.0)
+            (horizontal <= self.fov_deg(query.agent_id) / 2.0)
             & (vertical <= self.settings.vertical_fov_deg / 2.0)
-            & (lengths <= self.range_m(agent_id))
+            & (lengths <= self.range_m(query.agent_id))
             & (lengths > 0)
         )
         rays = np.flatnonzero(in_view)
-        seen = np.zeros(len(meshes))
-        if len(rays) == 0:
-            return seen
-        directions = vectors[rays] / lengths[rays, None]
-        origins = np.broadcast_to(eye, directions.shape)
-        ray_owner = owner[rays]
-        best = np.full(len(rays), np.inf)
-        best_is_target = np.zeros(len(rays), dtype=bool)
-        for layer, passing in layers:
-            skip = [layer.index[i] for i in passing if i in layer.index]
-            index, distance = first_hits_skipping(layer.caster, origins, directions, skip)
-            target_index = np.array([layer.index.get(i, -2) for i in target_ids], dtype=np.intp)
-            is_target = index == target_index[ray_owner]
-            nearer = distance < best
-            best = np.where(nearer, distance, best)
-            best_is_target = np.where(nearer, is_target, best_is_target)
-        reached = best_is_target | (best >= lengths[rays] - _POINT_TOLERANCE)
-        seen += np.bincount(ray_owner[reached], minlength=len(meshes))
-        result: FloatArray = seen / count
-        return result
+        return vectors[rays], lengths[rays], rays
+
+    @staticmethod
+    def _indices_in(layer: _Layer, queries: Sequence[_Query]) -> NDArray[np.intp]:
+        """Every query's targets' indices in ``layer`` (-2: not there), queries in order."""
+        done: dict[int, NDArray[np.intp]] = {}
+        parts: list[NDArray[np.intp]] = []
+        for query in queries:
+            part = done.get(id(query.ids))
+            if part is None:
+                part = done[id(query.ids)] = np.array(
+                    [layer.index.get(i, -2) for i in query.ids], dtype=np.intp
+                )
+            parts.append(part)
+        return np.concatenate(parts) if parts else np.zeros(0, dtype=np.intp)
+
+    @staticmethod
+    def _skip_matrix(
+        layer: _Layer, queries: Sequence[_Query], ray_query: NDArray[np.intp]
+    ) -> NDArray[np.intp] | None:
+        """For each ray, the indices in ``layer`` of the meshes it passes through (padded with
+        -3, which no hit has); ``None`` when no ray passes through anything here."""
+        per_query = [[layer.index[i] for i in q.passing if i in layer.index] for q in queries]
+        width = max(len(p) for p in per_query)
+        if width == 0:
+            return None
+        table = np.full((len(queries), width), -3, dtype=np.intp)
+        for q, indices in enumerate(per_query):
+            table[q, : len(indices)] = indices
+        skip: NDArray[np.intp] = table[ray_query]
+        return skip
+
+    def _is_prepared(self, placements: Mapping[str, Pose]) -> bool:
+        """Whether ``placements`` are the prepared ones (the same object, or equal)."""
+        return placements is self._placements or placements == self._placements
+
+    def _memo_of(
+        self, agent_id: str, state: AgentState, placements: Mapping[str, Pose]
+    ) -> dict[str, float] | None:
+        """This frame's remembered shares for the agent in that state, when ``placements`` are
+        the prepared ones (``None`` otherwise: nothing is remembered for other placements)."""
+        if not self._is_prepared(placements):
+            return None
+        entry = self._shares_memo.get(agent_id)
+        if entry is None or not (entry[0] is state or entry[0] == state):
+            entry = (state, {})
+            self._shares_memo[agent_id] = entry
+        return entry[1]
 
     def _require_scene(self) -> Scene:
         if self._scene is None:
@@ -370,8 +806,18 @@ class Visibility:
         return mesh
 
     def _layers(self, placements: Mapping[str, Pose]) -> list[_Layer]:
-        if placements is self._placements and self._prepared:
+        if self._prepared and self._is_prepared(placements):
             return self._prepared
+        for snapshot, layers in self._layers_memo:
+            if snapshot == placements:
+                return layers
+        layers = self._build_layers(placements)
+        if self._prepared:  # not while preparing: the prepared layers are kept apart
+            self._layers_memo.append((dict(placements), layers))
+            del self._layers_memo[:-_LAYERS_MEMO_SIZE]
+        return layers
+
+    def _build_layers(self, placements: Mapping[str, Pose]) -> list[_Layer]:
         entities = self._require_scene().entities
         static = sorted(
             ((i, p) for i, p in placements.items() if not entities[i].movable), key=_first
@@ -382,22 +828,29 @@ class Visibility:
             key=_first,
         )
         return [
-            self._layer(tuple(items), cache)
+            self._layer(tuple(items), cache, static=cache is self._static)
             for items, cache in ((static, self._static), (dynamic, self._dynamic))
             if items
         ]
 
-    def _layer(self, items: _LayerKey, cache: _LayerCache) -> _Layer:
+    def _layer(self, items: _LayerKey, cache: _LayerCache, static: bool = False) -> _Layer:
         layer = cache.get(items)
         if layer is not None:
             return layer
         caster = self._new_caster()
         rotations = rotation_matrices([pose.orientation for _, pose in items])
         meshes: dict[str, tuple[FloatArray, NDArray[np.int64]]] = {}
+        halves: list[FloatArray] = []
         for (item, pose), rotation in zip(items, rotations, strict=True):
             mesh = self._shape(item)
             meshes[item] = (mesh.vertices @ rotation.T + pose.position, mesh.faces)
+            halves.append(self._half_size(item))
         caster.build(meshes)
-        layer = _Layer(caster, {name: k for k, name in enumerate(caster.names)})
+        # each mesh's box, rotated (the caster names the meshes in the order given)
+        centres = np.array([pose.position for _, pose in items], dtype=np.float64)
+        extent = np.einsum("nij,nj->ni", np.abs(rotations), np.array(halves))
+        boxes = np.stack([centres - extent, centres + extent], axis=1)
+        index = {name: k for k, name in enumerate(caster.names)}
+        layer = _Layer(caster, index, static, boxes)
         cache.put(items, layer)
         return layer

@@ -16,7 +16,14 @@ import logging
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 
-from geometry.beliefs import Algorithm, agent_view, initial_beliefs, tell, update_beliefs
+from geometry.beliefs import (
+    AgentView,
+    Algorithm,
+    agent_view,
+    initial_beliefs,
+    tell,
+    update_beliefs,
+)
 from geometry.diff import diff
 from geometry.exceptions import GeometryError
 from geometry.frames import apply_frame
@@ -28,7 +35,6 @@ from geometry.types import (
     BeliefState,
     FactChanges,
     Frame,
-    Pose,
     Scene,
     Statement,
     Vec3,
@@ -71,6 +77,11 @@ class Worker:
         #: each model's facts as last pushed
         self.facts: dict[str, frozenset[Statement]] = {}
 
+    def _prepare(self, world: World) -> None:
+        """The frame's placements into the ray caster (and the perception's batches reset)."""
+        self._visibility.prepare(world.objects, self.scene, world.agents)
+        self._perception.new_frame()
+
     def model_of(self, agent: str) -> str:
         return MYSELF if agent == self.scene.robot else agent
 
@@ -78,20 +89,26 @@ class Worker:
         """One perception frame in, the fact changes out (and pushed)."""
         perceived = apply_frame(self.world, frame, self.scene, self.settings)
         world = within_the_robots_area(perceived, self.scene)
-        self._visibility.prepare(world.objects, self.scene, world.agents)
+        self._prepare(world)
         update = update_beliefs(self.beliefs, world, self.scene, self._perception, self.algorithm)
         facts: dict[str, frozenset[Statement]] = {}
         # agents that believe what the robot believes (most of them, most of the time) get the
         # same facts: each distinct view is computed once, the robot's first
-        computed: dict[
-            tuple[frozenset[tuple[str, Pose]], frozenset[str]], frozenset[Statement]
-        ] = {}
+        # (views are compared whole: most are equal to the robot's, found at the first try)
+        computed: list[tuple[AgentView, frozenset[Statement]]] = []
         robot_first = sorted(update.views.items(), key=lambda kv: kv[0] != self.scene.robot)
         for agent, view in robot_first:
             model = self.model_of(agent)
-            key = (frozenset(view.placements.items()), view.unknown)
-            if key not in computed:
-                computed[key] = perspective_facts(
+            same = next(
+                (
+                    done
+                    for seen, done in computed
+                    if seen.unknown == view.unknown and seen.placements == view.placements
+                ),
+                None,
+            )
+            if same is None:
+                same = perspective_facts(
                     view,
                     world,
                     self.scene,
@@ -101,8 +118,9 @@ class Worker:
                     self.settings,
                     self._bounds,
                 )
-            facts[model] = computed[key]
-        changes = diff(self.facts, facts)
+                computed.append((view, same))
+            facts[model] = same
+        changes = _diff_shared(self.facts, facts)
         self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
         self.world = perceived
         self.beliefs = update.state
@@ -120,7 +138,7 @@ class Worker:
         changes: dict[str, FactChanges] = {}
         state = world.agents.get(agent)
         if state is not None and state.present:
-            self._visibility.prepare(world.objects, self.scene, world.agents)
+            self._prepare(world)
             new = perspective_facts(
                 view,
                 world,
@@ -136,6 +154,24 @@ class Worker:
             self.facts[model] = new
         self.beliefs = beliefs
         return FrameResult(world.time, changes)
+
+
+def _diff_shared(
+    before: Mapping[str, frozenset[Statement]], after: Mapping[str, frozenset[Statement]]
+) -> dict[str, FactChanges]:
+    """:func:`~geometry.diff.diff`, computed once for the models that go from the same facts to
+    the same facts (the agents that share the robot's view, most of the time)."""
+    changes: dict[str, FactChanges] = {}
+    done: dict[tuple[int, int], FactChanges | None] = {}
+    for model, facts in after.items():
+        old = before.get(model, frozenset())
+        key = (id(old), id(facts))
+        if key not in done:
+            done[key] = diff({model: old}, {model: facts}).get(model)
+        change = done[key]
+        if change is not None:
+            changes[model] = change
+    return changes
 
 
 def area_of(position: Vec3, scene: Scene) -> str | None:

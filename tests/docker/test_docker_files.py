@@ -3,11 +3,14 @@
 The Dockerfile is parsed just enough (continuation lines, comments, exec-form JSON) to check
 that its command is a real ``oro`` subcommand, its ``ORO_*`` variables are server settings with
 valid values, its health check hits a real route (and works, run against a live server), its
-port is the server's default, it copies every package; and that compose agrees with it.
+port is the server's default, it copies every package; that compose agrees with it; and that
+compose's ``geometry`` service is a real ``oro worker`` in live mode against the ``kb`` service,
+on a mounted scenario, with a health check that works against a live worker.
 """
 
 from __future__ import annotations
 
+import argparse
 import fnmatch
 import json
 import os
@@ -17,6 +20,7 @@ import sys
 import tomllib
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlsplit
 
 import pytest
 import yaml
@@ -25,6 +29,10 @@ from starlette.routing import Match
 from api.app import create_app
 from api.cli import settings_from
 from api.settings import ServerSettings
+from geometry.live import create_live_app
+from geometry.scenario import SCENARIOS_DIR, load_scenario
+from geometry.sinks import MemorySink
+from geometry.worker import Worker
 from oro_server.cli import build_parser
 from tests.api.conftest import LiveServer
 
@@ -304,7 +312,87 @@ def test_compose_takes_the_token_from_the_environment() -> None:
     assert set(environment) == {"ORO_TOKEN"}
 
 
-def test_compose_leaves_a_placeholder_for_the_geometry_worker() -> None:
-    text = COMPOSE.read_text()
-    assert re.search(r"^\s*#\s*geometry:", text, re.MULTILINE)
-    assert set(compose()["services"]) == {"kb"}
+def geometry_service() -> dict[str, Any]:
+    service = compose()["services"]["geometry"]
+    assert isinstance(service, dict)
+    return service
+
+
+def geometry_command() -> argparse.Namespace:
+    command = geometry_service()["command"]
+    assert isinstance(command, list) and all(isinstance(a, str) for a in command), command
+    assert command[0] == "oro"
+    return build_parser().parse_args(command[1:])
+
+
+def test_compose_has_the_server_and_the_geometry_worker() -> None:
+    assert set(compose()["services"]) == {"kb", "geometry"}
+    geometry = geometry_service()
+    assert geometry["build"] == kb_service()["build"]
+    assert geometry["image"] == kb_service()["image"]
+    assert geometry["restart"] == "unless-stopped"
+    assert geometry["depends_on"] == {"kb": {"condition": "service_healthy"}}
+
+
+def test_the_geometry_worker_runs_live_against_the_kb_service() -> None:
+    args = geometry_command()
+    assert args.command == "worker"
+    assert args.handler.__module__ == "geometry.cli"
+    kb = urlsplit(args.kb)
+    assert (kb.scheme, kb.hostname, str(kb.port)) == ("http", "kb", only("EXPOSE"))
+    host, _, port = args.listen.rpartition(":")
+    assert host == "0.0.0.0"
+    published, container = str(geometry_service()["ports"][0]).rsplit(":", 1)[-2:]
+    assert container == port and published.rsplit(":", 1)[-1] == port
+    assert args.scenario is None  # live frames, not a story
+
+
+def test_the_geometry_worker_takes_the_token_from_the_environment() -> None:
+    args = geometry_command()
+    assert re.fullmatch(r"\$\{ORO_TOKEN(:?[?-].*)?\}", args.token)
+    environment = geometry_service()["environment"]
+    assert set(environment) == {"ORO_TOKEN"}  # serve_live's token too
+    assert re.fullmatch(r"\$\{ORO_TOKEN(:?[?-].*)?\}", environment["ORO_TOKEN"])
+
+
+def test_the_geometry_worker_s_scene_is_a_mounted_scenario() -> None:
+    args = geometry_command()
+    (volume,) = geometry_service()["volumes"]
+    source, target, mode = volume.split(":")
+    assert mode == "ro"
+    scene = Path(args.scene)
+    assert scene.parent == Path(target)
+    on_host = (COMPOSE.parent / source).resolve() / scene.name
+    assert on_host.is_file()
+    load_scenario(on_host)  # a scene the worker can load
+
+
+def geometry_healthcheck() -> str:
+    test = geometry_service()["healthcheck"]["test"]
+    assert test[:3] == ["CMD", "python", "-c"]
+    code = test[3]
+    assert isinstance(code, str) and "urllib" in code
+    return code
+
+
+@pytest.mark.parametrize("token", [None, "s3cret"])
+def test_the_geometry_healthcheck_passes_against_a_live_worker(token: str | None) -> None:
+    code = geometry_healthcheck()
+    listen_port = geometry_command().listen.rpartition(":")[2]
+    assert f":{listen_port}/health" in code
+    env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
+    worker = Worker(load_scenario(SCENARIOS_DIR / "paper-fig1.yaml").scene, MemorySink())
+    with LiveServer(create_live_app(worker, token=token)) as server:
+        probe = code.replace(f":{listen_port}/", f":{server.port}/")
+        if token:
+            env["ORO_TOKEN"] = token
+        ok = subprocess.run(
+            [sys.executable, "-c", probe], env=env, capture_output=True, timeout=20, check=False
+        )
+        assert ok.returncode == 0, ok.stderr
+        if token:
+            env["ORO_TOKEN"] = "wrong"
+            refused = subprocess.run(
+                [sys.executable, "-c", probe], env=env, capture_output=True, timeout=20, check=False
+            )
+            assert refused.returncode != 0

@@ -1,0 +1,548 @@
+"""The geometry worker's frame-time benchmark: one perception frame in, every agent's facts out.
+
+Run ``python -m bench.geometry [--quick]``. It prints one table: p50, p99 and mean frame time
+per row, the targets, and whether they are met. Progress goes to stderr, the table to stdout.
+
+One frame is :meth:`geometry.worker.Worker.process`: the frame checked and folded into the
+robot's world, the belief algorithm (Algorithm 2) for every agent, every present agent's facts
+from its own view (spatial relations, directions, reach, motion, visibility with occlusion by
+ray casting, what each agent looks at), the diff against the last frame, pushed into a
+:class:`~geometry.sinks.MemorySink`. The frames are made before the timing starts; the process
+is pinned to one core while it runs.
+
+The scene (:func:`make_scene`): a room with tables in a grid, and the rest of the furniture
+between them: plants (a ~10k-triangle sphere each), shelves and open trashbins, every piece of
+furniture a mesh file (``.stl`` / ``.glb``, written to a temporary directory) so the mesh path
+is exercised. The movable objects stand on the tables in a grid, half boxes, half cups (a
+64-triangle cylinder mesh). The agents stand around the room, the robot among them, each facing
+the middle, looking at a table.
+
+Every frame (30 per second) every object moves a little (a random walk on its table, 1 mm
+steps: perception noise, or someone fiddling with it) and every head turns (a random walk of
+its gaze, about 1.5 degrees a frame). The ``distinct beliefs`` row has a third of the humans
+leave in turn for a while and come back: meanwhile everything has moved, so each one back
+holds distinct beliefs about what he cannot see, and gets a view (and facts) of his own.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import random
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Final, TextIO
+
+import trimesh
+
+from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from geometry.sinks import MemorySink
+from geometry.transforms import look_at, yaw_quaternion
+from geometry.types import (
+    AgentBeliefs,
+    AgentSpec,
+    AgentState,
+    BeliefState,
+    BoxShape,
+    ContainerState,
+    Entity,
+    Frame,
+    MeshShape,
+    ObjectBelief,
+    Pose,
+    Scene,
+    Vec3,
+)
+from geometry.worker import Worker
+
+# Targets, in seconds (the main row: 10 agents, 200 objects, 20 pieces of furniture).
+P50_TARGET: Final = 10e-3
+P99_TARGET: Final = 33e-3
+
+#: perception's rate: frames per second
+RATE_HZ: Final = 30.0
+TABLE_SIZE: Final = (1.6, 0.8, 0.75)
+#: how far an object moves per frame (standard deviation along x and y), metres
+STEP_M: Final = 0.001
+#: how far a gaze turns per frame (standard deviation of its yaw), degrees
+TURN_DEG: Final = 1.5
+ROBOT: Final = "ROBOT"
+#: the distinct-beliefs row: how long a leaver is away (then as long back), frames
+AWAY_FRAMES: Final = 20
+
+
+# --- configuration ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Case:
+    """One row: a scene size and a story."""
+
+    name: str
+    #: every agent, the robot included
+    agents: int
+    objects: int
+    furniture: int
+    #: humans leave in turn for a while and come back (distinct beliefs)
+    comings_and_goings: bool = False
+    #: the row the targets apply to
+    targeted: bool = False
+
+
+MAIN: Final = Case("target size", 10, 200, 20, targeted=True)
+CASES: Final = (
+    Case("the paper's size", 3, 5, 3),
+    MAIN,
+    Case("scaling: agents", 1, 200, 20),
+    Case("scaling: agents", 5, 200, 20),
+    Case("scaling: agents", 20, 200, 20),
+    Case("scaling: objects", 10, 10, 20),
+    Case("scaling: objects", 10, 100, 20),
+    Case("scaling: objects", 10, 500, 20),
+    Case("distinct beliefs", 10, 200, 20, comings_and_goings=True),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Config:
+    quick: bool = False
+    #: timed frames per row, after the warm-up
+    frames: int = 300
+    warmup: int = 30
+    #: rows with more than this many objects x agents get fewer frames (``big_frames``)
+    big: int = 2_500
+    big_frames: int = 150
+    seed: int = 1
+    cases: tuple[Case, ...] = CASES
+
+    @classmethod
+    def quick_config(cls, **overrides: object) -> Config:
+        quick = cls(quick=True, frames=12, warmup=3, big_frames=6)
+        return replace(quick, **overrides)  # type: ignore[arg-type]
+
+    def frames_for(self, case: Case) -> int:
+        return self.big_frames if case.agents * case.objects > self.big else self.frames
+
+
+# --- the scene -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Bench:
+    """A scene, where its tables are, and the agents' places."""
+
+    scene: Scene
+    #: table id -> the centre of its top
+    tables: dict[str, Vec3]
+    #: movable object id -> its table, and its height above the table's top (its centre's)
+    objects: dict[str, tuple[str, float]]
+    #: every entity's initial pose
+    poses: dict[str, Pose]
+    agents: dict[str, AgentState]
+    #: the furniture's triangles, all together
+    furniture_triangles: int
+
+
+def _write_meshes(directory: Path) -> dict[str, tuple[MeshShape, int]]:
+    """The furniture's and the cups' meshes, as files: kind -> (shape, triangles)."""
+    meshes = {
+        "TABLE": (trimesh.creation.box(extents=TABLE_SIZE), "table.stl"),
+        # ~10k triangles: the largest mesh the worker is meant for
+        "PLANT": (trimesh.creation.uv_sphere(radius=0.35, count=[50, 52]), "plant.glb"),
+        "SHELF": (trimesh.creation.box(extents=(0.4, 1.2, 1.8)), "shelf.stl"),
+        "TRASHBIN": (trimesh.creation.cylinder(radius=0.18, height=0.5, sections=64), "bin.glb"),
+        "CUP": (trimesh.creation.cylinder(radius=0.035, height=0.1, sections=16), "cup.stl"),
+    }
+    shapes: dict[str, tuple[MeshShape, int]] = {}
+    for kind, (mesh, name) in meshes.items():
+        path = directory / name
+        mesh.export(path)
+        shapes[kind] = (MeshShape(path), len(mesh.faces))
+    return shapes
+
+
+def _furniture_kinds(count: int) -> list[str]:
+    tables = max(1, math.ceil(count / 2))
+    others = ("PLANT", "SHELF", "TRASHBIN")
+    return ["TABLE"] * tables + [others[k % len(others)] for k in range(count - tables)]
+
+
+@dataclass(frozen=True, slots=True)
+class _Grid:
+    """Where the tables stand: ``columns`` x ``rows``, ``pitch`` metres apart (centres)."""
+
+    columns: int
+    rows: int
+    pitch: tuple[float, float] = (2.6, 2.0)
+
+    @classmethod
+    def of(cls, tables: int) -> _Grid:
+        columns = max(1, math.ceil(math.sqrt(tables * 2)))
+        return cls(columns, math.ceil(tables / columns))
+
+    def table(self, k: int) -> tuple[float, float]:
+        return (
+            (k % self.columns - (self.columns - 1) / 2) * self.pitch[0],
+            (k // self.columns - (self.rows - 1) / 2) * self.pitch[1],
+        )
+
+    def between(self, k: int) -> tuple[float, float]:
+        """The ``k``-th place between the tables (their grid's corners, in a shuffled order)."""
+        corners = (self.columns + 1) * (self.rows + 1)
+        step = next(s for s in (7, 5, 11, 13, 1) if math.gcd(s, corners) == 1)
+        c = (k * step) % corners
+        return (
+            (c % (self.columns + 1) - self.columns / 2) * self.pitch[0],
+            (c // (self.columns + 1) - self.rows / 2) * self.pitch[1],
+        )
+
+
+_CLASSES: Final = {"TABLE": "Table", "PLANT": "Plant", "SHELF": "Shelf", "TRASHBIN": "Trashbin"}
+_HEIGHTS: Final = {"PLANT": 0.7, "SHELF": 1.8, "TRASHBIN": 0.5}
+
+
+def make_scene(case: Case, directory: Path, rng: random.Random) -> Bench:
+    """The room for ``case`` (see the module's documentation), its meshes written to
+    ``directory``."""
+    shapes = _write_meshes(directory)
+    kinds = _furniture_kinds(case.furniture)
+    grid = _Grid.of(kinds.count("TABLE"))
+    entities: dict[str, Entity] = {}
+    poses: dict[str, Pose] = {}
+    tables: dict[str, Vec3] = {}
+    counters: dict[str, int] = {}
+    for n, kind in enumerate(kinds):
+        k = counters.get(kind, 0)
+        counters[kind] = k + 1
+        ident = f"{kind}_{k}"
+        container = ContainerState.OPEN if kind == "TRASHBIN" else None
+        entities[ident] = Entity(ident, _CLASSES[kind], shapes[kind][0], False, container)
+        if kind == "TABLE":
+            x, y = grid.table(k)
+            poses[ident] = Pose((x, y, TABLE_SIZE[2] / 2))
+            tables[ident] = (x, y, TABLE_SIZE[2])
+        else:  # between the tables, on the floor
+            x, y = grid.between(n - len(tables))
+            turn = yaw_quaternion(rng.uniform(0.0, 2 * math.pi))
+            poses[ident] = Pose((x, y, _HEIGHTS[kind] / 2), turn)
+    objects = _place_objects(case.objects, tables, shapes["CUP"][0], entities, poses)
+    specs, agents = _place_agents(case.agents, grid, list(tables.values()))
+    return Bench(
+        scene=Scene(entities=entities, agents=specs, robot=ROBOT),
+        tables=tables,
+        objects=objects,
+        poses=poses,
+        agents=agents,
+        furniture_triangles=sum(shapes[kind][1] for kind in kinds),
+    )
+
+
+def _place_objects(
+    count: int,
+    tables: Mapping[str, Vec3],
+    cup: MeshShape,
+    entities: dict[str, Entity],
+    poses: dict[str, Pose],
+) -> dict[str, tuple[str, float]]:
+    """``count`` objects on the tables in turn, in a grid on each: boxes and cups."""
+    objects: dict[str, tuple[str, float]] = {}
+    table_ids = list(tables)
+    per_table = math.ceil(count / len(table_ids))
+    grid_x = max(1, math.ceil(math.sqrt(per_table * 2)))
+    grid_y = max(1, math.ceil(per_table / grid_x))
+    for j in range(count):
+        table = table_ids[j % len(table_ids)]
+        slot = j // len(table_ids)
+        is_cup = j % 2 == 1
+        ident = f"{'CUP' if is_cup else 'BOX'}_{j}"
+        shape: MeshShape | BoxShape = cup if is_cup else BoxShape((0.07, 0.07, 0.07))
+        height = 0.1 if is_cup else 0.07
+        entities[ident] = Entity(ident, "Cup" if is_cup else "Box", shape, movable=True)
+        tx, ty, tz = tables[table]
+        x = tx + ((slot % grid_x + 0.5) / grid_x - 0.5) * (TABLE_SIZE[0] - 0.2)
+        y = ty + ((slot // grid_x + 0.5) / grid_y - 0.5) * (TABLE_SIZE[1] - 0.2)
+        poses[ident] = Pose((x, y, tz + height / 2))
+        objects[ident] = (table, height / 2)
+    return objects
+
+
+def _place_agents(
+    count: int, grid: _Grid, tables: Sequence[Vec3]
+) -> tuple[dict[str, AgentSpec], dict[str, AgentState]]:
+    """The robot and ``count - 1`` humans around the room, each facing its middle and looking
+    at a table."""
+    specs: dict[str, AgentSpec] = {}
+    agents: dict[str, AgentState] = {}
+    extent_x = grid.columns * grid.pitch[0] / 2 + 1.0
+    extent_y = grid.rows * grid.pitch[1] / 2 + 1.0
+    for a in range(count):
+        robot = a == 0
+        ident = ROBOT if robot else f"HUMAN_{a}"
+        specs[ident] = (
+            AgentSpec(ident, "Robot", shape=BoxShape((0.6, 0.6, 1.3)))
+            if robot
+            else AgentSpec(ident, "Human")
+        )
+        angle = 2 * math.pi * a / count + 0.3
+        x, y = extent_x * math.cos(angle), extent_y * math.sin(angle)
+        body = Pose((x, y, (1.3 if robot else 1.75) / 2), yaw_quaternion(math.atan2(-y, -x)))
+        eye = (x, y, 1.2 if robot else 1.6)
+        head = Pose(eye, look_at(eye, tables[a % len(tables)]))
+        agents[ident] = AgentState(body, head, True)
+    return specs, agents
+
+
+# --- the story -------------------------------------------------------------------------------
+
+
+def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> list[Frame]:
+    """The first frame (everything where the scene puts it) and ``count - 1`` more, each with
+    every object a step further on its random walk and every head turned a little."""
+    half_x = TABLE_SIZE[0] / 2 - 0.05
+    half_y = TABLE_SIZE[1] / 2 - 0.05
+    positions = {i: bench.poses[i].position for i in bench.objects}
+    gaze = {}
+    for agent, state in bench.agents.items():
+        hx, hy, hz = _gaze(state)
+        gaze[agent] = (math.atan2(hy, hx), math.atan2(hz, math.hypot(hx, hy)))
+    humans = [a for a in sorted(bench.agents) if a != ROBOT]
+    leaving = humans[::3] if case.comings_and_goings else []
+    period = AWAY_FRAMES  # away, then as many frames present
+    frames: list[Frame] = []
+    for f in range(count):
+        t = f / RATE_HZ
+        # the first frame places everything; then only the objects move
+        objects: dict[str, Pose] = dict(bench.poses) if f == 0 else {}
+        for ident, (table, lift) in bench.objects.items():
+            if f == 0:
+                continue
+            tx, ty, tz = bench.tables[table]
+            x, y, _ = positions[ident]
+            x = min(max(x + rng.gauss(0.0, STEP_M), tx - half_x), tx + half_x)
+            y = min(max(y + rng.gauss(0.0, STEP_M), ty - half_y), ty + half_y)
+            positions[ident] = (x, y, tz + lift)
+            objects[ident] = Pose(positions[ident])
+        agents: dict[str, AgentState] = {}
+        for agent, state in bench.agents.items():
+            yaw, pitch = gaze[agent]
+            if f > 0:
+                yaw += math.radians(rng.gauss(0.0, TURN_DEG))
+                pitch = min(max(pitch + math.radians(rng.gauss(0.0, TURN_DEG / 3)), -0.9), 0.2)
+                gaze[agent] = (yaw, pitch)
+            eye = state.head.position
+            target = (
+                eye[0] + math.cos(yaw) * math.cos(pitch),
+                eye[1] + math.sin(yaw) * math.cos(pitch),
+                eye[2] + math.sin(pitch),
+            )
+            present = True
+            if agent in leaving:
+                # each leaver away for `period` frames in turn, staggered
+                phase = (f + leaving.index(agent) * period // max(1, len(leaving))) % (2 * period)
+                present = f < period // 2 or phase < period
+            agents[agent] = AgentState(state.body, Pose(eye, look_at(eye, target)), present)
+        frames.append(Frame(time=t, objects=objects, agents=agents))
+    return frames
+
+
+def _gaze(state: AgentState) -> Vec3:
+    x, y, z, w = state.head.orientation
+    # the head's +x axis in the world
+    return (1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w))
+
+
+# --- running ---------------------------------------------------------------------------------
+
+
+@dataclass(slots=True)
+class Row:
+    case: Case
+    summary: Summary
+    #: facts in the robot's model after the last frame
+    facts: int
+    #: the most distinct views in a frame (each computed once: the agents that share the
+    #: robot's beliefs share its facts)
+    views: int
+    #: mean facts added + removed per frame, over every model
+    churn: float
+    triangles: int
+
+    def status(self) -> str:
+        if not self.case.targeted:
+            return "—"
+        ok = self.summary.p50 <= P50_TARGET and self.summary.p99 <= P99_TARGET
+        return "ok" if ok else "MISSED"
+
+
+@contextmanager
+def one_core() -> Iterator[str]:
+    """Pin the process to one core for the block (Linux); yields what was done."""
+    getter = getattr(os, "sched_getaffinity", None)
+    setter = getattr(os, "sched_setaffinity", None)
+    if getter is None or setter is None:
+        yield "not pinned (no sched_setaffinity here)"
+        return
+    before = getter(0)
+    core = min(before)
+    setter(0, {core})
+    try:
+        yield f"pinned to core {core}"
+    finally:
+        setter(0, before)
+
+
+def bench_case(case: Case, cfg: Config, progress: Callable[[str], None]) -> Row:
+    rng = random.Random(cfg.seed)
+    frames_n = cfg.frames_for(case)
+    with tempfile.TemporaryDirectory(prefix="oro-bench-geometry-") as tmp:
+        bench = make_scene(case, Path(tmp), rng)
+        frames = make_frames(bench, case, cfg.warmup + frames_n + 1, rng)
+        sink = MemorySink()
+        worker = Worker(bench.scene, sink)
+        worker.beliefs = everyone_knows(bench.scene)
+        progress(
+            f"{case.name}: {case.agents} agents, {case.objects} objects, {case.furniture} "
+            f"furniture, {frames_n} frames"
+        )
+        worker.process(frames[0])  # the first frame: every fact is new
+        churn_before = _churn(sink)
+        views: list[int] = []
+
+        def process(i: int) -> None:
+            worker.process(frames[i + 1])
+
+        def count_views(i: int) -> None:
+            views.append(_views(worker))
+
+        samples, _ = time_steps([process, count_views], samples=frames_n, warmup=cfg.warmup)
+        churn = (_churn(sink) - churn_before) / (cfg.warmup + frames_n)
+        return Row(
+            case,
+            Summary.of(samples),
+            facts=len(worker.facts.get("myself", frozenset())),
+            views=max(views[cfg.warmup :]),
+            churn=churn,
+            triangles=bench.furniture_triangles,
+        )
+
+
+def _views(worker: Worker) -> int:
+    """How many distinct fact sets the present agents' models got in the last frame."""
+    world = worker.world
+    assert world is not None
+    models = [worker.model_of(a) for a, s in world.agents.items() if s.present]
+    return len({id(worker.facts[m]) for m in models if m in worker.facts})
+
+
+def everyone_knows(scene: Scene) -> BeliefState:
+    """Every agent present and knowing where every object is (the story's start: they have
+    watched the room being set up)."""
+    movable = [e.id for e in scene.entities.values() if e.movable]
+    known = AgentBeliefs(
+        present=True, objects=dict.fromkeys(movable, ObjectBelief()), seen=frozenset(movable)
+    )
+    return BeliefState(agents=dict.fromkeys(scene.agents, known))
+
+
+def _churn(sink: MemorySink) -> int:
+    return sum(len(c.added) + len(c.removed) for push in sink.pushes for c in push.values())
+
+
+def run(cfg: Config, progress: Callable[[str], None]) -> list[Row]:
+    return [bench_case(case, cfg, progress) for case in cfg.cases]
+
+
+# --- the report ------------------------------------------------------------------------------
+
+
+def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str:
+    table = Table(
+        [
+            "row",
+            "agents",
+            "objects",
+            "furniture (triangles)",
+            "frames",
+            "p50",
+            "p99",
+            "mean",
+            "facts/model",
+            "views",
+            "changes/frame",
+            "target",
+            "status",
+        ],
+        align="lrrrrrrrrrrll",
+    )
+    for r in rows:
+        s, c = r.summary, r.case
+        table.add_row(
+            c.name,
+            c.agents,
+            c.objects,
+            f"{c.furniture} ({r.triangles:,})",
+            s.n,
+            format_duration(s.p50),
+            format_duration(s.p99),
+            format_duration(s.mean),
+            f"{r.facts:,}",
+            r.views,
+            f"{r.churn:,.0f}",
+            f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms" if c.targeted else "—",
+            r.status(),
+        )
+    mode = "quick" if cfg.quick else "full"
+    lines = [
+        f"oro-shoes geometry benchmark ({mode} run, {RATE_HZ:g} frames/s story; "
+        f"took {elapsed:.0f} s; {pinned})",
+        machine_line(["numpy", "trimesh", "embreex"]),
+        f"caveat: wall-clock timings on a shared {os.cpu_count() or '?'}-core machine are "
+        "noisy; compare medians across runs, not single numbers. status: ok when p50 and p99 "
+        "both meet the target. GC paused in timed loops.",
+        "",
+        table.render(),
+        "",
+        "notes: one frame = Worker.process: check + apply the frame, Algorithm 2 for every agent,",
+        "  every present agent's facts from its own view, diff, push into a MemorySink.",
+        "  agents include the robot; every object moves and every head turns, every frame.",
+        "  views: the most distinct views in one frame (each computed once; the agents sharing",
+        "  the robot's beliefs share its facts); facts/model: the robot's; changes/frame: facts",
+        "  added + removed, summed over the models.",
+        f"  distinct beliefs: a third of the humans leave in turn for {AWAY_FRAMES} frames and",
+        "  come back, holding distinct beliefs about what moved meanwhile out of their sight",
+        "  (while away they cost nothing: fewer agents are present than in the target-size row).",
+    ]
+    return "\n".join(lines)
+
+
+def parse_args(argv: Sequence[str] | None) -> Config:
+    parser = argparse.ArgumentParser(
+        prog="python -m bench.geometry",
+        description="Frame time of the geometry worker: perception in, every agent's facts out.",
+    )
+    parser.add_argument("--quick", action="store_true", help="a few frames a row (seconds)")
+    args = parser.parse_args(argv)
+    return Config.quick_config() if args.quick else Config()
+
+
+def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
+    cfg = parse_args(argv)
+    started = time.perf_counter()
+
+    def progress(message: str) -> None:
+        print(f"[{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+    with one_core() as pinned:
+        rows = run(cfg, progress)
+    print(render(rows, cfg, time.perf_counter() - started, pinned), file=out or sys.stdout)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

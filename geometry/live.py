@@ -1,0 +1,469 @@
+"""Live perception input: frames over HTTP and a websocket, into one geometry worker.
+
+::
+
+    POST /frames   one frame (JSON, below)   -> {"time": t, "changes": {model: {"added": [...],
+                                                                            "removed": [...]}}}
+    WS   /frames   frames as JSON text messages, each answered with its changes, or with an
+                   error; the socket stays open after a bad frame
+    POST /tell     {"agent": "PATRICK", "object": "W_BOX"}: inform / contradict (the agent now
+                   believes the robot's position of the object); answered like a frame
+    GET  /state    {"time": the last frame's time (null before the first), "frames": how many
+                   were applied, "present": the agents present}
+
+A frame::
+
+    {"time": 12.5,
+     "objects": {"W_BOX": {"position": [0.6, -0.25, 0.81], "orientation": [0, 0, 0, 1]}},
+     "agents": {"PATRICK": {"body": {"position": [...], "orientation": [...]},
+                            "head": {"position": [...], "orientation": [...]},
+                            "present": true}},
+     "removed": ["B_BOX"]}
+
+Units and axes are :mod:`geometry.types`'s (metres, right-handed, z up, quaternions
+``[x, y, z, w]``, the gaze along the head's +x). What a frame leaves out is carried over, as in
+:class:`~geometry.types.Frame`: an entity not listed keeps its pose, an agent not listed its state;
+within an entry, an ``orientation`` left out keeps the last one (identity for an entity never
+placed; the body's for a head never given), an agent's ``body``, ``head`` or ``present`` left out
+keeps the last (an agent never seen needs its body and head; ``present`` defaults to true).
+
+Errors are the server's ``{"error", "message", "detail"}``: a request of the wrong shape (a
+missing field, an unknown one, a string for a number) is 422 ``schema``, each problem naming its
+field (``objects.W_BOX.position.0``); a frame the worker refuses (an unknown id, a NaN, a
+quaternion that is not unit, a time going back) is 400 ``invalid_frame`` naming the entity and
+the field (``detail``: ``entity``, ``field``, ``time``). Either way the worker is left exactly as
+it was. On the websocket the same bodies come back as messages.
+
+The worker is not thread-safe and its calls are CPU work: :class:`LiveWorker` runs every call on
+one thread of its own, in the order they came, off the event loop.
+
+:func:`create_live_app` is the stand-alone app (``oro worker --listen``, through
+:func:`serve_live`); :func:`live_router` the same endpoints for another app to mount
+(``oro serve --scenario`` mounts them under ``/geometry``, see :mod:`api.geometry`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hmac
+import json
+import os
+import sys
+from collections.abc import AsyncIterator, Callable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Annotated, Any, TypeVar
+
+import uvicorn
+from fastapi import APIRouter, Depends, FastAPI, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from starlette.requests import HTTPConnection
+
+from api import errors
+from api.errors import ApiError, body, schema_body
+from api.limits import BodyLimit
+from clients import OroClientError
+from geometry.exceptions import InvalidFrame
+from geometry.types import IDENTITY, AgentState, FactChanges, Frame, Pose, Scene, World
+from geometry.worker import FrameResult, Worker
+from oro_server.exceptions import OroError
+
+__all__ = [
+    "AgentIn",
+    "FrameIn",
+    "FrameOut",
+    "LiveWorker",
+    "PoseIn",
+    "TellIn",
+    "create_live_app",
+    "live_router",
+    "serve_live",
+    "to_frame",
+]
+
+T = TypeVar("T")
+
+#: the largest request body the stand-alone app accepts, bytes
+MAX_BODY_BYTES = 4 * 1024 * 1024
+#: the largest websocket message, bytes
+MAX_MESSAGE_BYTES = 1024 * 1024
+
+
+# --- the wire's shapes -------------------------------------------------------------------------
+
+
+class _Strict(BaseModel):
+    """Unknown fields refused, no coercion (``"1"`` is not a number, ``"yes"`` not a boolean)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+Position = Annotated[list[float], Field(min_length=3, max_length=3)]
+Orientation = Annotated[list[float], Field(min_length=4, max_length=4)]
+
+
+class PoseIn(_Strict):
+    """A pose: ``position`` ``[x, y, z]`` in metres, ``orientation`` ``[x, y, z, w]``."""
+
+    position: Position
+    orientation: Orientation | None = None
+
+
+class AgentIn(_Strict):
+    """An agent's state; what is left out is carried over from its last state."""
+
+    body: PoseIn | None = None
+    head: PoseIn | None = None
+    present: bool | None = None
+
+
+class FrameIn(_Strict):
+    """One perception frame (see the module's documentation)."""
+
+    time: float
+    objects: dict[str, PoseIn] = Field(default_factory=dict)
+    agents: dict[str, AgentIn] = Field(default_factory=dict)
+    removed: list[str] = Field(default_factory=list)
+
+
+class TellIn(_Strict):
+    """Inform or contradict: ``agent`` now believes the robot's position of ``object``."""
+
+    agent: str
+    object: str
+
+
+class ChangesOut(BaseModel):
+    added: list[str]
+    removed: list[str]
+
+
+class FrameOut(BaseModel):
+    """What a frame (or a tell) changed: per model, the facts gained and lost (only the models
+    that changed; none when nothing did)."""
+
+    time: float
+    changes: dict[str, ChangesOut]
+
+
+class StateOut(BaseModel):
+    time: float | None
+    frames: int
+    present: list[str]
+
+
+def frame_out(result: FrameResult) -> dict[str, Any]:
+    """A :class:`FrameResult` as :class:`FrameOut`'s JSON (facts sorted)."""
+    return {
+        "time": result.time,
+        "changes": {model: _changes(c) for model, c in sorted(result.changes.items())},
+    }
+
+
+def _changes(change: FactChanges) -> dict[str, list[str]]:
+    return {"added": sorted(change.added), "removed": sorted(change.removed)}
+
+
+# --- from the wire to a frame ------------------------------------------------------------------
+
+
+def _missing(time: float, agent: str, part: str) -> InvalidFrame:
+    where = f"agents[{agent!r}].{part}"
+    reason = "missing, and there is no earlier state to carry over"
+    return InvalidFrame(
+        f"frame at t={time}: {agent}: {where}: {reason}", entity=agent, field=where, time=time
+    )
+
+
+def _pose(given: PoseIn, previous: Pose | None, default: Pose | None = None) -> Pose:
+    p = given.position
+    if given.orientation is not None:
+        q = given.orientation
+        return Pose((p[0], p[1], p[2]), (q[0], q[1], q[2], q[3]))
+    kept = previous or default
+    return Pose((p[0], p[1], p[2]), IDENTITY if kept is None else kept.orientation)
+
+
+def to_frame(data: FrameIn, world: World | None, scene: Scene) -> Frame:
+    """The :class:`~geometry.types.Frame` a wire frame means after ``world`` (what it leaves out
+    carried over, see the module's documentation). Raises :class:`InvalidFrame` for an agent
+    never seen whose body or head is missing; every other check is the worker's
+    (:func:`geometry.frames.validate_frame`), ids it does not know included."""
+    objects_before: Mapping[str, Pose] = {} if world is None else world.objects
+    agents_before: Mapping[str, AgentState] = {} if world is None else world.agents
+    objects = {
+        ident: _pose(pose, objects_before.get(ident)) for ident, pose in data.objects.items()
+    }
+    agents: dict[str, AgentState] = {}
+    for ident, given in data.agents.items():
+        previous = agents_before.get(ident)
+        if ident not in scene.agents and previous is None:
+            # let the frame check refuse the id itself (it names what the id is, if anything)
+            placeholder = Pose((0.0, 0.0, 0.0))
+            agents[ident] = AgentState(placeholder, placeholder, bool(given.present))
+            continue
+        if given.body is not None:
+            body_pose = _pose(given.body, None if previous is None else previous.body)
+        elif previous is not None:
+            body_pose = previous.body
+        else:
+            raise _missing(data.time, ident, "body")
+        if given.head is not None:
+            head = _pose(given.head, None if previous is None else previous.head, body_pose)
+        elif previous is not None:
+            head = previous.head
+        else:
+            raise _missing(data.time, ident, "head")
+        present = given.present
+        if present is None:
+            present = True if previous is None else previous.present
+        agents[ident] = AgentState(body_pose, head, present)
+    return Frame(time=data.time, objects=objects, agents=agents, removed=frozenset(data.removed))
+
+
+# --- the worker, on one thread -----------------------------------------------------------------
+
+
+class LiveWorker:
+    """A :class:`~geometry.worker.Worker` behind one thread: every call runs there, in order."""
+
+    def __init__(self, worker: Worker) -> None:
+        self.worker = worker
+        #: frames applied since this wrapper was made (or :meth:`replace`)
+        self.frames = 0
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oro-geometry")
+
+    async def run(self, call: Callable[[Worker], T]) -> T:
+        """``call(worker)`` on the worker's thread, after every call submitted before it."""
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(self._pool, lambda: call(self.worker))
+
+    async def process(self, data: FrameIn) -> FrameResult:
+        def apply(worker: Worker) -> FrameResult:
+            result = worker.process(to_frame(data, worker.world, worker.scene))
+            self.frames += 1
+            return result
+
+        return await self.run(apply)
+
+    async def tell(self, agent: str, obj: str) -> FrameResult:
+        return await self.run(lambda worker: worker.tell(agent, obj))
+
+    async def state(self) -> StateOut:
+        def read(worker: Worker) -> StateOut:
+            world = worker.world
+            present = (
+                [] if world is None else sorted(a for a, s in world.agents.items() if s.present)
+            )
+            return StateOut(
+                time=None if world is None else world.time, frames=self.frames, present=present
+            )
+
+        return await self.run(read)
+
+    def replace(self, worker: Worker, frames: int = 0) -> None:
+        """Use ``worker`` from now on (call it on the worker's thread, through :meth:`run`)."""
+        self.worker = worker
+        self.frames = frames
+
+    def close(self) -> None:
+        """Stop the thread (after the call running, if any; the queued ones are dropped)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+# --- the endpoints -----------------------------------------------------------------------------
+
+
+def _client_error(error: OroClientError) -> ApiError:
+    """The knowledge server behind a client sink failed: 502, with its answer."""
+    return ApiError(
+        502,
+        "knowledge_server",
+        f"the knowledge server refused the facts: {error.message}",
+        server_error=error.kind,
+        server_status=error.status,
+    )
+
+
+def live_router(
+    get: Callable[[HTTPConnection], LiveWorker],
+    *,
+    dependencies: Sequence[Any] = (),
+    authorize: Callable[[WebSocket], bool] | None = None,
+    max_message_bytes: int = MAX_MESSAGE_BYTES,
+) -> APIRouter:
+    """The live endpoints, over the worker ``get(request)`` returns (it may raise
+    :class:`~api.errors.ApiError`, e.g. 503 while there is none). ``dependencies``: of the
+    HTTP routes (a token check); ``authorize``: whether a websocket may connect."""
+    router = APIRouter(tags=["geometry"])
+    guard = list(dependencies)
+
+    # the answers are sent as built (FrameOut documents them): no second validation
+    @router.post(
+        "/frames",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="One perception frame in, every model's fact changes out",
+    )
+    async def post_frame(frame: FrameIn, request: Request) -> JSONResponse:
+        try:
+            result = await get(request).process(frame)
+        except OroClientError as error:
+            raise _client_error(error) from error
+        return JSONResponse(frame_out(result))
+
+    @router.post(
+        "/tell",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="Inform or contradict an agent: it now believes the robot's position",
+    )
+    async def post_tell(told: TellIn, request: Request) -> JSONResponse:
+        try:
+            result = await get(request).tell(told.agent, told.object)
+        except OroClientError as error:
+            raise _client_error(error) from error
+        return JSONResponse(frame_out(result))
+
+    @router.get(
+        "/state",
+        dependencies=guard,
+        summary="The last frame's time, how many frames, who is present",
+    )
+    async def get_state(request: Request) -> StateOut:
+        return await get(request).state()
+
+    @router.websocket("/frames")
+    async def frames_socket(websocket: WebSocket) -> None:
+        if authorize is not None and not authorize(websocket):
+            denial = JSONResponse(
+                body("unauthorized", "this server needs 'Authorization: Bearer <token>'", {}), 401
+            )
+            await websocket.send_denial_response(denial)
+            return
+        try:
+            live = get(websocket)
+        except ApiError as error:
+            await websocket.send_denial_response(
+                JSONResponse(body(error.kind, error.message, error.detail), error.status)
+            )
+            return
+        await websocket.accept()
+        with contextlib.suppress(WebSocketDisconnect):
+            while True:
+                message = await websocket.receive()
+                if message["type"] == "websocket.disconnect":
+                    break
+                text = message.get("text")
+                if text is None:
+                    reply = body("invalid_argument", "send JSON in text messages, not binary", {})
+                else:
+                    reply = await _answer(live, text, max_message_bytes)
+                await websocket.send_json(reply)
+
+    return router
+
+
+async def _answer(live: LiveWorker, text: str, limit: int) -> dict[str, Any]:
+    """One websocket message: a frame's changes, or an error body."""
+    if len(text.encode()) > limit:
+        return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
+    try:
+        data = FrameIn.model_validate(json.loads(text))
+        return frame_out(await live.process(data))
+    except json.JSONDecodeError as error:
+        return body("parse_error", f"not JSON: {error}", {"column": error.colno})
+    except ValidationError as error:
+        return schema_body(error.errors(include_url=False))
+    except OroError as error:
+        return body(error.kind, error.message, dict(error.detail))
+    except OroClientError as error:
+        failed = _client_error(error)
+        return body(failed.kind, failed.message, failed.detail)
+
+
+# --- the stand-alone app -----------------------------------------------------------------------
+
+
+def create_live_app(
+    worker: Worker,
+    *,
+    token: str | None = None,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    max_message_bytes: int = MAX_MESSAGE_BYTES,
+) -> FastAPI:
+    """The live endpoints at the root, over ``worker``, plus ``GET /health``. With a ``token``,
+    every request and the websocket need ``Authorization: Bearer <token>``."""
+    live = LiveWorker(worker)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        try:
+            yield
+        finally:
+            live.close()
+
+    def token_ok(connection: HTTPConnection) -> bool:
+        if not token:
+            return True
+        given = connection.headers.get("authorization", "")
+        if not given.startswith("Bearer "):
+            return False
+        return hmac.compare_digest(given[len("Bearer ") :].strip().encode(), token.encode())
+
+    async def check_token(request: Request) -> None:
+        if not token_ok(request):
+            raise ApiError(401, "unauthorized", "this server needs 'Authorization: Bearer <token>'")
+
+    app = FastAPI(
+        title="oro-shoes geometry worker",
+        summary="Perception frames in; each agent's fact changes out, into a knowledge server.",
+        version="0.1.0",
+        lifespan=lifespan,
+    )
+    app.state.live = live
+    errors.install(app)
+    app.add_middleware(BodyLimit, max_bytes=max_body_bytes)
+    guard = [Depends(check_token)] if token else []
+    app.include_router(
+        live_router(
+            lambda connection: live,
+            dependencies=guard,
+            authorize=token_ok,
+            max_message_bytes=max_message_bytes,
+        )
+    )
+
+    @app.get("/health", summary="Whether the worker answers", dependencies=guard)
+    async def health() -> StateOut:
+        return await live.state()
+
+    return app
+
+
+def serve_live(
+    worker: Worker, host: str = "127.0.0.1", port: int = 6971, *, token: str | None = None
+) -> None:
+    """Serve :func:`create_live_app` on uvicorn until stopped (``oro worker --listen``).
+
+    :param token: required on every endpoint; default: ``ORO_TOKEN`` from the environment, as
+        ``oro serve`` reads it (none: a warning when ``host`` is beyond loopback)
+    """
+    if token is None:
+        token = os.environ.get("ORO_TOKEN") or None
+    if token is None and host not in ("127.0.0.1", "localhost", "::1"):
+        print(
+            f"warning: live frames on {host} without a token: anyone who can reach this address"
+            " can send frames (set ORO_TOKEN)",
+            file=sys.stderr,
+        )
+    config = uvicorn.Config(
+        create_live_app(worker, token=token),
+        host=host,
+        port=port,
+        ws="websockets-sansio",
+        ws_max_size=2 * MAX_MESSAGE_BYTES,
+        log_level="warning",
+    )
+    uvicorn.Server(config).run()
