@@ -5,6 +5,7 @@ thread hop per request."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated
 
 from fastapi import Depends, Request
@@ -29,6 +30,22 @@ async def _settings(request: Request) -> ServerSettings:
     return settings
 
 
+@dataclass(frozen=True, slots=True)
+class Services:
+    """Everything a query route needs, as one dependency (one to solve per request, not three:
+    on the hot path each dependency costs tens of microseconds)."""
+
+    kb: KnowledgeBase
+    runner: QueryRunner
+    settings: ServerSettings
+
+
+async def _services(request: Request) -> Services:
+    state = request.app.state
+    return Services(state.kb, state.runner, state.settings)
+
+
 KB = Annotated[KnowledgeBase, Depends(_kb)]
+Core = Annotated[Services, Depends(_services)]
 Runner = Annotated[QueryRunner, Depends(_runner)]
 Settings = Annotated[ServerSettings, Depends(_settings)]

@@ -6,7 +6,7 @@ from fastapi import APIRouter
 from fastapi.responses import JSONResponse
 
 from api import terms
-from api.deps import KB, Runner, Settings
+from api.deps import Core
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
 from oro_server.exceptions import QueryTimeout
 from oro_server.types import Term
@@ -24,9 +24,8 @@ router = APIRouter(tags=["queries"])
         " it is 503."
     ),
 )
-async def find(
-    model: str, request: FindRequest, kb: KB, runner: Runner, settings: Settings
-) -> JSONResponse:
+async def find(model: str, request: FindRequest, core: Core) -> JSONResponse:
+    kb, runner, settings = core.kb, core.runner, core.settings
     if not request.filters:
         try:
             rows = kb.find(
@@ -66,9 +65,8 @@ def _may_have_variables(statements: list[str]) -> bool:
     "/models/{model}/check",
     summary="Whether every statement (patterns allowed) holds, inferences included",
 )
-async def check(
-    model: str, request: CheckRequest, kb: KB, runner: Runner, settings: Settings
-) -> CheckResult:
+async def check(model: str, request: CheckRequest, core: Core) -> CheckResult:
+    kb, runner, settings = core.kb, core.runner, core.settings
     budget = settings.inline_query_budget_s if _may_have_variables(request.statements) else None
     try:
         return CheckResult(holds=kb.check(request.statements, model=model, budget_s=budget))
