@@ -142,10 +142,7 @@ class KnowledgeBase:
             now = self._clock.now()
             plans: list[tuple[Model, Plan]] = []
             for model in self._registry.resolve(models):
-                r = model.reasoner
-                plans.append(
-                    (model, plan_change(r.facts, r.asserted, r.tbox, added, removed, updated))
-                )
+                plans.append((model, _plan(model, added, removed, updated)))
             expires_at = None if lifespan is None else now + lifespan
             return self._writer.commit(plans, now, expires_at, refuse_inconsistent)
 
@@ -174,10 +171,7 @@ class KnowledgeBase:
                         f"model {model.name!r} is named twice (as {name!r})", model=name
                     )
                 seen.add(model.name)
-                r = model.reasoner
-                plans.append(
-                    (model, plan_change(r.facts, r.asserted, r.tbox, added, removed, updated))
-                )
+                plans.append((model, _plan(model, added, removed, updated)))
             return self._writer.commit(plans, now, None, refuse_inconsistent)
 
     def add(
@@ -496,6 +490,13 @@ class KnowledgeBase:
     def _view_of(self, model: str) -> UnionFacts:
         self._expire_due()
         return self._view(self._registry.get(model))
+
+
+def _plan(
+    model: Model, add: Sequence[Triple], remove: Sequence[Pattern], update: Sequence[Triple]
+) -> Plan:
+    r = model.reasoner
+    return plan_change(r.facts, r.asserted, r.tbox, add, remove, update)
 
 
 def _ground(patterns: Sequence[Pattern]) -> bool:
