@@ -24,11 +24,14 @@ from geometry.visibility import Visibility
 
 
 def static_facts(scene: Scene) -> frozenset[Statement]:
-    """What every model holds whatever happens: the class of each thing and agent, and the
-    statements the scene gives about them."""
+    """What every model holds whatever happens: the class of each thing and agent (and
+    ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
+    them."""
     facts: set[Statement] = set()
     for entity in scene.entities.values():
         facts.add(f"{entity.id} rdf:type {entity.cls}")
+        if entity.movable:
+            facts.add(f"{entity.id} rdf:type MovableObject")
         facts.update(entity.facts)
     for agent in scene.agents.values():
         facts.add(f"{agent.id} rdf:type {agent.cls}")

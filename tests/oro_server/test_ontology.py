@@ -50,6 +50,7 @@ CLASSES = {
     "Shelf": oro("Furniture"),
     "Chair": oro("Furniture"),
     "Container": oro("PhysicalObject"),
+    "MovableObject": oro("PhysicalObject"),
     "Box": oro("Container"),
     "Trashbin": oro("Container"),
     "Location": oro("SpatialThing"),
@@ -78,6 +79,8 @@ DATATYPE_PROPERTIES = ("isMoving", "hasKnownLocation", "hasColor")
 AXIOMS: list[Triple] = [
     (oro("Agent"), V.disjointWith, oro("Furniture")),
     (oro("Agent"), V.disjointWith, oro("Container")),
+    (oro("MovableObject"), V.disjointWith, oro("Agent")),
+    (oro("MovableObject"), V.disjointWith, oro("Furniture")),
     (oro("Robot"), V.disjointWith, oro("Human")),
     (oro("isAt"), V.domain, oro("PhysicalObject")),
     (oro("isOn"), V.subPropertyOf, oro("isAt")),
@@ -187,8 +190,9 @@ def test_describe_the_common_sense_ontology() -> None:
     assert summary.object_properties == len(OBJECT_PROPERTIES)
     assert summary.datatype_properties == len(DATATYPE_PROPERTIES)
     assert summary.individuals == 0
-    # subClassOf, disjointWith; 5 domains, 5 ranges, 2 subPropertyOf, 3 inverseOf, 2 characteristics
-    assert summary.axioms == len(CLASSES) + 3 + 17
+    # 15 subClassOf, 5 disjointWith; 5 domains, 5 ranges, 2 subPropertyOf, 3 inverseOf,
+    # 2 characteristics
+    assert summary.axioms == 15 + 5 + 17
     assert summary.triples == len(load_ontology([]).triples)
 
 
