@@ -11,7 +11,8 @@ that did not come with one: the events socket, the network)::
     ├── Unauthorized        401
     ├── NotFound            404
     │   ├── UnknownModel    unknown_model (detail: model)
-    │   └── UnknownTerm     unknown_term
+    │   ├── UnknownTerm     unknown_term
+    │   └── UnknownAgent    unknown_agent: no such agent in the robot's model (client-side)
     ├── Conflict            409
     │   ├── Inconsistent    inconsistent (a change refused with refuse_inconsistent)
     │   └── ModelExists     model_exists
@@ -19,13 +20,18 @@ that did not come with one: the events socket, the network)::
     ├── Timeout             503 ``timeout`` (the server cut a query), or the client's own timeout
     ├── ServerError         other 5xx (storage failure, ...)
     ├── TransportError      the server could not be reached, or the events socket closed
-    └── ProtocolError       the server answered something this client does not understand
+    ├── ProtocolError       the server answered something this client does not understand
+    └── PlanningError       the planner could not do what was asked (client-side)
+        └── NoPlan          no_plan: the goal cannot be reached from these beliefs
+
+The client-side errors (the components built on the client: beliefs, planner, dialogue) are
+raised with :func:`client_error`, which fills ``kind`` from the class.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, TypeVar
 
 
 class OroClientError(Exception):
@@ -81,6 +87,10 @@ class UnknownTerm(NotFound):
     """The term appears nowhere in the model."""
 
 
+class UnknownAgent(NotFound):
+    """No agent by that name in the robot's model (``detail["agent"]``)."""
+
+
 class Conflict(OroClientError):
     """The request conflicts with the knowledge base's state."""
 
@@ -113,6 +123,14 @@ class ProtocolError(OroClientError):
     """The server's answer does not follow the protocol this client speaks."""
 
 
+class PlanningError(OroClientError):
+    """The planner could not do what it was asked."""
+
+
+class NoPlan(PlanningError):
+    """No plan reaches the goal from these beliefs (``detail["reason"]`` says why)."""
+
+
 #: The server's error kinds with a class of their own.
 _KINDS: Mapping[str, type[OroClientError]] = {
     "bad_request": BadRequest,
@@ -133,6 +151,8 @@ _KINDS: Mapping[str, type[OroClientError]] = {
     "too_large": TooLarge,
     "timeout": Timeout,
     "storage_error": ServerError,
+    "unknown_agent": UnknownAgent,
+    "no_plan": NoPlan,
 }
 
 _STATUSES: Mapping[int, type[OroClientError]] = {
@@ -158,21 +178,40 @@ def error_for(
     return (cls or OroClientError)(kind, message, detail, status)
 
 
+_CLIENT_KINDS: Mapping[type[OroClientError], str] = {
+    UnknownAgent: "unknown_agent",
+    NoPlan: "no_plan",
+    PlanningError: "planning_error",
+}
+
+
+E = TypeVar("E", bound=OroClientError)
+
+
+def client_error(cls: type[E], message: str, **detail: Any) -> E:
+    """An error raised on the client's side (no server answer behind it), of class ``cls``."""
+    return cls(_CLIENT_KINDS.get(cls, "client_error"), message, detail)
+
+
 __all__ = [
     "BadRequest",
     "Conflict",
     "Inconsistent",
     "ModelExists",
+    "NoPlan",
     "NotFound",
     "OroClientError",
     "ParseError",
+    "PlanningError",
     "ProtocolError",
     "ServerError",
     "Timeout",
     "TooLarge",
     "TransportError",
     "Unauthorized",
+    "UnknownAgent",
     "UnknownModel",
     "UnknownTerm",
+    "client_error",
     "error_for",
 ]

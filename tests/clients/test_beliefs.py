@@ -1,0 +1,83 @@
+"""Reading every agent's beliefs from the server: the paper's cases, from the models the
+geometry worker fills (the embedded worker on the paper's scenarios, in-process)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+from fastapi.testclient import TestClient
+
+from api.app import create_app
+from api.settings import ServerSettings
+from clients import KnowledgeClient
+from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
+from clients.errors import UnknownAgent
+from geometry.scenario import SCENARIOS_DIR
+
+
+def beliefs_in(scenario: str) -> Iterator[BeliefSnapshot]:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / f"{scenario}.yaml")
+    with TestClient(create_app(settings)) as http, KnowledgeClient(http=http) as kb:
+        yield read_beliefs(kb)
+
+
+@pytest.fixture(scope="module")
+def fig1() -> Iterator[BeliefSnapshot]:
+    yield from beliefs_in("paper-fig1")
+
+
+@pytest.fixture(scope="module")
+def fig2() -> Iterator[BeliefSnapshot]:
+    yield from beliefs_in("paper-fig2")
+
+
+def test_the_snapshot_names_the_robot_the_humans_and_the_movable_objects(
+    fig1: BeliefSnapshot,
+) -> None:
+    assert fig1.robot == "ROBOT"
+    assert fig1.humans == ("BOB", "PATRICK")
+    # the grey box is a Box too, but it is furniture-like: not belief-tracked
+    assert fig1.objects == ("B_BOX", "W_BOX")
+
+
+def test_patrick_back_holds_a_distinct_belief_about_the_white_box(fig1: BeliefSnapshot) -> None:
+    assert fig1.knowledge("PATRICK", "W_BOX") is Knowledge.DISTINCT
+    assert ("isNextTo", "GREY_BOX") in fig1.location("W_BOX", "PATRICK")
+    assert ("isNextTo", "PINK_TRASHBIN") in fig1.location("W_BOX")
+    assert fig1.knowledge("PATRICK", "B_BOX") is Knowledge.SHARED
+    assert fig1.knowledge("BOB", "W_BOX") is Knowledge.SHARED
+    assert fig1.knowledge("ROBOT", "W_BOX") is Knowledge.SHARED
+
+
+def test_patrick_back_knows_he_does_not_know_where_the_black_box_is(
+    fig2: BeliefSnapshot,
+) -> None:
+    assert fig2.knowledge("PATRICK", "B_BOX") is Knowledge.UNKNOWN
+    assert fig2.knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
+
+
+def test_telling_makes_a_belief_shared(fig1: BeliefSnapshot, fig2: BeliefSnapshot) -> None:
+    assert fig1.with_shared("PATRICK", "W_BOX").knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
+    assert fig2.with_shared("PATRICK", "B_BOX").knowledge("PATRICK", "B_BOX") is Knowledge.SHARED
+    # the snapshot itself is unchanged
+    assert fig1.knowledge("PATRICK", "W_BOX") is Knowledge.DISTINCT
+
+
+def test_reach_comes_from_the_robot_s_model(fig1: BeliefSnapshot) -> None:
+    assert fig1.reaches("PATRICK", "B_BOX")
+    assert not fig1.reaches("PATRICK", "W_BOX")
+
+
+def test_an_object_the_robot_does_not_locate_is_robot_unknown(fig1: BeliefSnapshot) -> None:
+    assert fig1.knowledge("PATRICK", "GREY_BOX") is Knowledge.ROBOT_UNKNOWN
+
+
+def test_an_unknown_human_is_refused_by_name() -> None:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / "paper-fig1.yaml")
+    with (
+        TestClient(create_app(settings)) as http,
+        KnowledgeClient(http=http) as kb,
+        pytest.raises(UnknownAgent, match="NOBODY"),
+    ):
+        read_beliefs(kb, humans=["NOBODY"])
