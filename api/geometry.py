@@ -14,8 +14,16 @@ server's token like every route:
     GET  /geometry/state    the last frame's time, the frames applied, who is present
     POST /geometry/replay   the story again from its start, optionally ``{"until": STEP}`` (the
                             step's name): what the worker pushed so far is retracted first
+    POST /geometry/actions  scenario mode: an agent's action (go_to, pick, throw) simulated as
+                            perception would report it (:mod:`geometry.live_actions`)
+    POST /geometry/play     ``{"step": STEP}``: that step of the story played now, its frames
+                            re-timed to follow the worker's last one (the gaps between them
+                            kept); answered like a frame (the net changes); an unknown step is
+                            400 ``geometry_error`` naming it and listing the steps
 
 Live frames carry on from the story: their times must not go back before its last frame's.
+A demo plays the story up to a point (``/replay``), then runs a plan's actions (``/actions``)
+and the story's scripted moments between them (``/play``).
 Without a scenario none of this exists (the server imports no geometry at all).
 """
 
@@ -27,21 +35,25 @@ from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict
 from starlette.requests import HTTPConnection
 
 from api.auth import websocket_allowed
 from api.errors import ApiError
 from api.settings import ServerSettings
+from geometry.actions import ActionSettings
+from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
-from geometry.live import LiveWorker, live_router
+from geometry.live import FrameOut, LiveWorker, frame_out, live_router
+from geometry.live_actions import PlayIn
 from geometry.scenario import SCENARIOS_DIR, Scenario, Step, load_scenario
 from geometry.sinks import KnowledgeBaseSink
 from geometry.types import FactChanges
-from geometry.worker import Worker
+from geometry.worker import FrameResult, Worker
 from oro_server.kb import KnowledgeBase
 
-__all__ = ["EmbeddedGeometry", "ReplayIn", "ReplayOut", "router", "scenario_path"]
+__all__ = ["EmbeddedGeometry", "PlayIn", "ReplayIn", "ReplayOut", "router", "scenario_path"]
 
 _log = logging.getLogger(__name__)
 
@@ -83,15 +95,34 @@ class ReplayOut(BaseModel):
 
 
 class EmbeddedGeometry:
-    """The scenario, its worker (on its thread) and the sink into the server's models."""
+    """The scenario, its worker (on its thread) and the sink into the server's models.
 
-    def __init__(self, scenario: Scenario, kb: KnowledgeBase) -> None:
+    ``algorithm``: the worker's (Algorithm 2 by default; with Algorithm 1 the simulated actions
+    still follow what each agent really believes, see :mod:`geometry.live_actions`);
+    ``actions``: the simulated actions' settings."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        kb: KnowledgeBase,
+        *,
+        algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
+        actions: ActionSettings | None = None,
+    ) -> None:
         self.scenario = scenario
         self.sink = KnowledgeBaseSink(kb)
-        self.live = LiveWorker(Worker(scenario.scene, self.sink))
+        self.algorithm = algorithm
+        worker = Worker(scenario.scene, self.sink, algorithm=algorithm)
+        self.live = LiveWorker(worker, actions=actions)
 
     @classmethod
-    async def start(cls, settings: ServerSettings, kb: KnowledgeBase) -> EmbeddedGeometry:
+    async def start(
+        cls,
+        settings: ServerSettings,
+        kb: KnowledgeBase,
+        *,
+        algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
+    ) -> EmbeddedGeometry:
         """Load ``settings.scenario`` and replay its story into ``kb``."""
         assert settings.scenario is not None
         scenario = load_scenario(scenario_path(settings.scenario))
@@ -101,7 +132,7 @@ class EmbeddedGeometry:
                 scenario.scene.robot,
                 settings.robot_id,
             )
-        geometry = cls(scenario, kb)
+        geometry = cls(scenario, kb, algorithm=algorithm)
         try:
             await geometry.replay()
         except BaseException:
@@ -109,18 +140,24 @@ class EmbeddedGeometry:
             raise
         return geometry
 
+    def _index(self, name: str, field: str) -> int:
+        """The index of the story's step ``name``; a :class:`GeometryError` naming the request's
+        ``field`` and listing the steps when there is none."""
+        names = [step.name for step in self.scenario.steps]
+        if name not in names:
+            raise GeometryError(
+                f"{self.scenario.name} has no step {name!r} (its steps: {', '.join(names)})",
+                field=field,
+                step=name,
+                steps=names,
+            )
+        return names.index(name)
+
     def _steps(self, until: str | None) -> list[Step]:
         steps = list(self.scenario.steps)
         if until is None:
             return steps
-        names = [step.name for step in steps]
-        if until not in names:
-            raise GeometryError(
-                f"{self.scenario.name} has no step {until!r} (its steps: {', '.join(names)})",
-                field="until",
-                steps=names,
-            )
-        return steps[: names.index(until) + 1]
+        return steps[: self._index(until, "until") + 1]
 
     async def replay(self, until: str | None = None) -> ReplayOut:
         """Retract what the worker pushed, then replay the story (up to the step ``until``)
@@ -129,13 +166,8 @@ class EmbeddedGeometry:
 
         def run(old: Worker) -> ReplayOut:
             self.sink.push({m: FactChanges(removed=f) for m, f in old.facts.items() if f})
-            worker = Worker(self.scenario.scene, self.sink)
-            frames = 0
-            for step in steps:
-                for frame in step.frames:
-                    worker.process(frame)
-                    frames += 1
-            self.live.replace(worker, frames)
+            worker = Worker(self.scenario.scene, self.sink, algorithm=self.algorithm)
+            frames = self.live.restart(worker, (frame for step in steps for frame in step.frames))
             return ReplayOut(
                 scenario=self.scenario.name,
                 steps=[step.name for step in steps],
@@ -144,6 +176,11 @@ class EmbeddedGeometry:
             )
 
         return await self.live.run(run)
+
+    async def play(self, name: str) -> FrameResult:
+        """The story's step ``name`` played now (see :meth:`LiveWorker.play`)."""
+        step = self.scenario.steps[self._index(name, "step")]
+        return await self.live.play(step.frames)
 
     def close(self) -> None:
         self.live.close()
@@ -173,5 +210,14 @@ def router(settings: ServerSettings, dependencies: Sequence[Any] = ()) -> APIRou
     )
     async def replay(request: Request, given: ReplayIn | None = None) -> ReplayOut:
         return await _embedded(request).replay(None if given is None else given.until)
+
+    @routes.post(
+        "/play",
+        response_model=FrameOut,
+        dependencies=list(dependencies),
+        summary="Play one step of the scenario's story now (re-timed to follow the last frame)",
+    )
+    async def play(given: PlayIn, request: Request) -> JSONResponse:
+        return JSONResponse(frame_out(await _embedded(request).play(given.step)))
 
     return routes

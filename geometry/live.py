@@ -10,6 +10,11 @@
                    believes the robot's position of the object); answered like a frame
     GET  /state    {"time": the last frame's time (null before the first), "frames": how many
                    were applied, "present": the agents present}
+    POST /actions  {"agent": "PATRICK", "action": "go_to" | "pick" | "throw", "object": "W_BOX",
+                   "target": null | a container}: scenario mode, the action simulated as
+                   perception would report it (:mod:`geometry.live_actions`); answered like a
+                   frame, with the net changes of its frames; refused: 400 ``invalid_action``
+                   (``detail``: ``agent``, ``action``, ``field``), nothing changed
 
 A frame::
 
@@ -35,7 +40,9 @@ the field (``detail``: ``entity``, ``field``, ``time``). Either way the worker i
 it was. On the websocket the same bodies come back as messages.
 
 The worker is not thread-safe and its calls are CPU work: :class:`LiveWorker` runs every call on
-one thread of its own, in the order they came, off the event loop.
+one thread of its own, in the order they came, off the event loop. Beside the worker it keeps
+scenario mode's :class:`~geometry.live_actions.Simulation` (who holds what, and the Algorithm 2
+shadow of a worker on Algorithm 1), which takes every frame and tell the worker takes.
 
 :func:`create_live_app` is the stand-alone app (``oro worker --listen``, through
 :func:`serve_live`); :func:`live_router` the same endpoints for another app to mount
@@ -50,7 +57,7 @@ import hmac
 import json
 import os
 import sys
-from collections.abc import AsyncIterator, Callable, Mapping, Sequence
+from collections.abc import AsyncIterator, Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import Annotated, Any, TypeVar
 
@@ -64,12 +71,15 @@ from api import errors
 from api.errors import ApiError, body, schema_body
 from api.limits import BodyLimit
 from clients import OroClientError
+from geometry.actions import ActionRequest, ActionSettings
 from geometry.exceptions import InvalidFrame
+from geometry.live_actions import ActionIn, Simulation, retimed
 from geometry.types import IDENTITY, AgentState, FactChanges, Frame, Pose, Scene, World
 from geometry.worker import FrameResult, Worker
 from oro_server.exceptions import OroError
 
 __all__ = [
+    "ActionIn",
     "AgentIn",
     "FrameIn",
     "FrameOut",
@@ -226,12 +236,16 @@ def to_frame(data: FrameIn, world: World | None, scene: Scene) -> Frame:
 
 
 class LiveWorker:
-    """A :class:`~geometry.worker.Worker` behind one thread: every call runs there, in order."""
+    """A :class:`~geometry.worker.Worker` behind one thread: every call runs there, in order.
 
-    def __init__(self, worker: Worker) -> None:
+    ``actions``: the simulated actions' settings (their frames' time step included)."""
+
+    def __init__(self, worker: Worker, *, actions: ActionSettings | None = None) -> None:
         self.worker = worker
-        #: frames applied since this wrapper was made (or :meth:`replace`)
+        #: frames applied since this wrapper was made (or :meth:`replace`): simulated ones too
         self.frames = 0
+        #: scenario mode's state beside the worker
+        self.simulation = Simulation.of(worker, actions)
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oro-geometry")
 
     async def run(self, call: Callable[[Worker], T]) -> T:
@@ -239,16 +253,44 @@ class LiveWorker:
         loop = asyncio.get_running_loop()
         return await loop.run_in_executor(self._pool, lambda: call(self.worker))
 
-    async def process(self, data: FrameIn) -> FrameResult:
-        def apply(worker: Worker) -> FrameResult:
-            result = worker.process(to_frame(data, worker.world, worker.scene))
-            self.frames += 1
-            return result
+    def apply(self, frame: Frame) -> FrameResult:
+        """One frame into the worker, then the simulation (on the worker's thread)."""
+        result = self.worker.process(frame)
+        self.frames += 1
+        self.simulation.observe(self.worker, frame)
+        return result
 
-        return await self.run(apply)
+    async def process(self, data: FrameIn) -> FrameResult:
+        return await self.run(lambda worker: self.apply(to_frame(data, worker.world, worker.scene)))
 
     async def tell(self, agent: str, obj: str) -> FrameResult:
-        return await self.run(lambda worker: worker.tell(agent, obj))
+        def told(worker: Worker) -> FrameResult:
+            result = worker.tell(agent, obj)
+            self.simulation.told(agent, obj)
+            return result
+
+        return await self.run(told)
+
+    async def act(self, request: ActionRequest) -> FrameResult:
+        """The action simulated (:func:`geometry.actions.perform`) and its frames applied: their
+        net changes; :class:`~geometry.exceptions.InvalidAction` changes nothing."""
+
+        def act(worker: Worker) -> FrameResult:
+            outcome = self.simulation.plan(worker, request)
+            return self.simulation.run(worker, outcome.frames, self.apply, outcome.actors)
+
+        return await self.run(act)
+
+    async def play(self, frames: Sequence[Frame]) -> FrameResult:
+        """Scripted frames now: re-timed to follow the worker's last frame (the gaps between
+        them kept), then applied; their net changes."""
+
+        def play(worker: Worker) -> FrameResult:
+            after = None if worker.world is None else worker.world.time
+            now = retimed(frames, after, self.simulation.settings.time_step_s)
+            return self.simulation.run(worker, now, self.apply)
+
+        return await self.run(play)
 
     async def state(self) -> StateOut:
         def read(worker: Worker) -> StateOut:
@@ -263,9 +305,27 @@ class LiveWorker:
         return await self.run(read)
 
     def replace(self, worker: Worker, frames: int = 0) -> None:
-        """Use ``worker`` from now on (call it on the worker's thread, through :meth:`run`)."""
+        """Use ``worker`` from now on, with a new simulation (nobody holds anything; see
+        :meth:`Simulation.of` for a worker on Algorithm 1 that has taken frames already; call it
+        on the worker's thread, through :meth:`run`)."""
         self.worker = worker
         self.frames = frames
+        self.simulation = Simulation.of(worker, self.simulation.settings)
+
+    def restart(self, worker: Worker, frames: Iterable[Frame]) -> int:
+        """``worker`` (new, no frame yet) and a new simulation take ``frames``, then replace the
+        current ones; how many frames. If one fails, the current worker stays (on the worker's
+        thread, through :meth:`run`)."""
+        previous = (self.worker, self.frames, self.simulation)
+        self.worker, self.frames = worker, 0
+        self.simulation = Simulation.of(worker, previous[2].settings)
+        try:
+            for frame in frames:
+                self.apply(frame)
+        except BaseException:
+            self.worker, self.frames, self.simulation = previous
+            raise
+        return self.frames
 
     def close(self) -> None:
         """Stop the thread (after the call running, if any; the queued ones are dropped)."""
@@ -322,6 +382,19 @@ def live_router(
     async def post_tell(told: TellIn, request: Request) -> JSONResponse:
         try:
             result = await get(request).tell(told.agent, told.object)
+        except OroClientError as error:
+            raise _client_error(error) from error
+        return JSONResponse(frame_out(result))
+
+    @router.post(
+        "/actions",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="Scenario mode: an agent's action simulated, as perception would report it",
+    )
+    async def post_action(action: ActionIn, request: Request) -> JSONResponse:
+        try:
+            result = await get(request).act(action.request())
         except OroClientError as error:
             raise _client_error(error) from error
         return JSONResponse(frame_out(result))
