@@ -3,7 +3,7 @@ ray hits.
 
 Two implementations of one contract (:class:`RayCaster`):
 
-- :class:`EmbreeRayCaster`: Intel Embree (through trimesh's ``ray_pyembree`` intersector) over
+- :class:`EmbreeRayCaster`: Intel Embree (``embreex``, in trimesh's ``ray_pyembree`` frame) over
   one concatenated mesh, with a face -> mesh index array. Fast (millions of rays a second), in
   single precision: distances are recomputed in double precision from the triangle hit.
 - :class:`NumpyRayCaster`: a plain vectorised Möller–Trumbore over every (ray, triangle) pair.
@@ -19,11 +19,12 @@ meshes; keep large static meshes in a caster of their own, built once (see
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
+import functools
+from collections import OrderedDict
+from collections.abc import Collection, Mapping, Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-import trimesh
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
@@ -35,6 +36,13 @@ MIN_DISTANCE = 1e-9
 SKIP_STEP = 1e-5
 #: the most surfaces of skipped meshes a ray passes through before it is given up as a miss
 MAX_SKIPS = 16
+
+#: the diagonal of the scene in Embree's single-precision frame (trimesh's choice, kept so that
+#: hits are the same as through its wrapper)
+_EMBREE_SPAN = 100.0
+#: trimesh's zero: a shorter diagonal or direction counts as none
+_TRIMESH_TOL_ZERO = 1e-13
+_ONES3 = np.ones(3)
 
 
 @runtime_checkable
@@ -85,6 +93,97 @@ def _rays(
     return np.where(valid[:, None], o, 0.0), unit, valid
 
 
+class _EmbreeScene(Protocol):
+    """What this module uses of ``embreex.rtcore_scene.EmbreeScene``."""
+
+    def run(
+        self, vec_origins: NDArray[np.float32], vec_directions: NDArray[np.float32]
+    ) -> NDArray[np.int32]: ...
+
+
+@functools.cache
+def _embree_device() -> object:
+    """One Embree device for every scene (made on first use; kept alive here, as a scene given
+    a device does not hold it)."""
+    from embreex import rtcore  # noqa: PLC0415 - optional C lib
+
+    return rtcore.EmbreeDevice()
+
+
+class _FaceTable:
+    """A scene's faces, concatenated (each mesh's vertex indices offset by the vertices before
+    it), with the index of each face's mesh."""
+
+    def __init__(self, faces: NDArray[np.int64], owner: IndexArray) -> None:
+        faces.flags.writeable = False
+        owner.flags.writeable = False
+        self.faces = faces
+        self.owner = owner
+        self._embree: NDArray[np.object_] | None = None
+
+    @classmethod
+    def of(
+        cls, names: Sequence[str], faces: Sequence[ArrayLike], vertices: Sequence[FloatArray]
+    ) -> _FaceTable:
+        """:raises ValueError: a face indexes a vertex its mesh does not have (named)"""
+        parts: list[NDArray[np.int64]] = []
+        offset = 0
+        for name, mesh_faces, mesh_vertices in zip(names, faces, vertices, strict=True):
+            f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
+            if len(f) and (f.min() < 0 or f.max() >= len(mesh_vertices)):
+                raise ValueError(f"mesh {name!r}: a face indexes a vertex that does not exist")
+            parts.append(f + offset)
+            offset += len(mesh_vertices)
+        counts = [len(f) for f in parts]
+        return cls(
+            np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64),
+            np.repeat(np.arange(len(parts), dtype=np.intp), counts),
+        )
+
+    def embree_indices(self) -> NDArray[np.object_]:
+        """The faces as ``embreex``'s mesh builder reads them fastest: it copies an index buffer
+        element by element through Python indexing, which is cheapest on a 1-d array of lists
+        (a third of the time of an integer array's rows). Made once per table."""
+        if self._embree is None:
+            indices = np.empty(len(self.faces), dtype=object)
+            indices[:] = self.faces.tolist()
+            self._embree = indices
+        return self._embree
+
+
+class _FaceTables:
+    """The face tables of recent builds, by the meshes' names, face arrays and vertex counts:
+    a scene rebuilt with the same meshes moved (every frame's movable objects) reuses its
+    table. Only read-only face arrays (the meshes' own, see :mod:`geometry.meshes`) are
+    remembered, by identity; the table holds them, so that an identity stays theirs."""
+
+    def __init__(self, size: int) -> None:
+        self._size = size
+        self._tables: OrderedDict[tuple[object, ...], tuple[_FaceTable, list[ArrayLike]]] = (
+            OrderedDict()
+        )
+
+    def get(
+        self, names: tuple[str, ...], faces: list[ArrayLike], vertices: Sequence[FloatArray]
+    ) -> _FaceTable:
+        cacheable = all(isinstance(f, np.ndarray) and not f.flags.writeable for f in faces)
+        if not cacheable:
+            return _FaceTable.of(names, faces, vertices)
+        key = (names, *(id(f) for f in faces), *(len(v) for v in vertices))
+        entry = self._tables.get(key)
+        if entry is not None:
+            self._tables.move_to_end(key)
+            return entry[0]
+        table = _FaceTable.of(names, faces, vertices)
+        self._tables[key] = (table, faces)
+        while len(self._tables) > self._size:
+            self._tables.popitem(last=False)
+        return table
+
+
+_FACE_TABLES = _FaceTables(size=32)
+
+
 class _ConcatenatedCaster:
     """What both casters share: the scene as one mesh, with the mesh index of each face."""
 
@@ -93,6 +192,7 @@ class _ConcatenatedCaster:
         self._vertices: FloatArray = np.zeros((0, 3))
         self._faces: NDArray[np.int64] = np.zeros((0, 3), dtype=np.int64)
         self._face_owner: IndexArray = np.zeros(0, dtype=np.intp)
+        self._table = _FaceTable(self._faces, self._face_owner)
         self._names_array: NDArray[np.object_] = np.array([None], dtype=object)
 
     @property
@@ -104,26 +204,15 @@ class _ConcatenatedCaster:
         return len(self._faces)
 
     def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
-        names: list[str] = []
-        vertices: list[FloatArray] = []
-        faces: list[NDArray[np.int64]] = []
-        owners: list[IndexArray] = []
-        offset = 0
-        for name, (mesh_vertices, mesh_faces) in meshes.items():
-            v = np.asarray(mesh_vertices, dtype=np.float64).reshape(-1, 3)
-            f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-            if len(f) and (f.min() < 0 or f.max() >= len(v)):
-                raise ValueError(f"mesh {name!r}: a face indexes a vertex that does not exist")
-            owners.append(np.full(len(f), len(names), dtype=np.intp))
-            names.append(name)
-            vertices.append(v)
-            faces.append(f + offset)
-            offset += len(v)
-        self._names = tuple(names)
+        names = tuple(meshes)
+        vertices = [np.asarray(v, dtype=np.float64).reshape(-1, 3) for v, _ in meshes.values()]
+        table = _FACE_TABLES.get(names, [f for _, f in meshes.values()], vertices)
+        self._names = names
         self._names_array = np.array([*names, None], dtype=object)  # index -1 -> None
         self._vertices = np.concatenate(vertices) if vertices else np.zeros((0, 3))
-        self._faces = np.concatenate(faces) if faces else np.zeros((0, 3), dtype=np.int64)
-        self._face_owner = np.concatenate(owners) if owners else np.zeros(0, dtype=np.intp)
+        self._faces = table.faces
+        self._face_owner = table.owner
+        self._table = table
         self._commit()
 
     def _commit(self) -> None:
@@ -159,44 +248,86 @@ class _ConcatenatedCaster:
 
 
 class EmbreeRayCaster(_ConcatenatedCaster):
-    """Embree (trimesh's ``ray_pyembree.RayMeshIntersector``) over the concatenated scene."""
+    """Embree (``embreex``, called directly) over the concatenated scene.
+
+    The scene is handed to Embree in the same single-precision frame as trimesh's
+    ``ray_pyembree`` wrapper uses (translated to the scene's lowest corner, scaled so that its
+    diagonal is :data:`_EMBREE_SPAN`, rays unitised again in single precision), so hits are the
+    same; the wrapper's per-call work (copies, hashing the mesh to find its cached scene) is
+    skipped. Each face's plane normal, for the double-precision distances, is computed once per
+    build, on the face's first hit.
+    """
 
     def __init__(self) -> None:
         super().__init__()
-        self._intersector: object | None = None
+        self._scene: _EmbreeScene | None = None
+        self._offset: FloatArray = np.zeros(3)
+        self._scale = 1.0
+        self._normals: FloatArray = np.zeros((0, 3))
+        self._known: NDArray[np.bool_] = np.zeros(0, dtype=bool)
 
     def _commit(self) -> None:
-        from trimesh.ray.ray_pyembree import RayMeshIntersector  # noqa: PLC0415 - optional C lib
+        self._scene = None
+        if not len(self._faces):
+            return
+        from embreex import mesh_construction, rtcore_scene  # noqa: PLC0415 - optional C lib
 
-        self._intersector = None
-        if len(self._faces):
-            mesh = trimesh.Trimesh(self._vertices, self._faces, process=False, validate=False)
-            self._intersector = RayMeshIntersector(mesh)
-            # build the BVH now, not in the first query
-            self._intersector.intersects_first(np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]]))
+        referenced = np.zeros(len(self._vertices), dtype=bool)
+        referenced[self._faces] = True
+        diagonal = float((np.ptp(self._vertices[referenced], axis=0) ** 2).sum() ** 0.5)
+        self._offset = self._vertices.min(axis=0)
+        self._scale = _EMBREE_SPAN / diagonal if diagonal >= _TRIMESH_TOL_ZERO else _EMBREE_SPAN
+        scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
+        scene = rtcore_scene.EmbreeScene(_embree_device())
+        mesh_construction.TriangleMesh(scene, scaled, self._table.embree_indices())
+        # build the BVH now, not in the first query
+        scene.run(np.zeros((1, 3), dtype=np.float32), np.array([[1, 0, 0]], dtype=np.float32))
+        self._scene = scene
+        self._normals = np.zeros((len(self._faces), 3))
+        self._known = np.zeros(len(self._faces), dtype=bool)
+
+    def _planes(self, faces: IndexArray) -> tuple[FloatArray, FloatArray]:
+        """The first vertex and the (unnormalised) normal of each face, each face's normal
+        computed on its first hit after a build."""
+        todo = faces[~self._known[faces]]
+        if len(todo):
+            triangles = self._vertices[self._faces[todo]]  # (t, 3, 3)
+            self._normals[todo] = np.cross(
+                triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+            )
+            self._known[todo] = True
+        return self._vertices[self._faces[faces, 0]], self._normals[faces]
+
+    def _embree_faces(self, origins: FloatArray, directions: FloatArray) -> IndexArray:
+        """The face each ray hits first in Embree's frame (-1: none)."""
+        assert self._scene is not None
+        o32 = origins.astype(np.float32)
+        d32 = directions.astype(np.float32)
+        norm = np.sqrt(np.dot(d32 * d32, _ONES3))
+        valid = norm > _TRIMESH_TOL_ZERO
+        norm[valid] **= -1
+        unit = (d32 * norm.reshape((-1, 1))).astype(np.float32)
+        scaled = ((o32.astype(np.float64) - self._offset) * self._scale).astype(np.float32)
+        face: IndexArray = self._scene.run(scaled, unit).astype(np.intp)
+        return face
 
     def _first_faces(
         self, origins: FloatArray, directions: FloatArray
     ) -> tuple[IndexArray, FloatArray]:
-        assert self._intersector is not None
-        face: IndexArray = np.asarray(
-            self._intersector.intersects_first(origins, directions),  # type: ignore[attr-defined]
-            dtype=np.intp,
-        )
+        face = self._embree_faces(origins, directions)
         distance = np.full(len(face), np.inf)
         hit = np.flatnonzero(face >= 0)
         if len(hit):
-            triangles = self._vertices[self._faces[face[hit]]]  # (h, 3, 3)
-            normal = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+            hit_faces = face[hit]
+            v0, normal = self._planes(hit_faces)
+            o, d = origins[hit], directions[hit]
             with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.einsum("ij,ij->i", triangles[:, 0] - origins[hit], normal) / np.einsum(
-                    "ij,ij->i", directions[hit], normal
-                )
+                t = np.einsum("ij,ij->i", v0 - o, normal) / np.einsum("ij,ij->i", d, normal)
             # a ray along its triangle's plane: the distance to the triangle's centre instead
-            flat = ~np.isfinite(t)
-            t[flat] = np.einsum(
-                "ij,ij->i", triangles[flat].mean(axis=1) - origins[hit][flat], directions[hit][flat]
-            )
+            flat = np.flatnonzero(~np.isfinite(t))
+            if len(flat):
+                centres = self._vertices[self._faces[hit_faces[flat]]].mean(axis=1)
+                t[flat] = np.einsum("ij,ij->i", centres - o[flat], d[flat])
             distance[hit] = t
             # embree's single precision may report a hit a hair behind the origin
             behind = distance[hit] <= MIN_DISTANCE
