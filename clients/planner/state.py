@@ -1,0 +1,112 @@
+"""The planning state: where the task's objects are, who holds what, who reaches what, and what
+each agent believes of each object's position.
+
+It starts from a :class:`~clients.beliefs.BeliefSnapshot` and changes only through the
+operators' effects, each a method returning a new state (states are values: hashable, compared
+by what they say, so the search recognises a state it has reached before). Beliefs are the
+snapshot's, updated with :meth:`~clients.beliefs.BeliefSnapshot.with_shared` when the robot
+tells someone; since the search starts from one snapshot, *whom the robot has told what*
+(``told``) determines them, and is what the state compares.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field, replace
+
+from clients.beliefs import BeliefSnapshot, Knowledge
+
+__all__ = ["PlanningState"]
+
+
+@dataclass(frozen=True, slots=True)
+class PlanningState:
+    """One moment of the plan, as the planner imagines it."""
+
+    #: the robot's id (it does not walk; it speaks)
+    robot: str
+    #: the agents doing the task, in the task's order
+    agents: tuple[str, ...]
+    #: the agents that can walk (the humans among ``agents``)
+    walkers: frozenset[str]
+    #: where the objects go
+    container: str
+    #: the task's objects still on the table
+    on_table: frozenset[str]
+    #: the task's objects in the container
+    thrown: frozenset[str]
+    #: (agent, object) it holds; an agent holds one object at most
+    holding: frozenset[tuple[str, str]]
+    #: (agent, object) it reaches from where it stands
+    reach: frozenset[tuple[str, str]]
+    #: (agent, object) whose position the robot has told the agent
+    told: frozenset[tuple[str, str]] = frozenset()
+    #: every agent's beliefs, the robot's telling included (determined by ``told``)
+    beliefs: BeliefSnapshot = field(compare=False, hash=False, repr=False, kw_only=True)
+
+    @classmethod
+    def initial(
+        cls,
+        beliefs: BeliefSnapshot,
+        agents: Iterable[str],
+        objects: Iterable[str],
+        container: str,
+    ) -> PlanningState:
+        """The state ``beliefs`` describe, for ``agents`` taking ``objects`` to ``container``:
+        the objects on the table, nobody holding anything, each agent reaching what the
+        robot's model says it reaches."""
+        agents = tuple(agents)
+        objects = frozenset(objects)
+        return cls(
+            robot=beliefs.robot,
+            agents=agents,
+            walkers=frozenset(a for a in agents if a in beliefs.humans),
+            container=container,
+            on_table=objects,
+            thrown=frozenset(),
+            holding=frozenset(),
+            reach=frozenset((a, o) for a in agents for o in objects if beliefs.reaches(a, o)),
+            beliefs=beliefs,
+        )
+
+    # -- what holds ------------------------------------------------------------------------
+
+    def held_by(self, agent: str) -> str | None:
+        """What ``agent`` holds (``None``: nothing)."""
+        return next((o for a, o in self.holding if a == agent), None)
+
+    def reaches(self, agent: str, obj: str) -> bool:
+        return (agent, obj) in self.reach
+
+    def can_walk(self, agent: str) -> bool:
+        return agent in self.walkers
+
+    def knowledge(self, agent: str, obj: str) -> Knowledge:
+        """What ``agent`` believes of ``obj``'s position, against the robot (now)."""
+        return self.beliefs.knowledge(agent, obj)
+
+    @property
+    def done(self) -> bool:
+        """Whether every object is in the container."""
+        return not self.on_table and not self.holding
+
+    # -- effects ---------------------------------------------------------------------------
+
+    def walked(self, agent: str, obj: str) -> PlanningState:
+        """``agent`` has walked to ``obj``: it reaches that, and nothing it reached before."""
+        reach = frozenset(pair for pair in self.reach if pair[0] != agent) | {(agent, obj)}
+        return replace(self, reach=reach)
+
+    def picked(self, agent: str, obj: str) -> PlanningState:
+        """``agent`` holds ``obj``, which has left the table."""
+        return replace(self, on_table=self.on_table - {obj}, holding=self.holding | {(agent, obj)})
+
+    def thrown_away(self, agent: str, obj: str) -> PlanningState:
+        """``agent`` has thrown ``obj``, which it held, into the container."""
+        return replace(self, holding=self.holding - {(agent, obj)}, thrown=self.thrown | {obj})
+
+    def told_of(self, agent: str, obj: str) -> PlanningState:
+        """The robot has told ``agent`` where ``obj`` is: the agent now shares its belief."""
+        return replace(
+            self, told=self.told | {(agent, obj)}, beliefs=self.beliefs.with_shared(agent, obj)
+        )
