@@ -1,0 +1,158 @@
+"""Answering a human's question with what he believes and what the robot knows.
+
+:meth:`Dialogue.reply` parses the utterance (:mod:`~clients.dialogue.grammar`), resolves what it
+refers to in the *speaker's* model (:mod:`~clients.dialogue.resolution`: "the box" Patrick asks
+the place of is the one he knows he does not know the place of) and answers from the *robot's*
+model, in English (:mod:`~clients.dialogue.phrases`)::
+
+    dialogue = Dialogue(kb)
+    dialogue.reply("PATRICK", "Where is the box?")
+    # Reply(text='It is on the table, next to the pink trashbin.', kind=ReplyKind.ANSWER,
+    #       referent='B_BOX', candidates=('B_BOX',))
+
+An unknown speaker (no ``Human`` of that name in the robot's model) is the caller's mistake, not
+a turn of the conversation: :meth:`~Dialogue.reply` raises
+:class:`~clients.errors.UnknownAgent` for it rather than answering.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Final
+
+from clients.beliefs import LOCATION_PREDICATES, Knowledge, read_beliefs
+from clients.dialogue.descriptions import Describer
+from clients.dialogue.grammar import NotUnderstood, WhatIs, WhereIs, parse
+from clients.dialogue.phrases import (
+    Placement,
+    do_not_know_of,
+    location_sentence,
+    things_sentence,
+)
+from clients.dialogue.resolution import Outcome, Resolution, clarification, resolve
+from clients.errors import UnknownAgent, client_error
+from clients.knowledge import MYSELF, KnowledgeClient
+
+__all__ = ["NOT_UNDERSTOOD", "Dialogue", "Reply", "ReplyKind", "placements"]
+
+#: what the robot says to anything outside its grammar
+NOT_UNDERSTOOD: Final = "I did not understand."
+
+
+class ReplyKind(enum.StrEnum):
+    """What kind of reply the robot gives."""
+
+    #: the question is answered
+    ANSWER = "answer"
+    #: the reference is ambiguous: the robot asks which one
+    CLARIFY = "clarify"
+    #: outside the grammar, or a noun no class is labelled with
+    NOT_UNDERSTOOD = "not_understood"
+    #: the speaker's model has nothing the reference could mean
+    UNKNOWN_REFERENT = "unknown_referent"
+    #: the referent is resolved, but the robot does not know where it is
+    DO_NOT_KNOW = "do_not_know"
+
+
+@dataclass(frozen=True, slots=True)
+class Reply:
+    """What the robot answers, and what it understood."""
+
+    text: str
+    kind: ReplyKind
+    #: the thing the question was resolved to be about, if one
+    referent: str | None = None
+    #: the things the reference may mean (the referent alone when resolved)
+    candidates: tuple[str, ...] = ()
+
+
+def placements(robot_kb: KnowledgeClient, term: str, describer: Describer) -> list[Placement]:
+    """Where ``term`` is in ``robot_kb``'s model (``isIn``, ``isOn``, ``isNextTo``), each
+    landmark named by ``describer``, in the order of the predicates then of the landmarks' ids."""
+    found: list[Placement] = []
+    for predicate in LOCATION_PREDICATES:
+        landmarks = sorted(
+            {str(b["where"]) for b in robot_kb.find([f"{term} {predicate} ?where"])} - {term}
+        )
+        found.extend(Placement(predicate, describer.name(landmark)) for landmark in landmarks)
+    return found
+
+
+class Dialogue:
+    """Replies to the humans' questions; ``kb``: a client of the server (any view of it)."""
+
+    def __init__(self, kb: KnowledgeClient) -> None:
+        self._robot = kb.model(MYSELF)
+        self._kb = kb
+
+    def _require_human(self, speaker: str) -> None:
+        humans = sorted(str(b["h"]) for b in self._robot.find(["?h rdf:type Human"]))
+        if speaker not in humans:
+            raise client_error(
+                UnknownAgent,
+                f"{speaker} is not a human the robot knows of, so it cannot tell what he means "
+                f"(humans: {', '.join(humans) or 'none'})",
+                agent=speaker,
+            )
+
+    def reply(self, speaker: str, utterance: str) -> Reply:
+        """The robot's reply to ``speaker`` saying ``utterance``.
+
+        Raises :class:`~clients.errors.UnknownAgent` when ``speaker`` is not a ``Human`` of the
+        robot's model."""
+        self._require_human(speaker)
+        question = parse(utterance)
+        if isinstance(question, NotUnderstood):
+            return Reply(NOT_UNDERSTOOD, ReplyKind.NOT_UNDERSTOOD)
+        speaker_kb = self._kb.model(speaker)
+        if isinstance(question, WhereIs):
+            beliefs = read_beliefs(self._kb, humans=[speaker])
+            unknown = {
+                o for o in beliefs.objects if beliefs.knowledge(speaker, o) is Knowledge.UNKNOWN
+            }
+            resolution = resolve(speaker_kb, question.reference, unknown_location=unknown)
+        else:
+            resolution = resolve(speaker_kb, question.reference)
+        failed = self._unresolved(speaker_kb, resolution)
+        if failed is not None:
+            return failed
+        referent = resolution.referent
+        assert referent is not None  # resolved: _unresolved answered every other outcome
+        describer = Describer(self._robot)
+        if isinstance(question, WhereIs):
+            where = placements(self._robot, referent, describer)
+            kind = ReplyKind.ANSWER if where else ReplyKind.DO_NOT_KNOW
+            return Reply(location_sentence(where), kind, referent, resolution.candidates)
+        return self._what_is(question, referent, describer, resolution)
+
+    def _unresolved(self, speaker_kb: KnowledgeClient, resolution: Resolution) -> Reply | None:
+        """The reply when the reference did not resolve to one thing; ``None`` when it did."""
+        match resolution.outcome:
+            case Outcome.RESOLVED:
+                return None
+            case Outcome.UNKNOWN_NOUN:
+                return Reply(
+                    f'I did not understand "{resolution.reference.noun}".',
+                    ReplyKind.NOT_UNDERSTOOD,
+                )
+            case Outcome.NO_REFERENT:
+                return Reply(do_not_know_of(resolution.reference.words), ReplyKind.UNKNOWN_REFERENT)
+            case Outcome.AMBIGUOUS:
+                return Reply(
+                    clarification(speaker_kb, resolution),
+                    ReplyKind.CLARIFY,
+                    candidates=resolution.candidates,
+                )
+
+    def _what_is(
+        self, question: WhatIs, landmark: str, describer: Describer, resolution: Resolution
+    ) -> Reply:
+        predicate = question.relation.value
+        things = sorted(
+            {str(b["x"]) for b in self._robot.find([f"?x {predicate} {landmark}"])} - {landmark}
+        )
+        text = things_sentence(
+            [describer.name(t) for t in things], predicate, describer.name(landmark)
+        )
+        return Reply(text, ReplyKind.ANSWER, landmark, resolution.candidates)
