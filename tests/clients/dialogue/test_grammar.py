@@ -1,0 +1,88 @@
+"""The grammar: the questions the robot understands, and everything it refuses to guess at."""
+
+from __future__ import annotations
+
+import pytest
+
+from clients.dialogue.grammar import (
+    NotUnderstood,
+    Question,
+    Reference,
+    Relation,
+    WhatIs,
+    WhereIs,
+    parse,
+)
+
+BOX = Reference("box")
+
+
+@pytest.mark.parametrize(
+    ("utterance", "question"),
+    [
+        ("Where is the box?", WhereIs(BOX)),
+        ("where is the box", WhereIs(BOX)),
+        ("WHERE IS THE BOX?", WhereIs(BOX)),
+        ("  where   is\tthe  box  ?  ", WhereIs(BOX)),
+        ("Where is the white box?", WhereIs(Reference("box", color="white"))),
+        ("where is the Pink trashbin", WhereIs(Reference("trashbin", color="pink"))),
+        ("where is the movable object?", WhereIs(Reference("movable object"))),
+        ("Where is the table?", WhereIs(Reference("table"))),
+        # a plural parses: whether the noun names a class is the knowledge base's to say
+        ("where is the boxes", WhereIs(Reference("boxes"))),
+        # a colour word alone is the noun, not a colour
+        ("where is the white?", WhereIs(Reference("white"))),
+        ("What is on the table?", WhatIs(Relation.ON, Reference("table"))),
+        ("what is in the pink trashbin", WhatIs(Relation.IN, Reference("trashbin", "pink"))),
+        ("What is next to the grey box?", WhatIs(Relation.NEXT_TO, Reference("box", "grey"))),
+        ("what  is next   to the table ?", WhatIs(Relation.NEXT_TO, Reference("table"))),
+    ],
+)
+def test_questions_in_the_grammar_are_understood(utterance: str, question: Question) -> None:
+    assert parse(utterance) == question
+
+
+@pytest.mark.parametrize(
+    "utterance",
+    [
+        "",
+        "   ",
+        "?",
+        "hello",
+        "Where are the boxes?",
+        "where is box",
+        "where is a box",
+        "where is the",
+        "where is the box!",
+        "where is the box??",
+        "where is the box, please?",
+        "Where's the box?",
+        "where is it",
+        "what is the box",
+        "what is under the table",
+        "what is on",
+        "what is next the table",
+        "who is on the table",
+        "is the box on the table?",
+        "where is the b0x",
+        "Pick up the box.",
+    ],
+)
+def test_anything_else_is_not_understood(utterance: str) -> None:
+    result = parse(utterance)
+    assert isinstance(result, NotUnderstood)
+    assert result.utterance == utterance
+    assert result.reason
+
+
+def test_a_reference_reads_back_as_the_words_used() -> None:
+    assert Reference("box", color="white").words == "white box"
+    assert Reference("movable object").words == "movable object"
+
+
+def test_each_relation_has_its_predicate_and_its_words() -> None:
+    assert [(r.value, r.words) for r in Relation] == [
+        ("isOn", "on"),
+        ("isIn", "in"),
+        ("isNextTo", "next to"),
+    ]
