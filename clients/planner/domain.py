@@ -25,7 +25,8 @@ container's, which does not move and is not belief-tracked): an unknown position
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 
 from clients.beliefs import BeliefSnapshot, Knowledge
@@ -114,7 +115,7 @@ def _tell(needs: Knowledge, state: PlanningState, action: Action) -> PlanningSta
     return state.told_of(addressee, action.object)
 
 
-_OPERATORS: Mapping[Hashable, Callable[[PlanningState, Action], PlanningState | None]] = {
+_OPERATORS: Mapping[ActionKind, Callable[[PlanningState, Action], PlanningState | None]] = {
     ActionKind.GO_TO: _go_to,
     ActionKind.PICK: _pick,
     ActionKind.THROW: _throw,
@@ -139,6 +140,22 @@ def _communications(state: PlanningState, action: Action) -> Sequence[Action]:
     return (Action(kind, state.robot, action.object, action.agent),)
 
 
+def _cheapest_removal(state: PlanningState, obj: str, rules: SocialRules) -> float:
+    """The least ``obj``, on the table, can cost to remove: picked and thrown by one agent,
+    which walks to it first if it does not reach it, and is told first what it must be."""
+    costs = []
+    for agent in state.agents:
+        cost = 2 * rules.effort(agent, state.robot)
+        if not state.reaches(agent, obj):
+            if not state.can_walk(agent):
+                continue
+            cost += rules.walk
+        if agent != state.robot and state.knowledge(agent, obj) in _COMMUNICATION:
+            cost += rules.speech
+        costs.append(cost)
+    return min(costs, default=math.inf)
+
+
 def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
     """The domain, its actions priced by ``rules``."""
 
@@ -146,10 +163,10 @@ def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
         return rules.cost(action, state.robot)
 
     def estimate(state: PlanningState, agenda: Sequence[object]) -> float:
-        # every object left is at least picked and thrown, held ones at least thrown, each by
-        # the cheapest agent
-        effort = min(rules.effort(agent, state.robot) for agent in state.agents)
-        return effort * (2 * len(state.on_table) + len(state.holding))
+        # every action is about one object: the sum of each object's cheapest removal, from
+        # now on, never overestimates (reach changes only by walking, beliefs only by telling)
+        held = sum(rules.effort(agent, state.robot) for agent, _ in state.holding)
+        return held + sum(_cheapest_removal(state, obj, rules) for obj in state.on_table)
 
     return Domain(
         "clean the table",
@@ -173,6 +190,14 @@ def _check(beliefs: BeliefSnapshot, task: CleanTheTable) -> None:
                 agent=agent,
             )
     for obj in sorted(task.objects):
+        if obj not in beliefs.objects:
+            raise client_error(
+                NoPlan,
+                f"{obj} is not a movable object of the belief snapshot "
+                f"(objects: {', '.join(beliefs.objects) or 'none'})",
+                reason="not_movable",
+                object=obj,
+            )
         if beliefs.knowledge(beliefs.robot, obj) is Knowledge.ROBOT_UNKNOWN:
             raise client_error(
                 NoPlan,

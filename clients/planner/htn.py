@@ -92,8 +92,9 @@ class Domain(Generic[S, P]):
     """The operators, the action costs, and the optional supports and estimate."""
 
     name: str
-    #: per action kind, its operator: ``(state, action) -> new state | None``
-    operators: Mapping[Hashable, Callable[[S, P], S | None]]
+    #: per action kind (any hashable key, as the actions' ``kind``), its operator:
+    #: ``(state, action) -> new state | None``
+    operators: Mapping[Any, Callable[[S, P], S | None]]
     #: what an action costs in a state (non-negative)
     cost: Callable[[S, P], float]
     #: the actions to insert just before an action (each then linked to it)

@@ -7,7 +7,7 @@ import pytest
 
 from clients.beliefs import Knowledge
 from clients.errors import NoPlan, UnknownAgent
-from clients.planner import CleanTheTable, SharedPlan, SocialRules, plan
+from clients.planner import ActionKind, CleanTheTable, SharedPlan, SocialRules, plan
 from tests.clients.planner.beliefs import BIN, BOB, PATRICK, ROBOT, TABLE, snapshot
 
 
@@ -174,6 +174,36 @@ def test_an_object_the_robot_cannot_locate_has_no_plan_unless_left_out() -> None
         "pick(PATRICK, B_BOX)",
         f"throw(PATRICK, B_BOX, {BIN})",
     ]
+
+
+def test_an_object_the_snapshot_does_not_track_has_no_plan() -> None:
+    with pytest.raises(NoPlan, match="GREY_BOX is not a movable object") as raised:
+        plan(snapshot(("W_BOX",), reaches={PATRICK: {"W_BOX"}}), clean("W_BOX", "GREY_BOX"))
+    assert raised.value.detail == {"reason": "not_movable", "object": "GREY_BOX"}
+
+
+def test_a_crowded_table_is_cleared_each_object_thrown_once() -> None:
+    objects = tuple(f"BOX_{i}" for i in range(10))
+    beliefs = snapshot(
+        objects,
+        humans=(BOB, PATRICK),
+        reaches={ROBOT: set(objects[::3]), PATRICK: set(objects[1::3]), BOB: {objects[2]}},
+        knows={
+            PATRICK: {o: Knowledge.DISTINCT for o in objects[::2]},
+            BOB: {o: Knowledge.UNKNOWN for o in objects[1::2]},
+        },
+    )
+
+    shared = plan(beliefs, clean(*objects, agents=(ROBOT, PATRICK, BOB)))
+
+    thrown = [a.object for a in shared.actions if a.kind is ActionKind.THROW]
+    assert sorted(thrown) == list(objects)
+    for step in shared.steps:
+        if step.action.is_communication:
+            # every communication is waited for by the action it was inserted for
+            (needing,) = [s for s in shared.steps if step.index in s.after]
+            assert needing.action.agent == step.action.addressee
+            assert needing.action.object == step.action.object
 
 
 def test_social_rules_refuse_a_negative_cost_by_name() -> None:
