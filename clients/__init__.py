@@ -14,6 +14,7 @@ The clients do not depend on the server package: they speak the HTTP API of
 """
 
 from clients.errors import (
+    ActionRefused,
     BadRequest,
     Conflict,
     Inconsistent,
@@ -52,12 +53,22 @@ from clients.types import (
     Trigger,
     Value,
 )
+from clients.worker import (
+    DEFAULT_WORKER_URL,
+    FrameChanges,
+    ModelChanges,
+    Replayed,
+    WorkerClient,
+    WorkerState,
+)
 
 __all__ = [
     "ALL",
     "DEFAULT_URL",
+    "DEFAULT_WORKER_URL",
     "JSON",
     "MYSELF",
+    "ActionRefused",
     "AsyncKnowledgeClient",
     "AsyncSubscription",
     "BadRequest",
@@ -69,6 +80,7 @@ __all__ = [
     "Difference",
     "Discrimination",
     "Event",
+    "FrameChanges",
     "Health",
     "HistoryEntry",
     "Inconsistency",
@@ -77,11 +89,13 @@ __all__ = [
     "LookupKind",
     "LookupResult",
     "Memory",
+    "ModelChanges",
     "ModelExists",
     "NotFound",
     "OroClientError",
     "ParseError",
     "ProtocolError",
+    "Replayed",
     "Revision",
     "ServerError",
     "Similarity",
@@ -94,4 +108,6 @@ __all__ = [
     "UnknownModel",
     "UnknownTerm",
     "Value",
+    "WorkerClient",
+    "WorkerState",
 ]

@@ -7,7 +7,9 @@ that did not come with one: the events socket, the network)::
 
     OroClientError
     ├── BadRequest          400, 422 (schema), other 4xx
-    │   └── ParseError      parse_error, unknown_prefix (detail: statement, column, reason)
+    │   ├── ParseError      parse_error, unknown_prefix (detail: statement, column, reason)
+    │   └── ActionRefused   invalid_action: the geometry worker cannot simulate an action
+    │                       (detail: agent, action, field)
     ├── Unauthorized        401
     ├── NotFound            404
     │   ├── UnknownModel    unknown_model (detail: model)
@@ -69,6 +71,11 @@ class BadRequest(OroClientError):
 
 class ParseError(BadRequest):
     """A statement or pattern does not parse; ``detail`` names the statement and column."""
+
+
+class ActionRefused(BadRequest):
+    """The geometry worker refused to simulate an action (out of reach, not held, not a
+    container...): ``detail`` names the ``agent``, the ``action`` and the request's ``field``."""
 
 
 class Unauthorized(OroClientError):
@@ -153,6 +160,7 @@ _KINDS: Mapping[str, type[OroClientError]] = {
     "storage_error": ServerError,
     "unknown_agent": UnknownAgent,
     "no_plan": NoPlan,
+    "invalid_action": ActionRefused,
 }
 
 _STATUSES: Mapping[int, type[OroClientError]] = {
@@ -194,6 +202,7 @@ def client_error(cls: type[E], message: str, **detail: Any) -> E:
 
 
 __all__ = [
+    "ActionRefused",
     "BadRequest",
     "Conflict",
     "Inconsistent",

@@ -109,8 +109,8 @@ class Simulation:
     @classmethod
     def of(cls, worker: Worker, settings: ActionSettings | None = None) -> Simulation:
         """The simulation beside ``worker``. A worker on Algorithm 1 gets a shadow; if it has
-        already taken frames, the shadow starts from its last world (the agents present then
-        share it: what happened before is not known to it)."""
+        already taken frames, the shadow takes its last world as its first frame (what happened
+        before is lost: as in any first frame, each agent present knows what it sees then)."""
         shadow: Worker | None = None
         if worker.algorithm is not Algorithm.DISTINCT_BELIEFS:
             shadow = Worker(

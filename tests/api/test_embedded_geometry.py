@@ -4,18 +4,26 @@ takes live frames under ``/geometry`` (the paper's Fig. 1: Patrick's false belie
 from __future__ import annotations
 
 import argparse
+import asyncio
 import json
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from fastapi.testclient import TestClient
 
 from api.app import create_app
 from api.cli import serve, settings_from
+from api.geometry import EmbeddedGeometry
 from api.settings import ServerSettings
-from geometry.scenario import SCENARIOS_DIR
+from geometry.actions import ActionKind, ActionRequest
+from geometry.beliefs import Algorithm
+from geometry.exceptions import InvalidAction
+from geometry.scenario import SCENARIOS_DIR, load_scenario
 from oro_server.cli import build_parser
+from oro_server.kb import KnowledgeBase
+from oro_server.settings import CoreSettings
 
 FIG1 = SCENARIOS_DIR / "paper-fig1.yaml"
 
@@ -182,3 +190,93 @@ def test_the_command_line_takes_a_scenario_and_refuses_a_bad_one(
     missing = argparse.Namespace(**{**vars(args), "scenario": tmp_path / "missing.yaml"})
     assert serve(missing) == 2
     assert "missing.yaml" in capsys.readouterr().err
+
+
+# -- scenario mode: actions and the story's steps played now ------------------------------------
+
+
+def act(client: TestClient, action: str, obj: str, target: str | None = None) -> Any:
+    body = {"agent": "PATRICK", "action": action, "object": obj, "target": target}
+    return client.post("/geometry/actions", json=body)
+
+
+def test_patrick_acts_on_his_false_belief_then_on_what_he_is_told(client: TestClient) -> None:
+    assert act(client, "go_to", "W_BOX").status_code == 200
+    revision = client.get("/health").json()["revision"]
+    refused = act(client, "pick", "W_BOX")
+    assert refused.status_code == 400
+    assert refused.json()["error"] == "invalid_action"
+    assert refused.json()["detail"] == {"agent": "PATRICK", "action": "pick", "field": "object"}
+    assert "PATRICK looked for it next to GREY_BOX" in refused.json()["message"]
+    assert client.get("/health").json()["revision"] == revision  # no model changed
+    client.post("/geometry/tell", json={"agent": "PATRICK", "object": "W_BOX"})
+    assert act(client, "go_to", "W_BOX").status_code == 200
+    assert holds(client, "myself", "W_BOX isReachableBy PATRICK")
+    assert act(client, "pick", "W_BOX").status_code == 200
+    assert act(client, "throw", "W_BOX", "PINK_TRASHBIN").status_code == 200
+    for model in ("myself", "PATRICK", "BOB"):
+        assert holds(client, model, "W_BOX isIn PINK_TRASHBIN")
+        assert not holds(client, model, "W_BOX isOn TABLE")
+    assert client.get("/geometry/state").json()["frames"] == 8 + 2 + 2 + 1 + 1
+
+
+def test_a_step_played_now_follows_the_last_frame(client: TestClient) -> None:
+    client.post("/geometry/replay", json={"until": "a_all_present"})  # the story at t=1
+    assert act(client, "go_to", "B_BOX").json()["time"] == 3.0  # the walk, then standing there
+    # Fig. 1 (b), written for t=2..4, played now: t=4..6
+    away = client.post("/geometry/play", json={"step": "b_patrick_away"})
+    assert away.status_code == 200, away.text
+    assert away.json()["time"] == 6.0
+    assert "B_BOX isNextTo GREY_BOX" in away.json()["changes"]["myself"]["added"]
+    assert client.get("/geometry/state").json() == {
+        "time": 6.0,
+        "frames": 2 + 2 + 3,
+        "present": ["BOB", "ROBOT"],
+    }
+    # back where the story has him come back (not where he walked to): his false belief
+    back = client.post("/geometry/play", json={"step": "c_patrick_back"}).json()
+    assert back["time"] == 8.0
+    assert holds(client, "PATRICK", "W_BOX isNextTo GREY_BOX", "B_BOX isNextTo GREY_BOX")
+    assert holds(client, "myself", "W_BOX isNextTo PINK_TRASHBIN")
+
+
+def test_playing_an_unknown_step_names_it_and_lists_the_steps(client: TestClient) -> None:
+    revision = client.get("/health").json()["revision"]
+    answer = client.post("/geometry/play", json={"step": "e_the_end"})
+    assert answer.status_code == 400
+    body = answer.json()
+    assert "e_the_end" in body["message"] and "c_patrick_back" in body["message"]
+    assert body["detail"]["field"] == "step" and body["detail"]["step"] == "e_the_end"
+    assert body["detail"]["steps"][0] == "a_all_present"
+    assert client.post("/geometry/play", json={}).status_code == 422
+    assert client.get("/health").json()["revision"] == revision
+
+
+def test_a_replay_empties_the_hands(client: TestClient) -> None:
+    assert act(client, "pick", "B_BOX").status_code == 200
+    client.post("/geometry/replay")
+    refused = act(client, "throw", "B_BOX", "PINK_TRASHBIN")
+    assert refused.status_code == 400
+    assert "PATRICK does not hold B_BOX" in refused.json()["message"]
+    assert holds(client, "myself", "B_BOX isOn TABLE")
+
+
+def test_with_algorithm_1_patrick_still_walks_to_the_grey_box() -> None:
+    scenario = load_scenario(FIG1)
+
+    async def story(kb: KnowledgeBase) -> str:
+        geometry = EmbeddedGeometry(scenario, kb, algorithm=Algorithm.SIMPLE)
+        try:
+            await geometry.replay()
+            await geometry.live.act(ActionRequest("PATRICK", ActionKind.GO_TO, "W_BOX"))
+            with pytest.raises(InvalidAction) as refused:
+                await geometry.live.act(ActionRequest("PATRICK", ActionKind.PICK, "W_BOX"))
+            return refused.value.message
+        finally:
+            geometry.close()
+
+    with KnowledgeBase(CoreSettings()) as kb:
+        message = asyncio.run(story(kb))
+        # his model (Algorithm 1) has the box by the trashbin; he looked by the grey box
+        assert kb.check(["W_BOX isNextTo PINK_TRASHBIN"], model="PATRICK")
+    assert "PATRICK looked for it next to GREY_BOX" in message

@@ -1,0 +1,295 @@
+"""The geometry worker's client: :class:`WorkerClient`, sync, over HTTP.
+
+It speaks the live worker's endpoints (``geometry/live.py``'s documentation): the stand-alone
+``oro worker --listen PORT`` (base URL ``http://host:port``) or the worker embedded in
+``oro serve --scenario`` (base URL ``http://host:port/geometry``, where the story's ``play`` and
+``replay`` exist too)::
+
+    from clients import WorkerClient
+
+    with WorkerClient("http://127.0.0.1:6970/geometry") as worker:
+        worker.act("PATRICK", "go_to", "W_BOX")      # FrameChanges(time=8.0, changes={...})
+        worker.act("PATRICK", "pick", "W_BOX")       # ActionRefused: not within his reach
+        worker.tell("PATRICK", "W_BOX")
+        worker.play("c_patrick_back")                # a step of the story, now
+        worker.state()                               # WorkerState(time=..., frames=..., ...)
+
+Every answer that changes the worker (a frame, a tell, an action, a step played) is a
+:class:`FrameChanges`: the time of the (last) frame, and per model the statements it gained and
+lost (only the models that changed). Errors are the client's one tree (:mod:`clients.errors`):
+an action the worker cannot simulate is :class:`~clients.errors.ActionRefused` (``detail``:
+``agent``, ``action``, ``field``), another refused request :class:`~clients.errors.BadRequest`
+(a bad frame: ``invalid_frame``; an unknown step: ``geometry_error``), a wrong token
+:class:`~clients.errors.Unauthorized`, a worker that cannot be reached
+:class:`~clients.errors.TransportError`, a route this worker does not have (``play`` on the
+stand-alone worker) :class:`~clients.errors.NotFound`.
+
+The client does not import the server's packages: it speaks HTTP only.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType, TracebackType
+from typing import Any, Self, TypeVar
+
+import httpx
+
+from clients import _protocol as P
+from clients.errors import ProtocolError, TransportError
+
+__all__ = [
+    "DEFAULT_WORKER_URL",
+    "FrameChanges",
+    "ModelChanges",
+    "Replayed",
+    "WorkerClient",
+    "WorkerState",
+]
+
+T = TypeVar("T")
+
+#: The stand-alone worker's default address (``oro worker --listen 6971``).
+DEFAULT_WORKER_URL = "http://127.0.0.1:6971"
+
+_EMPTY: Mapping[str, ModelChanges] = MappingProxyType({})
+
+
+@dataclass(frozen=True, slots=True)
+class ModelChanges:
+    """What one model gained and lost (statements in ORO's syntax, sorted)."""
+
+    added: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class FrameChanges:
+    """What a frame (or a tell, an action, a step played) changed: the time of its (last)
+    frame and, per model that changed, its :class:`ModelChanges`."""
+
+    time: float
+    changes: Mapping[str, ModelChanges] = field(default_factory=lambda: _EMPTY)
+
+    def __bool__(self) -> bool:
+        """Whether any model changed."""
+        return bool(self.changes)
+
+    def of(self, model: str) -> ModelChanges:
+        """One model's changes (none when it did not change)."""
+        return self.changes.get(model, ModelChanges())
+
+
+@dataclass(frozen=True, slots=True)
+class WorkerState:
+    """The last frame's time (``None`` before the first), how many frames were applied, and the
+    agents present."""
+
+    time: float | None
+    frames: int
+    present: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Replayed:
+    """A story replayed (embedded worker): the scenario, the steps replayed, in order, how many
+    frames, the last one's time."""
+
+    scenario: str
+    steps: tuple[str, ...]
+    frames: int
+    time: float | None
+
+
+# -- reading the answers ------------------------------------------------------------------------
+
+
+def _bad(where: str, problem: str) -> ProtocolError:
+    return ProtocolError("protocol", f"unexpected answer ({where}): {problem}", {"where": where})
+
+
+def _field(doc: Mapping[str, object], key: str, kind: type[T], where: str) -> T:
+    value = doc.get(key)
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+        raise _bad(where, f"{key!r}: expected {kind.__name__}, got {value!r:.200}")
+    return value
+
+
+def _number(doc: Mapping[str, object], key: str, where: str) -> float:
+    value = doc.get(key)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _bad(where, f"{key!r}: expected a number, got {value!r:.200}")
+    return float(value)
+
+
+def _opt_number(doc: Mapping[str, object], key: str, where: str) -> float | None:
+    """A number, or ``null`` (the key must be there)."""
+    if key in doc and doc[key] is None:
+        return None
+    return _number(doc, key, where)
+
+
+def _strings(doc: Mapping[str, object], key: str, where: str) -> tuple[str, ...]:
+    items = _field(doc, key, list, where)
+    if not all(isinstance(item, str) for item in items):
+        raise _bad(where, f"{key!r}: expected strings, got {items!r:.200}")
+    return tuple(items)
+
+
+def _frame_changes(doc: dict[str, object], where: str) -> FrameChanges:
+    changes: dict[str, ModelChanges] = {}
+    for model, change in _field(doc, "changes", dict, where).items():
+        if not isinstance(change, dict):
+            raise _bad(where, f"changes[{model!r}]: expected an object, got {change!r:.200}")
+        inner = f"{where} changes[{model!r}]"
+        changes[str(model)] = ModelChanges(
+            _strings(change, "added", inner), _strings(change, "removed", inner)
+        )
+    return FrameChanges(_number(doc, "time", where), MappingProxyType(changes))
+
+
+def _worker_state(doc: dict[str, object], where: str) -> WorkerState:
+    return WorkerState(
+        time=_opt_number(doc, "time", where),
+        frames=_field(doc, "frames", int, where),
+        present=_strings(doc, "present", where),
+    )
+
+
+def _replayed(doc: dict[str, object], where: str) -> Replayed:
+    return Replayed(
+        scenario=_field(doc, "scenario", str, where),
+        steps=_strings(doc, "steps", where),
+        frames=_field(doc, "frames", int, where),
+        time=_opt_number(doc, "time", where),
+    )
+
+
+def _json_object(response: httpx.Response, where: str) -> dict[str, object]:
+    try:
+        doc = response.json()
+    except ValueError:
+        raise _bad(where, f"not JSON: {response.text[:200]!r}") from None
+    if not isinstance(doc, dict):
+        raise _bad(where, f"expected an object, got {doc!r:.200}")
+    return doc
+
+
+def _kind(kind: str | enum.Enum) -> str:
+    """An action's kind on the wire: a string, or an enum whose value is one (the planner's
+    ``ActionKind``, the worker's)."""
+    value = kind.value if isinstance(kind, enum.Enum) else kind
+    if not isinstance(value, str):
+        raise TypeError(f"an action's kind is a string or a string enum, not {kind!r}")
+    return value
+
+
+# -- the client ---------------------------------------------------------------------------------
+
+
+class WorkerClient:
+    """A sync client of a live geometry worker (see the module's documentation).
+
+    :param base_url: the worker's address: ``http://host:port`` for ``oro worker --listen``,
+        ``http://host:port/geometry`` for the one embedded in ``oro serve --scenario``
+    :param token: the bearer token the worker (or the server) requires, if any
+    :param transport: an httpx transport to send through (a test's, a mock)
+    :param http: an httpx client to send through instead (not closed by :meth:`close`; e.g. a
+        FastAPI ``TestClient`` of the app, in-process)
+    :param timeout: seconds to wait for an answer (``None``: forever)
+    """
+
+    def __init__(
+        self,
+        base_url: str = DEFAULT_WORKER_URL,
+        *,
+        token: str | None = None,
+        transport: httpx.BaseTransport | None = None,
+        http: httpx.Client | None = None,
+        timeout: float | None = 10.0,
+    ) -> None:
+        if http is not None and transport is not None:
+            raise ValueError("give a transport or an http client, not both")
+        self.base_url = base_url.rstrip("/")
+        self.timeout = timeout
+        self._owned = http is None
+        self._http = (
+            http if http is not None else httpx.Client(transport=transport, timeout=timeout)
+        )
+        self._headers = P.auth_headers(token)
+        self._closed = False
+
+    # -- the endpoints
+
+    def frame(self, frame: Mapping[str, Any]) -> FrameChanges:
+        """One perception frame (the wire's JSON: ``{"time": ..., "objects": {...}, "agents":
+        {...}, "removed": [...]}``) in, each model's changes out."""
+        return self._send("POST", "/frames", _frame_changes, dict(frame))
+
+    def tell(self, agent: str, obj: str) -> FrameChanges:
+        """Inform or contradict: ``agent`` now believes the robot's position of ``obj``."""
+        return self._send("POST", "/tell", _frame_changes, {"agent": agent, "object": obj})
+
+    def act(
+        self, agent: str, kind: str | enum.Enum, obj: str, target: str | None = None
+    ) -> FrameChanges:
+        """Scenario mode: ``agent`` does ``kind`` (``go_to``, ``pick``, ``throw``) with ``obj``
+        (``target``: a throw's container), simulated as perception would report it; the net
+        changes of its frames. Refused: :class:`~clients.errors.ActionRefused`."""
+        body = {"agent": agent, "action": _kind(kind), "object": obj, "target": target}
+        return self._send("POST", "/actions", _frame_changes, body)
+
+    def play(self, step: str) -> FrameChanges:
+        """The loaded scenario's step ``step``, played now (re-timed to follow the last frame);
+        embedded worker only."""
+        return self._send("POST", "/play", _frame_changes, {"step": step})
+
+    def state(self) -> WorkerState:
+        return self._send("GET", "/state", _worker_state)
+
+    def replay(self, until: str | None = None) -> Replayed:
+        """The story again from its start (up to the step ``until``); embedded worker only."""
+        body = {} if until is None else {"until": until}
+        return self._send("POST", "/replay", _replayed, body)
+
+    # -- the connection
+
+    def _send(
+        self,
+        method: str,
+        path: str,
+        parse: Callable[[dict[str, object], str], T],
+        body: Mapping[str, Any] | None = None,
+    ) -> T:
+        if self._closed:
+            raise TransportError("closed", f"this client of {self.base_url} is closed", {})
+        url = self.base_url + path
+        where = f"{method} {path}"
+        try:
+            response = self._http.request(method, url, json=body, headers=self._headers)
+        except httpx.TransportError as error:
+            raise P.transport_error(error, url, self.timeout) from error
+        if not response.is_success:
+            raise P.error_from_response(response)
+        return parse(_json_object(response, where), where)
+
+    def close(self) -> None:
+        """Close the connection (not an ``http`` client given to it)."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._owned:
+            self._http.close()
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
