@@ -3,13 +3,19 @@
 The steps are in the plan's order (``steps[i].index == i``); within one agent's stream that
 order is the order to act in, and the streams run in parallel. A step's ``after`` names the
 steps of *other* agents it must wait for (a causal link: the robot's ``contradict`` before
-Patrick's ``go_to``). :meth:`SharedPlan.render` is what a demo prints, numbering steps from 1::
+Patrick's ``go_to``). :meth:`SharedPlan.render` is what a demo prints, numbering steps from 1
+(the paper's Fig. 4(a))::
 
-    shared plan, cost 9 (ROBOT: 1 step, PATRICK: 6 steps)
+    shared plan, cost 7 (PATRICK: 5 steps, ROBOT: 1 step)
       1. PATRICK  pick(PATRICK, B_BOX)
-      ...
+      2. PATRICK  throw(PATRICK, B_BOX, PINK_TRASHBIN)
       3. ROBOT    contradict(ROBOT, PATRICK, W_BOX)
       4. PATRICK  go_to(PATRICK, W_BOX)  after 3
+      5. PATRICK  pick(PATRICK, W_BOX)
+      6. PATRICK  throw(PATRICK, W_BOX, PINK_TRASHBIN)
+
+The robot's stream starts with its ``contradict``: it may speak while Patrick handles the black
+box; only Patrick's ``go_to`` waits for it.
 """
 
 from __future__ import annotations

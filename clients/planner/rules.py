@@ -37,7 +37,9 @@ class SocialRules:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, int | float) or not math.isfinite(value) or value < 0:
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise TypeError(f"SocialRules.{f.name} must be a number, not {value!r}")
+            if not math.isfinite(value) or value < 0:
                 raise ValueError(
                     f"SocialRules.{f.name} must be a finite, non-negative cost, not {value!r}"
                 )
