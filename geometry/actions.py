@@ -27,7 +27,10 @@ The actions
     ``settle_frames`` frames standing there: Algorithm 2 computes an agent's facts before it
     checks whether the agent sees the place where it believes an object is, so what the agent
     notices on arrival (the object is not there) is in its model once the walk's answer is
-    back. The robot does not walk (its base does not move in these scenes): refused.
+    back. For an object on nothing (the floor), the spot is ``comfortable_reach_m`` from it, on
+    the side the agent comes from (or the next free bearing around it); ``isReachableBy``
+    measures from the body centre, so a standing person does not reach the floor. The robot
+    does not walk (its base does not move in these scenes): refused.
 
 ``PICK(agent, object)``
     The object, where it really is, must be within the agent's reach: the distance from the body

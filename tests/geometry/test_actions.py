@@ -217,6 +217,35 @@ def test_a_standing_spot_taken_by_someone_is_passed_over(story: Story) -> None:
     assert "W_BOX isReachableBy PATRICK" in story.facts(MYSELF)
 
 
+def test_on_the_grey_box_he_stands_at_the_table_s_edge_and_can_reach_it(story: Story) -> None:
+    # the white box on top of the grey box, in plain view: he shares its place
+    story.worker.process(Frame(time=7.0, objects={"W_BOX": Pose((-0.52, -0.12, 1.31))}))
+    story.act("PATRICK", GO_TO, "W_BOX")
+    patrick = story.state("PATRICK").body
+    table = box_of("TABLE", story.pose("TABLE"))
+    assert not overlaps(box_of("PATRICK", patrick), table)
+    assert patrick.position[1] < table[0][1]  # the south edge, the nearer of two as near
+    assert "W_BOX isReachableBy PATRICK" in story.facts(MYSELF)
+
+
+def test_for_an_object_on_the_floor_he_stands_a_comfortable_reach_from_it(story: Story) -> None:
+    on_the_floor = (0.3, -1.2, 0.06)
+    story.worker.process(Frame(time=7.0, objects={"B_BOX": Pose(on_the_floor)}))
+    story.act("PATRICK", GO_TO, "B_BOX")
+    patrick = story.state("PATRICK").body
+    assert horizontal(patrick.position, on_the_floor) == pytest.approx(
+        ActionSettings().comfortable_reach_m
+    )
+    assert not overlaps(box_of("PATRICK", patrick), box_of("B_BOX", story.pose("B_BOX")))
+    # facing it, on the side he came from
+    assert math.degrees(yaw_of(patrick.orientation)) == pytest.approx(
+        math.degrees(
+            math.atan2(on_the_floor[1] - patrick.position[1], on_the_floor[0] - patrick.position[0])
+        )
+    )
+    assert patrick.position[1] > on_the_floor[1]
+
+
 # -- what is refused ---------------------------------------------------------------------------
 
 
