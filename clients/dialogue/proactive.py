@@ -14,8 +14,12 @@ trashbin"), or all of it if he believes more than that.
 model (``?thing isLookedAtBy HUMAN``, new matches), and on :meth:`~ProactiveHelper.start` one look
 at what each human already looks at. Each (human, object, robot's location) is said once: again
 only when the robot's location of the object has changed. ``say`` is called on the events'
-thread; if it (or reading the models) raises, the subscription's dispatcher logs it
-(``clients.subscriptions``) and the next events still come.
+thread (and, for what is already looked at, on the thread calling ``start``), one call at a time;
+if it (or reading the models) raises in an event's callback, the subscription's dispatcher logs
+it (``clients.subscriptions``) and the next events still come.
+
+The humans must be known to the robot when the helper starts: each a ``Human`` of its model,
+with a model of his own.
 """
 
 from __future__ import annotations
