@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hmac
+from typing import Any
 
 from fastapi import Depends, Request, WebSocket
 
@@ -19,7 +20,8 @@ def token_ok(settings: ServerSettings, authorization: str | None) -> bool:
     return hmac.compare_digest(given.encode(), settings.token.encode())
 
 
-async def _check(request: Request) -> None:
+def check_token(request: Request) -> None:
+    """Raise the 401 unless the request carries the server's token (or the server has none)."""
     settings: ServerSettings = request.app.state.settings
     if not token_ok(settings, request.headers.get("authorization")):
         raise ApiError(
@@ -29,9 +31,18 @@ async def _check(request: Request) -> None:
         )
 
 
+async def _check(request: Request) -> None:
+    check_token(request)
+
+
 def websocket_allowed(websocket: WebSocket) -> bool:
     settings: ServerSettings = websocket.app.state.settings
     return token_ok(settings, websocket.headers.get("authorization"))
 
 
 require_token = Depends(_check)
+
+
+def is_token_check(dependency: Any) -> bool:
+    """Whether a route's dependency is :data:`require_token` (or a copy of it)."""
+    return getattr(dependency, "dependency", None) is _check

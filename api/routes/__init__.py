@@ -6,7 +6,10 @@ from fastapi import APIRouter
 
 from api.routes import graph, history, knowledge, models, queries, sparql, statements
 
+#: the hot routes first: a request is matched against the routes in this order
 ROUTERS: list[APIRouter] = [
+    statements.hot_router,
+    queries.hot_router,
     models.router,
     statements.router,
     queries.router,

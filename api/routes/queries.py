@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
-from fastapi.responses import JSONResponse
+from fastapi import APIRouter, Response
 
 from api import terms
 from api.deps import Core
+from api.lean import LeanRoute, json_response
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
 from oro_server.exceptions import QueryTimeout
 from oro_server.types import Term
 
 router = APIRouter(tags=["queries"])
+#: the hot route: its request handled by :class:`~api.lean.LeanRoute`
+hot_router = APIRouter(tags=["queries"], route_class=LeanRoute)
 
 
-@router.post(
+@hot_router.post(
     "/models/{model}/find",
     response_model=FindResult,
     summary="Every solution of the patterns (and filters), inferences included",
@@ -24,7 +26,7 @@ router = APIRouter(tags=["queries"])
         " it is 503."
     ),
 )
-async def find(model: str, request: FindRequest, core: Core) -> JSONResponse:
+async def find(model: str, request: FindRequest, core: Core) -> Response:
     kb, runner, settings = core.kb, core.runner, core.settings
     if not request.filters:
         try:
@@ -50,9 +52,9 @@ async def find(model: str, request: FindRequest, core: Core) -> JSONResponse:
     return _found(rows)
 
 
-def _found(rows: list[dict[str, Term]]) -> JSONResponse:
+def _found(rows: list[dict[str, Term]]) -> Response:
     # the response model's shape, sent as is: no second validation on this hot path
-    return JSONResponse({"results": [terms.binding(row) for row in rows]})
+    return json_response({"results": [terms.binding(row) for row in rows]})
 
 
 def _may_have_variables(statements: list[str]) -> bool:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
-from fastapi.responses import JSONResponse
+from fastapi import APIRouter, Response
 
 from api import terms
 from api.deps import KB
+from api.lean import LeanRoute, json_response
 from api.schemas import (
     Consistency,
     Facts,
@@ -19,6 +19,8 @@ from api.schemas import (
 from oro_server.types import Edit, Revision
 
 router = APIRouter(tags=["statements"])
+#: the hot route: its request handled by :class:`~api.lean.LeanRoute`
+hot_router = APIRouter(tags=["statements"], route_class=LeanRoute)
 
 
 def targets(model: str) -> str | list[str]:
@@ -43,7 +45,7 @@ def revision_result(revision: Revision) -> RevisionResult:
     )
 
 
-@router.post(
+@hot_router.post(
     "/models/{model}/statements",
     response_model=RevisionResult,
     summary="Remove, add and update statements in one atomic revision",
@@ -51,7 +53,7 @@ def revision_result(revision: Revision) -> RevisionResult:
     "A statement that does not parse changes nothing (400 naming it); with "
     "`refuse_inconsistent`, a change making a model inconsistent changes nothing (409).",
 )
-async def revise(model: str, request: StatementsRequest, kb: KB) -> JSONResponse:
+async def revise(model: str, request: StatementsRequest, kb: KB) -> Response:
     revision = kb.revise(
         add=request.add,
         remove=request.remove,
@@ -62,7 +64,7 @@ async def revise(model: str, request: StatementsRequest, kb: KB) -> JSONResponse
         refuse_inconsistent=request.refuse_inconsistent,
     )
     # built as the response model, sent as is: no second validation on this hot path
-    return JSONResponse(revision_result(revision).model_dump())
+    return json_response(revision_result(revision))
 
 
 @router.post(
