@@ -190,9 +190,14 @@ def rotation_matrices(quaternions: NDArray[np.floating] | Sequence[Sequence[floa
 
 
 def rotation_matrix(pose: Pose) -> FloatArray:
-    """The (3, 3) rotation of ``pose``: its columns are its x, y, z axes in the world."""
-    result: FloatArray = rotation_matrices([pose.orientation])[0]
-    return result
+    """The (3, 3) rotation of ``pose``: its columns are its x, y, z axes in the world
+    (read-only: remembered for the orientations met lately)."""
+    return _rotation_of(pose.orientation)
+
+
+@functools.lru_cache(maxsize=4096)
+def _rotation_of(orientation: tuple[float, float, float, float]) -> FloatArray:
+    return _read_only(rotation_matrices([orientation])[0])
 
 
 def pose_matrix(pose: Pose) -> FloatArray:

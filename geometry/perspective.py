@@ -17,7 +17,8 @@ from collections.abc import Mapping
 from geometry.beliefs import AgentView
 from geometry.boxes import Box
 from geometry.meshes import mesh_data
-from geometry.relations import agent_relative_facts, motion_facts, place_all, spatial_facts
+from geometry.relations import agent_relative_facts_of, motion_facts, spatial_facts_of
+from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
 from geometry.types import AgentState, MeshShape, Pose, Scene, Statement, World
 from geometry.visibility import Visibility
@@ -137,16 +138,20 @@ def perspective_facts(
     previous_world: World | None,
     settings: GeometrySettings,
     bounds: Mapping[str, Box] | None = None,
+    *,
+    scene_boxes: SceneBoxes | None = None,
 ) -> frozenset[Statement]:
     """Every fact of ``view.agent``'s model for this frame (``previous``: its facts of the last
     frame, for hysteresis; ``previous_world``: for motion; ``bounds``: mesh shapes' local
-    bounds, see :func:`mesh_bounds`)."""
+    bounds, see :func:`mesh_bounds`; ``scene_boxes``: the scene's local boxes made from them
+    once, for every frame)."""
     present = {a: s for a, s in world.agents.items() if s.present}
     placements = dict(view.placements)
-    placed = place_all(scene.entities, placements, bounds)
+    local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
+    placed = local.place(placements)
     facts: set[Statement] = set(static_facts(scene))
-    facts |= spatial_facts(placed, previous, settings)
-    facts |= agent_relative_facts(placed, present, scene.agents, previous, settings)
+    facts |= spatial_facts_of(placed, previous, settings)
+    facts |= agent_relative_facts_of(placed, present, scene.agents, previous, settings)
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the
         # robot perceives them (a believed position elsewhere does not move)

@@ -89,6 +89,7 @@ from numpy.typing import NDArray
 
 from geometry import boxes
 from geometry.boxes import Box
+from geometry.scene_boxes import PlacedBoxes, SceneBoxes
 from geometry.settings import Above, Below, GeometrySettings
 from geometry.types import (
     AgentSpec,
@@ -104,10 +105,12 @@ from geometry.types import (
 __all__ = [
     "Placed",
     "agent_relative_facts",
+    "agent_relative_facts_of",
     "motion_facts",
     "place",
     "place_all",
     "spatial_facts",
+    "spatial_facts_of",
 ]
 
 Array = NDArray[np.float64]
@@ -155,44 +158,15 @@ def place_all(
 ) -> tuple[Placed, ...]:
     """Every entity that has a pose in ``poses`` (the others' positions are unknown: left out),
     in id order. Poses of ids that are not entities are ignored. The same boxes as
-    :func:`place`'s, computed for all at once."""
-    ids = [i for i in sorted(entities) if i in poses]
-    if not ids:
-        return ()
-    local = [boxes.local_bounds(entities[i].shape, i, bounds or {}) for i in ids]
-    lo = np.array([b[0] for b in local], dtype=np.float64)
-    hi = np.array([b[1] for b in local], dtype=np.float64)
-    rot = _rotation_matrices(np.array([poses[i].orientation for i in ids], dtype=np.float64))
-    position = np.array([poses[i].position for i in ids], dtype=np.float64)
-    centre = position + np.einsum("nij,nj->ni", rot, (lo + hi) / 2)
-    half = np.einsum("nij,nj->ni", np.abs(rot), (hi - lo) / 2)
-    world_lo, world_hi = (centre - half).tolist(), (centre + half).tolist()
+    :func:`place`'s, computed for all at once (:class:`~geometry.scene_boxes.SceneBoxes`)."""
+    placed = SceneBoxes(entities, bounds).place(poses)
+    world_lo, world_hi = placed.lo.tolist(), placed.hi.tolist()
     out: list[Placed] = []
-    for k, i in enumerate(ids):
+    for k, i in enumerate(placed.ids):
         e = entities[i]
         a, b = world_lo[k], world_hi[k]
         out.append(Placed(i, e.cls, e.movable, e.container, (a[0], a[1], a[2]), (b[0], b[1], b[2])))
     return tuple(out)
-
-
-def _rotation_matrices(q: Array) -> Array:
-    """``(N, 4)`` quaternions ``(x, y, z, w)`` (normalised here) as ``(N, 3, 3)`` rotations: the
-    same arithmetic as :mod:`geometry.boxes`' one at a time."""
-    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
-    if np.any(norm == 0.0):
-        raise ValueError("a zero quaternion is not a rotation")
-    x, y, z, w = (q / norm[:, None]).T
-    r = np.empty((len(q), 3, 3))
-    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    r[:, 0, 1] = 2 * (x * y - z * w)
-    r[:, 0, 2] = 2 * (x * z + y * w)
-    r[:, 1, 0] = 2 * (x * y + z * w)
-    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    r[:, 1, 2] = 2 * (y * z - x * w)
-    r[:, 2, 0] = 2 * (x * z - y * w)
-    r[:, 2, 1] = 2 * (y * z + x * w)
-    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return r
 
 
 # -- helpers ---------------------------------------------------------------------------------
@@ -239,29 +213,17 @@ def _reach(spec: AgentSpec, settings: GeometrySettings) -> Below:
     return Below(spec.reach_m, spec.reach_m + (default.leave - default.enter))
 
 
-@dataclass(frozen=True, slots=True)
-class _Boxes:
-    """The placed entities in id order, as arrays (``lo``, ``hi``: ``(N, 3)``); ``objects``:
-    the indices of the movable ones, ``containers``: of the containers."""
-
-    ids: list[str]
-    lo: Array
-    hi: Array
-    objects: NDArray[np.intp]
-    containers: NDArray[np.intp]
-
-    @classmethod
-    def of(cls, items: Sequence[Placed]) -> _Boxes:
-        lo, hi = _corners(items)
-        return cls(
-            ids=[p.id for p in items],
-            lo=lo,
-            hi=hi,
-            objects=np.array([k for k, p in enumerate(items) if p.movable], dtype=np.intp),
-            containers=np.array(
-                [k for k, p in enumerate(items) if p.container is not None], dtype=np.intp
-            ),
-        )
+def _boxes_of(items: Sequence[Placed]) -> PlacedBoxes:
+    lo, hi = _corners(items)
+    return PlacedBoxes(
+        ids=[p.id for p in items],
+        lo=lo,
+        hi=hi,
+        objects=np.array([k for k, p in enumerate(items) if p.movable], dtype=np.intp),
+        containers=np.array(
+            [k for k, p in enumerate(items) if p.container is not None], dtype=np.intp
+        ),
+    )
 
 
 #: pairs of indices ``(i, j)``, ``i < j``, one on or in the other
@@ -279,7 +241,7 @@ def _pairs(mask: NDArray[np.bool_], rows: NDArray[np.intp], cols: NDArray[np.int
     return rows[r], cols[c]
 
 
-def _axis_overlap(b: _Boxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int) -> Array:
+def _axis_overlap(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int) -> Array:
     """For candidate pairs (1-D index arrays): the overlap of their extents along ``axis``."""
     result: Array = np.minimum(b.hi[i, axis], b.hi[j, axis]) - np.maximum(
         b.lo[i, axis], b.lo[j, axis]
@@ -288,7 +250,7 @@ def _axis_overlap(b: _Boxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int
 
 
 def _in_facts(
-    b: _Boxes, previous: frozenset[Statement], settings: GeometrySettings, related: _Related
+    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings, related: _Related
 ) -> tuple[set[Statement], _Inside]:
     """The ``isIn`` facts, and what each object that is in something is in."""
     facts: set[Statement] = set()
@@ -318,7 +280,7 @@ def _in_facts(
 
 
 def _on_facts(
-    b: _Boxes,
+    b: PlacedBoxes,
     previous: frozenset[Statement],
     settings: GeometrySettings,
     inside: _Inside,
@@ -350,7 +312,7 @@ def _on_facts(
 
 
 def _next_to_facts(
-    b: _Boxes,
+    b: PlacedBoxes,
     previous: frozenset[Statement],
     settings: GeometrySettings,
     inside: _Inside,
@@ -418,10 +380,15 @@ def spatial_facts(
     Candidate pairs are found with whole-array tests at the looser (leave) thresholds; only they
     are checked against ``previous`` one by one.
     """
-    items = _sorted_unique(placed)
-    if len(items) < 2:
+    return spatial_facts_of(_boxes_of(_sorted_unique(placed)), previous, settings)
+
+
+def spatial_facts_of(
+    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
+) -> frozenset[Statement]:
+    """:func:`spatial_facts` of entities placed as arrays (ids unique, in id order)."""
+    if len(b.ids) < 2:
         return frozenset()
-    b = _Boxes.of(items)
     related: _Related = set()
     in_facts, inside = _in_facts(b, previous, settings, related)
     on_facts = _on_facts(b, previous, settings, inside, related)
@@ -442,11 +409,23 @@ def agent_relative_facts(
     """``isInFrontOf``, ``isLeftOf``, ``isBehind``, ``isRightOf`` and ``isReachableBy`` of every
     movable object relative to every present agent (rules: module docstring). ``specs`` must
     have every agent of ``agents``."""
-    objects = [p for p in _sorted_unique(placed) if p.movable]
-    if not objects:
+    return agent_relative_facts_of(
+        _boxes_of(_sorted_unique(placed)), agents, specs, previous, settings
+    )
+
+
+def agent_relative_facts_of(
+    b: PlacedBoxes,
+    agents: Mapping[str, AgentState],
+    specs: Mapping[str, AgentSpec],
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+) -> frozenset[Statement]:
+    """:func:`agent_relative_facts` of entities placed as arrays (ids unique, in id order)."""
+    if not len(b.objects):
         return frozenset()
-    ids = [p.id for p in objects]
-    lo, hi = _corners(objects)
+    ids = [b.ids[k] for k in b.objects.tolist()]
+    lo, hi = b.lo[b.objects], b.hi[b.objects]
     mid_xy = (lo[:, :2] + hi[:, :2]) / 2
     facts: set[Statement] = set()
     for agent in sorted(agents):

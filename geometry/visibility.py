@@ -53,6 +53,9 @@ _LayerKey = tuple[tuple[str, Pose], ...]
 #: how many sets of placements other than the prepared ones a frame remembers the layers of
 _LAYERS_MEMO_SIZE = 64
 
+#: the orientation that turns nothing (x, y, z, w)
+_IDENTITY = (0.0, 0.0, 0.0, 1.0)
+
 
 def _first(item: tuple[str, Pose]) -> str:
     return item[0]
@@ -843,7 +846,11 @@ class Visibility:
         halves: list[FloatArray] = []
         for (item, pose), rotation in zip(items, rotations, strict=True):
             mesh = self._shape(item)
-            meshes[item] = (mesh.vertices @ rotation.T + pose.position, mesh.faces)
+            position = np.asarray(pose.position, dtype=np.float64)
+            if pose.orientation == _IDENTITY:  # the product would give the vertices back
+                meshes[item] = (mesh.vertices + position, mesh.faces)
+            else:
+                meshes[item] = (mesh.vertices @ rotation.T + position, mesh.faces)
             halves.append(self._half_size(item))
         caster.build(meshes)
         # each mesh's box, rotated (the caster names the meshes in the order given)

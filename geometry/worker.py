@@ -29,6 +29,7 @@ from geometry.exceptions import GeometryError
 from geometry.frames import apply_frame
 from geometry.perspective import VisibilityPerception, mesh_bounds, perspective_facts
 from geometry.raycast import EmbreeRayCaster, RayCaster
+from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
 from geometry.sinks import FactSink
 from geometry.types import (
@@ -72,6 +73,7 @@ class Worker:
         self._visibility = Visibility(self.settings, caster)
         self._perception = VisibilityPerception(self._visibility)
         self._bounds = mesh_bounds(scene)
+        self._boxes = SceneBoxes(scene.entities, self._bounds)
         self.world: World | None = None
         self.beliefs: BeliefState = initial_beliefs(scene)
         #: each model's facts as last pushed
@@ -117,6 +119,7 @@ class Worker:
                     self.world,
                     self.settings,
                     self._bounds,
+                    scene_boxes=self._boxes,
                 )
                 computed.append((view, same))
             facts[model] = same
@@ -148,6 +151,7 @@ class Worker:
                 None,
                 self.settings,
                 self._bounds,
+                scene_boxes=self._boxes,
             )
             changes = diff(self.facts, {model: new})
             self.sink.push(changes)

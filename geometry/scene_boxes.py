@@ -1,0 +1,102 @@
+"""The scene's entities as arrays of world boxes: the spatial relations' input, every frame.
+
+:class:`SceneBoxes` holds what does not change between frames, made once per scene: each
+entity's local bounds, whether it is movable, whether it is a container. :meth:`SceneBoxes.place`
+gives the world axis-aligned boxes of the entities placed in one view (:class:`PlacedBoxes`,
+in id order): the boxes of :func:`geometry.relations.place_all`, as arrays, without an object
+per entity.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from geometry import boxes
+from geometry.boxes import Box
+from geometry.types import Entity, Pose
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class PlacedBoxes:
+    """The placed entities in id order, as arrays (``lo``, ``hi``: ``(N, 3)``, world AABBs);
+    ``objects``: the indices of the movable ones, ``containers``: of the containers."""
+
+    ids: list[str]
+    lo: Array
+    hi: Array
+    objects: NDArray[np.intp]
+    containers: NDArray[np.intp]
+
+
+def rotation_matrices(q: Array) -> Array:
+    """``(N, 4)`` quaternions ``(x, y, z, w)`` (normalised here) as ``(N, 3, 3)`` rotations: the
+    same arithmetic as :mod:`geometry.boxes`' one at a time.
+
+    :raises ValueError: a zero quaternion
+    """
+    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
+    if np.any(norm == 0.0):
+        raise ValueError("a zero quaternion is not a rotation")
+    x, y, z, w = (q / norm[:, None]).T
+    r = np.empty((len(q), 3, 3))
+    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    r[:, 0, 1] = 2 * (x * y - z * w)
+    r[:, 0, 2] = 2 * (x * z + y * w)
+    r[:, 1, 0] = 2 * (x * y + z * w)
+    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    r[:, 1, 2] = 2 * (y * z - x * w)
+    r[:, 2, 0] = 2 * (x * z - y * w)
+    r[:, 2, 1] = 2 * (y * z + x * w)
+    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return r
+
+
+class SceneBoxes:
+    """Every entity's local box, by id (``bounds``: mesh shapes' local bounds, see
+    :func:`geometry.boxes.local_bounds`).
+
+    :raises InvalidShape: a box with a non-positive size, a mesh without bounds
+    """
+
+    def __init__(self, entities: Mapping[str, Entity], bounds: Mapping[str, Box] | None = None):
+        self.ids = sorted(entities)
+        local = [boxes.local_bounds(entities[i].shape, i, bounds or {}) for i in self.ids]
+        lo = np.array([b[0] for b in local], dtype=np.float64).reshape(-1, 3)
+        hi = np.array([b[1] for b in local], dtype=np.float64).reshape(-1, 3)
+        self._centre = (lo + hi) / 2
+        self._half = (hi - lo) / 2
+        self._movable = np.array([entities[i].movable for i in self.ids], dtype=bool)
+        self._container = np.array(
+            [entities[i].container is not None for i in self.ids], dtype=bool
+        )
+
+    def place(self, poses: Mapping[str, Pose]) -> PlacedBoxes:
+        """The entities that have a pose in ``poses``, at it (the others are left out; poses of
+        ids that are not entities are ignored).
+
+        :raises ValueError: a zero quaternion
+        """
+        rows = [k for k, i in enumerate(self.ids) if i in poses]
+        ids = [self.ids[k] for k in rows]
+        if not ids:
+            empty = np.zeros((0, 3))
+            none = np.zeros(0, dtype=np.intp)
+            return PlacedBoxes(ids, empty, empty, none, none)
+        index = np.asarray(rows, dtype=np.intp)
+        rot = rotation_matrices(np.array([poses[i].orientation for i in ids], dtype=np.float64))
+        position = np.array([poses[i].position for i in ids], dtype=np.float64)
+        centre = position + np.einsum("nij,nj->ni", rot, self._centre[index])
+        half = np.einsum("nij,nj->ni", np.abs(rot), self._half[index])
+        return PlacedBoxes(
+            ids=ids,
+            lo=centre - half,
+            hi=centre + half,
+            objects=np.flatnonzero(self._movable[index]).astype(np.intp),
+            containers=np.flatnonzero(self._container[index]).astype(np.intp),
+        )
