@@ -3,7 +3,9 @@
 "The box": the noun is matched against the classes' labels (``box`` → ``Box``; a noun no class
 is labelled with, ``boxes`` included, names nothing); the candidates are that class's instances
 in the speaker's model, kept when they have the colour given (``hasColor``). For a "where"
-question, among several the speaker means the one whose location he knows he does not know
+question, among several, the movable objects (``MovableObject``: one asks where a thing is that
+can have been moved, not the furniture; "the grey box" still names the big grey one), and
+among those the one whose location he knows he does not know
 (:attr:`~clients.beliefs.Knowledge.UNKNOWN`): he would not ask where a box is that he believes
 he knows the place of. Several left, the properties that tell them apart in his model
 (``discriminate``) make the question back: "Which one? The black one or the white one?".
@@ -68,15 +70,21 @@ def narrow(
     colors: Mapping[str, Collection[str]],
     color: str | None = None,
     unknown_location: Collection[str] | None = None,
+    movable: Collection[str] | None = None,
 ) -> tuple[str, ...]:
     """The candidates the speaker may mean: those of ``color`` (if given; compared without
-    case); then, when several remain and ``unknown_location`` is given (a "where" question),
-    those among them whose location he does not know, if any is."""
+    case); then, when several remain, the ``movable`` ones (if given and any is); then, when
+    several remain and ``unknown_location`` is given (a "where" question), those among them
+    whose location he does not know, if any is."""
     remaining = [
         c
         for c in candidates
         if color is None or color.lower() in {v.lower() for v in colors.get(c, ())}
     ]
+    if movable is not None and len(remaining) > 1:
+        moving = [c for c in remaining if c in movable]
+        if moving:
+            remaining = moving
     if unknown_location is not None and len(remaining) > 1:
         unknown = [c for c in remaining if c in unknown_location]
         if unknown:
@@ -113,7 +121,10 @@ def resolve(
         for cls in classes:
             for b in speaker_kb.find([f"?x rdf:type {cls}", "?x hasColor ?color"]):
                 colors.setdefault(str(b["x"]), set()).add(str(b["color"]))
-    remaining = narrow(instances, colors, reference.color, unknown_location)
+    movable = None
+    if unknown_location is not None:
+        movable = {str(i) for i in speaker_kb.instances_of("MovableObject")}
+    remaining = narrow(instances, colors, reference.color, unknown_location, movable)
     if not remaining:
         return Resolution(Outcome.NO_REFERENT, reference, classes)
     outcome = Outcome.RESOLVED if len(remaining) == 1 else Outcome.AMBIGUOUS

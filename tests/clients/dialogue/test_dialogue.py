@@ -61,7 +61,7 @@ def test_bob_who_saw_everything_is_asked_which_box(fig2c: Dialogue) -> None:
     # Bob knows where every box is: nothing in his model says which one he means
     reply = fig2c.reply("BOB", "Where is the box?")
     assert reply.kind is ReplyKind.CLARIFY
-    assert reply.text == "Which one? The black one, the grey one or the white one?"
+    assert reply.text == "Which one? The black one or the white one?"
 
 
 # -- Fig. 1(c): a false belief -------------------------------------------------------------------
@@ -73,9 +73,14 @@ def test_where_is_the_box_is_ambiguous_for_patrick_who_believes_he_knows_them_al
     reply = fig1c.reply(PATRICK, "Where is the box?")
     assert reply.kind is ReplyKind.CLARIFY
     assert reply.referent is None
-    # the grey box is a Box too (a big, fixed one): it is one of the candidates
-    assert reply.candidates == ("B_BOX", "GREY_BOX", "W_BOX")
-    assert reply.text == "Which one? The black one, the grey one or the white one?"
+    # the grey box is a Box too, but a big, fixed one: one asks where the movable ones are
+    assert reply.candidates == ("B_BOX", "W_BOX")
+    assert reply.text == "Which one? The black one or the white one?"
+
+
+def test_the_grey_box_is_still_named_by_its_colour(fig1c: Dialogue) -> None:
+    reply = fig1c.reply(PATRICK, "Where is the grey box?")
+    assert reply.referent == "GREY_BOX"
 
 
 def test_the_white_box_is_where_the_robot_sees_it_not_where_patrick_believes(

@@ -24,6 +24,14 @@ def test_where_means_the_one_whose_location_the_speaker_does_not_know() -> None:
     assert narrow(BOXES, COLORS, unknown_location={"B_BOX"}) == ("B_BOX",)
 
 
+def test_among_several_the_movable_objects_are_meant() -> None:
+    movable = {"B_BOX", "W_BOX"}
+    assert narrow(BOXES, COLORS, movable=movable) == ("B_BOX", "W_BOX")
+    assert narrow(BOXES, COLORS, "grey", movable=movable) == ("GREY_BOX",)
+    assert narrow(BOXES, COLORS, movable=set()) == BOXES
+    assert narrow(BOXES, COLORS, movable=movable, unknown_location={"B_BOX"}) == ("B_BOX",)
+
+
 def test_without_a_where_question_the_unknown_location_does_not_narrow() -> None:
     assert narrow(BOXES, COLORS) == BOXES
 
