@@ -1,7 +1,9 @@
 """The real store: pyoxigraph, on disk (RocksDB) or in memory.
 
-A :class:`~oro_server.store.Transaction` becomes ONE SPARQL update request, and oxigraph runs an
-update request in one transaction, so a commit is all or nothing::
+A :class:`~oro_server.store.Transaction` that only adds (what most revisions are) is written with
+``Store.extend``, which oxigraph applies in one transaction, with the quads as they are (no text
+to write and parse back). Any other becomes ONE SPARQL update request, which oxigraph also runs in
+one transaction; either way a commit is all or nothing::
 
     DROP SILENT GRAPH <g> ;
     DELETE DATA { GRAPH <g> { ... } } ;
@@ -77,6 +79,9 @@ class OxigraphStore:
     def commit(self, tx: Transaction) -> None:
         store = self._open()
         check_transaction(tx)
+        if not tx.drop and not any(tx.remove.values()):
+            self._extend(store, tx)
+            return
         request, needs_functions = update_request(tx)
         if not request:
             return
@@ -84,6 +89,20 @@ class OxigraphStore:
             store.update(request, custom_functions=_CUSTOM_FUNCTIONS if needs_functions else None)
         except SyntaxError as e:  # the triples were checked: a term oxigraph cannot write back
             raise InvalidArgument(f"cannot write the transaction: {e}") from e
+        except OSError as e:
+            raise self._storage_error("cannot commit", e) from e
+
+    def _extend(self, store: pyoxigraph.Store, tx: Transaction) -> None:
+        """Commit a transaction that only adds: one ``extend``, all or nothing."""
+        quads = [
+            pyoxigraph.Quad(s, p, o, graph)
+            for graph, triples in tx.add.items()
+            for s, p, o in triples
+        ]
+        if not quads:
+            return
+        try:
+            store.extend(quads)
         except OSError as e:
             raise self._storage_error("cannot commit", e) from e
 
