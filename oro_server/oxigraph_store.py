@@ -93,9 +93,10 @@ class OxigraphStore:
             raise self._storage_error("cannot commit", e) from e
 
     def _extend(self, store: pyoxigraph.Store, tx: Transaction) -> None:
-        """Commit a transaction that only adds: one ``extend``, all or nothing."""
+        """Commit a transaction that only adds: one ``extend``, all or nothing (its triples were
+        checked: resource or blank node subjects, IRI predicates)."""
         quads = [
-            pyoxigraph.Quad(s, p, o, graph)
+            pyoxigraph.Quad(cast(NamedNode | BlankNode, s), cast(NamedNode, p), o, graph)
             for graph, triples in tx.add.items()
             for s, p, o in triples
         ]
