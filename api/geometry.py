@@ -121,10 +121,15 @@ class EmbeddedGeometry:
         settings: ServerSettings,
         kb: KnowledgeBase,
         *,
-        algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
+        algorithm: Algorithm | None = None,
     ) -> EmbeddedGeometry:
-        """Load ``settings.scenario`` and replay its story into ``kb``."""
+        """Load ``settings.scenario`` and replay its story into ``kb``; ``algorithm``: the
+        worker's (default: by ``settings.geometry_beliefs``, Algorithm 2 unless false)."""
         assert settings.scenario is not None
+        if algorithm is None:
+            algorithm = (
+                Algorithm.DISTINCT_BELIEFS if settings.geometry_beliefs else Algorithm.SIMPLE
+            )
         scenario = load_scenario(scenario_path(settings.scenario))
         if scenario.scene.robot != settings.robot_id:
             _log.warning(

@@ -44,6 +44,9 @@ class ServerSettings(BaseSettings):
     #: a scenario (a file, or a shipped one's name): its story is replayed into the models at
     #: start-up by an embedded geometry worker, which takes live frames under ``/geometry``
     scenario: Path | None = None
+    #: the embedded worker's belief algorithm: Algorithm 2 (each human's own beliefs) when true,
+    #: Algorithm 1 (every present agent shares the robot's beliefs: ``--no-beliefs``) when false
+    geometry_beliefs: bool = True
 
     def core(self) -> CoreSettings:
         data_dir = None if self.memory else (self.data_dir or default_data_dir())

@@ -1,0 +1,58 @@
+"""``oro demo [SCRIPT] [--no-beliefs]``: a paper scenario end to end (see :mod:`demo.run`).
+
+``SCRIPT`` is a shipped demo script's name (``paper-fig1``, ``paper-fig2``, ``paper-fig5``, or
+just ``fig1``...; default ``paper-fig1``) or a script file (:mod:`demo.script`). Exit codes: 0
+when the plan was executed to its end, 3 when it was not (no plan, or a step failed: what
+``--no-beliefs`` shows), 2 for a bad script, 1 when a part of the system failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from clients import OroClientError
+from demo.script import DemoScriptError, demo_script, shipped_scripts
+
+__all__ = ["register_demo", "run"]
+
+
+def register_demo(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    parser = sub.add_parser(
+        "demo",
+        help="run a paper scenario end to end: server, worker, dialogue, planner, executive",
+        description=(
+            "Run a paper scenario end to end on the embedded default (nothing to start by hand) "
+            "and print, step by step, each agent's key facts, the dialogue, the shared plan and "
+            f"what was executed or skipped. Shipped scripts: {', '.join(shipped_scripts())}."
+        ),
+    )
+    parser.add_argument(
+        "script", nargs="?", default="paper-fig1", help="a shipped script's name, or a file"
+    )
+    parser.add_argument(
+        "--no-beliefs",
+        action="store_true",
+        help="Algorithm 1: every present human is assumed to know everything (what goes wrong)",
+    )
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from demo.run import run_demo  # noqa: PLC0415 - the whole system, only when asked
+
+    try:
+        script = demo_script(args.script)
+    except DemoScriptError as error:
+        print(f"oro demo: {error.message}", file=sys.stderr)
+        return 2
+    try:
+        result = run_demo(script, beliefs=not args.no_beliefs)
+    except DemoScriptError as error:
+        print(f"oro demo: {error.message}", file=sys.stderr)
+        return 2
+    except OroClientError as error:
+        print(f"oro demo: {error.message}", file=sys.stderr)
+        return 1
+    done = result.report is not None and result.report.succeeded
+    return 0 if done else 3

@@ -1,0 +1,258 @@
+"""``oro demo``: a paper scenario end to end, on the embedded default.
+
+One process runs everything the system has, each part through its published interface:
+
+- the knowledge server (the real app on a loopback port, in memory) with the geometry worker
+  embedded (``oro serve --scenario``), Algorithm 2 or, with ``beliefs=False``, Algorithm 1;
+- the story: the scenario's steps up to the script's ``story_until``, through the worker's
+  HTTP endpoints (``/geometry/replay``, then ``/geometry/play`` step by step);
+- the dialogue (:mod:`clients.dialogue`): the script's questions, and the proactive help, which
+  listens to the events of each human's model all along;
+- the planner (:mod:`clients.planner`) over every agent's beliefs read from the server;
+- the executive (:mod:`clients.executive`), whose actions the worker simulates
+  (:class:`clients.worker.WorkerClient`), with the script's scripted moments played between steps.
+
+Output is a readable log, step by step (:mod:`demo.report`); :func:`run_demo` also returns what
+happened (:class:`DemoResult`), which the end-to-end tests check.
+
+Events are asynchronous: so that what the proactive help says shows up next to the step that
+caused it, the demo keeps a model of its own, ``demo``, where it ticks once per step; the tick's
+event comes on the same events socket as the helper's, after them, and the demo waits for it
+(bounded) before it goes on.
+"""
+
+from __future__ import annotations
+
+import queue
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from api.app import create_app
+from api.settings import ServerSettings
+from clients import MYSELF, KnowledgeClient
+from clients.errors import NoPlan
+from clients.beliefs import read_beliefs
+from clients.dialogue import Dialogue, ProactiveHelper, Reply, Utterance
+from clients.executive import ExecutionReport, Executive, StepOutcome
+from clients.planner import PlanStep, SharedPlan, plan, read_task
+from clients.types import Event
+from clients.worker import WorkerClient
+from demo.report import Report
+from demo.script import DemoScript, DemoScriptError, Question
+from demo.server import LocalServer
+from geometry.replay import KeyFacts, key_facts
+from geometry.scenario import Scenario, Step, load_scenario
+
+__all__ = ["DemoResult", "run_demo"]
+
+#: the demo's own model, where it ticks once per step
+TICKS_MODEL = "demo"
+#: how long to wait for a tick's event, seconds (it normally comes in a few milliseconds)
+TICK_TIMEOUT_S = 5.0
+
+
+@dataclass(frozen=True, slots=True)
+class DemoResult:
+    script: DemoScript
+    beliefs: bool
+    #: per story step: per model, the key facts about the movable objects
+    story: tuple[tuple[str, Mapping[str, Mapping[str, KeyFacts]]], ...]
+    replies: tuple[tuple[Question, Reply], ...]
+    #: what the proactive help said, in order
+    utterances: tuple[Utterance, ...]
+    plan: SharedPlan | None
+    #: why there is no plan, when there is none
+    no_plan: str | None
+    report: ExecutionReport | None
+    #: the models' key facts at the end
+    end: Mapping[str, Mapping[str, KeyFacts]] = field(default_factory=dict)
+
+
+class _Ticks:
+    """A barrier on the events socket: after :meth:`tick` returns, every event of the revisions
+    before it has been delivered (and its callback run)."""
+
+    def __init__(self, kb: KnowledgeClient) -> None:
+        kb.create_model(TICKS_MODEL)
+        self._kb = kb.model(TICKS_MODEL)
+        self._seen: queue.Queue[int] = queue.Queue()
+        self._count = 0
+        self._sub = self._kb.subscribe(["?t demoTick ?n"], self._on_event)
+
+    def _on_event(self, event: Event) -> None:
+        for binding in event.bindings:
+            self._seen.put(int(binding["n"]))
+
+    def tick(self) -> None:
+        self._count += 1
+        self._kb.add([f"TICK_{self._count} demoTick {self._count}"])
+        try:
+            while self._seen.get(timeout=TICK_TIMEOUT_S) < self._count:
+                pass
+        except queue.Empty:
+            pass  # events late: carry on; the log shows them at the next step
+
+    def close(self) -> None:
+        self._sub.cancel()
+
+
+class _Demo:
+    def __init__(self, script: DemoScript, beliefs: bool, out: Callable[[str], None]) -> None:
+        self.script = script
+        self.beliefs = beliefs
+        self.scenario: Scenario = load_scenario(script.scenario)
+        self.report = Report(out)
+        self.objects = [e.id for e in self.scenario.scene.entities.values() if e.movable]
+        self.agents = list(script.agents)
+        self.said: queue.Queue[Utterance] = queue.Queue()
+        self.utterances: list[Utterance] = []
+
+    # -- what the models say -------------------------------------------------------------------
+
+    def models(self, kb: KnowledgeClient) -> dict[str, Mapping[str, KeyFacts]]:
+        out: dict[str, Mapping[str, KeyFacts]] = {}
+        robot = self.scenario.scene.robot
+        existing = set(kb.models())
+        for agent in self.agents:
+            model = MYSELF if agent == robot else agent
+            if model in existing:
+                out[model] = key_facts(kb.model(model).facts(inferred=False), self.objects)
+        return out
+
+    def flush_utterances(self) -> None:
+        while True:
+            try:
+                utterance = self.said.get_nowait()
+            except queue.Empty:
+                return
+            self.utterances.append(utterance)
+            self.report.utterance(utterance)
+
+    # -- the parts -----------------------------------------------------------------------------
+
+    def steps(self) -> list[Step]:
+        """The story's steps the script plays before the robot acts."""
+        names = [step.name for step in self.scenario.steps]
+        until = self.script.story_until or names[-1]
+        if until not in names:
+            raise DemoScriptError(
+                f"{self.script.path}: story_until: {self.scenario.name} has no step {until!r} "
+                f"(its steps: {', '.join(names)})",
+                file=str(self.script.path),
+                field="story_until",
+            )
+        return list(self.scenario.steps[: names.index(until) + 1])
+
+    def story(
+        self, kb: KnowledgeClient, worker: WorkerClient, ticks: _Ticks, steps: list[Step]
+    ) -> list[tuple[str, Mapping[str, Mapping[str, KeyFacts]]]]:
+        """Show the story step by step (the first one is already played: see :func:`run_demo`)."""
+        self.report.section("story")
+        seen: list[tuple[str, Mapping[str, Mapping[str, KeyFacts]]]] = []
+        for i, step in enumerate(steps):
+            if i > 0:
+                worker.play(step.name)
+            ticks.tick()
+            models = self.models(kb)
+            self.report.step(step.name, step.description, models)
+            self.flush_utterances()
+            seen.append((step.name, models))
+        return seen
+
+    def dialogue(self, kb: KnowledgeClient) -> list[tuple[Question, Reply]]:
+        if not self.script.questions:
+            return []
+        self.report.section("dialogue")
+        dialogue = Dialogue(kb)
+        replies = []
+        for question in self.script.questions:
+            reply = dialogue.reply(question.speaker, question.text)
+            self.report.exchange(question.speaker, question.text, self.scenario.scene.robot, reply)
+            replies.append((question, reply))
+        return replies
+
+    def planning(self, kb: KnowledgeClient) -> tuple[SharedPlan | None, str | None]:
+        self.report.section(f"plan: {self.script.goal} ({', '.join(self.agents)})")
+        humans = [a for a in self.agents if a != self.scenario.scene.robot]
+        try:
+            task = read_task(kb, self.agents)
+            shared = plan(read_beliefs(kb, humans=humans), task)
+        except NoPlan as error:
+            self.report.line(f"no plan: {error.message}")
+            return None, error.message
+        self.report.plan(shared)
+        return shared, None
+
+    def execution(
+        self, kb: KnowledgeClient, worker: WorkerClient, ticks: _Ticks, shared: SharedPlan
+    ) -> ExecutionReport:
+        self.report.section("execution")
+        moments = {m.after: m.play for m in self.script.moments}
+        before = self.models(kb)
+
+        def after_step(step: PlanStep, outcome: StepOutcome) -> None:
+            nonlocal before
+            name = moments.get(str(step.action))
+            if name is not None:
+                self.report.moment(name, self.scenario.step(name).description)
+                worker.play(name)
+            ticks.tick()
+            self.flush_utterances()
+            now = self.models(kb)
+            self.report.changes(before, now)
+            before = now
+
+        def on_outcome(outcome: StepOutcome) -> None:
+            self.report.outcome(outcome)
+
+        executive = Executive(kb, worker, on_outcome=on_outcome, after_step=after_step)
+        result = executive.run(shared)
+        self.report.line("")
+        self.report.line("succeeded" if result.succeeded else "did not succeed")
+        return result
+
+
+def run_demo(
+    script: DemoScript,
+    *,
+    beliefs: bool = True,
+    out: Callable[[str], None] = print,
+) -> DemoResult:
+    """Run ``script`` end to end; ``beliefs=False``: Algorithm 1 (everyone present is assumed to
+    know everything), to see what goes wrong without belief management."""
+    demo = _Demo(script, beliefs, out)
+    settings = ServerSettings(memory=True, scenario=script.scenario, geometry_beliefs=beliefs)
+    demo.report.title(script, demo.scenario, beliefs)
+    with (
+        LocalServer(create_app(settings)) as server,
+        KnowledgeClient(server.url) as kb,
+        WorkerClient(f"{server.url}/geometry") as worker,
+    ):
+        ticks = _Ticks(kb)
+        steps = demo.steps()
+        # the server's start-up played the whole story: back to its first step, so that the
+        # proactive help starts from there (it says what it sees when it starts)
+        worker.replay(until=steps[0].name)
+        humans = [a for a in demo.scenario.scene.agents if a != demo.scenario.scene.robot]
+        with ProactiveHelper(kb, humans, demo.said.put):
+            story = demo.story(kb, worker, ticks, steps)
+            replies = demo.dialogue(kb)
+            shared, no_plan = demo.planning(kb)
+            report = None if shared is None else demo.execution(kb, worker, ticks, shared)
+            ticks.tick()
+            demo.flush_utterances()
+        end = demo.models(kb)
+        demo.report.section("end")
+        demo.report.models(end)
+        ticks.close()
+    return DemoResult(
+        script=script,
+        beliefs=beliefs,
+        story=tuple(story),
+        replies=tuple(replies),
+        utterances=tuple(demo.utterances),
+        plan=shared,
+        no_plan=no_plan,
+        report=report,
+        end=end,
+    )
