@@ -30,9 +30,9 @@ from dataclasses import dataclass, field
 from api.app import create_app
 from api.settings import ServerSettings
 from clients import MYSELF, KnowledgeClient
-from clients.errors import NoPlan
 from clients.beliefs import read_beliefs
 from clients.dialogue import Dialogue, ProactiveHelper, Reply, Utterance
+from clients.errors import NoPlan
 from clients.executive import ExecutionReport, Executive, StepOutcome
 from clients.planner import PlanStep, SharedPlan, plan, read_task
 from clients.types import Event

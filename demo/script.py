@@ -103,7 +103,9 @@ class _Fields:
         for key in value:
             if key not in (*required, *optional):
                 expected = ", ".join((*required, *optional))
-                raise self.fail(f"{field}.{key}".strip("."), f"unknown field (expected: {expected})")
+                raise self.fail(
+                    f"{field}.{key}".strip("."), f"unknown field (expected: {expected})"
+                )
         for key in required:
             if key not in value:
                 raise self.fail(f"{field}.{key}".strip("."), "missing")
@@ -165,7 +167,9 @@ def load_script(path: str | Path) -> DemoScript:
     for i, item in enumerate(f.items(top.get("moments", []), "moments")):
         m = f.mapping(item, f"moments[{i}]", ("after", "play"))
         moments.append(
-            Moment(f.text(m["after"], f"moments[{i}].after"), f.text(m["play"], f"moments[{i}].play"))
+            Moment(
+                f.text(m["after"], f"moments[{i}].after"), f.text(m["play"], f"moments[{i}].play")
+            )
         )
     return DemoScript(
         path=path,

@@ -35,7 +35,9 @@ class LocalServer:
                 raise ServerDidNotStart("the knowledge server stopped while starting")
             if deadline <= 0:
                 self.__exit__()
-                raise ServerDidNotStart(f"the knowledge server did not start in {START_TIMEOUT_S} s")
+                raise ServerDidNotStart(
+                    f"the knowledge server did not start in {START_TIMEOUT_S} s"
+                )
             self._thread.join(step)
             deadline -= step
         return self
