@@ -70,7 +70,8 @@ from geometry.exceptions import InvalidAction
 from geometry.meshes import mesh_data
 from geometry.relations import place_all, spatial_facts
 from geometry.settings import GeometrySettings
-from geometry.transforms import look_at, to_local, to_world, yaw_quaternion
+from geometry.standing import standing_pose
+from geometry.transforms import look_at, to_local, to_world
 from geometry.types import (
     AgentSpec,
     AgentState,
@@ -102,8 +103,6 @@ __all__ = [
 
 #: how far (metres) a held object may be from its holder's hand before the hold is over
 _IN_HAND_M = 1e-3
-#: the bearings tried around an object standing on nothing (the floor), degrees
-_RING_DEG = (0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0)
 
 
 class ActionKind(enum.Enum):
@@ -200,11 +199,6 @@ def shape_bounds(scene: Scene) -> dict[str, Box]:
 
 def _world_box(ident: str, shape: Shape, pose: Pose, bounds: Mapping[str, Box]) -> Box:
     return boxes.world_aabb(pose, boxes.local_bounds(shape, ident, bounds))
-
-
-def _overlap(a: Box, b: Box) -> bool:
-    """Whether two boxes share a volume (touching is not overlapping)."""
-    return all(min(a[1][k], b[1][k]) - max(a[0][k], b[0][k]) > 1e-9 for k in range(3))
 
 
 # -- beliefs and holdings -----------------------------------------------------------------------
@@ -462,76 +456,29 @@ def _throw(act: _Act) -> Outcome:
 # -- where to stand -----------------------------------------------------------------------------
 
 
-def _ground_support(act: _Act, target: Vec3) -> Box | None:
-    """The box of what the point stands on, down to the floor: of the furniture whose footprint
-    holds the point and whose bottom is below it, the lowest (then the largest)."""
-    best: tuple[float, float, Box] | None = None
-    for ident, pose in act.world.objects.items():
-        entity = act.scene.entities[ident]
-        if entity.movable:
-            continue
-        lo, hi = _world_box(ident, entity.shape, pose, act.bounds)
-        holds = lo[0] <= target[0] <= hi[0] and lo[1] <= target[1] <= hi[1]
-        if holds and lo[2] < target[2]:
-            key = (lo[2], -(hi[0] - lo[0]) * (hi[1] - lo[1]), (lo, hi))
-            if best is None or key[:2] < best[:2]:
-                best = key
-    return None if best is None else best[2]
-
-
-def _candidates(act: _Act, target: Vec3, state: AgentState, front: float) -> list[Vec3]:
-    """Standing spots (body centre, ``z`` the body's), best first: at the ground support's
-    edges, nearest edge first; around the point for one on the floor."""
-    least = front + act.settings.standing_clearance_m
-    comfortable = act.settings.comfortable_reach_m
-    z = state.body.position[2]
-    here = state.body.position
-    support = _ground_support(act, target)
-    if support is None:
-        radius = max(comfortable, least)
-        toward = math.atan2(here[1] - target[1], here[0] - target[0])
-        return [
-            (
-                target[0] + radius * math.cos(toward + math.radians(a)),
-                target[1] + radius * math.sin(toward + math.radians(a)),
-                z,
-            )
-            for a in _RING_DEG
-        ]
-    lo, hi = support
-    px, py = min(max(target[0], lo[0]), hi[0]), min(max(target[1], lo[1]), hi[1])
-    sides: list[tuple[float, Vec3]] = []
-    for depth, edge, normal in (
-        (px - lo[0], (lo[0], py), (-1.0, 0.0)),
-        (hi[0] - px, (hi[0], py), (1.0, 0.0)),
-        (py - lo[1], (px, lo[1]), (0.0, -1.0)),
-        (hi[1] - py, (px, hi[1]), (0.0, 1.0)),
-    ):
-        d = max(least, comfortable - depth)
-        sides.append((depth, (edge[0] + d * normal[0], edge[1] + d * normal[1], z)))
-    sides.sort(key=lambda s: (round(s[0], 9), math.dist(s[1], here)))
-    return [spot for _, spot in sides]
-
-
 def _standing_spot(act: _Act, spec: AgentSpec, state: AgentState, target: Vec3) -> Pose:
-    """The body's pose at the first free standing spot, facing ``target``."""
-    local = boxes.local_bounds(spec.shape, spec.id, act.bounds)
-    obstacles = [
+    """The body's pose at the first free standing spot near ``target``, facing it
+    (:mod:`geometry.standing`)."""
+    furniture = [
         _world_box(ident, act.scene.entities[ident].shape, pose, act.bounds)
         for ident, pose in act.world.objects.items()
         if not act.scene.entities[ident].movable
     ]
-    obstacles += [
+    people = [
         _world_box(other, act.scene.agents[other].shape, s.body, act.bounds)
         for other, s in act.world.agents.items()
         if other != spec.id and s.present
     ]
-    for spot in _candidates(act, target, state, local[1][0]):
-        facing = yaw_quaternion(math.atan2(target[1] - spot[1], target[0] - spot[0]))
-        body = Pose(spot, facing)
-        box = boxes.world_aabb(body, local)
-        if not any(_overlap(box, obstacle) for obstacle in obstacles):
-            return body
-    raise act.refuse(
-        "object", f"no free place to stand near where {spec.id} believes {act.request.object} is"
+    pose = standing_pose(
+        target,
+        boxes.local_bounds(spec.shape, spec.id, act.bounds),
+        state.body.position,
+        furniture,
+        people,
+        act.settings.comfortable_reach_m,
+        act.settings.standing_clearance_m,
     )
+    if pose is None:
+        where = f"where {spec.id} believes {act.request.object} is"
+        raise act.refuse("object", f"no free place to stand near {where}")
+    return pose

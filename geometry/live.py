@@ -273,7 +273,8 @@ class LiveWorker:
 
     async def act(self, request: ActionRequest) -> FrameResult:
         """The action simulated (:func:`geometry.actions.perform`) and its frames applied: their
-        net changes; :class:`~geometry.exceptions.InvalidAction` changes nothing."""
+        net changes. :class:`~geometry.exceptions.InvalidAction` changes nothing; a sink that
+        fails on one of its frames (a walk has two) leaves the frames before it applied."""
 
         def act(worker: Worker) -> FrameResult:
             outcome = self.simulation.plan(worker, request)
@@ -283,7 +284,8 @@ class LiveWorker:
 
     async def play(self, frames: Sequence[Frame]) -> FrameResult:
         """Scripted frames now: re-timed to follow the worker's last frame (the gaps between
-        them kept), then applied; their net changes."""
+        them kept), then applied; their net changes (a frame refused, or a sink failing, stops
+        the play there: the frames before it stay applied)."""
 
         def play(worker: Worker) -> FrameResult:
             after = None if worker.world is None else worker.world.time
