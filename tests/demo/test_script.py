@@ -1,0 +1,93 @@
+"""Demo scripts: the shipped ones load; a malformed one is refused naming the file and field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from demo.script import (
+    SCRIPTS_DIR,
+    DemoScriptError,
+    Moment,
+    demo_script,
+    load_script,
+    shipped_scripts,
+)
+from geometry.scenario import SCENARIOS_DIR, load_scenario
+
+
+def test_every_paper_scenario_has_a_script() -> None:
+    assert shipped_scripts() == ("paper-fig1", "paper-fig2", "paper-fig5")
+
+
+@pytest.mark.parametrize("name", ["paper-fig1", "paper-fig2", "paper-fig5"])
+def test_a_shipped_script_names_its_scenario_s_steps(name: str) -> None:
+    script = demo_script(name)
+    assert script.scenario == SCENARIOS_DIR / f"{name}.yaml"
+    steps = {step.name for step in load_scenario(script.scenario).steps}
+    assert script.story_until is None or script.story_until in steps
+    assert all(moment.play in steps for moment in script.moments)
+    assert script.goal == "clean_the_table"
+    assert script.agents == ("ROBOT", "PATRICK")
+
+
+def test_a_script_by_its_short_name() -> None:
+    assert demo_script("fig5").moments == (
+        Moment("throw(PATRICK, B_BOX, PINK_TRASHBIN)", "e_patrick_looks_at_w_box"),
+    )
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "script.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ("task: {goal: clean_the_table, agents: [ROBOT]}\n", "scenario"),
+        ("scenario: paper-fig1\n", "task"),
+        ("scenario: nowhere\ntask: {goal: clean_the_table, agents: [ROBOT]}\n", "scenario"),
+        ("scenario: paper-fig1\ntask: {goal: dance, agents: [ROBOT]}\n", "task.goal"),
+        ("scenario: paper-fig1\ntask: {goal: clean_the_table, agents: []}\n", "task.agents"),
+        ("scenario: paper-fig1\ntask: {goal: clean_the_table, agents: [ROBOT], x: 1}\n", "task.x"),
+        (
+            "scenario: paper-fig1\ntask: {goal: clean_the_table, agents: [ROBOT]}\n"
+            "questions: [{speaker: PATRICK}]\n",
+            "questions[0].text",
+        ),
+        (
+            "scenario: paper-fig1\ntask: {goal: clean_the_table, agents: [ROBOT]}\n"
+            "moments: [{after: 'pick(PATRICK, W_BOX)', play: 3}]\n",
+            "moments[0].play",
+        ),
+        ("scenario: [unclosed\n", "(file)"),
+        ("- just\n- a list\n", "(top)"),
+    ],
+)
+def test_a_malformed_script_is_refused_naming_the_field(
+    tmp_path: Path, text: str, field: str
+) -> None:
+    path = write(tmp_path, text)
+    with pytest.raises(DemoScriptError) as caught:
+        load_script(path)
+    assert caught.value.field == field
+    assert caught.value.file == str(path)
+    assert str(path) in caught.value.message
+
+
+def test_an_unknown_script_lists_the_shipped_ones() -> None:
+    with pytest.raises(DemoScriptError, match="paper-fig1, paper-fig2, paper-fig5"):
+        demo_script("fig9")
+
+
+def test_a_script_file_next_to_its_scenario(tmp_path: Path) -> None:
+    scenario = tmp_path / "scene.yaml"
+    scenario.write_text((SCENARIOS_DIR / "paper-fig2.yaml").read_text(encoding="utf-8"))
+    path = write(tmp_path, "scenario: scene.yaml\ntask: {goal: clean_the_table, agents: [ROBOT]}\n")
+    script = demo_script(str(path))
+    assert script.scenario == scenario.resolve()
+    assert script.story_until is None and script.questions == () and script.moments == ()
+    assert SCRIPTS_DIR.is_dir()
