@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from geometry.beliefs import AgentView
 from geometry.boxes import Box
 from geometry.meshes import mesh_data
@@ -193,16 +195,24 @@ def _perception_facts(
             subject, _, obj = statement.split(" ", 2)
             looked_before[subject] = obj
     threshold = visibility.settings.visible_share
+    centres = np.array([placements[t].position for t in targets], dtype=np.float64)
+    is_movable = np.array([t in movable for t in targets], dtype=bool)
     for (agent, state), shares in zip(agents, all_shares, strict=True):
+        # Above.holds, with the previous facts looked up only between the two thresholds
         seen = [
-            target
-            for target, share in shares.items()
-            if threshold.holds(share, f"{target} isVisibleBy {agent}" in previous)
+            k
+            for k, target in enumerate(targets)
+            if (share := shares[target]) >= threshold.enter
+            or (share >= threshold.leave and f"{target} isVisibleBy {agent}" in previous)
         ]
-        facts.update(f"{target} isVisibleBy {agent}" for target in seen)
-        before = looked_before.get(agent)
-        candidates = sorted(set(seen) | (movable & placements.keys()))
-        looked = visibility.looked_at(agent, state, candidates, before, placements)
+        facts.update(f"{targets[k]} isVisibleBy {agent}" for k in seen)
+        # what it looks at: among what it sees and the movable objects placed here
+        candidate = is_movable.copy()
+        candidate[seen] = True
+        rows = [k for k in np.flatnonzero(candidate).tolist() if targets[k] != agent]
+        looked = visibility.nearest_in_cone(
+            state, [targets[k] for k in rows], centres[rows], looked_before.get(agent)
+        )
         if looked is not None:
             facts.add(f"{agent} looksAt {looked}")
     return facts

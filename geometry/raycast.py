@@ -93,6 +93,16 @@ def _rays(
     return np.where(valid[:, None], o, 0.0), unit, valid
 
 
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise cross products of (n, 3) arrays: ``np.cross``'s arithmetic, without its
+    overhead."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 class _EmbreeScene(Protocol):
     """What this module uses of ``embreex.rtcore_scene.EmbreeScene``."""
 
@@ -228,6 +238,10 @@ class _ConcatenatedCaster:
         self, origins: ArrayLike, directions: ArrayLike
     ) -> tuple[IndexArray, FloatArray]:
         o, d, valid = _rays(origins, directions)
+        if len(self._faces) and valid.all():  # most batches: no copies
+            face, distance = self._first_faces(o, d)
+            index = np.where(face >= 0, self._face_owner[face], -1)
+            return index, distance
         index = np.full(len(o), -1, dtype=np.intp)
         distance = np.full(len(o), np.inf)
         if len(self._faces) == 0 or not valid.any():
@@ -254,8 +268,8 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     ``ray_pyembree`` wrapper uses (translated to the scene's lowest corner, scaled so that its
     diagonal is :data:`_EMBREE_SPAN`, rays unitised again in single precision), so hits are the
     same; the wrapper's per-call work (copies, hashing the mesh to find its cached scene) is
-    skipped. Each face's plane normal, for the double-precision distances, is computed once per
-    build, on the face's first hit.
+    skipped. Each face's first vertex and plane normal, for the double-precision distances, are
+    computed once per build.
     """
 
     def __init__(self) -> None:
@@ -263,8 +277,8 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._scene: _EmbreeScene | None = None
         self._offset: FloatArray = np.zeros(3)
         self._scale = 1.0
+        self._v0: FloatArray = np.zeros((0, 3))
         self._normals: FloatArray = np.zeros((0, 3))
-        self._known: NDArray[np.bool_] = np.zeros(0, dtype=bool)
 
     def _commit(self) -> None:
         self._scene = None
@@ -283,20 +297,11 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         # build the BVH now, not in the first query
         scene.run(np.zeros((1, 3), dtype=np.float32), np.array([[1, 0, 0]], dtype=np.float32))
         self._scene = scene
-        self._normals = np.zeros((len(self._faces), 3))
-        self._known = np.zeros(len(self._faces), dtype=bool)
-
-    def _planes(self, faces: IndexArray) -> tuple[FloatArray, FloatArray]:
-        """The first vertex and the (unnormalised) normal of each face, each face's normal
-        computed on its first hit after a build."""
-        todo = faces[~self._known[faces]]
-        if len(todo):
-            triangles = self._vertices[self._faces[todo]]  # (t, 3, 3)
-            self._normals[todo] = np.cross(
-                triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
-            )
-            self._known[todo] = True
-        return self._vertices[self._faces[faces, 0]], self._normals[faces]
+        self._v0 = self._vertices[self._faces[:, 0]]
+        self._normals = _cross(
+            self._vertices[self._faces[:, 1]] - self._v0,
+            self._vertices[self._faces[:, 2]] - self._v0,
+        )
 
     def _embree_faces(self, origins: FloatArray, directions: FloatArray) -> IndexArray:
         """The face each ray hits first in Embree's frame (-1: none)."""
@@ -319,7 +324,7 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         hit = np.flatnonzero(face >= 0)
         if len(hit):
             hit_faces = face[hit]
-            v0, normal = self._planes(hit_faces)
+            v0, normal = self._v0[hit_faces], self._normals[hit_faces]
             o, d = origins[hit], directions[hit]
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.einsum("ij,ij->i", v0 - o, normal) / np.einsum("ij,ij->i", d, normal)

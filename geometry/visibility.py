@@ -458,9 +458,20 @@ class Visibility:
             if pose is not None and candidate != agent_id:
                 ids.append(candidate)
                 centres.append(pose.position)
+        return self.nearest_in_cone(state, ids, np.asarray(centres, dtype=np.float64), previous)
+
+    def nearest_in_cone(
+        self,
+        state: AgentState,
+        ids: Sequence[str],
+        centres: FloatArray,
+        previous: str | None = None,
+    ) -> str | None:
+        """:meth:`looked_at` of candidates given with their centres (``(len(ids), 3)``), none
+        of them the agent itself."""
         if not ids:
             return None
-        vectors = np.asarray(centres) - np.asarray(state.head.position)
+        vectors = centres - np.asarray(state.head.position)
         distances = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
         gaze = rotation_matrix(state.head)[:, 0]
         with np.errstate(divide="ignore", invalid="ignore"):
