@@ -197,9 +197,12 @@ class EventStream:
         self.url = url
         self._timeout = timeout
         try:
-            self._ws = websockets.sync.client.connect(
+            connection = websockets.sync.client.connect(
                 url, additional_headers=dict(headers), open_timeout=timeout
             )
+            # entered as the context manager it is (websockets >= 17.1 warns otherwise); closed,
+            # which is all its exit does, by close()
+            self._ws = connection.__enter__()
         except (OSError, TimeoutError, WebSocketException) as error:
             raise _connect_error(url, error, timeout) from error
         self._state = threading.Lock()  # the pending requests, the subscriptions, the flags
