@@ -151,3 +151,32 @@ def test_embree_agrees_with_the_plain_numpy_caster() -> None:
     assert agree.mean() > 0.99  # a ray grazing an edge may go either way in single precision
     hit = agree & np.isfinite(ref_distances)
     assert fast_distances[hit] == pytest.approx(ref_distances[hit], abs=1e-4)
+
+
+def test_a_rebuild_with_the_same_meshes_moved_answers_as_a_fresh_caster() -> None:
+    mesh = trimesh.creation.box(extents=(0.5, 0.5, 0.5))
+    faces = np.asarray(mesh.faces)
+    faces.flags.writeable = False  # the meshes' own arrays are read-only: their tables reused
+    origins = np.zeros((3, 3))
+    directions = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]])
+    reused = EmbreeRayCaster()
+    for step in range(3):
+        meshes = {
+            name: (np.asarray(mesh.vertices) + centre, faces)
+            for name, centre in {"A": (3.0 + step, 0, 0), "B": (0, 2.0 + step, 0)}.items()
+        }
+        reused.build(meshes)
+        fresh = NumpyRayCaster()
+        fresh.build(meshes)
+        ids, distances = reused.first_hits(origins, directions)
+        expected_ids, expected = fresh.first_hits(origins, directions)
+        assert ids == expected_ids == ["A", "B", None]
+        assert distances[:2] == pytest.approx(expected[:2], abs=1e-6)
+
+
+def test_a_face_naming_a_missing_vertex_is_refused_naming_the_mesh(caster: RayCaster) -> None:
+    vertices, faces = box((0, 0, 0))
+    bad = faces.copy()
+    bad[0, 0] = len(vertices)
+    with pytest.raises(ValueError, match="'BROKEN'"):
+        caster.build({"GOOD": (vertices, faces), "BROKEN": (vertices, bad)})
