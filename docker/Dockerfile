@@ -30,6 +30,7 @@ COPY oro_server ./oro_server
 COPY api ./api
 COPY geometry ./geometry
 COPY clients ./clients
+COPY demo ./demo
 COPY ontologies ./ontologies
 # a regular (not editable) install: the sources are not needed afterwards
 RUN pip install --no-cache-dir . && rm -rf /src

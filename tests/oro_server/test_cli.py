@@ -13,7 +13,7 @@ def test_check_ontology_reports_the_bundled_vocabulary(capsys: pytest.CaptureFix
     assert main(["check-ontology"]) == 0
     out = capsys.readouterr().out
     assert "commonsense.ttl" in out
-    assert "14 classes" in out
+    assert "15 classes" in out
 
 
 def test_check_ontology_names_a_broken_file(
