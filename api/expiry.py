@@ -2,11 +2,14 @@
 
 After every revision (whichever thread made it) the timer is re-armed for the earliest deadline;
 when it fires, the knowledge base retracts what is due, which is itself a revision that re-arms it.
+A revision made on the loop's own thread (every request's) re-arms it there and then; one made on
+another thread hands the re-arming to the loop.
 """
 
 from __future__ import annotations
 
 import asyncio
+import threading
 import time
 
 from oro_server.kb import KnowledgeBase
@@ -19,11 +22,16 @@ class ExpiryTimer:
         self._loop = loop
         self._handle: asyncio.TimerHandle | None = None
         self._closed = False
+        self._loop_thread = threading.get_ident()  # made on the loop, by the app's lifespan
         kb.add_revision_listener(self._on_revision)
         self._arm()
 
     def _on_revision(self, revision: Revision) -> None:
-        if not self._closed:
+        if self._closed:
+            return
+        if threading.get_ident() == self._loop_thread:
+            self._arm()  # no hand-off (and no wake-up of the loop) needed
+        else:
             self._loop.call_soon_threadsafe(self._arm)
 
     def _arm(self) -> None:

@@ -51,7 +51,7 @@ import logging
 import uuid
 from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Protocol, cast, runtime_checkable
 
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
@@ -248,6 +248,19 @@ class _Touched:
         self.has_type = bool(type_objects)
 
 
+#: Whether a type is a :class:`Matcher`, by type: a runtime protocol check inspects the
+#: attributes each time (tens of microseconds), and the bus is given the same evaluator always.
+_MATCHER_TYPES: dict[type, bool] = {}
+
+
+def _matcher(evaluate: Evaluate) -> Matcher | None:
+    kind = type(evaluate)
+    known = _MATCHER_TYPES.get(kind)
+    if known is None:
+        known = _MATCHER_TYPES[kind] = isinstance(evaluate, Matcher)
+    return cast(Matcher, evaluate) if known else None
+
+
 class EventBus:
     """Subscriptions and their delivery. See the module docstring for the semantics."""
 
@@ -325,8 +338,10 @@ class EventBus:
         Subscriptions made or dropped by a callback during delivery take effect at once; a
         subscription made during delivery does not see this revision.
         """
+        if not self._subscriptions:
+            return []  # nobody to tell: nothing to compute
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
-        matcher = evaluate if isinstance(evaluate, Matcher) else None
+        matcher = _matcher(evaluate)
         subscriptions = list(self._subscriptions.values())
         # First, every subscription is told what it has to catch up with. A callback that
         # commits while this revision is being delivered makes a nested call: the subscriptions
@@ -368,7 +383,8 @@ class EventBus:
         return delivered
 
     def _evaluate(self, evaluate: Evaluate, model: str, sub: _Subscription) -> set[_Key]:
-        full = evaluate.solutions if isinstance(evaluate, Matcher) else evaluate
+        matcher = _matcher(evaluate)
+        full = matcher.solutions if matcher is not None else cast(EvaluateFn, evaluate)
         return {_key(binding) for binding in full(model, sub.patterns)}
 
     def _compare(

@@ -23,6 +23,7 @@ make one model's graph look like another's.
 from __future__ import annotations
 
 import enum
+import functools
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Final, Protocol
@@ -49,16 +50,24 @@ class GraphRole(enum.Enum):
     HISTORY = "history"
 
 
+#: Graph names are asked for at every revision: each model's are made once (a bounded cache, so
+#: that many short-lived models do not grow it without end).
+_graph_names = functools.lru_cache(maxsize=4096)
+
+
+@_graph_names
 def asserted_graph(model: str) -> NamedNode:
     """The graph of a model's asserted facts: ``urn:oro:model/{quoted model}``."""
     return NamedNode(_MODEL_PREFIX + quote(model, safe=""))
 
 
+@_graph_names
 def inferred_graph(model: str) -> NamedNode:
     """The graph of what the reasoner derives in a model: ``urn:oro:model/{model}/inferred``."""
     return NamedNode(f"{_MODEL_PREFIX}{quote(model, safe='')}/inferred")
 
 
+@_graph_names
 def history_graph(model: str) -> NamedNode:
     """The graph of a model's timeline: ``urn:oro:model/{model}/history``."""
     return NamedNode(f"{_MODEL_PREFIX}{quote(model, safe='')}/history")
