@@ -24,17 +24,16 @@ its layers (rays pass through it: the eye is inside it).
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry.layers import Layer, LayerBuilder, LayerCache, LayerKey
 from geometry.meshes import (
     MeshData,
     mesh_data,
-    rotation_matrices,
     rotation_matrix,
     sample_count,
     sample_points_many,
@@ -48,28 +47,12 @@ FloatArray = NDArray[np.float64]
 #: how far short of a sample point a hit on another mesh may be and still not hide it, metres
 _POINT_TOLERANCE = 1e-6
 
-_LayerKey = tuple[tuple[str, Pose], ...]
-
 #: how many sets of placements other than the prepared ones a frame remembers the layers of
 _LAYERS_MEMO_SIZE = 64
-
-#: the orientation that turns nothing (x, y, z, w)
-_IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 
 def _first(item: tuple[str, Pose]) -> str:
     return item[0]
-
-
-@dataclass(frozen=True, slots=True)
-class _Layer:
-    caster: RayCaster
-    #: mesh name -> its index in the caster
-    index: Mapping[str, int]
-    #: the furniture's layer (cast last, from the sample points back to the eyes)
-    static: bool = False
-    #: each mesh's world axis-aligned box, ``(n, 2, 3)``: lo and hi, in index order
-    boxes: FloatArray | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,28 +156,6 @@ def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
         raise KeyError(f"placements name entities the scene does not know: {unknown}")
 
 
-class _LayerCache:
-    """Built layers by their content, the least recently used forgotten first."""
-
-    def __init__(self, size: int) -> None:
-        self._size = size
-        self._layers: OrderedDict[_LayerKey, _Layer] = OrderedDict()
-
-    def get(self, key: _LayerKey) -> _Layer | None:
-        layer = self._layers.get(key)
-        if layer is not None:
-            self._layers.move_to_end(key)
-        return layer
-
-    def put(self, key: _LayerKey, layer: _Layer) -> None:
-        self._layers[key] = layer
-        while len(self._layers) > self._size:
-            self._layers.popitem(last=False)
-
-    def clear(self) -> None:
-        self._layers.clear()
-
-
 class Visibility:
     """Visibility with occlusion over a :class:`~geometry.raycast.RayCaster`.
 
@@ -214,16 +175,17 @@ class Visibility:
         self._new_caster = caster
         size = max(2, cache_size)
         self._cache_size = size
-        self._static = _LayerCache(size)
-        self._dynamic = _LayerCache(size)
-        self._single = _LayerCache(4 * size)
+        self._builder = LayerBuilder(caster, self._shape, self._half_size)
+        self._static = LayerCache(size)
+        self._dynamic = LayerCache(size)
+        self._single = LayerCache(4 * size)
         self._scene: Scene | None = None
         self._placements: Mapping[str, Pose] = {}
         self._bodies: dict[str, Pose] = {}
         self._present: dict[str, AgentState] = {}
         self._meshes: dict[str, MeshData] = {}
         self._halves: dict[str, FloatArray] = {}
-        self._prepared: list[_Layer] = []
+        self._prepared: list[Layer] = []
         #: this frame's observers whose rays may start where they leave their own body's box,
         #: by observer and layer, with that box (its rotation, centre, half size)
         self._leaving_of: dict[str, tuple[FloatArray, FloatArray, FloatArray] | None] = {}
@@ -231,7 +193,7 @@ class Visibility:
         #: target -> share)
         self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
         #: this frame's layers of other placements: (a copy of the placements, their layers)
-        self._layers_memo: list[tuple[dict[str, Pose], list[_Layer]]] = []
+        self._layers_memo: list[tuple[dict[str, Pose], list[Layer]]] = []
 
     # -- the frame -------------------------------------------------------------------------------
 
@@ -260,6 +222,7 @@ class Visibility:
                 cache.clear()
             self._meshes.clear()
             self._halves.clear()
+            self._builder.clear()
             self._scene = scene
         self._placements = dict(placements)
         self._bodies = bodies
@@ -506,7 +469,7 @@ class Visibility:
     # -- internals -------------------------------------------------------------------------------
 
     def _shares(
-        self, queries: Sequence[_Query], layers: Sequence[tuple[_Layer, bool]]
+        self, queries: Sequence[_Query], layers: Sequence[tuple[Layer, bool]]
     ) -> list[FloatArray]:
         """The visible share of each query's targets (meshes at poses) over ``layers``, all the
         queries' rays in one batch per layer; in a layer marked ``True`` a query's rays pass
@@ -550,7 +513,7 @@ class Visibility:
     def _cast_past_bodies(
         self,
         rays: _Rays,
-        layer: _Layer,
+        layer: Layer,
         queries: Sequence[_Query],
         targets: NDArray[np.intp],
         passes: bool,
@@ -587,7 +550,7 @@ class Visibility:
             self._cast(rays, layer, targets, None, np.concatenate(leaving), np.concatenate(starts))
 
     def _leaving(
-        self, observer: str, state: AgentState, layer: _Layer
+        self, observer: str, state: AgentState, layer: Layer
     ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
         """The observer's body box (rotation, centre, half size) if its eye is inside it and
         nothing else in ``layer`` overlaps it (``None`` otherwise)."""
@@ -629,7 +592,7 @@ class Visibility:
     @staticmethod
     def _cast(
         rays: _Rays,
-        layer: _Layer,
+        layer: Layer,
         targets: NDArray[np.intp],
         skip: NDArray[np.intp] | None,
         selected: NDArray[np.intp],
@@ -656,7 +619,7 @@ class Visibility:
     def _cast_static(
         self,
         rays: _Rays,
-        layer: _Layer,
+        layer: Layer,
         targets: NDArray[np.intp],
         skip: NDArray[np.intp] | None,
     ) -> None:
@@ -737,7 +700,7 @@ class Visibility:
         return vectors[rays], lengths[rays], rays
 
     @staticmethod
-    def _indices_in(layer: _Layer, queries: Sequence[_Query]) -> NDArray[np.intp]:
+    def _indices_in(layer: Layer, queries: Sequence[_Query]) -> NDArray[np.intp]:
         """Every query's targets' indices in ``layer`` (-2: not there), queries in order."""
         done: dict[int, NDArray[np.intp]] = {}
         parts: list[NDArray[np.intp]] = []
@@ -752,7 +715,7 @@ class Visibility:
 
     @staticmethod
     def _skip_matrix(
-        layer: _Layer, queries: Sequence[_Query], ray_query: NDArray[np.intp]
+        layer: Layer, queries: Sequence[_Query], ray_query: NDArray[np.intp]
     ) -> NDArray[np.intp] | None:
         """For each ray, the indices in ``layer`` of the meshes it passes through (padded with
         -3, which no hit has); ``None`` when no ray passes through anything here."""
@@ -819,7 +782,7 @@ class Visibility:
         self._meshes[item] = mesh
         return mesh
 
-    def _layers(self, placements: Mapping[str, Pose]) -> list[_Layer]:
+    def _layers(self, placements: Mapping[str, Pose]) -> list[Layer]:
         if self._prepared and self._is_prepared(placements):
             return self._prepared
         for snapshot, layers in self._layers_memo:
@@ -831,7 +794,7 @@ class Visibility:
             del self._layers_memo[:-_LAYERS_MEMO_SIZE]
         return layers
 
-    def _build_layers(self, placements: Mapping[str, Pose]) -> list[_Layer]:
+    def _build_layers(self, placements: Mapping[str, Pose]) -> list[Layer]:
         entities = self._require_scene().entities
         static = sorted(
             ((i, p) for i, p in placements.items() if not entities[i].movable), key=_first
@@ -847,28 +810,9 @@ class Visibility:
             if items
         ]
 
-    def _layer(self, items: _LayerKey, cache: _LayerCache, static: bool = False) -> _Layer:
+    def _layer(self, items: LayerKey, cache: LayerCache, static: bool = False) -> Layer:
         layer = cache.get(items)
-        if layer is not None:
-            return layer
-        caster = self._new_caster()
-        rotations = rotation_matrices([pose.orientation for _, pose in items])
-        meshes: dict[str, tuple[FloatArray, NDArray[np.int64]]] = {}
-        halves: list[FloatArray] = []
-        for (item, pose), rotation in zip(items, rotations, strict=True):
-            mesh = self._shape(item)
-            position = np.asarray(pose.position, dtype=np.float64)
-            if pose.orientation == _IDENTITY:  # the product would give the vertices back
-                meshes[item] = (mesh.vertices + position, mesh.faces)
-            else:
-                meshes[item] = (mesh.vertices @ rotation.T + position, mesh.faces)
-            halves.append(self._half_size(item))
-        caster.build(meshes)
-        # each mesh's box, rotated (the caster names the meshes in the order given)
-        centres = np.array([pose.position for _, pose in items], dtype=np.float64)
-        extent = np.einsum("nij,nj->ni", np.abs(rotations), np.array(halves))
-        boxes = np.stack([centres - extent, centres + extent], axis=1)
-        index = {name: k for k, name in enumerate(caster.names)}
-        layer = _Layer(caster, index, static, boxes)
-        cache.put(items, layer)
+        if layer is None:
+            layer = self._builder.build(items, static)
+            cache.put(items, layer)
         return layer
