@@ -293,7 +293,9 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._scale = _EMBREE_SPAN / diagonal if diagonal >= _TRIMESH_TOL_ZERO else _EMBREE_SPAN
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
         scene = rtcore_scene.EmbreeScene(_embree_device())
-        mesh_construction.TriangleMesh(scene, scaled, self._table.embree_indices())
+        # the builder reads each coordinate through Python indexing: Python floats are read
+        # faster than numpy's (the same single-precision values)
+        mesh_construction.TriangleMesh(scene, scaled.astype(object), self._table.embree_indices())
         # build the BVH now, not in the first query
         scene.run(np.zeros((1, 3), dtype=np.float32), np.array([[1, 0, 0]], dtype=np.float32))
         self._scene = scene

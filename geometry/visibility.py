@@ -70,14 +70,11 @@ class _Query:
     tag: int = 0
 
 
-def _box_exit(
-    origins: FloatArray, directions: FloatArray, box: tuple[FloatArray, FloatArray, FloatArray]
+def _local_box_exit(
+    local_origins: FloatArray, local_directions: FloatArray, half: FloatArray
 ) -> FloatArray:
-    """How far each ray (from inside the box) goes before it leaves the box (rotation, centre,
-    half size)."""
-    rotation, centre, half = box
-    local_origins = (origins - centre) @ rotation
-    local_directions = directions @ rotation
+    """How far each ray, from inside a box and in the box's frame, goes before it leaves the box
+    (``half``: its half size, ``(3,)`` or one row per ray)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         a = (half - local_origins) / local_directions
         b = (-half - local_origins) / local_directions
@@ -104,14 +101,22 @@ class _Rays:
     lengths: FloatArray
     #: the index of each ray's target among the batch's targets
     owner: NDArray[np.intp]
-    #: the index of each ray's query
+    #: the index of each ray's query (non-decreasing: each query's rays are together)
     query: NDArray[np.intp]
+    #: how many queries
+    queries: int
     best: FloatArray = field(init=False)
     best_is_target: NDArray[np.bool_] = field(init=False)
+    #: query ``q``'s rays are ``bounds[q]:bounds[q + 1]``
+    bounds: list[int] = field(init=False)
 
     def __post_init__(self) -> None:
         self.best = np.full(len(self.owner), np.inf)
         self.best_is_target = np.zeros(len(self.owner), dtype=bool)
+        self.bounds = np.searchsorted(self.query, np.arange(self.queries + 1)).tolist()
+
+    def of_query(self, q: int) -> slice:
+        return slice(self.bounds[q], self.bounds[q + 1])
 
     def reached(self) -> NDArray[np.bool_]:
         """The rays whose first hit so far is their target, or nothing before their point."""
@@ -475,27 +480,22 @@ class Visibility:
         queries' rays in one batch per layer; in a layer marked ``True`` a query's rays pass
         through the meshes of its ``passing`` ids."""
         count = sample_count(self.settings.visibility_samples)
-        parts: list[tuple[FloatArray, FloatArray, FloatArray, NDArray[np.intp]]] = []
-        query_of_target: list[int] = []
-        offset = 0
-        for q, (query, points) in enumerate(
-            zip(queries, self._points(queries, count), strict=True)
-        ):
-            vectors, lengths, kept = self._in_view(query, points)
-            eye = np.broadcast_to(np.asarray(query.state.head.position), (len(kept), 3))
-            parts.append((eye, vectors, lengths, kept // count + offset))
-            query_of_target.extend([q] * len(query.ids))
-            offset += len(query.ids)
+        sizes = [len(query.ids) for query in queries]
+        offset = sum(sizes)
         seen = np.zeros(offset)
-        ray_owner = np.concatenate([p[3] for p in parts]) if parts else np.zeros(0, np.intp)
+        points = self._points(queries, count)
+        vectors, lengths, kept = self._in_view(queries, points)
+        ray_owner = kept // count
         if len(ray_owner):
-            lengths = np.concatenate([p[2] for p in parts])
+            query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
+            eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
             rays = _Rays(
-                origins=np.concatenate([p[0] for p in parts]),
-                directions=np.concatenate([p[1] for p in parts]) / lengths[:, None],
+                origins=eyes[query_of_target[ray_owner]],
+                directions=vectors / lengths[:, None],
                 lengths=lengths,
                 owner=ray_owner,
-                query=np.asarray(query_of_target, dtype=np.intp)[ray_owner],
+                query=query_of_target[ray_owner],
+                queries=len(queries),
             )
             # the small layers first, so that the furniture's is cast for fewer rays
             for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
@@ -525,7 +525,8 @@ class Visibility:
         own body is then behind them, and only its own. The others' rays start at the eye and
         skip their own body's mesh (cast again past it: costlier)."""
         leaving: list[NDArray[np.intp]] = []
-        starts: list[FloatArray] = []
+        #: the leaving rays in their observer's body frame, and its half size
+        local: list[tuple[FloatArray, FloatArray, FloatArray]] = []
         skipping: list[int] = []
         passing: list[frozenset[str]] = []
         for q, query in enumerate(queries):
@@ -533,9 +534,16 @@ class Visibility:
             own = query.agent_id in layer.index
             box = self._leaving(query.agent_id, query.state, layer) if own else None
             if box is not None and not (through & layer.index.keys()):
-                selected = np.flatnonzero(rays.query == q)
-                leaving.append(selected)
-                starts.append(_box_exit(rays.origins[selected], rays.directions[selected], box))
+                mine = rays.of_query(q)
+                rotation, centre, half = box
+                leaving.append(np.arange(mine.start, mine.stop, dtype=np.intp))
+                local.append(
+                    (
+                        (rays.origins[mine] - centre) @ rotation,
+                        rays.directions[mine] @ rotation,
+                        np.broadcast_to(half, (mine.stop - mine.start, 3)),
+                    )
+                )
             else:
                 skipping.append(q)
             passing.append(through | {query.agent_id} if own else through)
@@ -547,7 +555,9 @@ class Visibility:
             skip = self._skip_matrix(layer, passing_queries, rays.query[selected])
             self._cast(rays, layer, targets, skip, selected)
         if leaving:
-            self._cast(rays, layer, targets, None, np.concatenate(leaving), np.concatenate(starts))
+            origins, directions, halves = (np.concatenate(p) for p in zip(*local, strict=True))
+            starts = _local_box_exit(origins, directions, halves)
+            self._cast(rays, layer, targets, None, np.concatenate(leaving), starts)
 
     def _leaving(
         self, observer: str, state: AgentState, layer: Layer
@@ -680,20 +690,32 @@ class Visibility:
         return [points[id(row)] for row in rows]
 
     def _in_view(
-        self, query: _Query, points: FloatArray
+        self, queries: Sequence[_Query], points: Sequence[FloatArray]
     ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-        """The vectors from the eye to the points in the agent's field of view and range, their
-        lengths, and their indices among ``points``."""
-        eye = np.asarray(query.state.head.position, dtype=np.float64)
-        vectors = points - eye
+        """For each query's points (in order), the vectors from its agent's eye to the points in
+        the agent's field of view and range, their lengths, and their indices among all the
+        points, end to end."""
+        sizes = [len(p) for p in points]
+        eyes = np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3)
+        vectors = (np.concatenate(points) if points else np.zeros((0, 3))) - np.repeat(
+            eyes, sizes, axis=0
+        )
         lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
-        local = vectors @ rotation_matrix(query.state.head)  # x along the gaze
+        local = np.empty_like(vectors)  # x along each agent's gaze
+        start = 0
+        for query, size in zip(queries, sizes, strict=True):
+            local[start : start + size] = vectors[start : start + size] @ rotation_matrix(
+                query.state.head
+            )
+            start += size
         horizontal = np.degrees(np.arctan2(np.abs(local[:, 1]), local[:, 0]))
         vertical = np.degrees(np.arctan2(np.abs(local[:, 2]), np.hypot(local[:, 0], local[:, 1])))
+        half_fov = np.repeat([self.fov_deg(q.agent_id) / 2.0 for q in queries], sizes)
+        view_range = np.repeat([self.range_m(q.agent_id) for q in queries], sizes)
         in_view = (
-            (horizontal <= self.fov_deg(query.agent_id) / 2.0)
+            (horizontal <= half_fov)
             & (vertical <= self.settings.vertical_fov_deg / 2.0)
-            & (lengths <= self.range_m(query.agent_id))
+            & (lengths <= view_range)
             & (lengths > 0)
         )
         rays = np.flatnonzero(in_view)
