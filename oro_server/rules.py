@@ -98,6 +98,8 @@ def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[
 def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
     """Whether some rule derives ``t`` in one step from the facts (``t`` itself excluded)."""
     s, p, o = t
+    if p == _SAME and s == o:
+        return False  # no rule produces a reflexive sameAs (see the module's docstring)
     objects = facts.objects
     if p == _TYPE:
         for c in objects(s, _TYPE):

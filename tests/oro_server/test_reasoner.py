@@ -131,6 +131,14 @@ def test_same_as_copies_every_fact(reasoner: Reasoner) -> None:
     assert (D, IS_ON, A) not in reasoner.facts
 
 
+def test_a_reflexive_same_as_goes_with_its_assertion(reasoner: Reasoner) -> None:
+    # found by hypothesis: the re-derivation once kept B sameAs B through A sameAs B (eq-rep-s)
+    reasoner.apply([(A, V.sameAs, B), (B, V.sameAs, B)], [])
+    reasoner.apply([], [(B, V.sameAs, B)])
+    assert (B, V.sameAs, B) not in reasoner.facts
+    assert holds(reasoner, (A, V.sameAs, B), (B, V.sameAs, A))
+
+
 def test_functional_object_property_identifies_its_values(reasoner: Reasoner) -> None:
     reasoner.apply([(A, OWNER, B), (A, OWNER, C)], [])
     assert holds(reasoner, (B, V.sameAs, C), (C, V.sameAs, B))
