@@ -79,7 +79,8 @@ def _local_box_exit(
         a = (half - local_origins) / local_directions
         b = (-half - local_origins) / local_directions
     far = np.where(np.isnan(a), np.inf, np.maximum(a, b))
-    result: FloatArray = np.min(far, axis=1)
+    # the least of the three (a reduction along a short axis costs more than two minima)
+    result: FloatArray = np.minimum(np.minimum(far[:, 0], far[:, 1]), far[:, 2])
     return result
 
 
@@ -126,6 +127,14 @@ class _Rays:
         return reached
 
 
+def _hits_one_of(index: NDArray[np.intp], skip: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """Whether each ray's hit (``index``) is one of its ``skip`` meshes (a row per ray)."""
+    hits: NDArray[np.bool_] = index == skip[:, 0]
+    for column in range(1, skip.shape[1]):
+        hits |= index == skip[:, column]
+    return hits
+
+
 def _first_hits_skipping_rays(
     caster: RayCaster,
     origins: FloatArray,
@@ -140,7 +149,7 @@ def _first_hits_skipping_rays(
     if skip is None or len(index) == 0:
         return index, distance
     for _ in range(MAX_SKIPS):
-        again = np.flatnonzero((index[:, None] == skip).any(axis=1))
+        again = np.flatnonzero(_hits_one_of(index, skip))
         if len(again) == 0:
             return index, distance
         travelled = distance[again] + SKIP_STEP
@@ -149,7 +158,7 @@ def _first_hits_skipping_rays(
         )
         index[again] = i
         distance[again] = travelled + t
-    give_up = (index[:, None] == skip).any(axis=1)
+    give_up = _hits_one_of(index, skip)
     index[give_up] = -1
     distance[give_up] = np.inf
     return index, distance
@@ -574,11 +583,11 @@ class Visibility:
             rotation, centre, half = box
             eye = (np.asarray(state.head.position) - centre) @ rotation
             lo, hi = _aabb(box)
-            others = np.ones(len(layer.boxes), dtype=bool)
-            others[layer.index[observer]] = False
-            overlap = np.all(layer.boxes[others, 0] <= hi, axis=1) & np.all(
-                layer.boxes[others, 1] >= lo, axis=1
-            )
+            low, high = layer.boxes[:, 0], layer.boxes[:, 1]
+            overlap = (low[:, 0] <= hi[0]) & (high[:, 0] >= lo[0])
+            for axis in (1, 2):
+                overlap &= (low[:, axis] <= hi[axis]) & (high[:, axis] >= lo[axis])
+            overlap[layer.index[observer]] = False  # its own body
             if not (np.all(np.abs(eye) < half) and not overlap.any()):
                 box = None
         self._leaving_of[key] = box
