@@ -17,8 +17,9 @@ from fastapi.responses import HTMLResponse, JSONResponse
 from api import errors
 from api.auth import require_token
 from api.expiry import ExpiryTimer
+from api.hot_paths import HotPaths
 from api.limits import BodyLimit
-from api.routes import ROUTERS
+from api.routes import HOT_ROUTES, ROUTERS
 from api.runner import QueryRunner
 from api.settings import ServerSettings
 from api.websockets import EventHub
@@ -71,6 +72,8 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
     if protected:
         _protected_docs(app)
     errors.install(app)
+    # the last added runs first: the body limit, then the hot routes, then FastAPI's routing
+    app.add_middleware(HotPaths, routes=HOT_ROUTES, exception_handlers=app.exception_handlers)
     app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
     # without a token there is nothing to check: no per-request dependency at all
     guard = [require_token] if protected else []

@@ -55,6 +55,11 @@ class LeanRoute(APIRoute):
     """An ``APIRoute`` whose request handling is the lean one above (use as ``route_class``)."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        return self.lean_handler()
+
+    def lean_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        """The request handler: the token checked, the endpoint called, its response returned
+        (also what :class:`~api.hot_paths.HotPaths` runs, ahead of FastAPI's routing)."""
         others = [d for d in self.dependencies if not is_token_check(d)]
         if others:
             raise TypeError(
