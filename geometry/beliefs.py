@@ -67,7 +67,7 @@ Not modelled: areas (an agent present in another room does not notice what happe
 from __future__ import annotations
 
 import enum
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -109,6 +109,17 @@ class Perception(Protocol):
         """Whether the agent, in that state, would see object ``obj`` if it were at ``pose``,
         with the other objects at ``placements`` (occluders). The algorithm always passes
         ``placements[obj] == pose`` (the object itself is part of the model it asks about)."""
+        ...
+
+    def sees_all(
+        self,
+        agent: str,
+        state: AgentState,
+        objects: Sequence[str],
+        placements: Mapping[str, Pose],
+    ) -> frozenset[str]:
+        """The ``objects`` the agent would see, each at its pose in ``placements`` (which has
+        them all): :meth:`sees_at` of each, asked at once (the algorithm asks so)."""
         ...
 
 
@@ -243,12 +254,8 @@ def _present_agent(
             if obj not in before.seen:
                 objects[obj] = _UNKNOWN
     # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
-    visible = frozenset(
-        obj
-        for obj in movable
-        if obj in world.objects
-        and perception.sees_at(agent, state, obj, world.objects[obj], world.objects)
-    )
+    located = [obj for obj in movable if obj in world.objects]
+    visible = perception.sees_all(agent, state, located, world.objects)
     for obj in movable:
         belief = objects[obj]
         if belief.distinct_position is None and belief.position_known:
@@ -266,11 +273,9 @@ def _present_agent(
     model = _model_placements(checked, world)
     # isSeenAtDistinctPosition: he'd see the place, the object isn't there
     after = dict(objects)
-    for obj, belief in objects.items():
-        if belief.distinct_position is not None and perception.sees_at(
-            agent, state, obj, belief.distinct_position, model
-        ):
-            after[obj] = _UNKNOWN
+    distinct = [obj for obj, belief in objects.items() if belief.distinct_position is not None]
+    for obj in perception.sees_all(agent, state, distinct, model) if distinct else ():
+        after[obj] = _UNKNOWN
     return replace(checked, objects=after), view
 
 

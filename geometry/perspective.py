@@ -12,7 +12,7 @@ scenes by placements: views that agree with the robot's cost nothing more).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -91,6 +91,28 @@ class VisibilityPerception:
         placed = placements.get(obj)
         if placed is not pose and placed != pose:  # not asked by the algorithm: no batch
             return self.visibility.visible_at(agent, state, obj, pose, placements)
+        share = self._shares_at(agent, state, placements, [obj])[obj]
+        return self.visibility.settings.visible_share.holds(share, held_before=False)
+
+    def sees_all(
+        self,
+        agent: str,
+        state: AgentState,
+        objects: Sequence[str],
+        placements: Mapping[str, Pose],
+    ) -> frozenset[str]:
+        shares = self._shares_at(agent, state, placements, objects)
+        enter = self.visibility.settings.visible_share.enter  # not seen before: the enter one
+        return frozenset(obj for obj in objects if shares[obj] >= enter)
+
+    def _shares_at(
+        self,
+        agent: str,
+        state: AgentState,
+        placements: Mapping[str, Pose],
+        objects: Sequence[str],
+    ) -> dict[str, float]:
+        """The batch of shares for the agent at these placements, with ``objects`` in it."""
         key = (agent, id(placements))
         batch = self._batches.get(key)
         if (
@@ -100,11 +122,11 @@ class VisibilityPerception:
         ):
             batch = (placements, state, self._batch(agent, state, placements))
             self._batches[key] = batch
-        share = batch[2].get(obj)
-        if share is None:
-            share = self.visibility.visible_share(agent, state, obj, placements)
-            batch[2][obj] = share
-        return self.visibility.settings.visible_share.holds(share, held_before=False)
+        shares = batch[2]
+        for obj in objects:
+            if obj not in shares:  # one outside the batch, asked on its own
+                shares[obj] = self.visibility.visible_share(agent, state, obj, placements)
+        return shares
 
     def _batch(
         self, agent: str, state: AgentState, placements: Mapping[str, Pose]

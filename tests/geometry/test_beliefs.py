@@ -9,7 +9,7 @@ grey box (``x = -2``); from the back of the room (``x = 3``) he sees neither; fr
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import pytest
@@ -95,6 +95,17 @@ class FrontSight:
     ) -> bool:
         self.calls.append((agent, obj, pose, dict(placements)))
         return pose.position[0] > state.head.position[0]
+
+    def sees_all(
+        self,
+        agent: str,
+        state: AgentState,
+        objects: Sequence[str],
+        placements: Mapping[str, Pose],
+    ) -> frozenset[str]:
+        return frozenset(
+            obj for obj in objects if self.sees_at(agent, state, obj, placements[obj], placements)
+        )
 
 
 class Story:
@@ -609,6 +620,17 @@ class Oracle:
     ) -> bool:
         assert placements.get(obj) == pose  # the object itself is where it is asked about
         return (agent, PLACES.index(pose), int(state.head.position[0])) in self.visible
+
+    def sees_all(
+        self,
+        agent: str,
+        state: AgentState,
+        objects: Sequence[str],
+        placements: Mapping[str, Pose],
+    ) -> frozenset[str]:
+        return frozenset(
+            obj for obj in objects if self.sees_at(agent, state, obj, placements[obj], placements)
+        )
 
 
 def _check_invariants(previous: BeliefState, world: World, update: BeliefUpdate) -> None:
