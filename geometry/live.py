@@ -87,6 +87,7 @@ __all__ = [
     "PoseIn",
     "TellIn",
     "create_live_app",
+    "frame_json",
     "live_router",
     "serve_live",
     "to_frame",
@@ -193,6 +194,24 @@ def _pose(given: PoseIn, previous: Pose | None, default: Pose | None = None) -> 
         return Pose((p[0], p[1], p[2]), (q[0], q[1], q[2], q[3]))
     kept = previous or default
     return Pose((p[0], p[1], p[2]), IDENTITY if kept is None else kept.orientation)
+
+
+def _pose_json(pose: Pose) -> dict[str, list[float]]:
+    return {"position": list(pose.position), "orientation": list(pose.orientation)}
+
+
+def frame_json(frame: Frame) -> dict[str, Any]:
+    """A :class:`~geometry.types.Frame` as the wire's JSON (what ``POST /frames`` takes): every
+    pose in full, so nothing is carried over."""
+    return {
+        "time": frame.time,
+        "objects": {ident: _pose_json(pose) for ident, pose in frame.objects.items()},
+        "agents": {
+            agent: {"body": _pose_json(s.body), "head": _pose_json(s.head), "present": s.present}
+            for agent, s in frame.agents.items()
+        },
+        "removed": sorted(frame.removed),
+    }
 
 
 def to_frame(data: FrameIn, world: World | None, scene: Scene) -> Frame:

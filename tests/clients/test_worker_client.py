@@ -6,7 +6,6 @@ client's tree."""
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any
 
 import httpx
 import pytest
@@ -29,31 +28,14 @@ from clients import (
     WorkerState,
 )
 from geometry.actions import ActionKind
-from geometry.live import create_live_app
+from geometry.live import create_live_app, frame_json
 from geometry.scenario import SCENARIOS_DIR, paper_scenario
 from geometry.sinks import MemorySink
-from geometry.types import Frame, Pose
 from geometry.worker import Worker
 from tests.api.conftest import LiveServer
 
 FIG1_FILE = SCENARIOS_DIR / "paper-fig1.yaml"
 FIG1 = paper_scenario("paper-fig1")
-
-
-def pose_json(pose: Pose) -> dict[str, list[float]]:
-    return {"position": list(pose.position), "orientation": list(pose.orientation)}
-
-
-def frame_json(frame: Frame) -> dict[str, Any]:
-    return {
-        "time": frame.time,
-        "objects": {i: pose_json(p) for i, p in frame.objects.items()},
-        "agents": {
-            a: {"body": pose_json(s.body), "head": pose_json(s.head), "present": s.present}
-            for a, s in frame.agents.items()
-        },
-        "removed": sorted(frame.removed),
-    }
 
 
 FIRST = frame_json(next(FIG1.frames()))

@@ -14,30 +14,13 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
-from geometry.live import FrameIn, create_live_app, to_frame
+from geometry.live import FrameIn, create_live_app, frame_json, to_frame
 from geometry.scenario import Scenario, paper_scenario
 from geometry.sinks import MemorySink
-from geometry.types import FactChanges, Frame, Pose
+from geometry.types import FactChanges, Pose
 from geometry.worker import MYSELF, Worker
 
 FIG1 = paper_scenario("paper-fig1")
-
-
-def pose_json(pose: Pose) -> dict[str, list[float]]:
-    return {"position": list(pose.position), "orientation": list(pose.orientation)}
-
-
-def frame_json(frame: Frame) -> dict[str, Any]:
-    """A scenario's frame as the wire's JSON."""
-    return {
-        "time": frame.time,
-        "objects": {i: pose_json(p) for i, p in frame.objects.items()},
-        "agents": {
-            a: {"body": pose_json(s.body), "head": pose_json(s.head), "present": s.present}
-            for a, s in frame.agents.items()
-        },
-        "removed": sorted(frame.removed),
-    }
 
 
 FIRST = frame_json(next(FIG1.frames()))
@@ -381,7 +364,7 @@ def test_to_frame_keeps_orientations_and_states() -> None:
             "time": 9.0,
             "objects": {
                 "W_BOX": {"position": [0.1, 0.0, 0.81]},
-                "B_BOX": pose_json(Pose((0, 0, 1))),
+                "B_BOX": {"position": [0, 0, 1], "orientation": [0, 0, 0, 1]},
             },
             "agents": {"BOB": {"head": {"position": [1.15, -0.55, 1.6]}}},
         }

@@ -17,33 +17,17 @@ from fastapi.testclient import TestClient
 from geometry.actions import ActionKind, ActionRequest, ActionSettings
 from geometry.beliefs import Algorithm
 from geometry.exceptions import InvalidAction
-from geometry.live import LiveWorker, create_live_app
+from geometry.live import LiveWorker, create_live_app, frame_json
 from geometry.live_actions import retimed
 from geometry.scenario import paper_scenario
 from geometry.sinks import MemorySink
-from geometry.types import Frame, Pose, Vec3
+from geometry.types import Frame, Vec3
 from geometry.worker import MYSELF, Worker
 
 FIG1 = paper_scenario("paper-fig1")
 #: where the white box is behind the grey box (Fig. 1's W_a), and behind the trashbin (W_b)
 W_A: Vec3 = (-0.4, 0.26, 0.81)
 W_B: Vec3 = (0.7, 0.31, 0.81)
-
-
-def pose_json(pose: Pose) -> dict[str, list[float]]:
-    return {"position": list(pose.position), "orientation": list(pose.orientation)}
-
-
-def frame_json(frame: Frame) -> dict[str, Any]:
-    return {
-        "time": frame.time,
-        "objects": {i: pose_json(p) for i, p in frame.objects.items()},
-        "agents": {
-            a: {"body": pose_json(s.body), "head": pose_json(s.head), "present": s.present}
-            for a, s in frame.agents.items()
-        },
-        "removed": sorted(frame.removed),
-    }
 
 
 @dataclass
