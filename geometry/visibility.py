@@ -534,7 +534,7 @@ class Visibility:
         own body is then behind them, and only its own. The others' rays start at the eye and
         skip their own body's mesh (cast again past it: costlier)."""
         leaving: list[NDArray[np.intp]] = []
-        #: the leaving rays in their observer's body frame, and its half size
+        #: the leaving rays of each observer, in its body's frame, and its body's half size
         local: list[tuple[FloatArray, FloatArray, FloatArray]] = []
         skipping: list[int] = []
         passing: list[frozenset[str]] = []
@@ -550,7 +550,7 @@ class Visibility:
                     (
                         (rays.origins[mine] - centre) @ rotation,
                         rays.directions[mine] @ rotation,
-                        np.broadcast_to(half, (mine.stop - mine.start, 3)),
+                        half,
                     )
                 )
             else:
@@ -564,7 +564,10 @@ class Visibility:
             skip = self._skip_matrix(layer, passing_queries, rays.query[selected])
             self._cast(rays, layer, targets, skip, selected)
         if leaving:
-            origins, directions, halves = (np.concatenate(p) for p in zip(*local, strict=True))
+            origins = np.concatenate([o for o, _, _ in local])
+            directions = np.concatenate([d for _, d, _ in local])
+            # one half size per ray (repeated: contiguous, as the arithmetic is fastest on)
+            halves = np.repeat([h for _, _, h in local], [len(o) for o, _, _ in local], axis=0)
             starts = _local_box_exit(origins, directions, halves)
             self._cast(rays, layer, targets, None, np.concatenate(leaving), starts)
 
