@@ -28,6 +28,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 from api.app import create_app
+from api.background import BackgroundServer
 from api.settings import ServerSettings
 from clients import MYSELF, KnowledgeClient
 from clients.beliefs import read_beliefs
@@ -39,7 +40,6 @@ from clients.types import Event
 from clients.worker import WorkerClient
 from demo.report import Report
 from demo.script import DemoScript, DemoScriptError, Question
-from demo.server import LocalServer
 from geometry.replay import KeyFacts, key_facts
 from geometry.scenario import Scenario, Step, load_scenario
 
@@ -224,7 +224,7 @@ def run_demo(
     settings = ServerSettings(memory=True, scenario=script.scenario, geometry_beliefs=beliefs)
     demo.report.title(script, demo.scenario, beliefs)
     with (
-        LocalServer(create_app(settings)) as server,
+        BackgroundServer(create_app(settings)) as server,
         KnowledgeClient(server.url) as kb,
         WorkerClient(f"{server.url}/geometry") as worker,
     ):

@@ -1,5 +1,5 @@
-"""The demo's own knowledge server: the real app (``oro serve --memory --scenario ...``) served by
-uvicorn on a free loopback port, in a background thread, for the time of a ``with`` block."""
+"""An app served by uvicorn on a free loopback port, in a background thread, for the time of a
+``with`` block: the demo's own knowledge server (``oro demo``), and the tests' real server."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import threading
 import uvicorn
 from fastapi import FastAPI
 
-__all__ = ["LocalServer", "ServerDidNotStart"]
+__all__ = ["BackgroundServer", "ServerDidNotStart"]
 
 #: how long the server may take to start, seconds
 START_TIMEOUT_S = 20.0
@@ -18,21 +18,23 @@ class ServerDidNotStart(RuntimeError):
     """uvicorn did not report itself started in time (or failed while starting)."""
 
 
-class LocalServer:
-    """``with LocalServer(app) as server: ... server.url ...``"""
+class BackgroundServer:
+    """``with BackgroundServer(app) as server: ... server.url ...``"""
 
     def __init__(self, app: FastAPI, host: str = "127.0.0.1") -> None:
         config = uvicorn.Config(app, host=host, port=0, log_level="warning", lifespan="on")
         self.server = uvicorn.Server(config)
-        self._thread = threading.Thread(target=self.server.run, name="oro-demo-server", daemon=True)
+        self._thread = threading.Thread(
+            target=self.server.run, name="oro-background-server", daemon=True
+        )
 
-    def __enter__(self) -> LocalServer:
+    def __enter__(self) -> BackgroundServer:
         self._thread.start()
         deadline = START_TIMEOUT_S
         step = 0.01
         while not self.server.started:
             if not self._thread.is_alive():
-                raise ServerDidNotStart("the knowledge server stopped while starting")
+                raise ServerDidNotStart("the server stopped while starting")
             if deadline <= 0:
                 self.__exit__()
                 raise ServerDidNotStart(
