@@ -39,6 +39,14 @@ def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         help="replay a scenario into the models at start-up and take live frames under"
         " /geometry (a file, or a shipped one: paper-fig1, paper-fig2, paper-fig5)",
     )
+    parser.add_argument(
+        "--no-beliefs",
+        dest="geometry_beliefs",
+        action="store_false",
+        default=None,
+        help="with --scenario: the paper's Algorithm 1 (every present agent is assumed to share"
+        " the robot's beliefs), to compare",
+    )
     parser.set_defaults(handler=serve)
 
 
@@ -55,6 +63,7 @@ def settings_from(args: argparse.Namespace) -> ServerSettings:
             "token",
             "query_timeout_s",
             "scenario",
+            "geometry_beliefs",
         )
         if getattr(args, name, None) is not None
     }

@@ -176,11 +176,22 @@ def test_a_shipped_scenario_by_name_and_from_the_environment(
         assert holds(client, "PATRICK", "B_BOX hasKnownLocation false")
 
 
+def test_without_beliefs_the_embedded_worker_runs_algorithm_1() -> None:
+    settings = ServerSettings(memory=True, scenario=FIG1, geometry_beliefs=False)
+    with TestClient(create_app(settings)) as c:
+        # back from his absence, Patrick is assumed to know where the white box went
+        assert holds(c, "PATRICK", "W_BOX isNextTo PINK_TRASHBIN")
+        assert not holds(c, "PATRICK", "W_BOX isNextTo GREY_BOX")
+
+
 def test_the_command_line_takes_a_scenario_and_refuses_a_bad_one(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     args = build_parser().parse_args(["serve", "--memory", "--scenario", str(FIG1)])
     assert settings_from(args).scenario == FIG1
+    assert settings_from(args).geometry_beliefs
+    args = build_parser().parse_args(["serve", "--memory", "--scenario", "x", "--no-beliefs"])
+    assert not settings_from(args).geometry_beliefs
     bad = tmp_path / "bad.yaml"
     bad.write_text("entities: [}\n")
     args = build_parser().parse_args(["serve", "--memory", "--scenario", str(bad)])
