@@ -289,6 +289,7 @@ class Visibility:
         every agent in one batch per layer (the same placements for all). Requests that pass
         the same list of targets share the work of resolving them."""
         placed = self._resolve(placements)
+        prepared = self._is_prepared(placed)
         results: list[dict[str, float]] = []
         queries: list[_Query] = []
         #: per request asked: its shares, what was computed for it (``None``: all of them), its
@@ -301,7 +302,7 @@ class Visibility:
             results.append(shares)
             if not state.present:
                 continue
-            memo = self._memo_of(agent_id, state, placed)
+            memo = self._memo_of(agent_id, state, prepared)
             todo = ids if not memo else [i for i in ids if i not in memo]
             if not todo:
                 assert memo is not None
@@ -316,7 +317,7 @@ class Visibility:
             if entry[0]:
                 queries.append(_Query(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
-            layers = [(layer, True) for layer in self._layers(placed)]
+            layers = [(layer, True) for layer in self._layers(placed, prepared)]
             for query, computed in zip(queries, self._shares(queries, layers), strict=True):
                 pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))
         for shares, part, memo in pending:
@@ -767,12 +768,10 @@ class Visibility:
         """Whether ``placements`` are the prepared ones (the same object, or equal)."""
         return placements is self._placements or placements == self._placements
 
-    def _memo_of(
-        self, agent_id: str, state: AgentState, placements: Mapping[str, Pose]
-    ) -> dict[str, float] | None:
-        """This frame's remembered shares for the agent in that state, when ``placements`` are
-        the prepared ones (``None`` otherwise: nothing is remembered for other placements)."""
-        if not self._is_prepared(placements):
+    def _memo_of(self, agent_id: str, state: AgentState, prepared: bool) -> dict[str, float] | None:
+        """This frame's remembered shares for the agent in that state, when the placements asked
+        about are the ``prepared`` ones (``None`` otherwise: nothing is remembered for others)."""
+        if not prepared:
             return None
         entry = self._shares_memo.get(agent_id)
         if entry is None or not (entry[0] is state or entry[0] == state):
@@ -816,8 +815,12 @@ class Visibility:
         self._meshes[item] = mesh
         return mesh
 
-    def _layers(self, placements: Mapping[str, Pose]) -> list[Layer]:
-        if self._prepared and self._is_prepared(placements):
+    def _layers(self, placements: Mapping[str, Pose], prepared: bool | None = None) -> list[Layer]:
+        """The layers of ``placements`` (``prepared``: whether they are the prepared ones, if
+        known)."""
+        if prepared is None:
+            prepared = self._is_prepared(placements)
+        if self._prepared and prepared:
             return self._prepared
         for snapshot, layers in self._layers_memo:
             if snapshot == placements:
