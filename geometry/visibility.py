@@ -9,17 +9,18 @@ the visible shares computed against the prepared placements are remembered per a
 so that the belief algorithm's checks and the facts of every view that agrees with the robot's
 cast each ray once.
 
-The occluders live in ray-casting layers: the static entities (furniture, ``movable=False``:
-large meshes, rebuilt only when one of them moves), the dynamic ones (the movable objects: small,
-rebuilt when one of them moves), and, for each observer, the bodies of the other present agents
-(a handful of meshes, rebuilt only when one of them moves). A ray's first hit is the nearest
-over the layers.
+The occluders live in ray-casting layers (:mod:`geometry.layers`): the static entities
+(furniture, ``movable=False``: large meshes, rebuilt only when one of them moves) and the dynamic
+ones (the movable objects and the present agents' bodies: small, rebuilt when one of them
+moves). A ray's first hit is the nearest over the layers; every agent's rays are cast together,
+one batch per layer.
 
 A sample point counts as seen when it lies in the agent's field of view (horizontal angle from
 the gaze at most half the horizontal field of view, vertical angle at most half
 ``settings.vertical_fov_deg``, both in the head's frame), within range, and its ray from the eye
-hits the target's own mesh first, or nothing before the point. The agent's own body is not in
-its layers (rays pass through it: the eye is inside it).
+hits the target's own mesh first, or nothing before the point. Rays pass through the agent's
+own body (the eye is inside it): they start where they leave its box, or, when something else
+overlaps that box, skip its mesh.
 """
 
 from __future__ import annotations
