@@ -312,9 +312,13 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         d32 = directions.astype(np.float32)
         norm = np.sqrt(np.dot(d32 * d32, _ONES3))
         valid = norm > _TRIMESH_TOL_ZERO
-        norm[valid] **= -1
+        if valid.all():
+            norm **= -1
+        else:
+            norm[valid] **= -1
         unit = (d32 * norm.reshape((-1, 1))).astype(np.float32)
-        scaled = ((o32.astype(np.float64) - self._offset) * self._scale).astype(np.float32)
+        # (single precision less a double-precision offset: computed in double precision)
+        scaled = ((o32 - self._offset) * self._scale).astype(np.float32)
         face: IndexArray = self._scene.run(scaled, unit).astype(np.intp)
         return face
 
