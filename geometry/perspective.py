@@ -221,16 +221,14 @@ def _perception_facts(
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     for (agent, state), shares in zip(agents, all_shares, strict=True):
         # Above.holds, with the previous facts looked up only between the two thresholds
-        seen = [
-            k
-            for k, target in enumerate(targets)
-            if (share := shares[target]) >= threshold.enter
-            or (share >= threshold.leave and f"{target} isVisibleBy {agent}" in previous)
-        ]
+        values = np.fromiter((shares[t] for t in targets), dtype=np.float64, count=len(targets))
+        candidate = values >= threshold.enter
+        for k in np.flatnonzero((values >= threshold.leave) & ~candidate).tolist():
+            candidate[k] = f"{targets[k]} isVisibleBy {agent}" in previous
+        seen = np.flatnonzero(candidate).tolist()
         facts.update(f"{targets[k]} isVisibleBy {agent}" for k in seen)
         # what it looks at: among what it sees and the movable objects placed here
-        candidate = is_movable.copy()
-        candidate[seen] = True
+        candidate |= is_movable
         rows = [k for k in np.flatnonzero(candidate).tolist() if targets[k] != agent]
         looked = visibility.nearest_in_cone(
             state, [targets[k] for k in rows], centres[rows], looked_before.get(agent)
