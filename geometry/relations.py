@@ -427,15 +427,15 @@ def agent_relative_facts_of(
     ids = [b.ids[k] for k in b.objects.tolist()]
     lo, hi = b.lo[b.objects], b.hi[b.objects]
     mid_xy = (lo[:, :2] + hi[:, :2]) / 2
-    facts: set[Statement] = set()
-    for agent in sorted(agents):
-        state = agents[agent]
-        if not state.present:
-            continue
-        facts.update(_direction_facts(ids, mid_xy, agent, state.body, previous, settings))
+    present = [agent for agent in sorted(agents) if agents[agent].present]
+    if not present:
+        return frozenset()
+    bodies = [agents[agent].body for agent in present]
+    facts: set[Statement] = set(_direction_facts(ids, mid_xy, present, bodies, previous, settings))
+    positions = np.array([body.position for body in bodies], dtype=np.float64)
+    distances = boxes.points_box_distance(positions, lo, hi)  # (agents, objects)
+    for agent, distance in zip(present, distances, strict=True):
         reach = _reach(specs[agent], settings)
-        body = np.asarray(state.body.position, dtype=np.float64)
-        distance = boxes.points_box_distance(body[None, :], lo, hi)[0]
         for k in np.nonzero(distance <= reach.leave)[0].tolist():
             fact = f"{ids[k]} isReachableBy {agent}"
             if _keep_below(float(distance[k]), reach, fact, previous):
@@ -446,37 +446,43 @@ def agent_relative_facts_of(
 def _direction_facts(
     ids: list[str],
     mid_xy: Array,
-    agent: str,
-    body: Pose,
+    agents: list[str],
+    bodies: list[Pose],
     previous: frozenset[Statement],
     settings: GeometrySettings,
 ) -> list[Statement]:
-    """One direction fact per object (centres ``mid_xy``, ``(M, 2)``) relative to ``agent``."""
+    """One direction fact per object (centres ``mid_xy``, ``(M, 2)``) relative to each agent
+    (its body ``bodies[a]``), for every agent at once (``(agents, M)`` arrays)."""
     front = settings.sector_half_deg
     halves = (front, 90.0 - front, front, 90.0 - front)
     widen = settings.sector_hysteresis_deg
-    d = mid_xy - np.asarray(body.position[:2], dtype=np.float64)
-    far = np.hypot(d[:, 0], d[:, 1]) >= _NO_DIRECTION_M
-    heading = math.degrees(_yaw(body.orientation))
-    bearing = _wrap_deg(np.degrees(np.arctan2(d[:, 1], d[:, 0])) - heading)
+    body_xy = np.array([body.position[:2] for body in bodies], dtype=np.float64)
+    d = mid_xy[None, :, :] - body_xy[:, None, :]
+    far = np.hypot(d[:, :, 0], d[:, :, 1]) >= _NO_DIRECTION_M
+    heading = np.array([math.degrees(_yaw(body.orientation)) for body in bodies])
+    bearing = _wrap_deg(np.degrees(np.arctan2(d[:, :, 1], d[:, :, 0])) - heading[:, None])
     off = np.abs(bearing)
     sector = np.where(
         off <= front, 0, np.where(off >= 180.0 - front, 2, np.where(bearing > 0, 1, 3))
     )
     # only near a sector's edge can the previous sector differ from the plain one and be kept
     edge = (np.abs(off - front) <= widen) | (np.abs(off - (180.0 - front)) <= widen)
-    chosen: list[int] = sector.tolist()
-    for k in np.nonzero(far & edge)[0].tolist():
-        b = float(bearing[k])
+    for a, k in zip(*np.nonzero(far & edge), strict=True):
+        b = float(bearing[a, k])
         for t, predicate in enumerate(_SECTORS):
             if (
-                t != chosen[k]
-                and f"{ids[k]} {predicate} {agent}" in previous
+                t != sector[a, k]
+                and f"{ids[k]} {predicate} {agents[a]}" in previous
                 and abs((b - _SECTOR_CENTRES_DEG[t] + 180.0) % 360.0 - 180.0) <= halves[t] + widen
             ):
-                chosen[k] = t
+                sector[a, k] = t
                 break
-    return [f"{ids[k]} {_SECTORS[chosen[k]]} {agent}" for k in np.nonzero(far)[0].tolist()]
+    suffixes = [[f" {predicate} {agent}" for predicate in _SECTORS] for agent in agents]
+    chosen = sector.tolist()
+    return [
+        ids[k] + suffixes[a][chosen[a][k]]
+        for a, k in zip(*(i.tolist() for i in np.nonzero(far)), strict=True)
+    ]
 
 
 # -- motion -------------------------------------------------------------------------------------
