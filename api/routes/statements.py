@@ -19,7 +19,8 @@ from api.schemas import (
 from oro_server.types import Edit, Revision
 
 router = APIRouter(tags=["statements"])
-#: the hot route: its request handled by :class:`~api.lean.LeanRoute`
+#: the hot routes (a client's writes; the geometry worker's, at every frame): their requests
+#: handled by :class:`~api.lean.LeanRoute`
 hot_router = APIRouter(tags=["statements"], route_class=LeanRoute)
 
 
@@ -67,13 +68,14 @@ async def revise(model: str, request: StatementsRequest, kb: KB) -> Response:
     return json_response(revision_result(revision))
 
 
-@router.post(
+@hot_router.post(
     "/revisions",
+    response_model=RevisionResult,
     summary="A different edit for each model, in one atomic revision",
     description="What the geometry worker sends after a frame: each agent's model gets its own "
     "fact changes. One bad statement anywhere changes nothing (400 naming the model and field).",
 )
-async def revise_each(request: RevisionRequest, kb: KB) -> RevisionResult:
+async def revise_each(request: RevisionRequest, kb: KB) -> Response:
     revision = kb.revise_each(
         {
             name: Edit(add=edit.add, remove=edit.remove, update=edit.update)
@@ -81,7 +83,7 @@ async def revise_each(request: RevisionRequest, kb: KB) -> RevisionResult:
         },
         refuse_inconsistent=request.refuse_inconsistent,
     )
-    return revision_result(revision)
+    return json_response(revision_result(revision))
 
 
 @router.get("/models/{model}/consistency", summary="The OWL RL inconsistencies of a model, if any")

@@ -12,7 +12,7 @@ from fastapi.testclient import TestClient
 
 from api import errors
 from api.lean import LeanRoute, json_response
-from api.schemas import FindRequest, StatementsRequest
+from api.schemas import FindRequest, RevisionRequest, StatementsRequest
 from api.settings import ServerSettings
 
 JSON = {"content-type": "application/json"}
@@ -40,6 +40,10 @@ def _twin_app() -> FastAPI:
 
         @router.post("/{model}/find")
         async def find(model: str, request: FindRequest, hi: Greeting) -> Response:
+            return json_response({"model": model, "hi": hi, "body": request})
+
+        @router.post("/{model}/revisions")
+        async def revisions(model: str, request: RevisionRequest, hi: Greeting) -> Response:
             return json_response({"model": model, "hi": hi, "body": request})
 
         app.include_router(router)
@@ -72,10 +76,13 @@ BODIES: list[tuple[str, bytes | None, dict[str, str]]] = [
     ("a BOM", b'\xef\xbb\xbf{"add": ["A b C"], "patterns": ["?x b C"]}', JSON),
     ("UTF-16", '{"add": ["é b C"], "patterns": ["?x b C"]}'.encode("utf-16"), JSON),
     ("over a cap", json.dumps({"patterns": ["?x b C"] * 257}).encode(), JSON),
+    ("edits", b'{"changes": {"myself": {"add": ["A b C"]}, "BOB": {"remove": ["*"]}}}', JSON),
+    ("bad edits", b'{"changes": {"myself": {"ad": ["A b C"]}, "BOB": []}}', JSON),
+    ("no edit", b'{"changes": {}, "refuse_inconsistent": 1}', JSON),
 ]
 
 
-@pytest.mark.parametrize("route", ["statements", "find"])
+@pytest.mark.parametrize("route", ["statements", "find", "revisions"])
 @pytest.mark.parametrize(("name", "body", "headers"), BODIES, ids=[b[0] for b in BODIES])
 def test_a_lean_route_answers_every_body_as_fastapi_does(
     twins: TestClient, route: str, name: str, body: bytes | None, headers: dict[str, str]
@@ -93,7 +100,7 @@ def test_a_lean_route_answers_every_body_as_fastapi_does(
 def test_a_lean_route_is_documented_as_fastapi_documents_it() -> None:
     document = _twin_app().openapi()
 
-    for route in ("statements", "find"):
+    for route in ("statements", "find", "revisions"):
         plain = document["paths"][f"/fastapi/{{model}}/{route}"]["post"]
         lean = document["paths"][f"/lean/{{model}}/{route}"]["post"]
         assert lean["requestBody"] == plain["requestBody"]
