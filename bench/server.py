@@ -3,8 +3,8 @@
 Run ``python -m bench.server [--quick]``. It starts ``oro serve --memory`` in its own process on
 a free loopback port, seeds ``myself`` and ``PATRICK`` with the core benchmark's scene (~1k
 triples each), and prints one table: p50 and p99 per row (rounds/s for the concurrent rows), the
-server's own CPU time per operation, the target, and whether it is met. Progress goes to stderr,
-the table to stdout.
+server's own CPU time per operation and the load generator's (this process's), the target, and
+whether it is met. Progress goes to stderr, the table to stdout.
 
 Rows:
 
@@ -28,7 +28,8 @@ client process is GIL-bound to about one core, which leaves the server (one even
 about one core too) the other of the two. httpx.AsyncClient costs more per request than sync
 httpx, so asyncio tasks would measure the client more than the server. The server's CPU time
 (``/proc/<pid>/stat``, Linux) separates what the server spends from what the client and the
-scheduler add.
+scheduler add; the client's CPU time shows when the load generator, not the server, sets a rate
+(with httpx, 10 threads cost about a core's worth per thousand rounds a second).
 """
 
 from __future__ import annotations
@@ -131,6 +132,8 @@ class Row:
     #: rounds per second, with its own target
     rate: float | None = None
     rate_target: float | None = None
+    #: this process's CPU time per operation (the load generator's), in seconds
+    client_cpu: float | None = None
 
     @property
     def target_text(self) -> str:
@@ -177,14 +180,26 @@ class Server:
         fields = stat.rsplit(")", 1)[1].split()  # after the command name, which may hold spaces
         return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
-    def cpu_per_op(self, ops: int, work: Callable[[], T]) -> tuple[T, float | None]:
-        """``work()``'s result, and the server's CPU time during it divided by ``ops``."""
-        before = self.cpu_seconds()
+    def cpu_per_op(self, ops: int, work: Callable[[], T]) -> tuple[T, CpuPerOp]:
+        """``work()``'s result, and the CPU time during it divided by ``ops``: the server's,
+        and this process's (the load generator's, all its threads)."""
+        before, client_before = self.cpu_seconds(), time.process_time()
         result = work()
-        after = self.cpu_seconds()
+        after, client_after = self.cpu_seconds(), time.process_time()
+        client = (client_after - client_before) / ops
         if before is None or after is None:
-            return result, None
-        return result, (after - before) / ops
+            return result, CpuPerOp(None, client)
+        return result, CpuPerOp((after - before) / ops, client)
+
+
+@dataclass(frozen=True, slots=True)
+class CpuPerOp:
+    """CPU time per operation (or per round), in seconds."""
+
+    #: the server process's user + system time (``None`` off Linux)
+    server: float | None
+    #: this process's: the load generator's (when it nears a core, it is what limits a rate)
+    client: float
 
 
 def free_port() -> int:
@@ -294,19 +309,43 @@ def bench_latencies(
     rows: list[Row] = []
 
     def timed(
-        call: Callable[[int], object], samples: int, warmup: int
-    ) -> tuple[Summary, float | None]:
+        number: str,
+        operation: str,
+        model: str,
+        call: Callable[[int], object],
+        samples: int,
+        warmup: int,
+        target: float | None = None,
+    ) -> Row:
         durations, cpu = server.cpu_per_op(
             samples + warmup, lambda: time_calls(call, samples=samples, warmup=warmup)
         )
-        return Summary.of(durations), cpu
+        summary = Summary.of(durations)
+        return Row(number, operation, model, summary, cpu.server, target, client_cpu=cpu.client)
 
     progress("row 0: round-trip floor")
-    floor = timed(lambda i: client.call("GET", "/health"), cfg.samples, cfg.warmup)
-    rows.append(Row("0a", "round-trip floor: GET /health (http.client)", "—", *floor))
+    floor = "round-trip floor: GET /health"
+    rows.append(
+        timed(
+            "0a",
+            f"{floor} (http.client)",
+            "—",
+            lambda i: client.call("GET", "/health"),
+            cfg.samples,
+            cfg.warmup,
+        )
+    )
     with httpx.Client(base_url=server.url, timeout=REQUEST_TIMEOUT_S, trust_env=False) as hx:
-        floor_hx = timed(lambda i: hx.get("/health").raise_for_status(), cfg.samples, cfg.warmup)
-    rows.append(Row("0b", "round-trip floor: GET /health (httpx)", "—", *floor_hx))
+        rows.append(
+            timed(
+                "0b",
+                f"{floor} (httpx)",
+                "—",
+                lambda i: hx.get("/health").raise_for_status(),
+                cfg.samples,
+                cfg.warmup,
+            )
+        )
 
     for number, model in (("1", "myself"), ("3", "PATRICK")):
         progress(f"rows {number} and {int(number) + 1}: add and find in {model}")
@@ -318,24 +357,30 @@ def bench_latencies(
         def find(i: int, p: str = path) -> object:
             return client.post(f"{p}/find", FIND_CONTAINERS)
 
-        adds = timed(add, cfg.samples, cfg.warmup)
+        operation = "add 2 statements (inference on)"
+        adds = timed(number, operation, model, add, cfg.samples, cfg.warmup, ADD_TARGET)
         reply = client.post(f"{path}/statements", _add("X_PROBE"))
         inferred = [s for c in reply["changes"].values() for s in c["inferred_added"]]
         _check("X_PROBE isAt TABLE_0" in inferred, f"add infers isAt in {model}: {inferred}")
-        finds = timed(find, cfg.samples, cfg.warmup)
+        operation = f"find ?x a Container ({CONTAINERS} inferred hits)"
+        finds = timed(
+            str(int(number) + 1), operation, model, find, cfg.samples, cfg.warmup, FIND_TARGET
+        )
         found = client.post(f"{path}/find", FIND_CONTAINERS)["results"]
         _check(len(found) == CONTAINERS, f"find returns the {CONTAINERS} boxes: {found}")
-        rows.append(Row(number, "add 2 statements (inference on)", model, *adds, ADD_TARGET))
-        operation = f"find ?x a Container ({CONTAINERS} inferred hits)"
-        rows.append(Row(str(int(number) + 1), operation, model, *finds, FIND_TARGET))
+        rows += [adds, finds]
 
     progress("row 5: model creation")
     creations = timed(
+        "5",
+        "model creation: PUT /models/NEW_i",
+        "NEW_i",
         lambda i: client.call("PUT", f"/models/NEW_{i}", expect=201),
         cfg.create_samples,
         cfg.create_warmup,
+        CREATE_TARGET,
     )
-    rows.append(Row("5", "model creation: PUT /models/NEW_i", "NEW_i", *creations, CREATE_TARGET))
+    rows.append(creations)
     return rows
 
 
@@ -404,9 +449,10 @@ def bench_concurrent(
         f"{CLIENTS} clients, rounds of add 2 + find 1 ({client_kind}, threads)",
         "myself",
         Summary.of(samples),
-        cpu,
+        cpu.server,
         rate=len(samples) / elapsed,
         rate_target=ROUNDS_TARGET,
+        client_cpu=cpu.client,
     )
 
 
@@ -508,9 +554,10 @@ def bench_events(
         f"event: add X_i isOn TABLE → ws subscriber; {crowd:,} others on TABLE",
         "myself",
         Summary.of(latencies),
-        cpu,
+        cpu.server,
         EVENT_P99_TARGET,
         on_p99=True,
+        client_cpu=cpu.client,
     )
 
 
@@ -528,10 +575,11 @@ def render(rows: Sequence[Row], sizes: dict[str, int], cfg: Config, elapsed: flo
             "p99",
             "rounds/s",
             "server CPU",
+            "client CPU",
             "target",
             "status",
         ],
-        align="lllrrrrrll",
+        align="lllrrrrrrll",
     )
     for r in rows:
         table.add_row(
@@ -543,6 +591,7 @@ def render(rows: Sequence[Row], sizes: dict[str, int], cfg: Config, elapsed: flo
             format_duration(r.summary.p99),
             "—" if r.rate is None else f"{r.rate:,.0f}",
             format_duration(r.server_cpu),
+            format_duration(r.client_cpu),
             r.target_text,
             r.status,
         )
@@ -568,6 +617,8 @@ def render(rows: Sequence[Row], sizes: dict[str, int], cfg: Config, elapsed: flo
         f"      at 0 (7a) or {CROWD:,} (7b) other objects on TABLE.",
         "  server CPU: the server process's user + system time per operation (per round in 6,",
         "      per add + delivery + removal in 7), warm-up included: what the server spends.",
+        "  client CPU: the same for this process, the load generator (all its threads): a rate",
+        "      is the load generator's as much as the server's once it nears one core (GIL).",
         "  targets of rows 3-5 are those of rows 1-2 and the core's create_model.",
         f"  {REFERENCES}",
     ]

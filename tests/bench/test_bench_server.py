@@ -45,7 +45,7 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
     assert lines[2].startswith("caveat: ") and "shares the" in lines[2]
     assert sum(line.startswith("| # ") for line in lines) == 1  # one table
     header = next(line for line in lines if line.startswith("| # "))
-    for column in ("p50", "p99", "rounds/s", "server CPU", "target", "status"):
+    for column in ("p50", "p99", "rounds/s", "server CPU", "client CPU", "target", "status"):
         assert column in header
     rows = _rows(done.stdout)
     assert set(rows) == ROWS
@@ -53,7 +53,7 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
         assert rows[number][-1] in {"ok", "MISSED"}, rows[number]
     for number in ("6a", "6b"):
         assert rows[number][6].replace(",", "").isdigit()  # rounds/s
-    assert rows["7a"][8] == rows["7b"][8] == "p99 ≤ 5 ms"
+    assert rows["7a"][9] == rows["7b"][9] == "p99 ≤ 5 ms"
     assert "1,000 others on TABLE" in rows["7b"][1]
     assert "oro-server (Java): add 22 ms, find 29 ms, 105 rounds/s" in done.stdout
     assert "KnowledgeCore: add 49 ms, find 7 ms, 8.3 rounds/s" in done.stdout
@@ -83,5 +83,7 @@ def test_status_follows_the_named_percentile_or_the_rate() -> None:
 def test_server_cpu_is_read_from_proc() -> None:
     me = server.Server("127.0.0.1", 1, os.getpid())
     _, per_op = me.cpu_per_op(10, lambda: sum(i * i for i in range(200_000)))
-    assert per_op is not None and per_op >= 0
+    assert per_op.server is not None and per_op.server >= 0
+    # this very process is both the "server" and the load generator here: both saw the work
+    assert per_op.client > 0
     assert server.Server("127.0.0.1", 1, 2**22 + 1).cpu_seconds() is None  # no such process
