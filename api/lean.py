@@ -43,11 +43,11 @@ M = TypeVar("M", bound=BaseModel)
 
 
 def json_response(content: object, status_code: int = 200) -> Response:
-    """``content`` (plain data, or a pydantic model) as JSON bytes, encoded once, in Rust."""
-    if isinstance(content, BaseModel):
-        data = content.__pydantic_serializer__.to_json(content)
-    else:
-        data = pydantic_core.to_json(content)
+    """``content`` (plain data, or pydantic models) as JSON bytes, encoded once, in Rust.
+
+    Always valid JSON: a non-finite float (none reaches here: literals' values are finite or
+    their text) would be a string, ``"NaN"`` or ``"Infinity"``, never a bare ``NaN``."""
+    data = pydantic_core.to_json(content, inf_nan_mode="strings")
     return Response(data, status_code, media_type=_JSON)
 
 
