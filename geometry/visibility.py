@@ -165,6 +165,14 @@ def _first_hits_skipping_rays(
     return index, distance
 
 
+def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, float] | None:
+    """The remembered share of each of ``ids``, in their order; ``None`` if one is missing."""
+    try:
+        return {i: memo[i] for i in ids}
+    except KeyError:  # not all remembered: the caller computes the others
+        return None
+
+
 def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
     unknown = sorted(i for i in placements if i not in scene.entities)
     if unknown:
@@ -299,16 +307,16 @@ class Visibility:
         resolved: dict[int, tuple[list[str], list[MeshData], list[Pose]]] = {}
         for agent_id, state, targets in requests:
             ids = targets if isinstance(targets, list) else list(targets)
+            memo = self._memo_of(agent_id, state, prepared) if state.present else None
+            remembered = _every_one_of(memo, ids) if memo else None
+            if remembered is not None:
+                results.append(remembered)
+                continue
             shares = dict.fromkeys(ids, 0.0)
             results.append(shares)
             if not state.present:
                 continue
-            memo = self._memo_of(agent_id, state, prepared)
             todo = ids if not memo else [i for i in ids if i not in memo]
-            if not todo:
-                assert memo is not None
-                results[-1] = {i: memo[i] for i in ids}
-                continue
             pending.append((shares, None if todo is ids else todo, memo))
             entry = resolved.get(id(todo))
             if entry is None:
