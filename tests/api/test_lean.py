@@ -132,5 +132,5 @@ def test_a_route_dependency_is_refused_when_the_app_is_built() -> None:
 def test_a_response_is_always_valid_json() -> None:
     response = json_response({"values": [1.5, float("nan"), float("inf")], "name": "é"})
 
-    assert json.loads(response.body) == {"values": [1.5, "NaN", "Infinity"], "name": "é"}
+    assert json.loads(bytes(response.body)) == {"values": [1.5, "NaN", "Infinity"], "name": "é"}
     assert response.headers["content-type"] == "application/json"
