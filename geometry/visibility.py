@@ -26,7 +26,7 @@ overlaps that box, skip its mesh.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,14 +39,18 @@ from geometry.meshes import (
     sample_count,
     sample_points_many,
 )
-from geometry.raycast import MAX_SKIPS, SKIP_STEP, EmbreeRayCaster, RayCaster
+from geometry.raycast import SKIP_STEP, EmbreeRayCaster, RayCaster
+from geometry.rays import (
+    POINT_TOLERANCE,
+    Rays,
+    aabb,
+    first_hits_skipping_rays,
+    local_box_exit,
+)
 from geometry.settings import GeometrySettings
 from geometry.types import AgentState, Pose, Scene
 
 FloatArray = NDArray[np.float64]
-
-#: how far short of a sample point a hit on another mesh may be and still not hide it, metres
-_POINT_TOLERANCE = 1e-6
 
 #: how many sets of placements other than the prepared ones a frame remembers the layers of
 _LAYERS_MEMO_SIZE = 64
@@ -69,100 +73,6 @@ class _Query:
     passing: frozenset[str]
     #: the caller's reference
     tag: int = 0
-
-
-def _local_box_exit(
-    local_origins: FloatArray, local_directions: FloatArray, half: FloatArray
-) -> FloatArray:
-    """How far each ray, from inside a box and in the box's frame, goes before it leaves the box
-    (``half``: its half size, ``(3,)`` or one row per ray)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = (half - local_origins) / local_directions
-        b = (-half - local_origins) / local_directions
-    far = np.where(np.isnan(a), np.inf, np.maximum(a, b))
-    # the least of the three (a reduction along a short axis costs more than two minima)
-    result: FloatArray = np.minimum(np.minimum(far[:, 0], far[:, 1]), far[:, 2])
-    return result
-
-
-def _aabb(box: tuple[FloatArray, FloatArray, FloatArray]) -> tuple[FloatArray, FloatArray]:
-    """The world axis-aligned box around a box (rotation, centre, half size)."""
-    rotation, centre, half = box
-    extent = np.abs(rotation) @ half
-    return centre - extent, centre + extent
-
-
-@dataclass(slots=True)
-class _Rays:
-    """A batch of rays from the agents' eyes to sample points, and what each hits first so far."""
-
-    origins: FloatArray
-    #: unit
-    directions: FloatArray
-    #: from the eye to the sample point
-    lengths: FloatArray
-    #: the index of each ray's target among the batch's targets
-    owner: NDArray[np.intp]
-    #: the index of each ray's query (non-decreasing: each query's rays are together)
-    query: NDArray[np.intp]
-    #: how many queries
-    queries: int
-    best: FloatArray = field(init=False)
-    best_is_target: NDArray[np.bool_] = field(init=False)
-    #: query ``q``'s rays are ``bounds[q]:bounds[q + 1]``
-    bounds: list[int] = field(init=False)
-
-    def __post_init__(self) -> None:
-        self.best = np.full(len(self.owner), np.inf)
-        self.best_is_target = np.zeros(len(self.owner), dtype=bool)
-        self.bounds = np.searchsorted(self.query, np.arange(self.queries + 1)).tolist()
-
-    def of_query(self, q: int) -> slice:
-        return slice(self.bounds[q], self.bounds[q + 1])
-
-    def reached(self) -> NDArray[np.bool_]:
-        """The rays whose first hit so far is their target, or nothing before their point."""
-        reached: NDArray[np.bool_] = self.best_is_target | (
-            self.best >= self.lengths - _POINT_TOLERANCE
-        )
-        return reached
-
-
-def _hits_one_of(index: NDArray[np.intp], skip: NDArray[np.intp]) -> NDArray[np.bool_]:
-    """Whether each ray's hit (``index``) is one of its ``skip`` meshes (a row per ray)."""
-    hits: NDArray[np.bool_] = index == skip[:, 0]
-    for column in range(1, skip.shape[1]):
-        hits |= index == skip[:, column]
-    return hits
-
-
-def _first_hits_skipping_rays(
-    caster: RayCaster,
-    origins: FloatArray,
-    directions: FloatArray,
-    skip: NDArray[np.intp] | None,
-) -> tuple[NDArray[np.intp], FloatArray]:
-    """:func:`geometry.raycast.first_hits_skipping` with a skip list per ray: ``skip[r]`` holds
-    the mesh indices ray ``r`` passes through (padded with indices no mesh has); directions are
-    unit. A ray that hits one of its skipped meshes starts again just past the hit (at most
-    ``MAX_SKIPS`` times; then it counts as a miss)."""
-    index, distance = caster.first_hit_indices(origins, directions)
-    if skip is None or len(index) == 0:
-        return index, distance
-    for _ in range(MAX_SKIPS):
-        again = np.flatnonzero(_hits_one_of(index, skip))
-        if len(again) == 0:
-            return index, distance
-        travelled = distance[again] + SKIP_STEP
-        i, t = caster.first_hit_indices(
-            origins[again] + directions[again] * travelled[:, None], directions[again]
-        )
-        index[again] = i
-        distance[again] = travelled + t
-    give_up = _hits_one_of(index, skip)
-    index[give_up] = -1
-    distance[give_up] = np.inf
-    return index, distance
 
 
 def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, float] | None:
@@ -508,7 +418,7 @@ class Visibility:
         if len(ray_owner):
             query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
             eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
-            rays = _Rays(
+            rays = Rays(
                 origins=eyes[query_of_target[ray_owner]],
                 directions=vectors / lengths[:, None],
                 lengths=lengths,
@@ -531,7 +441,7 @@ class Visibility:
 
     def _cast_past_bodies(
         self,
-        rays: _Rays,
+        rays: Rays,
         layer: Layer,
         queries: Sequence[_Query],
         targets: NDArray[np.intp],
@@ -578,7 +488,7 @@ class Visibility:
             directions = np.concatenate([d for _, d, _ in local])
             # one half size per ray (repeated: contiguous, as the arithmetic is fastest on)
             halves = np.repeat([h for _, _, h in local], [len(o) for o, _, _ in local], axis=0)
-            starts = _local_box_exit(origins, directions, halves)
+            starts = local_box_exit(origins, directions, halves)
             self._cast(rays, layer, targets, None, np.concatenate(leaving), starts)
 
     def _leaving(
@@ -595,7 +505,7 @@ class Visibility:
             box = self._box_of(observer, body)
             rotation, centre, half = box
             eye = (np.asarray(state.head.position) - centre) @ rotation
-            lo, hi = _aabb(box)
+            lo, hi = aabb(box)
             low, high = layer.boxes[:, 0], layer.boxes[:, 1]
             overlap = (low[:, 0] <= hi[0]) & (high[:, 0] >= lo[0])
             for axis in (1, 2):
@@ -623,7 +533,7 @@ class Visibility:
 
     @staticmethod
     def _cast(
-        rays: _Rays,
+        rays: Rays,
         layer: Layer,
         targets: NDArray[np.intp],
         skip: NDArray[np.intp] | None,
@@ -640,7 +550,7 @@ class Visibility:
         if starts is not None:
             travelled = starts + SKIP_STEP
             origins = origins + directions * travelled[:, None]
-        index, distance = _first_hits_skipping_rays(layer.caster, origins, directions, skip)
+        index, distance = first_hits_skipping_rays(layer.caster, origins, directions, skip)
         if starts is not None:
             distance = distance + travelled
         is_target = index == targets[rays.owner[selected]]
@@ -650,7 +560,7 @@ class Visibility:
 
     def _cast_static(
         self,
-        rays: _Rays,
+        rays: Rays,
         layer: Layer,
         targets: NDArray[np.intp],
         skip: NDArray[np.intp] | None,
@@ -676,7 +586,7 @@ class Visibility:
         index, distance = layer.caster.first_hit_indices(points, -rays.directions[back])
         between = (index >= 0) & (distance < lengths)
         at = lengths - distance  # from the eye
-        hidden = between & (at < np.minimum(rays.best[back], lengths - _POINT_TOLERANCE))
+        hidden = between & (at < np.minimum(rays.best[back], lengths - POINT_TOLERANCE))
         rays.best[back[hidden]] = at[hidden]
         rays.best_is_target[back[hidden]] = False
         again = back[between & ~hidden]
