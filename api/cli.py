@@ -17,6 +17,8 @@ from fastapi import FastAPI
 
 from api.app import create_app
 from api.settings import ServerSettings
+from oro_server.exceptions import OroError
+from oro_server.kb import KnowledgeBase
 
 
 def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -87,14 +89,20 @@ def serve(args: argparse.Namespace) -> int:
         if problem is not None:
             print(f"oro serve: --scenario: {problem}", file=sys.stderr)
             return 2
-    # what start-up allocated (ontology, compiled T-box, code) is never garbage: keep the
-    # collector off it, and collect less often
-    gc.collect()
-    gc.freeze()
-    gc.set_threshold(*settings.gc_thresholds)
-    where = "memory" if settings.memory else str(settings.core().data_dir)
-    print(f"oro: serving on http://{settings.host}:{settings.port} (data: {where})", flush=True)
-    uvicorn.Server(uvicorn_config(create_app(settings), settings)).run()
+    try:
+        kb = KnowledgeBase(settings.core())
+    except OroError as error:
+        print(f"oro serve: {error}", file=sys.stderr)
+        return 1
+    with kb:
+        # what start-up allocated (ontology, compiled T-box, the stored models, code) is never
+        # garbage: keep the collector off it, and collect less often
+        gc.collect()
+        gc.freeze()
+        gc.set_threshold(*settings.gc_thresholds)
+        where = "memory" if settings.memory else str(settings.core().data_dir)
+        print(f"oro: serving on http://{settings.host}:{settings.port} (data: {where})", flush=True)
+        uvicorn.Server(uvicorn_config(create_app(settings, kb=kb), settings)).run()
     return 0
 
 

@@ -1,0 +1,21 @@
+"""``oro serve`` on the command line: what it refuses before it binds anything."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from api.cli import serve
+from oro_server.cli import build_parser
+
+
+def test_a_data_dir_that_cannot_hold_the_store_is_exit_1_with_the_reason(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    not_a_dir = tmp_path / "a-file"
+    not_a_dir.write_text("")
+    args = build_parser().parse_args(["serve", "--data-dir", str(not_a_dir), "--port", "1"])
+    assert serve(args) == 1
+    err = capsys.readouterr().err
+    assert "oro serve: cannot open the store" in err and str(not_a_dir) in err
