@@ -93,6 +93,16 @@ class Case:
     comings_and_goings: bool = False
     #: the row the targets apply to
     targeted: bool = False
+    #: how many of the movable objects move each frame (``None``: every one); the others
+    #: stay exactly where they are (a table where people fiddle with a few things)
+    moving: int | None = None
+    #: the targets are shown (and checked) for this row too, though it is not the main one
+    shows_target: bool = False
+
+    @property
+    def checked(self) -> bool:
+        """Whether the row's status is checked against the targets."""
+        return self.targeted or self.shows_target
 
 
 MAIN: Final = Case("target size", 10, 200, 20, targeted=True)
@@ -106,6 +116,9 @@ CASES: Final = (
     Case("scaling: objects", 10, 100, 20),
     Case("scaling: objects", 10, 500, 20),
     Case("distinct beliefs", 10, 200, 20, comings_and_goings=True),
+    # where not recomputing what did not change pays: the target size, a few objects moving
+    Case("target size, 20 of 200 moving", 10, 200, 20, moving=20, shows_target=True),
+    Case("target size, none moving", 10, 200, 20, moving=0, shows_target=True),
 )
 
 
@@ -313,6 +326,7 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
         gaze[agent] = (math.atan2(hy, hx), math.atan2(hz, math.hypot(hx, hy)))
     humans = [a for a in sorted(bench.agents) if a != ROBOT]
     leaving = humans[::3] if case.comings_and_goings else []
+    walkers = _walkers(list(bench.objects), case.moving)
     period = AWAY_FRAMES  # away, then as many frames present
     frames: list[Frame] = []
     for f in range(count):
@@ -321,6 +335,9 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
         objects: dict[str, Pose] = dict(bench.poses) if f == 0 else {}
         for ident, (table, lift) in bench.objects.items():
             if f == 0:
+                continue
+            if ident not in walkers:  # still: perceived again where it is
+                objects[ident] = Pose(positions[ident])
                 continue
             tx, ty, tz = bench.tables[table]
             x, y, _ = positions[ident]
@@ -351,6 +368,13 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
     return frames
 
 
+def _walkers(objects: Sequence[str], moving: int | None) -> frozenset[str]:
+    """The objects that move each frame: all of them, or ``moving`` spread over the tables."""
+    if moving is None:
+        return frozenset(objects)
+    return frozenset(objects[k * len(objects) // moving] for k in range(moving))
+
+
 def _gaze(state: AgentState) -> Vec3:
     x, y, z, w = state.head.orientation
     # the head's +x axis in the world
@@ -374,7 +398,7 @@ class Row:
     triangles: int
 
     def status(self) -> str:
-        if not self.case.targeted:
+        if not self.case.checked:
             return "—"
         ok = self.summary.p50 <= P50_TARGET and self.summary.p99 <= P99_TARGET
         return "ok" if ok else "MISSED"
@@ -494,7 +518,7 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
             f"{r.facts:,}",
             r.views,
             f"{r.churn:,.0f}",
-            f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms" if c.targeted else "—",
+            f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms" if c.checked else "—",
             r.status(),
         )
     mode = "quick" if cfg.quick else "full"
@@ -510,7 +534,10 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         "",
         "notes: one frame = Worker.process: check + apply the frame, Algorithm 2 for every agent,",
         "  every present agent's facts from its own view, diff, push into a MemorySink.",
-        "  agents include the robot; every object moves and every head turns, every frame.",
+        "  agents include the robot; every head turns every frame, and every object moves",
+        "  (the worst case), except in the rows 'N of 200 moving': N objects move, the others",
+        "  are perceived again where they are (a table where people fiddle with a few things);",
+        "  those rows show the same targets, the main row stays the one they apply to.",
         "  views: the most distinct views in one frame (each computed once; the agents sharing",
         "  the robot's beliefs share its facts); facts/model: the robot's; changes/frame: facts",
         "  added + removed, summed over the models.",

@@ -347,6 +347,16 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         return face, distance
 
 
+def precision_frame(caster: RayCaster) -> tuple[float, ...]:
+    """What a caster's hits depend on besides the rays and the meshes: Embree's single-precision
+    frame (its offset and scale, from the whole scene's extent), so that a ray's hit may change
+    when a far mesh moves; nothing for the others (``()``: each hit depends on the ray and the
+    meshes only)."""
+    if isinstance(caster, EmbreeRayCaster):
+        return (*caster._offset.tolist(), caster._scale)
+    return ()
+
+
 class NumpyRayCaster(_ConcatenatedCaster):
     """Möller–Trumbore over every (ray, triangle) pair, in chunks of rays, in double precision."""
 

@@ -35,11 +35,20 @@ from geometry.layers import Layer, LayerBuilder, LayerCache, LayerKey
 from geometry.meshes import (
     MeshData,
     mesh_data,
+    rotation_matrices,
     rotation_matrix,
     sample_count,
     sample_points_many,
 )
-from geometry.raycast import SKIP_STEP, EmbreeRayCaster, RayCaster
+from geometry.occlusion_cache import (
+    BOX_MARGIN_M,
+    Changes,
+    OcclusionCache,
+    ViewCache,
+    ViewState,
+    moved_between,
+)
+from geometry.raycast import SKIP_STEP, EmbreeRayCaster, RayCaster, precision_frame
 from geometry.rays import (
     POINT_TOLERANCE,
     Rays,
@@ -127,6 +136,15 @@ class Visibility:
         self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
         #: this frame's layers of other placements: (a copy of the placements, their layers)
         self._layers_memo: list[tuple[dict[str, Pose], list[Layer]]] = []
+        #: each view's ray results, kept across frames (see :mod:`geometry.occlusion_cache`)
+        self._occlusion = OcclusionCache(
+            sample_count(self.settings.visibility_samples), 8 * size, self._half_size
+        )
+        #: this frame's snapshots of what the layers hold (placements and bodies), by the id of
+        #: the placements (kept with them, so that the id is not reused)
+        self._snapshots: dict[int, tuple[Mapping[str, Pose], dict[str, Pose]]] = {}
+        #: this frame's moves between two snapshots, by their ids (kept with them)
+        self._moves: dict[tuple[int, int], tuple[object, object, Changes]] = {}
 
     # -- the frame -------------------------------------------------------------------------------
 
@@ -153,6 +171,7 @@ class Visibility:
         if scene is not self._scene:
             for cache in (self._static, self._dynamic, self._single):
                 cache.clear()
+            self._occlusion.clear()
             self._meshes.clear()
             self._halves.clear()
             self._builder.clear()
@@ -164,6 +183,8 @@ class Visibility:
         self._shares_memo.clear()
         self._layers_memo.clear()
         self._leaving_of.clear()
+        self._snapshots.clear()
+        self._moves.clear()
         self._prepared = self._layers(self._placements)  # built now, not in the first query
 
     @property
@@ -237,7 +258,9 @@ class Visibility:
                 queries.append(_Query(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
             layers = [(layer, True) for layer in self._layers(placed, prepared)]
-            for query, computed in zip(queries, self._shares(queries, layers), strict=True):
+            views = self._views_of(queries, placed, prepared)
+            computed_all = self._shares(queries, layers, views)
+            for query, computed in zip(queries, computed_all, strict=True):
                 pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))
         for shares, part, memo in pending:
             if memo is None:
@@ -248,6 +271,57 @@ class Visibility:
                 memo.update({i: shares[i] for i in part})
                 shares.update({i: memo[i] for i in shares})
         return results
+
+    def _views_of(
+        self, queries: Sequence[_Query], placed: Mapping[str, Pose], prepared: bool
+    ) -> tuple[Mapping[str, Pose], list[ViewCache]]:
+        """What the layers of ``placed`` hold, and each query's view cache: its agent's at
+        these placements (told apart from other placements by the ids placed away from the
+        prepared ones)."""
+        entry = self._snapshots.get(id(placed))
+        if entry is None or entry[0] is not placed:
+            entry = (placed, {**placed, **self._bodies})
+            self._snapshots[id(placed)] = entry
+        away = () if prepared else tuple(sorted(moved_between(self._placements, placed)))
+        return entry[1], [self._occlusion.view((query.agent_id, away)) for query in queries]
+
+    def _changes(self, old: Mapping[str, Pose], new: Mapping[str, Pose]) -> Changes:
+        """What moved between two snapshots, with their old and new boxes: once a frame per
+        pair."""
+        key = (id(old), id(new))
+        entry = self._moves.get(key)
+        if entry is None or entry[0] is not old or entry[1] is not new:
+            ids = moved_between(old, new)
+            poses = [
+                (i, pose) for i in ids for pose in (old.get(i), new.get(i)) if pose is not None
+            ]
+            boxes = self._world_boxes(poses) if poses else np.zeros((0, 2, 3))
+            rows = self._occlusion.targets.rows
+            moved = np.fromiter((rows[i] for i in ids if i in rows), dtype=np.intp)
+            entry = (old, new, Changes(ids, boxes, moved))
+            self._moves[key] = entry
+        return entry[2]
+
+    def _world_boxes(self, items: Sequence[tuple[str, Pose]]) -> FloatArray:
+        """The world axis-aligned boxes ``(n, 2, 3)`` of meshes at poses, widened by
+        :data:`~geometry.occlusion_cache.BOX_MARGIN_M`."""
+        rotations = rotation_matrices([pose.orientation for _, pose in items])
+        centres = np.array([pose.position for _, pose in items], dtype=np.float64)
+        halves = np.array([self._half_size(i) for i, _ in items], dtype=np.float64)
+        extent = np.einsum("nij,nj->ni", np.abs(rotations), halves) + BOX_MARGIN_M
+        return np.stack([centres - extent, centres + extent], axis=1)
+
+    def _view_state(self, query: _Query, layers: Sequence[tuple[Layer, bool]]) -> ViewState:
+        """What the query's rays depend on besides the targets and the occluders' poses."""
+        marks = tuple(
+            (
+                precision_frame(layer.caster),
+                query.agent_id in layer.index
+                and self._leaving(query.agent_id, query.state, layer) is not None,
+            )
+            for layer, _ in sorted(layers, key=lambda lp: lp[0].static)
+        )
+        return ViewState(query.state.head.position, self._bodies.get(query.agent_id), marks)
 
     def _targets(
         self, ids: Sequence[str], placements: Mapping[str, Pose]
@@ -403,41 +477,104 @@ class Visibility:
     # -- internals -------------------------------------------------------------------------------
 
     def _shares(
-        self, queries: Sequence[_Query], layers: Sequence[tuple[Layer, bool]]
+        self,
+        queries: Sequence[_Query],
+        layers: Sequence[tuple[Layer, bool]],
+        views: tuple[Mapping[str, Pose], Sequence[ViewCache]] | None = None,
     ) -> list[FloatArray]:
         """The visible share of each query's targets (meshes at poses) over ``layers``, all the
         queries' rays in one batch per layer; in a layer marked ``True`` a query's rays pass
-        through the meshes of its ``passing`` ids."""
+        through the meshes of its ``passing`` ids. ``views``: what the layers hold and each
+        query's view cache (queries passing through nothing but their own body): the rays
+        whose results it keeps are not cast again."""
         count = sample_count(self.settings.visibility_samples)
         sizes = [len(query.ids) for query in queries]
         offset = sum(sizes)
-        seen = np.zeros(offset)
         points = self._points(queries, count)
         vectors, lengths, kept = self._in_view(queries, points)
-        ray_owner = kept // count
-        if len(ray_owner):
-            query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
-            eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
-            rays = Rays(
-                origins=eyes[query_of_target[ray_owner]],
-                directions=vectors / lengths[:, None],
-                lengths=lengths,
-                owner=ray_owner,
-                query=query_of_target[ray_owner],
-                queries=len(queries),
+        reached = np.zeros(len(kept), dtype=bool)
+        cast = np.arange(len(kept), dtype=np.intp)
+        slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
+        if views is not None and len(kept):
+            cast, slots = self._recall(queries, layers, views, points, kept, reached)
+        if len(cast):
+            reached[cast] = self._cast_rays(
+                queries, layers, sizes, vectors[cast], lengths[cast], kept[cast] // count
             )
-            # the small layers first, so that the furniture's is cast for fewer rays
-            for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
-                targets = self._indices_in(layer, queries)
-                skip = self._skip_matrix(layer, queries, rays.query) if passes else None
-                if layer.static:
-                    self._cast_static(rays, layer, targets, skip)
-                else:
-                    self._cast_past_bodies(rays, layer, queries, targets, passes)
-            seen += np.bincount(ray_owner[rays.reached()], minlength=offset)
+        for cache, rows, columns, part in slots:
+            cache.known[rows, columns] = True
+            cache.reached[rows, columns] = reached[part]
+        seen = np.bincount(kept[reached] // count, minlength=offset).astype(np.float64)
         shares = seen / count
-        bounds = np.cumsum([0, *(len(query.ids) for query in queries)])
+        bounds = np.cumsum([0, *sizes])
         return [shares[bounds[q] : bounds[q + 1]] for q in range(len(queries))]
+
+    def _recall(
+        self,
+        queries: Sequence[_Query],
+        layers: Sequence[tuple[Layer, bool]],
+        views: tuple[Mapping[str, Pose], Sequence[ViewCache]],
+        points: Sequence[FloatArray],
+        kept: NDArray[np.intp],
+        reached: NDArray[np.bool_],
+    ) -> tuple[NDArray[np.intp], list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]]]:
+        """The kept rays' results the views' caches hold, into ``reached``; the indices (in
+        ``kept``) of the rays to cast, and per query where its rays' results go (its cache,
+        their rows and columns there, their slice of ``kept``)."""
+        snapshot, caches = views
+        count = self._occlusion.samples
+        bounds = np.cumsum([0, *(len(query.ids) * count for query in queries)])
+        cuts = np.searchsorted(kept, bounds).tolist()
+        known = np.zeros(len(kept), dtype=bool)
+        slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
+        targets = self._occlusion.targets
+        placed: dict[int, tuple[Sequence[str], NDArray[np.intp], FloatArray]] = {}
+        for q, (query, cache) in enumerate(zip(queries, caches, strict=True)):
+            entry = placed.get(id(points[q]))
+            if entry is None or entry[0] is not query.ids:
+                centres = np.array([p.position for p in query.poses], dtype=np.float64)
+                entry = placed[id(points[q])] = (query.ids, targets.rows_of(query.ids), centres)
+            cache.update(self._view_state(query, layers), snapshot, self._changes)
+            cache.centres[entry[1]] = entry[2]
+            part = slice(cuts[q], cuts[q + 1])
+            local = kept[part] - bounds[q]
+            rows = entry[1][local // count]
+            columns = local % count
+            known[part] = cache.known[rows, columns]
+            reached[part] = cache.reached[rows, columns]
+            slots.append((cache, rows, columns, part))
+        return np.flatnonzero(~known), slots
+
+    def _cast_rays(
+        self,
+        queries: Sequence[_Query],
+        layers: Sequence[tuple[Layer, bool]],
+        sizes: Sequence[int],
+        vectors: FloatArray,
+        lengths: FloatArray,
+        ray_owner: NDArray[np.intp],
+    ) -> NDArray[np.bool_]:
+        """Whether each ray (from its query's eye along ``vectors``, to its target ``ray_owner``
+        among all the queries' targets) reaches its sample point."""
+        query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
+        eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
+        rays = Rays(
+            origins=eyes[query_of_target[ray_owner]],
+            directions=vectors / lengths[:, None],
+            lengths=lengths,
+            owner=ray_owner,
+            query=query_of_target[ray_owner],
+            queries=len(queries),
+        )
+        # the small layers first, so that the furniture's is cast for fewer rays
+        for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
+            targets = self._indices_in(layer, queries)
+            skip = self._skip_matrix(layer, queries, rays.query) if passes else None
+            if layer.static:
+                self._cast_static(rays, layer, targets, skip)
+            else:
+                self._cast_past_bodies(rays, layer, queries, targets, passes)
+        return rays.reached()
 
     def _cast_past_bodies(
         self,

@@ -44,7 +44,10 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
     targeted = [r for r in rows if r[0] == geometry.MAIN.name]
     assert len(targeted) == 1 and targeted[0][-1] in {"ok", "MISSED"}
     assert "p99 ≤ 33 ms" in targeted[0][-2] and "p50 ≤ 10 ms" in targeted[0][-2]
-    assert all(r[-1] == "—" for r in rows if r[0] != geometry.MAIN.name)
+    assert all(r[-1] == "—" for r in rows if r[0] != geometry.MAIN.name and "moving" not in r[0])
+    # the rows where few objects move show the same targets, labelled apart from the main row
+    moving = [r for r in rows if "moving" in r[0]]
+    assert len(moving) == 2 and all("p50 ≤ 10 ms" in r[-2] for r in moving)
     # 10 agents x 200 objects + 20 pieces of furniture, meshes among them
     assert (int(targeted[0][1]), int(targeted[0][2])) == (10, 200)
     assert targeted[0][3].startswith("20 (")

@@ -1,0 +1,217 @@
+"""The occlusion cache: ray results kept across frames give the same shares as casting every
+ray again, and each kind of change drops what it may have changed."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.typing import ArrayLike, NDArray
+
+from geometry.occlusion_cache import moved_between, segments_meet_boxes
+from geometry.raycast import EmbreeRayCaster
+from geometry.types import AgentSpec, AgentState, BoxShape, Entity, Pose, Scene
+from geometry.visibility import Visibility
+
+EYE = 1.0
+
+
+def _yaw(degrees: float) -> tuple[float, float, float, float]:
+    half = math.radians(degrees) / 2
+    return (0.0, 0.0, math.sin(half), math.cos(half))
+
+
+def _agent(x: float, y: float, heading: float) -> AgentState:
+    gaze = _yaw(heading)
+    eye = (x + 0.1 * math.cos(math.radians(heading)), y + 0.1 * math.sin(math.radians(heading)))
+    return AgentState(Pose((x, y, 0.5), gaze), Pose((*eye, EYE), gaze))
+
+
+ENTITIES = {
+    e.id: e
+    for e in [
+        Entity("A", "Box", BoxShape((0.2, 0.2, 0.2)), True),
+        Entity("B", "Box", BoxShape((0.2, 0.2, 0.2)), True),
+        Entity("C", "Box", BoxShape((0.3, 0.6, 0.6)), True),
+        Entity("WALL", "Wall", BoxShape((0.1, 1.0, 1.5)), False),
+    ]
+}
+AGENTS = {"P": AgentSpec("P", "Human"), "R": AgentSpec("R", "Robot"), "Q": AgentSpec("Q", "Human")}
+SCENE = Scene(entities=ENTITIES, agents=AGENTS, robot="R")
+TARGETS = [*sorted(ENTITIES), *sorted(AGENTS)]
+
+
+class CountingCaster(EmbreeRayCaster):
+    """Embree, counting the rays it is asked about."""
+
+    cast = 0
+
+    def first_hit_indices(
+        self, origins: ArrayLike, directions: ArrayLike
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        CountingCaster.cast += len(np.asarray(origins))
+        return super().first_hit_indices(origins, directions)
+
+
+def _fresh(
+    placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
+) -> dict[str, dict[str, float]]:
+    visibility = Visibility()
+    visibility.prepare(placements, SCENE, agents)
+    return _shares(visibility, agents)
+
+
+def _shares(
+    visibility: Visibility,
+    agents: Mapping[str, AgentState],
+    placements: Mapping[str, Pose] | None = None,
+) -> dict[str, dict[str, float]]:
+    present = sorted((a, s) for a, s in agents.items() if s.present)
+    answers = visibility.visible_shares_many([(a, s, TARGETS) for a, s in present], placements)
+    return {a: answer for (a, _), answer in zip(present, answers, strict=True)}
+
+
+def _frame(
+    cached: Visibility, placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
+) -> None:
+    cached.prepare(placements, SCENE, agents)
+    assert _shares(cached, agents) == _fresh(placements, agents)
+
+
+START = {
+    "A": Pose((2.0, 0.0, EYE)),
+    "B": Pose((3.0, 0.3, EYE)),
+    "C": Pose((1.2, 1.5, EYE)),
+    "WALL": Pose((2.5, -1.0, EYE)),
+}
+PEOPLE = {"P": _agent(0.0, 0.0, 0.0), "R": _agent(0.0, 1.0, -10.0), "Q": _agent(4.0, 0.0, 180.0)}
+
+coordinate = st.floats(-1.0, 4.5, allow_nan=False)
+pose = st.builds(lambda x, y: Pose((x, y, EYE)), coordinate, coordinate)
+step = st.fixed_dictionaries(
+    {},
+    optional={
+        "A": pose,
+        "B": pose,
+        "C": pose,
+        "WALL": pose,
+        "turn": st.floats(-60.0, 60.0),
+        "walk": st.tuples(st.sampled_from(sorted(AGENTS)), coordinate, coordinate),
+        "away": st.sampled_from(sorted(AGENTS)),
+        "belief": st.tuples(st.sampled_from(["A", "B", "C"]), pose),
+    },
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(step, min_size=1, max_size=6))
+def test_the_cached_shares_are_those_of_casting_every_ray_again(
+    steps: list[dict[str, object]],
+) -> None:
+    cached = Visibility()
+    placements = dict(START)
+    agents = dict(PEOPLE)
+    _frame(cached, placements, agents)
+    heading = 0.0
+    for change in steps:
+        for ident in ("A", "B", "C", "WALL"):
+            moved = change.get(ident)
+            if isinstance(moved, Pose):
+                placements[ident] = moved
+        turn = change.get("turn")
+        if isinstance(turn, float):  # heads turn: the eye stays
+            heading += turn
+            agents = {
+                a: AgentState(s.body, Pose(s.head.position, _yaw(heading)), s.present)
+                for a, s in agents.items()
+            }
+        walk = change.get("walk")
+        if isinstance(walk, tuple):  # a body moves, and the eye with it
+            who, x, y = walk
+            agents[who] = _agent(x, y, heading)
+        away = change.get("away")
+        if isinstance(away, str):  # leaves, or comes back
+            state = agents[away]
+            agents[away] = AgentState(state.body, state.head, not state.present)
+        _frame(cached, placements, agents)
+        belief = change.get("belief")
+        if isinstance(belief, tuple):  # an agent's distinct placements
+            ident, where = belief
+            believed = {**placements, ident: where}
+            fresh = Visibility()
+            fresh.prepare(placements, SCENE, agents)
+            assert _shares(cached, agents, believed) == _shares(fresh, agents, believed)
+
+
+def _two_frames(
+    first: Mapping[str, Pose],
+    second: Mapping[str, Pose],
+    agents: Mapping[str, AgentState] = PEOPLE,
+    later: Mapping[str, AgentState] | None = None,
+) -> tuple[dict[str, dict[str, float]], int]:
+    """The shares of the second frame with the first's cached, and the rays cast for it."""
+    cached = Visibility(caster=CountingCaster)
+    cached.prepare(first, SCENE, agents)
+    _shares(cached, agents)
+    CountingCaster.cast = 0
+    cached.prepare(second, SCENE, later or agents)
+    shares = _shares(cached, later or agents)
+    assert shares == _fresh(second, later or agents)
+    return shares, CountingCaster.cast
+
+
+def test_heads_turning_in_place_cast_no_ray_for_what_was_already_in_view() -> None:
+    turned = {
+        a: AgentState(s.body, Pose(s.head.position, s.head.orientation)) for a, s in PEOPLE.items()
+    }
+    _, cast = _two_frames(START, dict(START), later=turned)
+    assert cast == 0
+
+
+def test_an_occluder_moving_away_uncovers_what_it_hid() -> None:
+    hidden = {**START, "C": Pose((1.0, 0.0, EYE))}  # C between P and A
+    shares, _ = _two_frames(hidden, START)
+    assert shares["P"]["A"] > 0.5
+
+
+def test_an_occluder_moving_in_front_hides_what_was_seen() -> None:
+    hidden = {**START, "C": Pose((1.0, 0.0, EYE))}
+    shares, _ = _two_frames(START, hidden)
+    assert shares["P"]["A"] == 0.0
+
+
+def test_an_agent_walking_in_front_hides_what_was_seen() -> None:
+    walked = {**PEOPLE, "Q": _agent(1.0, 0.0, 180.0)}
+    shares, _ = _two_frames(START, START, later=walked)
+    assert shares["P"]["A"] == 0.0
+
+
+def test_an_agent_leaving_uncovers_what_its_body_hid() -> None:
+    there = {**PEOPLE, "Q": _agent(1.0, 0.0, 180.0)}
+    gone = {**there, "Q": AgentState(there["Q"].body, there["Q"].head, False)}
+    shares, _ = _two_frames(START, START, agents=there, later=gone)
+    assert shares["P"]["A"] > 0.5
+
+
+def test_a_moving_eye_casts_its_rays_again() -> None:
+    stepped = {**PEOPLE, "P": _agent(0.0, 0.05, 0.0)}
+    _, cast = _two_frames(START, START, later=stepped)
+    assert cast > 0
+
+
+def test_moved_between_names_what_moved_appeared_and_went() -> None:
+    old = {"A": Pose((0.0, 0.0, 0.0)), "B": Pose((1.0, 0.0, 0.0))}
+    new = {"A": Pose((0.0, 0.0, 0.0)), "C": Pose((2.0, 0.0, 0.0))}
+    assert sorted(moved_between(old, new)) == ["B", "C"]
+    assert moved_between(old, dict(old)) == []
+
+
+def test_a_segment_meets_a_box_it_crosses_or_comes_near_and_not_one_beside() -> None:
+    box = np.array([[[1.0, -0.1, -0.1], [1.2, 0.1, 0.1]]])
+    start = np.zeros(3)
+    ends = np.array([[2.0, 0.0, 0.0], [2.0, 0.5, 0.0], [0.5, 0.0, 0.0], [2.0, 0.25, 0.0]])
+    radii = np.array([0.0, 0.0, 0.0, 0.2])
+    assert segments_meet_boxes(start, ends, radii, box).tolist() == [True, False, False, True]
