@@ -13,6 +13,11 @@ view is tested apart, every time). So a view's results are kept per target and s
   sphere's centre, widened by its radius, meets the old or the new box of something that moved
   (appeared or went away): a conservative test, that drops more than needed, never less.
 
+When at least half of what the layers hold moved since the last frame (:func:`mostly_moved`,
+decided once a frame), the views at the frame's placements neither look their results up nor
+keep them: casting every ray costs less than the bookkeeping. Their caches keep what they had
+and the snapshot it was cast at, so that the next frame that uses them drops what changed since.
+
 Answers are the same as casting every ray again (the tests compare the two over random scenes
 and motions).
 """
@@ -65,6 +70,30 @@ def moved_between(old: Mapping[str, Pose], new: Mapping[str, Pose]) -> list[str]
     moved = [i for i, pose in new.items() if (was := old.get(i)) is not pose and was != pose]
     moved.extend(i for i in old if i not in new)
     return moved
+
+
+def mostly_moved(old: Mapping[str, Pose], new: Mapping[str, Pose]) -> bool:
+    """Whether at least half of what ``new`` holds is placed differently in ``old`` (moved or
+    appeared; what went away counts too): then a view's cache would drop (nearly) everything
+    (see :meth:`ViewCache.update`), and its bookkeeping would cost more than it saves. Stops
+    counting as soon as the answer is known."""
+    if old is new:
+        return False
+    gone = sum(1 for i in old if i not in new)
+    needed = (len(new) + 1) // 2 - gone  # moved or appeared, out of ``new``
+    if needed <= 0:
+        return True
+    left = len(new)
+    for i, pose in new.items():
+        was = old.get(i)
+        if was is not pose and was != pose:
+            needed -= 1
+            if needed == 0:
+                return True
+        left -= 1
+        if left < needed:  # too few left to reach half
+            return False
+    return False
 
 
 def segments_meet_boxes(

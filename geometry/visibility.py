@@ -46,6 +46,7 @@ from geometry.occlusion_cache import (
     OcclusionCache,
     ViewCache,
     ViewState,
+    mostly_moved,
     moved_between,
 )
 from geometry.raycast import SKIP_STEP, EmbreeRayCaster, RayCaster, precision_frame
@@ -145,6 +146,12 @@ class Visibility:
         self._snapshots: dict[int, tuple[Mapping[str, Pose], dict[str, Pose]]] = {}
         #: this frame's moves between two snapshots, by their ids (kept with them)
         self._moves: dict[tuple[int, int], tuple[object, object, Changes]] = {}
+        #: what the layers held last frame (placements and bodies)
+        self._held: Mapping[str, Pose] = {}
+        #: whether this frame's views at the prepared placements use their caches (not when
+        #: most of what the layers hold moved since the last frame: they would drop it all; the
+        #: first frame of a scene keeps its results)
+        self._recalling = True
 
     # -- the frame -------------------------------------------------------------------------------
 
@@ -172,10 +179,14 @@ class Visibility:
             for cache in (self._static, self._dynamic, self._single):
                 cache.clear()
             self._occlusion.clear()
+            self._held = {}
             self._meshes.clear()
             self._halves.clear()
             self._builder.clear()
             self._scene = scene
+        held = {**placements, **bodies}
+        self._recalling = not self._held or not mostly_moved(self._held, held)
+        self._held = held
         self._placements = dict(placements)
         self._bodies = bodies
         self._present = present
@@ -258,7 +269,11 @@ class Visibility:
                 queries.append(_Query(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
             layers = [(layer, True) for layer in self._layers(placed, prepared)]
-            views = self._views_of(queries, placed, prepared)
+            views = (
+                self._views_of(queries, placed, prepared)
+                if self._recalling or not prepared
+                else None
+            )
             computed_all = self._shares(queries, layers, views)
             for query, computed in zip(queries, computed_all, strict=True):
                 pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))

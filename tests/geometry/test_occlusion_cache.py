@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import ArrayLike, NDArray
 
-from geometry.occlusion_cache import moved_between, segments_meet_boxes
+from geometry.occlusion_cache import mostly_moved, moved_between, segments_meet_boxes
 from geometry.raycast import EmbreeRayCaster
 from geometry.types import AgentSpec, AgentState, BoxShape, Entity, Pose, Scene
 from geometry.visibility import Visibility
@@ -72,6 +72,15 @@ def _shares(
     present = sorted((a, s) for a, s in agents.items() if s.present)
     answers = visibility.visible_shares_many([(a, s, TARGETS) for a, s in present], placements)
     return {a: answer for (a, _), answer in zip(present, answers, strict=True)}
+
+
+def _fresh_cast(placements: Mapping[str, Pose]) -> int:
+    """The rays a fresh computation of the frame casts."""
+    CountingCaster.cast = 0
+    fresh = Visibility(caster=CountingCaster)
+    fresh.prepare(placements, SCENE, PEOPLE)
+    _shares(fresh, PEOPLE)
+    return CountingCaster.cast
 
 
 def _frame(
@@ -215,3 +224,29 @@ def test_a_segment_meets_a_box_it_crosses_or_comes_near_and_not_one_beside() -> 
     ends = np.array([[2.0, 0.0, 0.0], [2.0, 0.5, 0.0], [0.5, 0.0, 0.0], [2.0, 0.25, 0.0]])
     radii = np.array([0.0, 0.0, 0.0, 0.2])
     assert segments_meet_boxes(start, ends, radii, box).tolist() == [True, False, False, True]
+
+
+def test_mostly_moved_counts_what_moved_appeared_and_went_against_half() -> None:
+    old = {k: Pose((float(n), 0.0, 0.0)) for n, k in enumerate("ABCD")}
+    assert not mostly_moved(old, dict(old))
+    assert not mostly_moved(old, {**old, "A": Pose((9.0, 0.0, 0.0))})
+    assert mostly_moved(old, {**old, "A": Pose((9.0, 0.0, 0.0)), "B": Pose((9.0, 1.0, 0.0))})
+    assert mostly_moved(old, {"A": old["A"], "E": Pose((5.0, 0.0, 0.0))})  # C, D gone; E new
+    assert mostly_moved({}, old)
+
+
+def test_a_frame_where_most_moved_skips_the_cache_and_the_next_drops_what_it_missed() -> None:
+    everything = {i: Pose((p.position[0], p.position[1] + 0.02, EYE)) for i, p in START.items()}
+    cached = Visibility(caster=CountingCaster)
+    _frame(cached, START, PEOPLE)
+    view = cached._occlusion.view(("P", ()))
+    state, snapshot = view.state, view.snapshot
+    _frame(cached, everything, PEOPLE)  # cast afresh, the caches left as they were
+    assert view.state is state and view.snapshot is snapshot
+    every_ray = _fresh_cast(everything)
+    CountingCaster.cast = 0
+    _frame(cached, dict(everything), PEOPLE)  # what moved since the cache's snapshot: dropped
+    assert CountingCaster.cast == every_ray
+    CountingCaster.cast = 0
+    _frame(cached, dict(everything), PEOPLE)  # kept, this time
+    assert CountingCaster.cast == 0
