@@ -184,8 +184,9 @@ class Visibility:
             self._halves.clear()
             self._builder.clear()
             self._scene = scene
-        held = {**placements, **bodies}
+        held, last = {**placements, **bodies}, self._prepared
         self._recalling = not self._held or not mostly_moved(self._held, held)
+        kept = self._kept_layers(last, self._held, held) if self._recalling else []
         self._held = held
         self._placements = dict(placements)
         self._bodies = bodies
@@ -196,7 +197,8 @@ class Visibility:
         self._leaving_of.clear()
         self._snapshots.clear()
         self._moves.clear()
-        self._prepared = self._layers(self._placements)  # built now, not in the first query
+        # built now, not in the first query; last frame's of a kind none of whose items moved
+        self._prepared = self._build_layers(self._placements, kept)
 
     @property
     def scene(self) -> Scene:
@@ -902,21 +904,47 @@ class Visibility:
             del self._layers_memo[:-_LAYERS_MEMO_SIZE]
         return layers
 
-    def _build_layers(self, placements: Mapping[str, Pose]) -> list[Layer]:
+    def _kept_layers(
+        self, last: Sequence[Layer], old: Mapping[str, Pose], new: Mapping[str, Pose]
+    ) -> list[Layer]:
+        """Of last frame's prepared layers (``old``: what they held), those none of whose items
+        moved, appeared or went away in ``new``: the same layer (its precision frame too)."""
+        if not last or not old:
+            return []
         entities = self._require_scene().entities
-        static = sorted(
-            ((i, p) for i, p in placements.items() if not entities[i].movable), key=_first
-        )
-        dynamic = sorted(
+        # a kind: whether static (a body is dynamic)
+        moved = {i in entities and not entities[i].movable for i in moved_between(old, new)}
+        return [layer for layer in last if layer.static not in moved]
+
+    def _build_layers(
+        self, placements: Mapping[str, Pose], kept: Sequence[Layer] = ()
+    ) -> list[Layer]:
+        """The layers of ``placements`` (and the bodies): static first, then dynamic; those of
+        ``kept`` (by kind) as they are."""
+        reused = {layer.static: layer for layer in kept}
+        layers: list[Layer] = []
+        for static, cache in ((True, self._static), (False, self._dynamic)):
+            layer = reused.get(static)
+            if layer is None:
+                items = self._items_of(placements, static)
+                layer = self._layer(tuple(items), cache, static=static) if items else None
+            if layer is not None:
+                layers.append(layer)
+        return layers
+
+    def _items_of(self, placements: Mapping[str, Pose], static: bool) -> list[tuple[str, Pose]]:
+        """The ``(id, pose)`` pairs of one kind of layer, in id order: the furniture, or the
+        movable objects and the bodies."""
+        entities = self._require_scene().entities
+        if static:
+            return sorted(
+                ((i, p) for i, p in placements.items() if not entities[i].movable), key=_first
+            )
+        return sorted(
             [(i, p) for i, p in placements.items() if entities[i].movable]
             + list(self._bodies.items()),
             key=_first,
         )
-        return [
-            self._layer(tuple(items), cache, static=cache is self._static)
-            for items, cache in ((static, self._static), (dynamic, self._dynamic))
-            if items
-        ]
 
     def _layer(self, items: LayerKey, cache: LayerCache, static: bool = False) -> Layer:
         layer = cache.get(items)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 from hypothesis import given, settings
@@ -250,3 +251,43 @@ def test_a_frame_where_most_moved_skips_the_cache_and_the_next_drops_what_it_mis
     CountingCaster.cast = 0
     _frame(cached, dict(everything), PEOPLE)  # kept, this time
     assert CountingCaster.cast == 0
+
+
+class BuildCountingCaster(EmbreeRayCaster):
+    """Embree, counting its builds, by whether the layer holds the wall (the furniture's)."""
+
+    builds: ClassVar[list[bool]] = []
+
+    def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
+        BuildCountingCaster.builds.append("WALL" in meshes)
+        super().build(meshes)
+
+
+def _builds(
+    cached: Visibility, placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
+) -> list[bool]:
+    """The layers built for a frame (``True``: the furniture's), its shares checked."""
+    BuildCountingCaster.builds.clear()
+    _frame(cached, placements, agents)
+    return list(BuildCountingCaster.builds)
+
+
+def test_a_layer_none_of_whose_items_moved_is_kept_and_one_whose_item_moved_is_rebuilt() -> None:
+    cached = Visibility(caster=BuildCountingCaster)
+    assert sorted(_builds(cached, START, PEOPLE)) == [False, True]
+    same = {i: Pose(p.position, p.orientation) for i, p in START.items()}  # equal, not the same
+    assert _builds(cached, same, PEOPLE) == []
+    nudged = {**same, "A": Pose((2.0, 0.01, EYE))}
+    assert _builds(cached, nudged, PEOPLE) == [False]  # the movable objects' only
+    walled = {**nudged, "WALL": Pose((2.5, -0.9, EYE))}
+    assert _builds(cached, walled, PEOPLE) == [True]  # the furniture's only
+
+
+def test_a_body_leaving_or_coming_back_rebuilds_the_movable_layer() -> None:
+    cached = Visibility(caster=BuildCountingCaster)
+    _builds(cached, START, PEOPLE)
+    gone = {**PEOPLE, "Q": AgentState(PEOPLE["Q"].body, PEOPLE["Q"].head, False)}
+    assert _builds(cached, START, gone) == [False]
+    assert _builds(cached, START, PEOPLE) == []  # the layer with Q: still cached by content
+    walked = {**PEOPLE, "Q": _agent(3.5, 0.5, 180.0)}
+    assert _builds(cached, START, walked) == [False]
