@@ -52,7 +52,41 @@ def _check_numbers(
     return tuple(out)
 
 
+def _plainly_valid(pose: object, tolerance: float) -> bool:
+    """The common case, cheaply: a :class:`Pose` of plain finite floats with a unit quaternion.
+    ``False`` does not mean invalid: :func:`_check_pose` then looks closely (and names what is
+    wrong)."""
+    if type(pose) is not Pose:
+        return False
+    p, q = pose.position, pose.orientation
+    if type(p) is not tuple or type(q) is not tuple or len(p) != 3 or len(q) != 4:
+        return False
+    x, y, z = p
+    a, b, c, d = q
+    if not (
+        type(x) is float
+        and type(y) is float
+        and type(z) is float
+        and type(a) is float
+        and type(b) is float
+        and type(c) is float
+        and type(d) is float
+    ):
+        return False
+    # a NaN or an infinity anywhere makes the sum NaN or infinite
+    if not math.isfinite(x + y + z + a + b + c + d):
+        return False
+    return abs(math.sqrt(a * a + b * b + c * c + d * d) - 1.0) <= tolerance
+
+
 def _check_pose(
+    pose: object, frame_time: float, entity: str, field: str, settings: GeometrySettings
+) -> None:
+    if not _plainly_valid(pose, settings.quaternion_tolerance):
+        _check_pose_closely(pose, frame_time, entity, field, settings)
+
+
+def _check_pose_closely(
     pose: object, frame_time: float, entity: str, field: str, settings: GeometrySettings
 ) -> None:
     if not isinstance(pose, Pose):

@@ -6,9 +6,11 @@ import math
 from dataclasses import replace
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from geometry.exceptions import GeometryError, InvalidFrame
-from geometry.frames import apply_frame, validate_frame
+from geometry.frames import _check_pose_closely, _plainly_valid, apply_frame, validate_frame
 from geometry.settings import GeometrySettings
 from geometry.types import (
     AgentSpec,
@@ -271,3 +273,38 @@ def test_a_valid_frame_passes() -> None:
     validate_frame(FIRST, SCENE, None, SETTINGS)
     validate_frame(FIRST, SCENE, 1.0, SETTINGS)
     validate_frame(Frame(time=5.0), SCENE, 1.0, SETTINGS)
+
+
+_COORDINATE = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.floats(-2.0, 2.0),
+    st.integers(-3, 3),
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    position=st.tuples(_COORDINATE, _COORDINATE, _COORDINATE),
+    orientation=st.one_of(
+        st.tuples(_COORDINATE, _COORDINATE, _COORDINATE, _COORDINATE),
+        # near-unit quaternions, around the tolerance
+        st.tuples(
+            st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)
+        ).map(lambda q: tuple(v / (math.sqrt(sum(x * x for x in q)) or 1.0) * 1.0005 for v in q)),
+    ),
+)
+def test_the_quick_pose_check_accepts_only_what_the_close_check_accepts(
+    position: tuple[float, float, float], orientation: tuple[float, float, float, float]
+) -> None:
+    pose = Pose(position, orientation)
+    quick = _plainly_valid(pose, GeometrySettings().quaternion_tolerance)
+    try:
+        _check_pose_closely(pose, 0.0, "W_BOX", "objects['W_BOX']", GeometrySettings())
+        close = True
+    except InvalidFrame:
+        close = False
+    assert not quick or close
+    # and the common case (plain floats of a size a scene has) takes the quick path
+    values = (*position, *orientation)
+    if close and all(type(v) is float and abs(v) < 1e6 for v in values):
+        assert quick
