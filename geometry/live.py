@@ -57,7 +57,7 @@ import hmac
 import json
 import os
 import sys
-from collections.abc import AsyncIterator, Callable, Iterable, Mapping, Sequence
+from collections.abc import AsyncIterator, Awaitable, Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import Annotated, Any, TypeVar
 
@@ -388,11 +388,7 @@ def live_router(
         summary="One perception frame in, every model's fact changes out",
     )
     async def post_frame(frame: FrameIn, request: Request) -> JSONResponse:
-        try:
-            result = await get(request).process(frame)
-        except OroClientError as error:
-            raise _client_error(error) from error
-        return JSONResponse(frame_out(result))
+        return await _changes_of(get(request).process(frame))
 
     @router.post(
         "/tell",
@@ -401,11 +397,7 @@ def live_router(
         summary="Inform or contradict an agent: it now believes the robot's position",
     )
     async def post_tell(told: TellIn, request: Request) -> JSONResponse:
-        try:
-            result = await get(request).tell(told.agent, told.object)
-        except OroClientError as error:
-            raise _client_error(error) from error
-        return JSONResponse(frame_out(result))
+        return await _changes_of(get(request).tell(told.agent, told.object))
 
     @router.post(
         "/actions",
@@ -414,11 +406,7 @@ def live_router(
         summary="Scenario mode: an agent's action simulated, as perception would report it",
     )
     async def post_action(action: ActionIn, request: Request) -> JSONResponse:
-        try:
-            result = await get(request).act(action.request())
-        except OroClientError as error:
-            raise _client_error(error) from error
-        return JSONResponse(frame_out(result))
+        return await _changes_of(get(request).act(action.request()))
 
     @router.get(
         "/state",
@@ -457,6 +445,16 @@ def live_router(
                 await websocket.send_json(reply)
 
     return router
+
+
+async def _changes_of(call: Awaitable[FrameResult]) -> JSONResponse:
+    """An HTTP answer: what a frame, a tell or an action changed (the sink's failure, the
+    knowledge server's error, mapped)."""
+    try:
+        result = await call
+    except OroClientError as error:
+        raise _client_error(error) from error
+    return JSONResponse(frame_out(result))
 
 
 async def _answer(live: LiveWorker, text: str, limit: int) -> dict[str, Any]:
