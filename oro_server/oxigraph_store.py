@@ -65,6 +65,10 @@ class OxigraphStore:
     def __init__(self, path: Path | None = None) -> None:
         self.path = path
         try:
+            if path is not None:
+                # the embedded default lives under the user's data directory, which a fresh
+                # machine may not have yet: the store makes its own folder, not its parents
+                path.parent.mkdir(parents=True, exist_ok=True)
             store = pyoxigraph.Store(str(path)) if path is not None else pyoxigraph.Store()
         except OSError as e:
             raise StorageError(f"cannot open the store at {path}: {e}", path=str(path)) from e

@@ -646,6 +646,22 @@ def test_opening_a_store_that_is_already_open_is_a_storage_error(
         OxigraphStore(store_path)
 
 
+def test_a_disk_store_whose_parent_folders_do_not_exist_yet_makes_them(tmp_path: Path) -> None:
+    # a fresh machine has no user data directory yet: the embedded default must still open
+    path = tmp_path / "share" / "oro-shoes" / "kb"
+    store = OxigraphStore(path)
+    try:
+        assert path.is_dir()
+    finally:
+        store.close()
+
+
+def test_a_store_path_under_a_file_is_a_storage_error(tmp_path: Path) -> None:
+    (tmp_path / "a-file").write_text("")
+    with pytest.raises(StorageError, match="a-file"):
+        OxigraphStore(tmp_path / "a-file" / "kb")
+
+
 # --- the transaction builder (no store) -------------------------------------------------------
 
 
