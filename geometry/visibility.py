@@ -21,25 +21,21 @@ the gaze at most half the horizontal field of view, vertical angle at most half
 hits the target's own mesh first, or nothing before the point. Rays pass through the agent's
 own body (the eye is inside it): they start where they leave its box, or, when something else
 overlaps that box, skip its mesh.
+
+This module is the facade (the frame, the queries, the layers and the caches); the questions it
+casts rays for, their sample points and the in-view tests are in :mod:`geometry.sight_queries`,
+the casting through the layers in :mod:`geometry.sight_casting`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from geometry.layers import Layer, LayerBuilder, LayerCache, LayerKey
-from geometry.meshes import (
-    MeshData,
-    mesh_data,
-    rotation_matrices,
-    rotation_matrix,
-    sample_count,
-    sample_points_many,
-)
+from geometry.meshes import MeshData, mesh_data, rotation_matrices, rotation_matrix, sample_count
 from geometry.occlusion_cache import (
     BOX_MARGIN_M,
     Changes,
@@ -49,15 +45,10 @@ from geometry.occlusion_cache import (
     mostly_moved,
     moved_between,
 )
-from geometry.raycast import SKIP_STEP, EmbreeRayCaster, RayCaster, precision_frame
-from geometry.rays import (
-    POINT_TOLERANCE,
-    Rays,
-    aabb,
-    first_hits_skipping_rays,
-    local_box_exit,
-)
+from geometry.raycast import EmbreeRayCaster, RayCaster, precision_frame
 from geometry.settings import GeometrySettings
+from geometry.sight_casting import BodyExits, cast_rays
+from geometry.sight_queries import SightQuery, in_view, sample_points
 from geometry.types import AgentState, Pose, Scene
 
 FloatArray = NDArray[np.float64]
@@ -68,21 +59,6 @@ _LAYERS_MEMO_SIZE = 64
 
 def _first(item: tuple[str, Pose]) -> str:
     return item[0]
-
-
-@dataclass(frozen=True, slots=True)
-class _Query:
-    """One agent's visibility question: the share of each target (its mesh at its pose)."""
-
-    agent_id: str
-    state: AgentState
-    ids: Sequence[str]
-    meshes: Sequence[MeshData]
-    poses: Sequence[Pose]
-    #: the ids whose meshes its rays pass through (the target, when asked about another pose)
-    passing: frozenset[str]
-    #: the caller's reference
-    tag: int = 0
 
 
 def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, float] | None:
@@ -129,9 +105,8 @@ class Visibility:
         self._meshes: dict[str, MeshData] = {}
         self._halves: dict[str, FloatArray] = {}
         self._prepared: list[Layer] = []
-        #: this frame's observers whose rays may start where they leave their own body's box,
-        #: by observer and layer, with that box (its rotation, centre, half size)
-        self._leaving_of: dict[str, tuple[FloatArray, FloatArray, FloatArray] | None] = {}
+        #: this frame's observers whose rays may start where they leave their own body's box
+        self._exits = BodyExits(self._half_size)
         #: this frame's visible shares against the prepared placements: agent -> (its state,
         #: target -> share)
         self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
@@ -194,7 +169,7 @@ class Visibility:
         self._prepared = []
         self._shares_memo.clear()
         self._layers_memo.clear()
-        self._leaving_of.clear()
+        self._exits.new_frame(bodies)
         self._snapshots.clear()
         self._moves.clear()
         # built now, not in the first query; last frame's of a kind none of whose items moved
@@ -244,7 +219,7 @@ class Visibility:
         placed = self._resolve(placements)
         prepared = self._is_prepared(placed)
         results: list[dict[str, float]] = []
-        queries: list[_Query] = []
+        queries: list[SightQuery] = []
         #: per request asked: its shares, what was computed for it (``None``: all of them), its
         #: memo
         pending: list[tuple[dict[str, float], list[str] | None, dict[str, float] | None]] = []
@@ -268,7 +243,7 @@ class Visibility:
                 if todo is ids:  # the caller's list: others may pass it too
                     resolved[id(todo)] = entry
             if entry[0]:
-                queries.append(_Query(agent_id, state, *entry, frozenset(), len(pending) - 1))
+                queries.append(SightQuery(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
             layers = [(layer, True) for layer in self._layers(placed, prepared)]
             views = (
@@ -290,7 +265,7 @@ class Visibility:
         return results
 
     def _views_of(
-        self, queries: Sequence[_Query], placed: Mapping[str, Pose], prepared: bool
+        self, queries: Sequence[SightQuery], placed: Mapping[str, Pose], prepared: bool
     ) -> tuple[Mapping[str, Pose], list[ViewCache]]:
         """What the layers of ``placed`` hold, and each query's view cache: its agent's at
         these placements (told apart from other placements by the ids placed away from the
@@ -328,13 +303,13 @@ class Visibility:
         extent = np.einsum("nij,nj->ni", np.abs(rotations), halves) + BOX_MARGIN_M
         return np.stack([centres - extent, centres + extent], axis=1)
 
-    def _view_state(self, query: _Query, layers: Sequence[tuple[Layer, bool]]) -> ViewState:
+    def _view_state(self, query: SightQuery, layers: Sequence[tuple[Layer, bool]]) -> ViewState:
         """What the query's rays depend on besides the targets and the occluders' poses."""
         marks = tuple(
             (
                 precision_frame(layer.caster),
                 query.agent_id in layer.index
-                and self._leaving(query.agent_id, query.state, layer) is not None,
+                and self._exits.box(query.agent_id, query.state, layer) is not None,
             )
             for layer, _ in sorted(layers, key=lambda lp: lp[0].static)
         )
@@ -384,7 +359,7 @@ class Visibility:
         placed = self._resolve(placements)
         if not state.present:
             return 0.0
-        query = _Query(
+        query = SightQuery(
             agent_id,
             state,
             [target_id],
@@ -495,7 +470,7 @@ class Visibility:
 
     def _shares(
         self,
-        queries: Sequence[_Query],
+        queries: Sequence[SightQuery],
         layers: Sequence[tuple[Layer, bool]],
         views: tuple[Mapping[str, Pose], Sequence[ViewCache]] | None = None,
     ) -> list[FloatArray]:
@@ -507,16 +482,24 @@ class Visibility:
         count = sample_count(self.settings.visibility_samples)
         sizes = [len(query.ids) for query in queries]
         offset = sum(sizes)
-        points = self._points(queries, count)
-        vectors, lengths, kept = self._in_view(queries, points)
+        points = sample_points(queries, count)
+        vectors, lengths, kept = in_view(
+            queries, points, self.fov_deg, self.range_m, self.settings.vertical_fov_deg
+        )
         reached = np.zeros(len(kept), dtype=bool)
         cast = np.arange(len(kept), dtype=np.intp)
         slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
         if views is not None and len(kept):
             cast, slots = self._recall(queries, layers, views, points, kept, reached)
         if len(cast):
-            reached[cast] = self._cast_rays(
-                queries, layers, sizes, vectors[cast], lengths[cast], kept[cast] // count
+            reached[cast] = cast_rays(
+                queries,
+                layers,
+                sizes,
+                vectors[cast],
+                lengths[cast],
+                kept[cast] // count,
+                self._exits,
             )
         for cache, rows, columns, part in slots:
             cache.known[rows, columns] = True
@@ -528,7 +511,7 @@ class Visibility:
 
     def _recall(
         self,
-        queries: Sequence[_Query],
+        queries: Sequence[SightQuery],
         layers: Sequence[tuple[Layer, bool]],
         views: tuple[Mapping[str, Pose], Sequence[ViewCache]],
         points: Sequence[FloatArray],
@@ -562,280 +545,12 @@ class Visibility:
             slots.append((cache, rows, columns, part))
         return np.flatnonzero(~known), slots
 
-    def _cast_rays(
-        self,
-        queries: Sequence[_Query],
-        layers: Sequence[tuple[Layer, bool]],
-        sizes: Sequence[int],
-        vectors: FloatArray,
-        lengths: FloatArray,
-        ray_owner: NDArray[np.intp],
-    ) -> NDArray[np.bool_]:
-        """Whether each ray (from its query's eye along ``vectors``, to its target ``ray_owner``
-        among all the queries' targets) reaches its sample point."""
-        query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
-        eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
-        rays = Rays(
-            origins=eyes[query_of_target[ray_owner]],
-            directions=vectors / lengths[:, None],
-            lengths=lengths,
-            owner=ray_owner,
-            query=query_of_target[ray_owner],
-            queries=len(queries),
-        )
-        # the small layers first, so that the furniture's is cast for fewer rays
-        for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
-            targets = self._indices_in(layer, queries)
-            skip = self._skip_matrix(layer, queries, rays.query) if passes else None
-            if layer.static:
-                self._cast_static(rays, layer, targets, skip)
-            else:
-                self._cast_past_bodies(rays, layer, queries, targets, passes)
-        return rays.reached()
-
-    def _cast_past_bodies(
-        self,
-        rays: Rays,
-        layer: Layer,
-        queries: Sequence[_Query],
-        targets: NDArray[np.intp],
-        passes: bool,
-    ) -> None:
-        """A layer that may hold the observers' own bodies, which their rays pass through.
-
-        An observer whose eye is inside its body's box, which nothing else in the layer
-        overlaps (most, most of the time), has its rays start where they leave that box: its
-        own body is then behind them, and only its own. The others' rays start at the eye and
-        skip their own body's mesh (cast again past it: costlier)."""
-        leaving: list[NDArray[np.intp]] = []
-        #: the leaving rays of each observer, in its body's frame, and its body's half size
-        local: list[tuple[FloatArray, FloatArray, FloatArray]] = []
-        skipping: list[int] = []
-        passing: list[frozenset[str]] = []
-        for q, query in enumerate(queries):
-            through = query.passing if passes else frozenset()
-            own = query.agent_id in layer.index
-            box = self._leaving(query.agent_id, query.state, layer) if own else None
-            if box is not None and not (through & layer.index.keys()):
-                mine = rays.of_query(q)
-                rotation, centre, half = box
-                leaving.append(np.arange(mine.start, mine.stop, dtype=np.intp))
-                local.append(
-                    (
-                        (rays.origins[mine] - centre) @ rotation,
-                        rays.directions[mine] @ rotation,
-                        half,
-                    )
-                )
-            else:
-                skipping.append(q)
-            passing.append(through | {query.agent_id} if own else through)
-        if skipping:
-            selected = np.flatnonzero(np.isin(rays.query, skipping))
-            passing_queries = [
-                replace(query, passing=p) for query, p in zip(queries, passing, strict=True)
-            ]
-            skip = self._skip_matrix(layer, passing_queries, rays.query[selected])
-            self._cast(rays, layer, targets, skip, selected)
-        if leaving:
-            origins = np.concatenate([o for o, _, _ in local])
-            directions = np.concatenate([d for _, d, _ in local])
-            # one half size per ray (repeated: contiguous, as the arithmetic is fastest on)
-            halves = np.repeat([h for _, _, h in local], [len(o) for o, _, _ in local], axis=0)
-            starts = local_box_exit(origins, directions, halves)
-            self._cast(rays, layer, targets, None, np.concatenate(leaving), starts)
-
-    def _leaving(
-        self, observer: str, state: AgentState, layer: Layer
-    ) -> tuple[FloatArray, FloatArray, FloatArray] | None:
-        """The observer's body box (rotation, centre, half size) if its eye is inside it and
-        nothing else in ``layer`` overlaps it (``None`` otherwise)."""
-        key = f"{observer}@{id(layer)}"
-        if key in self._leaving_of:
-            return self._leaving_of[key]
-        box: tuple[FloatArray, FloatArray, FloatArray] | None = None
-        body = self._bodies.get(observer)
-        if body is not None and layer.boxes is not None:
-            box = self._box_of(observer, body)
-            rotation, centre, half = box
-            eye = (np.asarray(state.head.position) - centre) @ rotation
-            lo, hi = aabb(box)
-            low, high = layer.boxes[:, 0], layer.boxes[:, 1]
-            overlap = (low[:, 0] <= hi[0]) & (high[:, 0] >= lo[0])
-            for axis in (1, 2):
-                overlap &= (low[:, axis] <= hi[axis]) & (high[:, axis] >= lo[axis])
-            overlap[layer.index[observer]] = False  # its own body
-            if not (np.all(np.abs(eye) < half) and not overlap.any()):
-                box = None
-        self._leaving_of[key] = box
-        return box
-
-    def _box_of(self, agent: str, body: Pose) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """An agent's body box: its rotation, its centre, its half size."""
-        return (
-            rotation_matrix(body),
-            np.asarray(body.position, dtype=np.float64),
-            self._half_size(agent),
-        )
-
     def _half_size(self, item: str) -> FloatArray:
         """Half the size of an entity's or agent's mesh (centred on its bounds)."""
         half = self._halves.get(item)
         if half is None:
             half = self._halves[item] = self._shape(item).extents / 2.0
         return half
-
-    @staticmethod
-    def _cast(
-        rays: Rays,
-        layer: Layer,
-        targets: NDArray[np.intp],
-        skip: NDArray[np.intp] | None,
-        selected: NDArray[np.intp],
-        starts: FloatArray | None = None,
-    ) -> None:
-        """The ``selected`` rays' first hits in ``layer``, from the eyes (or from ``starts``
-        along them): each ray's nearest hit so far, and whether it is its target (``targets``:
-        each target's index in the layer; ``skip``: per selected ray, the meshes it passes
-        through)."""
-        if len(selected) == 0:
-            return
-        origins, directions = rays.origins[selected], rays.directions[selected]
-        if starts is not None:
-            travelled = starts + SKIP_STEP
-            origins = origins + directions * travelled[:, None]
-        index, distance = first_hits_skipping_rays(layer.caster, origins, directions, skip)
-        if starts is not None:
-            distance = distance + travelled
-        is_target = index == targets[rays.owner[selected]]
-        nearer = distance < rays.best[selected]
-        rays.best[selected] = np.where(nearer, distance, rays.best[selected])
-        rays.best_is_target[selected] = np.where(nearer, is_target, rays.best_is_target[selected])
-
-    def _cast_static(
-        self,
-        rays: Rays,
-        layer: Layer,
-        targets: NDArray[np.intp],
-        skip: NDArray[np.intp] | None,
-    ) -> None:
-        """The furniture's layer, cast last. A ray already hidden by something else stays so,
-        unless its target is furniture (then it may be entered before what hides it): those,
-        and the rays that pass through something here, are cast from the eye. The others are
-        cast from their sample point back to the eye: a hit between the two (nearer the eye than
-        what the ray reaches first so far) hides the point, a miss leaves it seen. Most miss,
-        and misses cost less than hits; the rare ray whose hit from the point is not nearer is
-        cast again from the eye (a surface may lie before it)."""
-        forward = targets[rays.owner] >= 0
-        if skip is not None:
-            forward |= (skip >= 0).any(axis=1)
-        self._cast(
-            rays, layer, targets, None if skip is None else skip[forward], np.flatnonzero(forward)
-        )
-        back = np.flatnonzero(rays.reached() & ~forward)
-        if len(back) == 0:
-            return
-        lengths = rays.lengths[back]
-        points = rays.origins[back] + rays.directions[back] * lengths[:, None]
-        index, distance = layer.caster.first_hit_indices(points, -rays.directions[back])
-        between = (index >= 0) & (distance < lengths)
-        at = lengths - distance  # from the eye
-        hidden = between & (at < np.minimum(rays.best[back], lengths - POINT_TOLERANCE))
-        rays.best[back[hidden]] = at[hidden]
-        rays.best_is_target[back[hidden]] = False
-        again = back[between & ~hidden]
-        self._cast(rays, layer, targets, None, again)
-
-    @staticmethod
-    def _points(queries: Sequence[_Query], count: int) -> list[FloatArray]:
-        """Each query's sample points, ``(targets x count, 3)``; each target's computed once,
-        however many queries ask about it (the same id at the same pose object)."""
-        unique: dict[tuple[str, int], int] = {}
-        meshes: list[MeshData] = []
-        poses: list[Pose] = []
-        rows: list[list[int]] = []
-        for q, query in enumerate(queries):
-            if q and query.ids is queries[q - 1].ids and query.poses is queries[q - 1].poses:
-                rows.append(rows[-1])
-                continue
-            row: list[int] = []
-            for ident, mesh, pose in zip(query.ids, query.meshes, query.poses, strict=True):
-                key = (ident, id(pose))
-                k = unique.get(key)
-                if k is None:
-                    k = unique[key] = len(meshes)
-                    meshes.append(mesh)
-                    poses.append(pose)
-                row.append(k)
-            rows.append(row)
-        samples = sample_points_many(meshes, poses, count)
-        points: dict[int, FloatArray] = {}
-        for row in rows:
-            if id(row) not in points:
-                points[id(row)] = samples[np.asarray(row, dtype=np.intp)].reshape(-1, 3)
-        return [points[id(row)] for row in rows]
-
-    def _in_view(
-        self, queries: Sequence[_Query], points: Sequence[FloatArray]
-    ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-        """For each query's points (in order), the vectors from its agent's eye to the points in
-        the agent's field of view and range, their lengths, and their indices among all the
-        points, end to end."""
-        sizes = [len(p) for p in points]
-        eyes = np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3)
-        vectors = (np.concatenate(points) if points else np.zeros((0, 3))) - np.repeat(
-            eyes, sizes, axis=0
-        )
-        lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
-        local = np.empty_like(vectors)  # x along each agent's gaze
-        start = 0
-        for query, size in zip(queries, sizes, strict=True):
-            local[start : start + size] = vectors[start : start + size] @ rotation_matrix(
-                query.state.head
-            )
-            start += size
-        horizontal = np.degrees(np.arctan2(np.abs(local[:, 1]), local[:, 0]))
-        vertical = np.degrees(np.arctan2(np.abs(local[:, 2]), np.hypot(local[:, 0], local[:, 1])))
-        half_fov = np.repeat([self.fov_deg(q.agent_id) / 2.0 for q in queries], sizes)
-        view_range = np.repeat([self.range_m(q.agent_id) for q in queries], sizes)
-        in_view = (
-            (horizontal <= half_fov)
-            & (vertical <= self.settings.vertical_fov_deg / 2.0)
-            & (lengths <= view_range)
-            & (lengths > 0)
-        )
-        rays = np.flatnonzero(in_view)
-        return vectors[rays], lengths[rays], rays
-
-    @staticmethod
-    def _indices_in(layer: Layer, queries: Sequence[_Query]) -> NDArray[np.intp]:
-        """Every query's targets' indices in ``layer`` (-2: not there), queries in order."""
-        done: dict[int, NDArray[np.intp]] = {}
-        parts: list[NDArray[np.intp]] = []
-        for query in queries:
-            part = done.get(id(query.ids))
-            if part is None:
-                part = done[id(query.ids)] = np.array(
-                    [layer.index.get(i, -2) for i in query.ids], dtype=np.intp
-                )
-            parts.append(part)
-        return np.concatenate(parts) if parts else np.zeros(0, dtype=np.intp)
-
-    @staticmethod
-    def _skip_matrix(
-        layer: Layer, queries: Sequence[_Query], ray_query: NDArray[np.intp]
-    ) -> NDArray[np.intp] | None:
-        """For each ray, the indices in ``layer`` of the meshes it passes through (padded with
-        -3, which no hit has); ``None`` when no ray passes through anything here."""
-        per_query = [[layer.index[i] for i in q.passing if i in layer.index] for q in queries]
-        width = max(len(p) for p in per_query)
-        if width == 0:
-            return None
-        table = np.full((len(queries), width), -3, dtype=np.intp)
-        for q, indices in enumerate(per_query):
-            table[q, : len(indices)] = indices
-        skip: NDArray[np.intp] = table[ray_query]
-        return skip
 
     def _is_prepared(self, placements: Mapping[str, Pose]) -> bool:
         """Whether ``placements`` are the prepared ones (the same object, or equal)."""

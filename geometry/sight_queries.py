@@ -1,0 +1,98 @@
+"""The questions :class:`~geometry.visibility.Visibility` casts rays for: one agent's targets
+(:class:`SightQuery`), their sample points, and which of them lie in the agent's field of view and
+range (the rays to cast, see :mod:`geometry.sight_casting`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from geometry.meshes import MeshData, rotation_matrix, sample_points_many
+from geometry.types import AgentState, Pose
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class SightQuery:
+    """One agent's visibility question: the share of each target (its mesh at its pose)."""
+
+    agent_id: str
+    state: AgentState
+    ids: Sequence[str]
+    meshes: Sequence[MeshData]
+    poses: Sequence[Pose]
+    #: the ids whose meshes its rays pass through (the target, when asked about another pose)
+    passing: frozenset[str]
+    #: the caller's reference
+    tag: int = 0
+
+
+def sample_points(queries: Sequence[SightQuery], count: int) -> list[FloatArray]:
+    """Each query's sample points, ``(targets x count, 3)``; each target's computed once,
+    however many queries ask about it (the same id at the same pose object)."""
+    unique: dict[tuple[str, int], int] = {}
+    meshes: list[MeshData] = []
+    poses: list[Pose] = []
+    rows: list[list[int]] = []
+    for q, query in enumerate(queries):
+        if q and query.ids is queries[q - 1].ids and query.poses is queries[q - 1].poses:
+            rows.append(rows[-1])
+            continue
+        row: list[int] = []
+        for ident, mesh, pose in zip(query.ids, query.meshes, query.poses, strict=True):
+            key = (ident, id(pose))
+            k = unique.get(key)
+            if k is None:
+                k = unique[key] = len(meshes)
+                meshes.append(mesh)
+                poses.append(pose)
+            row.append(k)
+        rows.append(row)
+    samples = sample_points_many(meshes, poses, count)
+    points: dict[int, FloatArray] = {}
+    for row in rows:
+        if id(row) not in points:
+            points[id(row)] = samples[np.asarray(row, dtype=np.intp)].reshape(-1, 3)
+    return [points[id(row)] for row in rows]
+
+
+def in_view(
+    queries: Sequence[SightQuery],
+    points: Sequence[FloatArray],
+    fov_deg: Callable[[str], float],
+    range_m: Callable[[str], float],
+    vertical_fov_deg: float,
+) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """For each query's points (in order), the vectors from its agent's eye to the points in
+    the agent's field of view and range, their lengths, and their indices among all the
+    points, end to end."""
+    sizes = [len(p) for p in points]
+    eyes = np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3)
+    vectors = (np.concatenate(points) if points else np.zeros((0, 3))) - np.repeat(
+        eyes, sizes, axis=0
+    )
+    lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+    local = np.empty_like(vectors)  # x along each agent's gaze
+    start = 0
+    for query, size in zip(queries, sizes, strict=True):
+        local[start : start + size] = vectors[start : start + size] @ rotation_matrix(
+            query.state.head
+        )
+        start += size
+    horizontal = np.degrees(np.arctan2(np.abs(local[:, 1]), local[:, 0]))
+    vertical = np.degrees(np.arctan2(np.abs(local[:, 2]), np.hypot(local[:, 0], local[:, 1])))
+    half_fov = np.repeat([fov_deg(q.agent_id) / 2.0 for q in queries], sizes)
+    view_range = np.repeat([range_m(q.agent_id) for q in queries], sizes)
+    inside = (
+        (horizontal <= half_fov)
+        & (vertical <= vertical_fov_deg / 2.0)
+        & (lengths <= view_range)
+        & (lengths > 0)
+    )
+    rays = np.flatnonzero(inside)
+    return vectors[rays], lengths[rays], rays
