@@ -13,25 +13,48 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, cast
 from urllib.parse import quote
 
 import httpx
 
+from clients._parsing import (
+    bad,
+    bindings,
+    boolean,
+    get,
+    integer,
+    json_body,
+    json_object,
+    member,
+    obj,
+    string,
+    strings,
+    terms,
+)
+from clients._results import (
+    as_list,
+    one_key,
+    parse_consistency,
+    parse_differences,
+    parse_discrimination,
+    parse_health,
+    parse_history,
+    parse_lookup_results,
+    parse_nothing,
+    parse_revision,
+    parse_similarities,
+)
 from clients.errors import OroClientError, ProtocolError, Timeout, TransportError, error_for
 from clients.types import (
     JSON,
     Binding,
-    Change,
-    ChangeKind,
     Consistency,
     Difference,
     Discrimination,
     Event,
     Health,
     HistoryEntry,
-    Inconsistency,
-    LookupKind,
     LookupResult,
     Memory,
     Revision,
@@ -163,251 +186,6 @@ def auth_headers(token: str | None) -> dict[str, str]:
     return {"Authorization": f"Bearer {token}"} if token else {}
 
 
-# -- parsing helpers ---------------------------------------------------------------------------
-
-
-def _bad(where: str, problem: str) -> ProtocolError:
-    return ProtocolError("protocol", f"unexpected answer ({where}): {problem}", {"where": where})
-
-
-def _json_body(
-    parse: Callable[[dict[str, object], str], T], where: str
-) -> Callable[[httpx.Response], T]:
-    def read(response: httpx.Response) -> T:
-        try:
-            doc = response.json()
-        except ValueError:
-            raise _bad(where, f"not JSON: {response.text[:200]!r}") from None
-        return parse(_obj(doc, where), where)
-
-    return read
-
-
-def _obj(value: object, where: str) -> dict[str, object]:
-    if not isinstance(value, dict):
-        raise _bad(where, f"expected an object, got {value!r:.200}")
-    return value
-
-
-def _get(doc: Mapping[str, object], key: str, where: str) -> object:
-    if key not in doc:
-        raise _bad(where, f"no {key!r} in {dict(doc)!r:.200}")
-    return doc[key]
-
-
-def _str(value: object, where: str) -> str:
-    if not isinstance(value, str):
-        raise _bad(where, f"expected a string, got {value!r:.200}")
-    return value
-
-
-def _opt_str(value: object, where: str) -> str | None:
-    return None if value is None else _str(value, where)
-
-
-def _int(value: object, where: str) -> int:
-    if not isinstance(value, int) or isinstance(value, bool):
-        raise _bad(where, f"expected an integer, got {value!r:.200}")
-    return value
-
-
-def _float(value: object, where: str) -> float:
-    if not isinstance(value, int | float) or isinstance(value, bool):
-        raise _bad(where, f"expected a number, got {value!r:.200}")
-    return float(value)
-
-
-def _opt_float(value: object, where: str) -> float | None:
-    return None if value is None else _float(value, where)
-
-
-def _bool(value: object, where: str) -> bool:
-    if not isinstance(value, bool):
-        raise _bad(where, f"expected true or false, got {value!r:.200}")
-    return value
-
-
-def _value(value: object, where: str) -> Value:
-    if not isinstance(value, str | int | float | bool):
-        raise _bad(where, f"expected a term (string, number or boolean), got {value!r:.200}")
-    return value
-
-
-def _list(value: object, where: str) -> list[object]:
-    if not isinstance(value, list):
-        raise _bad(where, f"expected a list, got {value!r:.200}")
-    return value
-
-
-def _strs(value: object, where: str) -> tuple[str, ...]:
-    return tuple(_str(v, f"{where}[{i}]") for i, v in enumerate(_list(value, where)))
-
-
-def _values(value: object, where: str) -> tuple[Value, ...]:
-    return tuple(_value(v, f"{where}[{i}]") for i, v in enumerate(_list(value, where)))
-
-
-def _binding(value: object, where: str) -> Binding:
-    return {name: _value(v, f"{where}.{name}") for name, v in _obj(value, where).items()}
-
-
-def _bindings(value: object, where: str) -> list[Binding]:
-    return [_binding(v, f"{where}[{i}]") for i, v in enumerate(_list(value, where))]
-
-
-def _per_resource(value: object, where: str) -> dict[str, tuple[Value, ...]]:
-    return {name: _values(v, f"{where}.{name}") for name, v in _obj(value, where).items()}
-
-
-def _enum(cls: type[T], value: object, where: str) -> T:
-    text = _str(value, where)
-    try:
-        return cls(text)  # type: ignore[call-arg]
-    except ValueError:
-        raise _bad(where, f"unknown value {text!r}") from None
-
-
-# -- results -----------------------------------------------------------------------------------
-
-
-def _parse_revision(doc: dict[str, object], where: str) -> Revision:
-    changes: dict[str, Change] = {}
-    for model, raw in _obj(doc.get("changes", {}), f"{where}.changes").items():
-        here = f"{where}.changes.{model}"
-        change = _obj(raw, here)
-        changes[model] = Change(
-            model=model,
-            added=_strs(change.get("added", []), f"{here}.added"),
-            removed=_strs(change.get("removed", []), f"{here}.removed"),
-            inferred_added=_strs(change.get("inferred_added", []), f"{here}.inferred_added"),
-            inferred_removed=_strs(change.get("inferred_removed", []), f"{here}.inferred_removed"),
-        )
-    return Revision(
-        number=_int(_get(doc, "revision", where), f"{where}.revision"),
-        changes=changes,
-        created_models=_strs(doc.get("created_models", []), f"{where}.created_models"),
-    )
-
-
-def _key(key: str, parse: Callable[[object, str], T]) -> Callable[[dict[str, object], str], T]:
-    """A parser for an answer whose result is one key of the object."""
-
-    def read(doc: dict[str, object], where: str) -> T:
-        return parse(_get(doc, key, where), f"{where}.{key}")
-
-    return read
-
-
-def _as_list(parse: Callable[[object, str], tuple[T, ...]]) -> Callable[[object, str], list[T]]:
-    def read(value: object, where: str) -> list[T]:
-        return list(parse(value, where))
-
-    return read
-
-
-def _lookup_results(value: object, where: str) -> list[LookupResult]:
-    results = []
-    for i, raw in enumerate(_list(value, where)):
-        here = f"{where}[{i}]"
-        item = _obj(raw, here)
-        results.append(
-            LookupResult(
-                id=_value(_get(item, "id", here), f"{here}.id"),
-                kind=_enum(LookupKind, _get(item, "kind", here), f"{here}.kind"),
-                label=_opt_str(item.get("label"), f"{here}.label"),
-            )
-        )
-    return results
-
-
-def _similarities(value: object, where: str) -> list[Similarity]:
-    results = []
-    for i, raw in enumerate(_list(value, where)):
-        here = f"{where}[{i}]"
-        item = _obj(raw, here)
-        results.append(
-            Similarity(
-                property=_str(_get(item, "property", here), f"{here}.property"),
-                value=_value(_get(item, "value", here), f"{here}.value"),
-            )
-        )
-    return results
-
-
-def _differences(value: object, where: str) -> list[Difference]:
-    results = []
-    for i, raw in enumerate(_list(value, where)):
-        here = f"{where}[{i}]"
-        item = _obj(raw, here)
-        results.append(
-            Difference(
-                property=_str(_get(item, "property", here), f"{here}.property"),
-                values=_per_resource(_get(item, "values", here), f"{here}.values"),
-            )
-        )
-    return results
-
-
-def _parse_discrimination(doc: dict[str, object], where: str) -> Discrimination:
-    values = {
-        prop: _per_resource(raw, f"{where}.values.{prop}")
-        for prop, raw in _obj(doc.get("values", {}), f"{where}.values").items()
-    }
-    return Discrimination(
-        complete=_strs(_get(doc, "complete", where), f"{where}.complete"),
-        partial=_strs(_get(doc, "partial", where), f"{where}.partial"),
-        values=values,
-    )
-
-
-def _parse_consistency(doc: dict[str, object], where: str) -> Consistency:
-    found = []
-    for i, raw in enumerate(_list(doc.get("inconsistencies", []), f"{where}.inconsistencies")):
-        here = f"{where}.inconsistencies[{i}]"
-        item = _obj(raw, here)
-        found.append(
-            Inconsistency(
-                rule=_str(_get(item, "rule", here), f"{here}.rule"),
-                message=_str(_get(item, "message", here), f"{here}.message"),
-                statements=_strs(item.get("statements", []), f"{here}.statements"),
-            )
-        )
-    return Consistency(
-        consistent=_bool(_get(doc, "consistent", where), f"{where}.consistent"),
-        inconsistencies=tuple(found),
-    )
-
-
-def _history_entries(value: object, where: str) -> list[HistoryEntry]:
-    entries = []
-    for i, raw in enumerate(_list(value, where)):
-        here = f"{where}[{i}]"
-        item = _obj(raw, here)
-        entries.append(
-            HistoryEntry(
-                revision=_int(_get(item, "revision", here), f"{here}.revision"),
-                time=_float(_get(item, "time", here), f"{here}.time"),
-                change=_enum(ChangeKind, _get(item, "change", here), f"{here}.change"),
-                statement=_str(_get(item, "statement", here), f"{here}.statement"),
-                expires_at=_opt_float(item.get("expires_at"), f"{here}.expires_at"),
-            )
-        )
-    return entries
-
-
-def _parse_health(doc: dict[str, object], where: str) -> Health:
-    return Health(
-        status=_str(_get(doc, "status", where), f"{where}.status"),
-        models=_int(_get(doc, "models", where), f"{where}.models"),
-        revision=_int(_get(doc, "revision", where), f"{where}.revision"),
-        version=_str(_get(doc, "version", where), f"{where}.version"),
-    )
-
-
-def _nothing(doc: dict[str, object], where: str) -> None:
-    return None
-
-
 def _call(
     method: str,
     path: str,
@@ -418,26 +196,26 @@ def _call(
 ) -> Call[T]:
     where = f"{method} {path}"
     kept = {k: v for k, v in (params or {}).items() if v is not None}
-    return Call(method, path, _json_body(parse, where), params=kept, json=body)
+    return Call(method, path, json_body(parse, where), params=kept, json=body)
 
 
 # -- the operations ----------------------------------------------------------------------------
 
 
 def health() -> Call[Health]:
-    return _call("GET", "/health", _parse_health)
+    return _call("GET", "/health", parse_health)
 
 
 def models() -> Call[list[str]]:
-    return _call("GET", "/models", _key("models", _as_list(_strs)))
+    return _call("GET", "/models", one_key("models", as_list(strings)))
 
 
 def create_model(name: str) -> Call[bool]:
-    return _call("PUT", _model_path(name), _key("created", _bool))
+    return _call("PUT", _model_path(name), one_key("created", boolean))
 
 
 def delete_model(name: str) -> Call[None]:
-    return _call("DELETE", _model_path(name), _nothing)
+    return _call("DELETE", _model_path(name), parse_nothing)
 
 
 def revise(
@@ -460,7 +238,7 @@ def revise(
         body["lifespan"] = float(lifespan)
     if memory is not None:
         body["memory"] = _enum_value(memory)
-    return _call("POST", _model_path(model, "statements"), _parse_revision, body=body)
+    return _call("POST", _model_path(model, "statements"), parse_revision, body=body)
 
 
 def revise_each(
@@ -478,7 +256,7 @@ def revise_each(
             for key in ("add", "remove", "update")
         }
     body = {"changes": changes, "refuse_inconsistent": refuse_inconsistent}
-    return _call("POST", "/revisions", _parse_revision, body=body)
+    return _call("POST", "/revisions", parse_revision, body=body)
 
 
 def _find_body(
@@ -501,7 +279,7 @@ def find(
     return _call(
         "POST",
         _model_path(model, "find"),
-        _key("results", _bindings),
+        one_key("results", bindings),
         body=_find_body(patterns, vars, filters),
     )
 
@@ -510,20 +288,23 @@ def check(model: str, stmts: Statements) -> Call[bool]:
     return _call(
         "POST",
         _model_path(model, "check"),
-        _key("holds", _bool),
+        one_key("holds", boolean),
         body={"statements": statements(stmts)},
     )
 
 
 def about(model: str, term: str) -> Call[list[str]]:
     return _call(
-        "GET", _model_path(model, "about", segment(term)), _key("statements", _as_list(_strs))
+        "GET", _model_path(model, "about", segment(term)), one_key("statements", as_list(strings))
     )
 
 
 def lookup(model: str, query: str) -> Call[list[LookupResult]]:
     return _call(
-        "GET", _model_path(model, "lookup"), _key("results", _lookup_results), params={"q": query}
+        "GET",
+        _model_path(model, "lookup"),
+        one_key("results", parse_lookup_results),
+        params={"q": query},
     )
 
 
@@ -531,7 +312,7 @@ def label(model: str, term: str, lang: str = "en") -> Call[str]:
     return _call(
         "GET",
         _model_path(model, "label", segment(term)),
-        _key("label", _str),
+        one_key("label", string),
         params={"lang": lang},
     )
 
@@ -540,7 +321,7 @@ def classes_of(model: str, term: str, direct: bool = False) -> Call[list[str]]:
     return _call(
         "GET",
         _model_path(model, "classes", segment(term)),
-        _key("classes", _as_list(_strs)),
+        one_key("classes", as_list(strings)),
         params={"direct": _flag(direct)},
     )
 
@@ -549,7 +330,7 @@ def instances_of(model: str, cls: str, direct: bool = False) -> Call[list[Value]
     return _call(
         "GET",
         _model_path(model, "instances", segment(cls)),
-        _key("instances", _as_list(_values)),
+        one_key("instances", as_list(terms)),
         params={"direct": _flag(direct)},
     )
 
@@ -558,7 +339,7 @@ def superclasses_of(model: str, cls: str, direct: bool = False) -> Call[list[str
     return _call(
         "GET",
         _model_path(model, "superclasses", segment(cls)),
-        _key("classes", _as_list(_strs)),
+        one_key("classes", as_list(strings)),
         params={"direct": _flag(direct)},
     )
 
@@ -567,7 +348,7 @@ def subclasses_of(model: str, cls: str, direct: bool = False) -> Call[list[str]]
     return _call(
         "GET",
         _model_path(model, "subclasses", segment(cls)),
-        _key("classes", _as_list(_strs)),
+        one_key("classes", as_list(strings)),
         params={"direct": _flag(direct)},
     )
 
@@ -576,7 +357,7 @@ def similarities(model: str, a: str, b: str) -> Call[list[Similarity]]:
     return _call(
         "GET",
         _model_path(model, "similarities"),
-        _key("similarities", _similarities),
+        one_key("similarities", parse_similarities),
         params={"a": a, "b": b},
     )
 
@@ -585,7 +366,7 @@ def differences(model: str, a: str, b: str) -> Call[list[Difference]]:
     return _call(
         "GET",
         _model_path(model, "differences"),
-        _key("differences", _differences),
+        one_key("differences", parse_differences),
         params={"a": a, "b": b},
     )
 
@@ -594,20 +375,20 @@ def discriminate(model: str, candidates: Iterable[str]) -> Call[Discrimination]:
     return _call(
         "POST",
         _model_path(model, "discriminate"),
-        _parse_discrimination,
+        parse_discrimination,
         body={"candidates": statements(candidates, "candidates")},
     )
 
 
 def consistency(model: str) -> Call[Consistency]:
-    return _call("GET", _model_path(model, "consistency"), _parse_consistency)
+    return _call("GET", _model_path(model, "consistency"), parse_consistency)
 
 
 def facts(model: str, inferred: bool = True) -> Call[list[str]]:
     return _call(
         "GET",
         _model_path(model, "facts"),
-        _key("statements", _as_list(_strs)),
+        one_key("statements", as_list(strings)),
         params={"inferred": _flag(inferred)},
     )
 
@@ -621,7 +402,7 @@ def history(
     return _call(
         "GET",
         _model_path(model, "history"),
-        _key("entries", _history_entries),
+        one_key("entries", parse_history),
         params={
             "since": None if since is None else repr(float(since)),
             "until": None if until is None else repr(float(until)),
@@ -639,19 +420,13 @@ def find_at(
 ) -> Call[list[Binding]]:
     body = {"time": float(time), **_find_body(patterns, vars, filters)}
     return _call(
-        "POST", _model_path(model, "history", "find"), _key("results", _bindings), body=body
+        "POST", _model_path(model, "history", "find"), one_key("results", bindings), body=body
     )
 
 
 def _parse_json_document(response: httpx.Response) -> dict[str, JSON]:
     where = f"{response.request.method} {response.request.url.path}"
-    try:
-        doc = response.json()
-    except ValueError:
-        raise _bad(where, f"not JSON: {response.text[:200]!r}") from None
-    if not isinstance(doc, dict):
-        raise _bad(where, f"expected an object, got {doc!r:.200}")
-    return doc
+    return cast("dict[str, JSON]", json_object(response, where))
 
 
 def sparql(model: str, query: str) -> Call[dict[str, JSON]]:
@@ -743,33 +518,33 @@ def parse_incoming(text: str | bytes) -> Incoming:
     returned as a :class:`~clients.errors.ProtocolError` (raising would stop the reader)."""
     where = "events socket"
     try:
-        doc = _obj(json.loads(text), where)
+        doc = obj(json.loads(text), where)
         if "event" in doc:
             return Event(
-                subscription=_str(doc["event"], f"{where}.event"),
-                model=_str(_get(doc, "model", where), f"{where}.model"),
-                revision=_int(_get(doc, "revision", where), f"{where}.revision"),
-                trigger=_enum(
+                subscription=string(doc["event"], f"{where}.event"),
+                model=string(get(doc, "model", where), f"{where}.model"),
+                revision=integer(get(doc, "revision", where), f"{where}.revision"),
+                trigger=member(
                     Trigger, doc.get("trigger", Trigger.NEW_MATCHES.value), f"{where}.trigger"
                 ),
-                bindings=tuple(_bindings(doc.get("bindings", []), f"{where}.bindings")),
+                bindings=tuple(bindings(doc.get("bindings", []), f"{where}.bindings")),
             )
         if "subscribed" in doc:
             return Subscribed(
-                id=_str(doc["subscribed"], f"{where}.subscribed"),
-                models=_strs(doc.get("models", []), f"{where}.models"),
+                id=string(doc["subscribed"], f"{where}.subscribed"),
+                models=strings(doc.get("models", []), f"{where}.models"),
             )
         if "unsubscribed" in doc:
-            return Unsubscribed(id=_str(doc["unsubscribed"], f"{where}.unsubscribed"))
+            return Unsubscribed(id=string(doc["unsubscribed"], f"{where}.unsubscribed"))
         if "error" in doc:
             message = doc.get("message")
             return error_for(
-                _str(doc["error"], f"{where}.error"),
+                string(doc["error"], f"{where}.error"),
                 message if isinstance(message, str) else "error on the events socket",
                 doc.get("detail"),
             )
-        raise _bad(where, f"unknown message {text!r:.200}")
+        raise bad(where, f"unknown message {text!r:.200}")
     except ValueError as error:
-        return _bad(where, f"not JSON: {error}")
+        return bad(where, f"not JSON: {error}")
     except ProtocolError as error:
         return error
