@@ -38,7 +38,15 @@ from typing import Any, Self, TypeVar
 import httpx
 
 from clients import _protocol as P
-from clients.errors import ProtocolError, TransportError
+from clients._parsing import (
+    bad,
+    json_object,
+    key_number,
+    key_of,
+    key_opt_number,
+    key_strings,
+)
+from clients.errors import TransportError
 
 __all__ = [
     "DEFAULT_WORKER_URL",
@@ -106,75 +114,33 @@ class Replayed:
 # -- reading the answers ------------------------------------------------------------------------
 
 
-def _bad(where: str, problem: str) -> ProtocolError:
-    return ProtocolError("protocol", f"unexpected answer ({where}): {problem}", {"where": where})
-
-
-def _field(doc: Mapping[str, object], key: str, kind: type[T], where: str) -> T:
-    value = doc.get(key)
-    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
-        raise _bad(where, f"{key!r}: expected {kind.__name__}, got {value!r:.200}")
-    return value
-
-
-def _number(doc: Mapping[str, object], key: str, where: str) -> float:
-    value = doc.get(key)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _bad(where, f"{key!r}: expected a number, got {value!r:.200}")
-    return float(value)
-
-
-def _opt_number(doc: Mapping[str, object], key: str, where: str) -> float | None:
-    """A number, or ``null`` (the key must be there)."""
-    if key in doc and doc[key] is None:
-        return None
-    return _number(doc, key, where)
-
-
-def _strings(doc: Mapping[str, object], key: str, where: str) -> tuple[str, ...]:
-    items = _field(doc, key, list, where)
-    if not all(isinstance(item, str) for item in items):
-        raise _bad(where, f"{key!r}: expected strings, got {items!r:.200}")
-    return tuple(items)
-
-
 def _frame_changes(doc: dict[str, object], where: str) -> FrameChanges:
     changes: dict[str, ModelChanges] = {}
-    for model, change in _field(doc, "changes", dict, where).items():
+    for model, change in key_of(doc, "changes", dict, where).items():
         if not isinstance(change, dict):
-            raise _bad(where, f"changes[{model!r}]: expected an object, got {change!r:.200}")
+            raise bad(where, f"changes[{model!r}]: expected an object, got {change!r:.200}")
         inner = f"{where} changes[{model!r}]"
         changes[str(model)] = ModelChanges(
-            _strings(change, "added", inner), _strings(change, "removed", inner)
+            key_strings(change, "added", inner), key_strings(change, "removed", inner)
         )
-    return FrameChanges(_number(doc, "time", where), MappingProxyType(changes))
+    return FrameChanges(key_number(doc, "time", where), MappingProxyType(changes))
 
 
 def _worker_state(doc: dict[str, object], where: str) -> WorkerState:
     return WorkerState(
-        time=_opt_number(doc, "time", where),
-        frames=_field(doc, "frames", int, where),
-        present=_strings(doc, "present", where),
+        time=key_opt_number(doc, "time", where),
+        frames=key_of(doc, "frames", int, where),
+        present=key_strings(doc, "present", where),
     )
 
 
 def _replayed(doc: dict[str, object], where: str) -> Replayed:
     return Replayed(
-        scenario=_field(doc, "scenario", str, where),
-        steps=_strings(doc, "steps", where),
-        frames=_field(doc, "frames", int, where),
-        time=_opt_number(doc, "time", where),
+        scenario=key_of(doc, "scenario", str, where),
+        steps=key_strings(doc, "steps", where),
+        frames=key_of(doc, "frames", int, where),
+        time=key_opt_number(doc, "time", where),
     )
-
-
-def _json_object(response: httpx.Response, where: str) -> dict[str, object]:
-    try:
-        doc = response.json()
-    except ValueError:
-        raise _bad(where, f"not JSON: {response.text[:200]!r}") from None
-    if not isinstance(doc, dict):
-        raise _bad(where, f"expected an object, got {doc!r:.200}")
-    return doc
 
 
 def _kind(kind: str | enum.Enum) -> str:
@@ -273,7 +239,7 @@ class WorkerClient:
             raise P.transport_error(error, url, self.timeout) from error
         if not response.is_success:
             raise P.error_from_response(response)
-        return parse(_json_object(response, where), where)
+        return parse(json_object(response, where), where)
 
     def close(self) -> None:
         """Close the connection (not an ``http`` client given to it)."""
