@@ -24,7 +24,8 @@ overlaps that box, skip its mesh.
 
 This module is the facade (the frame, the queries, the layers and the caches); the questions it
 casts rays for, their sample points and the in-view tests are in :mod:`geometry.sight_queries`,
-the casting through the layers in :mod:`geometry.sight_casting`.
+the casting through the layers in :mod:`geometry.sight_casting`, the use of the occlusion cache
+in :mod:`geometry.view_recall`.
 """
 
 from __future__ import annotations
@@ -35,21 +36,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from geometry.layers import Layer, LayerBuilder, LayerCache, LayerKey
-from geometry.meshes import MeshData, mesh_data, rotation_matrices, rotation_matrix, sample_count
+from geometry.meshes import MeshData, mesh_data, rotation_matrix, sample_count
 from geometry.occlusion_cache import (
-    BOX_MARGIN_M,
-    Changes,
-    OcclusionCache,
     ViewCache,
-    ViewState,
     mostly_moved,
     moved_between,
 )
-from geometry.raycast import EmbreeRayCaster, RayCaster, precision_frame
+from geometry.raycast import EmbreeRayCaster, RayCaster
 from geometry.settings import GeometrySettings
 from geometry.sight_casting import BodyExits, cast_rays
 from geometry.sight_queries import SightQuery, in_view, sample_points
 from geometry.types import AgentState, Pose, Scene
+from geometry.view_recall import ViewRecall
 
 FloatArray = NDArray[np.float64]
 
@@ -112,15 +110,10 @@ class Visibility:
         self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
         #: this frame's layers of other placements: (a copy of the placements, their layers)
         self._layers_memo: list[tuple[dict[str, Pose], list[Layer]]] = []
-        #: each view's ray results, kept across frames (see :mod:`geometry.occlusion_cache`)
-        self._occlusion = OcclusionCache(
-            sample_count(self.settings.visibility_samples), 8 * size, self._half_size
+        #: each view's ray results, kept across frames (see :mod:`geometry.view_recall`)
+        self._recall = ViewRecall(
+            sample_count(self.settings.visibility_samples), 8 * size, self._half_size, self._exits
         )
-        #: this frame's snapshots of what the layers hold (placements and bodies), by the id of
-        #: the placements (kept with them, so that the id is not reused)
-        self._snapshots: dict[int, tuple[Mapping[str, Pose], dict[str, Pose]]] = {}
-        #: this frame's moves between two snapshots, by their ids (kept with them)
-        self._moves: dict[tuple[int, int], tuple[object, object, Changes]] = {}
         #: what the layers held last frame (placements and bodies)
         self._held: Mapping[str, Pose] = {}
         #: whether this frame's views at the prepared placements use their caches (not when
@@ -153,7 +146,7 @@ class Visibility:
         if scene is not self._scene:
             for cache in (self._static, self._dynamic, self._single):
                 cache.clear()
-            self._occlusion.clear()
+            self._recall.clear()
             self._held = {}
             self._meshes.clear()
             self._halves.clear()
@@ -170,8 +163,7 @@ class Visibility:
         self._shares_memo.clear()
         self._layers_memo.clear()
         self._exits.new_frame(bodies)
-        self._snapshots.clear()
-        self._moves.clear()
+        self._recall.new_frame(self._placements, bodies)
         # built now, not in the first query; last frame's of a kind none of whose items moved
         self._prepared = self._build_layers(self._placements, kept)
 
@@ -247,7 +239,7 @@ class Visibility:
         if queries:
             layers = [(layer, True) for layer in self._layers(placed, prepared)]
             views = (
-                self._views_of(queries, placed, prepared)
+                self._recall.views_of(queries, placed, prepared)
                 if self._recalling or not prepared
                 else None
             )
@@ -263,57 +255,6 @@ class Visibility:
                 memo.update({i: shares[i] for i in part})
                 shares.update({i: memo[i] for i in shares})
         return results
-
-    def _views_of(
-        self, queries: Sequence[SightQuery], placed: Mapping[str, Pose], prepared: bool
-    ) -> tuple[Mapping[str, Pose], list[ViewCache]]:
-        """What the layers of ``placed`` hold, and each query's view cache: its agent's at
-        these placements (told apart from other placements by the ids placed away from the
-        prepared ones)."""
-        entry = self._snapshots.get(id(placed))
-        if entry is None or entry[0] is not placed:
-            entry = (placed, {**placed, **self._bodies})
-            self._snapshots[id(placed)] = entry
-        away = () if prepared else tuple(sorted(moved_between(self._placements, placed)))
-        return entry[1], [self._occlusion.view((query.agent_id, away)) for query in queries]
-
-    def _changes(self, old: Mapping[str, Pose], new: Mapping[str, Pose]) -> Changes:
-        """What moved between two snapshots, with their old and new boxes: once a frame per
-        pair."""
-        key = (id(old), id(new))
-        entry = self._moves.get(key)
-        if entry is None or entry[0] is not old or entry[1] is not new:
-            ids = moved_between(old, new)
-            poses = [
-                (i, pose) for i in ids for pose in (old.get(i), new.get(i)) if pose is not None
-            ]
-            boxes = self._world_boxes(poses) if poses else np.zeros((0, 2, 3))
-            rows = self._occlusion.targets.rows
-            moved = np.fromiter((rows[i] for i in ids if i in rows), dtype=np.intp)
-            entry = (old, new, Changes(ids, boxes, moved))
-            self._moves[key] = entry
-        return entry[2]
-
-    def _world_boxes(self, items: Sequence[tuple[str, Pose]]) -> FloatArray:
-        """The world axis-aligned boxes ``(n, 2, 3)`` of meshes at poses, widened by
-        :data:`~geometry.occlusion_cache.BOX_MARGIN_M`."""
-        rotations = rotation_matrices([pose.orientation for _, pose in items])
-        centres = np.array([pose.position for _, pose in items], dtype=np.float64)
-        halves = np.array([self._half_size(i) for i, _ in items], dtype=np.float64)
-        extent = np.einsum("nij,nj->ni", np.abs(rotations), halves) + BOX_MARGIN_M
-        return np.stack([centres - extent, centres + extent], axis=1)
-
-    def _view_state(self, query: SightQuery, layers: Sequence[tuple[Layer, bool]]) -> ViewState:
-        """What the query's rays depend on besides the targets and the occluders' poses."""
-        marks = tuple(
-            (
-                precision_frame(layer.caster),
-                query.agent_id in layer.index
-                and self._exits.box(query.agent_id, query.state, layer) is not None,
-            )
-            for layer, _ in sorted(layers, key=lambda lp: lp[0].static)
-        )
-        return ViewState(query.state.head.position, self._bodies.get(query.agent_id), marks)
 
     def _targets(
         self, ids: Sequence[str], placements: Mapping[str, Pose]
@@ -490,7 +431,7 @@ class Visibility:
         cast = np.arange(len(kept), dtype=np.intp)
         slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
         if views is not None and len(kept):
-            cast, slots = self._recall(queries, layers, views, points, kept, reached)
+            cast, slots = self._recall.recall(queries, layers, views, points, kept, reached)
         if len(cast):
             reached[cast] = cast_rays(
                 queries,
@@ -508,42 +449,6 @@ class Visibility:
         shares = seen / count
         bounds = np.cumsum([0, *sizes])
         return [shares[bounds[q] : bounds[q + 1]] for q in range(len(queries))]
-
-    def _recall(
-        self,
-        queries: Sequence[SightQuery],
-        layers: Sequence[tuple[Layer, bool]],
-        views: tuple[Mapping[str, Pose], Sequence[ViewCache]],
-        points: Sequence[FloatArray],
-        kept: NDArray[np.intp],
-        reached: NDArray[np.bool_],
-    ) -> tuple[NDArray[np.intp], list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]]]:
-        """The kept rays' results the views' caches hold, into ``reached``; the indices (in
-        ``kept``) of the rays to cast, and per query where its rays' results go (its cache,
-        their rows and columns there, their slice of ``kept``)."""
-        snapshot, caches = views
-        count = self._occlusion.samples
-        bounds = np.cumsum([0, *(len(query.ids) * count for query in queries)])
-        cuts = np.searchsorted(kept, bounds).tolist()
-        known = np.zeros(len(kept), dtype=bool)
-        slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
-        targets = self._occlusion.targets
-        placed: dict[int, tuple[Sequence[str], NDArray[np.intp], FloatArray]] = {}
-        for q, (query, cache) in enumerate(zip(queries, caches, strict=True)):
-            entry = placed.get(id(points[q]))
-            if entry is None or entry[0] is not query.ids:
-                centres = np.array([p.position for p in query.poses], dtype=np.float64)
-                entry = placed[id(points[q])] = (query.ids, targets.rows_of(query.ids), centres)
-            cache.update(self._view_state(query, layers), snapshot, self._changes)
-            cache.centres[entry[1]] = entry[2]
-            part = slice(cuts[q], cuts[q + 1])
-            local = kept[part] - bounds[q]
-            rows = entry[1][local // count]
-            columns = local % count
-            known[part] = cache.known[rows, columns]
-            reached[part] = cache.reached[rows, columns]
-            slots.append((cache, rows, columns, part))
-        return np.flatnonzero(~known), slots
 
     def _half_size(self, item: str) -> FloatArray:
         """Half the size of an entity's or agent's mesh (centred on its bounds)."""
