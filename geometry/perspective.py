@@ -2,7 +2,9 @@
 
 The facts an agent's model holds are computed with the objects placed where *that agent*
 believes they are (:class:`~geometry.beliefs.AgentView`): spatial relations between things,
-directions and reach relative to every present agent, what each present agent sees and looks
+directions and reach relative to every present agent (the static entities' ``isOn`` / ``isIn``
+too: the same in every view, kept by :meth:`~geometry.scene_boxes.SceneBoxes.static_facts`
+until one moves), what each present agent sees and looks
 at, what moves, and ``X hasKnownLocation false`` for what it knows it does not know. Static
 facts (what each thing is, its colour) are in every model.
 
@@ -19,7 +21,12 @@ import numpy as np
 from geometry.beliefs import AgentView
 from geometry.boxes import Box
 from geometry.meshes import mesh_data
-from geometry.relations import agent_relative_facts_of, motion_facts, spatial_facts_of
+from geometry.relations import (
+    agent_relative_facts_of,
+    motion_facts,
+    spatial_facts_of,
+    static_spatial_facts,
+)
 from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
 from geometry.types import AgentState, MeshShape, Pose, Scene, Statement, World
@@ -174,7 +181,11 @@ def perspective_facts(
     local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
     placed = local.place(placements)
     facts: set[Statement] = set(static_facts(scene))
-    facts |= spatial_facts_of(placed, previous, settings)
+    # furniture on furniture: the same in every view, computed again only when it moves
+    static = local.static_facts(
+        placements, lambda boxes: static_spatial_facts(boxes, previous, settings)
+    )
+    facts |= spatial_facts_of(placed, previous, settings, static=static)
     facts |= agent_relative_facts_of(placed, present, scene.agents, previous, settings)
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the

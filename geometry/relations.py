@@ -16,23 +16,34 @@ entities, 1 ms for ``agent_relative_facts`` with 200 objects and 10 agents.
 Who the facts are about
 -----------------------
 
-The *subjects* of ``isOn``, ``isIn``, the directions, ``isReachableBy`` are movable objects only:
-furniture is static, so its relations do not change from frame to frame nor differ between the
-agents' models (a scenario states them in :attr:`~geometry.types.Entity.facts` if it needs them).
-For the same reason ``isNextTo`` needs at least one movable object in the pair (furniture-furniture
-pairs are skipped). The *object* of ``isOn``, ``isIn``, ``isNextTo`` may be anything (a box on a
-box, a box next to a trashbin).
+The *subjects* of the directions and ``isReachableBy`` are movable objects only: furniture is
+static, so its place relative to the agents only changes when they move, and nobody asks where
+the table is relative to Patrick. ``isNextTo`` needs at least one movable object in the pair
+(furniture-furniture pairs are skipped).
+
+The *subject* of ``isOn`` and ``isIn`` may be anything: a movable object, or a static entity (a
+piece of furniture, a fixed box, a trashbin: ``PINK_TRASHBIN isOn TABLE``), by the same rules and
+thresholds. A static subject is only on or in another static entity (what does not move does not
+rest on what moves): so these facts are the same in every agent's model (the static entities are
+where the robot perceives them in every view), and they only change when a static entity's pose
+does. :func:`static_spatial_facts` computes them alone (the worker caches them on the static
+placements, :meth:`~geometry.scene_boxes.SceneBoxes.static_facts`); :func:`spatial_facts` gives
+both. A static entity that is in or on another changes nothing for ``isNextTo``: its rules are
+the movable objects' (which container a movable object is in; which pair is on or in the other).
+
+The *object* of ``isOn``, ``isIn``, ``isNextTo`` may be anything (a box on a box, a box next to a
+trashbin).
 
 The rules
 ---------
 
-``A isIn B`` (B a container, open or closed; A movable, ``A != B``)
+``A isIn B`` (B a container, open or closed; ``A != B``; A static: B static too)
     A's footprint is smaller than B's and lies inside it, sticking out by at most
     ``in_margin_m`` on its worst side; A's bottom is between B's bottom (less
     ``on_penetration_m``, for noise) and B's top less ``on_penetration_m`` (the band around B's top
     is ``isOn``'s: a thing resting on a closed lid is on the container, not in it).
 
-``A isOn B`` (A movable, ``A != B``)
+``A isOn B`` (``A != B``; A static: B static too)
     At least ``on_min_overlap`` of A's footprint overlaps B's; A's bottom is within
     ``[B.top - on_penetration_m, B.top + on_gap_m]``; A's centre is above B's (so of two stacked
     boxes only the upper one is on the other). An object that is in a container is on nothing:
@@ -111,6 +122,7 @@ __all__ = [
     "place_all",
     "spatial_facts",
     "spatial_facts_of",
+    "static_spatial_facts",
 ]
 
 Array = NDArray[np.float64]
@@ -384,16 +396,50 @@ def spatial_facts(
 
 
 def spatial_facts_of(
-    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
+    b: PlacedBoxes,
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+    *,
+    static: frozenset[Statement] | None = None,
 ) -> frozenset[Statement]:
-    """:func:`spatial_facts` of entities placed as arrays (ids unique, in id order)."""
+    """:func:`spatial_facts` of entities placed as arrays (ids unique, in id order);
+    ``static``: the :func:`static_spatial_facts` of the same static placements, if known
+    (computed here otherwise)."""
     if len(b.ids) < 2:
         return frozenset()
     related: _Related = set()
     in_facts, inside = _in_facts(b, previous, settings, related)
     on_facts = _on_facts(b, previous, settings, inside, related)
     next_to = _next_to_facts(b, previous, settings, inside, related)
-    return frozenset(in_facts | on_facts | next_to)
+    if static is None:
+        static = static_spatial_facts(b, previous, settings)
+    return frozenset(in_facts | on_facts | next_to | static)
+
+
+def static_spatial_facts(
+    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
+) -> frozenset[Statement]:
+    """The ``isIn`` and ``isOn`` facts whose subject is a static entity of ``b`` (ids unique, in
+    id order), on or in another static entity (rules: module docstring); ``b``'s movable objects
+    are ignored."""
+    movable = np.zeros(len(b.ids), dtype=bool)
+    movable[b.objects] = True
+    rows = np.flatnonzero(~movable).astype(np.intp)
+    if len(rows) < 2:
+        return frozenset()
+    is_container = np.zeros(len(b.ids), dtype=bool)
+    is_container[b.containers] = True
+    only = PlacedBoxes(
+        ids=[b.ids[k] for k in rows.tolist()],
+        lo=b.lo[rows],
+        hi=b.hi[rows],
+        objects=np.arange(len(rows), dtype=np.intp),  # every static entity is a subject here
+        containers=np.flatnonzero(is_container[rows]).astype(np.intp),
+    )
+    related: _Related = set()
+    in_facts, inside = _in_facts(only, previous, settings, related)
+    on_facts = _on_facts(only, previous, settings, inside, related)
+    return frozenset(in_facts | on_facts)
 
 
 # -- directions and reachability ------------------------------------------------------------

@@ -4,12 +4,13 @@
 entity's local bounds, whether it is movable, whether it is a container. :meth:`SceneBoxes.place`
 gives the world axis-aligned boxes of the entities placed in one view (:class:`PlacedBoxes`,
 in id order): the boxes of :func:`geometry.relations.place_all`, as arrays, without an object
-per entity.
+per entity. :meth:`SceneBoxes.static_facts` keeps the facts that depend on the static entities'
+poses alone (furniture on furniture) until one of those poses changes.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,7 @@ from numpy.typing import NDArray
 
 from geometry import boxes
 from geometry.boxes import Box
-from geometry.types import Entity, Pose
+from geometry.types import Entity, Pose, Statement
 
 Array = NDArray[np.float64]
 
@@ -75,6 +76,31 @@ class SceneBoxes:
         self._container = np.array(
             [entities[i].container is not None for i in self.ids], dtype=bool
         )
+        self._static_ids = [i for i in self.ids if not entities[i].movable]
+        #: the static entities' poses (``None``: not placed) and the facts computed from them
+        self._static: tuple[tuple[Pose | None, ...], frozenset[Statement]] | None = None
+
+    def static_facts(
+        self,
+        poses: Mapping[str, Pose],
+        compute: Callable[[PlacedBoxes], frozenset[Statement]],
+    ) -> frozenset[Statement]:
+        """``compute`` of the static entities placed at their poses in ``poses`` (the movable
+        ones left out), remembered until a static entity's pose differs: the facts that depend
+        on the static placements alone (:func:`geometry.relations.static_spatial_facts`).
+        Every view places the static entities where the robot perceives them: all of them
+        find these facts remembered, every frame the furniture does not move.
+
+        ``compute`` must give the same facts for the same static placements (its hysteresis,
+        if any, settled: the facts it gave last for them)."""
+        key = tuple(poses.get(i) for i in self._static_ids)
+        cached = self._static
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        placed = {i: p for i, p in zip(self._static_ids, key, strict=True) if p is not None}
+        facts = compute(self.place(placed))
+        self._static = (key, facts)
+        return facts
 
     def place(self, poses: Mapping[str, Pose]) -> PlacedBoxes:
         """The entities that have a pose in ``poses``, at it (the others are left out; poses of

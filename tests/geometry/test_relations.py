@@ -114,10 +114,38 @@ def test_of_two_stacked_boxes_only_the_upper_is_on_the_lower_and_not_on_the_tabl
     assert facts(TABLE, lower, upper) == {"B_BOX isOn TABLE", "W_BOX isOn B_BOX"}
 
 
-def test_furniture_is_never_the_subject_of_a_spatial_fact() -> None:
+def test_furniture_is_on_furniture_but_never_next_to_it() -> None:
+    # the shelf stands on the table; the stool beside the table is next to it by distance, but
+    # isNextTo needs a movable object in the pair
     shelf = at(entity("SHELF", (0.5, 0.3, 0.4), cls="Shelf", movable=False), 0.0, 0.0, TABLE_TOP)
     stool = at(entity("STOOL", (0.4, 0.4, 0.45), cls="Stool", movable=False), 1.0, 0.0, 0.0)
-    assert facts(TABLE, shelf, stool) == NOTHING
+    assert facts(TABLE, shelf, stool) == {"SHELF isOn TABLE"}
+
+
+def test_furniture_is_on_furniture_by_the_same_thresholds_and_hysteresis() -> None:
+    shelf = entity("SHELF", (0.5, 0.3, 0.4), cls="Shelf", movable=False)
+    on = {"SHELF isOn TABLE"}
+    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP - 0.02)) == on
+    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP - 0.05)) == NOTHING
+    lifted = at(shelf, 0.0, 0.0, TABLE_TOP + 0.05)
+    assert facts(TABLE, lifted, previous=on) == on
+    assert facts(TABLE, lifted) == NOTHING
+    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP + 0.10), previous=on) == NOTHING
+
+
+def test_furniture_is_never_on_a_movable_object() -> None:
+    # what does not move does not rest on what moves: the same in every agent's view
+    crate = at(entity("CRATE", (0.5, 0.5, 0.2)), 0.0, 0.0, TABLE_TOP)
+    lamp = at(entity("LAMP", (0.2, 0.2, 0.3), cls="Lamp", movable=False), 0.0, 0.0, TABLE_TOP + 0.2)
+    assert facts(TABLE, crate, lamp) == {"CRATE isOn TABLE"}
+
+
+def test_a_fixed_box_resting_in_the_open_trashbin_is_in_it_and_on_nothing() -> None:
+    fixed = at(entity("FIXED_BOX", (0.1, 0.1, 0.1), movable=False), 0.5, 0.0, TABLE_TOP + 0.01)
+    assert facts(TABLE, PINK_TRASHBIN, fixed) == {
+        "PINK_TRASHBIN isOn TABLE",
+        "FIXED_BOX isIn PINK_TRASHBIN",
+    }
 
 
 # -- isIn ------------------------------------------------------------------------------------------
@@ -125,7 +153,10 @@ def test_furniture_is_never_the_subject_of_a_spatial_fact() -> None:
 
 def test_a_small_box_in_the_open_trashbin_is_in_it_and_on_nothing() -> None:
     inside = at(SMALL, 0.5, 0.0, TABLE_TOP + 0.01)
-    assert facts(TABLE, PINK_TRASHBIN, inside) == {"SMALL_BOX isIn PINK_TRASHBIN"}
+    assert facts(TABLE, PINK_TRASHBIN, inside) == {
+        "PINK_TRASHBIN isOn TABLE",
+        "SMALL_BOX isIn PINK_TRASHBIN",
+    }
 
 
 def test_a_box_in_a_closed_container_is_still_in_it() -> None:
@@ -141,12 +172,18 @@ def test_a_box_in_a_closed_container_is_still_in_it() -> None:
 
 def test_a_box_on_a_container_lid_is_on_the_container_not_in_it() -> None:
     on_lid = at(SMALL, 0.5, 0.0, TABLE_TOP + 0.3)
-    assert facts(TABLE, PINK_TRASHBIN, on_lid) == {"SMALL_BOX isOn PINK_TRASHBIN"}
+    assert facts(TABLE, PINK_TRASHBIN, on_lid) == {
+        "PINK_TRASHBIN isOn TABLE",
+        "SMALL_BOX isOn PINK_TRASHBIN",
+    }
 
 
 def test_a_box_larger_than_the_container_rests_on_it() -> None:
     big = at(entity("BIG_BOX", (0.4, 0.4, 0.1)), 0.5, 0.0, TABLE_TOP + 0.3)
-    assert facts(TABLE, PINK_TRASHBIN, big) == {"BIG_BOX isOn PINK_TRASHBIN"}
+    assert facts(TABLE, PINK_TRASHBIN, big) == {
+        "PINK_TRASHBIN isOn TABLE",
+        "BIG_BOX isOn PINK_TRASHBIN",
+    }
 
 
 def test_a_box_sticking_2cm_out_of_the_container_stays_in_only_if_it_was_in() -> None:
@@ -186,7 +223,11 @@ def test_two_boxes_1m_apart_are_not_next_to_each_other() -> None:
 
 def test_the_box_on_the_table_is_next_to_the_pink_trashbin() -> None:
     w = at(W_BOX, 0.1, 0.0, TABLE_TOP)  # 15 cm from the bin
-    assert facts(TABLE, PINK_TRASHBIN, w) == {"W_BOX isOn TABLE", "PINK_TRASHBIN isNextTo W_BOX"}
+    assert facts(TABLE, PINK_TRASHBIN, w) == {
+        "PINK_TRASHBIN isOn TABLE",
+        "W_BOX isOn TABLE",
+        "PINK_TRASHBIN isNextTo W_BOX",
+    }
 
 
 def test_big_boxes_33cm_apart_stay_next_to_each_other_only_if_they_were() -> None:
@@ -235,6 +276,7 @@ def test_a_box_in_the_trashbin_is_next_to_neither_the_bin_nor_the_table() -> Non
     inside = at(SMALL, 0.5, 0.0, TABLE_TOP + 0.01)
     w = at(W_BOX, 0.1, 0.0, TABLE_TOP)
     assert facts(TABLE, PINK_TRASHBIN, inside, w) == {
+        "PINK_TRASHBIN isOn TABLE",
         "SMALL_BOX isIn PINK_TRASHBIN",
         "W_BOX isOn TABLE",
         "PINK_TRASHBIN isNextTo W_BOX",
@@ -245,6 +287,7 @@ def test_two_boxes_in_the_same_trashbin_are_next_to_each_other() -> None:
     one = at(entity("ONE", (0.1, 0.1, 0.1)), 0.44, 0.0, TABLE_TOP + 0.01)
     two = at(entity("TWO", (0.1, 0.1, 0.1)), 0.56, 0.0, TABLE_TOP + 0.01)
     assert facts(TABLE, PINK_TRASHBIN, one, two) == {
+        "PINK_TRASHBIN isOn TABLE",
         "ONE isIn PINK_TRASHBIN",
         "TWO isIn PINK_TRASHBIN",
         "ONE isNextTo TWO",

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from geometry.relations import place
-from geometry.scene_boxes import SceneBoxes
+from geometry.scene_boxes import PlacedBoxes, SceneBoxes
 from geometry.types import BoxShape, ContainerState, Entity, Pose
 
 BOX = Entity("BOX", "Box", BoxShape((0.2, 0.1, 0.3)), movable=True)
@@ -58,3 +58,29 @@ def test_a_zero_quaternion_is_refused() -> None:
 def test_a_turned_box_gets_the_box_around_its_turned_footprint() -> None:
     placed = SceneBoxes(ENTITIES).place({"BOX": Pose((0, 0, 0), turned(90))})
     assert placed.hi[0] - placed.lo[0] == pytest.approx(np.array([0.1, 0.2, 0.3]))
+
+
+def test_static_facts_are_computed_again_only_when_a_static_entity_moves() -> None:
+    table = Entity("TABLE", "Table", BoxShape((1.6, 0.8, 0.75)), movable=False)
+    bin_ = Entity("BIN", "Trashbin", BoxShape((0.3, 0.3, 0.45)), False, ContainerState.OPEN)
+    cup = Entity("CUP", "Cup", BoxShape((0.1, 0.1, 0.1)), movable=True)
+    scene = SceneBoxes({e.id: e for e in (table, bin_, cup)})
+    calls: list[list[str]] = []
+
+    def compute(placed: PlacedBoxes) -> frozenset[str]:
+        calls.append(placed.ids)
+        return frozenset({f"{len(calls)}"})
+
+    poses = {
+        "TABLE": Pose((0.0, 0.0, 0.375)),
+        "BIN": Pose((0.5, 0.0, 0.975)),
+        "CUP": Pose((0.0, 0.0, 0.8)),
+    }
+    assert scene.static_facts(poses, compute) == {"1"}
+    assert calls == [["BIN", "TABLE"]]  # the static entities only
+    moved_cup = {**poses, "CUP": Pose((0.2, 0.0, 0.8))}
+    assert scene.static_facts(moved_cup, compute) == {"1"}  # a movable moved: remembered
+    moved_bin = {**poses, "BIN": Pose((1.2, 0.0, 0.225))}
+    assert scene.static_facts(moved_bin, compute) == {"2"}
+    assert scene.static_facts(moved_bin, compute) == {"2"}
+    assert len(calls) == 2

@@ -13,11 +13,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
 from geometry.exceptions import GeometryError, InvalidFrame
-from geometry.scenario import Scenario, load_scenario
+from geometry.scenario import SCENARIOS_DIR, Scenario, load_scenario
 from geometry.sinks import MemorySink
 from geometry.types import AgentState, FactChanges, Frame, Pose, Statement
 from geometry.worker import MYSELF, Worker
@@ -145,6 +146,64 @@ def test_a_move_sends_only_what_changed(story: Scenario) -> None:
     assert "W_BOX isVisibleBy PATRICK" in robot.removed  # behind the grey box, from Patrick
     assert "W_BOX isOn TABLE" not in robot.removed  # still on the table: not sent again
     assert sink.models[MYSELF] == set(worker.facts[MYSELF])
+
+
+# -- furniture stands on furniture --------------------------------------------------------------
+
+FURNITURE_ON_THE_TABLE = {"GREY_BOX isOn TABLE", "PINK_TRASHBIN isOn TABLE"}
+
+
+def test_in_fig1_every_model_says_what_the_furniture_stands_on() -> None:
+    fig1 = load_scenario(SCENARIOS_DIR / "paper-fig1.yaml")
+    worker = Worker(fig1.scene, MemorySink())
+    for step in fig1.steps:
+        run(worker, fig1, step.name)
+        assert worker.facts[MYSELF] >= FURNITURE_ON_THE_TABLE, step.name
+        if "PATRICK" in worker.facts:  # the same in his model, away or with a false belief
+            assert worker.facts["PATRICK"] >= FURNITURE_ON_THE_TABLE, step.name
+    assert set(worker.facts) >= {MYSELF, "PATRICK"}
+    # furniture-furniture pairs are never next to each other; a fixed box is in no trashbin
+    for facts in worker.facts.values():
+        assert not next_to(facts, "GREY_BOX", "PINK_TRASHBIN")
+        assert not next_to(facts, "GREY_BOX", "TABLE")
+        assert not any(f.startswith(("TABLE isOn", "TABLE isIn")) for f in facts)
+
+
+def test_moving_a_piece_of_furniture_off_the_table_withdraws_its_fact(story: Scenario) -> None:
+    sink = MemorySink()
+    worker = Worker(story.scene, sink)
+    run(worker, story, "start")
+    assert worker.facts[MYSELF] >= FURNITURE_ON_THE_TABLE and worker.world is not None
+    before = worker.world.objects["PINK_TRASHBIN"]
+    # onto the floor, beside the table (0.3 m wide, 0.45 high: centre 0.225 above the floor)
+    floor = Pose((1.2, 0.12, 0.225), before.orientation)
+    moved = worker.process(Frame(time=worker.world.time + 1.0, objects={"PINK_TRASHBIN": floor}))
+    for model in (MYSELF, "PATRICK"):
+        assert "PINK_TRASHBIN isOn TABLE" in moved.changes[model].removed
+        assert "PINK_TRASHBIN isOn TABLE" not in worker.facts[model]
+        assert "GREY_BOX isOn TABLE" in worker.facts[model]  # the other one has not moved
+    # and back on the table: the fact is written again
+    back = worker.process(Frame(time=worker.world.time + 1.0, objects={"PINK_TRASHBIN": before}))
+    for model in (MYSELF, "PATRICK"):
+        assert back.changes[model].added >= {"PINK_TRASHBIN isOn TABLE"}
+        assert worker.facts[model] >= FURNITURE_ON_THE_TABLE
+
+
+def test_a_box_resting_in_the_open_trashbin_is_still_in_it(tmp_path: Path) -> None:
+    scene = SCENE.replace(
+        "    pose: {on: TABLE, at: [0.45, 0.12]}\n",
+        "    pose: {on: TABLE, at: [0.45, 0.12]}\n    container: open\n",
+    ).replace("at: [0.0, -0.28]}          # in plain view", "at: [0.45, 0.12]}")
+    assert "container: open" in scene
+    path = tmp_path / "bin.yaml"
+    path.write_text(scene, encoding="utf-8")
+    binned = load_scenario(path)
+    worker = Worker(binned.scene, MemorySink())
+    run(worker, binned, "start")
+    robot = worker.facts[MYSELF]
+    assert {"W_BOX isIn PINK_TRASHBIN", "PINK_TRASHBIN isOn TABLE"} <= robot
+    assert "W_BOX isOn TABLE" not in robot  # in a container: on nothing
+    assert "W_BOX isOn PINK_TRASHBIN" not in robot
 
 
 # -- a bad frame is refused whole ----------------------------------------------------------------

@@ -81,6 +81,8 @@ def test_where_is_the_box_is_ambiguous_for_patrick_who_believes_he_knows_them_al
 def test_the_grey_box_is_still_named_by_its_colour(fig1c: Dialogue) -> None:
     reply = fig1c.reply(PATRICK, "Where is the grey box?")
     assert reply.referent == "GREY_BOX"
+    # furniture too stands on something: GREY_BOX isOn TABLE is in the robot's model
+    assert reply.text == "It is on the table, next to the black box."
 
 
 def test_the_white_box_is_where_the_robot_sees_it_not_where_patrick_believes(
@@ -96,10 +98,13 @@ def test_the_white_box_is_where_the_robot_sees_it_not_where_patrick_believes(
 
 
 def test_what_is_on_the_table_lists_the_boxes_on_it(fig1c: Dialogue) -> None:
+    # the furniture standing on it too: the grey box and the trashbin are on the table
     reply = fig1c.reply(PATRICK, "What is on the table?")
     assert reply.kind is ReplyKind.ANSWER
     assert reply.referent == "TABLE"
-    assert reply.text == "The black box and the white box are on the table."
+    assert reply.text == (
+        "The black box, the grey box, the pink trashbin and the white box are on the table."
+    )
 
 
 def test_what_is_next_to_the_trashbin_comes_from_the_robot_s_model(fig1c: Dialogue) -> None:
