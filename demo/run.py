@@ -40,6 +40,7 @@ from clients.types import Event
 from clients.worker import WorkerClient
 from demo.report import Report
 from demo.script import DemoScript, DemoScriptError, Question
+from geometry.exceptions import InvalidScenario
 from geometry.replay import KeyFacts, key_facts
 from geometry.scenario import Scenario, Step, load_scenario
 
@@ -66,6 +67,10 @@ class DemoResult:
     report: ExecutionReport | None
     #: the models' key facts at the end
     end: Mapping[str, Mapping[str, KeyFacts]] = field(default_factory=dict)
+
+
+def _bad(script: DemoScript, field: str, reason: str) -> DemoScriptError:
+    return DemoScriptError(f"{script.path}: {field}: {reason}", file=str(script.path), field=field)
 
 
 class _Ticks:
@@ -97,15 +102,43 @@ class _Ticks:
 
 
 class _Demo:
-    def __init__(self, script: DemoScript, beliefs: bool, out: Callable[[str], None]) -> None:
+    def __init__(self, script: DemoScript, out: Callable[[str], None]) -> None:
         self.script = script
-        self.beliefs = beliefs
-        self.scenario: Scenario = load_scenario(script.scenario)
+        try:
+            self.scenario: Scenario = load_scenario(script.scenario)
+        except InvalidScenario as error:
+            raise _bad(script, "scenario", error.message) from error
+        self.steps = self._story_steps()
+        self._check_moments()
         self.report = Report(out)
         self.objects = [e.id for e in self.scenario.scene.entities.values() if e.movable]
         self.agents = list(script.agents)
         self.said: queue.Queue[Utterance] = queue.Queue()
         self.utterances: list[Utterance] = []
+
+    # -- the script against its scenario (before anything starts) -----------------------------
+
+    def _names(self) -> list[str]:
+        return [step.name for step in self.scenario.steps]
+
+    def _story_steps(self) -> list[Step]:
+        """The story's steps the script plays before the robot acts."""
+        names = self._names()
+        until = self.script.story_until or names[-1]
+        if until not in names:
+            reason = f"{self.scenario.name} has no step {until!r} (its steps: {', '.join(names)})"
+            raise _bad(self.script, "story_until", reason)
+        return list(self.scenario.steps[: names.index(until) + 1])
+
+    def _check_moments(self) -> None:
+        names = self._names()
+        for i, moment in enumerate(self.script.moments):
+            if moment.play not in names:
+                reason = (
+                    f"{self.scenario.name} has no step {moment.play!r} "
+                    f"(its steps: {', '.join(names)})"
+                )
+                raise _bad(self.script, f"moments[{i}].play", reason)
 
     # -- what the models say -------------------------------------------------------------------
 
@@ -129,19 +162,6 @@ class _Demo:
             self.report.utterance(utterance)
 
     # -- the parts -----------------------------------------------------------------------------
-
-    def steps(self) -> list[Step]:
-        """The story's steps the script plays before the robot acts."""
-        names = [step.name for step in self.scenario.steps]
-        until = self.script.story_until or names[-1]
-        if until not in names:
-            raise DemoScriptError(
-                f"{self.script.path}: story_until: {self.scenario.name} has no step {until!r} "
-                f"(its steps: {', '.join(names)})",
-                file=str(self.script.path),
-                field="story_until",
-            )
-        return list(self.scenario.steps[: names.index(until) + 1])
 
     def story(
         self, kb: KnowledgeClient, worker: WorkerClient, ticks: _Ticks, steps: list[Step]
@@ -220,7 +240,7 @@ def run_demo(
 ) -> DemoResult:
     """Run ``script`` end to end; ``beliefs=False``: Algorithm 1 (everyone present is assumed to
     know everything), to see what goes wrong without belief management."""
-    demo = _Demo(script, beliefs, out)
+    demo = _Demo(script, out)
     settings = ServerSettings(memory=True, scenario=script.scenario, geometry_beliefs=beliefs)
     demo.report.title(script, demo.scenario, beliefs)
     with (
@@ -229,7 +249,7 @@ def run_demo(
         WorkerClient(f"{server.url}/geometry") as worker,
     ):
         ticks = _Ticks(kb)
-        steps = demo.steps()
+        steps = demo.steps
         # the server's start-up played the whole story: back to its first step, so that the
         # proactive help starts from there (it says what it sees when it starts)
         worker.replay(until=steps[0].name)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from demo.run import run_demo
 from demo.script import (
     SCRIPTS_DIR,
     DemoScriptError,
@@ -91,3 +92,28 @@ def test_a_script_file_next_to_its_scenario(tmp_path: Path) -> None:
     assert script.scenario == scenario.resolve()
     assert script.story_until is None and script.questions == () and script.moments == ()
     assert SCRIPTS_DIR.is_dir()
+
+
+def test_a_script_whose_steps_its_scenario_lacks_is_refused_before_anything_starts(
+    tmp_path: Path,
+) -> None:
+    lines: list[str] = []
+    task = "task: {goal: clean_the_table, agents: [ROBOT, PATRICK]}\n"
+    for extra, field in [
+        ("story_until: z_never\n", "story_until"),
+        ("moments: [{after: 'pick(PATRICK, B_BOX)', play: z_never}]\n", "moments[0].play"),
+    ]:
+        script = load_script(write(tmp_path, "scenario: paper-fig1\n" + task + extra))
+        with pytest.raises(DemoScriptError, match="z_never") as caught:
+            run_demo(script, out=lines.append)
+        assert caught.value.field == field
+        assert "a_all_present" in caught.value.message  # the steps it has
+    assert lines == []  # refused before the demo printed (or started) anything
+
+
+def test_a_malformed_scenario_is_a_script_error_naming_the_scenario(tmp_path: Path) -> None:
+    (tmp_path / "scene.yaml").write_text("entities: [}\n", encoding="utf-8")
+    path = write(tmp_path, "scenario: scene.yaml\ntask: {goal: clean_the_table, agents: [ROBOT]}\n")
+    with pytest.raises(DemoScriptError, match=r"scene\.yaml") as caught:
+        run_demo(load_script(path), out=print)
+    assert caught.value.field == "scenario"
