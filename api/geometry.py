@@ -47,7 +47,7 @@ from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
 from geometry.live import FrameOut, LiveWorker, frame_out, live_router
 from geometry.live_actions import PlayIn
-from geometry.scenario import SCENARIOS_DIR, Scenario, Step, load_scenario
+from geometry.scenario import Scenario, Step, load_scenario, shipped_scenario
 from geometry.sinks import KnowledgeBaseSink
 from geometry.types import FactChanges
 from geometry.worker import FrameResult, Worker
@@ -61,8 +61,8 @@ _log = logging.getLogger(__name__)
 def scenario_path(value: Path) -> Path:
     """The scenario file ``value`` names: a path, or the name of a shipped scenario
     (``paper-fig1``, see :data:`geometry.scenario.SCENARIOS_DIR`)."""
-    shipped = SCENARIOS_DIR / f"{value}.yaml"
-    if not value.exists() and value.parent == Path() and shipped.is_file():
+    shipped = shipped_scenario(str(value))
+    if not value.exists() and shipped is not None:
         return shipped
     return value
 

@@ -27,7 +27,7 @@ from typing import Any
 
 import yaml
 
-from geometry.scenario import SCENARIOS_DIR
+from geometry.scenario import shipped_scenario
 
 __all__ = [
     "SCRIPTS_DIR",
@@ -128,10 +128,8 @@ class _Fields:
 
 
 def _scenario_path(value: str, script: Path) -> Path:
-    shipped = SCENARIOS_DIR / f"{value}.yaml"
-    if "/" not in value and not value.endswith((".yaml", ".yml")) and shipped.is_file():
-        return shipped
-    return (script.parent / value).resolve()
+    shipped = shipped_scenario(value)
+    return shipped if shipped is not None else (script.parent / value).resolve()
 
 
 def load_script(path: str | Path) -> DemoScript:

@@ -124,7 +124,14 @@ from geometry.settings import GeometrySettings
 from geometry.types import Frame, Scene, World
 from geometry.yaml_nodes import NodeReader
 
-__all__ = ["SCENARIOS_DIR", "Scenario", "Step", "load_scenario", "paper_scenario"]
+__all__ = [
+    "SCENARIOS_DIR",
+    "Scenario",
+    "Step",
+    "load_scenario",
+    "paper_scenario",
+    "shipped_scenario",
+]
 
 #: the scenarios shipped with the package (the paper's figures)
 SCENARIOS_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -150,6 +157,15 @@ class Scenario:
         """Every frame of the story, in order."""
         for step in self.steps:
             yield from step.frames
+
+
+def shipped_scenario(name: str) -> Path | None:
+    """The shipped scenario file a bare name (``paper-fig1``: no folder, no suffix) names, if
+    there is one; ``None`` otherwise."""
+    if Path(name).parent != Path():
+        return None
+    candidate = SCENARIOS_DIR / f"{name}.yaml"
+    return candidate if candidate.is_file() else None
 
 
 def paper_scenario(name: str, settings: GeometrySettings | None = None) -> Scenario:

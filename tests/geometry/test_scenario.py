@@ -15,7 +15,13 @@ import trimesh
 import geometry.scenario as scenario_module
 from geometry.exceptions import GeometryError, InvalidScenario
 from geometry.frames import apply_frame
-from geometry.scenario import SCENARIOS_DIR, Scenario, load_scenario, paper_scenario
+from geometry.scenario import (
+    SCENARIOS_DIR,
+    Scenario,
+    load_scenario,
+    paper_scenario,
+    shipped_scenario,
+)
 from geometry.settings import GeometrySettings
 from geometry.transforms import (
     angle_between,
@@ -1148,3 +1154,10 @@ def test_the_paper_relations_hold_by_plain_distances() -> None:
     assert gap(fig2, "a_all_present", "B_BOX", "GREY_BOX") <= near
     assert gap(fig2, "c_patrick_back", "B_BOX", "PINK_TRASHBIN") <= near
     assert gap(fig2, "c_patrick_back", "B_BOX", "GREY_BOX") >= far
+
+
+def test_a_shipped_scenario_is_named_by_its_bare_name_only() -> None:
+    assert shipped_scenario("paper-fig1") == SCENARIOS_DIR / "paper-fig1.yaml"
+    assert shipped_scenario("paper-fig1.yaml") is None  # a file name, not a shipped name
+    assert shipped_scenario("scenarios/paper-fig1") is None  # a path
+    assert shipped_scenario("paper-fig9") is None
