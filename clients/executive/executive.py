@@ -115,8 +115,10 @@ class Executive:
     def _monitor(self, step: PlanStep) -> list[StepOutcome]:
         """The communication a human's action needs now that the plan did not foresee."""
         action = step.action
+        if action.kind not in _NEEDS_POSITION:
+            return []  # nothing to read for a throw
         beliefs = read_beliefs(self.kb)
-        if action.kind not in _NEEDS_POSITION or action.agent not in beliefs.humans:
+        if action.agent not in beliefs.humans:
             return []
         knowledge = beliefs.knowledge(action.agent, action.object)
         if knowledge not in (Knowledge.UNKNOWN, Knowledge.DISTINCT):
