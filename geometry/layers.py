@@ -118,7 +118,8 @@ class LayerBuilder:
             {
                 item: (world[starts[k] : starts[k + 1]], composition.meshes[k].faces)
                 for k, item in enumerate(ids)
-            }
+            },
+            dynamic=not static,
         )
         # each mesh's box, rotated (the caster names the meshes in the order given)
         extent = np.einsum("nij,nj->ni", np.abs(rotations), composition.halves)

@@ -3,8 +3,9 @@ ray hits.
 
 Two implementations of one contract (:class:`RayCaster`):
 
-- :class:`EmbreeRayCaster`: Intel Embree (``embreex``, in trimesh's ``ray_pyembree`` frame) over
-  one concatenated mesh, with a face -> mesh index array. Fast (millions of rays a second), in
+- :class:`EmbreeRayCaster`: Intel Embree 4 (through :mod:`geometry.embree`, our ctypes binding
+  to the library the ``embreex`` wheel ships; in trimesh's ``ray_pyembree`` frame) over one
+  concatenated mesh, with a face -> mesh index array. Fast (millions of rays a second), in
   single precision: distances are recomputed in double precision from the triangle hit.
 - :class:`NumpyRayCaster`: a plain vectorised Möller–Trumbore over every (ray, triangle) pair.
   Obviously right, slow; the reference the other is tested against.
@@ -13,19 +14,21 @@ Contract: directions need not be unit (they are normalised; a zero direction hit
 distances are along the ray, in the scene's unit, ``inf`` for a miss; triangles are two-sided,
 so a ray from inside a closed mesh hits it where it leaves; a hit at distance 0 or less does not
 count. A scene is rebuilt whole (:meth:`RayCaster.build`): Embree's build is fast for small
-meshes; keep large static meshes in a caster of their own, built once (see
-:mod:`geometry.visibility`).
+meshes (a 7,600-triangle layer: 0.4 ms at the low build quality a scene rebuilt every frame
+asks for with ``dynamic=True``); keep large static meshes in a caster of their own, built once
+(see :mod:`geometry.visibility`).
 """
 
 from __future__ import annotations
 
-import functools
 from collections import OrderedDict
 from collections.abc import Collection, Mapping, Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from geometry.embree import BuildQuality, TriangleScene
 
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.intp]
@@ -54,9 +57,12 @@ class RayCaster(Protocol):
         """The meshes of the scene, in build order (an index in :meth:`first_hit_indices`)."""
         ...
 
-    def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
+    def build(
+        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+    ) -> None:
         """Replace the scene with ``meshes``: name -> (vertices (n, 3) float, faces (m, 3) int),
-        vertices in world space."""
+        vertices in world space. ``dynamic``: the scene is rebuilt often, every frame: an
+        implementation may trade query speed for build speed."""
         ...
 
     def first_hit_indices(
@@ -103,23 +109,6 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     return out
 
 
-class _EmbreeScene(Protocol):
-    """What this module uses of ``embreex.rtcore_scene.EmbreeScene``."""
-
-    def run(
-        self, vec_origins: NDArray[np.float32], vec_directions: NDArray[np.float32]
-    ) -> NDArray[np.int32]: ...
-
-
-@functools.cache
-def _embree_device() -> object:
-    """One Embree device for every scene (made on first use; kept alive here, as a scene given
-    a device does not hold it)."""
-    from embreex import rtcore  # noqa: PLC0415 - optional C lib
-
-    return rtcore.EmbreeDevice()
-
-
 class _FaceTable:
     """A scene's faces, concatenated (each mesh's vertex indices offset by the vertices before
     it), with the index of each face's mesh."""
@@ -129,7 +118,7 @@ class _FaceTable:
         owner.flags.writeable = False
         self.faces = faces
         self.owner = owner
-        self._embree: NDArray[np.object_] | None = None
+        self._uint32: NDArray[np.uint32] | None = None
 
     @classmethod
     def of(
@@ -150,15 +139,14 @@ class _FaceTable:
             np.repeat(np.arange(len(parts), dtype=np.intp), counts),
         )
 
-    def embree_indices(self) -> NDArray[np.object_]:
-        """The faces as ``embreex``'s mesh builder reads them fastest: it copies an index buffer
-        element by element through Python indexing, which is cheapest on a 1-d array of lists
-        (a third of the time of an integer array's rows). Made once per table."""
-        if self._embree is None:
-            indices = np.empty(len(self.faces), dtype=object)
-            indices[:] = self.faces.tolist()
-            self._embree = indices
-        return self._embree
+    def uint32(self) -> NDArray[np.uint32]:
+        """The faces as Embree's index buffer, read-only (so that a scene shares it rather than
+        copying it). Made once per table."""
+        if self._uint32 is None:
+            faces = self.faces.astype(np.uint32)
+            faces.flags.writeable = False
+            self._uint32 = faces
+        return self._uint32
 
 
 class _FaceTables:
@@ -213,7 +201,9 @@ class _ConcatenatedCaster:
     def triangle_count(self) -> int:
         return len(self._faces)
 
-    def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
+    def build(
+        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+    ) -> None:
         names = tuple(meshes)
         vertices = [np.asarray(v, dtype=np.float64).reshape(-1, 3) for v, _ in meshes.values()]
         table = _FACE_TABLES.get(names, [f for _, f in meshes.values()], vertices)
@@ -223,10 +213,11 @@ class _ConcatenatedCaster:
         self._faces = table.faces
         self._face_owner = table.owner
         self._table = table
-        self._commit()
+        self._commit(dynamic)
 
-    def _commit(self) -> None:
-        """Prepare the concatenated arrays for queries."""
+    def _commit(self, dynamic: bool) -> None:
+        """Prepare the concatenated arrays for queries (``dynamic``: see
+        :meth:`RayCaster.build`)."""
 
     def _first_faces(
         self, origins: FloatArray, directions: FloatArray
@@ -262,7 +253,7 @@ class _ConcatenatedCaster:
 
 
 class EmbreeRayCaster(_ConcatenatedCaster):
-    """Embree (``embreex``, called directly) over the concatenated scene.
+    """Embree 4 (:class:`geometry.embree.TriangleScene`) over the concatenated scene.
 
     The scene is handed to Embree in the same single-precision frame as trimesh's
     ``ray_pyembree`` wrapper uses (translated to the scene's lowest corner, scaled so that its
@@ -270,35 +261,42 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     same; the wrapper's per-call work (copies, hashing the mesh to find its cached scene) is
     skipped. Each face's first vertex and plane normal, for the double-precision distances, are
     computed once per build.
+
+    Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
+    else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core: a 7,700-triangle layer of
+    moving objects, with the 12,700 rays a frame of the geometry bench casts at it, builds in
+    0.4 ms LOW against 1.1 ms MEDIUM and answers in 2.3 ms against 1.8 ms: LOW, the cheaper of
+    the two by a little (2.7 ms against 2.9; whole frames differ by less than their noise). A
+    static scene of 100,000 triangles (ten 10k-triangle spheres, forty boxes), 20,000 rays:
+    MEDIUM builds in 23 ms and answers in 4.4 ms, HIGH in 94 ms and 4.4 ms, LOW in 10 ms and
+    6.3 ms: MEDIUM, as HIGH's BVH answers no faster.
     """
+
+    #: the BVH of a scene rebuilt every frame: the cheapest to build
+    DYNAMIC_QUALITY = BuildQuality.LOW
+    #: the BVH of a scene built once and queried many frames
+    STATIC_QUALITY = BuildQuality.MEDIUM
 
     def __init__(self) -> None:
         super().__init__()
-        self._scene: _EmbreeScene | None = None
+        self._scene: TriangleScene | None = None
         self._offset: FloatArray = np.zeros(3)
         self._scale = 1.0
         self._v0: FloatArray = np.zeros((0, 3))
         self._normals: FloatArray = np.zeros((0, 3))
 
-    def _commit(self) -> None:
+    def _commit(self, dynamic: bool) -> None:
         self._scene = None
         if not len(self._faces):
             return
-        from embreex import mesh_construction, rtcore_scene  # noqa: PLC0415 - optional C lib
-
         referenced = np.zeros(len(self._vertices), dtype=bool)
         referenced[self._faces] = True
         diagonal = float((np.ptp(self._vertices[referenced], axis=0) ** 2).sum() ** 0.5)
         self._offset = self._vertices.min(axis=0)
         self._scale = _EMBREE_SPAN / diagonal if diagonal >= _TRIMESH_TOL_ZERO else _EMBREE_SPAN
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
-        scene = rtcore_scene.EmbreeScene(_embree_device())
-        # the builder reads each coordinate through Python indexing: Python floats are read
-        # faster than numpy's (the same single-precision values)
-        mesh_construction.TriangleMesh(scene, scaled.astype(object), self._table.embree_indices())
-        # build the BVH now, not in the first query
-        scene.run(np.zeros((1, 3), dtype=np.float32), np.array([[1, 0, 0]], dtype=np.float32))
-        self._scene = scene
+        quality = self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY
+        self._scene = TriangleScene(scaled, self._table.uint32(), quality)
         self._v0 = self._vertices[self._faces[:, 0]]
         self._normals = _cross(
             self._vertices[self._faces[:, 1]] - self._v0,
@@ -319,8 +317,7 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         unit = (d32 * norm.reshape((-1, 1))).astype(np.float32)
         # (single precision less a double-precision offset: computed in double precision)
         scaled = ((o32 - self._offset) * self._scale).astype(np.float32)
-        face: IndexArray = self._scene.run(scaled, unit).astype(np.intp)
-        return face
+        return self._scene.first_faces(scaled, unit)
 
     def _first_faces(
         self, origins: FloatArray, directions: FloatArray
@@ -363,7 +360,7 @@ class NumpyRayCaster(_ConcatenatedCaster):
     #: how many (ray, triangle) pairs one chunk computes at once (memory: ~100 bytes a pair)
     pairs_per_chunk = 1_000_000
 
-    def _commit(self) -> None:
+    def _commit(self, dynamic: bool) -> None:
         triangles = self._vertices[self._faces]
         self._v0 = triangles[:, 0]
         self._e1 = triangles[:, 1] - triangles[:, 0]

@@ -258,9 +258,11 @@ class BuildCountingCaster(EmbreeRayCaster):
 
     builds: ClassVar[list[bool]] = []
 
-    def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
+    def build(
+        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+    ) -> None:
         BuildCountingCaster.builds.append("WALL" in meshes)
-        super().build(meshes)
+        super().build(meshes, dynamic=dynamic)
 
 
 def _builds(

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 import pytest
 import trimesh
+from numpy.typing import ArrayLike
 
+from geometry.embree import BuildQuality
 from geometry.raycast import (
     EmbreeRayCaster,
     NumpyRayCaster,
@@ -28,7 +30,28 @@ def sphere(centre: tuple[float, float, float], radius: float) -> Mesh:
     return np.asarray(mesh.vertices) + np.asarray(centre), np.asarray(mesh.faces)
 
 
-@pytest.fixture(params=[EmbreeRayCaster, NumpyRayCaster], ids=["embree", "numpy"])
+class DynamicEmbree(EmbreeRayCaster):
+    """Embree, every scene built as one rebuilt each frame (its cheapest BVH)."""
+
+    def build(
+        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = True
+    ) -> None:
+        super().build(meshes, dynamic=dynamic)
+
+
+class DynamicNumpy(NumpyRayCaster):
+    """The plain caster, told its scenes are dynamic (which it ignores)."""
+
+    def build(
+        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = True
+    ) -> None:
+        super().build(meshes, dynamic=dynamic)
+
+
+@pytest.fixture(
+    params=[EmbreeRayCaster, NumpyRayCaster, DynamicEmbree, DynamicNumpy],
+    ids=["embree", "numpy", "embree-dynamic", "numpy-dynamic"],
+)
 def caster(request: pytest.FixtureRequest) -> RayCaster:
     factory: Callable[[], RayCaster] = request.param
     return factory()
@@ -134,14 +157,15 @@ def test_skipping_the_mesh_a_ray_starts_in_lets_it_out(caster: RayCaster) -> Non
     assert missed[0] == -1
 
 
-def test_embree_agrees_with_the_plain_numpy_caster() -> None:
+@pytest.mark.parametrize("dynamic", [False, True], ids=["static", "dynamic"])
+def test_embree_agrees_with_the_plain_numpy_caster(dynamic: bool) -> None:
     rng = np.random.default_rng(3)
     meshes = {
         f"B{k}": box(tuple(rng.uniform(-3, 3, 3)), tuple(rng.uniform(0.2, 1, 3))) for k in range(20)
     }
     meshes.update({f"S{k}": sphere(tuple(rng.uniform(-3, 3, 3)), 0.5) for k in range(3)})
     embree, plain = EmbreeRayCaster(), NumpyRayCaster()
-    embree.build(meshes)
+    embree.build(meshes, dynamic=dynamic)
     plain.build(meshes)
     origins = rng.uniform(-5, 5, size=(400, 3))
     directions = rng.normal(size=(400, 3))
@@ -180,3 +204,19 @@ def test_a_face_naming_a_missing_vertex_is_refused_naming_the_mesh(caster: RayCa
     bad[0, 0] = len(vertices)
     with pytest.raises(ValueError, match="'BROKEN'"):
         caster.build({"GOOD": (vertices, faces), "BROKEN": (vertices, bad)})
+
+
+def test_embree_builds_a_dynamic_scene_at_its_cheapest_quality() -> None:
+    built: list[BuildQuality] = []
+
+    class Recording(EmbreeRayCaster):
+        def _commit(self, dynamic: bool) -> None:
+            super()._commit(dynamic)
+            built.append(self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY)
+
+    caster = Recording()
+    caster.build({"BOX": box((5, 0, 0))}, dynamic=True)
+    caster.build({"BOX": box((5, 0, 0))})
+    assert built == [BuildQuality.LOW, EmbreeRayCaster.STATIC_QUALITY]
+    assert EmbreeRayCaster.STATIC_QUALITY > BuildQuality.LOW
+    assert caster.first_hits([[0, 0, 0]], [[1, 0, 0]])[0] == ["BOX"]

@@ -280,9 +280,11 @@ def test_furniture_is_built_once_while_only_small_objects_move() -> None:
     built: list[tuple[str, ...]] = []
 
     class CountingCaster(EmbreeRayCaster):
-        def build(self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]]) -> None:
+        def build(
+            self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+        ) -> None:
             built.append(tuple(meshes))
-            super().build(meshes)
+            super().build(meshes, dynamic=dynamic)
 
     visibility = Visibility(caster=CountingCaster)
     for step in range(3):
