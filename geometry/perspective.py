@@ -81,6 +81,9 @@ class VisibilityPerception:
         ] = {}
         #: whether this frame's batch for every present agent at the prepared placements is done
         self._everyone = False
+        #: the shares are asked up to the enter threshold: whether an object is seen is the
+        #: exact share's answer (see :meth:`Visibility.visible_shares`)
+        self._up_to = visibility.settings.visible_share.enter
 
     def new_frame(self) -> None:
         """Forget the batches (the prepared placements changed)."""
@@ -99,7 +102,7 @@ class VisibilityPerception:
         if placed is not pose and placed != pose:  # not asked by the algorithm: no batch
             return self.visibility.visible_at(agent, state, obj, pose, placements)
         share = self._shares_at(agent, state, placements, [obj])[obj]
-        return self.visibility.settings.visible_share.holds(share, held_before=False)
+        return share >= self._up_to  # not seen before: the enter threshold
 
     def sees_all(
         self,
@@ -109,8 +112,8 @@ class VisibilityPerception:
         placements: Mapping[str, Pose],
     ) -> frozenset[str]:
         shares = self._shares_at(agent, state, placements, objects)
-        enter = self.visibility.settings.visible_share.enter  # not seen before: the enter one
-        return frozenset(obj for obj in objects if shares[obj] >= enter)
+        # not seen before: the enter threshold
+        return frozenset(obj for obj in objects if shares[obj] >= self._up_to)
 
     def _shares_at(
         self,
@@ -132,7 +135,9 @@ class VisibilityPerception:
         shares = batch[2]
         for obj in objects:
             if obj not in shares:  # one outside the batch, asked on its own
-                shares[obj] = self.visibility.visible_share(agent, state, obj, placements)
+                shares[obj] = self.visibility.visible_share(
+                    agent, state, obj, placements, up_to=self._up_to
+                )
         return shares
 
     def _batch(
@@ -151,13 +156,13 @@ class VisibilityPerception:
                 self._everyone = True  # the others' shares are remembered from now on
                 others = [(a, s, targets) for a, s in present.items() if a != agent]
                 mine, *_ = visibility.visible_shares_many(
-                    [(agent, state, targets), *others], placements
+                    [(agent, state, targets), *others], placements, up_to=self._up_to
                 )
                 return mine
-            return visibility.visible_shares(agent, state, targets, placements)
+            return visibility.visible_shares(agent, state, targets, placements, up_to=self._up_to)
         entities = visibility.scene.entities
         targets = [i for i, p in placements.items() if entities[i].movable and prepared.get(i) != p]
-        return visibility.visible_shares(agent, state, targets, placements)
+        return visibility.visible_shares(agent, state, targets, placements, up_to=self._up_to)
 
 
 def perspective_facts(
@@ -219,15 +224,16 @@ def _perception_facts(
     facts: set[Statement] = set()
     targets = sorted(placements)
     agents = sorted(present.items())
+    threshold = visibility.settings.visible_share
+    # shares up to the enter threshold: every decision below is the exact share's, for fewer rays
     all_shares = visibility.visible_shares_many(
-        [(agent, state, targets) for agent, state in agents], placements
+        [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
     looked_before: dict[str, str] = {}
     for statement in previous:
         if " looksAt " in statement:
             subject, _, obj = statement.split(" ", 2)
             looked_before[subject] = obj
-    threshold = visibility.settings.visible_share
     centres = np.array([placements[t].position for t in targets], dtype=np.float64)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     for (agent, state), shares in zip(agents, all_shares, strict=True):

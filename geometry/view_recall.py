@@ -134,7 +134,8 @@ class ViewRecall:
         kept: NDArray[np.intp],
         reached: NDArray[np.bool_],
     ) -> tuple[NDArray[np.intp], list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]]]:
-        """The kept rays' results the views' caches hold, into ``reached``; the indices (in
+        """The kept rays' results the views' caches hold, into ``reached`` (``False`` for the
+        rays they do not know); the indices (in
         ``kept``) of the rays to cast, and per query where its rays' results go (its cache,
         their rows and columns there, their slice of ``kept``)."""
         snapshot, caches = views
@@ -157,6 +158,6 @@ class ViewRecall:
             rows = entry[1][local // count]
             columns = local % count
             known[part] = cache.known[rows, columns]
-            reached[part] = cache.reached[rows, columns]
+            reached[part] = cache.reached[rows, columns] & known[part]
             slots.append((cache, rows, columns, part))
         return np.flatnonzero(~known), slots

@@ -67,6 +67,27 @@ def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, fl
         return None
 
 
+def _needed(up_to: float, count: int) -> int:
+    """How many of a target's ``count`` sample rays must reach it for its share to make
+    ``up_to`` (``count + 1``: it never does); compared as the share is (``k / count``)."""
+    return next((k for k in range(count + 1) if k / count >= up_to), count + 1)
+
+
+def _ranks_by_length(groups: NDArray[np.intp], lengths: FloatArray) -> NDArray[np.intp]:
+    """Each ray's rank by length (the shortest first) among the rays of its group (``groups``
+    sorted: each target's rays together)."""
+    n = len(groups)
+    if n == 0:
+        return np.zeros(0, dtype=np.intp)
+    # one sort on a key that orders by group, then by length
+    order = np.argsort(groups * (float(lengths.max()) + 1.0) + lengths, kind="stable")
+    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+    first = np.repeat(starts, np.diff(np.r_[starts, n]))
+    ranks = np.empty(n, dtype=np.intp)
+    ranks[order] = np.arange(n, dtype=np.intp) - first
+    return ranks
+
+
 def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
     unknown = sorted(i for i in placements if i not in scene.entities)
     if unknown:
@@ -105,9 +126,9 @@ class Visibility:
         self._prepared: list[Layer] = []
         #: this frame's observers whose rays may start where they leave their own body's box
         self._exits = BodyExits(self._half_size)
-        #: this frame's visible shares against the prepared placements: agent -> (its state,
-        #: target -> share)
-        self._shares_memo: dict[str, tuple[AgentState, dict[str, float]]] = {}
+        #: this frame's visible shares against the prepared placements: (agent, the cap they
+        #: were computed up to) -> (its state, target -> share)
+        self._shares_memo: dict[tuple[str, float], tuple[AgentState, dict[str, float]]] = {}
         #: this frame's layers of other placements: (a copy of the placements, their layers)
         self._layers_memo: list[tuple[dict[str, Pose], list[Layer]]] = []
         #: each view's ray results, kept across frames (see :mod:`geometry.view_recall`)
@@ -192,18 +213,27 @@ class Visibility:
         state: AgentState,
         targets: Iterable[str],
         placements: Mapping[str, Pose] | None = None,
+        *,
+        up_to: float = 1.0,
     ) -> dict[str, float]:
         """The visible share (0 to 1) of each target for the agent, all rays in one batch.
 
         A target is an entity or an agent (its body); one with no placement has share 0.
         :param placements: where the entities are for this query (default: the prepared ones)
+        :param up_to: each share is computed up to this cap, ``min(share, up_to)``: once enough
+            of a target's rays reach it to make the cap, its others are not cast. With
+            ``settings.visible_share.enter``, every decision of that threshold's
+            :meth:`~geometry.settings.Above.holds` is the one the exact share gives, for fewer
+            rays (most targets in view are decided by their first two).
         """
-        return self.visible_shares_many([(agent_id, state, targets)], placements)[0]
+        return self.visible_shares_many([(agent_id, state, targets)], placements, up_to=up_to)[0]
 
     def visible_shares_many(
         self,
         requests: Sequence[tuple[str, AgentState, Iterable[str]]],
         placements: Mapping[str, Pose] | None = None,
+        *,
+        up_to: float = 1.0,
     ) -> list[dict[str, float]]:
         """:meth:`visible_shares` for several ``(agent, state, targets)`` at once, every ray of
         every agent in one batch per layer (the same placements for all). Requests that pass
@@ -218,7 +248,7 @@ class Visibility:
         resolved: dict[int, tuple[list[str], list[MeshData], list[Pose]]] = {}
         for agent_id, state, targets in requests:
             ids = targets if isinstance(targets, list) else list(targets)
-            memo = self._memo_of(agent_id, state, prepared) if state.present else None
+            memo = self._memo_of(agent_id, state, prepared, up_to) if state.present else None
             remembered = _every_one_of(memo, ids) if memo else None
             if remembered is not None:
                 results.append(remembered)
@@ -243,7 +273,7 @@ class Visibility:
                 if self._recalling or not prepared
                 else None
             )
-            computed_all = self._shares(queries, layers, views)
+            computed_all = self._shares(queries, layers, views, up_to)
             for query, computed in zip(queries, computed_all, strict=True):
                 pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))
         for shares, part, memo in pending:
@@ -281,9 +311,12 @@ class Visibility:
         state: AgentState,
         target_id: str,
         placements: Mapping[str, Pose] | None = None,
+        *,
+        up_to: float = 1.0,
     ) -> float:
-        """The share (0 to 1) of the target's sample points the agent sees."""
-        return self.visible_shares(agent_id, state, [target_id], placements)[target_id]
+        """The share (0 to 1) of the target's sample points the agent sees (``up_to``: see
+        :meth:`visible_shares`)."""
+        return self.visible_shares(agent_id, state, [target_id], placements, up_to=up_to)[target_id]
 
     def visible_share_at(
         self,
@@ -292,11 +325,13 @@ class Visibility:
         target_id: str,
         pose: Pose,
         placements: Mapping[str, Pose] | None = None,
+        *,
+        up_to: float = 1.0,
     ) -> float:
         """The share of the target the agent would see if it were at ``pose``, everything else
         at ``placements`` (default: the prepared ones; the target's own placement there, if
         any, is ignored). The belief algorithm's "can the agent see the place where it believes
-        the object is"."""
+        the object is". ``up_to``: see :meth:`visible_shares`."""
         placed = self._resolve(placements)
         if not state.present:
             return 0.0
@@ -310,7 +345,7 @@ class Visibility:
         )
         layers = [(layer, True) for layer in self._layers(placed)]
         layers.append((self._layer(((target_id, pose),), self._single), False))
-        (share,) = self._shares([query], layers)
+        (share,) = self._shares([query], layers, up_to=up_to)
         return float(share[0])
 
     def visible(
@@ -323,8 +358,9 @@ class Visibility:
     ) -> bool:
         """Whether the agent sees the target, with ``settings.visible_share``'s hysteresis:
         ``held_before`` is whether it saw it last frame."""
-        share = self.visible_share(agent_id, state, target_id, placements)
-        return self.settings.visible_share.holds(share, held_before)
+        threshold = self.settings.visible_share
+        share = self.visible_share(agent_id, state, target_id, placements, up_to=threshold.enter)
+        return threshold.holds(share, held_before)
 
     def visible_at(
         self,
@@ -336,8 +372,11 @@ class Visibility:
         held_before: bool = False,
     ) -> bool:
         """Whether the agent would see the target at ``pose`` (see :meth:`visible_share_at`)."""
-        share = self.visible_share_at(agent_id, state, target_id, pose, placements)
-        return self.settings.visible_share.holds(share, held_before)
+        threshold = self.settings.visible_share
+        share = self.visible_share_at(
+            agent_id, state, target_id, pose, placements, up_to=threshold.enter
+        )
+        return threshold.holds(share, held_before)
 
     def looked_at(
         self,
@@ -414,12 +453,18 @@ class Visibility:
         queries: Sequence[SightQuery],
         layers: Sequence[tuple[Layer, bool]],
         views: tuple[Mapping[str, Pose], Sequence[ViewCache]] | None = None,
+        up_to: float = 1.0,
     ) -> list[FloatArray]:
-        """The visible share of each query's targets (meshes at poses) over ``layers``, all the
-        queries' rays in one batch per layer; in a layer marked ``True`` a query's rays pass
-        through the meshes of its ``passing`` ids. ``views``: what the layers hold and each
-        query's view cache (queries passing through nothing but their own body): the rays
-        whose results it keeps are not cast again."""
+        """The visible share of each query's targets (meshes at poses) over ``layers``, up to
+        ``up_to`` (see :meth:`visible_shares`), all the queries' rays in one batch per layer
+        and stage; in a layer marked ``True`` a query's rays pass through the meshes of its
+        ``passing`` ids. ``views``: what the layers hold and each query's view cache (queries
+        passing through nothing but their own body): the rays whose results it keeps are not
+        cast again.
+
+        With a cap below 1, rays are cast in two stages: first, for each target, as many of its
+        rays in view as would make the cap, the shortest (to the points on its side that faces
+        the eye, the likeliest seen), then the rest of the targets those did not decide."""
         count = sample_count(self.settings.visibility_samples)
         sizes = [len(query.ids) for query in queries]
         offset = sum(sizes)
@@ -427,26 +472,43 @@ class Visibility:
         vectors, lengths, kept = in_view(
             queries, points, self.fov_deg, self.range_m, self.settings.vertical_fov_deg
         )
+        owner = kept // count  # each ray's target, among all the queries' targets
         reached = np.zeros(len(kept), dtype=bool)
-        cast = np.arange(len(kept), dtype=np.intp)
+        pending = np.arange(len(kept), dtype=np.intp)  # the rays whose result is not known
         slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
         if views is not None and len(kept):
-            cast, slots = self._recall.recall(queries, layers, views, points, kept, reached)
-        if len(cast):
-            reached[cast] = cast_rays(
-                queries,
-                layers,
-                sizes,
-                vectors[cast],
-                lengths[cast],
-                kept[cast] // count,
-                self._exits,
-            )
-        for cache, rows, columns, part in slots:
-            cache.known[rows, columns] = True
-            cache.reached[rows, columns] = reached[part]
-        seen = np.bincount(kept[reached] // count, minlength=offset).astype(np.float64)
-        shares = seen / count
+            pending, slots = self._recall.recall(queries, layers, views, points, kept, reached)
+        needed = _needed(up_to, count)
+        cast: list[NDArray[np.intp]] = []
+
+        def cast_now(rays: NDArray[np.intp]) -> None:
+            if len(rays):
+                reached[rays] = cast_rays(
+                    queries, layers, sizes, vectors[rays], lengths[rays], owner[rays], self._exits
+                )
+                cast.append(rays)
+
+        if needed < count and len(pending):
+            # how many more of its rays each target needs to reach, then its pending rays' ranks
+            want = np.maximum(needed - np.bincount(owner[reached], minlength=offset), 0)
+            wanted = want[owner[pending]]
+            rank = _ranks_by_length(owner[pending], lengths[pending])
+            cast_now(pending[rank < wanted])
+            seen = np.bincount(owner[reached], minlength=offset)
+            cast_now(pending[(rank >= wanted) & (seen[owner[pending]] < needed)])
+        else:
+            cast_now(pending)
+        if slots:
+            done = np.ones(len(kept), dtype=bool)  # known before, or cast now
+            done[pending] = False
+            for rays in cast:
+                done[rays] = True
+            for cache, rows, columns, part in slots:
+                mine = done[part]
+                cache.known[rows[mine], columns[mine]] = True
+                cache.reached[rows[mine], columns[mine]] = reached[part][mine]
+        seen = np.bincount(owner[reached], minlength=offset)
+        shares = np.where(seen >= needed, up_to, seen / count)
         bounds = np.cumsum([0, *sizes])
         return [shares[bounds[q] : bounds[q + 1]] for q in range(len(queries))]
 
@@ -461,15 +523,19 @@ class Visibility:
         """Whether ``placements`` are the prepared ones (the same object, or equal)."""
         return placements is self._placements or placements == self._placements
 
-    def _memo_of(self, agent_id: str, state: AgentState, prepared: bool) -> dict[str, float] | None:
-        """This frame's remembered shares for the agent in that state, when the placements asked
-        about are the ``prepared`` ones (``None`` otherwise: nothing is remembered for others)."""
+    def _memo_of(
+        self, agent_id: str, state: AgentState, prepared: bool, up_to: float
+    ) -> dict[str, float] | None:
+        """This frame's remembered shares (computed up to ``up_to``) for the agent in that state,
+        when the placements asked about are the ``prepared`` ones (``None`` otherwise: nothing
+        is remembered for others)."""
         if not prepared:
             return None
-        entry = self._shares_memo.get(agent_id)
+        key = (agent_id, up_to)
+        entry = self._shares_memo.get(key)
         if entry is None or not (entry[0] is state or entry[0] == state):
             entry = (state, {})
-            self._shares_memo[agent_id] = entry
+            self._shares_memo[key] = entry
         return entry[1]
 
     def _require_scene(self) -> Scene:

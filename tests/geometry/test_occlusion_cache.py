@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from typing import ClassVar
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import ArrayLike, NDArray
@@ -58,20 +59,23 @@ class CountingCaster(EmbreeRayCaster):
 
 
 def _fresh(
-    placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
+    placements: Mapping[str, Pose], agents: Mapping[str, AgentState], up_to: float = 1.0
 ) -> dict[str, dict[str, float]]:
     visibility = Visibility()
     visibility.prepare(placements, SCENE, agents)
-    return _shares(visibility, agents)
+    return _shares(visibility, agents, up_to=up_to)
 
 
 def _shares(
     visibility: Visibility,
     agents: Mapping[str, AgentState],
     placements: Mapping[str, Pose] | None = None,
+    up_to: float = 1.0,
 ) -> dict[str, dict[str, float]]:
     present = sorted((a, s) for a, s in agents.items() if s.present)
-    answers = visibility.visible_shares_many([(a, s, TARGETS) for a, s in present], placements)
+    answers = visibility.visible_shares_many(
+        [(a, s, TARGETS) for a, s in present], placements, up_to=up_to
+    )
     return {a: answer for (a, _), answer in zip(present, answers, strict=True)}
 
 
@@ -85,10 +89,13 @@ def _fresh_cast(placements: Mapping[str, Pose]) -> int:
 
 
 def _frame(
-    cached: Visibility, placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
+    cached: Visibility,
+    placements: Mapping[str, Pose],
+    agents: Mapping[str, AgentState],
+    up_to: float = 1.0,
 ) -> None:
     cached.prepare(placements, SCENE, agents)
-    assert _shares(cached, agents) == _fresh(placements, agents)
+    assert _shares(cached, agents, up_to=up_to) == _fresh(placements, agents, up_to)
 
 
 START = {
@@ -116,15 +123,17 @@ step = st.fixed_dictionaries(
 )
 
 
+# shares capped at the visible threshold (their rays cast in stages: some never are) too
+@pytest.mark.parametrize("up_to", [1.0, 0.2], ids=["exact", "capped"])
 @settings(max_examples=60, deadline=None)
 @given(st.lists(step, min_size=1, max_size=6))
 def test_the_cached_shares_are_those_of_casting_every_ray_again(
-    steps: list[dict[str, object]],
+    up_to: float, steps: list[dict[str, object]]
 ) -> None:
     cached = Visibility()
     placements = dict(START)
     agents = dict(PEOPLE)
-    _frame(cached, placements, agents)
+    _frame(cached, placements, agents, up_to)
     heading = 0.0
     for change in steps:
         for ident in ("A", "B", "C", "WALL"):
@@ -146,14 +155,16 @@ def test_the_cached_shares_are_those_of_casting_every_ray_again(
         if isinstance(away, str):  # leaves, or comes back
             state = agents[away]
             agents[away] = AgentState(state.body, state.head, not state.present)
-        _frame(cached, placements, agents)
+        _frame(cached, placements, agents, up_to)
         belief = change.get("belief")
         if isinstance(belief, tuple):  # an agent's distinct placements
             ident, where = belief
             believed = {**placements, ident: where}
             fresh = Visibility()
             fresh.prepare(placements, SCENE, agents)
-            assert _shares(cached, agents, believed) == _shares(fresh, agents, believed)
+            assert _shares(cached, agents, believed, up_to) == _shares(
+                fresh, agents, believed, up_to
+            )
 
 
 def _two_frames(

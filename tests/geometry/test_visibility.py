@@ -5,8 +5,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 
+import numpy as np
 import pytest
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from geometry.raycast import EmbreeRayCaster, NumpyRayCaster, RayCaster
 from geometry.settings import Above, GeometrySettings
@@ -274,6 +275,46 @@ def test_unknown_ids_and_queries_before_prepare_are_refused(
         visibility.visible_share("PATRICK", standing(), "NOTHING")
     with pytest.raises(KeyError, match="GHOST"):
         visibility.prepare({"GHOST": at(1.0)}, SCENE)
+
+
+def test_shares_capped_at_the_threshold_decide_as_the_exact_ones_for_fewer_rays(
+    caster: Callable[[], RayCaster],
+) -> None:
+    rays: list[int] = []
+
+    def counting() -> RayCaster:
+        inner = caster()
+
+        class Counting:
+            names = property(lambda _: inner.names)
+            build = inner.build
+            first_hits = inner.first_hits
+
+            def first_hit_indices(
+                self, origins: ArrayLike, directions: ArrayLike
+            ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+                rays.append(len(np.asarray(origins)))
+                return inner.first_hit_indices(origins, directions)
+
+        return Counting()
+
+    placements = {
+        "BOX": at(3.0),  # in full view
+        "NEAR_BOX": at(2.0, 0.55),  # half behind the left screen
+        "PANEL": at(4.0),  # mostly behind the box and the screen
+        "LEFT_SCREEN": at(2.0, -0.6),
+        "SIDE_BOX": at(3.0, -0.6),  # behind the screen
+    }
+    targets = [*placements, "WALL"]
+    exact = seen_by_patrick(counting, placements).visible_shares("PATRICK", standing(), targets)
+    every_ray, rays[:] = sum(rays), []
+    cap = GeometrySettings().visible_share.enter
+    capped = seen_by_patrick(counting, placements).visible_shares(
+        "PATRICK", standing(), targets, up_to=cap
+    )
+    assert capped == {target: min(share, cap) for target, share in exact.items()}
+    assert capped["BOX"] == cap and capped["SIDE_BOX"] == exact["SIDE_BOX"] < cap
+    assert sum(rays) < every_ray
 
 
 def test_furniture_is_built_once_while_only_small_objects_move() -> None:
