@@ -236,20 +236,26 @@ def _perception_facts(
             looked_before[subject] = obj
     centres = np.array([placements[t].position for t in targets], dtype=np.float64)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
-    for (agent, state), shares in zip(agents, all_shares, strict=True):
-        # Above.holds, with the previous facts looked up only between the two thresholds
-        values = np.fromiter((shares[t] for t in targets), dtype=np.float64, count=len(targets))
-        candidate = values >= threshold.enter
-        for k in np.flatnonzero((values >= threshold.leave) & ~candidate).tolist():
-            candidate[k] = f"{targets[k]} isVisibleBy {agent}" in previous
-        seen = np.flatnonzero(candidate).tolist()
-        facts.update(f"{targets[k]} isVisibleBy {agent}" for k in seen)
-        # what it looks at: among what it sees and the movable objects placed here
-        candidate |= is_movable
-        rows = [k for k in np.flatnonzero(candidate).tolist() if targets[k] != agent]
-        looked = visibility.nearest_in_cone(
-            state, [targets[k] for k in rows], centres[rows], looked_before.get(agent)
-        )
-        if looked is not None:
-            facts.add(f"{agent} looksAt {looked}")
+    # Above.holds, with the previous facts looked up only between the two thresholds
+    values = np.array([list(map(shares.__getitem__, targets)) for shares in all_shares])
+    values = values.reshape(len(agents), len(targets))
+    candidates = values >= threshold.enter
+    for a, k in zip(*np.nonzero((values >= threshold.leave) & ~candidates), strict=True):
+        candidates[a, k] = f"{targets[k]} isVisibleBy {agents[a][0]}" in previous
+    for (agent, _), row in zip(agents, candidates, strict=True):
+        facts.update(f"{targets[k]} isVisibleBy {agent}" for k in np.flatnonzero(row).tolist())
+    # what each looks at: among what it sees and the movable objects placed here, not itself
+    candidates |= is_movable
+    column = {t: k for k, t in enumerate(targets)}
+    for a, (agent, _) in enumerate(agents):
+        if agent in column:
+            candidates[a, column[agent]] = False
+    looked = visibility.nearest_in_cones(
+        [state for _, state in agents],
+        targets,
+        centres,
+        candidates,
+        [looked_before.get(agent) for agent, _ in agents],
+    )
+    facts.update(f"{agent} looksAt {x}" for (agent, _), x in zip(agents, looked, strict=True) if x)
     return facts

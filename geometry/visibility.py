@@ -414,21 +414,46 @@ class Visibility:
         of them the agent itself."""
         if not ids:
             return None
-        vectors = centres - np.asarray(state.head.position)
-        distances = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
-        gaze = rotation_matrix(state.head)[:, 0]
+        candidates = np.ones((1, len(ids)), dtype=bool)
+        return self.nearest_in_cones([state], ids, centres, candidates, [previous])[0]
+
+    def nearest_in_cones(
+        self,
+        states: Sequence[AgentState],
+        ids: Sequence[str],
+        centres: FloatArray,
+        candidates: NDArray[np.bool_],
+        previous: Sequence[str | None],
+    ) -> list[str | None]:
+        """:meth:`nearest_in_cone` for several agents at once: agent ``a`` (``states[a]``, what
+        it looked at last frame ``previous[a]``) chooses among the ids ``k`` with
+        ``candidates[a, k]`` (none of them itself). Of the candidates at the same, least
+        distance, the first id in sorted order."""
+        looked: list[str | None] = [None] * len(states)
+        if not ids or not len(states):
+            return looked
+        eyes = np.array([state.head.position for state in states], dtype=np.float64)
+        vectors = centres[None, :, :] - eyes[:, None, :]  # (agents, ids, 3)
+        distances = np.sqrt(np.einsum("aij,aij->ai", vectors, vectors))
+        gazes = np.stack([rotation_matrix(state.head)[:, 0] for state in states])
         with np.errstate(divide="ignore", invalid="ignore"):
-            cosines = np.clip((vectors @ gaze) / distances, -1.0, 1.0)
+            cosines = np.clip(np.einsum("aij,aj->ai", vectors, gazes) / distances, -1.0, 1.0)
         angles = np.degrees(np.arccos(np.where(distances > 0, cosines, 1.0)))
         cone = self.settings.look_cone_half_deg
-        # the looser threshold (leave) first: only what passes it may hold
-        near = np.flatnonzero(angles <= max(cone.enter, cone.leave)).tolist()
-        in_cone = [
-            (float(distances[k]), ids[k])
-            for k in near
-            if cone.holds(float(angles[k]), held_before=ids[k] == previous)
-        ]
-        return min(in_cone)[1] if in_cone else None
+        limits = np.full(angles.shape, cone.enter)
+        index = {ident: k for k, ident in enumerate(ids)}
+        for a, before in enumerate(previous):
+            if before is not None and before in index:
+                limits[a, index[before]] = cone.leave  # Below.holds, held before
+        ranked = np.where(candidates & (angles <= limits), distances, np.inf)
+        nearest = np.argmin(ranked, axis=1).tolist()
+        for a, k in enumerate(nearest):
+            least = ranked[a, k]
+            if not np.isfinite(least):
+                continue
+            ties = np.flatnonzero(ranked[a] == least).tolist()
+            looked[a] = ids[k] if len(ties) == 1 else min(ids[t] for t in ties)
+        return looked
 
     # -- the agent -------------------------------------------------------------------------------
 
