@@ -119,6 +119,7 @@ class _FaceTable:
         self.faces = faces
         self.owner = owner
         self._uint32: NDArray[np.uint32] | None = None
+        self._unreferenced: NDArray[np.bool_] | None = None
 
     @classmethod
     def of(
@@ -138,6 +139,15 @@ class _FaceTable:
             np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64),
             np.repeat(np.arange(len(parts), dtype=np.intp), counts),
         )
+
+    def referenced(self, vertices: int) -> NDArray[np.bool_] | None:
+        """Which of the ``vertices`` the faces use; ``None`` when they use every one (most
+        scenes). Made once per table."""
+        if self._unreferenced is None or len(self._unreferenced) != vertices:
+            used = np.zeros(vertices, dtype=bool)
+            used[self.faces] = True
+            self._unreferenced = ~used
+        return None if not self._unreferenced.any() else ~self._unreferenced
 
     def uint32(self) -> NDArray[np.uint32]:
         """The faces as Embree's index buffer, read-only (so that a scene shares it rather than
@@ -289,10 +299,11 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._scene = None
         if not len(self._faces):
             return
-        referenced = np.zeros(len(self._vertices), dtype=bool)
-        referenced[self._faces] = True
-        diagonal = float((np.ptp(self._vertices[referenced], axis=0) ** 2).sum() ** 0.5)
+        referenced = self._table.referenced(len(self._vertices))
         self._offset = self._vertices.min(axis=0)
+        used = self._vertices if referenced is None else self._vertices[referenced]
+        low = self._offset if referenced is None else used.min(axis=0)
+        diagonal = float(((used.max(axis=0) - low) ** 2).sum() ** 0.5)
         self._scale = _EMBREE_SPAN / diagonal if diagonal >= _TRIMESH_TOL_ZERO else _EMBREE_SPAN
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
         quality = self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY
