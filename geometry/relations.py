@@ -9,9 +9,11 @@ needs the stricter *enter* threshold. Only the measure a rule has such a setting
 protrusion, a distance, an angle, a speed) has hysteresis; its other conditions are plain tests.
 Outputs do not depend on the order of the inputs.
 
-Pairs are pruned with whole-array numpy tests (every object against every entity), and only the
-few candidates left are looked up in ``previous``: about 2 ms for ``spatial_facts`` on 220
-entities, 1 ms for ``agent_relative_facts`` with 200 objects and 10 agents.
+Pairs are found by a broad phase (the pairs close enough along x: the furniture against every
+object, the objects through a sort), pruned with whole-array numpy tests, and only the few
+candidates left are looked up in ``previous``: about 1 ms for ``spatial_facts_of`` on 220
+entities (200 objects on 10 tables), 0.8 ms for ``agent_relative_facts_of`` with 200 objects
+and 10 agents.
 
 Who the facts are about
 -----------------------
@@ -247,18 +249,52 @@ _Inside = dict[int, set[int]]
 Pairs = tuple[NDArray[np.intp], NDArray[np.intp]]
 
 
-def _pairs(mask: NDArray[np.bool_], rows: NDArray[np.intp], cols: NDArray[np.intp]) -> Pairs:
-    """The entity indices ``(i, j)`` of the true cells of a ``(rows, cols)`` mask."""
-    r, c = np.nonzero(mask)
-    return rows[r], cols[c]
-
-
 def _axis_overlap(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int) -> Array:
     """For candidate pairs (1-D index arrays): the overlap of their extents along ``axis``."""
     result: Array = np.minimum(b.hi[i, axis], b.hi[j, axis]) - np.maximum(
         b.lo[i, axis], b.lo[j, axis]
     )
     return result
+
+
+def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
+    """The pairs ``(i, j)``, ``i`` among ``rows`` and ``j`` any entity, whose extents along x
+    overlap or are at most ``margin`` apart (``_axis_overlap(b, i, j, 0) >= -margin``): the
+    broad phase of the rules, which hold only between things that close. The static entities
+    (few, and large) are tested against every row; the movable objects through a sort on their
+    lower x, each row's window bounded by the largest movable extent."""
+    lo, hi = b.lo[:, 0], b.hi[:, 0]
+    movable = np.zeros(len(b.ids), dtype=bool)
+    movable[b.objects] = True
+    parts_i: list[NDArray[np.intp]] = []
+    parts_j: list[NDArray[np.intp]] = []
+    statics = np.flatnonzero(~movable)
+    if len(statics) and len(rows):
+        r, c = np.nonzero(
+            boxes.interval_overlaps(lo[rows], hi[rows], lo[statics], hi[statics]) >= -margin
+        )
+        parts_i.append(rows[r])
+        parts_j.append(statics[c])
+    smalls = b.objects
+    if len(smalls) and len(rows):
+        order = smalls[np.argsort(lo[smalls], kind="stable")]
+        starts = lo[order]
+        widest = float(np.max(hi[smalls] - lo[smalls]))
+        # the window a little wider than the test, which rounds: then the test decides
+        slack = 1e-9 * (1.0 + float(np.max(np.abs(b.hi[:, 0]))) + float(np.max(np.abs(lo))))
+        first = np.searchsorted(starts, lo[rows] - margin - widest - slack, side="left")
+        last = np.searchsorted(starts, hi[rows] + margin + slack, side="right")
+        counts = np.maximum(last - first, 0)
+        total = int(counts.sum())
+        i = np.repeat(rows, counts)
+        offsets = np.arange(total, dtype=np.intp) - np.repeat(np.cumsum(counts) - counts, counts)
+        j = order[np.repeat(first, counts) + offsets]
+        close = _axis_overlap(b, i, j, 0) >= -margin
+        parts_i.append(i[close])
+        parts_j.append(j[close])
+    if not parts_i:
+        return np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    return np.concatenate(parts_i), np.concatenate(parts_j)
 
 
 def _in_facts(
@@ -303,19 +339,16 @@ def _on_facts(
     if not len(rows):
         return facts
     lo, hi = b.lo, b.hi
-    cols = np.arange(len(b.ids), dtype=np.intp)
-    gap = np.subtract.outer(lo[rows, 2], hi[:, 2])
+    i, j = _near_in_x(b, rows, 0.0)  # footprints that overlap overlap along x
+    gap = lo[i, 2] - hi[j, 2]
     mid_z = (lo[:, 2] + hi[:, 2]) / 2
     mask = (gap >= -settings.on_penetration_m) & (gap <= settings.on_gap_m.leave)
-    mask &= np.greater.outer(mid_z[rows], mid_z)  # higher, so never itself
-    r, c = np.nonzero(mask)
-    i, j = rows[r], cols[c]
+    mask &= mid_z[i] > mid_z[j]  # higher, so never itself
+    i, j, gap = i[mask], j[mask], gap[mask]
     overlap = np.maximum(_axis_overlap(b, i, j, 0), 0.0) * np.maximum(_axis_overlap(b, i, j, 1), 0)
     area = (hi[i, 0] - lo[i, 0]) * (hi[i, 1] - lo[i, 1])
     keep = overlap >= settings.on_min_overlap * area
-    for x, y, value in zip(
-        i[keep].tolist(), j[keep].tolist(), gap[r[keep], c[keep]].tolist(), strict=True
-    ):
+    for x, y, value in zip(i[keep].tolist(), j[keep].tolist(), gap[keep].tolist(), strict=True):
         fact = f"{b.ids[x]} isOn {b.ids[y]}"
         if _keep_below(value, settings.on_gap_m, fact, previous):
             facts.add(fact)
@@ -338,19 +371,16 @@ def _next_to_facts(
         return facts
     lo, hi = b.lo, b.hi
     n = len(b.ids)
-    cols = np.arange(n, dtype=np.intp)
     movable = np.zeros(n, dtype=bool)
     movable[rows] = True
     cap, pen = settings.next_to_cap_m, settings.on_penetration_m
     height = hi[:, 2] - lo[:, 2]
-    # whole-array pruning: each pair once (an object against a later object or furniture), side
-    # by side, close enough along x
-    mask = np.less.outer(rows, cols) | ~movable[None, :]
-    mask &= boxes.cross_vertical_overlap(lo[rows], hi[rows], lo, hi) > np.minimum(
-        pen, np.minimum.outer(height[rows], height) / 2
-    )
-    mask &= boxes.interval_overlaps(lo[rows, 0], hi[rows, 0], lo[:, 0], hi[:, 0]) >= -cap.leave
-    i, j = _pairs(mask, rows, cols)
+    # close enough along x; each pair once (an object against a later object or furniture);
+    # side by side
+    i, j = _near_in_x(b, rows, cap.leave)
+    mask = (i < j) | ~movable[j]
+    mask &= _axis_overlap(b, i, j, 2) > np.minimum(pen, np.minimum(height[i], height[j]) / 2)
+    i, j = i[mask], j[mask]
     ox, oy = _axis_overlap(b, i, j, 0), _axis_overlap(b, i, j, 1)
     distance = np.hypot(np.maximum(-ox, 0.0), np.maximum(-oy, 0.0))
     # side by side, not one above the other: their footprints overlap less than isOn needs

@@ -7,18 +7,21 @@ import math
 import random
 from collections.abc import Callable, Iterable
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from geometry.relations import (
     Placed,
+    _near_in_x,
     agent_relative_facts,
     motion_facts,
     place,
     place_all,
     spatial_facts,
 )
+from geometry.scene_boxes import PlacedBoxes
 from geometry.settings import GeometrySettings
 from geometry.types import AgentSpec, AgentState, BoxShape, ContainerState, Entity, Pose, Quat
 
@@ -680,3 +683,36 @@ def test_hysteresis_never_flips_a_direction_within_5_degrees_past_an_edge(
         return directions(box_at_bearing(edge + sign * away * over), previous=previous)
 
     assert stays(fact, True, run_held(step, past, True, fact))
+
+
+# -- the broad phase ---------------------------------------------------------------------------
+
+
+_extent = st.floats(0.0, 2.0, allow_nan=False)
+_start = st.floats(-5.0, 5.0, allow_nan=False)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(st.tuples(_start, _extent, st.booleans()), min_size=1, max_size=30),
+    st.floats(0.0, 1.0, allow_nan=False),
+)
+def test_the_broad_phase_finds_every_pair_close_enough_along_x(
+    spans: list[tuple[float, float, bool]], margin: float
+) -> None:
+    lo = np.array([[x, 0.0, 0.0] for x, _, _ in spans])
+    hi = np.array([[x + size, 1.0, 1.0] for x, size, _ in spans])
+    movable = np.array([m for _, _, m in spans], dtype=bool)
+    placed = PlacedBoxes(
+        ids=[f"E{k:02d}" for k in range(len(spans))],
+        lo=lo,
+        hi=hi,
+        objects=np.flatnonzero(movable).astype(np.intp),
+        containers=np.zeros(0, dtype=np.intp),
+    )
+    rows = placed.objects
+    i, j = _near_in_x(placed, rows, margin)
+    found = sorted(zip(i.tolist(), j.tolist(), strict=True))
+    overlap = np.minimum.outer(hi[rows, 0], hi[:, 0]) - np.maximum.outer(lo[rows, 0], lo[:, 0])
+    r, c = np.nonzero(overlap >= -margin)
+    assert found == sorted(zip(rows[r].tolist(), c.tolist(), strict=True))
