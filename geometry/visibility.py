@@ -22,6 +22,12 @@ hits the target's own mesh first, or nothing before the point. Rays pass through
 own body (the eye is inside it): they start where they leave its box, or, when something else
 overlaps that box, skip its mesh.
 
+A share may be asked up to a cap (``up_to``): ``min(share, up_to)``, for which a target's rays
+are cast in two stages, first as many of its shortest as would make the cap, then the rest only
+for the targets those did not decide. The worker asks up to the visible threshold's ``enter``
+(``settings.visible_share``): every decision of the threshold (and of its looser ``leave``) is
+the exact share's, for about half the rays.
+
 This module is the facade (the frame, the queries, the layers and the caches); the questions it
 casts rays for, their sample points and the in-view tests are in :mod:`geometry.sight_queries`,
 the casting through the layers in :mod:`geometry.sight_casting`, the use of the occlusion cache
