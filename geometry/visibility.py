@@ -57,6 +57,9 @@ from geometry.view_recall import ViewRecall
 
 FloatArray = NDArray[np.float64]
 
+#: how many rays a batch needs for a cap to cast them in two stages (see :class:`Visibility`)
+STAGED_FROM = 1024
+
 #: how many sets of placements other than the prepared ones a frame remembers the layers of
 _LAYERS_MEMO_SIZE = 64
 
@@ -107,6 +110,10 @@ class Visibility:
     :param cache_size: how many built layers of each kind (static, dynamic, a single object at
         a hypothetical pose) are kept, the least recently used going first (of the other agents'
         bodies: at least two per agent of the scene)
+    :param staged_from: how many rays a batch needs for shares asked up to a cap to be cast in
+        two stages (see :meth:`visible_shares`): below, one pass costs less than two (each has a
+        fixed cost of some 0.25 ms, and a ray some 0.6 us, measured at the geometry bench's
+        sizes); the shares are the same either way
     """
 
     def __init__(
@@ -114,8 +121,10 @@ class Visibility:
         settings: GeometrySettings | None = None,
         caster: Callable[[], RayCaster] = EmbreeRayCaster,
         cache_size: int = 16,
+        staged_from: int = STAGED_FROM,
     ) -> None:
         self.settings = settings or GeometrySettings()
+        self._staged_from = staged_from
         self._new_caster = caster
         size = max(2, cache_size)
         self._cache_size = size
@@ -493,9 +502,10 @@ class Visibility:
         passing through nothing but their own body): the rays whose results it keeps are not
         cast again.
 
-        With a cap below 1, rays are cast in two stages: first, for each target, as many of its
-        rays in view as would make the cap, the shortest (to the points on its side that faces
-        the eye, the likeliest seen), then the rest of the targets those did not decide."""
+        With a cap below 1 (and at least ``staged_from`` rays), rays are cast in two stages:
+        first, for each target, as many of its rays in view as would make the cap, the shortest
+        (to the points on its side that faces the eye, the likeliest seen), then the rest of the
+        targets those did not decide."""
         count = sample_count(self.settings.visibility_samples)
         sizes = [len(query.ids) for query in queries]
         offset = sum(sizes)
@@ -519,7 +529,7 @@ class Visibility:
                 )
                 cast.append(rays)
 
-        if needed < count and len(pending):
+        if needed < count and len(pending) >= self._staged_from:
             # how many more of its rays each target needs to reach, then its pending rays' ranks
             want = np.maximum(needed - np.bincount(owner[reached], minlength=offset), 0)
             wanted = want[owner[pending]]

@@ -20,6 +20,8 @@ from geometry.visibility import Visibility
 
 EYE = 1.0
 
+# (every Visibility here casts capped shares in two stages even for a few rays: staged_from=0)
+
 
 def _yaw(degrees: float) -> tuple[float, float, float, float]:
     half = math.radians(degrees) / 2
@@ -61,7 +63,7 @@ class CountingCaster(EmbreeRayCaster):
 def _fresh(
     placements: Mapping[str, Pose], agents: Mapping[str, AgentState], up_to: float = 1.0
 ) -> dict[str, dict[str, float]]:
-    visibility = Visibility()
+    visibility = Visibility(staged_from=0)
     visibility.prepare(placements, SCENE, agents)
     return _shares(visibility, agents, up_to=up_to)
 
@@ -82,7 +84,7 @@ def _shares(
 def _fresh_cast(placements: Mapping[str, Pose]) -> int:
     """The rays a fresh computation of the frame casts."""
     CountingCaster.cast = 0
-    fresh = Visibility(caster=CountingCaster)
+    fresh = Visibility(caster=CountingCaster, staged_from=0)
     fresh.prepare(placements, SCENE, PEOPLE)
     _shares(fresh, PEOPLE)
     return CountingCaster.cast
@@ -130,7 +132,7 @@ step = st.fixed_dictionaries(
 def test_the_cached_shares_are_those_of_casting_every_ray_again(
     up_to: float, steps: list[dict[str, object]]
 ) -> None:
-    cached = Visibility()
+    cached = Visibility(staged_from=0)
     placements = dict(START)
     agents = dict(PEOPLE)
     _frame(cached, placements, agents, up_to)
@@ -160,7 +162,7 @@ def test_the_cached_shares_are_those_of_casting_every_ray_again(
         if isinstance(belief, tuple):  # an agent's distinct placements
             ident, where = belief
             believed = {**placements, ident: where}
-            fresh = Visibility()
+            fresh = Visibility(staged_from=0)
             fresh.prepare(placements, SCENE, agents)
             assert _shares(cached, agents, believed, up_to) == _shares(
                 fresh, agents, believed, up_to
@@ -174,7 +176,7 @@ def _two_frames(
     later: Mapping[str, AgentState] | None = None,
 ) -> tuple[dict[str, dict[str, float]], int]:
     """The shares of the second frame with the first's cached, and the rays cast for it."""
-    cached = Visibility(caster=CountingCaster)
+    cached = Visibility(caster=CountingCaster, staged_from=0)
     cached.prepare(first, SCENE, agents)
     _shares(cached, agents)
     CountingCaster.cast = 0
@@ -249,7 +251,7 @@ def test_mostly_moved_counts_what_moved_appeared_and_went_against_half() -> None
 
 def test_a_frame_where_most_moved_skips_the_cache_and_the_next_drops_what_it_missed() -> None:
     everything = {i: Pose((p.position[0], p.position[1] + 0.02, EYE)) for i, p in START.items()}
-    cached = Visibility(caster=CountingCaster)
+    cached = Visibility(caster=CountingCaster, staged_from=0)
     _frame(cached, START, PEOPLE)
     view = cached._recall.occlusion.view(("P", ()))
     state, snapshot = view.state, view.snapshot

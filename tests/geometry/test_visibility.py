@@ -72,7 +72,8 @@ def seen_by_patrick(
     settings: GeometrySettings | None = None,
     scene: Scene = SCENE,
 ) -> Visibility:
-    visibility = Visibility(settings or GeometrySettings(), caster=caster)
+    # staged casting even for a few rays (the worker stages big batches only)
+    visibility = Visibility(settings or GeometrySettings(), caster=caster, staged_from=0)
     visibility.prepare(placements, scene, agents or {"PATRICK": standing()})
     return visibility
 
