@@ -20,6 +20,7 @@ import numpy as np
 
 from geometry.beliefs import AgentView
 from geometry.boxes import Box
+from geometry.gaze import nearest_in_cones
 from geometry.meshes import mesh_data
 from geometry.relations import (
     agent_relative_facts_of,
@@ -250,12 +251,13 @@ def _perception_facts(
     for a, (agent, _) in enumerate(agents):
         if agent in column:
             candidates[a, column[agent]] = False
-    looked = visibility.nearest_in_cones(
+    looked = nearest_in_cones(
         [state for _, state in agents],
         targets,
         centres,
         candidates,
         [looked_before.get(agent) for agent, _ in agents],
+        visibility.settings.look_cone_half_deg,
     )
     facts.update(f"{agent} looksAt {x}" for (agent, _), x in zip(agents, looked, strict=True) if x)
     return facts

@@ -32,6 +32,27 @@ def local_box_exit(
     return result
 
 
+def rays_to_reach(up_to: float, count: int) -> int:
+    """How many of a target's ``count`` sample rays must reach it for its share to make
+    ``up_to`` (``count + 1``: it never does); compared as the share is (``k / count``)."""
+    return next((k for k in range(count + 1) if k / count >= up_to), count + 1)
+
+
+def ranks_by_length(groups: NDArray[np.intp], lengths: FloatArray) -> NDArray[np.intp]:
+    """Each ray's rank by length (the shortest first) among the rays of its group (``groups``
+    sorted: each target's rays together)."""
+    n = len(groups)
+    if n == 0:
+        return np.zeros(0, dtype=np.intp)
+    # one sort on a key that orders by group, then by length
+    order = np.argsort(groups * (float(lengths.max()) + 1.0) + lengths, kind="stable")
+    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
+    first = np.repeat(starts, np.diff(np.r_[starts, n]))
+    ranks = np.empty(n, dtype=np.intp)
+    ranks[order] = np.arange(n, dtype=np.intp) - first
+    return ranks
+
+
 def aabb(box: tuple[FloatArray, FloatArray, FloatArray]) -> tuple[FloatArray, FloatArray]:
     """The world axis-aligned box around a box (rotation, centre, half size)."""
     rotation, centre, half = box

@@ -41,14 +41,16 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry.gaze import nearest_in_cones
 from geometry.layers import Layer, LayerBuilder, LayerCache, LayerKey
-from geometry.meshes import MeshData, mesh_data, rotation_matrix, sample_count
+from geometry.meshes import MeshData, mesh_data, sample_count
 from geometry.occlusion_cache import (
     ViewCache,
     mostly_moved,
     moved_between,
 )
 from geometry.raycast import EmbreeRayCaster, RayCaster
+from geometry.rays import ranks_by_length, rays_to_reach
 from geometry.settings import GeometrySettings
 from geometry.sight_casting import BodyExits, cast_rays
 from geometry.sight_queries import SightQuery, in_view, sample_points
@@ -74,27 +76,6 @@ def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, fl
         return {i: memo[i] for i in ids}
     except KeyError:  # not all remembered: the caller computes the others
         return None
-
-
-def _needed(up_to: float, count: int) -> int:
-    """How many of a target's ``count`` sample rays must reach it for its share to make
-    ``up_to`` (``count + 1``: it never does); compared as the share is (``k / count``)."""
-    return next((k for k in range(count + 1) if k / count >= up_to), count + 1)
-
-
-def _ranks_by_length(groups: NDArray[np.intp], lengths: FloatArray) -> NDArray[np.intp]:
-    """Each ray's rank by length (the shortest first) among the rays of its group (``groups``
-    sorted: each target's rays together)."""
-    n = len(groups)
-    if n == 0:
-        return np.zeros(0, dtype=np.intp)
-    # one sort on a key that orders by group, then by length
-    order = np.argsort(groups * (float(lengths.max()) + 1.0) + lengths, kind="stable")
-    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
-    first = np.repeat(starts, np.diff(np.r_[starts, n]))
-    ranks = np.empty(n, dtype=np.intp)
-    ranks[order] = np.arange(n, dtype=np.intp) - first
-    return ranks
 
 
 def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
@@ -430,45 +411,8 @@ class Visibility:
         if not ids:
             return None
         candidates = np.ones((1, len(ids)), dtype=bool)
-        return self.nearest_in_cones([state], ids, centres, candidates, [previous])[0]
-
-    def nearest_in_cones(
-        self,
-        states: Sequence[AgentState],
-        ids: Sequence[str],
-        centres: FloatArray,
-        candidates: NDArray[np.bool_],
-        previous: Sequence[str | None],
-    ) -> list[str | None]:
-        """:meth:`nearest_in_cone` for several agents at once: agent ``a`` (``states[a]``, what
-        it looked at last frame ``previous[a]``) chooses among the ids ``k`` with
-        ``candidates[a, k]`` (none of them itself). Of the candidates at the same, least
-        distance, the first id in sorted order."""
-        looked: list[str | None] = [None] * len(states)
-        if not ids or not len(states):
-            return looked
-        eyes = np.array([state.head.position for state in states], dtype=np.float64)
-        vectors = centres[None, :, :] - eyes[:, None, :]  # (agents, ids, 3)
-        distances = np.sqrt(np.einsum("aij,aij->ai", vectors, vectors))
-        gazes = np.stack([rotation_matrix(state.head)[:, 0] for state in states])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cosines = np.clip(np.einsum("aij,aj->ai", vectors, gazes) / distances, -1.0, 1.0)
-        angles = np.degrees(np.arccos(np.where(distances > 0, cosines, 1.0)))
         cone = self.settings.look_cone_half_deg
-        limits = np.full(angles.shape, cone.enter)
-        index = {ident: k for k, ident in enumerate(ids)}
-        for a, before in enumerate(previous):
-            if before is not None and before in index:
-                limits[a, index[before]] = cone.leave  # Below.holds, held before
-        ranked = np.where(candidates & (angles <= limits), distances, np.inf)
-        nearest = np.argmin(ranked, axis=1).tolist()
-        for a, k in enumerate(nearest):
-            least = ranked[a, k]
-            if not np.isfinite(least):
-                continue
-            ties = np.flatnonzero(ranked[a] == least).tolist()
-            looked[a] = ids[k] if len(ties) == 1 else min(ids[t] for t in ties)
-        return looked
+        return nearest_in_cones([state], ids, centres, candidates, [previous], cone)[0]
 
     # -- the agent -------------------------------------------------------------------------------
 
@@ -519,7 +463,7 @@ class Visibility:
         slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
         if views is not None and len(kept):
             pending, slots = self._recall.recall(queries, layers, views, points, kept, reached)
-        needed = _needed(up_to, count)
+        needed = rays_to_reach(up_to, count)
         cast: list[NDArray[np.intp]] = []
 
         def cast_now(rays: NDArray[np.intp]) -> None:
@@ -533,7 +477,7 @@ class Visibility:
             # how many more of its rays each target needs to reach, then its pending rays' ranks
             want = np.maximum(needed - np.bincount(owner[reached], minlength=offset), 0)
             wanted = want[owner[pending]]
-            rank = _ranks_by_length(owner[pending], lengths[pending])
+            rank = ranks_by_length(owner[pending], lengths[pending])
             cast_now(pending[rank < wanted])
             seen = np.bincount(owner[reached], minlength=offset)
             cast_now(pending[(rank >= wanted) & (seen[owner[pending]] < needed)])

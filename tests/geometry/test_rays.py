@@ -1,0 +1,30 @@
+"""The helpers of a batch of sight rays: how many must reach a target for a share, the order
+rays are cast in, where a ray leaves a box it starts in."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from geometry.rays import local_box_exit, ranks_by_length, rays_to_reach
+
+
+def test_the_rays_to_reach_a_share_are_the_fewest_whose_share_makes_it() -> None:
+    assert rays_to_reach(0.2, 9) == 2  # 2 / 9 = 0.22
+    assert rays_to_reach(1.0, 9) == 9
+    assert rays_to_reach(0.0, 9) == 0
+    assert rays_to_reach(2 / 9, 9) == 2  # compared as the share is
+    assert rays_to_reach(1.5, 9) == 10  # never
+
+
+def test_rays_are_ranked_by_length_within_each_target() -> None:
+    targets = np.array([0, 0, 0, 3, 3, 7], dtype=np.intp)
+    lengths = np.array([2.0, 1.0, 3.0, 0.5, 0.25, 9.0])
+    assert ranks_by_length(targets, lengths).tolist() == [1, 0, 2, 1, 0, 0]
+    assert ranks_by_length(np.zeros(0, dtype=np.intp), np.zeros(0)).tolist() == []
+
+
+def test_a_ray_from_a_box_centre_leaves_it_at_its_nearest_face_along_the_way() -> None:
+    origins = np.zeros((2, 3))
+    directions = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    exits = local_box_exit(origins, directions, np.array([0.3, 0.2, 0.9]))
+    assert exits.tolist() == [0.3, 0.9]
