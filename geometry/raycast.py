@@ -43,9 +43,8 @@ MAX_SKIPS = 16
 #: the diagonal of the scene in Embree's single-precision frame (trimesh's choice, kept so that
 #: hits are the same as through its wrapper)
 _EMBREE_SPAN = 100.0
-#: trimesh's zero: a shorter diagonal or direction counts as none
+#: trimesh's zero: a shorter diagonal counts as none
 _TRIMESH_TOL_ZERO = 1e-13
-_ONES3 = np.ones(3)
 
 
 @runtime_checkable
@@ -265,12 +264,12 @@ class _ConcatenatedCaster:
 class EmbreeRayCaster(_ConcatenatedCaster):
     """Embree 4 (:class:`geometry.embree.TriangleScene`) over the concatenated scene.
 
-    The scene is handed to Embree in the same single-precision frame as trimesh's
-    ``ray_pyembree`` wrapper uses (translated to the scene's lowest corner, scaled so that its
-    diagonal is :data:`_EMBREE_SPAN`, rays unitised again in single precision), so hits are the
-    same; the wrapper's per-call work (copies, hashing the mesh to find its cached scene) is
-    skipped. Each face's first vertex and plane normal, for the double-precision distances, are
-    computed once per build.
+    The scene is handed to Embree in the single-precision frame trimesh's ``ray_pyembree``
+    wrapper uses (translated to the scene's lowest corner, scaled so that its diagonal is
+    :data:`_EMBREE_SPAN`); the rays' origins go into it from double precision, their (unit)
+    directions as they are. Embree only tells which face each ray hits first: the distance is
+    computed again in double precision from the face's plane (each face's first vertex and
+    normal are computed once per build).
 
     Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
     else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core: a 7,700-triangle layer of
@@ -317,18 +316,10 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     def _embree_faces(self, origins: FloatArray, directions: FloatArray) -> IndexArray:
         """The face each ray hits first in Embree's frame (-1: none)."""
         assert self._scene is not None
-        o32 = origins.astype(np.float32)
-        d32 = directions.astype(np.float32)
-        norm = np.sqrt(np.dot(d32 * d32, _ONES3))
-        valid = norm > _TRIMESH_TOL_ZERO
-        if valid.all():
-            norm **= -1
-        else:
-            norm[valid] **= -1
-        unit = (d32 * norm.reshape((-1, 1))).astype(np.float32)
-        # (single precision less a double-precision offset: computed in double precision)
-        scaled = ((o32 - self._offset) * self._scale).astype(np.float32)
-        return self._scene.first_faces(scaled, unit)
+        # the directions are unit in double precision: Embree needs no unit ones, and the
+        # distances are computed again in double precision from the face hit
+        scaled = ((origins - self._offset) * self._scale).astype(np.float32)
+        return self._scene.first_faces(scaled, directions.astype(np.float32))
 
     def _first_faces(
         self, origins: FloatArray, directions: FloatArray
