@@ -5,6 +5,7 @@ range (the rays to cast, see :mod:`geometry.sight_casting`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -84,15 +85,21 @@ def in_view(
             query.state.head
         )
         start += size
-    horizontal = np.degrees(np.arctan2(np.abs(local[:, 1]), local[:, 0]))
-    vertical = np.degrees(np.arctan2(np.abs(local[:, 2]), np.hypot(local[:, 0], local[:, 1])))
-    half_fov = np.repeat([fov_deg(q.agent_id) / 2.0 for q in queries], sizes)
+    half_fov = [fov_deg(q.agent_id) / 2.0 for q in queries]
     view_range = np.repeat([range_m(q.agent_id) for q in queries], sizes)
-    inside = (
-        (horizontal <= half_fov)
-        & (vertical <= vertical_fov_deg / 2.0)
-        & (lengths <= view_range)
-        & (lengths > 0)
-    )
+    in_range = (lengths <= view_range) & (lengths > 0)
+    half_vertical = vertical_fov_deg / 2.0
+    x, y, z = local[:, 0], local[:, 1], local[:, 2]
+    if max(half_fov, default=0.0) < 90.0 and half_vertical < 90.0:
+        # below 90 degrees, an angle test needs no angle: atan2(|b|, a) <= h is a > 0 and
+        # b^2 <= a^2 tan^2 h (the vertical one, from the horizontal plane, likewise)
+        xx, yy = x * x, y * y
+        tan2 = np.repeat([math.tan(math.radians(h)) ** 2 for h in half_fov], sizes)
+        vertical_tan2 = math.tan(math.radians(half_vertical)) ** 2
+        inside = (x > 0) & (yy <= xx * tan2) & (z * z <= (xx + yy) * vertical_tan2) & in_range
+    else:
+        horizontal = np.degrees(np.arctan2(np.abs(y), x))
+        vertical = np.degrees(np.arctan2(np.abs(z), np.hypot(x, y)))
+        inside = (horizontal <= np.repeat(half_fov, sizes)) & (vertical <= half_vertical) & in_range
     rays = np.flatnonzero(inside)
     return vectors[rays], lengths[rays], rays
