@@ -40,8 +40,8 @@ SKIP_STEP = 1e-5
 #: the most surfaces of skipped meshes a ray passes through before it is given up as a miss
 MAX_SKIPS = 16
 
-#: the diagonal of the scene in Embree's single-precision frame (trimesh's choice, kept so that
-#: hits are the same as through its wrapper)
+#: the diagonal of the scene in Embree's single-precision frame (the choice of trimesh's
+#: wrapper, which this caster replaced)
 _EMBREE_SPAN = 100.0
 #: trimesh's zero: a shorter diagonal counts as none
 _TRIMESH_TOL_ZERO = 1e-13
