@@ -35,6 +35,8 @@ def _by_angles(local: np.ndarray, half_fov: float, half_vertical: float, reach: 
 coordinate = st.floats(-6.0, 6.0, allow_nan=False)
 #: how far past a field's edge, degrees (not on it: there, rounding decides either way)
 _off_the_edge = st.floats(-3.0, 3.0).filter(lambda d: abs(d) > 1e-6)
+#: how far from the eye, metres (not at the range of 5 m: the same)
+_off_the_range = st.floats(0.5, 6.0).filter(lambda d: abs(d - 5.0) > 1e-6)
 
 
 @settings(max_examples=60, deadline=None)
@@ -71,7 +73,7 @@ def test_a_point_is_in_view_when_its_angles_from_the_gaze_are_within_the_field(
 @settings(max_examples=60, deadline=None)
 @given(
     st.lists(
-        st.tuples(_off_the_edge, _off_the_edge, st.floats(0.5, 6.0), st.booleans()),
+        st.tuples(_off_the_edge, _off_the_edge, _off_the_range, st.booleans()),
         min_size=1,
         max_size=20,
     ),
