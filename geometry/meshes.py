@@ -172,10 +172,17 @@ def _samples(vertices: FloatArray) -> FloatArray:
 
 
 def rotation_matrices(quaternions: NDArray[np.floating] | Sequence[Sequence[float]]) -> FloatArray:
-    """(n, 4) quaternions ``(x, y, z, w)`` (normalised here) to (n, 3, 3) rotation matrices."""
+    """(n, 4) quaternions ``(x, y, z, w)`` (normalised here) to (n, 3, 3) rotation matrices: the
+    same arithmetic as :mod:`geometry.boxes`' one at a time (so that the boxes the relations
+    see and the meshes the rays meet turn alike).
+
+    :raises ValueError: a zero quaternion
+    """
     q = np.asarray(quaternions, dtype=np.float64).reshape(-1, 4)
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
+    if np.any(norm == 0.0):
+        raise ValueError("a zero quaternion is not a rotation")
+    x, y, z, w = (q / norm[:, None]).T
     result = np.empty((len(q), 3, 3))
     result[:, 0, 0] = 1 - 2 * (y * y + z * z)
     result[:, 0, 1] = 2 * (x * y - z * w)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from geometry import boxes
 from geometry.boxes import Box
+from geometry.meshes import rotation_matrices
 from geometry.types import Entity, Pose, Statement
 
 Array = NDArray[np.float64]
@@ -33,29 +34,6 @@ class PlacedBoxes:
     hi: Array
     objects: NDArray[np.intp]
     containers: NDArray[np.intp]
-
-
-def rotation_matrices(q: Array) -> Array:
-    """``(N, 4)`` quaternions ``(x, y, z, w)`` (normalised here) as ``(N, 3, 3)`` rotations: the
-    same arithmetic as :mod:`geometry.boxes`' one at a time.
-
-    :raises ValueError: a zero quaternion
-    """
-    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
-    if np.any(norm == 0.0):
-        raise ValueError("a zero quaternion is not a rotation")
-    x, y, z, w = (q / norm[:, None]).T
-    r = np.empty((len(q), 3, 3))
-    r[:, 0, 0] = 1 - 2 * (y * y + z * z)
-    r[:, 0, 1] = 2 * (x * y - z * w)
-    r[:, 0, 2] = 2 * (x * z + y * w)
-    r[:, 1, 0] = 2 * (x * y + z * w)
-    r[:, 1, 1] = 1 - 2 * (x * x + z * z)
-    r[:, 1, 2] = 2 * (y * z - x * w)
-    r[:, 2, 0] = 2 * (x * z - y * w)
-    r[:, 2, 1] = 2 * (y * z + x * w)
-    r[:, 2, 2] = 1 - 2 * (x * x + y * y)
-    return r
 
 
 class SceneBoxes:
