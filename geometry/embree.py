@@ -270,6 +270,26 @@ class TriangleScene:
     def triangle_count(self) -> int:
         return len(self._faces)
 
+    @property
+    def handle(self) -> int:
+        """The ``RTCScene`` (for compiled code that queries it; valid while this object lives).
+
+        :raises EmbreeError: the scene was released
+        """
+        if not self._finalizer.alive:
+            raise EmbreeError("Embree: the scene was released")
+        return self._scene
+
+    @staticmethod
+    def intersect16_address() -> int:
+        """The address of ``rtcIntersect16`` (for compiled code that casts rays itself).
+
+        :raises EmbreeUnavailableError: no Embree 4 library found
+        """
+        address = ctypes.cast(_api().lib.rtcIntersect16, ctypes.c_void_p).value
+        assert address is not None  # a symbol the library exports
+        return address
+
     def first_faces(self, origins32: ArrayLike, directions32: ArrayLike) -> NDArray[np.intp]:
         """For (k, 3) origins and directions (single precision; directions need not be unit):
         the index of the face each ray hits first (``primID``; -1: none), (k,). A hit counts

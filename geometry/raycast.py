@@ -5,8 +5,9 @@ Two implementations of one contract (:class:`RayCaster`):
 
 - :class:`EmbreeRayCaster`: Intel Embree 4 (through :mod:`geometry.embree`, our ctypes binding
   to the library the ``embreex`` wheel ships; in trimesh's ``ray_pyembree`` frame) over one
-  concatenated mesh, with a face -> mesh index array. Fast (millions of rays a second), in
-  single precision: distances are recomputed in double precision from the triangle hit.
+  concatenated mesh, with a face -> mesh index array, queried from compiled code. Fast
+  (millions of rays a second), in single precision: distances are recomputed in double
+  precision from the triangle hit.
 - :class:`NumpyRayCaster`: a plain vectorised Möller–Trumbore over every (ray, triangle) pair.
   Obviously right, slow; the reference the other is tested against.
 
@@ -28,6 +29,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from geometry._sight_kernels import first_hits
 from geometry.embree import BuildQuality, TriangleScene
 
 FloatArray = NDArray[np.float64]
@@ -269,7 +271,9 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     :data:`_EMBREE_SPAN`); the rays' origins go into it from double precision, their (unit)
     directions as they are. Embree only tells which face each ray hits first: the distance is
     computed again in double precision from the face's plane (each face's first vertex and
-    normal are computed once per build).
+    normal are computed once per build). A query runs whole in compiled code
+    (``geometry/_sight_kernels.c``: the rays packed sixteen at a time for ``rtcIntersect16``,
+    the distances, the faces' meshes), with the arithmetic of the numpy code it replaced.
 
     Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
     else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core: a 7,700-triangle layer of
@@ -293,6 +297,7 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._scale = 1.0
         self._v0: FloatArray = np.zeros((0, 3))
         self._normals: FloatArray = np.zeros((0, 3))
+        self._intersect = TriangleScene.intersect16_address()
 
     def _commit(self, dynamic: bool) -> None:
         self._scene = None
@@ -313,37 +318,42 @@ class EmbreeRayCaster(_ConcatenatedCaster):
             self._vertices[self._faces[:, 2]] - self._v0,
         )
 
-    def _embree_faces(self, origins: FloatArray, directions: FloatArray) -> IndexArray:
-        """The face each ray hits first in Embree's frame (-1: none)."""
-        assert self._scene is not None
-        # the directions are unit in double precision: Embree needs no unit ones, and the
-        # distances are computed again in double precision from the face hit
-        scaled = ((origins - self._offset) * self._scale).astype(np.float32)
-        return self._scene.first_faces(scaled, directions.astype(np.float32))
-
-    def _first_faces(
-        self, origins: FloatArray, directions: FloatArray
+    def first_hit_indices(
+        self, origins: ArrayLike, directions: ArrayLike
     ) -> tuple[IndexArray, FloatArray]:
-        face = self._embree_faces(origins, directions)
-        distance = np.full(len(face), np.inf)
-        hit = np.flatnonzero(face >= 0)
-        if len(hit):
-            hit_faces = face[hit]
-            v0, normal = self._v0[hit_faces], self._normals[hit_faces]
-            o, d = origins[hit], directions[hit]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.einsum("ij,ij->i", v0 - o, normal) / np.einsum("ij,ij->i", d, normal)
-            # a ray along its triangle's plane: the distance to the triangle's centre instead
-            flat = np.flatnonzero(~np.isfinite(t))
-            if len(flat):
-                centres = self._vertices[self._faces[hit_faces[flat]]].mean(axis=1)
-                t[flat] = np.einsum("ij,ij->i", centres - o[flat], d[flat])
-            distance[hit] = t
-            # embree's single precision may report a hit a hair behind the origin
-            behind = distance[hit] <= MIN_DISTANCE
-            face[hit[behind]] = -1
-            distance[hit[behind]] = np.inf
-        return face, distance
+        o = np.ascontiguousarray(origins, dtype=np.float64)
+        d = np.ascontiguousarray(directions, dtype=np.float64)
+        if o.size == 0 and d.size == 0:
+            return np.zeros(0, dtype=np.intp), np.zeros(0)
+        if o.ndim != 2 or o.shape[1] != 3 or o.shape != d.shape:
+            raise ValueError(
+                f"origins and directions must both be (k, 3), not {o.shape}, {d.shape}"
+            )
+        index = np.full(len(o), -1, dtype=np.intp)
+        distance = np.full(len(o), np.inf)
+        if self._scene is None:  # no faces
+            return index, distance
+        # the whole query in compiled code: the rays into Embree's single-precision frame,
+        # sixteen at a time through rtcIntersect16, each hit's distance again in double
+        # precision from its face's plane (the distance to the face's centre for a ray along
+        # it), a hit at MIN_DISTANCE or nearer dropped; zero or non-finite rays hit nothing
+        first_hits(
+            self._intersect,
+            self._scene.handle,
+            o,
+            d,
+            self._offset,
+            self._scale,
+            self._vertices,
+            self._faces,
+            self._face_owner,
+            self._v0,
+            self._normals,
+            MIN_DISTANCE,
+            index,
+            distance,
+        )
+        return index, distance
 
 
 def precision_frame(caster: RayCaster) -> tuple[float, ...]:

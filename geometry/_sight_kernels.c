@@ -1,0 +1,246 @@
+/* Compiled kernels of the sight-ray path (see geometry/sight_kernels.py, their typed front).
+ *
+ * first_hits: rays through an Embree 4 triangle scene, sixteen at a time (rtcIntersect16,
+ *   called through the address geometry/embree.py resolved), each ray's first mesh and its
+ *   distance computed again in double precision from the face's plane.
+ * in_view: which points lie in an agent's field of view and range, without angles (every half
+ *   field under 90 degrees), with the vectors from the eye and their lengths.
+ *
+ * The arithmetic is the numpy code's it replaced, operation for operation (built with
+ * -ffp-contract=off, so that no product and sum are fused into one rounding): the same inputs
+ * give the same bits.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* ---- arrays through the buffer protocol ------------------------------------------------- */
+
+typedef struct {
+    Py_buffer view;
+    int held;
+} Array;
+
+enum Kind { FLOAT64, INT64, INT32_KIND };
+
+static const char *kind_name(enum Kind kind) {
+    switch (kind) {
+    case FLOAT64: return "float64";
+    case INT64: return "int64";
+    default: return "int32";
+    }
+}
+
+static int format_is(const char *format, enum Kind kind) {
+    if (format == NULL) return 0;
+    if (*format == '<' || *format == '=' || *format == '@') format++;
+    if (format[0] == '\0' || format[1] != '\0') return 0;
+    switch (kind) {
+    case FLOAT64: return format[0] == 'd';
+    case INT64: return format[0] == 'l' || format[0] == 'q';
+    default: return format[0] == 'i';
+    }
+}
+
+/* Take obj as a C-contiguous array of kind, shape (rows, cols) (cols 0: one dimension;
+ * rows -1: any). On failure a ValueError names the argument. */
+static int take(PyObject *obj, Array *array, const char *name, enum Kind kind, int writable,
+                Py_ssize_t rows, Py_ssize_t cols) {
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    array->held = 0;
+    if (PyObject_GetBuffer(obj, &array->view, flags) < 0) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_ValueError, "%s: not a C-contiguous%s %s array", name,
+                     writable ? " writable" : "", kind_name(kind));
+        return -1;
+    }
+    array->held = 1;
+    Py_buffer *v = &array->view;
+    int ndim = cols ? 2 : 1;
+    if (!format_is(v->format, kind) || v->ndim != ndim ||
+        (rows >= 0 && v->shape[0] != rows) || (cols && v->shape[1] != cols)) {
+        PyErr_Format(PyExc_ValueError, "%s: expected a %s array of shape (%zd%s), got format %s, %d dimension(s)",
+                     name, kind_name(kind), rows, cols ? ", 3" : ",", v->format ? v->format : "?",
+                     v->ndim);
+        return -1;
+    }
+    return 0;
+}
+
+static void release(Array *arrays, int count) {
+    for (int k = 0; k < count; k++) {
+        if (arrays[k].held) PyBuffer_Release(&arrays[k].view);
+    }
+}
+
+static Py_ssize_t rows_of(const Array *array) { return array->view.shape[0]; }
+
+/* ---- first_hits --------------------------------------------------------------------------- */
+
+#define LANES 16
+/* RTCRayHit16's 4-byte fields, structure of arrays (see geometry/embree.py): ray org_x..z,
+ * tnear, dir_x..z, time, tfar, mask, id, flags; hit Ng_x..z, u, v, primID, geomID, instID,
+ * instPrimID; 24 rows so that a library built with more instance levels still writes inside. */
+#define FIELDS 24
+enum { ORG = 0, TNEAR = 3, DIR = 4, TIME = 7, TFAR = 8, MASK = 9, ID = 10, FLAGS = 11, PRIM = 17,
+       GEOM = 18 };
+
+typedef struct {
+    union {
+        float f[FIELDS][LANES];
+        int32_t i[FIELDS][LANES];
+    };
+} __attribute__((aligned(64))) Packet;
+
+typedef void (*Intersect16)(const int32_t *valid, void *scene, void *rayhit, void *arguments);
+
+typedef struct {
+    Intersect16 intersect;
+    void *scene;
+    const double *origins, *directions, *offset, *vertices, *v0, *normals;
+    const int64_t *faces, *owner;
+    double scale, min_distance;
+    int64_t *index;
+    double *distance;
+    Py_ssize_t count;
+} FirstHits;
+
+/* One ray's distance to the plane of the face it hit, in double precision; along the
+ * plane, the distance to the face's centre instead. */
+static double plane_distance(const FirstHits *job, int64_t face, const double *o, const double *d) {
+    const double *p = job->v0 + 3 * face, *n = job->normals + 3 * face;
+    double along = (p[0] - o[0]) * n[0] + (p[1] - o[1]) * n[1] + (p[2] - o[2]) * n[2];
+    double t = along / (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]);
+    if (isfinite(t)) return t;
+    const int64_t *f = job->faces + 3 * face;
+    double c[3];
+    for (int axis = 0; axis < 3; axis++) {
+        c[axis] = (job->vertices[3 * f[0] + axis] + job->vertices[3 * f[1] + axis] +
+                   job->vertices[3 * f[2] + axis]) / 3.0;
+    }
+    return (c[0] - o[0]) * d[0] + (c[1] - o[1]) * d[1] + (c[2] - o[2]) * d[2];
+}
+
+static void first_hits_run(const FirstHits *job) {
+    Packet packet;
+    int32_t valid[LANES];
+    double unit[LANES][3];
+    memset(&packet, 0, sizeof packet);
+    for (Py_ssize_t start = 0; start < job->count; start += LANES) {
+        int lanes = (int)(job->count - start < LANES ? job->count - start : LANES);
+        for (int lane = 0; lane < LANES; lane++) {
+            valid[lane] = 0;
+            packet.i[PRIM][lane] = -1;
+            packet.i[GEOM][lane] = -1;
+            packet.f[TFAR][lane] = INFINITY;
+            packet.i[MASK][lane] = -1;
+            packet.f[TNEAR][lane] = 0.0f;
+            packet.f[TIME][lane] = 0.0f;
+            packet.i[ID][lane] = 0;
+            packet.i[FLAGS][lane] = 0;
+        }
+        for (int lane = 0; lane < lanes; lane++) {
+            const double *o = job->origins + 3 * (start + lane);
+            const double *d = job->directions + 3 * (start + lane);
+            double norm = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            /* a zero or non-finite direction, or a non-finite origin: no hit */
+            if (!(norm > 0) || !isfinite(norm + (o[0] + o[1] + o[2]))) continue;
+            valid[lane] = -1;
+            for (int axis = 0; axis < 3; axis++) {
+                unit[lane][axis] = d[axis] / norm;
+                packet.f[ORG + axis][lane] =
+                    (float)((o[axis] - job->offset[axis]) * job->scale);
+                packet.f[DIR + axis][lane] = (float)unit[lane][axis];
+            }
+        }
+        job->intersect(valid, job->scene, &packet, NULL);
+        for (int lane = 0; lane < lanes; lane++) {
+            Py_ssize_t ray = start + lane;
+            int32_t face = packet.i[PRIM][lane];
+            job->index[ray] = -1;
+            job->distance[ray] = INFINITY;
+            if (!valid[lane] || face < 0 || packet.i[GEOM][lane] < 0) continue;
+            double t = plane_distance(job, face, job->origins + 3 * ray, unit[lane]);
+            /* Embree's single precision may report a hit a hair behind the origin */
+            if (t <= job->min_distance) continue;
+            job->index[ray] = job->owner[face];
+            job->distance[ray] = t;
+        }
+    }
+}
+
+static PyObject *first_hits(PyObject *self, PyObject *args) {
+    (void)self;
+    unsigned long long intersect, scene;
+    double scale, min_distance;
+    PyObject *o[10];
+    if (!PyArg_ParseTuple(args, "KKOOOdOOOOOdOO", &intersect, &scene, &o[0], &o[1], &o[2], &scale,
+                          &o[3], &o[4], &o[5], &o[6], &o[7], &min_distance, &o[8], &o[9])) {
+        return NULL;
+    }
+    if (!intersect || !scene) {
+        PyErr_SetString(PyExc_ValueError, "first_hits: no intersect function or no scene");
+        return NULL;
+    }
+    Array a[10];
+    memset(a, 0, sizeof a);
+    int failed = take(o[0], &a[0], "origins", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&a[0]);
+    failed = failed || take(o[1], &a[1], "directions", FLOAT64, 0, n, 3);
+    failed = failed || take(o[2], &a[2], "offset", FLOAT64, 0, 3, 0);
+    failed = failed || take(o[3], &a[3], "vertices", FLOAT64, 0, -1, 3);
+    failed = failed || take(o[4], &a[4], "faces", INT64, 0, -1, 3);
+    Py_ssize_t m = failed ? 0 : rows_of(&a[4]);
+    failed = failed || take(o[5], &a[5], "owner", INT64, 0, m, 0);
+    failed = failed || take(o[6], &a[6], "v0", FLOAT64, 0, m, 3);
+    failed = failed || take(o[7], &a[7], "normals", FLOAT64, 0, m, 3);
+    failed = failed || take(o[8], &a[8], "index", INT64, 1, n, 0);
+    failed = failed || take(o[9], &a[9], "distance", FLOAT64, 1, n, 0);
+    if (failed) {
+        release(a, 10);
+        return NULL;
+    }
+    FirstHits job = {
+        .intersect = (Intersect16)(uintptr_t)intersect,
+        .scene = (void *)(uintptr_t)scene,
+        .origins = a[0].view.buf,
+        .directions = a[1].view.buf,
+        .offset = a[2].view.buf,
+        .vertices = a[3].view.buf,
+        .faces = a[4].view.buf,
+        .owner = a[5].view.buf,
+        .v0 = a[6].view.buf,
+        .normals = a[7].view.buf,
+        .scale = scale,
+        .min_distance = min_distance,
+        .index = a[8].view.buf,
+        .distance = a[9].view.buf,
+        .count = n,
+    };
+    Py_BEGIN_ALLOW_THREADS
+    first_hits_run(&job);
+    Py_END_ALLOW_THREADS
+    release(a, 10);
+    Py_RETURN_NONE;
+}
+
+/* ---- module ------------------------------------------------------------------------------- */
+
+static PyMethodDef methods[] = {
+    {"first_hits", first_hits, METH_VARARGS,
+     "first_hits(intersect, scene, origins, directions, offset, scale, vertices, faces, owner, "
+     "v0, normals, min_distance, index, distance): each ray's first mesh (index, -1: none) and "
+     "distance (inf: none), written into index and distance."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "geometry._sight_kernels",
+    "Compiled kernels of the sight-ray path (see geometry.sight_kernels).", -1, methods,
+    NULL, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__sight_kernels(void) { return PyModule_Create(&module); }

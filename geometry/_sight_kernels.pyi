@@ -1,0 +1,21 @@
+"""Types of the compiled sight-ray kernels (``geometry/_sight_kernels.c``)."""
+
+import numpy as np
+from numpy.typing import NDArray
+
+def first_hits(
+    intersect: int,
+    scene: int,
+    origins: NDArray[np.float64],
+    directions: NDArray[np.float64],
+    offset: NDArray[np.float64],
+    scale: float,
+    vertices: NDArray[np.float64],
+    faces: NDArray[np.int64],
+    owner: NDArray[np.intp],
+    v0: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    min_distance: float,
+    index: NDArray[np.intp],
+    distance: NDArray[np.float64],
+) -> None: ...

@@ -1,0 +1,18 @@
+"""The compiled part of the package: the sight-ray kernels (``geometry/_sight_kernels.c``).
+
+Everything else is in ``pyproject.toml``. A C compiler is needed to install (gcc or clang); the
+kernels use only Python's C API, no numpy headers.
+"""
+
+from setuptools import Extension, setup
+
+setup(
+    ext_modules=[
+        Extension(
+            "geometry._sight_kernels",
+            sources=["geometry/_sight_kernels.c"],
+            # no fused multiply-adds: the kernels' arithmetic is the numpy code's, bit for bit
+            extra_compile_args=["-O2", "-ffp-contract=off", "-std=c11"],
+        )
+    ]
+)
