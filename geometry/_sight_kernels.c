@@ -227,6 +227,104 @@ static PyObject *first_hits(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ---- in_view ---------------------------------------------------------------------------- */
+
+typedef struct {
+    const double *eyes, *rotations, *tan2, *ranges, *points;
+    const int64_t *sizes;
+    double vertical_tan2;
+    Py_ssize_t queries;
+    double *vectors, *lengths;
+    int64_t *kept;
+} InView;
+
+/* Below 90 degrees an angle test needs no angle: atan2(|b|, a) <= h is a > 0 and
+ * b^2 <= a^2 tan^2 h (the vertical one, from the horizontal plane, likewise). */
+static Py_ssize_t in_view_run(const InView *job) {
+    Py_ssize_t point = 0, kept = 0;
+    for (Py_ssize_t q = 0; q < job->queries; q++) {
+        const double *eye = job->eyes + 3 * q, *r = job->rotations + 9 * q;
+        double tan2 = job->tan2[q], range = job->ranges[q];
+        for (int64_t k = 0; k < job->sizes[q]; k++, point++) {
+            const double *p = job->points + 3 * point;
+            double v[3] = {p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]};
+            double length = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            /* the vector in the head's frame (x along the gaze): v @ rotation */
+            double x = v[0] * r[0] + v[1] * r[3] + v[2] * r[6];
+            double y = v[0] * r[1] + v[1] * r[4] + v[2] * r[7];
+            double z = v[0] * r[2] + v[1] * r[5] + v[2] * r[8];
+            double xx = x * x, yy = y * y;
+            int inside = x > 0 && yy <= xx * tan2 && z * z <= (xx + yy) * job->vertical_tan2 &&
+                         length <= range && length > 0;
+            if (!inside) continue;
+            memcpy(job->vectors + 3 * kept, v, sizeof v);
+            job->lengths[kept] = length;
+            job->kept[kept] = point;
+            kept++;
+        }
+    }
+    return kept;
+}
+
+static PyObject *in_view(PyObject *self, PyObject *args) {
+    (void)self;
+    double vertical_tan2;
+    PyObject *o[9];
+    if (!PyArg_ParseTuple(args, "OOOOdOOOOO", &o[0], &o[1], &o[2], &o[3], &vertical_tan2, &o[4],
+                          &o[5], &o[6], &o[7], &o[8])) {
+        return NULL;
+    }
+    Array a[9];
+    memset(a, 0, sizeof a);
+    int failed = take(o[0], &a[0], "eyes", FLOAT64, 0, -1, 3);
+    Py_ssize_t q = failed ? 0 : rows_of(&a[0]);
+    failed = failed || take(o[1], &a[1], "rotations", FLOAT64, 0, 3 * q, 3);
+    failed = failed || take(o[2], &a[2], "tan2", FLOAT64, 0, q, 0);
+    failed = failed || take(o[3], &a[3], "ranges", FLOAT64, 0, q, 0);
+    failed = failed || take(o[4], &a[4], "sizes", INT64, 0, q, 0);
+    failed = failed || take(o[5], &a[5], "points", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&a[5]);
+    failed = failed || take(o[6], &a[6], "vectors", FLOAT64, 1, n, 3);
+    failed = failed || take(o[7], &a[7], "lengths", FLOAT64, 1, n, 0);
+    failed = failed || take(o[8], &a[8], "kept", INT64, 1, n, 0);
+    if (!failed) {
+        const int64_t *sizes = a[4].view.buf;
+        Py_ssize_t total = 0;
+        for (Py_ssize_t k = 0; k < q; k++) {
+            if (sizes[k] < 0) total = -1 - n;
+            if (total >= 0) total += sizes[k];
+        }
+        if (total != n) {
+            PyErr_Format(PyExc_ValueError, "sizes: they add up to %zd points, not the %zd given",
+                         total, n);
+            failed = 1;
+        }
+    }
+    if (failed) {
+        release(a, 9);
+        return NULL;
+    }
+    InView job = {
+        .eyes = a[0].view.buf,
+        .rotations = a[1].view.buf,
+        .tan2 = a[2].view.buf,
+        .ranges = a[3].view.buf,
+        .vertical_tan2 = vertical_tan2,
+        .sizes = a[4].view.buf,
+        .points = a[5].view.buf,
+        .queries = q,
+        .vectors = a[6].view.buf,
+        .lengths = a[7].view.buf,
+        .kept = a[8].view.buf,
+    };
+    Py_ssize_t kept;
+    Py_BEGIN_ALLOW_THREADS
+    kept = in_view_run(&job);
+    Py_END_ALLOW_THREADS
+    release(a, 9);
+    return PyLong_FromSsize_t(kept);
+}
+
 /* ---- module ------------------------------------------------------------------------------- */
 
 static PyMethodDef methods[] = {
@@ -234,6 +332,10 @@ static PyMethodDef methods[] = {
      "first_hits(intersect, scene, origins, directions, offset, scale, vertices, faces, owner, "
      "v0, normals, min_distance, index, distance): each ray's first mesh (index, -1: none) and "
      "distance (inf: none), written into index and distance."},
+    {"in_view", in_view, METH_VARARGS,
+     "in_view(eyes, rotations, tan2, ranges, vertical_tan2, sizes, points, vectors, lengths, "
+     "kept) -> count: of each query's points, those in its field of view and range (their "
+     "vectors from the eye, lengths, indices), written to the first count rows."},
     {NULL, NULL, 0, NULL},
 };
 

@@ -19,3 +19,16 @@ def first_hits(
     index: NDArray[np.intp],
     distance: NDArray[np.float64],
 ) -> None: ...
+
+def in_view(
+    eyes: NDArray[np.float64],
+    rotations: NDArray[np.float64],
+    tan2: NDArray[np.float64],
+    ranges: NDArray[np.float64],
+    vertical_tan2: float,
+    sizes: NDArray[np.intp],
+    points: NDArray[np.float64],
+    vectors: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    kept: NDArray[np.intp],
+) -> int: ...

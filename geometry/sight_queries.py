@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._sight_kernels import in_view as compiled_in_view
 from geometry.meshes import MeshData, rotation_matrix, sample_points_many
 from geometry.types import AgentState, Pose
 
@@ -86,20 +87,59 @@ def in_view(
         )
         start += size
     half_fov = [fov_deg(q.agent_id) / 2.0 for q in queries]
-    view_range = np.repeat([range_m(q.agent_id) for q in queries], sizes)
-    in_range = (lengths <= view_range) & (lengths > 0)
+    ranges = [range_m(q.agent_id) for q in queries]
     half_vertical = vertical_fov_deg / 2.0
-    x, y, z = local[:, 0], local[:, 1], local[:, 2]
     if max(half_fov, default=0.0) < 90.0 and half_vertical < 90.0:
-        # below 90 degrees, an angle test needs no angle: atan2(|b|, a) <= h is a > 0 and
-        # b^2 <= a^2 tan^2 h (the vertical one, from the horizontal plane, likewise)
-        xx, yy = x * x, y * y
-        tan2 = np.repeat([math.tan(math.radians(h)) ** 2 for h in half_fov], sizes)
-        vertical_tan2 = math.tan(math.radians(half_vertical)) ** 2
-        inside = (x > 0) & (yy <= xx * tan2) & (z * z <= (xx + yy) * vertical_tan2) & in_range
-    else:
-        horizontal = np.degrees(np.arctan2(np.abs(y), x))
-        vertical = np.degrees(np.arctan2(np.abs(z), np.hypot(x, y)))
-        inside = (horizontal <= np.repeat(half_fov, sizes)) & (vertical <= half_vertical) & in_range
+        return _in_view_without_angles(queries, points, half_fov, ranges, half_vertical)
+    sizes = [len(p) for p in points]
+    eyes = np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3)
+    vectors = (np.concatenate(points) if points else np.zeros((0, 3))) - np.repeat(
+        eyes, sizes, axis=0
+    )
+    lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
+    local = np.empty_like(vectors)  # x along each agent's gaze
+    start = 0
+    for query, size in zip(queries, sizes, strict=True):
+        local[start : start + size] = vectors[start : start + size] @ rotation_matrix(
+            query.state.head
+        )
+        start += size
+    in_range = (lengths <= np.repeat(ranges, sizes)) & (lengths > 0)
+    x, y, z = local[:, 0], local[:, 1], local[:, 2]
+    horizontal = np.degrees(np.arctan2(np.abs(y), x))
+    vertical = np.degrees(np.arctan2(np.abs(z), np.hypot(x, y)))
+    inside = (horizontal <= np.repeat(half_fov, sizes)) & (vertical <= half_vertical) & in_range
     rays = np.flatnonzero(inside)
     return vectors[rays], lengths[rays], rays
+
+
+def _in_view_without_angles(
+    queries: Sequence[SightQuery],
+    points: Sequence[FloatArray],
+    half_fov: Sequence[float],
+    ranges: Sequence[float],
+    half_vertical: float,
+) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """:func:`in_view` when every half field is under 90 degrees, in compiled code: there an
+    angle test needs no angle (``atan2(|b|, a) <= h`` is ``a > 0`` and
+    ``b^2 <= a^2 tan^2 h``; the vertical one, from the horizontal plane, likewise)."""
+    everything = (
+        np.ascontiguousarray(np.concatenate(points), dtype=np.float64)
+        if points
+        else np.zeros((0, 3))
+    )
+    n = len(everything)
+    vectors, lengths, kept = np.empty((n, 3)), np.empty(n), np.empty(n, dtype=np.intp)
+    count = compiled_in_view(
+        np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3),
+        np.array([rotation_matrix(q.state.head) for q in queries]).reshape(-1, 3),
+        np.array([math.tan(math.radians(h)) ** 2 for h in half_fov], dtype=np.float64),
+        np.array(ranges, dtype=np.float64),
+        math.tan(math.radians(half_vertical)) ** 2,
+        np.array([len(p) for p in points], dtype=np.intp),
+        everything,
+        vectors,
+        lengths,
+        kept,
+    )
+    return vectors[:count], lengths[:count], kept[:count]

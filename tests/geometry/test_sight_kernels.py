@@ -8,6 +8,7 @@ import pytest
 import trimesh
 
 from geometry._sight_kernels import first_hits
+from geometry._sight_kernels import in_view as compiled_in_view
 from geometry.embree import TriangleScene
 from geometry.raycast import MIN_DISTANCE, EmbreeRayCaster
 
@@ -93,3 +94,48 @@ def test_the_kernel_finds_the_faces_the_binding_finds_whatever_the_batch_size() 
         faces = caster._scene.first_faces(scaled.astype(np.float32), unit.astype(np.float32))
         expected = np.where(faces >= 0, caster._face_owner[faces], -1)
         assert index.tolist() == expected.tolist()
+
+
+def _in_view_arguments(points: int) -> list[object]:
+    return [
+        np.zeros((2, 3)),
+        np.tile(np.eye(3), (2, 1)),
+        np.ones(2),
+        np.full(2, 5.0),
+        1.0,
+        np.array([points - 1, 1], dtype=np.intp),
+        np.ones((points, 3)),
+        np.zeros((points, 3)),
+        np.zeros(points),
+        np.zeros(points, dtype=np.intp),
+    ]
+
+
+def test_in_view_keeps_the_points_in_each_querys_view_in_order() -> None:
+    arguments = _in_view_arguments(4)
+    # the first query looks along x, the second along -x (its head turned half a turn)
+    arguments[1] = np.concatenate([np.eye(3), np.diag([-1.0, -1.0, 1.0])])
+    arguments[6] = np.array([[1.0, 0.2, 0.1], [-1.0, 0, 0], [2.0, 0, 0], [-1.0, 0.1, 0]])
+    count = compiled_in_view(*arguments)  # type: ignore[arg-type]
+    kept = arguments[9]
+    assert isinstance(kept, np.ndarray)
+    # query 0 (points 0-2): 0 and 2 ahead, 1 behind; query 1 (point 3): ahead of it
+    assert count == 3 and kept[:count].tolist() == [0, 2, 3]
+
+
+@pytest.mark.parametrize(
+    ("position", "bad", "named"),
+    [
+        (1, np.zeros((3, 3)), "rotations"),
+        (5, np.array([1, 1], dtype=np.intp), "sizes: they add up to 2 points, not the 4"),
+        (5, np.array([5, -1], dtype=np.intp), "sizes"),
+        (7, np.zeros((3, 3)), "vectors"),
+    ],
+)
+def test_in_view_refuses_an_argument_of_the_wrong_shape_by_name(
+    position: int, bad: object, named: str
+) -> None:
+    arguments = _in_view_arguments(4)
+    arguments[position] = bad
+    with pytest.raises(ValueError, match=named):
+        compiled_in_view(*arguments)  # type: ignore[arg-type]
