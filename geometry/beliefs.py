@@ -171,22 +171,26 @@ def initial_beliefs(scene: Scene) -> BeliefState:
 
 
 def _robot_beliefs(
-    before: AgentBeliefs | None, world: World, movable: tuple[str, ...]
+    before: AgentBeliefs | None, located: Sequence[str], movable: tuple[str, ...]
 ) -> AgentBeliefs:
-    located = frozenset(obj for obj in movable if obj in world.objects)
-    seen = located if before is None else before.seen | located
+    """The robot's beliefs: it knows where the ``located`` objects are (those in the world)."""
+    known = frozenset(located)
+    seen = known if before is None else before.seen | known
+    if len(known) == len(movable):
+        return AgentBeliefs(present=True, objects=dict.fromkeys(movable, _SHARED), seen=seen)
     return AgentBeliefs(
         present=True,
-        objects={obj: _SHARED if obj in located else _UNKNOWN for obj in movable},
+        objects={obj: _SHARED if obj in known else _UNKNOWN for obj in movable},
         seen=seen,
     )
 
 
 def _robot_view(robot: str, beliefs: AgentBeliefs, world: World) -> AgentView:
+    """The robot's view: the world as it is (``unknown``: what it has seen and lost)."""
     unknown = frozenset(
-        obj for obj in beliefs.objects if obj in beliefs.seen and obj not in world.objects
+        obj for obj in beliefs.objects if obj not in world.objects and obj in beliefs.seen
     )
-    return AgentView(agent=robot, placements=dict(world.objects), unknown=unknown)
+    return AgentView(agent=robot, placements=world.objects, unknown=unknown)
 
 
 def _believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
@@ -240,41 +244,84 @@ def _save_current_shared_positions(before: AgentBeliefs, world: World) -> AgentB
     return replace(before, present=False, objects=objects)
 
 
+def _shared_placements(world: World, movable: tuple[str, ...]) -> dict[str, Pose]:
+    """:func:`_believed_placements` of an agent who shares every object with the robot (the same
+    for every such agent of a frame, built once): the static entities, then the movable objects
+    the robot locates."""
+    placements = dict(world.objects)
+    for obj in movable:
+        placements.pop(obj, None)
+    for obj in movable:
+        if obj in world.objects:
+            placements[obj] = world.objects[obj]
+    return placements
+
+
+def _not_shared(belief: ObjectBelief) -> bool:
+    """Whether an agent lacks the robot's position of the object (distinct, or unknown)."""
+    return belief is not _SHARED and (
+        belief.distinct_position is not None or not belief.position_known
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Frame:
+    """What every present agent's pass reads of this frame: the robot's world, the movable
+    objects (``located``: those the robot knows where they are) and the believed placements of
+    an agent who shares them all."""
+
+    world: World
+    movable: tuple[str, ...]
+    located: tuple[str, ...]
+    shared: Mapping[str, Pose]
+
+
 def _present_agent(
     agent: str,
     state: AgentState,
     before: AgentBeliefs,
-    world: World,
-    movable: tuple[str, ...],
+    frame: _Frame,
     perception: Perception,
 ) -> tuple[AgentBeliefs, AgentView]:
-    objects = {obj: before.objects.get(obj, _UNKNOWN) for obj in movable}
-    if not before.present:  # hasJustAppeared: previouslyUnseenAreUnknown
-        for obj in movable:
-            if obj not in before.seen:
-                objects[obj] = _UNKNOWN
+    world, movable = frame.world, frame.movable
+    objects: Mapping[str, ObjectBelief] = before.objects
+    if not before.present or len(objects) != len(movable) or tuple(objects) != movable:
+        # (else: his beliefs as they were, unless an object below is shared again)
+        copied = {obj: before.objects.get(obj, _UNKNOWN) for obj in movable}
+        if not before.present:  # hasJustAppeared: previouslyUnseenAreUnknown
+            for obj in movable:
+                if obj not in before.seen:
+                    copied[obj] = _UNKNOWN
+        objects = copied
     # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
-    located = [obj for obj in movable if obj in world.objects]
-    visible = perception.sees_all(agent, state, located, world.objects)
-    for obj in movable:
-        belief = objects[obj]
-        if belief.distinct_position is None and belief.position_known:
-            continue
-        seen_there = obj in visible  # then deleteDistinctPosition, positionKnown := true
-        # a "distinct" position equal to the robot's is not distinct: shared
-        same_place = belief.distinct_position is not None and (
-            belief.distinct_position == world.objects.get(obj)
-        )
-        if seen_there or same_place:
-            objects[obj] = _SHARED
-    checked = AgentBeliefs(present=True, objects=objects, seen=before.seen | visible)
+    visible = perception.sees_all(agent, state, frame.located, world.objects)
+    seen = before.seen if visible <= before.seen else before.seen | visible
+    pending = [obj for obj, belief in objects.items() if _not_shared(belief)]
+    if pending:
+        rechecked = dict(objects)
+        for obj in pending:
+            belief = rechecked[obj]
+            seen_there = obj in visible  # then deleteDistinctPosition, positionKnown := true
+            # a "distinct" position equal to the robot's is not distinct: shared
+            same_place = belief.distinct_position is not None and (
+                belief.distinct_position == world.objects.get(obj)
+            )
+            if seen_there or same_place:
+                rechecked[obj] = _SHARED
+        objects = rechecked
+        pending = [obj for obj in pending if objects[obj] is not _SHARED]
+    checked = AgentBeliefs(present=True, objects=objects, seen=seen)
+    if not pending:  # he shares every object: the frame's shared view, nothing to check
+        return checked, AgentView(agent=agent, placements=frame.shared, unknown=frozenset())
     # setDistinctPositionsInModel, computeFacts (the caller, from this view)
     view = _agent_view(agent, checked, world)
-    model = _model_placements(checked, world)
     # isSeenAtDistinctPosition: he'd see the place, the object isn't there
+    distinct = [obj for obj in pending if objects[obj].distinct_position is not None]
+    if not distinct:
+        return checked, view
+    model = _model_placements(checked, world)
     after = dict(objects)
-    distinct = [obj for obj, belief in objects.items() if belief.distinct_position is not None]
-    for obj in perception.sees_all(agent, state, distinct, model) if distinct else ():
+    for obj in perception.sees_all(agent, state, distinct, model):
         after[obj] = _UNKNOWN
     return replace(checked, objects=after), view
 
@@ -294,11 +341,13 @@ def update_beliefs(
     robot's and the agents' object beliefs are left as they were (only presence is updated).
     """
     movable = _movable(scene)
+    located = tuple(obj for obj in movable if obj in world.objects)
     agents: dict[str, AgentBeliefs] = dict(previous.agents)
-    robot = _robot_beliefs(previous.agents.get(scene.robot), world, movable)
+    robot = _robot_beliefs(previous.agents.get(scene.robot), located, movable)
     agents[scene.robot] = robot
     robot_view = _robot_view(scene.robot, robot, world)
     views: dict[str, AgentView] = {scene.robot: robot_view}
+    frame: _Frame | None = None
     for agent in scene.agents:
         if agent == scene.robot:
             continue
@@ -316,9 +365,9 @@ def update_beliefs(
             agents[agent] = replace(before, present=True)
             views[agent] = replace(robot_view, agent=agent)
             continue
-        agents[agent], views[agent] = _present_agent(
-            agent, state, before, world, movable, perception
-        )
+        if frame is None:
+            frame = _Frame(world, movable, located, _shared_placements(world, movable))
+        agents[agent], views[agent] = _present_agent(agent, state, before, frame, perception)
     return BeliefUpdate(state=BeliefState(agents=agents), views=views)
 
 
