@@ -26,18 +26,36 @@ from geometry.relations import (
     agent_relative_facts_of,
     motion_facts,
     spatial_facts_of,
+    statement_grid,
     static_spatial_facts,
 )
 from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
-from geometry.types import AgentState, MeshShape, Pose, Scene, Statement, World
+from geometry.types import (
+    AgentSpec,
+    AgentState,
+    Entity,
+    MeshShape,
+    Pose,
+    Scene,
+    Statement,
+    World,
+)
 from geometry.visibility import Visibility
+
+#: the static facts of the last scene asked about, with its entities and agents
+_static_memo: list[
+    tuple[tuple[tuple[Entity, ...], tuple[AgentSpec, ...]], frozenset[Statement]]
+] = []
 
 
 def static_facts(scene: Scene) -> frozenset[Statement]:
     """What every model holds whatever happens: the class of each thing and agent (and
     ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
-    them."""
+    them. Remembered for the last scene's entities and agents (every frame asks again)."""
+    key = (tuple(scene.entities.values()), tuple(scene.agents.values()))
+    if _static_memo and _static_memo[0][0] == key:
+        return _static_memo[0][1]
     facts: set[Statement] = set()
     for entity in scene.entities.values():
         facts.add(f"{entity.id} rdf:type {entity.cls}")
@@ -46,7 +64,8 @@ def static_facts(scene: Scene) -> frozenset[Statement]:
         facts.update(entity.facts)
     for agent in scene.agents.values():
         facts.add(f"{agent.id} rdf:type {agent.cls}")
-    return frozenset(facts)
+    _static_memo[:] = [(key, frozenset(facts))]
+    return _static_memo[0][1]
 
 
 def mesh_bounds(scene: Scene) -> dict[str, Box]:
@@ -186,27 +205,28 @@ def perspective_facts(
     placements = dict(view.placements)
     local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
     placed = local.place(placements)
-    facts: set[Statement] = set(static_facts(scene))
     # furniture on furniture: the same in every view, computed again only when it moves
     static = local.static_facts(
         placements, lambda boxes: static_spatial_facts(boxes, previous, settings)
     )
-    facts |= spatial_facts_of(placed, previous, settings, static=static)
-    facts |= agent_relative_facts_of(placed, present, scene.agents, previous, settings)
+    spatial = spatial_facts_of(placed, previous, settings, static=static)
+    relative = agent_relative_facts_of(placed, present, scene.agents, previous, settings)
+    moving: frozenset[Statement] = frozenset()
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the
         # robot perceives them (a believed position elsewhere does not move)
         dt = world.time - previous_world.time
-        shared = [k for k, p in placements.items() if world.objects.get(k) == p]
+        # (most often the very pose object perception gave: no comparison of the fields)
+        shared = [k for k, p in placements.items() if (q := world.objects.get(k)) is p or q == p]
         before = {
             k: previous_world.objects[k].position for k in shared if k in previous_world.objects
         }
         now = {k: placements[k].position for k in shared}
-        facts |= motion_facts(before, now, dt, previous, settings)
+        moving = motion_facts(before, now, dt, previous, settings)
     movable = frozenset(e.id for e in scene.entities.values() if e.movable)
-    facts |= _perception_facts(placements, present, visibility, previous, movable)
-    facts |= {f"{obj} hasKnownLocation false" for obj in view.unknown}
-    return frozenset(facts)
+    perception = _perception_facts(placements, present, visibility, previous, movable)
+    unknown = [f"{obj} hasKnownLocation false" for obj in view.unknown]
+    return static_facts(scene).union(spatial, relative, moving, perception, unknown)
 
 
 def _perception_facts(
@@ -215,14 +235,13 @@ def _perception_facts(
     visibility: Visibility,
     previous: frozenset[Statement],
     movable: frozenset[str],
-) -> set[Statement]:
+) -> list[Statement]:
     """``X isVisibleBy A`` and ``A looksAt X`` for every present agent.
 
     What an agent looks at is the nearest thing in the cone along its gaze among what it sees
     and the small movable objects placed in this model, seen or hidden: looking behind the grey
     box where one believes the white box is, is looking at the white box (the paper's
     ``W_BOX isLookedAtBy PATRICK`` in Patrick's model)."""
-    facts: set[Statement] = set()
     targets = sorted(placements)
     agents = sorted(present.items())
     threshold = visibility.settings.visible_share
@@ -231,20 +250,20 @@ def _perception_facts(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
     looked_before: dict[str, str] = {}
-    for statement in previous:
-        if " looksAt " in statement:
-            subject, _, obj = statement.split(" ", 2)
-            looked_before[subject] = obj
+    for statement in [s for s in previous if " looksAt " in s]:
+        subject, _, obj = statement.split(" ", 2)
+        looked_before[subject] = obj
     centres = np.array([placements[t].position for t in targets], dtype=np.float64)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
+    values = np.empty((len(agents), len(targets)), dtype=np.float64)
+    for a, shares in enumerate(all_shares):
+        values[a] = np.fromiter(map(shares.__getitem__, targets), np.float64, len(targets))
     # Above.holds, with the previous facts looked up only between the two thresholds
-    values = np.array([list(map(shares.__getitem__, targets)) for shares in all_shares])
-    values = values.reshape(len(agents), len(targets))
+    grid = statement_grid(tuple(targets), ("isVisibleBy",), tuple(a for a, _ in agents))[:, 0]
     candidates = values >= threshold.enter
-    for a, k in zip(*np.nonzero((values >= threshold.leave) & ~candidates), strict=True):
-        candidates[a, k] = f"{targets[k]} isVisibleBy {agents[a][0]}" in previous
-    for (agent, _), row in zip(agents, candidates, strict=True):
-        facts.update(f"{targets[k]} isVisibleBy {agent}" for k in np.flatnonzero(row).tolist())
+    rows, cols = np.nonzero((values >= threshold.leave) & ~candidates)
+    candidates[rows, cols] = [s in previous for s in grid[rows, cols].tolist()]
+    facts: list[Statement] = grid[candidates].tolist()
     # what each looks at: among what it sees and the movable objects placed here, not itself
     candidates |= is_movable
     column = {t: k for k, t in enumerate(targets)}
@@ -259,5 +278,5 @@ def _perception_facts(
         [looked_before.get(agent) for agent, _ in agents],
         visibility.settings.look_cone_half_deg,
     )
-    facts.update(f"{agent} looksAt {x}" for (agent, _), x in zip(agents, looked, strict=True) if x)
+    facts.extend(f"{agent} looksAt {x}" for (agent, _), x in zip(agents, looked, strict=True) if x)
     return facts

@@ -92,6 +92,7 @@ Agents that are not present get no direction nor reachability facts.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -124,6 +125,7 @@ __all__ = [
     "place_all",
     "spatial_facts",
     "spatial_facts_of",
+    "statement_grid",
     "static_spatial_facts",
 ]
 
@@ -184,6 +186,21 @@ def place_all(
 
 
 # -- helpers ---------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=32)
+def statement_grid(
+    subjects: tuple[str, ...], predicates: tuple[str, ...], objects: tuple[str, ...]
+) -> NDArray[np.object_]:
+    """``[o, p, s]``: the statement ``f"{subjects[s]} {predicates[p]} {objects[o]}"``, for
+    every triple at once. Remembered for the last few argument triples: the frames of a scene
+    ask for the same ids, and get the same string objects (their hashes computed once, found in
+    the last frame's facts by identity)."""
+    grid = np.empty((len(objects), len(predicates), len(subjects)), dtype=object)
+    for o, obj in enumerate(objects):
+        for p, predicate in enumerate(predicates):
+            grid[o, p, :] = [f"{s} {predicate} {obj}" for s in subjects]
+    return grid
 
 
 def _sorted_unique(placed: Sequence[Placed]) -> list[Placed]:
@@ -543,22 +560,20 @@ def _direction_facts(
     )
     # only near a sector's edge can the previous sector differ from the plain one and be kept
     edge = (np.abs(off - front) <= widen) | (np.abs(off - (180.0 - front)) <= widen)
+    grid = statement_grid(tuple(ids), _SECTORS, tuple(agents))
     for a, k in zip(*np.nonzero(far & edge), strict=True):
         b = float(bearing[a, k])
-        for t, predicate in enumerate(_SECTORS):
+        for t in range(len(_SECTORS)):
             if (
                 t != sector[a, k]
-                and f"{ids[k]} {predicate} {agents[a]}" in previous
+                and grid[a, t, k] in previous
                 and abs((b - _SECTOR_CENTRES_DEG[t] + 180.0) % 360.0 - 180.0) <= halves[t] + widen
             ):
                 sector[a, k] = t
                 break
-    suffixes = [[f" {predicate} {agent}" for predicate in _SECTORS] for agent in agents]
-    chosen = sector.tolist()
-    return [
-        ids[k] + suffixes[a][chosen[a][k]]
-        for a, k in zip(*(i.tolist() for i in np.nonzero(far)), strict=True)
-    ]
+    rows, cols = np.nonzero(far)
+    chosen: list[Statement] = grid[rows, sector[rows, cols], cols].tolist()
+    return chosen
 
 
 # -- motion -------------------------------------------------------------------------------------
