@@ -254,13 +254,18 @@ static Py_ssize_t in_view_run(const InView *job) {
             double y = v[0] * r[1] + v[1] * r[4] + v[2] * r[7];
             double z = v[0] * r[2] + v[1] * r[5] + v[2] * r[8];
             double xx = x * x, yy = y * y;
-            int inside = x > 0 && yy <= xx * tan2 && z * z <= (xx + yy) * job->vertical_tan2 &&
-                         length <= range && length > 0;
-            if (!inside) continue;
-            memcpy(job->vectors + 3 * kept, v, sizeof v);
+            /* without branches: every point written at the next free row, which only a
+             * point in view keeps */
+            int inside = (x > 0) & (yy <= xx * tan2) &
+                         (z * z <= (xx + yy) * job->vertical_tan2) & (length <= range) &
+                         (length > 0);
+            double *row = job->vectors + 3 * kept;
+            row[0] = v[0];
+            row[1] = v[1];
+            row[2] = v[2];
             job->lengths[kept] = length;
             job->kept[kept] = point;
-            kept++;
+            kept += inside;
         }
     }
     return kept;

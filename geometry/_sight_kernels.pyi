@@ -19,7 +19,6 @@ def first_hits(
     index: NDArray[np.intp],
     distance: NDArray[np.float64],
 ) -> None: ...
-
 def in_view(
     eyes: NDArray[np.float64],
     rotations: NDArray[np.float64],

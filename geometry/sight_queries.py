@@ -73,19 +73,6 @@ def in_view(
     """For each query's points (in order), the vectors from its agent's eye to the points in
     the agent's field of view and range, their lengths, and their indices among all the
     points, end to end."""
-    sizes = [len(p) for p in points]
-    eyes = np.array([q.state.head.position for q in queries], dtype=np.float64).reshape(-1, 3)
-    vectors = (np.concatenate(points) if points else np.zeros((0, 3))) - np.repeat(
-        eyes, sizes, axis=0
-    )
-    lengths = np.sqrt(np.einsum("ij,ij->i", vectors, vectors))
-    local = np.empty_like(vectors)  # x along each agent's gaze
-    start = 0
-    for query, size in zip(queries, sizes, strict=True):
-        local[start : start + size] = vectors[start : start + size] @ rotation_matrix(
-            query.state.head
-        )
-        start += size
     half_fov = [fov_deg(q.agent_id) / 2.0 for q in queries]
     ranges = [range_m(q.agent_id) for q in queries]
     half_vertical = vertical_fov_deg / 2.0
