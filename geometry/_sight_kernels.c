@@ -100,7 +100,7 @@ typedef void (*Intersect16)(const int32_t *valid, void *scene, void *rayhit, voi
 typedef struct {
     Intersect16 intersect;
     void *scene;
-    const double *origins, *directions, *offset, *vertices, *v0, *normals;
+    const double *origins, *directions, *offset, *vertices;
     const int64_t *faces, *owner;
     double scale, min_distance;
     int64_t *index;
@@ -108,19 +108,21 @@ typedef struct {
     Py_ssize_t count;
 } FirstHits;
 
-/* One ray's distance to the plane of the face it hit, in double precision; along the
- * plane, the distance to the face's centre instead. */
+/* One ray's distance to the plane of the face it hit, in double precision (the plane through
+ * the face's first vertex, normal to the cross product of its edges from it); along the plane,
+ * the distance to the face's centre instead. */
 static double plane_distance(const FirstHits *job, int64_t face, const double *o, const double *d) {
-    const double *p = job->v0 + 3 * face, *n = job->normals + 3 * face;
+    const int64_t *f = job->faces + 3 * face;
+    const double *p = job->vertices + 3 * f[0], *p1 = job->vertices + 3 * f[1],
+                 *p2 = job->vertices + 3 * f[2];
+    double a[3] = {p1[0] - p[0], p1[1] - p[1], p1[2] - p[2]};
+    double b[3] = {p2[0] - p[0], p2[1] - p[1], p2[2] - p[2]};
+    double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
     double along = (p[0] - o[0]) * n[0] + (p[1] - o[1]) * n[1] + (p[2] - o[2]) * n[2];
     double t = along / (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]);
     if (isfinite(t)) return t;
-    const int64_t *f = job->faces + 3 * face;
     double c[3];
-    for (int axis = 0; axis < 3; axis++) {
-        c[axis] = (job->vertices[3 * f[0] + axis] + job->vertices[3 * f[1] + axis] +
-                   job->vertices[3 * f[2] + axis]) / 3.0;
-    }
+    for (int axis = 0; axis < 3; axis++) c[axis] = (p[axis] + p1[axis] + p2[axis]) / 3.0;
     return (c[0] - o[0]) * d[0] + (c[1] - o[1]) * d[1] + (c[2] - o[2]) * d[2];
 }
 
@@ -176,16 +178,16 @@ static PyObject *first_hits(PyObject *self, PyObject *args) {
     (void)self;
     unsigned long long intersect, scene;
     double scale, min_distance;
-    PyObject *o[10];
-    if (!PyArg_ParseTuple(args, "KKOOOdOOOOOdOO", &intersect, &scene, &o[0], &o[1], &o[2], &scale,
-                          &o[3], &o[4], &o[5], &o[6], &o[7], &min_distance, &o[8], &o[9])) {
+    PyObject *o[8];
+    if (!PyArg_ParseTuple(args, "KKOOOdOOOdOO", &intersect, &scene, &o[0], &o[1], &o[2], &scale,
+                          &o[3], &o[4], &o[5], &min_distance, &o[6], &o[7])) {
         return NULL;
     }
     if (!intersect || !scene) {
         PyErr_SetString(PyExc_ValueError, "first_hits: no intersect function or no scene");
         return NULL;
     }
-    Array a[10];
+    Array a[8];
     memset(a, 0, sizeof a);
     int failed = take(o[0], &a[0], "origins", FLOAT64, 0, -1, 3);
     Py_ssize_t n = failed ? 0 : rows_of(&a[0]);
@@ -195,12 +197,10 @@ static PyObject *first_hits(PyObject *self, PyObject *args) {
     failed = failed || take(o[4], &a[4], "faces", INT64, 0, -1, 3);
     Py_ssize_t m = failed ? 0 : rows_of(&a[4]);
     failed = failed || take(o[5], &a[5], "owner", INT64, 0, m, 0);
-    failed = failed || take(o[6], &a[6], "v0", FLOAT64, 0, m, 3);
-    failed = failed || take(o[7], &a[7], "normals", FLOAT64, 0, m, 3);
-    failed = failed || take(o[8], &a[8], "index", INT64, 1, n, 0);
-    failed = failed || take(o[9], &a[9], "distance", FLOAT64, 1, n, 0);
+    failed = failed || take(o[6], &a[6], "index", INT64, 1, n, 0);
+    failed = failed || take(o[7], &a[7], "distance", FLOAT64, 1, n, 0);
     if (failed) {
-        release(a, 10);
+        release(a, 8);
         return NULL;
     }
     FirstHits job = {
@@ -212,18 +212,16 @@ static PyObject *first_hits(PyObject *self, PyObject *args) {
         .vertices = a[3].view.buf,
         .faces = a[4].view.buf,
         .owner = a[5].view.buf,
-        .v0 = a[6].view.buf,
-        .normals = a[7].view.buf,
         .scale = scale,
         .min_distance = min_distance,
-        .index = a[8].view.buf,
-        .distance = a[9].view.buf,
+        .index = a[6].view.buf,
+        .distance = a[7].view.buf,
         .count = n,
     };
     Py_BEGIN_ALLOW_THREADS
     first_hits_run(&job);
     Py_END_ALLOW_THREADS
-    release(a, 10);
+    release(a, 8);
     Py_RETURN_NONE;
 }
 
@@ -335,7 +333,7 @@ static PyObject *in_view(PyObject *self, PyObject *args) {
 static PyMethodDef methods[] = {
     {"first_hits", first_hits, METH_VARARGS,
      "first_hits(intersect, scene, origins, directions, offset, scale, vertices, faces, owner, "
-     "v0, normals, min_distance, index, distance): each ray's first mesh (index, -1: none) and "
+     "min_distance, index, distance): each ray's first mesh (index, -1: none) and "
      "distance (inf: none), written into index and distance."},
     {"in_view", in_view, METH_VARARGS,
      "in_view(eyes, rotations, tan2, ranges, vertical_tan2, sizes, points, vectors, lengths, "

@@ -13,8 +13,6 @@ def first_hits(
     vertices: NDArray[np.float64],
     faces: NDArray[np.int64],
     owner: NDArray[np.intp],
-    v0: NDArray[np.float64],
-    normals: NDArray[np.float64],
     min_distance: float,
     index: NDArray[np.intp],
     distance: NDArray[np.float64],

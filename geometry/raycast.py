@@ -100,16 +100,6 @@ def _rays(
     return np.where(valid[:, None], o, 0.0), unit, valid
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Row-wise cross products of (n, 3) arrays: ``np.cross``'s arithmetic, without its
-    overhead."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
 class _FaceTable:
     """A scene's faces, concatenated (each mesh's vertex indices offset by the vertices before
     it), with the index of each face's mesh."""
@@ -270,10 +260,10 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     wrapper uses (translated to the scene's lowest corner, scaled so that its diagonal is
     :data:`_EMBREE_SPAN`); the rays' origins go into it from double precision, their (unit)
     directions as they are. Embree only tells which face each ray hits first: the distance is
-    computed again in double precision from the face's plane (each face's first vertex and
-    normal are computed once per build). A query runs whole in compiled code
-    (``geometry/_sight_kernels.c``: the rays packed sixteen at a time for ``rtcIntersect16``,
-    the distances, the faces' meshes), with the arithmetic of the numpy code it replaced.
+    computed again in double precision from the face's plane (for the faces hit only). A query
+    runs whole in compiled code (``geometry/_sight_kernels.c``: the rays packed sixteen at a
+    time for ``rtcIntersect16``, the distances, the faces' meshes), with the arithmetic of the
+    numpy code it replaced.
 
     Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
     else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core: a 7,700-triangle layer of
@@ -295,8 +285,6 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._scene: TriangleScene | None = None
         self._offset: FloatArray = np.zeros(3)
         self._scale = 1.0
-        self._v0: FloatArray = np.zeros((0, 3))
-        self._normals: FloatArray = np.zeros((0, 3))
         self._intersect = TriangleScene.intersect16_address()
 
     def _commit(self, dynamic: bool) -> None:
@@ -312,11 +300,6 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
         quality = self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY
         self._scene = TriangleScene(scaled, self._table.uint32(), quality)
-        self._v0 = self._vertices[self._faces[:, 0]]
-        self._normals = _cross(
-            self._vertices[self._faces[:, 1]] - self._v0,
-            self._vertices[self._faces[:, 2]] - self._v0,
-        )
 
     def first_hit_indices(
         self, origins: ArrayLike, directions: ArrayLike
@@ -347,8 +330,6 @@ class EmbreeRayCaster(_ConcatenatedCaster):
             self._vertices,
             self._faces,
             self._face_owner,
-            self._v0,
-            self._normals,
             MIN_DISTANCE,
             index,
             distance,

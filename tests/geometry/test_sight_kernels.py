@@ -34,8 +34,6 @@ def _arguments(caster: EmbreeRayCaster, rays: int) -> list[object]:
         caster._vertices,
         caster._faces,
         caster._face_owner,
-        caster._v0,
-        caster._normals,
         MIN_DISTANCE,
         np.zeros(rays, dtype=np.intp),
         np.zeros(rays),
@@ -50,8 +48,8 @@ def _arguments(caster: EmbreeRayCaster, rays: int) -> list[object]:
         (3, np.zeros((4, 3), dtype=np.float32), "directions"),
         (7, np.zeros((12, 3), dtype=np.float64), "faces"),
         (8, np.zeros(5, dtype=np.intp), "owner"),
-        (12, np.zeros(4, dtype=np.int32), "index"),
-        (13, np.zeros(4)[::-1].copy()[:3], "distance"),
+        (10, np.zeros(4, dtype=np.int32), "index"),
+        (11, np.zeros(3), "distance"),
     ],
 )
 def test_an_argument_of_the_wrong_type_or_shape_is_refused_by_name(
@@ -67,7 +65,7 @@ def test_a_read_only_output_is_refused_by_name() -> None:
     arguments = _arguments(_caster(), 4)
     frozen = np.zeros(4)
     frozen.flags.writeable = False
-    arguments[13] = frozen
+    arguments[11] = frozen
     with pytest.raises(ValueError, match="distance: not a C-contiguous writable"):
         first_hits(*arguments)  # type: ignore[arg-type]
 
