@@ -257,8 +257,6 @@ def _boxes_of(items: Sequence[Placed]) -> PlacedBoxes:
     )
 
 
-#: pairs of indices ``(i, j)``, ``i < j``, one on or in the other
-_Related = set[tuple[int, int]]
 #: index of an object -> indices of the containers it is in
 _Inside = dict[int, set[int]]
 
@@ -272,6 +270,29 @@ def _axis_overlap(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp], axis
         b.lo[i, axis], b.lo[j, axis]
     )
     return result
+
+
+@dataclass(frozen=True, slots=True)
+class _Near:
+    """Candidate pairs ``(i[p], j[p])`` (see :func:`_near_in_x`), with ``overlap[p]`` the
+    overlaps of their extents along x, y and z (:func:`_axis_overlap`'s, for every axis)."""
+
+    i: NDArray[np.intp]
+    j: NDArray[np.intp]
+    overlap: Array
+
+    @staticmethod
+    def of(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> _Near:
+        """:func:`_near_in_x` with the overlaps."""
+        i, j = _near_in_x(b, rows, margin)
+        # np.take and np.compress: rows of a 2-D array, several times faster than indexing
+        hi_i, hi_j = np.take(b.hi, i, axis=0), np.take(b.hi, j, axis=0)
+        lo_i, lo_j = np.take(b.lo, i, axis=0), np.take(b.lo, j, axis=0)
+        return _Near(i, j, np.minimum(hi_i, hi_j) - np.maximum(lo_i, lo_j))
+
+    def where(self, mask: NDArray[np.bool_]) -> _Near:
+        """The pairs of ``mask``."""
+        return _Near(self.i[mask], self.j[mask], np.compress(mask, self.overlap, axis=0))
 
 
 def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
@@ -306,7 +327,7 @@ def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
         i = np.repeat(rows, counts)
         offsets = np.arange(total, dtype=np.intp) - np.repeat(np.cumsum(counts) - counts, counts)
         j = order[np.repeat(first, counts) + offsets]
-        close = _axis_overlap(b, i, j, 0) >= -margin
+        close = np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j]) >= -margin  # _axis_overlap
         parts_i.append(i[close])
         parts_j.append(j[close])
     if not parts_i:
@@ -314,15 +335,22 @@ def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
     return np.concatenate(parts_i), np.concatenate(parts_j)
 
 
+def _pair_keys(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp]) -> NDArray[np.intp]:
+    """One number per unordered pair of indices, the same for ``(i, j)`` and ``(j, i)``."""
+    keys: NDArray[np.intp] = np.minimum(i, j) * len(b.ids) + np.maximum(i, j)
+    return keys
+
+
 def _in_facts(
-    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings, related: _Related
-) -> tuple[set[Statement], _Inside]:
-    """The ``isIn`` facts, and what each object that is in something is in."""
-    facts: set[Statement] = set()
+    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
+) -> tuple[list[Statement], _Inside, NDArray[np.intp]]:
+    """The ``isIn`` facts, what each object that is in something is in, and the
+    :func:`_pair_keys` of those pairs."""
+    facts: list[Statement] = []
     inside: _Inside = {}
     rows, cols = b.objects, b.containers
     if not (len(rows) and len(cols)):
-        return facts, inside
+        return facts, inside, np.zeros(0, dtype=np.intp)
     margin, pen = settings.in_margin_m, settings.on_penetration_m
     lo, hi = b.lo, b.hi
     protrusion = boxes.cross_footprint_protrusion(lo[rows], hi[rows], lo[cols], hi[cols])
@@ -333,72 +361,79 @@ def _in_facts(
     mask &= np.greater_equal.outer(bottom[rows], bottom[cols] - pen)
     mask &= np.less.outer(bottom[rows], top[cols] - pen)
     r, c = np.nonzero(mask)
+    pairs: list[tuple[int, int]] = []
     for i, j, value in zip(
         rows[r].tolist(), cols[c].tolist(), protrusion[r, c].tolist(), strict=True
     ):
         fact = f"{b.ids[i]} isIn {b.ids[j]}"
         if _keep_below(value, margin, fact, previous):
-            facts.add(fact)
+            facts.append(fact)
             inside.setdefault(i, set()).add(j)
-            related.add((min(i, j), max(i, j)))
-    return facts, inside
+            pairs.append((i, j))
+    held = np.array(pairs, dtype=np.intp).reshape(-1, 2)
+    return facts, inside, _pair_keys(b, held[:, 0], held[:, 1])
 
 
 def _on_facts(
     b: PlacedBoxes,
+    near: _Near,
     previous: frozenset[Statement],
     settings: GeometrySettings,
     inside: _Inside,
-    related: _Related,
-) -> set[Statement]:
-    facts: set[Statement] = set()
-    rows = np.array([k for k in b.objects.tolist() if k not in inside], dtype=np.intp)
-    if not len(rows):
-        return facts
+) -> tuple[list[Statement], NDArray[np.intp]]:
+    """The ``isOn`` facts of the objects in nothing, among the pairs ``near`` (each object
+    against what is within a margin along x), and the :func:`_pair_keys` of those pairs."""
     lo, hi = b.lo, b.hi
-    i, j = _near_in_x(b, rows, 0.0)  # footprints that overlap overlap along x
-    gap = lo[i, 2] - hi[j, 2]
-    mid_z = (lo[:, 2] + hi[:, 2]) / 2
+    mask = near.overlap[:, 0] >= 0.0  # footprints that overlap overlap along x
+    if inside:
+        mask &= ~np.isin(near.i, np.fromiter(inside, dtype=np.intp, count=len(inside)))
+    near = near.where(mask)
+    i, j = near.i, near.j
+    bottom, top = lo[:, 2], hi[:, 2]
+    gap = bottom[i] - top[j]
+    mid_z = (bottom + top) / 2
     mask = (gap >= -settings.on_penetration_m) & (gap <= settings.on_gap_m.leave)
     mask &= mid_z[i] > mid_z[j]  # higher, so never itself
-    i, j, gap = i[mask], j[mask], gap[mask]
-    overlap = np.maximum(_axis_overlap(b, i, j, 0), 0.0) * np.maximum(_axis_overlap(b, i, j, 1), 0)
-    area = (hi[i, 0] - lo[i, 0]) * (hi[i, 1] - lo[i, 1])
-    keep = overlap >= settings.on_min_overlap * area
-    for x, y, value in zip(i[keep].tolist(), j[keep].tolist(), gap[keep].tolist(), strict=True):
-        fact = f"{b.ids[x]} isOn {b.ids[y]}"
-        if _keep_below(value, settings.on_gap_m, fact, previous):
-            facts.add(fact)
-            related.add((min(x, y), max(x, y)))
-    return facts
+    near, gap = near.where(mask), gap[mask]
+    i, j = near.i, near.j
+    overlap = np.maximum(near.overlap[:, 0], 0.0) * np.maximum(near.overlap[:, 1], 0)
+    area = (hi[:, 0] - lo[:, 0]) * (hi[:, 1] - lo[:, 1])
+    keep = overlap >= settings.on_min_overlap * area[i]
+    i, j, gap = i[keep], j[keep], gap[keep]
+    ids = b.ids
+    facts = [f"{ids[x]} isOn {ids[y]}" for x, y in zip(i.tolist(), j.tolist(), strict=True)]
+    held = gap <= settings.on_gap_m.enter  # Below.holds: the others held before
+    for k in np.flatnonzero(~held).tolist():
+        held[k] = facts[k] in previous
+    kept = [f for f, h in zip(facts, held.tolist(), strict=True) if h]
+    return kept, _pair_keys(b, i[held], j[held])
 
 
 def _next_to_facts(
     b: PlacedBoxes,
+    near: _Near,
     previous: frozenset[Statement],
     settings: GeometrySettings,
     inside: _Inside,
-    related: _Related,
-) -> set[Statement]:
-    """``isNextTo``, once per pair, ``i < j`` (ids are sorted): each object against every entity
-    of a higher index and every piece of furniture."""
-    facts: set[Statement] = set()
-    rows = b.objects
-    if not len(rows):
-        return facts
+    related: NDArray[np.intp],
+) -> list[Statement]:
+    """``isNextTo``, once per pair, ``i < j`` (ids are sorted), among the pairs ``near`` (each
+    object against what is within ``next_to_cap_m.leave`` along x): each object against every
+    entity of a higher index and every piece of furniture; none of the pairs one on or in the
+    other (their :func:`_pair_keys` ``related``)."""
     lo, hi = b.lo, b.hi
     n = len(b.ids)
     movable = np.zeros(n, dtype=bool)
-    movable[rows] = True
+    movable[b.objects] = True
     cap, pen = settings.next_to_cap_m, settings.on_penetration_m
     height = hi[:, 2] - lo[:, 2]
-    # close enough along x; each pair once (an object against a later object or furniture);
-    # side by side
-    i, j = _near_in_x(b, rows, cap.leave)
+    # each pair once (an object against a later object or furniture); side by side
+    i, j = near.i, near.j
     mask = (i < j) | ~movable[j]
-    mask &= _axis_overlap(b, i, j, 2) > np.minimum(pen, np.minimum(height[i], height[j]) / 2)
-    i, j = i[mask], j[mask]
-    ox, oy = _axis_overlap(b, i, j, 0), _axis_overlap(b, i, j, 1)
+    mask &= near.overlap[:, 0] >= -cap.leave
+    mask &= near.overlap[:, 2] > np.minimum(pen, np.minimum(height[i], height[j]) / 2)
+    near = near.where(mask)
+    i, j, ox, oy = near.i, near.j, near.overlap[:, 0], near.overlap[:, 1]
     distance = np.hypot(np.maximum(-ox, 0.0), np.maximum(-oy, 0.0))
     # side by side, not one above the other: their footprints overlap less than isOn needs
     overlap = np.maximum(ox, 0.0) * np.maximum(oy, 0.0)
@@ -409,23 +444,24 @@ def _next_to_facts(
     enter = np.minimum(scaled, cap.enter)
     loosen = cap.leave / cap.enter if cap.enter > 0 else 1.0
     leave = np.minimum(scaled * loosen, cap.leave)
-    keep = (distance <= leave) & apart
-    nowhere: set[int] = set()
-    for x, y, d, e in zip(
-        i[keep].tolist(),
-        j[keep].tolist(),
-        distance[keep].tolist(),
-        enter[keep].tolist(),
-        strict=True,
-    ):
-        lower, upper = (x, y) if x < y else (y, x)
-        if (lower, upper) in related or inside.get(x, nowhere) != inside.get(y, nowhere):
-            continue
-        a, z = b.ids[lower], b.ids[upper]
-        fact = f"{a} isNextTo {z}"
-        if d <= e or fact in previous or f"{z} isNextTo {a}" in previous:
-            facts.add(fact)
-    return facts
+    keep = np.flatnonzero((distance <= leave) & apart)
+    is_related = np.zeros(n * n, dtype=bool)
+    is_related[related] = True
+    keep = keep[~is_related[_pair_keys(b, i[keep], j[keep])]]
+    if inside:  # an object in a container is next to what is in the same containers only
+        nowhere: set[int] = set()
+        alike = [
+            inside.get(x, nowhere) == inside.get(y, nowhere)
+            for x, y in zip(i[keep].tolist(), j[keep].tolist(), strict=True)
+        ]
+        keep = keep[np.array(alike, dtype=bool).reshape(-1)]
+    lower, upper = np.minimum(i[keep], j[keep]).tolist(), np.maximum(i[keep], j[keep]).tolist()
+    ids = b.ids
+    facts = [f"{ids[x]} isNextTo {ids[y]}" for x, y in zip(lower, upper, strict=True)]
+    held = distance[keep] <= enter[keep]  # Below.holds: the others held before, either way
+    for k in np.flatnonzero(~held).tolist():
+        held[k] = facts[k] in previous or f"{ids[upper[k]]} isNextTo {ids[lower[k]]}" in previous
+    return [f for f, h in zip(facts, held.tolist(), strict=True) if h]
 
 
 # -- isOn, isIn, isNextTo ------------------------------------------------------------------------
@@ -454,13 +490,15 @@ def spatial_facts_of(
     (computed here otherwise)."""
     if len(b.ids) < 2:
         return frozenset()
-    related: _Related = set()
-    in_facts, inside = _in_facts(b, previous, settings, related)
-    on_facts = _on_facts(b, previous, settings, inside, related)
-    next_to = _next_to_facts(b, previous, settings, inside, related)
+    in_facts, inside, in_pairs = _in_facts(b, previous, settings)
+    # one broad phase for both rules: isOn's pairs overlap along x, isNextTo's are near
+    near = _Near.of(b, b.objects, max(settings.next_to_cap_m.leave, 0.0))
+    on_facts, on_pairs = _on_facts(b, near, previous, settings, inside)
+    related = np.concatenate([in_pairs, on_pairs])
+    next_to = _next_to_facts(b, near, previous, settings, inside, related)
     if static is None:
         static = static_spatial_facts(b, previous, settings)
-    return frozenset(in_facts | on_facts | next_to | static)
+    return static.union(in_facts, on_facts, next_to)
 
 
 def static_spatial_facts(
@@ -483,10 +521,9 @@ def static_spatial_facts(
         objects=np.arange(len(rows), dtype=np.intp),  # every static entity is a subject here
         containers=np.flatnonzero(is_container[rows]).astype(np.intp),
     )
-    related: _Related = set()
-    in_facts, inside = _in_facts(only, previous, settings, related)
-    on_facts = _on_facts(only, previous, settings, inside, related)
-    return frozenset(in_facts | on_facts)
+    in_facts, inside, _ = _in_facts(only, previous, settings)
+    on_facts, _ = _on_facts(only, _Near.of(only, only.objects, 0.0), previous, settings, inside)
+    return frozenset(in_facts + on_facts)
 
 
 # -- directions and reachability ------------------------------------------------------------
