@@ -257,13 +257,6 @@ def _shared_placements(world: World, movable: tuple[str, ...]) -> dict[str, Pose
     return placements
 
 
-def _not_shared(belief: ObjectBelief) -> bool:
-    """Whether an agent lacks the robot's position of the object (distinct, or unknown)."""
-    return belief is not _SHARED and (
-        belief.distinct_position is not None or not belief.position_known
-    )
-
-
 @dataclass(frozen=True, slots=True)
 class _Frame:
     """What every present agent's pass reads of this frame: the robot's world, the movable
@@ -296,7 +289,13 @@ def _present_agent(
     # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
     visible = perception.sees_all(agent, state, frame.located, world.objects)
     seen = before.seen if visible <= before.seen else before.seen | visible
-    pending = [obj for obj, belief in objects.items() if _not_shared(belief)]
+    # the objects he lacks the robot's position of (distinct, or unknown)
+    pending = [
+        obj
+        for obj, belief in objects.items()
+        if belief is not _SHARED
+        and (belief.distinct_position is not None or not belief.position_known)
+    ]
     if pending:
         rechecked = dict(objects)
         for obj in pending:

@@ -103,6 +103,21 @@ def _check_pose_closely(
         )
 
 
+def _check_object(
+    entity_id: str, pose: object, frame_time: float, scene: Scene, settings: GeometrySettings
+) -> None:
+    """One of the frame's object poses, looked at closely: raises if it is refused."""
+    where = f"objects[{entity_id!r}]"
+    if entity_id not in scene.entities:
+        reason = (
+            "is an agent: its state goes in agents, not objects"
+            if entity_id in scene.agents
+            else "unknown entity"
+        )
+        raise _fail(frame_time, entity_id, where, reason)
+    _check_pose(pose, frame_time, entity_id, where, settings)
+
+
 def validate_frame(
     frame: Frame, scene: Scene, previous_time: float | None, settings: GeometrySettings
 ) -> None:
@@ -114,16 +129,10 @@ def validate_frame(
     if previous_time is not None and t < previous_time:
         raise _fail(t, "frame", "time", f"goes back: {t} is before the previous {previous_time}")
 
+    entities, tolerance = scene.entities, settings.quaternion_tolerance
     for entity_id, pose in frame.objects.items():
-        where = f"objects[{entity_id!r}]"
-        if entity_id not in scene.entities:
-            reason = (
-                "is an agent: its state goes in agents, not objects"
-                if entity_id in scene.agents
-                else "unknown entity"
-            )
-            raise _fail(t, entity_id, where, reason)
-        _check_pose(pose, t, entity_id, where, settings)
+        if entity_id not in entities or not _plainly_valid(pose, tolerance):
+            _check_object(entity_id, pose, t, scene, settings)
 
     for agent_id, state in frame.agents.items():
         where = f"agents[{agent_id!r}]"
@@ -155,10 +164,12 @@ def validate_frame(
 
 
 def _normalised_pose(pose: Pose) -> Pose:
-    n = quaternion_norm(pose.orientation)
+    """``pose`` itself if its quaternion is of unit norm within ``_RENORMALISE_ABOVE``, else
+    with it re-normalised (the norm as :func:`~geometry.transforms.quaternion_norm` gives it)."""
+    x, y, z, w = pose.orientation
+    n = math.sqrt(x * x + y * y + z * z + w * w)
     if abs(n - 1.0) <= _RENORMALISE_ABOVE:
         return pose
-    x, y, z, w = pose.orientation
     return Pose(pose.position, (x / n, y / n, z / n, w / n))
 
 
@@ -169,8 +180,11 @@ def apply_frame(
     frame). Raises :class:`InvalidFrame`, changing nothing, if the frame is refused."""
     validate_frame(frame, scene, None if world is None else world.time, settings)
     objects = {} if world is None else dict(world.objects)
+    objects.update(frame.objects)
     for entity_id, pose in frame.objects.items():
-        objects[entity_id] = _normalised_pose(pose)
+        normalised = _normalised_pose(pose)
+        if normalised is not pose:
+            objects[entity_id] = normalised
     for entity_id in frame.removed:
         objects.pop(entity_id, None)
     agents = {} if world is None else dict(world.agents)
