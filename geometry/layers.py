@@ -69,6 +69,8 @@ class _Composition:
     their own frames end to end, where each one's start, and their half sizes."""
 
     meshes: list[MeshData]
+    #: each mesh's faces (read-only, the meshes' own: a caster remembers its face table by them)
+    faces: tuple[NDArray[np.int64], ...]
     local: FloatArray
     #: vertex offsets: mesh ``k``'s vertices are rows ``starts[k]:starts[k + 1]``
     starts: list[int]
@@ -114,13 +116,7 @@ class LayerBuilder:
                 mesh = composition.meshes[k]
                 world[starts[k] : starts[k + 1]] = mesh.vertices @ rotations[k].T + centres[k]
         caster = self._new_caster()
-        caster.build(
-            {
-                item: (world[starts[k] : starts[k + 1]], composition.meshes[k].faces)
-                for k, item in enumerate(ids)
-            },
-            dynamic=not static,
-        )
+        caster.build_joined(ids, world, composition.faces, starts, dynamic=not static)
         # each mesh's box, rotated (the caster names the meshes in the order given)
         extent = np.einsum("nij,nj->ni", np.abs(rotations), composition.halves)
         boxes = np.stack([centres - extent, centres + extent], axis=1)
@@ -136,6 +132,7 @@ class LayerBuilder:
         counts = np.array([len(mesh.vertices) for mesh in meshes], dtype=np.intp)
         composition = _Composition(
             meshes=meshes,
+            faces=tuple(mesh.faces for mesh in meshes),
             local=(
                 np.concatenate([mesh.vertices for mesh in meshes]) if meshes else np.zeros((0, 3))
             ),

@@ -66,6 +66,21 @@ class RayCaster(Protocol):
         implementation may trade query speed for build speed."""
         ...
 
+    def build_joined(
+        self,
+        names: tuple[str, ...],
+        vertices: FloatArray,
+        faces: tuple[NDArray[np.int64], ...],
+        starts: Sequence[int],
+        *,
+        dynamic: bool = False,
+    ) -> None:
+        """:meth:`build` with the meshes' vertices end to end in one ``(n, 3)`` array (mesh
+        ``k``'s are rows ``starts[k]:starts[k + 1]``), and each mesh's faces indexing its own
+        vertices: a layer that places the same meshes anew every frame builds without
+        splitting and joining them again."""
+        ...
+
     def first_hit_indices(
         self, origins: ArrayLike, directions: ArrayLike
     ) -> tuple[IndexArray, FloatArray]:
@@ -114,17 +129,20 @@ class _FaceTable:
 
     @classmethod
     def of(
-        cls, names: Sequence[str], faces: Sequence[ArrayLike], vertices: Sequence[FloatArray]
+        cls, names: Sequence[str], faces: Sequence[ArrayLike], counts: Sequence[int]
     ) -> _FaceTable:
-        """:raises ValueError: a face indexes a vertex its mesh does not have (named)"""
+        """The table of meshes with these ``faces`` and vertex ``counts``.
+
+        :raises ValueError: a face indexes a vertex its mesh does not have (named)
+        """
         parts: list[NDArray[np.int64]] = []
         offset = 0
-        for name, mesh_faces, mesh_vertices in zip(names, faces, vertices, strict=True):
+        for name, mesh_faces, count in zip(names, faces, counts, strict=True):
             f = np.asarray(mesh_faces, dtype=np.int64).reshape(-1, 3)
-            if len(f) and (f.min() < 0 or f.max() >= len(mesh_vertices)):
+            if len(f) and (f.min() < 0 or f.max() >= count):
                 raise ValueError(f"mesh {name!r}: a face indexes a vertex that does not exist")
             parts.append(f + offset)
-            offset += len(mesh_vertices)
+            offset += count
         counts = [len(f) for f in parts]
         return cls(
             np.concatenate(parts) if parts else np.zeros((0, 3), dtype=np.int64),
@@ -158,22 +176,46 @@ class _FaceTables:
 
     def __init__(self, size: int) -> None:
         self._size = size
-        self._tables: OrderedDict[tuple[object, ...], tuple[_FaceTable, list[ArrayLike]]] = (
+        #: key -> (the table, the face arrays it was made of: held, so that their identities
+        #: stay theirs)
+        self._tables: OrderedDict[tuple[object, ...], tuple[_FaceTable, Sequence[ArrayLike]]] = (
             OrderedDict()
         )
 
     def get(
-        self, names: tuple[str, ...], faces: list[ArrayLike], vertices: Sequence[FloatArray]
+        self, names: tuple[str, ...], faces: Sequence[ArrayLike], counts: Sequence[int]
     ) -> _FaceTable:
+        """The table of meshes with these ``faces`` and vertex ``counts``, remembered if every
+        face array is read-only (by the arrays' identities and the counts)."""
         cacheable = all(isinstance(f, np.ndarray) and not f.flags.writeable for f in faces)
         if not cacheable:
-            return _FaceTable.of(names, faces, vertices)
-        key = (names, *(id(f) for f in faces), *(len(v) for v in vertices))
+            return _FaceTable.of(names, faces, counts)
+        key = (names, *(id(f) for f in faces), *counts)
+        return self._remembered(key, names, faces, counts)
+
+    def get_joined(
+        self, names: tuple[str, ...], faces: tuple[NDArray[np.int64], ...], starts: Sequence[int]
+    ) -> _FaceTable:
+        """:meth:`get` for meshes given by a tuple of face arrays (remembered by the tuple's
+        identity, when its arrays are read-only) and their vertices' offsets ``starts``."""
+        counts = np.diff(np.asarray(starts, dtype=np.intp)).tolist()
+        if not all(not f.flags.writeable for f in faces):
+            return _FaceTable.of(names, faces, counts)
+        key = (names, id(faces), *starts)
+        return self._remembered(key, names, faces, counts)
+
+    def _remembered(
+        self,
+        key: tuple[object, ...],
+        names: tuple[str, ...],
+        faces: Sequence[ArrayLike],
+        counts: Sequence[int],
+    ) -> _FaceTable:
         entry = self._tables.get(key)
         if entry is not None:
             self._tables.move_to_end(key)
             return entry[0]
-        table = _FaceTable.of(names, faces, vertices)
+        table = _FaceTable.of(names, faces, counts)
         self._tables[key] = (table, faces)
         while len(self._tables) > self._size:
             self._tables.popitem(last=False)
@@ -207,10 +249,45 @@ class _ConcatenatedCaster:
     ) -> None:
         names = tuple(meshes)
         vertices = [np.asarray(v, dtype=np.float64).reshape(-1, 3) for v, _ in meshes.values()]
-        table = _FACE_TABLES.get(names, [f for _, f in meshes.values()], vertices)
+        counts = [len(v) for v in vertices]
+        table = _FACE_TABLES.get(names, [f for _, f in meshes.values()], counts)
+        joined = np.concatenate(vertices) if vertices else np.zeros((0, 3))
+        self._install(names, joined, table, dynamic)
+
+    def build_joined(
+        self,
+        names: tuple[str, ...],
+        vertices: FloatArray,
+        faces: tuple[NDArray[np.int64], ...],
+        starts: Sequence[int],
+        *,
+        dynamic: bool = False,
+    ) -> None:
+        """:raises ValueError: the vertices are not ``(n, 3)``, or ``starts`` do not bound one
+        block of them per mesh"""
+        joined = np.ascontiguousarray(vertices, dtype=np.float64)
+        if joined.ndim != 2 or joined.shape[1] != 3:
+            raise ValueError(f"vertices must be (n, 3), not {joined.shape}")
+        bounds = list(starts)
+        if (
+            len(bounds) != len(names) + 1
+            or len(faces) != len(names)
+            or (bounds and (bounds[0] != 0 or bounds[-1] != len(joined)))
+            or any(b > a for a, b in zip(bounds[1:], bounds[:-1], strict=False))
+        ):
+            raise ValueError(
+                f"{len(names)} meshes need one face array each and {len(names) + 1} "
+                f"non-decreasing starts from 0 to {len(joined)}"
+            )
+        table = _FACE_TABLES.get_joined(names, faces, bounds)
+        self._install(names, joined, table, dynamic)
+
+    def _install(
+        self, names: tuple[str, ...], vertices: FloatArray, table: _FaceTable, dynamic: bool
+    ) -> None:
         self._names = names
         self._names_array = np.array([*names, None], dtype=object)  # index -1 -> None
-        self._vertices = np.concatenate(vertices) if vertices else np.zeros((0, 3))
+        self._vertices = vertices
         self._faces = table.faces
         self._face_owner = table.owner
         self._table = table

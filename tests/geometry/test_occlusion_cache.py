@@ -4,7 +4,7 @@ ray again, and each kind of change drops what it may have changed."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import ClassVar
 
 import numpy as np
@@ -271,11 +271,17 @@ class BuildCountingCaster(EmbreeRayCaster):
 
     builds: ClassVar[list[bool]] = []
 
-    def build(
-        self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+    def build_joined(
+        self,
+        names: tuple[str, ...],
+        vertices: NDArray[np.float64],
+        faces: tuple[NDArray[np.int64], ...],
+        starts: Sequence[int],
+        *,
+        dynamic: bool = False,
     ) -> None:
-        BuildCountingCaster.builds.append("WALL" in meshes)
-        super().build(meshes, dynamic=dynamic)
+        BuildCountingCaster.builds.append("WALL" in names)
+        super().build_joined(names, vertices, faces, starts, dynamic=dynamic)
 
 
 def _builds(

@@ -220,3 +220,55 @@ def test_embree_builds_a_dynamic_scene_at_its_cheapest_quality() -> None:
     assert built == [BuildQuality.LOW, EmbreeRayCaster.STATIC_QUALITY]
     assert EmbreeRayCaster.STATIC_QUALITY > BuildQuality.LOW
     assert caster.first_hits([[0, 0, 0]], [[1, 0, 0]])[0] == ["BOX"]
+
+
+def _joined(
+    meshes: Mapping[str, Mesh],
+) -> tuple[tuple[str, ...], np.ndarray, tuple[np.ndarray, ...], list[int]]:
+    """The meshes end to end, for :meth:`RayCaster.build_joined` (read-only faces, as a layer's)."""
+    faces = []
+    for _, mesh_faces in meshes.values():
+        read_only = np.array(mesh_faces, dtype=np.int64)
+        read_only.flags.writeable = False
+        faces.append(read_only)
+    starts = np.cumsum([0, *(len(v) for v, _ in meshes.values())]).tolist()
+    return tuple(meshes), np.concatenate([v for v, _ in meshes.values()]), tuple(faces), starts
+
+
+def test_meshes_built_end_to_end_answer_as_built_one_by_one(caster: RayCaster) -> None:
+    meshes = {"NEAR": box((3, 0, 0)), "BALL": sphere((6, 0, 0), 1.0), "SIDE": box((0, 4, 0))}
+    rng = np.random.default_rng(5)
+    origins, directions = rng.uniform(-1, 1, (200, 3)), rng.normal(size=(200, 3))
+    caster.build(meshes)
+    one_by_one = caster.first_hit_indices(origins, directions)
+    names, vertices, faces, starts = _joined(meshes)
+    for _ in range(2):  # the second build reuses the first's face table
+        caster.build_joined(names, vertices, faces, starts)
+        joined = caster.first_hit_indices(origins, directions)
+        assert caster.names == names
+        assert joined[0].tolist() == one_by_one[0].tolist()
+        assert np.array_equal(joined[1], one_by_one[1])
+
+
+@pytest.mark.parametrize(
+    "starts", [[0, 8], [0, 8, 16], [1, 8, 16, 24], [0, 16, 8, 24], [0, 8, 16, 25]]
+)
+def test_meshes_end_to_end_with_starts_that_do_not_bound_them_are_refused(
+    caster: RayCaster, starts: list[int]
+) -> None:
+    names, vertices, faces, _ = _joined(
+        {"A": box((3, 0, 0)), "B": box((6, 0, 0)), "C": box((9, 0, 0))}
+    )
+    with pytest.raises(ValueError, match="3 meshes need one face array each and 4"):
+        caster.build_joined(names, vertices, faces, starts)
+
+
+def test_a_face_of_a_joined_mesh_naming_a_vertex_past_its_block_is_refused(
+    caster: RayCaster,
+) -> None:
+    names, vertices, faces, starts = _joined({"A": box((3, 0, 0)), "B": box((6, 0, 0))})
+    bad = faces[0].copy()
+    bad[0, 0] = 8  # the first vertex of B: not A's
+    bad.flags.writeable = False
+    with pytest.raises(ValueError, match="mesh 'A'"):
+        caster.build_joined(names, vertices, (bad, faces[1]), starts)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import pytest
@@ -289,6 +289,7 @@ def test_shares_capped_at_the_threshold_decide_as_the_exact_ones_for_fewer_rays(
         class Counting:
             names = property(lambda _: inner.names)
             build = inner.build
+            build_joined = inner.build_joined
             first_hits = inner.first_hits
 
             def first_hit_indices(
@@ -322,11 +323,17 @@ def test_furniture_is_built_once_while_only_small_objects_move() -> None:
     built: list[tuple[str, ...]] = []
 
     class CountingCaster(EmbreeRayCaster):
-        def build(
-            self, meshes: Mapping[str, tuple[ArrayLike, ArrayLike]], *, dynamic: bool = False
+        def build_joined(
+            self,
+            names: tuple[str, ...],
+            vertices: NDArray[np.float64],
+            faces: tuple[NDArray[np.int64], ...],
+            starts: Sequence[int],
+            *,
+            dynamic: bool = False,
         ) -> None:
-            built.append(tuple(meshes))
-            super().build(meshes, dynamic=dynamic)
+            built.append(names)
+            super().build_joined(names, vertices, faces, starts, dynamic=dynamic)
 
     visibility = Visibility(caster=CountingCaster)
     for step in range(3):
