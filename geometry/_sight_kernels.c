@@ -1,8 +1,11 @@
-/* Compiled kernels of the sight-ray path (see geometry/sight_kernels.py, their typed front).
+/* Compiled kernels of the sight-ray path (typed in _sight_kernels.pyi; used by geometry/raycast.py
+ * and geometry/sight_queries.py).
  *
  * first_hits: rays through an Embree 4 triangle scene, sixteen at a time (rtcIntersect16,
  *   called through the address geometry/embree.py resolved), each ray's first mesh and its
  *   distance computed again in double precision from the face's plane.
+ * nearest_hits: first_hits for some rows of a batch of rays, from a start along each, kept
+ *   where nearer than the row's nearest hit so far (geometry/sight_casting.py's bookkeeping).
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
  *
@@ -24,12 +27,13 @@ typedef struct {
     int held;
 } Array;
 
-enum Kind { FLOAT64, INT64, INT32_KIND };
+enum Kind { FLOAT64, INT64, INT32_KIND, BOOL };
 
 static const char *kind_name(enum Kind kind) {
     switch (kind) {
     case FLOAT64: return "float64";
     case INT64: return "int64";
+    case BOOL: return "bool";
     default: return "int32";
     }
 }
@@ -41,6 +45,7 @@ static int format_is(const char *format, enum Kind kind) {
     switch (kind) {
     case FLOAT64: return format[0] == 'd';
     case INT64: return format[0] == 'l' || format[0] == 'q';
+    case BOOL: return format[0] == '?';
     default: return format[0] == 'i';
     }
 }
@@ -97,131 +102,233 @@ typedef struct {
 
 typedef void (*Intersect16)(const int32_t *valid, void *scene, void *rayhit, void *arguments);
 
+/* A scene to cast through: Embree's, and the double-precision meshes it was made of. */
 typedef struct {
     Intersect16 intersect;
     void *scene;
-    const double *origins, *directions, *offset, *vertices;
+    const double *offset, *vertices;
     const int64_t *faces, *owner;
     double scale, min_distance;
-    int64_t *index;
-    double *distance;
-    Py_ssize_t count;
-} FirstHits;
+} Caster;
+
+#define CASTER_ARRAYS 4
+
+/* The caster from its tuple (intersect, scene, offset, scale, vertices, faces, owner,
+ * min_distance); its arrays held in arrays[0..CASTER_ARRAYS). */
+static int take_caster(PyObject *tuple, Caster *caster, Array *arrays) {
+    unsigned long long intersect, scene;
+    PyObject *o[4];
+    if (!PyArg_ParseTuple(tuple, "KKOdOOOd;caster: (intersect, scene, offset, scale, vertices, "
+                                 "faces, owner, min_distance)",
+                          &intersect, &scene, &o[0], &caster->scale, &o[1], &o[2], &o[3],
+                          &caster->min_distance)) {
+        return -1;
+    }
+    if (!intersect || !scene) {
+        PyErr_SetString(PyExc_ValueError, "caster: no intersect function or no scene");
+        return -1;
+    }
+    caster->intersect = (Intersect16)(uintptr_t)intersect;
+    caster->scene = (void *)(uintptr_t)scene;
+    int failed = take(o[0], &arrays[0], "offset", FLOAT64, 0, 3, 0);
+    failed = failed || take(o[1], &arrays[1], "vertices", FLOAT64, 0, -1, 3);
+    failed = failed || take(o[2], &arrays[2], "faces", INT64, 0, -1, 3);
+    Py_ssize_t m = failed ? 0 : rows_of(&arrays[2]);
+    failed = failed || take(o[3], &arrays[3], "owner", INT64, 0, m, 0);
+    if (failed) return -1;
+    caster->offset = arrays[0].view.buf;
+    caster->vertices = arrays[1].view.buf;
+    caster->faces = arrays[2].view.buf;
+    caster->owner = arrays[3].view.buf;
+    return 0;
+}
 
 /* One ray's distance to the plane of the face it hit, in double precision (the plane through
  * the face's first vertex, normal to the cross product of its edges from it); along the plane,
  * the distance to the face's centre instead. */
-static double plane_distance(const FirstHits *job, int64_t face, const double *o, const double *d) {
-    const int64_t *f = job->faces + 3 * face;
-    const double *p = job->vertices + 3 * f[0], *p1 = job->vertices + 3 * f[1],
-                 *p2 = job->vertices + 3 * f[2];
+static double plane_distance(const Caster *c, int64_t face, const double *o, const double *d) {
+    const int64_t *f = c->faces + 3 * face;
+    const double *p = c->vertices + 3 * f[0], *p1 = c->vertices + 3 * f[1],
+                 *p2 = c->vertices + 3 * f[2];
     double a[3] = {p1[0] - p[0], p1[1] - p[1], p1[2] - p[2]};
     double b[3] = {p2[0] - p[0], p2[1] - p[1], p2[2] - p[2]};
     double n[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
     double along = (p[0] - o[0]) * n[0] + (p[1] - o[1]) * n[1] + (p[2] - o[2]) * n[2];
     double t = along / (d[0] * n[0] + d[1] * n[1] + d[2] * n[2]);
     if (isfinite(t)) return t;
-    double c[3];
-    for (int axis = 0; axis < 3; axis++) c[axis] = (p[axis] + p1[axis] + p2[axis]) / 3.0;
-    return (c[0] - o[0]) * d[0] + (c[1] - o[1]) * d[1] + (c[2] - o[2]) * d[2];
+    double centre[3];
+    for (int axis = 0; axis < 3; axis++) centre[axis] = (p[axis] + p1[axis] + p2[axis]) / 3.0;
+    return (centre[0] - o[0]) * d[0] + (centre[1] - o[1]) * d[1] + (centre[2] - o[2]) * d[2];
 }
 
-static void first_hits_run(const FirstHits *job) {
+/* Up to sixteen rays (origins o, directions d, need not be unit) through the caster: each
+ * one's first mesh (-1: none) and distance (inf: none). A zero or non-finite direction, or a
+ * non-finite origin, hits nothing; a hit at min_distance or nearer does not count. */
+static void cast_lanes(const Caster *c, int lanes, const double (*o)[3], const double (*d)[3],
+                       int64_t *index, double *distance) {
     Packet packet;
     int32_t valid[LANES];
     double unit[LANES][3];
     memset(&packet, 0, sizeof packet);
-    for (Py_ssize_t start = 0; start < job->count; start += LANES) {
-        int lanes = (int)(job->count - start < LANES ? job->count - start : LANES);
-        for (int lane = 0; lane < LANES; lane++) {
-            valid[lane] = 0;
-            packet.i[PRIM][lane] = -1;
-            packet.i[GEOM][lane] = -1;
-            packet.f[TFAR][lane] = INFINITY;
-            packet.i[MASK][lane] = -1;
-            packet.f[TNEAR][lane] = 0.0f;
-            packet.f[TIME][lane] = 0.0f;
-            packet.i[ID][lane] = 0;
-            packet.i[FLAGS][lane] = 0;
+    for (int lane = 0; lane < LANES; lane++) {
+        valid[lane] = 0;
+        packet.i[PRIM][lane] = -1;
+        packet.i[GEOM][lane] = -1;
+        packet.f[TFAR][lane] = INFINITY;
+        packet.i[MASK][lane] = -1;
+    }
+    for (int lane = 0; lane < lanes; lane++) {
+        double norm = sqrt(d[lane][0] * d[lane][0] + d[lane][1] * d[lane][1] +
+                           d[lane][2] * d[lane][2]);
+        if (!(norm > 0) || !isfinite(norm + (o[lane][0] + o[lane][1] + o[lane][2]))) continue;
+        valid[lane] = -1;
+        for (int axis = 0; axis < 3; axis++) {
+            unit[lane][axis] = d[lane][axis] / norm;
+            packet.f[ORG + axis][lane] = (float)((o[lane][axis] - c->offset[axis]) * c->scale);
+            packet.f[DIR + axis][lane] = (float)unit[lane][axis];
         }
-        for (int lane = 0; lane < lanes; lane++) {
-            const double *o = job->origins + 3 * (start + lane);
-            const double *d = job->directions + 3 * (start + lane);
-            double norm = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            /* a zero or non-finite direction, or a non-finite origin: no hit */
-            if (!(norm > 0) || !isfinite(norm + (o[0] + o[1] + o[2]))) continue;
-            valid[lane] = -1;
-            for (int axis = 0; axis < 3; axis++) {
-                unit[lane][axis] = d[axis] / norm;
-                packet.f[ORG + axis][lane] =
-                    (float)((o[axis] - job->offset[axis]) * job->scale);
-                packet.f[DIR + axis][lane] = (float)unit[lane][axis];
-            }
-        }
-        job->intersect(valid, job->scene, &packet, NULL);
-        for (int lane = 0; lane < lanes; lane++) {
-            Py_ssize_t ray = start + lane;
-            int32_t face = packet.i[PRIM][lane];
-            job->index[ray] = -1;
-            job->distance[ray] = INFINITY;
-            if (!valid[lane] || face < 0 || packet.i[GEOM][lane] < 0) continue;
-            double t = plane_distance(job, face, job->origins + 3 * ray, unit[lane]);
-            /* Embree's single precision may report a hit a hair behind the origin */
-            if (t <= job->min_distance) continue;
-            job->index[ray] = job->owner[face];
-            job->distance[ray] = t;
-        }
+    }
+    c->intersect(valid, c->scene, &packet, NULL);
+    for (int lane = 0; lane < lanes; lane++) {
+        int32_t face = packet.i[PRIM][lane];
+        index[lane] = -1;
+        distance[lane] = INFINITY;
+        if (!valid[lane] || face < 0 || packet.i[GEOM][lane] < 0) continue;
+        double t = plane_distance(c, face, o[lane], unit[lane]);
+        /* Embree's single precision may report a hit a hair behind the origin */
+        if (t <= c->min_distance) continue;
+        index[lane] = c->owner[face];
+        distance[lane] = t;
+    }
+}
+
+static void first_hits_run(const Caster *c, Py_ssize_t count, const double *origins,
+                           const double *directions, int64_t *index, double *distance) {
+    for (Py_ssize_t start = 0; start < count; start += LANES) {
+        int lanes = (int)(count - start < LANES ? count - start : LANES);
+        cast_lanes(c, lanes, (const double (*)[3])(origins + 3 * start),
+                   (const double (*)[3])(directions + 3 * start), index + start,
+                   distance + start);
     }
 }
 
 static PyObject *first_hits(PyObject *self, PyObject *args) {
     (void)self;
-    unsigned long long intersect, scene;
-    double scale, min_distance;
-    PyObject *o[8];
-    if (!PyArg_ParseTuple(args, "KKOOOdOOOdOO", &intersect, &scene, &o[0], &o[1], &o[2], &scale,
-                          &o[3], &o[4], &o[5], &min_distance, &o[6], &o[7])) {
+    PyObject *tuple, *o[4];
+    if (!PyArg_ParseTuple(args, "O!OOOO", &PyTuple_Type, &tuple, &o[0], &o[1], &o[2], &o[3])) {
         return NULL;
     }
-    if (!intersect || !scene) {
-        PyErr_SetString(PyExc_ValueError, "first_hits: no intersect function or no scene");
-        return NULL;
-    }
-    Array a[8];
+    Caster caster;
+    Array a[CASTER_ARRAYS + 4];
     memset(a, 0, sizeof a);
-    int failed = take(o[0], &a[0], "origins", FLOAT64, 0, -1, 3);
-    Py_ssize_t n = failed ? 0 : rows_of(&a[0]);
-    failed = failed || take(o[1], &a[1], "directions", FLOAT64, 0, n, 3);
-    failed = failed || take(o[2], &a[2], "offset", FLOAT64, 0, 3, 0);
-    failed = failed || take(o[3], &a[3], "vertices", FLOAT64, 0, -1, 3);
-    failed = failed || take(o[4], &a[4], "faces", INT64, 0, -1, 3);
-    Py_ssize_t m = failed ? 0 : rows_of(&a[4]);
-    failed = failed || take(o[5], &a[5], "owner", INT64, 0, m, 0);
-    failed = failed || take(o[6], &a[6], "index", INT64, 1, n, 0);
-    failed = failed || take(o[7], &a[7], "distance", FLOAT64, 1, n, 0);
-    if (failed) {
-        release(a, 8);
+    Array *mine = a + CASTER_ARRAYS;
+    int failed = take_caster(tuple, &caster, a);
+    failed = failed || take(o[0], &mine[0], "origins", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&mine[0]);
+    failed = failed || take(o[1], &mine[1], "directions", FLOAT64, 0, n, 3);
+    failed = failed || take(o[2], &mine[2], "index", INT64, 1, n, 0);
+    failed = failed || take(o[3], &mine[3], "distance", FLOAT64, 1, n, 0);
+    if (!failed) {
+        Py_BEGIN_ALLOW_THREADS
+        first_hits_run(&caster, n, mine[0].view.buf, mine[1].view.buf, mine[2].view.buf,
+                       mine[3].view.buf);
+        Py_END_ALLOW_THREADS
+    }
+    release(a, CASTER_ARRAYS + 4);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
+
+/* ---- nearest_hits ----------------------------------------------------------------------- */
+
+typedef struct {
+    const double *origins, *directions, *starts;
+    const int64_t *rows, *targets;
+    double *best;
+    uint8_t *best_is_target;
+    Py_ssize_t count;
+} Nearest;
+
+/* For each selected row: its ray, from starts[i] along it when given, through the caster;
+ * where the hit (its distance from the ray's origin) is nearer than best[row], best takes
+ * it and best_is_target says whether the mesh hit is targets[i]. */
+static void nearest_run(const Caster *c, const Nearest *job) {
+    double o[LANES][3], d[LANES][3], distance[LANES];
+    int64_t index[LANES];
+    for (Py_ssize_t start = 0; start < job->count; start += LANES) {
+        int lanes = (int)(job->count - start < LANES ? job->count - start : LANES);
+        for (int lane = 0; lane < lanes; lane++) {
+            int64_t row = job->rows[start + lane];
+            const double *origin = job->origins + 3 * row, *direction = job->directions + 3 * row;
+            double travelled = job->starts ? job->starts[start + lane] : 0.0;
+            for (int axis = 0; axis < 3; axis++) {
+                d[lane][axis] = direction[axis];
+                o[lane][axis] = job->starts ? origin[axis] + direction[axis] * travelled
+                                            : origin[axis];
+            }
+        }
+        cast_lanes(c, lanes, (const double (*)[3])o, (const double (*)[3])d, index, distance);
+        for (int lane = 0; lane < lanes; lane++) {
+            int64_t row = job->rows[start + lane];
+            double t = job->starts ? distance[lane] + job->starts[start + lane] : distance[lane];
+            if (t < job->best[row]) {
+                job->best[row] = t;
+                job->best_is_target[row] = index[lane] == job->targets[start + lane];
+            }
+        }
+    }
+}
+
+static PyObject *nearest_hits(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *tuple, *o[7];
+    if (!PyArg_ParseTuple(args, "O!OOOOOOO", &PyTuple_Type, &tuple, &o[0], &o[1], &o[2], &o[3],
+                          &o[4], &o[5], &o[6])) {
         return NULL;
     }
-    FirstHits job = {
-        .intersect = (Intersect16)(uintptr_t)intersect,
-        .scene = (void *)(uintptr_t)scene,
-        .origins = a[0].view.buf,
-        .directions = a[1].view.buf,
-        .offset = a[2].view.buf,
-        .vertices = a[3].view.buf,
-        .faces = a[4].view.buf,
-        .owner = a[5].view.buf,
-        .scale = scale,
-        .min_distance = min_distance,
-        .index = a[6].view.buf,
-        .distance = a[7].view.buf,
-        .count = n,
-    };
-    Py_BEGIN_ALLOW_THREADS
-    first_hits_run(&job);
-    Py_END_ALLOW_THREADS
-    release(a, 8);
+    Caster caster;
+    Array a[CASTER_ARRAYS + 7];
+    memset(a, 0, sizeof a);
+    Array *mine = a + CASTER_ARRAYS;
+    int failed = take_caster(tuple, &caster, a);
+    failed = failed || take(o[0], &mine[0], "origins", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&mine[0]);
+    failed = failed || take(o[1], &mine[1], "directions", FLOAT64, 0, n, 3);
+    failed = failed || take(o[2], &mine[2], "rows", INT64, 0, -1, 0);
+    Py_ssize_t k = failed ? 0 : rows_of(&mine[2]);
+    int from_origins = o[3] == Py_None;
+    failed = failed || (!from_origins && take(o[3], &mine[3], "starts", FLOAT64, 0, k, 0));
+    failed = failed || take(o[4], &mine[4], "targets", INT64, 0, k, 0);
+    failed = failed || take(o[5], &mine[5], "best", FLOAT64, 1, n, 0);
+    failed = failed || take(o[6], &mine[6], "best_is_target", BOOL, 1, n, 0);
+    if (!failed) {
+        const int64_t *rows = mine[2].view.buf;
+        for (Py_ssize_t i = 0; i < k; i++) {
+            if (rows[i] < 0 || rows[i] >= n) {
+                PyErr_Format(PyExc_ValueError, "rows: row %zd is %lld, not one of the %zd rays",
+                             i, (long long)rows[i], n);
+                failed = 1;
+                break;
+            }
+        }
+    }
+    if (!failed) {
+        Nearest job = {
+            .origins = mine[0].view.buf,
+            .directions = mine[1].view.buf,
+            .rows = mine[2].view.buf,
+            .starts = from_origins ? NULL : mine[3].view.buf,
+            .targets = mine[4].view.buf,
+            .best = mine[5].view.buf,
+            .best_is_target = mine[6].view.buf,
+            .count = k,
+        };
+        Py_BEGIN_ALLOW_THREADS
+        nearest_run(&caster, &job);
+        Py_END_ALLOW_THREADS
+    }
+    release(a, CASTER_ARRAYS + 7);
+    if (failed) return NULL;
     Py_RETURN_NONE;
 }
 
@@ -332,9 +439,12 @@ static PyObject *in_view(PyObject *self, PyObject *args) {
 
 static PyMethodDef methods[] = {
     {"first_hits", first_hits, METH_VARARGS,
-     "first_hits(intersect, scene, origins, directions, offset, scale, vertices, faces, owner, "
-     "min_distance, index, distance): each ray's first mesh (index, -1: none) and "
-     "distance (inf: none), written into index and distance."},
+     "first_hits(caster, origins, directions, index, distance): each ray's first mesh (-1: "
+     "none) and distance (inf: none), written into index and distance."},
+    {"nearest_hits", nearest_hits, METH_VARARGS,
+     "nearest_hits(caster, origins, directions, rows, starts, targets, best, best_is_target): "
+     "the rays of rows, from starts along them (None: their origins); where a hit is nearer "
+     "than best[row], best takes its distance and best_is_target whether it is targets[i]."},
     {"in_view", in_view, METH_VARARGS,
      "in_view(eyes, rotations, tan2, ranges, vertical_tan2, sizes, points, vectors, lengths, "
      "kept) -> count: of each query's points, those in its field of view and range (their "

@@ -3,19 +3,36 @@
 import numpy as np
 from numpy.typing import NDArray
 
+#: an Embree scene as the kernels take it: (the address of rtcIntersect16, the RTCScene, the
+#: offset and scale of Embree's frame, the vertices (n, 3) and faces (m, 3) in double
+#: precision, each face's mesh, the least distance a hit counts from)
+Caster = tuple[
+    int,
+    int,
+    NDArray[np.float64],
+    float,
+    NDArray[np.float64],
+    NDArray[np.int64],
+    NDArray[np.intp],
+    float,
+]
+
 def first_hits(
-    intersect: int,
-    scene: int,
+    caster: Caster,
     origins: NDArray[np.float64],
     directions: NDArray[np.float64],
-    offset: NDArray[np.float64],
-    scale: float,
-    vertices: NDArray[np.float64],
-    faces: NDArray[np.int64],
-    owner: NDArray[np.intp],
-    min_distance: float,
     index: NDArray[np.intp],
     distance: NDArray[np.float64],
+) -> None: ...
+def nearest_hits(
+    caster: Caster,
+    origins: NDArray[np.float64],
+    directions: NDArray[np.float64],
+    rows: NDArray[np.intp],
+    starts: NDArray[np.float64] | None,
+    targets: NDArray[np.intp],
+    best: NDArray[np.float64],
+    best_is_target: NDArray[np.bool_],
 ) -> None: ...
 def in_view(
     eyes: NDArray[np.float64],

@@ -24,13 +24,16 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Collection, Mapping, Sequence
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from geometry._sight_kernels import first_hits
+from geometry._sight_kernels import first_hits, nearest_hits
 from geometry.embree import BuildQuality, TriangleScene
+
+if TYPE_CHECKING:  # a type the kernels' stub declares
+    from geometry._sight_kernels import Caster
 
 FloatArray = NDArray[np.float64]
 IndexArray = NDArray[np.intp]
@@ -92,6 +95,24 @@ class RayCaster(Protocol):
         self, origins: ArrayLike, directions: ArrayLike
     ) -> tuple[list[str | None], FloatArray]:
         """:meth:`first_hit_indices` with names: the mesh each ray hits first (``None``: none)."""
+        ...
+
+    def nearest_hits(
+        self,
+        origins: FloatArray,
+        directions: FloatArray,
+        rows: IndexArray,
+        starts: FloatArray | None,
+        targets: IndexArray,
+        best: FloatArray,
+        best_is_target: NDArray[np.bool_],
+    ) -> None:
+        """Cast the rays ``rows`` of a batch ((n, 3) ``origins`` and ``directions``), each from
+        ``starts[i]`` along it (``None``: from its origin), and keep each one's nearest hit so
+        far: where the first hit (its distance from the origin) is nearer than ``best[row]``,
+        ``best[row]`` takes that distance and ``best_is_target[row]`` whether the mesh hit is
+        ``targets[i]`` (an index in :attr:`names`). ``best`` and ``best_is_target`` are
+        written in place."""
         ...
 
 
@@ -329,6 +350,26 @@ class _ConcatenatedCaster:
         names: list[str | None] = self._names_array[index].tolist()
         return names, distance
 
+    def nearest_hits(
+        self,
+        origins: FloatArray,
+        directions: FloatArray,
+        rows: IndexArray,
+        starts: FloatArray | None,
+        targets: IndexArray,
+        best: FloatArray,
+        best_is_target: NDArray[np.bool_],
+    ) -> None:
+        o, d = origins[rows], directions[rows]
+        if starts is not None:
+            o = o + d * starts[:, None]
+        index, distance = self.first_hit_indices(o, d)
+        if starts is not None:
+            distance = distance + starts
+        nearer = distance < best[rows]
+        best[rows] = np.where(nearer, distance, best[rows])
+        best_is_target[rows] = np.where(nearer, index == targets, best_is_target[rows])
+
 
 class EmbreeRayCaster(_ConcatenatedCaster):
     """Embree 4 (:class:`geometry.embree.TriangleScene`) over the concatenated scene.
@@ -363,9 +404,12 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         self._offset: FloatArray = np.zeros(3)
         self._scale = 1.0
         self._intersect = TriangleScene.intersect16_address()
+        #: the scene as the compiled kernels take it (``None``: no faces)
+        self._kernel: Caster | None = None
 
     def _commit(self, dynamic: bool) -> None:
         self._scene = None
+        self._kernel = None
         if not len(self._faces):
             return
         referenced = self._table.referenced(len(self._vertices))
@@ -377,6 +421,16 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
         quality = self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY
         self._scene = TriangleScene(scaled, self._table.uint32(), quality)
+        self._kernel = (
+            self._intersect,
+            self._scene.handle,
+            self._offset,
+            self._scale,
+            np.ascontiguousarray(self._vertices),
+            self._faces,
+            self._face_owner,
+            MIN_DISTANCE,
+        )
 
     def first_hit_indices(
         self, origins: ArrayLike, directions: ArrayLike
@@ -391,27 +445,29 @@ class EmbreeRayCaster(_ConcatenatedCaster):
             )
         index = np.full(len(o), -1, dtype=np.intp)
         distance = np.full(len(o), np.inf)
-        if self._scene is None:  # no faces
+        if self._kernel is None:  # no faces
             return index, distance
         # the whole query in compiled code: the rays into Embree's single-precision frame,
         # sixteen at a time through rtcIntersect16, each hit's distance again in double
         # precision from its face's plane (the distance to the face's centre for a ray along
         # it), a hit at MIN_DISTANCE or nearer dropped; zero or non-finite rays hit nothing
-        first_hits(
-            self._intersect,
-            self._scene.handle,
-            o,
-            d,
-            self._offset,
-            self._scale,
-            self._vertices,
-            self._faces,
-            self._face_owner,
-            MIN_DISTANCE,
-            index,
-            distance,
-        )
+        first_hits(self._kernel, o, d, index, distance)
         return index, distance
+
+    def nearest_hits(
+        self,
+        origins: FloatArray,
+        directions: FloatArray,
+        rows: IndexArray,
+        starts: FloatArray | None,
+        targets: IndexArray,
+        best: FloatArray,
+        best_is_target: NDArray[np.bool_],
+    ) -> None:
+        if self._kernel is None:  # no faces: nothing is hit
+            return
+        # in compiled code, as first_hit_indices, with the rows' gathering and keeping
+        nearest_hits(self._kernel, origins, directions, rows, starts, targets, best, best_is_target)
 
 
 def precision_frame(caster: RayCaster) -> tuple[float, ...]:

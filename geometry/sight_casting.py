@@ -181,12 +181,23 @@ def _cast(
     through)."""
     if len(selected) == 0:
         return
+    travelled = None if starts is None else starts + SKIP_STEP
+    if skip is None:  # most casts: in one call to the caster
+        layer.caster.nearest_hits(
+            rays.origins,
+            rays.directions,
+            selected,
+            travelled,
+            targets[rays.owner[selected]],
+            rays.best,
+            rays.best_is_target,
+        )
+        return
     origins, directions = rays.origins[selected], rays.directions[selected]
-    if starts is not None:
-        travelled = starts + SKIP_STEP
+    if travelled is not None:
         origins = origins + directions * travelled[:, None]
     index, distance = first_hits_skipping_rays(layer.caster, origins, directions, skip)
-    if starts is not None:
+    if travelled is not None:
         distance = distance + travelled
     is_target = index == targets[rays.owner[selected]]
     nearer = distance < rays.best[selected]

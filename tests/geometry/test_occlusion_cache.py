@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
@@ -58,6 +58,16 @@ class CountingCaster(EmbreeRayCaster):
     ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
         CountingCaster.cast += len(np.asarray(origins))
         return super().first_hit_indices(origins, directions)
+
+    def nearest_hits(
+        self,
+        origins: NDArray[np.float64],
+        directions: NDArray[np.float64],
+        rows: NDArray[np.intp],
+        *kept: Any,
+    ) -> None:
+        CountingCaster.cast += len(rows)
+        super().nearest_hits(origins, directions, rows, *kept)
 
 
 def _fresh(

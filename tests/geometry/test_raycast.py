@@ -272,3 +272,30 @@ def test_a_face_of_a_joined_mesh_naming_a_vertex_past_its_block_is_refused(
     bad.flags.writeable = False
     with pytest.raises(ValueError, match="mesh 'A'"):
         caster.build_joined(names, vertices, (bad, faces[1]), starts)
+
+
+def test_nearest_hits_keep_each_rows_nearer_hit_as_first_hit_indices_find_it(
+    caster: RayCaster,
+) -> None:
+    meshes = {"NEAR": box((3, 0, 0)), "BALL": sphere((6, 0, 0), 1.0), "SIDE": box((0, 4, 0))}
+    caster.build(meshes)
+    rng = np.random.default_rng(8)
+    origins = rng.uniform(-1, 1, (300, 3))
+    directions = rng.normal(size=(300, 3))
+    directions /= np.linalg.norm(directions, axis=1)[:, None]
+    rows = np.sort(rng.choice(300, 200, replace=False))
+    starts = rng.uniform(0.0, 2.0, 200)
+    targets = rng.integers(-1, 3, 200)
+    best = rng.uniform(1.0, 8.0, 300)
+    is_target = rng.uniform(size=300) < 0.5
+    index, distance = caster.first_hit_indices(
+        origins[rows] + directions[rows] * starts[:, None], directions[rows]
+    )
+    expected_best, expected_is_target = best.copy(), is_target.copy()
+    nearer = distance + starts < best[rows]
+    expected_best[rows[nearer]] = (distance + starts)[nearer]
+    expected_is_target[rows[nearer]] = (index == targets)[nearer]
+    caster.nearest_hits(origins, directions, rows, starts, targets, best, is_target)
+    assert np.array_equal(best, expected_best)
+    assert np.array_equal(is_target, expected_is_target)
+    assert nearer.any() and not nearer.all()

@@ -7,10 +7,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from geometry._sight_kernels import first_hits
+from geometry._sight_kernels import first_hits, nearest_hits
 from geometry._sight_kernels import in_view as compiled_in_view
-from geometry.embree import TriangleScene
-from geometry.raycast import MIN_DISTANCE, EmbreeRayCaster
+from geometry.raycast import EmbreeRayCaster
 
 
 def _caster() -> EmbreeRayCaster:
@@ -22,19 +21,16 @@ def _caster() -> EmbreeRayCaster:
     return caster
 
 
+def _caster_tuple(caster: EmbreeRayCaster) -> list[object]:
+    assert caster._kernel is not None
+    return list(caster._kernel)
+
+
 def _arguments(caster: EmbreeRayCaster, rays: int) -> list[object]:
-    assert caster._scene is not None
     return [
-        TriangleScene.intersect16_address(),
-        caster._scene.handle,
+        caster._kernel,
         np.zeros((rays, 3)),
         np.tile([1.0, 0.0, 0.0], (rays, 1)),
-        caster._offset,
-        caster._scale,
-        caster._vertices,
-        caster._faces,
-        caster._face_owner,
-        MIN_DISTANCE,
         np.zeros(rays, dtype=np.intp),
         np.zeros(rays),
     ]
@@ -43,13 +39,11 @@ def _arguments(caster: EmbreeRayCaster, rays: int) -> list[object]:
 @pytest.mark.parametrize(
     ("position", "bad", "named"),
     [
-        (2, np.zeros((4, 2)), "origins"),
-        (3, np.zeros((3, 3)), "directions"),
-        (3, np.zeros((4, 3), dtype=np.float32), "directions"),
-        (7, np.zeros((12, 3), dtype=np.float64), "faces"),
-        (8, np.zeros(5, dtype=np.intp), "owner"),
-        (10, np.zeros(4, dtype=np.int32), "index"),
-        (11, np.zeros(3), "distance"),
+        (1, np.zeros((4, 2)), "origins"),
+        (2, np.zeros((3, 3)), "directions"),
+        (2, np.zeros((4, 3), dtype=np.float32), "directions"),
+        (3, np.zeros(4, dtype=np.int32), "index"),
+        (4, np.zeros(3), "distance"),
     ],
 )
 def test_an_argument_of_the_wrong_type_or_shape_is_refused_by_name(
@@ -61,13 +55,67 @@ def test_an_argument_of_the_wrong_type_or_shape_is_refused_by_name(
         first_hits(*arguments)  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize(
+    ("position", "bad", "named"),
+    [
+        (0, 0, "no intersect function or no scene"),
+        (2, np.zeros(3, dtype=np.float32), "offset"),
+        (5, np.zeros((12, 3), dtype=np.float64), "faces"),
+        (6, np.zeros(5, dtype=np.intp), "owner"),
+    ],
+)
+def test_a_caster_of_the_wrong_make_is_refused_by_name(
+    position: int, bad: object, named: str
+) -> None:
+    caster = _caster()
+    arguments = _arguments(caster, 4)
+    parts = _caster_tuple(caster)
+    parts[position] = bad
+    arguments[0] = tuple(parts)
+    with pytest.raises(ValueError, match=named):
+        first_hits(*arguments)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="caster"):
+        first_hits((1, 2), *arguments[1:])  # type: ignore[arg-type]
+
+
 def test_a_read_only_output_is_refused_by_name() -> None:
     arguments = _arguments(_caster(), 4)
     frozen = np.zeros(4)
     frozen.flags.writeable = False
-    arguments[11] = frozen
+    arguments[4] = frozen
     with pytest.raises(ValueError, match="distance: not a C-contiguous writable"):
         first_hits(*arguments)  # type: ignore[arg-type]
+
+
+def test_nearest_hits_keep_the_nearer_hit_and_whether_it_is_the_target() -> None:
+    caster = _caster()  # "near" (index 0) from x -0.5 to 0.5, "far" (1) from 2.5 to 3.5
+    origins = np.tile([-2.0, 0.0, 0.0], (4, 1))
+    directions = np.tile([1.0, 0.0, 0.0], (4, 1))
+    best = np.array([np.inf, 1.0, np.inf, np.inf])
+    is_target = np.array([False, True, False, False])
+    rows = np.array([0, 1, 3], dtype=np.intp)
+    # row 0 from its origin; row 1 has a nearer hit already; row 3 starts past the near box
+    caster.nearest_hits(
+        origins, directions, rows, np.array([0.0, 0.0, 3.0]), np.array([0, 0, 1]), best, is_target
+    )
+    assert best.tolist() == pytest.approx([1.5, 1.0, np.inf, 4.5])
+    assert is_target.tolist() == [True, True, False, True]
+
+
+def test_nearest_hits_refuse_a_row_outside_the_batch() -> None:
+    caster = _caster()
+    assert caster._kernel is not None
+    with pytest.raises(ValueError, match="rows: row 1 is 7, not one of the 4 rays"):
+        nearest_hits(
+            caster._kernel,
+            np.zeros((4, 3)),
+            np.ones((4, 3)),
+            np.array([0, 7], dtype=np.intp),
+            None,
+            np.zeros(2, dtype=np.intp),
+            np.zeros(4),
+            np.zeros(4, dtype=bool),
+        )
 
 
 def test_rays_with_a_non_finite_origin_or_direction_hit_nothing() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pytest
@@ -297,6 +298,16 @@ def test_shares_capped_at_the_threshold_decide_as_the_exact_ones_for_fewer_rays(
             ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
                 rays.append(len(np.asarray(origins)))
                 return inner.first_hit_indices(origins, directions)
+
+            def nearest_hits(
+                self,
+                origins: NDArray[np.float64],
+                directions: NDArray[np.float64],
+                rows: NDArray[np.intp],
+                *kept: Any,
+            ) -> None:
+                rays.append(len(rows))
+                inner.nearest_hits(origins, directions, rows, *kept)
 
         return Counting()
 
