@@ -14,7 +14,8 @@ scenes by placements: views that agree with the robot's cost nothing more).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import weakref
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -43,9 +44,10 @@ from geometry.types import (
 )
 from geometry.visibility import Visibility
 
-#: the static facts of the last scene asked about, with its entities and agents
+#: the static facts of the last scene asked about, with its entities and agents, and whether
+#: one of them mentions ``looksAt`` (see :func:`_remember_looks`)
 _static_memo: list[
-    tuple[tuple[tuple[Entity, ...], tuple[AgentSpec, ...]], frozenset[Statement]]
+    tuple[tuple[tuple[Entity, ...], tuple[AgentSpec, ...]], frozenset[Statement], bool]
 ] = []
 
 
@@ -53,9 +55,14 @@ def static_facts(scene: Scene) -> frozenset[Statement]:
     """What every model holds whatever happens: the class of each thing and agent (and
     ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
     them. Remembered for the last scene's entities and agents (every frame asks again)."""
+    return _static_of(scene)[0]
+
+
+def _static_of(scene: Scene) -> tuple[frozenset[Statement], bool]:
+    """:func:`static_facts`, and whether one of them has ``looksAt`` in it."""
     key = (tuple(scene.entities.values()), tuple(scene.agents.values()))
     if _static_memo and _static_memo[0][0] == key:
-        return _static_memo[0][1]
+        return _static_memo[0][1], _static_memo[0][2]
     facts: set[Statement] = set()
     for entity in scene.entities.values():
         facts.add(f"{entity.id} rdf:type {entity.cls}")
@@ -64,8 +71,39 @@ def static_facts(scene: Scene) -> frozenset[Statement]:
         facts.update(entity.facts)
     for agent in scene.agents.values():
         facts.add(f"{agent.id} rdf:type {agent.cls}")
-    _static_memo[:] = [(key, frozenset(facts))]
-    return _static_memo[0][1]
+    looks = any("looksAt" in statement for statement in facts)
+    _static_memo[:] = [(key, frozenset(facts), looks)]
+    return _static_memo[0][1], looks
+
+
+#: by the id of a set of facts :func:`perspective_facts` returned (while it lives): what each
+#: agent looks at in it, as :func:`_looked_before` would find it there
+_looks: dict[int, tuple[weakref.ref[frozenset[Statement]], dict[str, str]]] = {}
+
+
+def _remember_looks(facts: frozenset[Statement], looks: dict[str, str]) -> None:
+    """Remember ``looks`` for ``facts`` (the next frame's ``previous``), until it is freed."""
+    key = id(facts)
+
+    def forget(ref: weakref.ref[frozenset[Statement]]) -> None:
+        if _looks.get(key, (None,))[0] is ref:
+            del _looks[key]
+
+    _looks[key] = (weakref.ref(facts, forget), looks)
+
+
+def _looked_before(previous: frozenset[Statement]) -> dict[str, str]:
+    """``A -> X`` for each statement ``A looksAt X`` of ``previous`` (its first word, and what
+    follows its second), the later one in iteration order for two of one ``A``: remembered if
+    ``previous`` is facts returned, searched for otherwise."""
+    remembered = _looks.get(id(previous))
+    if remembered is not None and remembered[0]() is previous:
+        return remembered[1]
+    looked: dict[str, str] = {}
+    for statement in [s for s in previous if " looksAt " in s]:
+        subject, _, obj = statement.split(" ", 2)
+        looked[subject] = obj
+    return looked
 
 
 def mesh_bounds(scene: Scene) -> dict[str, Box]:
@@ -224,9 +262,21 @@ def perspective_facts(
         now = {k: placements[k].position for k in shared}
         moving = motion_facts(before, now, dt, previous, settings)
     movable = frozenset(e.id for e in scene.entities.values() if e.movable)
-    perception = _perception_facts(placements, present, visibility, previous, movable)
+    perception, looks = _perception_facts(placements, present, visibility, previous, movable)
     unknown = [f"{obj} hasKnownLocation false" for obj in view.unknown]
-    return static_facts(scene).union(spatial, relative, moving, perception, unknown)
+    constant, constant_looks = _static_of(scene)
+    facts = constant.union(spatial, relative, moving, perception, unknown)
+    if not constant_looks and _plain_ids([placements, present, view.unknown]):
+        # the only statements with looksAt in them are the agents' looksAt facts, one each
+        _remember_looks(facts, looks)
+    return facts
+
+
+def _plain_ids(ids: Iterable[Iterable[str]]) -> bool:
+    """Whether none of the ids has a space or ``looksAt`` in it: a statement made of such ids
+    and other predicates than ``looksAt`` has no ``looksAt`` in it."""
+    text = "\n".join("\n".join(part) for part in ids)
+    return " " not in text and "looksAt" not in text
 
 
 def _perception_facts(
@@ -235,8 +285,9 @@ def _perception_facts(
     visibility: Visibility,
     previous: frozenset[Statement],
     movable: frozenset[str],
-) -> list[Statement]:
-    """``X isVisibleBy A`` and ``A looksAt X`` for every present agent.
+) -> tuple[list[Statement], dict[str, str]]:
+    """``X isVisibleBy A`` and ``A looksAt X`` for every present agent (and what each looks
+    at, ``A -> X``).
 
     What an agent looks at is the nearest thing in the cone along its gaze among what it sees
     and the small movable objects placed in this model, seen or hidden: looking behind the grey
@@ -249,10 +300,7 @@ def _perception_facts(
     all_shares = visibility.visible_shares_many(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
-    looked_before: dict[str, str] = {}
-    for statement in [s for s in previous if " looksAt " in s]:
-        subject, _, obj = statement.split(" ", 2)
-        looked_before[subject] = obj
+    looked_before = _looked_before(previous)
     centres = np.array([placements[t].position for t in targets], dtype=np.float64)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     values = np.empty((len(agents), len(targets)), dtype=np.float64)
@@ -278,5 +326,6 @@ def _perception_facts(
         [looked_before.get(agent) for agent, _ in agents],
         visibility.settings.look_cone_half_deg,
     )
-    facts.extend(f"{agent} looksAt {x}" for (agent, _), x in zip(agents, looked, strict=True) if x)
-    return facts
+    looks = {agent: x for (agent, _), x in zip(agents, looked, strict=True) if x}
+    facts.extend(f"{agent} looksAt {x}" for agent, x in looks.items())
+    return facts, looks

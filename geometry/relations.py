@@ -264,18 +264,11 @@ _Inside = dict[int, set[int]]
 Pairs = tuple[NDArray[np.intp], NDArray[np.intp]]
 
 
-def _axis_overlap(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp], axis: int) -> Array:
-    """For candidate pairs (1-D index arrays): the overlap of their extents along ``axis``."""
-    result: Array = np.minimum(b.hi[i, axis], b.hi[j, axis]) - np.maximum(
-        b.lo[i, axis], b.lo[j, axis]
-    )
-    return result
-
-
 @dataclass(frozen=True, slots=True)
 class _Near:
     """Candidate pairs ``(i[p], j[p])`` (see :func:`_near_in_x`), with ``overlap[p]`` the
-    overlaps of their extents along x, y and z (:func:`_axis_overlap`'s, for every axis)."""
+    overlaps of their extents along x, y and z: the length of the intersection, negative minus
+    the gap."""
 
     i: NDArray[np.intp]
     j: NDArray[np.intp]
@@ -297,7 +290,7 @@ class _Near:
 
 def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
     """The pairs ``(i, j)``, ``i`` among ``rows`` and ``j`` any entity, whose extents along x
-    overlap or are at most ``margin`` apart (``_axis_overlap(b, i, j, 0) >= -margin``): the
+    overlap or are at most ``margin`` apart (``min(hi) - max(lo) >= -margin`` along x): the
     broad phase of the rules, which hold only between things that close. The static entities
     (few, and large) are tested against every row; the movable objects through a sort on their
     lower x, each row's window bounded by the largest movable extent."""
@@ -327,7 +320,7 @@ def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
         i = np.repeat(rows, counts)
         offsets = np.arange(total, dtype=np.intp) - np.repeat(np.cumsum(counts) - counts, counts)
         j = order[np.repeat(first, counts) + offsets]
-        close = np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j]) >= -margin  # _axis_overlap
+        close = np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j]) >= -margin
         parts_i.append(i[close])
         parts_j.append(j[close])
     if not parts_i:
@@ -561,7 +554,7 @@ def agent_relative_facts_of(
     if not present:
         return frozenset()
     bodies = [agents[agent].body for agent in present]
-    facts: set[Statement] = set(_direction_facts(ids, mid_xy, present, bodies, previous, settings))
+    facts = _direction_facts(ids, mid_xy, present, bodies, previous, settings)
     positions = np.array([body.position for body in bodies], dtype=np.float64)
     distances = boxes.points_box_distance(positions, lo, hi)  # (agents, objects)
     for agent, distance in zip(present, distances, strict=True):
@@ -569,7 +562,7 @@ def agent_relative_facts_of(
         for k in np.nonzero(distance <= reach.leave)[0].tolist():
             fact = f"{ids[k]} isReachableBy {agent}"
             if _keep_below(float(distance[k]), reach, fact, previous):
-                facts.add(fact)
+                facts.append(fact)
     return frozenset(facts)
 
 
@@ -598,16 +591,15 @@ def _direction_facts(
     # only near a sector's edge can the previous sector differ from the plain one and be kept
     edge = (np.abs(off - front) <= widen) | (np.abs(off - (180.0 - front)) <= widen)
     grid = statement_grid(tuple(ids), _SECTORS, tuple(agents))
-    for a, k in zip(*np.nonzero(far & edge), strict=True):
-        b = float(bearing[a, k])
-        for t in range(len(_SECTORS)):
-            if (
-                t != sector[a, k]
-                and grid[a, t, k] in previous
-                and abs((b - _SECTOR_CENTRES_DEG[t] + 180.0) % 360.0 - 180.0) <= halves[t] + widen
-            ):
-                sector[a, k] = t
-                break
+    rows, cols = np.nonzero(far & edge)
+    plain, near_edge = sector[rows, cols], bearing[rows, cols]
+    kept = np.full(len(rows), -1)  # the first other sector held before and still near enough
+    for t, centre in enumerate(_SECTOR_CENTRES_DEG):
+        within = np.abs((near_edge - centre + 180.0) % 360.0 - 180.0) <= halves[t] + widen
+        ask = np.flatnonzero((kept < 0) & (plain != t) & within)
+        held = [s in previous for s in grid[rows[ask], t, cols[ask]].tolist()]
+        kept[ask[np.array(held, dtype=bool).reshape(-1)]] = t
+    sector[rows, cols] = np.where(kept < 0, plain, kept)
     rows, cols = np.nonzero(far)
     chosen: list[Statement] = grid[rows, sector[rows, cols], cols].tolist()
     return chosen
