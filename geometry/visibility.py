@@ -70,8 +70,10 @@ def _first(item: tuple[str, Pose]) -> str:
     return item[0]
 
 
-def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, float] | None:
+def _every_one_of(memo: dict[str, float], ids: Sequence[str]) -> dict[str, float] | None:
     """The remembered share of each of ``ids``, in their order; ``None`` if one is missing."""
+    if isinstance(ids, list) and len(memo) == len(ids) and list(memo) == ids:
+        return memo.copy()  # what the frame's queries mostly ask: the memo as it was filled
     try:
         return {i: memo[i] for i in ids}
     except KeyError:  # not all remembered: the caller computes the others
@@ -79,6 +81,8 @@ def _every_one_of(memo: Mapping[str, float], ids: Sequence[str]) -> dict[str, fl
 
 
 def _check(placements: Mapping[str, Pose], scene: Scene) -> None:
+    if placements.keys() <= scene.entities.keys():  # the usual case, tested without a loop
+        return
     unknown = sorted(i for i in placements if i not in scene.entities)
     if unknown:
         raise KeyError(f"placements name entities the scene does not know: {unknown}")
