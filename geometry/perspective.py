@@ -14,6 +14,7 @@ scenes by placements: views that agree with the robot's cost nothing more).
 
 from __future__ import annotations
 
+import bisect
 import weakref
 from collections.abc import Iterable, Mapping, Sequence
 
@@ -24,7 +25,8 @@ from geometry.boxes import Box
 from geometry.gaze import nearest_in_cones
 from geometry.meshes import mesh_data
 from geometry.relations import (
-    agent_relative_facts_of,
+    agent_relative_statements,
+    float_rows,
     motion_facts,
     spatial_facts_of,
     statement_grid,
@@ -248,7 +250,7 @@ def perspective_facts(
         placements, lambda boxes: static_spatial_facts(boxes, previous, settings)
     )
     spatial = spatial_facts_of(placed, previous, settings, static=static)
-    relative = agent_relative_facts_of(placed, present, scene.agents, previous, settings)
+    relative = agent_relative_statements(placed, present, scene.agents, previous, settings)
     moving: frozenset[Statement] = frozenset()
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the
@@ -301,7 +303,7 @@ def _perception_facts(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
     looked_before = _looked_before(previous)
-    centres = np.array([placements[t].position for t in targets], dtype=np.float64)
+    centres = float_rows([placements[t].position for t in targets], 3)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     values = np.empty((len(agents), len(targets)), dtype=np.float64)
     for a, shares in enumerate(all_shares):
@@ -314,10 +316,9 @@ def _perception_facts(
     facts: list[Statement] = grid[candidates].tolist()
     # what each looks at: among what it sees and the movable objects placed here, not itself
     candidates |= is_movable
-    column = {t: k for k, t in enumerate(targets)}
     for a, (agent, _) in enumerate(agents):
-        if agent in column:
-            candidates[a, column[agent]] = False
+        if agent in placements:
+            candidates[a, bisect.bisect_left(targets, agent)] = False
     looked = nearest_in_cones(
         [state for _, state in agents],
         targets,

@@ -120,6 +120,8 @@ __all__ = [
     "Placed",
     "agent_relative_facts",
     "agent_relative_facts_of",
+    "agent_relative_statements",
+    "float_rows",
     "motion_facts",
     "place",
     "place_all",
@@ -186,6 +188,13 @@ def place_all(
 
 
 # -- helpers ---------------------------------------------------------------------------------
+
+
+def float_rows(rows: Sequence[Sequence[float]], width: int) -> Array:
+    """The rows (each of ``width`` numbers) as an ``(N, width)`` array: ``np.array(rows)``,
+    through one iterator (several times faster than numpy's look at each tuple)."""
+    flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, len(rows) * width)
+    return flat.reshape(len(rows), width)
 
 
 @functools.lru_cache(maxsize=32)
@@ -545,14 +554,26 @@ def agent_relative_facts_of(
     settings: GeometrySettings,
 ) -> frozenset[Statement]:
     """:func:`agent_relative_facts` of entities placed as arrays (ids unique, in id order)."""
+    return frozenset(agent_relative_statements(b, agents, specs, previous, settings))
+
+
+def agent_relative_statements(
+    b: PlacedBoxes,
+    agents: Mapping[str, AgentState],
+    specs: Mapping[str, AgentSpec],
+    previous: frozenset[Statement],
+    settings: GeometrySettings,
+) -> list[Statement]:
+    """:func:`agent_relative_facts_of` as a list (each statement once), to be joined with
+    other facts without a set of its own."""
     if not len(b.objects):
-        return frozenset()
+        return []
     ids = [b.ids[k] for k in b.objects.tolist()]
     lo, hi = b.lo[b.objects], b.hi[b.objects]
     mid_xy = (lo[:, :2] + hi[:, :2]) / 2
     present = [agent for agent in sorted(agents) if agents[agent].present]
     if not present:
-        return frozenset()
+        return []
     bodies = [agents[agent].body for agent in present]
     facts = _direction_facts(ids, mid_xy, present, bodies, previous, settings)
     positions = np.array([body.position for body in bodies], dtype=np.float64)
@@ -563,7 +584,7 @@ def agent_relative_facts_of(
             fact = f"{ids[k]} isReachableBy {agent}"
             if _keep_below(float(distance[k]), reach, fact, previous):
                 facts.append(fact)
-    return frozenset(facts)
+    return facts
 
 
 def _direction_facts(
@@ -579,11 +600,12 @@ def _direction_facts(
     front = settings.sector_half_deg
     halves = (front, 90.0 - front, front, 90.0 - front)
     widen = settings.sector_hysteresis_deg
-    body_xy = np.array([body.position[:2] for body in bodies], dtype=np.float64)
-    d = mid_xy[None, :, :] - body_xy[:, None, :]
-    far = np.hypot(d[:, :, 0], d[:, :, 1]) >= _NO_DIRECTION_M
+    body_xy = float_rows([body.position[:2] for body in bodies], 2)
+    dx = mid_xy[:, 0][None, :] - body_xy[:, 0][:, None]  # (agents, M)
+    dy = mid_xy[:, 1][None, :] - body_xy[:, 1][:, None]
+    far = np.hypot(dx, dy) >= _NO_DIRECTION_M
     heading = np.array([math.degrees(_yaw(body.orientation)) for body in bodies])
-    bearing = _wrap_deg(np.degrees(np.arctan2(d[:, :, 1], d[:, :, 0])) - heading[:, None])
+    bearing = _wrap_deg(np.degrees(np.arctan2(dy, dx)) - heading[:, None])
     off = np.abs(bearing)
     sector = np.where(
         off <= front, 0, np.where(off >= 180.0 - front, 2, np.where(bearing > 0, 1, 3))
@@ -625,8 +647,8 @@ def motion_facts(
     facts = [f"{i} isMoving true" for i in common]
     if dt <= 0:
         return frozenset(f for f in facts if f in previous)
-    before = np.array([previous_positions[i] for i in common], dtype=np.float64)
-    now = np.array([positions[i] for i in common], dtype=np.float64)
+    before = float_rows([previous_positions[i] for i in common], 3)
+    now = float_rows([positions[i] for i in common], 3)
     speed = np.linalg.norm(now - before, axis=1) / dt
     threshold: Above = settings.moving_speed_m_s
     return frozenset(
