@@ -25,15 +25,21 @@ RUN useradd --system --create-home --uid 10001 --user-group oro \
     && chown oro:oro /data
 
 WORKDIR /src
-COPY pyproject.toml README.md ./
+COPY pyproject.toml setup.py README.md ./
 COPY oro_server ./oro_server
 COPY api ./api
 COPY geometry ./geometry
 COPY clients ./clients
 COPY demo ./demo
 COPY ontologies ./ontologies
-# a regular (not editable) install: the sources are not needed afterwards
-RUN pip install --no-cache-dir . && rm -rf /src
+# a regular (not editable) install: the sources are not needed afterwards. The geometry
+# worker's sight-ray kernels (geometry/_sight_kernels.c) are compiled here: a C compiler is
+# installed for the build and removed after it.
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends gcc libc6-dev \
+    && pip install --no-cache-dir . \
+    && apt-get purge -y --auto-remove gcc libc6-dev \
+    && rm -rf /var/lib/apt/lists/* /src
 WORKDIR /home/oro
 
 VOLUME /data

@@ -212,6 +212,7 @@ def test_every_package_is_copied() -> None:
             copied.update(s for s in sources if not s.startswith("--"))
     assert packages <= copied
     assert {"pyproject.toml", pyproject["project"]["readme"]} <= copied
+    assert "setup.py" in copied  # it builds the compiled sight-ray kernels
     for source in copied:
         assert (ROOT / source).exists(), source
 
