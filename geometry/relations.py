@@ -233,6 +233,13 @@ def _keep_below(
     return value <= threshold.enter or fact in previous
 
 
+def _kept(facts: list[Statement], held: NDArray[np.bool_]) -> list[Statement]:
+    """The facts that hold (``held[k]`` for ``facts[k]``): most often all of them."""
+    if held.all():
+        return facts
+    return [f for f, h in zip(facts, held.tolist(), strict=True) if h]
+
+
 def _yaw(q: Quat) -> float:
     """The heading, radians, of a rotation's +x axis in the xy plane (private: quaternion math
     belongs to :mod:`geometry.transforms`)."""
@@ -407,8 +414,7 @@ def _on_facts(
     held = gap <= settings.on_gap_m.enter  # Below.holds: the others held before
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous
-    kept = [f for f, h in zip(facts, held.tolist(), strict=True) if h]
-    return kept, _pair_keys(b, i[held], j[held])
+    return _kept(facts, held), _pair_keys(b, i[held], j[held])
 
 
 def _next_to_facts(
@@ -432,7 +438,9 @@ def _next_to_facts(
     # each pair once (an object against a later object or furniture); side by side
     i, j = near.i, near.j
     mask = (i < j) | ~movable[j]
+    # footprints at most cap.leave apart along x and y, or farther than any threshold
     mask &= near.overlap[:, 0] >= -cap.leave
+    mask &= near.overlap[:, 1] >= -cap.leave
     mask &= near.overlap[:, 2] > np.minimum(pen, np.minimum(height[i], height[j]) / 2)
     near = near.where(mask)
     i, j, ox, oy = near.i, near.j, near.overlap[:, 0], near.overlap[:, 1]
@@ -463,7 +471,7 @@ def _next_to_facts(
     held = distance[keep] <= enter[keep]  # Below.holds: the others held before, either way
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous or f"{ids[upper[k]]} isNextTo {ids[lower[k]]}" in previous
-    return [f for f, h in zip(facts, held.tolist(), strict=True) if h]
+    return _kept(facts, held)
 
 
 # -- isOn, isIn, isNextTo ------------------------------------------------------------------------
