@@ -15,6 +15,7 @@ scenes by placements: views that agree with the robot's cost nothing more).
 from __future__ import annotations
 
 import bisect
+import itertools
 import weakref
 from collections.abc import Iterable, Mapping, Sequence
 
@@ -305,9 +306,9 @@ def _perception_facts(
     looked_before = _looked_before(previous)
     centres = float_rows([placements[t].position for t in targets], 3)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
-    values = np.empty((len(agents), len(targets)), dtype=np.float64)
-    for a, shares in enumerate(all_shares):
-        values[a] = np.fromiter(map(shares.__getitem__, targets), np.float64, len(targets))
+    every = itertools.chain.from_iterable(map(s.__getitem__, targets) for s in all_shares)
+    values = np.fromiter(every, np.float64, len(agents) * len(targets))
+    values = values.reshape(len(agents), len(targets))
     # Above.holds, with the previous facts looked up only between the two thresholds
     grid = statement_grid(tuple(targets), ("isVisibleBy",), tuple(a for a, _ in agents))[:, 0]
     candidates = values >= threshold.enter

@@ -334,8 +334,9 @@ def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:
         counts = np.maximum(last - first, 0)
         total = int(counts.sum())
         i = np.repeat(rows, counts)
-        offsets = np.arange(total, dtype=np.intp) - np.repeat(np.cumsum(counts) - counts, counts)
-        j = order[np.repeat(first, counts) + offsets]
+        # each row's window: first, first + 1, ... (the running count less the row's start)
+        shift = np.repeat(first - (np.cumsum(counts) - counts), counts)
+        j = order[np.arange(total, dtype=np.intp) + shift]
         close = np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j]) >= -margin
         parts_i.append(i[close])
         parts_j.append(j[close])
@@ -652,15 +653,15 @@ def motion_facts(
     common = sorted(set(previous_positions) & set(positions))
     if not common:
         return frozenset()
-    facts = [f"{i} isMoving true" for i in common]
     if dt <= 0:
-        return frozenset(f for f in facts if f in previous)
+        return frozenset(f for f in (f"{i} isMoving true" for i in common) if f in previous)
     before = float_rows([previous_positions[i] for i in common], 3)
     now = float_rows([positions[i] for i in common], 3)
     speed = np.linalg.norm(now - before, axis=1) / dt
     threshold: Above = settings.moving_speed_m_s
-    return frozenset(
-        facts[k]
-        for k in np.nonzero(speed >= threshold.leave)[0].tolist()
-        if speed[k] >= threshold.enter or facts[k] in previous
-    )
+    fast = np.flatnonzero(speed >= threshold.leave)
+    facts = [f"{common[k]} isMoving true" for k in fast.tolist()]
+    held = speed[fast] >= threshold.enter  # Above.holds: the others held before
+    for k in np.flatnonzero(~held).tolist():
+        held[k] = facts[k] in previous
+    return frozenset(_kept(facts, held))
