@@ -9,7 +9,9 @@ at, what moves, and ``X hasKnownLocation false`` for what it knows it does not k
 facts (what each thing is, its colour) are in every model.
 
 Pure, given a prepared :class:`~geometry.visibility.Visibility` (which caches built ray-casting
-scenes by placements: views that agree with the robot's cost nothing more).
+scenes by placements: views that agree with the robot's cost nothing more). What is remembered
+from call to call changes no answer: the last scene's static facts, and what each agent looks
+at in the facts a call returned (the next frame's ``previous``: not searched again).
 """
 
 from __future__ import annotations

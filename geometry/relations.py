@@ -7,12 +7,14 @@ as ORO statements (``"W_BOX isOn TABLE"``). Hysteresis is decided per fact: a fa
 of its :class:`~geometry.settings.Below` / :class:`~geometry.settings.Above` setting, a new one
 needs the stricter *enter* threshold. Only the measure a rule has such a setting for (a gap, a
 protrusion, a distance, an angle, a speed) has hysteresis; its other conditions are plain tests.
-Outputs do not depend on the order of the inputs.
+Outputs do not depend on the order of the inputs. The statements of the facts that come for
+every agent and object (the directions) are made once per set of ids and kept
+(:func:`statement_grid`): the next frames find them made, and hashed.
 
 Pairs are found by a broad phase (the pairs close enough along x: the furniture against every
 object, the objects through a sort), pruned with whole-array numpy tests, and only the few
-candidates left are looked up in ``previous``: about 1 ms for ``spatial_facts_of`` on 220
-entities (200 objects on 10 tables), 0.8 ms for ``agent_relative_facts_of`` with 200 objects
+candidates left are looked up in ``previous``: about 0.6 ms for ``spatial_facts_of`` on 220
+entities (200 objects on 10 tables), 0.4 ms for ``agent_relative_facts_of`` with 200 objects
 and 10 agents.
 
 Who the facts are about
@@ -456,16 +458,7 @@ def _next_to_facts(
     loosen = cap.leave / cap.enter if cap.enter > 0 else 1.0
     leave = np.minimum(scaled * loosen, cap.leave)
     keep = np.flatnonzero((distance <= leave) & apart)
-    is_related = np.zeros(n * n, dtype=bool)
-    is_related[related] = True
-    keep = keep[~is_related[_pair_keys(b, i[keep], j[keep])]]
-    if inside:  # an object in a container is next to what is in the same containers only
-        nowhere: set[int] = set()
-        alike = [
-            inside.get(x, nowhere) == inside.get(y, nowhere)
-            for x, y in zip(i[keep].tolist(), j[keep].tolist(), strict=True)
-        ]
-        keep = keep[np.array(alike, dtype=bool).reshape(-1)]
+    keep = keep[_unrelated(b, i[keep], j[keep], inside, related)]
     lower, upper = np.minimum(i[keep], j[keep]).tolist(), np.maximum(i[keep], j[keep]).tolist()
     ids = b.ids
     facts = [f"{ids[x]} isNextTo {ids[y]}" for x, y in zip(lower, upper, strict=True)]
@@ -473,6 +466,29 @@ def _next_to_facts(
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous or f"{ids[upper[k]]} isNextTo {ids[lower[k]]}" in previous
     return _kept(facts, held)
+
+
+def _unrelated(
+    b: PlacedBoxes,
+    i: NDArray[np.intp],
+    j: NDArray[np.intp],
+    inside: _Inside,
+    related: NDArray[np.intp],
+) -> NDArray[np.bool_]:
+    """Which pairs ``(i, j)`` may be next to each other: neither on nor in the other (their
+    :func:`_pair_keys` not in ``related``), in the same containers (or both in none)."""
+    n = len(b.ids)
+    is_related = np.zeros(n * n, dtype=bool)
+    is_related[related] = True
+    free: NDArray[np.bool_] = ~is_related[_pair_keys(b, i, j)]
+    if inside:  # an object in a container is next to what is in the same containers only
+        nowhere: set[int] = set()
+        alike = [
+            inside.get(x, nowhere) == inside.get(y, nowhere)
+            for x, y in zip(i.tolist(), j.tolist(), strict=True)
+        ]
+        free &= np.array(alike, dtype=bool).reshape(-1)
+    return free
 
 
 # -- isOn, isIn, isNextTo ------------------------------------------------------------------------
