@@ -22,6 +22,7 @@ The quaternion maths here (:func:`rotation_matrices`) is local on purpose, small
 from __future__ import annotations
 
 import functools
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +42,9 @@ IntArray = NDArray[np.int64]
 SAMPLE_SHRINK = 0.9
 #: the most sample points a shape has: its centre and its 8 corners
 MAX_SAMPLES = 9
+
+#: the orientation that turns nothing (x, y, z, w)
+IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 # corners of the unit cube [-1, 1]^3, in pairs of opposites
 _CORNER_SIGNS = np.array(
@@ -245,12 +249,36 @@ def sample_points(mesh: MeshData, pose: Pose, count: int = MAX_SAMPLES) -> Float
 def sample_points_many(
     meshes: Sequence[MeshData], poses: Sequence[Pose], count: int = MAX_SAMPLES
 ) -> FloatArray:
-    """(len(meshes), count, 3): the sample points of several placed meshes, in one product."""
+    """(len(meshes), count, 3): the sample points of several placed meshes: each mesh's own
+    samples plus its position, those of the turned poses rotated first, in one product (the
+    product by an identity rotation would give the samples back, so none is made; a rotation
+    is :func:`rotation_matrix`'s, remembered)."""
     n = sample_count(count)
     if not meshes:
         return np.zeros((0, n, 3))
-    local = np.stack([mesh.samples[:n] for mesh in meshes])
-    rotations = rotation_matrices([pose.orientation for pose in poses])
-    positions = np.array([pose.position for pose in poses], dtype=np.float64)
-    result: FloatArray = np.einsum("nij,nkj->nki", rotations, local) + positions[:, None, :]
+    local = _stacked_samples(meshes, n)
+    positions = _positions(poses)
+    result: FloatArray = local + positions[:, None, :]
+    turned = [k for k, pose in enumerate(poses) if pose.orientation != IDENTITY]
+    if turned:
+        rotations = np.stack([rotation_matrix(poses[k]) for k in turned])
+        result[turned] = (
+            np.einsum("nij,nkj->nki", rotations, local[turned]) + positions[turned, None, :]
+        )
     return result
+
+
+def _stacked_samples(meshes: Sequence[MeshData], n: int) -> FloatArray:
+    """(len(meshes), n, 3): each mesh's first ``n`` samples, in its own frame (each distinct
+    mesh's stacked once)."""
+    slots: dict[MeshData, int] = {}
+    which = [slots.setdefault(mesh, len(slots)) for mesh in meshes]
+    table = np.stack([mesh.samples[:n] for mesh in slots])
+    stacked: FloatArray = table.take(np.fromiter(which, dtype=np.intp, count=len(which)), axis=0)
+    return stacked
+
+
+def _positions(poses: Sequence[Pose]) -> FloatArray:
+    """(len(poses), 3): the poses' positions."""
+    flat = itertools.chain.from_iterable([pose.position for pose in poses])
+    return np.fromiter(flat, dtype=np.float64, count=3 * len(poses)).reshape(-1, 3)

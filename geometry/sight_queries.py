@@ -37,14 +37,39 @@ class SightQuery:
 def sample_points(queries: Sequence[SightQuery], count: int) -> list[FloatArray]:
     """Each query's sample points, ``(targets x count, 3)``; each target's computed once,
     however many queries ask about it (the same id at the same pose object)."""
+    firsts, run_of = _runs(queries)
+    if len(firsts) == 1:  # every query asks about the same targets: no need to find them out
+        only = firsts[0]
+        points = sample_points_many(only.meshes, only.poses, count).reshape(-1, 3)
+        return [points] * len(queries)
+    meshes, poses, rows = _unique_targets(firsts)
+    samples = sample_points_many(meshes, poses, count)
+    of_run = [samples[np.asarray(row, dtype=np.intp)].reshape(-1, 3) for row in rows]
+    return [of_run[r] for r in run_of]
+
+
+def _runs(queries: Sequence[SightQuery]) -> tuple[list[SightQuery], list[int]]:
+    """The first query of each run of queries that ask about the same targets (the same lists
+    of ids and poses as the query before), and each query's run."""
+    firsts: list[SightQuery] = []
+    run_of: list[int] = []
+    for q, query in enumerate(queries):
+        if not (q and query.ids is queries[q - 1].ids and query.poses is queries[q - 1].poses):
+            firsts.append(query)
+        run_of.append(len(firsts) - 1)
+    return firsts, run_of
+
+
+def _unique_targets(
+    queries: Sequence[SightQuery],
+) -> tuple[list[MeshData], list[Pose], list[list[int]]]:
+    """The distinct targets of the queries (by id and pose object), their meshes and poses, and
+    for each query its targets' indices among them."""
     unique: dict[tuple[str, int], int] = {}
     meshes: list[MeshData] = []
     poses: list[Pose] = []
     rows: list[list[int]] = []
-    for q, query in enumerate(queries):
-        if q and query.ids is queries[q - 1].ids and query.poses is queries[q - 1].poses:
-            rows.append(rows[-1])
-            continue
+    for query in queries:
         row: list[int] = []
         for ident, mesh, pose in zip(query.ids, query.meshes, query.poses, strict=True):
             key = (ident, id(pose))
@@ -55,12 +80,7 @@ def sample_points(queries: Sequence[SightQuery], count: int) -> list[FloatArray]
                 poses.append(pose)
             row.append(k)
         rows.append(row)
-    samples = sample_points_many(meshes, poses, count)
-    points: dict[int, FloatArray] = {}
-    for row in rows:
-        if id(row) not in points:
-            points[id(row)] = samples[np.asarray(row, dtype=np.intp)].reshape(-1, 3)
-    return [points[id(row)] for row in rows]
+    return meshes, poses, rows
 
 
 def in_view(

@@ -11,11 +11,13 @@ import trimesh
 
 from geometry.exceptions import InvalidShape
 from geometry.meshes import (
+    IDENTITY,
     MAX_SAMPLES,
     mesh_data,
     placed,
     placed_vertices,
     pose_matrix,
+    rotation_matrices,
     sample_points,
     sample_points_many,
 )
@@ -127,3 +129,24 @@ def test_samples_of_many_placed_meshes_are_those_of_each() -> None:
     assert many.shape == (2, 5, 3)
     for k in range(2):
         assert many[k] == pytest.approx(sample_points(meshes[k], poses[k], count=5))
+
+
+def test_samples_of_many_placed_meshes_are_bit_for_bit_one_product_for_them_all() -> None:
+    """Unturned poses are not rotated and shared meshes are stacked once: the same numbers as
+    rotating every mesh's samples, turned or not, in one product."""
+    rng = np.random.default_rng(7)
+    shapes = [mesh_data(BoxShape((0.1 + k / 10, 0.3, 0.2 + k / 7))) for k in range(3)]
+    meshes = [shapes[k % 3] for k in range(12)]
+    turned = rng.normal(size=(12, 4))
+    poses = [
+        Pose(tuple(rng.uniform(-5, 5, 3)), tuple(turned[k]) if k % 4 else IDENTITY)
+        for k in range(12)
+    ]
+    for count in (1, 4, MAX_SAMPLES):
+        local = np.stack([mesh.samples[:count] for mesh in meshes])
+        rotations = rotation_matrices([pose.orientation for pose in poses])
+        positions = np.array([pose.position for pose in poses])
+        expected = np.einsum("nij,nkj->nki", rotations, local) + positions[:, None, :]
+        many = sample_points_many(meshes, poses, count)
+        assert many.tobytes() == expected.tobytes()
+    assert sample_points_many([], [], 3).shape == (0, 3, 3)

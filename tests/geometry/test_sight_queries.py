@@ -8,8 +8,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from geometry.meshes import mesh_data, rotation_matrix
-from geometry.sight_queries import SightQuery, in_view
+from geometry.meshes import mesh_data, rotation_matrix, sample_points_many
+from geometry.sight_queries import SightQuery, in_view, sample_points
 from geometry.types import AgentState, BoxShape, Pose
 
 EYE = (0.0, 0.0, 1.5)
@@ -107,3 +107,23 @@ def test_points_near_the_edges_of_the_field_are_told_apart_as_their_angles_are(
         if _by_angles((point - np.asarray(EYE)) @ rotation, fov / 2, vertical_fov / 2, 5.0)
     ]
     assert kept.tolist() == expected
+
+
+def test_each_query_has_its_targets_sample_points_in_order() -> None:
+    box, small = mesh_data(BoxShape((0.2, 0.4, 0.6))), mesh_data(BoxShape((0.1, 0.1, 0.1)))
+    here, there = Pose((1.0, 0.0, 0.5)), Pose((0.0, 2.0, 0.5), (0.0, 0.0, 0.6, 0.8))
+    state = _looking(0.0, 0.0)
+    ids, meshes, poses = ["A", "B"], [box, small], [here, there]
+    same = [SightQuery(agent, state, ids, meshes, poses, frozenset()) for agent in "XY"]
+    elsewhere = Pose((3.0, 0.0, 0.0))
+    other = SightQuery("Z", state, ["B", "C"], [small, box], [there, elsewhere], frozenset())
+    for queries in (same, [*same, other]):
+        points = sample_points(queries, 5)
+        for query, mine in zip(queries, points, strict=True):
+            expected = [
+                sample_points_many([mesh], [pose], 5)[0]
+                for mesh, pose in zip(query.meshes, query.poses, strict=True)
+            ]
+            assert mine.tobytes() == np.concatenate(expected).tobytes()
+    assert sample_points([], 5) == []
+    assert sample_points([SightQuery("X", state, [], [], [], frozenset())], 5)[0].shape == (0, 3)
