@@ -136,6 +136,13 @@ def _rays(
     return np.where(valid[:, None], o, 0.0), unit, valid
 
 
+def _column_bounds(rows: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The least and the greatest value of each column of ``(n, 3)`` rows (numpy reduces
+    three-wide rows along their first axis ten times slower than three columns)."""
+    columns = rows.T.copy()
+    return columns.min(axis=1), columns.max(axis=1)
+
+
 class _FaceTable:
     """A scene's faces, concatenated (each mesh's vertex indices offset by the vertices before
     it), with the index of each face's mesh."""
@@ -413,10 +420,11 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         if not len(self._faces):
             return
         referenced = self._table.referenced(len(self._vertices))
-        self._offset = self._vertices.min(axis=0)
-        used = self._vertices if referenced is None else self._vertices[referenced]
-        low = self._offset if referenced is None else used.min(axis=0)
-        diagonal = float(((used.max(axis=0) - low) ** 2).sum() ** 0.5)
+        self._offset, high = _column_bounds(self._vertices)
+        low = self._offset
+        if referenced is not None:  # the frame spans the vertices the faces use
+            low, high = _column_bounds(self._vertices[referenced])
+        diagonal = float(((high - low) ** 2).sum() ** 0.5)
         self._scale = _EMBREE_SPAN / diagonal if diagonal >= _TRIMESH_TOL_ZERO else _EMBREE_SPAN
         scaled = ((self._vertices - self._offset) * self._scale).astype(np.float32)
         quality = self.DYNAMIC_QUALITY if dynamic else self.STATIC_QUALITY
