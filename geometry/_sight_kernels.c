@@ -6,6 +6,7 @@
  *   distance computed again in double precision from the face's plane.
  * nearest_hits: first_hits for some rows of a batch of rays, from a start along each, kept
  *   where nearer than the row's nearest hit so far (geometry/sight_casting.py's bookkeeping).
+ * segments_meet_boxes: the occlusion cache's test of which cached rays a moved box may touch.
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
  *
@@ -435,6 +436,70 @@ static PyObject *in_view(PyObject *self, PyObject *args) {
     return PyLong_FromSsize_t(kept);
 }
 
+/* ---- segments_meet_boxes ---------------------------------------------------------------- */
+
+/* numpy's maximum and minimum (no NaN arises here: the inverse of a zero component is 1e300,
+ * and the scene's coordinates are far below the products' overflow) */
+static double larger(double a, double b) { return a >= b ? a : b; }
+static double smaller(double a, double b) { return a <= b ? a : b; }
+
+/* Whether each segment start -> ends[k] comes within radii[k] of one of the boxes (rows 2j and
+ * 2j + 1: box j's lo and hi): the slab test of geometry/occlusion_cache.py, operation for
+ * operation. */
+static void segments_run(const double *start, const double *ends, const double *radii,
+                         Py_ssize_t count, const double *boxes, Py_ssize_t box_count,
+                         uint8_t *meets) {
+    for (Py_ssize_t k = 0; k < count; k++) {
+        double inverse[3];
+        for (int axis = 0; axis < 3; axis++) {
+            double direction = ends[3 * k + axis] - start[axis];
+            inverse[axis] = 1.0 / (direction == 0.0 ? 1e-300 : direction);
+        }
+        double widen = radii[k];
+        uint8_t meet = 0;
+        for (Py_ssize_t j = 0; j < box_count && !meet; j++) {
+            const double *lo = boxes + 6 * j, *hi = lo + 3;
+            double near = 0.0, far = 1.0;
+            for (int axis = 0; axis < 3; axis++) {
+                double a = (lo[axis] - widen - start[axis]) * inverse[axis];
+                double b = (hi[axis] + widen - start[axis]) * inverse[axis];
+                near = larger(near, smaller(a, b));
+                far = smaller(far, larger(a, b));
+            }
+            meet = near <= far;
+        }
+        meets[k] = meet;
+    }
+}
+
+static PyObject *segments_meet_boxes(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[5];
+    if (!PyArg_ParseTuple(args, "OOOOO", &o[0], &o[1], &o[2], &o[3], &o[4])) return NULL;
+    Array a[5];
+    memset(a, 0, sizeof a);
+    int failed = take(o[0], &a[0], "start", FLOAT64, 0, 3, 0);
+    failed = failed || take(o[1], &a[1], "ends", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&a[1]);
+    failed = failed || take(o[2], &a[2], "radii", FLOAT64, 0, n, 0);
+    failed = failed || take(o[3], &a[3], "boxes", FLOAT64, 0, -1, 3);
+    Py_ssize_t rows = failed ? 0 : rows_of(&a[3]);
+    if (!failed && rows % 2) {
+        PyErr_Format(PyExc_ValueError, "boxes: %zd rows, not a lo and a hi per box", rows);
+        failed = 1;
+    }
+    failed = failed || take(o[4], &a[4], "meets", BOOL, 1, n, 0);
+    if (!failed) {
+        Py_BEGIN_ALLOW_THREADS
+        segments_run(a[0].view.buf, a[1].view.buf, a[2].view.buf, n, a[3].view.buf, rows / 2,
+                     a[4].view.buf);
+        Py_END_ALLOW_THREADS
+    }
+    release(a, 5);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
+
 /* ---- module ------------------------------------------------------------------------------- */
 
 static PyMethodDef methods[] = {
@@ -445,6 +510,9 @@ static PyMethodDef methods[] = {
      "nearest_hits(caster, origins, directions, rows, starts, targets, best, best_is_target): "
      "the rays of rows, from starts along them (None: their origins); where a hit is nearer "
      "than best[row], best takes its distance and best_is_target whether it is targets[i]."},
+    {"segments_meet_boxes", segments_meet_boxes, METH_VARARGS,
+     "segments_meet_boxes(start, ends, radii, boxes, meets): whether each segment from start "
+     "to ends[k] comes within radii[k] of one of the boxes (rows 2j, 2j + 1: lo and hi)."},
     {"in_view", in_view, METH_VARARGS,
      "in_view(eyes, rotations, tan2, ranges, vertical_tan2, sizes, points, vectors, lengths, "
      "kept) -> count: of each query's points, those in its field of view and range (their "

@@ -46,3 +46,10 @@ def in_view(
     lengths: NDArray[np.float64],
     kept: NDArray[np.intp],
 ) -> int: ...
+def segments_meet_boxes(
+    start: NDArray[np.float64],
+    ends: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    boxes: NDArray[np.float64],
+    meets: NDArray[np.bool_],
+) -> None: ...

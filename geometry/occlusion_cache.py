@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._sight_kernels import segments_meet_boxes as compiled_segments_meet_boxes
 from geometry.types import Pose, Vec3
 
 FloatArray = NDArray[np.float64]
@@ -101,23 +102,18 @@ def segments_meet_boxes(
 ) -> BoolArray:
     """Whether each segment ``start -> ends[k]`` comes within ``radii[k]`` of one of the boxes
     (``(m, 2, 3)``: lo and hi): a slab test against each box widened by the radius (a box around
-    the true region: conservative)."""
+    the true region: conservative), in compiled code (``geometry/_sight_kernels.c``: each
+    segment stops at the first box it meets)."""
     meets = np.zeros(len(ends), dtype=bool)
     if len(boxes) == 0 or len(ends) == 0:
         return meets
-    direction = ends - start  # (n, 3)
-    # a zero component: a huge inverse, whose products keep the slab test's meaning
-    inverse = 1.0 / np.where(direction == 0.0, 1e-300, direction)
-    widen = radii[:, None]
-    near = np.zeros((len(ends), len(boxes)))  # the segment's parameters: 0 to 1
-    far = np.ones((len(ends), len(boxes)))
-    with np.errstate(over="ignore", invalid="ignore"):
-        for axis in range(3):
-            lo = (boxes[None, :, 0, axis] - widen - start[axis]) * inverse[:, axis, None]
-            hi = (boxes[None, :, 1, axis] + widen - start[axis]) * inverse[:, axis, None]
-            np.maximum(near, np.minimum(lo, hi), out=near)
-            np.minimum(far, np.maximum(lo, hi), out=far)
-    meets[:] = (near <= far).any(axis=1)
+    compiled_segments_meet_boxes(
+        np.ascontiguousarray(start, dtype=np.float64),
+        np.ascontiguousarray(ends, dtype=np.float64),
+        np.ascontiguousarray(radii, dtype=np.float64),
+        np.ascontiguousarray(boxes, dtype=np.float64).reshape(-1, 3),
+        meets,
+    )
     return meets
 
 

@@ -322,3 +322,40 @@ def test_a_body_leaving_or_coming_back_rebuilds_the_movable_layer() -> None:
     assert _builds(cached, START, PEOPLE) == []  # the layer with Q: still cached by content
     walked = {**PEOPLE, "Q": _agent(3.5, 0.5, 180.0)}
     assert _builds(cached, START, walked) == [False]
+
+
+def _segments_meet_boxes_reference(
+    start: NDArray[np.float64],
+    ends: NDArray[np.float64],
+    radii: NDArray[np.float64],
+    boxes: NDArray[np.float64],
+) -> NDArray[np.bool_]:
+    """The slab test in numpy, every segment against every box at once: what the compiled
+    kernel must answer."""
+    direction = ends - start
+    inverse = 1.0 / np.where(direction == 0.0, 1e-300, direction)
+    widen = radii[:, None]
+    near = np.zeros((len(ends), len(boxes)))
+    far = np.ones((len(ends), len(boxes)))
+    for axis in range(3):
+        lo = (boxes[None, :, 0, axis] - widen - start[axis]) * inverse[:, axis, None]
+        hi = (boxes[None, :, 1, axis] + widen - start[axis]) * inverse[:, axis, None]
+        np.maximum(near, np.minimum(lo, hi), out=near)
+        np.minimum(far, np.maximum(lo, hi), out=far)
+    return np.asarray((near <= far).any(axis=1), dtype=bool)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 30), st.integers(1, 12))
+def test_the_compiled_segment_test_answers_as_the_slab_test_in_numpy(
+    seed: int, segments: int, box_count: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    start = rng.uniform(-2.0, 2.0, 3)
+    ends = rng.uniform(-3.0, 3.0, (segments, 3))
+    ends[rng.uniform(size=segments) < 0.2, 1] = start[1]  # a zero component: the huge inverse
+    radii = rng.uniform(0.0, 0.3, segments)
+    lo = rng.uniform(-3.0, 3.0, (box_count, 3))
+    boxes = np.stack([lo, lo + rng.uniform(0.01, 1.0, (box_count, 3))], axis=1)
+    expected = _segments_meet_boxes_reference(start, ends, radii, boxes)
+    assert segments_meet_boxes(start, ends, radii, boxes).tolist() == expected.tolist()
