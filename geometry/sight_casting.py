@@ -9,6 +9,7 @@ furniture's layer is cast last, most rays from their sample point back to the ey
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 
@@ -21,7 +22,6 @@ from geometry.raycast import SKIP_STEP
 from geometry.rays import (
     POINT_TOLERANCE,
     Rays,
-    aabb,
     first_hits_skipping_rays,
     local_box_exit,
 )
@@ -29,13 +29,17 @@ from geometry.sight_queries import SightQuery
 from geometry.types import AgentState, Pose
 
 FloatArray = NDArray[np.float64]
+IntpArray = NDArray[np.intp]
 #: an agent's body box: its rotation, its centre, its half size
 BodyBox = tuple[FloatArray, FloatArray, FloatArray]
+#: the index of a target that is not in a layer
+NOT_IN_LAYER = -2
 
 
 class BodyExits:
     """The observers whose rays may start where they leave their own body's box, by observer and
-    layer, with that box: remembered for one frame (until :meth:`new_frame`).
+    layer, with that box, and the targets' indices in each layer: remembered for one frame
+    (until :meth:`new_frame`).
 
     :param half_size: half the size of an agent's mesh
     """
@@ -43,17 +47,23 @@ class BodyExits:
     def __init__(self, half_size: Callable[[str], FloatArray]) -> None:
         self._half_size = half_size
         self._bodies: Mapping[str, Pose] = {}
-        self._memo: dict[str, BodyBox | None] = {}
+        self._memo: dict[tuple[str, int], BodyBox | None] = {}
+        #: by layer: the layer, and which bodies' boxes nothing else in it overlaps
+        self._clear: dict[int, tuple[Layer, dict[str, bool]]] = {}
+        #: by layer and list of ids: the layer's mapping, the list, the ids' indices in it
+        self._indices: dict[tuple[int, int], tuple[Mapping[str, int], object, IntpArray]] = {}
 
     def new_frame(self, bodies: Mapping[str, Pose]) -> None:
         """Take a frame's bodies (the present agents'), forgetting the last frame's boxes."""
         self._bodies = bodies
         self._memo.clear()
+        self._clear.clear()
+        self._indices.clear()
 
     def box(self, observer: str, state: AgentState, layer: Layer) -> BodyBox | None:
         """The observer's body box (rotation, centre, half size) if its eye is inside it and
         nothing else in ``layer`` overlaps it (``None`` otherwise)."""
-        key = f"{observer}@{id(layer)}"
+        key = (observer, id(layer))
         if key in self._memo:
             return self._memo[key]
         box: BodyBox | None = None
@@ -62,16 +72,51 @@ class BodyExits:
             box = self._box_of(observer, body)
             rotation, centre, half = box
             eye = (np.asarray(state.head.position) - centre) @ rotation
-            lo, hi = aabb(box)
-            low, high = layer.boxes[:, 0], layer.boxes[:, 1]
-            overlap = (low[:, 0] <= hi[0]) & (high[:, 0] >= lo[0])
-            for axis in (1, 2):
-                overlap &= (low[:, axis] <= hi[axis]) & (high[:, axis] >= lo[axis])
-            overlap[layer.index[observer]] = False  # its own body
-            if not (np.all(np.abs(eye) < half) and not overlap.any()):
+            if not (np.all(np.abs(eye) < half) and self._clear_of(layer, layer.boxes)[observer]):
                 box = None
         self._memo[key] = box
         return box
+
+    def target_indices(self, layer: Layer, ids: Sequence[str]) -> IntpArray:
+        """The indices of ``ids`` in ``layer`` (-2: not there), for this list in this layer's
+        mapping (read-only)."""
+        key = (id(layer.index), id(ids))
+        entry = self._indices.get(key)
+        if entry is not None and entry[0] is layer.index and entry[1] is ids:
+            return entry[2]
+        indices = np.fromiter(
+            map(layer.index.get, ids, itertools.repeat(NOT_IN_LAYER)),
+            dtype=np.intp,
+            count=len(ids),
+        )
+        indices.flags.writeable = False
+        self._indices[key] = (layer.index, ids, indices)
+        return indices
+
+    def _clear_of(self, layer: Layer, boxes: FloatArray) -> dict[str, bool]:
+        """For each body, whether nothing else in ``layer`` (its world ``boxes``) overlaps its
+        box, all the bodies at once."""
+        entry = self._clear.get(id(layer))
+        if entry is not None and entry[0] is layer:
+            return entry[1]
+        names = list(self._bodies)
+        rotations = np.stack([rotation_matrix(self._bodies[name]) for name in names])
+        centres = _positions([self._bodies[name] for name in names])
+        halves = np.array([self._half_size(name) for name in names], dtype=np.float64)
+        # each body's world axis-aligned box, as :func:`geometry.rays.aabb` makes it
+        extent = np.matmul(np.abs(rotations), halves[:, :, None])[:, :, 0]
+        lo, hi = centres - extent, centres + extent
+        low, high = boxes[:, 0].T, boxes[:, 1].T  # by axis: each box along the last
+        along = (low <= hi[:, :, None]) & (high >= lo[:, :, None])  # (bodies, axes, boxes)
+        # overlapping along the three axes (a reduction along a short axis costs more)
+        overlap = along[:, 0] & along[:, 1] & along[:, 2]
+        for k, name in enumerate(names):
+            own = layer.index.get(name)
+            if own is not None:
+                overlap[k, own] = False  # its own body
+        clear = dict(zip(names, (~overlap.any(axis=1)).tolist(), strict=True))
+        self._clear[id(layer)] = (layer, clear)
+        return clear
 
     def _box_of(self, agent: str, body: Pose) -> BodyBox:
         """An agent's body box: its rotation, its centre, its half size."""
@@ -80,6 +125,11 @@ class BodyExits:
             np.asarray(body.position, dtype=np.float64),
             self._half_size(agent),
         )
+
+
+def _positions(poses: Sequence[Pose]) -> FloatArray:
+    """(len(poses), 3): the poses' positions."""
+    return np.array([pose.position for pose in poses], dtype=np.float64).reshape(-1, 3)
 
 
 def cast_rays(
@@ -93,19 +143,19 @@ def cast_rays(
 ) -> NDArray[np.bool_]:
     """Whether each ray (from its query's eye along ``vectors``, to its target ``ray_owner``
     among all the queries' targets) reaches its sample point."""
-    query_of_target = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)
-    eyes = np.array([q.state.head.position for q in queries], dtype=np.float64)
+    query = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)[ray_owner]
+    eyes = _positions([q.state.head for q in queries])
     rays = Rays(
-        origins=eyes[query_of_target[ray_owner]],
+        origins=eyes[query],
         directions=vectors / lengths[:, None],
         lengths=lengths,
         owner=ray_owner,
-        query=query_of_target[ray_owner],
+        query=query,
         queries=len(queries),
     )
     # the small layers first, so that the furniture's is cast for fewer rays
     for layer, passes in sorted(layers, key=lambda lp: lp[0].static):
-        targets = _indices_in(layer, queries)
+        targets = _indices_in(layer, queries, exits)
         skip = _skip_matrix(layer, queries, rays.query) if passes else None
         if layer.static:
             _cast_static(rays, layer, targets, skip)
@@ -128,9 +178,9 @@ def _cast_past_bodies(
     overlaps (most, most of the time), has its rays start where they leave that box: its
     own body is then behind them, and only its own. The others' rays start at the eye and
     skip their own body's mesh (cast again past it: costlier)."""
-    leaving: list[NDArray[np.intp]] = []
-    #: the leaving rays of each observer, in its body's frame, and its body's half size
-    local: list[BodyBox] = []
+    leaving: list[int] = []
+    #: the body box of each leaving query's observer
+    boxes: list[BodyBox] = []
     skipping: list[int] = []
     passing: list[frozenset[str]] = []
     for q, query in enumerate(queries):
@@ -138,16 +188,8 @@ def _cast_past_bodies(
         own = query.agent_id in layer.index
         box = exits.box(query.agent_id, query.state, layer) if own else None
         if box is not None and not (through & layer.index.keys()):
-            mine = rays.of_query(q)
-            rotation, centre, half = box
-            leaving.append(np.arange(mine.start, mine.stop, dtype=np.intp))
-            local.append(
-                (
-                    (rays.origins[mine] - centre) @ rotation,
-                    rays.directions[mine] @ rotation,
-                    half,
-                )
-            )
+            leaving.append(q)
+            boxes.append(box)
         else:
             skipping.append(q)
         passing.append(through | {query.agent_id} if own else through)
@@ -159,12 +201,43 @@ def _cast_past_bodies(
         skip = _skip_matrix(layer, passing_queries, rays.query[selected])
         _cast(rays, layer, targets, skip, selected)
     if leaving:
-        origins = np.concatenate([o for o, _, _ in local])
-        directions = np.concatenate([d for _, d, _ in local])
-        # one half size per ray (repeated: contiguous, as the arithmetic is fastest on)
-        halves = np.repeat([h for _, _, h in local], [len(o) for o, _, _ in local], axis=0)
-        starts = local_box_exit(origins, directions, halves)
-        _cast(rays, layer, targets, None, np.concatenate(leaving), starts)
+        _cast_leaving(rays, layer, targets, leaving, boxes)
+
+
+def _cast_leaving(
+    rays: Rays,
+    layer: Layer,
+    targets: NDArray[np.intp],
+    leaving: Sequence[int],
+    boxes: Sequence[BodyBox],
+) -> None:
+    """The ``leaving`` queries' rays, each from where it leaves its observer's body box
+    (``boxes``, one per query): in the box's frame, a query's rays all start at its eye (one
+    product for them all gives the same as one per ray), and go along their directions."""
+    parts = [rays.of_query(q) for q in leaving]
+    counts = [part.stop - part.start for part in parts]
+    directions = np.empty((sum(counts), 3))
+    eyes: list[FloatArray] = []
+    start = 0
+    for part, count, (rotation, centre, _) in zip(parts, counts, boxes, strict=True):
+        if count:
+            eyes.append((rays.origins[part.start] - centre) @ rotation)
+            np.matmul(rays.directions[part], rotation, out=directions[start : start + count])
+        else:
+            eyes.append(np.zeros(3))
+        start += count
+    origins = np.repeat(eyes, counts, axis=0)
+    # one half size per ray (repeated: contiguous, as the arithmetic is fastest on)
+    halves = np.repeat([half for _, _, half in boxes], counts, axis=0)
+    starts = local_box_exit(origins, directions, halves)
+    _cast(rays, layer, targets, None, _concatenated(parts), starts)
+
+
+def _concatenated(parts: Sequence[slice]) -> NDArray[np.intp]:
+    """The indices in the slices (with unit steps), end to end."""
+    if all(a.stop == b.start for a, b in itertools.pairwise(parts)):
+        return np.arange(parts[0].start, parts[-1].stop, dtype=np.intp)
+    return np.concatenate([np.arange(part.start, part.stop, dtype=np.intp) for part in parts])
 
 
 def _cast(
@@ -237,17 +310,9 @@ def _cast_static(
     _cast(rays, layer, targets, None, again)
 
 
-def _indices_in(layer: Layer, queries: Sequence[SightQuery]) -> NDArray[np.intp]:
+def _indices_in(layer: Layer, queries: Sequence[SightQuery], exits: BodyExits) -> NDArray[np.intp]:
     """Every query's targets' indices in ``layer`` (-2: not there), queries in order."""
-    done: dict[int, NDArray[np.intp]] = {}
-    parts: list[NDArray[np.intp]] = []
-    for query in queries:
-        part = done.get(id(query.ids))
-        if part is None:
-            part = done[id(query.ids)] = np.array(
-                [layer.index.get(i, -2) for i in query.ids], dtype=np.intp
-            )
-        parts.append(part)
+    parts = [exits.target_indices(layer, query.ids) for query in queries]
     return np.concatenate(parts) if parts else np.zeros(0, dtype=np.intp)
 
 
