@@ -113,15 +113,18 @@ class ViewRecall:
         extent = np.einsum("nij,nj->ni", np.abs(rotations), halves) + BOX_MARGIN_M
         return np.stack([centres - extent, centres + extent], axis=1)
 
-    def _view_state(self, query: SightQuery, layers: Sequence[tuple[Layer, bool]]) -> ViewState:
-        """What the query's rays depend on besides the targets and the occluders' poses."""
+    def _view_state(
+        self, query: SightQuery, layers: Sequence[tuple[Layer, tuple[float, ...]]]
+    ) -> ViewState:
+        """What the query's rays depend on besides the targets and the occluders' poses
+        (``layers``: each with its precision frame, the small layers first)."""
         marks = tuple(
             (
-                precision_frame(layer.caster),
+                frame,
                 query.agent_id in layer.index
                 and self._exits.box(query.agent_id, query.state, layer) is not None,
             )
-            for layer, _ in sorted(layers, key=lambda lp: lp[0].static)
+            for layer, frame in layers
         )
         return ViewState(query.state.head.position, self._bodies.get(query.agent_id), marks)
 
@@ -146,12 +149,16 @@ class ViewRecall:
         slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
         targets = self._occlusion.targets
         placed: dict[int, tuple[Sequence[str], NDArray[np.intp], FloatArray]] = {}
+        framed = [
+            (layer, precision_frame(layer.caster))
+            for layer, _ in sorted(layers, key=lambda lp: lp[0].static)
+        ]
         for q, (query, cache) in enumerate(zip(queries, caches, strict=True)):
             entry = placed.get(id(points[q]))
             if entry is None or entry[0] is not query.ids:
                 centres = np.array([p.position for p in query.poses], dtype=np.float64)
                 entry = placed[id(points[q])] = (query.ids, targets.rows_of(query.ids), centres)
-            cache.update(self._view_state(query, layers), snapshot, self._changes)
+            cache.update(self._view_state(query, framed), snapshot, self._changes)
             cache.centres[entry[1]] = entry[2]
             part = slice(cuts[q], cuts[q + 1])
             local = kept[part] - bounds[q]
