@@ -23,13 +23,30 @@ def _looking(yaw_deg: float, pitch_deg: float) -> AgentState:
     return AgentState(Pose((0.0, 0.0, 0.9)), Pose(EYE, gaze))
 
 
-def _by_angles(local: np.ndarray, half_fov: float, half_vertical: float, reach: float) -> bool:
-    """The field of view by its definition: the angles from the gaze, in the head's frame."""
+def _angles(local: np.ndarray) -> tuple[float, float, float]:
+    """A point's horizontal and vertical angles from the gaze (degrees) and distance."""
     x, y, z = local
     length = math.sqrt(x * x + y * y + z * z)
     horizontal = math.degrees(math.atan2(abs(y), x))
     vertical = math.degrees(math.atan2(abs(z), math.hypot(x, y)))
+    return horizontal, vertical, length
+
+
+def _by_angles(local: np.ndarray, half_fov: float, half_vertical: float, reach: float) -> bool:
+    """The field of view by its definition: the angles from the gaze, in the head's frame."""
+    horizontal, vertical, length = _angles(local)
     return horizontal <= half_fov and vertical <= half_vertical and 0 < length <= reach
+
+
+def _on_an_edge(local: np.ndarray, half_fov: float, half_vertical: float, reach: float) -> bool:
+    """Whether a point lies on the field's edge (within 1e-9 degrees, or metres of the range),
+    where rounding decides either way (a box centred on the eye has its corners at 45 degrees)."""
+    horizontal, vertical, length = _angles(local)
+    return (
+        abs(horizontal - half_fov) <= 1e-9
+        or abs(vertical - half_vertical) <= 1e-9
+        or abs(length - reach) <= 1e-9
+    )
 
 
 coordinate = st.floats(-6.0, 6.0, allow_nan=False)
@@ -62,12 +79,14 @@ def test_a_point_is_in_view_when_its_angles_from_the_gaze_are_within_the_field(
     points = np.array([p for c in centres for p in mesh.samples + np.asarray(c)])
     _, _, kept = in_view([query], [points], lambda _: fov, lambda _: 5.0, vertical_fov)
     rotation = rotation_matrix(state.head)  # its columns: the head's axes in the world
+    local = [(point - np.asarray(EYE)) @ rotation for point in points]
+    edges = {k for k, p in enumerate(local) if _on_an_edge(p, fov / 2, vertical_fov / 2, 5.0)}
     expected = [
         k
-        for k, point in enumerate(points)
-        if _by_angles((point - np.asarray(EYE)) @ rotation, fov / 2, vertical_fov / 2, 5.0)
+        for k, p in enumerate(local)
+        if k not in edges and _by_angles(p, fov / 2, vertical_fov / 2, 5.0)
     ]
-    assert kept.tolist() == expected
+    assert [k for k in kept.tolist() if k not in edges] == expected
 
 
 @settings(max_examples=60, deadline=None)
@@ -127,3 +146,19 @@ def test_each_query_has_its_targets_sample_points_in_order() -> None:
             assert mine.tobytes() == np.concatenate(expected).tobytes()
     assert sample_points([], 5) == []
     assert sample_points([SightQuery("X", state, [], [], [], frozenset())], 5)[0].shape == (0, 3)
+
+
+def test_a_box_centred_on_the_eye_has_its_corners_on_the_edges_and_the_rest_decided() -> None:
+    """Hypothesis's case: a box around the eye, looking straight ahead with a 90 degree field:
+    the corners lie at 45 degrees, on the edge; the points straight ahead are in view, the
+    centre (at the eye) and the points behind are not."""
+    state = _looking(0.0, 0.0)
+    mesh = mesh_data(BoxShape((0.2, 0.2, 0.2)))
+    query = SightQuery("P", state, ["B"], [mesh], [Pose(EYE)], frozenset())
+    points = mesh.samples + np.asarray(EYE)
+    _, _, kept = in_view([query], [points], lambda _: 90.0, lambda _: 5.0, 120.0)
+    local = [point - np.asarray(EYE) for point in points]
+    decided = [k for k, p in enumerate(local) if not _on_an_edge(p, 45.0, 60.0, 5.0)]
+    assert 0 in decided and 0 not in kept  # the centre: at the eye
+    expected = [k for k in decided if _by_angles(local[k], 45.0, 60.0, 5.0)]
+    assert [k for k in kept.tolist() if k in decided] == expected
