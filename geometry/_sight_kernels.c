@@ -7,6 +7,7 @@
  * nearest_hits: first_hits for some rows of a batch of rays, from a start along each, kept
  *   where nearer than the row's nearest hit so far (geometry/sight_casting.py's bookkeeping).
  * segments_meet_boxes: the occlusion cache's test of which cached rays a moved box may touch.
+ * ranks_by_length: each ray's rank by length among its target's (the staged casting's order).
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
  *
@@ -500,6 +501,59 @@ static PyObject *segments_meet_boxes(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ---- ranks_by_length -------------------------------------------------------------------- */
+
+/* Each ray's rank by length (the shortest 0; equal lengths in their order) among the rays of
+ * its group, the groups' rays contiguous: an insertion sort per group (a target's rays are a
+ * handful). */
+static void ranks_run(const int64_t *groups, const double *lengths, Py_ssize_t count,
+                      int64_t *ranks, int64_t *order) {
+    Py_ssize_t start = 0;
+    while (start < count) {
+        Py_ssize_t end = start + 1;
+        while (end < count && groups[end] == groups[start]) end++;
+        for (Py_ssize_t k = start; k < end; k++) {
+            Py_ssize_t j = k;
+            while (j > start && lengths[order[j - 1]] > lengths[k]) {
+                order[j] = order[j - 1];
+                j--;
+            }
+            order[j] = k;
+        }
+        for (Py_ssize_t k = start; k < end; k++) ranks[order[k]] = k - start;
+        start = end;
+    }
+}
+
+static PyObject *ranks_by_length(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[3];
+    if (!PyArg_ParseTuple(args, "OOO", &o[0], &o[1], &o[2])) return NULL;
+    Array a[3];
+    memset(a, 0, sizeof a);
+    int failed = take(o[0], &a[0], "groups", INT64, 0, -1, 0);
+    Py_ssize_t n = failed ? 0 : rows_of(&a[0]);
+    failed = failed || take(o[1], &a[1], "lengths", FLOAT64, 0, n, 0);
+    failed = failed || take(o[2], &a[2], "ranks", INT64, 1, n, 0);
+    int64_t *order = NULL;
+    if (!failed && n) {
+        order = PyMem_Malloc(n * sizeof *order);
+        if (order == NULL) {
+            PyErr_NoMemory();
+            failed = 1;
+        }
+    }
+    if (!failed) {
+        Py_BEGIN_ALLOW_THREADS
+        ranks_run(a[0].view.buf, a[1].view.buf, n, a[2].view.buf, order);
+        Py_END_ALLOW_THREADS
+    }
+    PyMem_Free(order);
+    release(a, 3);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
+
 /* ---- module ------------------------------------------------------------------------------- */
 
 static PyMethodDef methods[] = {
@@ -513,6 +567,9 @@ static PyMethodDef methods[] = {
     {"segments_meet_boxes", segments_meet_boxes, METH_VARARGS,
      "segments_meet_boxes(start, ends, radii, boxes, meets): whether each segment from start "
      "to ends[k] comes within radii[k] of one of the boxes (rows 2j, 2j + 1: lo and hi)."},
+    {"ranks_by_length", ranks_by_length, METH_VARARGS,
+     "ranks_by_length(groups, lengths, ranks): each ray's rank by length among its group's "
+     "(the groups' rays contiguous; equal lengths in their order), written into ranks."},
     {"in_view", in_view, METH_VARARGS,
      "in_view(eyes, rotations, tan2, ranges, vertical_tan2, sizes, points, vectors, lengths, "
      "kept) -> count: of each query's points, those in its field of view and range (their "

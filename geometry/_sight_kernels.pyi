@@ -53,3 +53,6 @@ def segments_meet_boxes(
     boxes: NDArray[np.float64],
     meets: NDArray[np.bool_],
 ) -> None: ...
+def ranks_by_length(
+    groups: NDArray[np.intp], lengths: NDArray[np.float64], ranks: NDArray[np.intp]
+) -> None: ...

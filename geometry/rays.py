@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._sight_kernels import ranks_by_length as compiled_ranks_by_length
 from geometry.raycast import MAX_SKIPS, SKIP_STEP, RayCaster
 
 FloatArray = NDArray[np.float64]
@@ -39,17 +40,15 @@ def rays_to_reach(up_to: float, count: int) -> int:
 
 
 def ranks_by_length(groups: NDArray[np.intp], lengths: FloatArray) -> NDArray[np.intp]:
-    """Each ray's rank by length (the shortest first) among the rays of its group (``groups``
-    sorted: each target's rays together)."""
-    n = len(groups)
-    if n == 0:
-        return np.zeros(0, dtype=np.intp)
-    # one sort on a key that orders by group, then by length
-    order = np.argsort(groups * (float(lengths.max()) + 1.0) + lengths, kind="stable")
-    starts = np.flatnonzero(np.r_[True, groups[1:] != groups[:-1]])
-    first = np.repeat(starts, np.diff(np.r_[starts, n]))
-    ranks = np.empty(n, dtype=np.intp)
-    ranks[order] = np.arange(n, dtype=np.intp) - first
+    """Each ray's rank by length (the shortest first; equal lengths in their order) among the
+    rays of its group (``groups`` sorted: each target's rays together), in compiled code (an
+    insertion sort per target: a handful of rays each)."""
+    ranks = np.empty(len(groups), dtype=np.intp)
+    compiled_ranks_by_length(
+        np.ascontiguousarray(groups, dtype=np.intp),
+        np.ascontiguousarray(lengths, dtype=np.float64),
+        ranks,
+    )
     return ranks
 
 

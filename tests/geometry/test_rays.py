@@ -4,6 +4,9 @@ rays are cast in, where a ray leaves a box it starts in."""
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.typing import NDArray
 
 from geometry.rays import local_box_exit, ranks_by_length, rays_to_reach
 
@@ -21,6 +24,37 @@ def test_rays_are_ranked_by_length_within_each_target() -> None:
     lengths = np.array([2.0, 1.0, 3.0, 0.5, 0.25, 9.0])
     assert ranks_by_length(targets, lengths).tolist() == [1, 0, 2, 1, 0, 0]
     assert ranks_by_length(np.zeros(0, dtype=np.intp), np.zeros(0)).tolist() == []
+
+
+def _ranks_reference(groups: NDArray[np.intp], lengths: NDArray[np.float64]) -> list[int]:
+    """Each ray's rank by its length and then its place, among its group's: by the definition."""
+    ranks = [0] * len(groups)
+    for k, (group, length) in enumerate(zip(groups.tolist(), lengths.tolist(), strict=True)):
+        ranks[k] = sum(
+            1
+            for j, (other, other_length) in enumerate(
+                zip(groups.tolist(), lengths.tolist(), strict=True)
+            )
+            if other == group and (other_length < length or (other_length == length and j < k))
+        )
+    return ranks
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    st.lists(
+        st.lists(st.sampled_from([0.5, 1.0, 1.5, 2.0]), min_size=1, max_size=9),
+        min_size=1,
+        max_size=30,
+    )
+)
+def test_ranks_by_length_are_those_of_the_definition_ties_in_order(
+    targets: list[list[float]],
+) -> None:
+    # a few distinct lengths: ties are frequent
+    groups = np.repeat(np.arange(len(targets), dtype=np.intp), [len(t) for t in targets])
+    lengths = np.array([length for target in targets for length in target])
+    assert ranks_by_length(groups, lengths).tolist() == _ranks_reference(groups, lengths)
 
 
 def test_a_ray_from_a_box_centre_leaves_it_at_its_nearest_face_along_the_way() -> None:
