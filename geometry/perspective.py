@@ -9,38 +9,31 @@ at, what moves, and ``X hasKnownLocation false`` for what it knows it does not k
 facts (what each thing is, its colour) are in every model.
 
 Pure, given a prepared :class:`~geometry.visibility.Visibility` (which caches built ray-casting
-scenes by placements: views that agree with the robot's cost nothing more). What is remembered
-from call to call changes no answer: the last scene's static facts, and what each agent looks
-at in the facts a call returned (the next frame's ``previous``: not searched again).
+scenes by placements: views that agree with the robot's cost nothing more) and the caller's
+:class:`~geometry.fact_memos.FactMemos`. What those remember from call to call changes no answer:
+the statement grids, the last scene's static facts, and what each agent looks at in the facts a
+call returned (the next frame's ``previous``: not searched again).
 """
 
 from __future__ import annotations
 
 import bisect
 import itertools
-import weakref
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from geometry.agent_relations import agent_relative_statements, motion_facts
 from geometry.beliefs import AgentView
 from geometry.boxes import Box
+from geometry.fact_memos import FactMemos
 from geometry.gaze import nearest_in_cones
 from geometry.meshes import mesh_data
-from geometry.relations import (
-    agent_relative_statements,
-    float_rows,
-    motion_facts,
-    spatial_facts_of,
-    statement_grid,
-    static_spatial_facts,
-)
+from geometry.relations import float_rows, spatial_facts_of, static_spatial_facts
 from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
 from geometry.types import (
-    AgentSpec,
     AgentState,
-    Entity,
     MeshShape,
     Pose,
     Scene,
@@ -49,25 +42,12 @@ from geometry.types import (
 )
 from geometry.visibility import Visibility
 
-#: the static facts of the last scene asked about, with its entities and agents, and whether
-#: one of them mentions ``looksAt`` (see :func:`_remember_looks`)
-_static_memo: list[
-    tuple[tuple[tuple[Entity, ...], tuple[AgentSpec, ...]], frozenset[Statement], bool]
-] = []
-
 
 def static_facts(scene: Scene) -> frozenset[Statement]:
     """What every model holds whatever happens: the class of each thing and agent (and
     ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
-    them. Remembered for the last scene's entities and agents (every frame asks again)."""
-    return _static_of(scene)[0]
-
-
-def _static_of(scene: Scene) -> tuple[frozenset[Statement], bool]:
-    """:func:`static_facts`, and whether one of them has ``looksAt`` in it."""
-    key = (tuple(scene.entities.values()), tuple(scene.agents.values()))
-    if _static_memo and _static_memo[0][0] == key:
-        return _static_memo[0][1], _static_memo[0][2]
+    them (every frame asks again: :meth:`~geometry.fact_memos.FactMemos.static_facts` remembers
+    them for the last scene)."""
     facts: set[Statement] = set()
     for entity in scene.entities.values():
         facts.add(f"{entity.id} rdf:type {entity.cls}")
@@ -76,34 +56,16 @@ def _static_of(scene: Scene) -> tuple[frozenset[Statement], bool]:
         facts.update(entity.facts)
     for agent in scene.agents.values():
         facts.add(f"{agent.id} rdf:type {agent.cls}")
-    looks = any("looksAt" in statement for statement in facts)
-    _static_memo[:] = [(key, frozenset(facts), looks)]
-    return _static_memo[0][1], looks
+    return frozenset(facts)
 
 
-#: by the id of a set of facts :func:`perspective_facts` returned (while it lives): what each
-#: agent looks at in it, as :func:`_looked_before` would find it there
-_looks: dict[int, tuple[weakref.ref[frozenset[Statement]], dict[str, str]]] = {}
-
-
-def _remember_looks(facts: frozenset[Statement], looks: dict[str, str]) -> None:
-    """Remember ``looks`` for ``facts`` (the next frame's ``previous``), until it is freed."""
-    key = id(facts)
-
-    def forget(ref: weakref.ref[frozenset[Statement]]) -> None:
-        if _looks.get(key, (None,))[0] is ref:
-            del _looks[key]
-
-    _looks[key] = (weakref.ref(facts, forget), looks)
-
-
-def _looked_before(previous: frozenset[Statement]) -> dict[str, str]:
+def _looked_before(previous: frozenset[Statement], memos: FactMemos) -> dict[str, str]:
     """``A -> X`` for each statement ``A looksAt X`` of ``previous`` (its first word, and what
-    follows its second), the later one in iteration order for two of one ``A``: remembered if
-    ``previous`` is facts returned, searched for otherwise."""
-    remembered = _looks.get(id(previous))
-    if remembered is not None and remembered[0]() is previous:
-        return remembered[1]
+    follows its second), the later one in iteration order for two of one ``A``: remembered in
+    ``memos`` if ``previous`` is facts returned with them, searched for otherwise."""
+    remembered = memos.looks(previous)
+    if remembered is not None:
+        return remembered
     looked: dict[str, str] = {}
     for statement in [s for s in previous if " looksAt " in s]:
         subject, _, obj = statement.split(" ", 2)
@@ -239,11 +201,15 @@ def perspective_facts(
     bounds: Mapping[str, Box] | None = None,
     *,
     scene_boxes: SceneBoxes | None = None,
+    memos: FactMemos | None = None,
 ) -> frozenset[Statement]:
     """Every fact of ``view.agent``'s model for this frame (``previous``: its facts of the last
     frame, for hysteresis; ``previous_world``: for motion; ``bounds``: mesh shapes' local
     bounds, see :func:`mesh_bounds`; ``scene_boxes``: the scene's local boxes made from them
-    once, for every frame)."""
+    once, for every frame; ``memos``: what is remembered from frame to frame, by the owner of
+    the frames: without, a fresh one, for the same facts)."""
+    if memos is None:
+        memos = FactMemos()
     present = {a: s for a, s in world.agents.items() if s.present}
     placements = dict(view.placements)
     local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
@@ -253,7 +219,9 @@ def perspective_facts(
         placements, lambda boxes: static_spatial_facts(boxes, previous, settings)
     )
     spatial = spatial_facts_of(placed, previous, settings, static=static)
-    relative = agent_relative_statements(placed, present, scene.agents, previous, settings)
+    relative = agent_relative_statements(
+        placed, present, scene.agents, previous, settings, memos=memos
+    )
     moving: frozenset[Statement] = frozenset()
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the
@@ -267,13 +235,13 @@ def perspective_facts(
         now = {k: placements[k].position for k in shared}
         moving = motion_facts(before, now, dt, previous, settings)
     movable = frozenset(e.id for e in scene.entities.values() if e.movable)
-    perception, looks = _perception_facts(placements, present, visibility, previous, movable)
+    perception, looks = _perception_facts(placements, present, visibility, previous, movable, memos)
     unknown = [f"{obj} hasKnownLocation false" for obj in view.unknown]
-    constant, constant_looks = _static_of(scene)
+    constant, constant_looks = memos.static_facts(scene, static_facts)
     facts = constant.union(spatial, relative, moving, perception, unknown)
     if not constant_looks and _plain_ids([placements, present, view.unknown]):
         # the only statements with looksAt in them are the agents' looksAt facts, one each
-        _remember_looks(facts, looks)
+        memos.remember_looks(facts, looks)
     return facts
 
 
@@ -290,6 +258,7 @@ def _perception_facts(
     visibility: Visibility,
     previous: frozenset[Statement],
     movable: frozenset[str],
+    memos: FactMemos,
 ) -> tuple[list[Statement], dict[str, str]]:
     """``X isVisibleBy A`` and ``A looksAt X`` for every present agent (and what each looks
     at, ``A -> X``).
@@ -305,14 +274,15 @@ def _perception_facts(
     all_shares = visibility.visible_shares_many(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
-    looked_before = _looked_before(previous)
+    looked_before = _looked_before(previous, memos)
     centres = float_rows([placements[t].position for t in targets], 3)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     every = itertools.chain.from_iterable(map(s.__getitem__, targets) for s in all_shares)
     values = np.fromiter(every, np.float64, len(agents) * len(targets))
     values = values.reshape(len(agents), len(targets))
     # Above.holds, with the previous facts looked up only between the two thresholds
-    grid = statement_grid(tuple(targets), ("isVisibleBy",), tuple(a for a, _ in agents))[:, 0]
+    observers = tuple(agent for agent, _ in agents)
+    grid = memos.statement_grid(tuple(targets), ("isVisibleBy",), observers)[:, 0]
     candidates = values >= threshold.enter
     rows, cols = np.nonzero((values >= threshold.leave) & ~candidates)
     candidates[rows, cols] = [s in previous for s in grid[rows, cols].tolist()]

@@ -26,6 +26,7 @@ from geometry.beliefs import (
 )
 from geometry.diff import diff
 from geometry.exceptions import GeometryError
+from geometry.fact_memos import FactMemos
 from geometry.frames import apply_frame
 from geometry.perspective import VisibilityPerception, mesh_bounds, perspective_facts
 from geometry.raycast import EmbreeRayCaster, RayCaster
@@ -74,6 +75,8 @@ class Worker:
         self._perception = VisibilityPerception(self._visibility)
         self._bounds = mesh_bounds(scene)
         self._boxes = SceneBoxes(scene.entities, self._bounds)
+        #: what the facts' computation remembers from frame to frame
+        self._memos = FactMemos()
         self.world: World | None = None
         self.beliefs: BeliefState = initial_beliefs(scene)
         #: each model's facts as last pushed
@@ -120,6 +123,7 @@ class Worker:
                     self.settings,
                     self._bounds,
                     scene_boxes=self._boxes,
+                    memos=self._memos,
                 )
                 computed.append((view, same))
             facts[model] = same
@@ -152,6 +156,7 @@ class Worker:
                 self.settings,
                 self._bounds,
                 scene_boxes=self._boxes,
+                memos=self._memos,
             )
             changes = diff(self.facts, {model: new})
             self.sink.push(changes)

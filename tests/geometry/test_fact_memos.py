@@ -1,13 +1,17 @@
 """What the facts' computation remembers from frame to frame (statement grids, the scene's static
-facts, what each agent looks at) answers as computing it again."""
+facts, what each agent looks at), in the memos of whoever owns the frames, answers as computing it
+again."""
 
 from __future__ import annotations
 
+import numpy as np
+import pytest
+
 from geometry import perspective
 from geometry.beliefs import AgentView
+from geometry.fact_memos import GRIDS_KEPT, FactMemos, statement_grid
 from geometry.perspective import perspective_facts, static_facts
 from geometry.raycast import NumpyRayCaster
-from geometry.relations import statement_grid
 from geometry.settings import GeometrySettings
 from geometry.types import AgentSpec, AgentState, BoxShape, Entity, Pose, Scene, Statement, World
 from geometry.visibility import Visibility
@@ -35,48 +39,95 @@ def searched(previous: frozenset[Statement]) -> dict[str, str]:
     return looked
 
 
-def facts_of(scene: Scene, placements: dict[str, Pose]) -> frozenset[Statement]:
+def facts_of(
+    scene: Scene, placements: dict[str, Pose], memos: FactMemos | None = None
+) -> frozenset[Statement]:
     agents = {"PATRICK": PATRICK, "ROBOT": ROBOT}
     visibility = Visibility(caster=NumpyRayCaster)
     visibility.prepare(placements, scene, agents)
     world = World(time=0.0, objects=placements, agents=agents)
     view = AgentView("ROBOT", placements, frozenset())
-    return perspective_facts(view, world, scene, visibility, frozenset(), None, GeometrySettings())
+    return perspective_facts(
+        view, world, scene, visibility, frozenset(), None, GeometrySettings(), memos=memos
+    )
 
 
 def test_a_statement_grid_holds_every_triple_and_is_the_same_when_asked_again() -> None:
-    grid = statement_grid(("A", "B"), ("isOn", "isIn"), ("T",))
+    memos = FactMemos()
+    grid = memos.statement_grid(("A", "B"), ("isOn", "isIn"), ("T",))
     assert grid.shape == (1, 2, 2)
     assert grid.tolist() == [[["A isOn T", "B isOn T"], ["A isIn T", "B isIn T"]]]
-    assert statement_grid(("A", "B"), ("isOn", "isIn"), ("T",)) is grid
+    assert memos.statement_grid(("A", "B"), ("isOn", "isIn"), ("T",)) is grid
+    assert FactMemos().statement_grid(("A", "B"), ("isOn", "isIn"), ("T",)) is not grid
+    assert statement_grid(("A", "B"), ("isOn", "isIn"), ("T",)).tolist() == grid.tolist()
+
+
+def test_a_shared_grid_is_read_only() -> None:
+    grid = FactMemos().statement_grid(("A",), ("isOn",), ("T",))
+    with pytest.raises(ValueError, match="read-only"):
+        grid[0, 0, 0] = "A isIn T"
+    assert not grid[:, 0].flags.writeable
+
+
+def test_the_grids_asked_for_least_recently_are_forgotten_first() -> None:
+    memos = FactMemos()
+    first = memos.statement_grid(("A",), ("isOn",), ("T0",))
+    second = memos.statement_grid(("A",), ("isOn",), ("T1",))
+    for k in range(2, GRIDS_KEPT):
+        memos.statement_grid(("A",), ("isOn",), (f"T{k}",))
+    assert memos.statement_grid(("A",), ("isOn",), ("T0",)) is first  # asked again: kept
+    memos.statement_grid(("A",), ("isOn",), ("NEW",))  # one too many: T1 goes
+    assert memos.statement_grid(("A",), ("isOn",), ("T0",)) is first
+    again = memos.statement_grid(("A",), ("isOn",), ("T1",))
+    assert again is not second
+    assert np.array_equal(again, second)
 
 
 def test_static_facts_are_the_scenes_own_when_the_scene_changes() -> None:
     one, other = scene_of("CUP"), scene_of("BOWL")
+    memos = FactMemos()
     assert "CUP rdf:type Box" in static_facts(one)
-    assert static_facts(one) is static_facts(one)
-    assert "BOWL rdf:type Box" in static_facts(other)
-    assert "CUP rdf:type Box" not in static_facts(other)
+    facts, looks = memos.static_facts(one, static_facts)
+    assert facts == static_facts(one)
+    assert not looks
+    assert memos.static_facts(one, static_facts)[0] is facts
+    assert memos.static_facts(other, static_facts)[0] == static_facts(other)
+    assert "CUP rdf:type Box" not in memos.static_facts(other, static_facts)[0]
+
+
+def test_static_facts_that_mention_looks_at_are_told() -> None:
+    scene = scene_of("looksAt X")
+    assert FactMemos().static_facts(scene, static_facts)[1]
 
 
 def test_what_an_agent_looked_at_is_remembered_as_the_facts_say() -> None:
     scene = scene_of("FRONT", "SIDE")
-    facts = facts_of(scene, {"FRONT": Pose((2.0, 0.0, 1.6)), "SIDE": Pose((2.0, 1.5, 1.6))})
+    memos = FactMemos()
+    placements = {"FRONT": Pose((2.0, 0.0, 1.6)), "SIDE": Pose((2.0, 1.5, 1.6))}
+    facts = facts_of(scene, placements, memos)
     assert "PATRICK looksAt FRONT" in facts
-    assert id(facts) in perspective._looks
-    assert perspective._looked_before(facts) == searched(facts) == {"PATRICK": "FRONT"}
+    assert memos.looks(facts) == searched(facts) == {"PATRICK": "FRONT"}
+    assert perspective._looked_before(facts, memos) == {"PATRICK": "FRONT"}
+    assert FactMemos().looks(facts) is None  # the memos of another owner: searched
+    assert perspective._looked_before(facts, FactMemos()) == {"PATRICK": "FRONT"}
+    assert facts_of(scene, placements) == facts  # a fresh memo per call: the same facts
 
 
 def test_facts_with_odd_ids_are_searched_for_what_was_looked_at() -> None:
     scene = scene_of("looksAt X", "FRONT")  # a statement about it mentions looksAt
-    facts = facts_of(scene, {"FRONT": Pose((2.0, 0.0, 1.6)), "looksAt X": Pose((5.0, 5.0, 0.1))})
-    assert id(facts) not in perspective._looks
-    assert perspective._looked_before(facts) == searched(facts)
+    memos = FactMemos()
+    placements = {"FRONT": Pose((2.0, 0.0, 1.6)), "looksAt X": Pose((5.0, 5.0, 0.1))}
+    facts = facts_of(scene, placements, memos)
+    assert memos.looks(facts) is None
+    assert perspective._looked_before(facts, memos) == searched(facts)
 
 
 def test_a_set_not_returned_is_searched_and_a_freed_one_forgotten() -> None:
+    memos = FactMemos()
     given = frozenset({"PATRICK looksAt CUP", "CUP isOn TABLE"})
-    assert perspective._looked_before(given) == {"PATRICK": "CUP"}
+    assert memos.looks(given) is None
+    assert perspective._looked_before(given, memos) == {"PATRICK": "CUP"}
     scene = scene_of("FRONT")
-    key = id(facts_of(scene, {"FRONT": Pose((2.0, 0.0, 1.6))}))  # freed at once
-    assert key not in perspective._looks
+    kept = facts_of(scene, {"FRONT": Pose((2.0, 0.0, 1.6))}, memos)
+    facts_of(scene, {"FRONT": Pose((2.0, 0.0, 1.6))}, memos)  # freed at once
+    assert list(memos._looks) == [id(kept)]
