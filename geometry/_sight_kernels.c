@@ -7,6 +7,7 @@
  * nearest_hits: first_hits for some rows of a batch of rays, from a start along each, kept
  *   where nearer than the row's nearest hit so far (geometry/sight_casting.py's bookkeeping).
  * segments_meet_boxes: the occlusion cache's test of which cached rays a moved box may touch.
+ * box_exits: where rays from inside an observer's body box leave it.
  * ranks_by_length: each ray's rank by length among its target's (the staged casting's order).
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
@@ -501,6 +502,51 @@ static PyObject *segments_meet_boxes(PyObject *self, PyObject *args) {
     Py_RETURN_NONE;
 }
 
+/* ---- box_exits --------------------------------------------------------------------------- */
+
+/* numpy's maximum and minimum with NaN: a NaN on either side is the answer */
+static double nan_larger(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a >= b ? a : b; }
+static double nan_smaller(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a <= b ? a : b; }
+
+/* How far each ray, from inside a box centred on the origin (half sizes halves[k]), goes before
+ * it leaves it: geometry/rays.py's arithmetic, NaN and all (a zero direction component on the
+ * box's face gives NaN, taken as never leaving along that axis). */
+static void box_exits_run(const double *origins, const double *directions, const double *halves,
+                          Py_ssize_t count, double *exits) {
+    for (Py_ssize_t k = 0; k < count; k++) {
+        double least = 0.0;
+        for (int axis = 0; axis < 3; axis++) {
+            double o = origins[3 * k + axis], d = directions[3 * k + axis];
+            double h = halves[3 * k + axis];
+            double a = (h - o) / d, b = (-h - o) / d;
+            double far = isnan(a) ? INFINITY : nan_larger(a, b);
+            least = axis == 0 ? far : nan_smaller(least, far);
+        }
+        exits[k] = least;
+    }
+}
+
+static PyObject *box_exits(PyObject *self, PyObject *args) {
+    (void)self;
+    PyObject *o[4];
+    if (!PyArg_ParseTuple(args, "OOOO", &o[0], &o[1], &o[2], &o[3])) return NULL;
+    Array a[4];
+    memset(a, 0, sizeof a);
+    int failed = take(o[0], &a[0], "origins", FLOAT64, 0, -1, 3);
+    Py_ssize_t n = failed ? 0 : rows_of(&a[0]);
+    failed = failed || take(o[1], &a[1], "directions", FLOAT64, 0, n, 3);
+    failed = failed || take(o[2], &a[2], "halves", FLOAT64, 0, n, 3);
+    failed = failed || take(o[3], &a[3], "exits", FLOAT64, 1, n, 0);
+    if (!failed) {
+        Py_BEGIN_ALLOW_THREADS
+        box_exits_run(a[0].view.buf, a[1].view.buf, a[2].view.buf, n, a[3].view.buf);
+        Py_END_ALLOW_THREADS
+    }
+    release(a, 4);
+    if (failed) return NULL;
+    Py_RETURN_NONE;
+}
+
 /* ---- ranks_by_length -------------------------------------------------------------------- */
 
 /* Each ray's rank by length (the shortest 0; equal lengths in their order) among the rays of
@@ -567,6 +613,9 @@ static PyMethodDef methods[] = {
     {"segments_meet_boxes", segments_meet_boxes, METH_VARARGS,
      "segments_meet_boxes(start, ends, radii, boxes, meets): whether each segment from start "
      "to ends[k] comes within radii[k] of one of the boxes (rows 2j, 2j + 1: lo and hi)."},
+    {"box_exits", box_exits, METH_VARARGS,
+     "box_exits(origins, directions, halves, exits): how far each ray goes from inside a box "
+     "centred on the origin before it leaves it, written into exits."},
     {"ranks_by_length", ranks_by_length, METH_VARARGS,
      "ranks_by_length(groups, lengths, ranks): each ray's rank by length among its group's "
      "(the groups' rays contiguous; equal lengths in their order), written into ranks."},

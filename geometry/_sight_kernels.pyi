@@ -56,3 +56,9 @@ def segments_meet_boxes(
 def ranks_by_length(
     groups: NDArray[np.intp], lengths: NDArray[np.float64], ranks: NDArray[np.intp]
 ) -> None: ...
+def box_exits(
+    origins: NDArray[np.float64],
+    directions: NDArray[np.float64],
+    halves: NDArray[np.float64],
+    exits: NDArray[np.float64],
+) -> None: ...

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry._sight_kernels import box_exits
 from geometry._sight_kernels import ranks_by_length as compiled_ranks_by_length
 from geometry.raycast import MAX_SKIPS, SKIP_STEP, RayCaster
 
@@ -23,14 +24,14 @@ def local_box_exit(
     local_origins: FloatArray, local_directions: FloatArray, half: FloatArray
 ) -> FloatArray:
     """How far each ray, from inside a box and in the box's frame, goes before it leaves the box
-    (``half``: its half size, ``(3,)`` or one row per ray)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = (half - local_origins) / local_directions
-        b = (-half - local_origins) / local_directions
-    far = np.where(np.isnan(a), np.inf, np.maximum(a, b))
-    # the least of the three (a reduction along a short axis costs more than two minima)
-    result: FloatArray = np.minimum(np.minimum(far[:, 0], far[:, 1]), far[:, 2])
-    return result
+    (``half``: its half size, ``(3,)`` or one row per ray), in compiled code: per axis, the
+    larger of the distances to the two faces (a zero component on a face, 0 / 0: never), the
+    least of the three."""
+    origins = np.ascontiguousarray(local_origins, dtype=np.float64)
+    halves = np.ascontiguousarray(np.broadcast_to(half, origins.shape), dtype=np.float64)
+    exits = np.empty(len(origins))
+    box_exits(origins, np.ascontiguousarray(local_directions, dtype=np.float64), halves, exits)
+    return exits
 
 
 def rays_to_reach(up_to: float, count: int) -> int:

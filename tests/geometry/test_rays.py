@@ -62,3 +62,33 @@ def test_a_ray_from_a_box_centre_leaves_it_at_its_nearest_face_along_the_way() -
     directions = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
     exits = local_box_exit(origins, directions, np.array([0.3, 0.2, 0.9]))
     assert exits.tolist() == [0.3, 0.9]
+
+
+def _exits_reference(
+    origins: NDArray[np.float64], directions: NDArray[np.float64], half: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Where rays leave a box, in numpy: per axis the larger distance to its two faces (NaN,
+    0 / 0 on a face: never), the least of the three."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = (half - origins) / directions
+        b = (-half - origins) / directions
+    far = np.where(np.isnan(a), np.inf, np.maximum(a, b))
+    least: NDArray[np.float64] = np.minimum(np.minimum(far[:, 0], far[:, 1]), far[:, 2])
+    return least
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40))
+def test_box_exits_are_those_of_the_arithmetic_in_numpy_zeros_and_faces_too(
+    seed: int, count: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    half = rng.uniform(0.05, 1.0, 3)
+    origins = rng.uniform(-1.0, 1.0, (count, 3)) * half
+    directions = rng.normal(size=(count, 3))
+    directions[rng.uniform(size=(count, 3)) < 0.15] = 0.0  # along a face's plane
+    on_face = rng.uniform(size=(count, 3)) < 0.1
+    origins[on_face] = np.broadcast_to(half, (count, 3))[on_face]  # on a face: 0 / 0 there
+    expected = _exits_reference(origins, directions, half)
+    exits = local_box_exit(origins, directions, half)
+    assert np.array_equal(exits, expected, equal_nan=True)
