@@ -36,7 +36,7 @@ The actions
     The object, where it really is, must be within the agent's reach: the distance from the body
     centre to the object's box at most the *enter* threshold of ``isReachableBy``
     (``human_reach_m``, ``robot_reach_m`` or the agent's own ``reach_m``, as in
-    :mod:`geometry.relations`), so a pick succeeds where the fact would appear. It then leaves
+    :mod:`geometry.agent_relations`), so a pick succeeds where the fact would appear. It then leaves
     its support and is in the agent's hand: ``hand_gap_m`` in front of the body's front, at
     ``hand_height_m`` above the floor, turned with the body. One object at a time. Out of
     reach, the error says where the agent looked for it ("W_BOX is not within PATRICK's reach:
