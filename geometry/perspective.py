@@ -137,8 +137,9 @@ class VisibilityPerception:
         placements: Mapping[str, Pose],
     ) -> frozenset[str]:
         shares = self._shares_at(agent, state, placements, objects)
-        # not seen before: the enter threshold
-        return frozenset(obj for obj in objects if shares[obj] >= self._up_to)
+        # not seen before: the enter threshold (share >= enter, each share looked up in C)
+        seen = map(self._up_to.__le__, map(shares.__getitem__, objects))
+        return frozenset(itertools.compress(objects, seen))
 
     def _shares_at(
         self,
@@ -158,11 +159,12 @@ class VisibilityPerception:
             batch = (placements, state, self._batch(agent, state, placements))
             self._batches[key] = batch
         shares = batch[2]
-        for obj in objects:
-            if obj not in shares:  # one outside the batch, asked on its own
-                shares[obj] = self.visibility.visible_share(
-                    agent, state, obj, placements, up_to=self._up_to
-                )
+        if not shares.keys() >= set(objects):  # most often all are in the batch
+            for obj in objects:
+                if obj not in shares:  # one outside the batch, asked on its own
+                    shares[obj] = self.visibility.visible_share(
+                        agent, state, obj, placements, up_to=self._up_to
+                    )
         return shares
 
     def _batch(
