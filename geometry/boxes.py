@@ -21,30 +21,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from geometry.exceptions import InvalidShape
-from geometry.types import BoxShape, MeshShape, Pose, Quat, Shape, Vec3
+from geometry.transforms import rotation_matrix
+from geometry.types import BoxShape, MeshShape, Pose, Shape, Vec3
 
 #: A box as its two opposite corners, ``(lo, hi)`` with ``lo <= hi`` on every axis.
 Box = tuple[Vec3, Vec3]
 
 Array = NDArray[np.float64]
-
-
-def _rotation_matrix(q: Quat) -> Array:
-    """The 3x3 rotation of a quaternion ``(x, y, z, w)`` (normalised here, so slightly off-unit
-    inputs are fine). Private: :mod:`geometry.transforms` owns the project's quaternion math."""
-    x, y, z, w = q
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if n == 0.0:
-        raise ValueError("a zero quaternion is not a rotation")
-    x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ],
-        dtype=np.float64,
-    )
 
 
 def local_bounds(shape: Shape, entity_id: str, bounds: Mapping[str, Box]) -> Box:
@@ -77,7 +60,7 @@ def world_aabb(pose: Pose, local: Box) -> Box:
     enclosing the rotated box (exact for the rotated box's eight corners)."""
     lo = np.asarray(local[0], dtype=np.float64)
     hi = np.asarray(local[1], dtype=np.float64)
-    rot = _rotation_matrix(pose.orientation)
+    rot = rotation_matrix(pose.orientation)
     centre = np.asarray(pose.position, dtype=np.float64) + rot @ ((lo + hi) / 2)
     half = np.abs(rot) @ ((hi - lo) / 2)
     wlo, whi = centre - half, centre + half

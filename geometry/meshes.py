@@ -33,6 +33,7 @@ import trimesh
 from numpy.typing import NDArray
 
 from geometry.exceptions import InvalidShape
+from geometry.transforms import rotation_matrix as quaternion_rotation
 from geometry.types import BoxShape, MeshShape, Pose, Shape
 
 FloatArray = NDArray[np.float64]
@@ -176,17 +177,19 @@ def _samples(vertices: FloatArray) -> FloatArray:
 
 
 def rotation_matrices(quaternions: NDArray[np.floating] | Sequence[Sequence[float]]) -> FloatArray:
-    """(n, 4) quaternions ``(x, y, z, w)`` (normalised here) to (n, 3, 3) rotation matrices: the
-    same arithmetic as :mod:`geometry.boxes`' one at a time (so that the boxes the relations
-    see and the meshes the rays meet turn alike).
+    """(n, 4) quaternions ``(x, y, z, w)`` (normalised here) to (n, 3, 3) rotation matrices:
+    :func:`geometry.transforms.rotation_matrix`'s arithmetic for many at once (the norm summed
+    in the same order, not by a reduction whose order numpy picks), so that the boxes the
+    relations see and the meshes the rays meet turn alike, to the bit.
 
     :raises ValueError: a zero quaternion
     """
     q = np.asarray(quaternions, dtype=np.float64).reshape(-1, 4)
-    norm = np.sqrt(np.einsum("ij,ij->i", q, q))
+    x, y, z, w = q.T
+    norm = np.sqrt(x * x + y * y + z * z + w * w)
     if np.any(norm == 0.0):
         raise ValueError("a zero quaternion is not a rotation")
-    x, y, z, w = (q / norm[:, None]).T
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     result = np.empty((len(q), 3, 3))
     result[:, 0, 0] = 1 - 2 * (y * y + z * z)
     result[:, 0, 1] = 2 * (x * y - z * w)
@@ -208,7 +211,7 @@ def rotation_matrix(pose: Pose) -> FloatArray:
 
 @functools.lru_cache(maxsize=4096)
 def _rotation_of(orientation: tuple[float, float, float, float]) -> FloatArray:
-    return _read_only(rotation_matrices([orientation])[0])
+    return _read_only(quaternion_rotation(orientation))
 
 
 def pose_matrix(pose: Pose) -> FloatArray:

@@ -257,13 +257,22 @@ def pose_inverse(pose: Pose) -> Pose:
 
 
 def rotation_matrix(q: Quat) -> FloatArray:
-    """The 3x3 rotation matrix of the unit quaternion ``q`` (``R @ v`` rotates ``v``)."""
-    x, y, z, w = q
+    """The 3x3 rotation matrix of the quaternion ``q`` (``R @ v`` rotates ``v``; its columns are
+    the rotated frame's axes), normalised here (so slightly off-unit inputs are fine). The
+    arithmetic of :func:`geometry.meshes.rotation_matrices`, one quaternion at a time: the two
+    give the same bits.
+
+    :raises ValueError: the zero quaternion
+    """
+    n = quaternion_norm(q)
+    if n == 0.0:
+        raise ValueError("a zero quaternion is not a rotation")
+    x, y, z, w = q[0] / n, q[1] / n, q[2] / n, q[3] / n
     return np.array(
         [
-            [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - z * w), 2.0 * (x * z + y * w)],
-            [2.0 * (x * y + z * w), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - x * w)],
-            [2.0 * (x * z - y * w), 2.0 * (y * z + x * w), 1.0 - 2.0 * (x * x + y * y)],
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
         ],
         dtype=np.float64,
     )

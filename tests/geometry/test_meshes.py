@@ -18,6 +18,7 @@ from geometry.meshes import (
     placed_vertices,
     pose_matrix,
     rotation_matrices,
+    rotation_matrix,
     sample_points,
     sample_points_many,
 )
@@ -150,3 +151,17 @@ def test_samples_of_many_placed_meshes_are_bit_for_bit_one_product_for_them_all(
         many = sample_points_many(meshes, poses, count)
         assert many.tobytes() == expected.tobytes()
     assert sample_points_many([], [], 3).shape == (0, 3, 3)
+
+
+def test_many_rotations_at_once_are_one_at_a_times_to_the_bit() -> None:
+    """The rays' meshes (many at once) and the relations' boxes (one at a time) turn alike:
+    the norm summed in one order in both (numpy's own reduction of four numbers sums them in
+    another, which differs in the last bit for about one quaternion in seven)."""
+    rng = np.random.default_rng(11)
+    quaternions = rng.normal(size=(5000, 4)) * rng.uniform(0.5, 2.0, (5000, 1))
+    many = rotation_matrices(quaternions)
+    for k in range(len(quaternions)):
+        one = rotation_matrix(Pose((0.0, 0.0, 0.0), tuple(quaternions[k].tolist())))
+        assert np.array_equal(one, many[k]), k
+    with pytest.raises(ValueError, match="zero quaternion"):
+        rotation_matrices([(0.0, 0.0, 0.0, 0.0)])
