@@ -6,7 +6,9 @@ libembree4-*.so.4``, which exports the whole Embree 4 C API); failing that, a sy
 ``libembree4``. ``embreex``'s own classes are not used: its mesh builder copies every
 coordinate and index through Python indexing, where here the scene reads our numpy buffers
 directly (Embree's shared buffers), and rays go to Embree sixteen at a time
-(``rtcIntersect16``), packed with numpy.
+(``rtcIntersect16``): packed with numpy by :meth:`TriangleScene.first_faces`, or by compiled
+code given the scene's :attr:`~TriangleScene.handle` and :meth:`~TriangleScene.intersect16_address`
+(``geometry/_sight_kernels.c``, which the ray casters of :mod:`geometry.raycast` use).
 
 One device serves the whole process (:func:`device`), made with the config string
 :data:`DEVICE_CONFIG`.

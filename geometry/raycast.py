@@ -391,7 +391,8 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     numpy code it replaced.
 
     Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
-    else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core: a 7,700-triangle layer of
+    else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core (with the rays packed in numpy,
+    before the compiled kernels): a 7,700-triangle layer of
     moving objects, with the 12,700 rays a frame of the geometry bench casts at it, builds in
     0.4 ms LOW against 1.1 ms MEDIUM and answers in 2.3 ms against 1.8 ms: LOW, the cheaper of
     the two by a little (2.7 ms against 2.9; whole frames differ by less than their noise). A
