@@ -166,12 +166,17 @@ class EmbeddedGeometry:
 
     async def replay(self, until: str | None = None) -> ReplayOut:
         """Retract what the worker pushed, then replay the story (up to the step ``until``)
-        through a new worker, which then takes the live frames."""
+        through a new worker, which then takes the live frames; it takes over what the models
+        hold (:meth:`~geometry.worker.Worker.take_over`: what a server's earlier run left in a
+        durable store, and no longer holds, goes at its first frame)."""
         steps = self._steps(until)
 
         def run(old: Worker) -> ReplayOut:
             self.sink.push({m: FactChanges(removed=f) for m, f in old.facts.items() if f})
             worker = Worker(self.scenario.scene, self.sink, algorithm=self.algorithm)
+            # what an earlier run left (a durable store keeps the last server's): the first
+            # frame removes what of it no longer holds
+            worker.take_over()
             frames = self.live.restart(worker, (frame for step in steps for frame in step.frames))
             return ReplayOut(
                 scenario=self.scenario.name,

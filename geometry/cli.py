@@ -35,7 +35,7 @@ import argparse
 import importlib
 import sys
 import textwrap
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from typing import cast
 from urllib.parse import urlsplit
@@ -45,7 +45,7 @@ from geometry.beliefs import Algorithm
 from geometry.replay import replay, summary
 from geometry.scenario import Scenario, Step, load_scenario
 from geometry.sinks import ClientSink, FactSink
-from geometry.types import FactChanges
+from geometry.types import FactChanges, Statement
 from geometry.worker import Worker
 
 __all__ = ["find_serve_live", "register_worker", "run_worker"]
@@ -65,6 +65,9 @@ class _CountingSink:
         self.inner.push(changes)
         if any(changes.values()):
             self.revisions += 1
+
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        return self.inner.held(models)
 
 
 def find_serve_live() -> ServeLive | None:
@@ -200,7 +203,8 @@ def _replay(args: argparse.Namespace, url: str) -> int:
 
     with client:
         try:
-            replay(scenario, sink, algorithm=algorithm, on_step=on_step)
+            # from what the models hold: what an earlier run left and no longer holds goes
+            replay(scenario, sink, algorithm=algorithm, on_step=on_step, take_over=True)
         except OroClientError as error:
             return _server_failure(url, error)
     print(f"oro worker: {scenario.name}: done ({sink.revisions} revisions sent)", flush=True)
@@ -263,6 +267,7 @@ def _live(args: argparse.Namespace, url: str) -> int:
         worker = Worker(scene, ClientSink(client), algorithm=_algorithm(args))
         print(f"oro worker: live frames on {host}:{port}, into {url}", flush=True)
         try:
+            worker.take_over()  # what an earlier worker left goes at the first frame
             serve(worker, host, port)
         except OroClientError as error:
             return _server_failure(url, error)

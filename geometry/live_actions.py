@@ -28,7 +28,7 @@ Patrick, who did not see it move, still walks to the grey box for it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Annotated
 
@@ -48,7 +48,7 @@ from geometry.beliefs import Algorithm
 from geometry.boxes import Box
 from geometry.diff import diff
 from geometry.exceptions import InvalidAction
-from geometry.types import BeliefState, FactChanges, Frame
+from geometry.types import BeliefState, FactChanges, Frame, Statement
 from geometry.worker import FrameResult, Worker
 
 __all__ = ["ActionIn", "PlayIn", "Simulation", "retimed"]
@@ -83,6 +83,9 @@ class _Discard:
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         return None
+
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        return {}
 
 
 def retimed(frames: Sequence[Frame], after: float | None, time_step_s: float) -> list[Frame]:

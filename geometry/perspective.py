@@ -42,6 +42,27 @@ from geometry.types import (
 )
 from geometry.visibility import Visibility
 
+#: the predicates of the facts :func:`perspective_facts` computes from the geometry (beside the
+#: static facts: what each thing is, and the scene's own statements): a model's statements with
+#: one of them, about an entity or agent of the scene, are the worker's to keep current (see
+#: :meth:`~geometry.worker.Worker.take_over`)
+GEOMETRY_PREDICATES = frozenset(
+    {
+        "isOn",
+        "isIn",
+        "isNextTo",
+        "isLeftOf",
+        "isRightOf",
+        "isInFrontOf",
+        "isBehind",
+        "isReachableBy",
+        "isMoving",
+        "isVisibleBy",
+        "looksAt",
+        "hasKnownLocation",
+    }
+)
+
 
 def static_facts(scene: Scene) -> frozenset[Statement]:
     """What every model holds whatever happens: the class of each thing and agent (and

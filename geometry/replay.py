@@ -42,13 +42,19 @@ def replay(
     algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
     on_step: Callable[[Step, Worker], None] | None = None,
     settings: GeometrySettings | None = None,
+    take_over: bool = False,
 ) -> Worker:
     """Feed every frame of ``scenario`` to a new worker pushing into ``sink``; call
     ``on_step(step, worker)`` after each step. Returns the worker, at the story's end.
+    ``take_over``: the worker starts from what the sink's models hold
+    (:meth:`Worker.take_over`: the first frame removes what an earlier run left that no
+    longer holds).
 
     Errors propagate as they come: a sink that fails (the server is unreachable) stops the
     replay at that frame, the worker as it was before it."""
     worker = Worker(scenario.scene, sink, settings=settings, algorithm=algorithm)
+    if take_over:
+        worker.take_over()
     for step in scenario.steps:
         for frame in step.frames:
             worker.process(frame)

@@ -7,24 +7,32 @@
 
 A push is one atomic revision over every model it names; an empty push sends nothing. A model
 the knowledge base does not have yet (an agent's, on the worker's first push) is created first
-(``create_model``, idempotent; once per model and sink).
+(``create_model``, idempotent; once per model and sink). :meth:`FactSink.held` tells what the
+models hold now (their asserted statements), for a worker that takes over from an earlier one
+(:meth:`~geometry.worker.Worker.take_over`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
 from clients import KnowledgeClient
 from geometry.types import FactChanges, Statement
 from oro_server.kb import KnowledgeBase
+from oro_server.namespaces import short_name
 from oro_server.types import Edit
 
 
 class FactSink(Protocol):
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         """Apply each model's changes (model id -> changes) as one atomic revision."""
+        ...
+
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        """Each of ``models``' asserted statements now, as the worker writes them
+        (``"W_BOX isOn TABLE"``); a model that does not exist holds none."""
         ...
 
 
@@ -50,6 +58,16 @@ class KnowledgeBaseSink:
             self._created.add(model)
         self.kb.revise_each(edits)
 
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        return {
+            model: frozenset(
+                " ".join(short_name(term) for term in triple)
+                for triple in self.kb.facts(model=model, inferred=False)
+            )
+            for model in models
+            if self.kb.has_model(model)
+        }
+
 
 class ClientSink:
     def __init__(self, client: KnowledgeClient) -> None:
@@ -68,6 +86,14 @@ class ClientSink:
             self._created.add(model)
         self.client.revise_each(edits)
 
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        existing = set(self.client.models())
+        return {
+            model: frozenset(self.client.model(model).facts(inferred=False))
+            for model in models
+            if model in existing
+        }
+
 
 @dataclass
 class MemorySink:
@@ -85,3 +111,6 @@ class MemorySink:
             facts = self.models.setdefault(model, set())
             facts -= change.removed
             facts |= change.added
+
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        return {model: frozenset(self.models[model]) for model in models if model in self.models}

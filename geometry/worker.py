@@ -13,7 +13,7 @@ worker's first push does).
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, replace
 
 from geometry.beliefs import (
@@ -28,7 +28,12 @@ from geometry.diff import diff
 from geometry.exceptions import GeometryError
 from geometry.fact_memos import FactMemos
 from geometry.frames import apply_frame
-from geometry.perspective import VisibilityPerception, mesh_bounds, perspective_facts
+from geometry.perspective import (
+    GEOMETRY_PREDICATES,
+    VisibilityPerception,
+    mesh_bounds,
+    perspective_facts,
+)
 from geometry.raycast import EmbreeRayCaster, RayCaster
 from geometry.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
@@ -81,6 +86,9 @@ class Worker:
         self.beliefs: BeliefState = initial_beliefs(scene)
         #: each model's facts as last pushed
         self.facts: dict[str, frozenset[Statement]] = {}
+        #: before the first frame, what the models held of the worker's kind of facts
+        #: (:meth:`take_over`): the first frame's changes remove what of it no longer holds
+        self._taken_over: dict[str, frozenset[Statement]] = {}
 
     def _prepare(self, world: World) -> None:
         """The frame's placements into the ray caster (and the perception's batches reset)."""
@@ -89,6 +97,33 @@ class Worker:
 
     def model_of(self, agent: str) -> str:
         return MYSELF if agent == self.scene.robot else agent
+
+    @property
+    def models(self) -> list[str]:
+        """The models the worker writes: the robot's (``myself``) and each human's."""
+        return sorted({self.model_of(agent) for agent in self.scene.agents})
+
+    def take_over(self) -> dict[str, frozenset[Statement]]:
+        """Start from what the models hold, before the first frame: their statements about the
+        scene's entities and agents with a geometric predicate (:data:`GEOMETRY_PREDICATES`)
+        are what the first frame's changes are taken against, so that it removes those that no
+        longer hold. They were left by an earlier worker: a replay run before, a worker
+        restarted while the server kept its models (durable, or still running). Statements
+        about other things, and the other predicates' (what someone told the server), are left
+        alone. The facts themselves are a fresh worker's (what was held is no hysteresis's
+        "held before": the same frames give the same facts, whoever ran before). Returns what
+        was taken over, by model.
+
+        :raises GeometryError: the worker has taken frames (its facts are its own then)
+        """
+        if self.world is not None:
+            raise GeometryError("take_over comes before the first frame: this worker has facts")
+        subjects = self.scene.entities.keys() | self.scene.agents.keys()
+        self._taken_over = {
+            model: frozenset(s for s in statements if _geometric(s, subjects))
+            for model, statements in self.sink.held(self.models).items()
+        }
+        return dict(self._taken_over)
 
     def process(self, frame: Frame) -> FrameResult:
         """One perception frame in, the fact changes out (and pushed)."""
@@ -127,8 +162,9 @@ class Worker:
                 )
                 computed.append((view, same))
             facts[model] = same
-        changes = _diff_shared(self.facts, facts)
+        changes = _diff_shared(self._taken_over if self.world is None else self.facts, facts)
         self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
+        self._taken_over = {}
         self.world = perceived
         self.beliefs = update.state
         self.facts.update(facts)
@@ -163,6 +199,13 @@ class Worker:
             self.facts[model] = new
         self.beliefs = beliefs
         return FrameResult(world.time, changes)
+
+
+def _geometric(statement: Statement, subjects: Collection[str]) -> bool:
+    """Whether a statement is one the worker computes: a geometric predicate's, about one of
+    the scene's things."""
+    parts = statement.split(" ", 2)
+    return len(parts) == 3 and parts[1] in GEOMETRY_PREDICATES and parts[0] in subjects
 
 
 def _diff_shared(

@@ -291,3 +291,30 @@ def test_with_algorithm_1_patrick_still_walks_to_the_grey_box() -> None:
         # his model (Algorithm 1) has the box by the trashbin; he looked by the grey box
         assert kb.check(["W_BOX isNextTo PINK_TRASHBIN"], model="PATRICK")
     assert "PATRICK looked for it next to GREY_BOX" in message
+
+
+def test_a_restart_on_a_durable_store_leaves_no_fact_of_the_last_run_that_no_longer_holds(
+    tmp_path: Path,
+) -> None:
+    """The server keeps its models on disk; the embedded worker starts again from the story's
+    beginning: what the last run's live frame left (W_BOX away from the grey box, in plain
+    view) goes, and the models say what the story says, as on a first start."""
+    durable = ServerSettings(data_dir=tmp_path / "data", scenario=FIG1)
+    with TestClient(create_app(durable)) as first:
+        assert first.post("/geometry/frames", json=IN_VIEW).status_code == 200
+        assert not holds(first, "myself", "GREY_BOX isNextTo W_BOX")
+        assert holds(first, "PATRICK", "W_BOX isVisibleBy PATRICK")
+    with TestClient(create_app(ServerSettings(memory=True, scenario=FIG1))) as fresh:
+        expected = {
+            model: set(
+                fresh.get(f"/models/{model}/facts", params={"inferred": "false"}).json()[
+                    "statements"
+                ]
+            )
+            for model in ("myself", "PATRICK", "BOB")
+        }
+    with TestClient(create_app(durable)) as again:
+        for model, facts in expected.items():
+            held = again.get(f"/models/{model}/facts", params={"inferred": "false"}).json()
+            assert set(held["statements"]) == facts, model
+        assert holds(again, "PATRICK", "W_BOX isNextTo GREY_BOX")  # his false belief again

@@ -14,8 +14,10 @@ from api.settings import ServerSettings
 from clients import KnowledgeClient
 from geometry.beliefs import Algorithm
 from geometry.cli import find_serve_live
-from geometry.scenario import SCENARIOS_DIR
-from geometry.sinks import ClientSink
+from geometry.perspective import GEOMETRY_PREDICATES
+from geometry.replay import replay
+from geometry.scenario import SCENARIOS_DIR, load_scenario
+from geometry.sinks import ClientSink, MemorySink
 from geometry.worker import Worker
 from oro_server.cli import main
 from tests.geometry.conftest import LiveServer
@@ -177,3 +179,33 @@ def test_live_mode_hands_a_worker_on_the_scene_to_serve_live(
     assert worker.algorithm is Algorithm.SIMPLE
     assert isinstance(worker.sink, ClientSink)
     assert "live frames on 0.0.0.0:7123" in capsys.readouterr().out
+
+
+def _geometric_facts(kb: KnowledgeClient, model: str, subjects: set[str]) -> set[str]:
+    """The model's asserted statements the worker computes (its predicates, the scene's
+    things)."""
+    return {
+        fact
+        for fact in kb.model(model).facts(inferred=False)
+        if fact.split(" ")[1] in GEOMETRY_PREDICATES and fact.split(" ")[0] in subjects
+    }
+
+
+def test_a_second_replay_leaves_the_models_as_a_first_would(
+    live_server: LiveServer, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Replaying Fig. 2 after Fig. 1 into the same server: what Fig. 1 left and Fig. 2 does
+    not give (W_BOX next to the trashbin, Patrick's false belief) is gone."""
+    assert main(["worker", "--scenario", FIG1, "--kb", live_server.url]) == 0
+    assert main(["worker", "--scenario", FIG2, "--kb", live_server.url]) == 0
+    capsys.readouterr()
+    fresh = MemorySink()
+    scenario = load_scenario(FIG2)
+    replay(scenario, fresh)
+    subjects = set(scenario.scene.entities) | set(scenario.scene.agents)
+    with KnowledgeClient(live_server.url) as kb:
+        for model in fresh.models:
+            expected = {
+                fact for fact in fresh.models[model] if fact.split(" ")[1] in GEOMETRY_PREDICATES
+            }
+            assert _geometric_facts(kb, model, subjects) == expected, model

@@ -11,13 +11,14 @@ box.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from geometry.exceptions import GeometryError, InvalidFrame
+from geometry.perspective import GEOMETRY_PREDICATES, static_facts
 from geometry.scenario import SCENARIOS_DIR, Scenario, load_scenario
 from geometry.sinks import MemorySink
 from geometry.types import AgentState, FactChanges, Frame, Pose, Statement
@@ -101,6 +102,9 @@ class FailingOnce:
             self.armed = False
             raise ConnectionError("the knowledge server went away")
         self.memory.push(changes)
+
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+        return self.memory.held(models)
 
 
 def snapshot(worker: Worker) -> tuple[object, object, dict[str, frozenset[Statement]]]:
@@ -361,3 +365,69 @@ def test_a_sink_failure_while_telling_keeps_the_false_belief(story: Scenario) ->
     assert next_to(worker.facts["PATRICK"], "W_BOX", "GREY_BOX")
     worker.tell("PATRICK", "W_BOX")  # told again, it works
     assert next_to(sink.memory.models["PATRICK"], "W_BOX", "PINK_TRASHBIN")
+
+
+# -- taking over from an earlier worker --------------------------------------------------------
+
+
+def test_a_worker_taking_over_removes_at_its_first_frame_what_an_earlier_run_left(
+    story: Scenario,
+) -> None:
+    sink = MemorySink()
+    earlier = Worker(story.scene, sink)
+    run(earlier, story, "start", "hidden_while_patrick_watches", "moved_while_patrick_is_away")
+    # what others told the server, and facts about things outside the scene, are not the
+    # worker's: they stay
+    others = {"PATRICK likes W_BOX", "CUP isOn TABLE"}
+    sink.push({MYSELF: FactChanges(added=frozenset(others))})
+    fresh_sink = MemorySink()
+    run(Worker(story.scene, fresh_sink), story, "start")
+    stale = sink.models[MYSELF] - fresh_sink.models[MYSELF] - others
+    # the earlier run ended with W_BOX moving, next to the trashbin
+    assert {"W_BOX isMoving true", "PINK_TRASHBIN isNextTo W_BOX"} <= stale
+
+    worker = Worker(story.scene, sink)
+    taken = worker.take_over()
+    assert stale <= taken[MYSELF] and not others & taken[MYSELF]
+    first = worker.process(story.step("start").frames[0])
+    assert stale <= first.changes[MYSELF].removed
+    run(worker, story, "start")
+    for model in (MYSELF, "PATRICK"):
+        expected = fresh_sink.models[model] | (others if model == MYSELF else set())
+        assert sink.models[model] == expected, model
+
+
+def test_taking_over_after_a_frame_is_refused(story: Scenario) -> None:
+    worker = Worker(story.scene, MemorySink())
+    run(worker, story, "start")
+    with pytest.raises(GeometryError, match="before the first frame"):
+        worker.take_over()
+
+
+def test_a_worker_taking_over_from_nothing_starts_as_a_fresh_one(story: Scenario) -> None:
+    sink, fresh = MemorySink(), MemorySink()
+    worker = Worker(story.scene, sink)
+    assert worker.take_over() == {}
+    run(worker, story, "start")
+    run(Worker(story.scene, fresh), story, "start")
+    assert sink.pushes == fresh.pushes
+
+
+def test_every_fact_the_worker_computes_has_a_predicate_it_takes_over() -> None:
+    """:data:`GEOMETRY_PREDICATES` names them all (the paper's three scenes use most of them):
+    besides them the worker writes only what each thing is and the scene's own statements
+    (which a new worker writes again)."""
+    predicates: set[str] = set()
+    for name in ("paper-fig1", "paper-fig2", "paper-fig5"):
+        scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
+        sink = MemorySink()
+        worker = Worker(scenario.scene, sink)
+        for step in scenario.steps:
+            for frame in step.frames:
+                worker.process(frame)
+        written = {
+            fact for push in sink.pushes for change in push.values() for fact in change.added
+        }
+        predicates |= {fact.split(" ")[1] for fact in written - static_facts(scenario.scene)}
+    assert predicates <= GEOMETRY_PREDICATES
+    assert {"isOn", "isNextTo", "isVisibleBy", "looksAt", "hasKnownLocation"} <= predicates
