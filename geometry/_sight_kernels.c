@@ -1,5 +1,5 @@
-/* Compiled kernels of the sight-ray path (typed in _sight_kernels.pyi; used by geometry/raycast.py
- * and geometry/sight_queries.py).
+/* Compiled kernels of the sight-ray path (typed in _sight_kernels.pyi; used by
+ * geometry/raycast.py, rays.py, sight_queries.py and occlusion_cache.py).
  *
  * first_hits: rays through an Embree 4 triangle scene, sixteen at a time (rtcIntersect16,
  *   called through the address geometry/embree.py resolved), each ray's first mesh and its
@@ -8,13 +8,16 @@
  *   where nearer than the row's nearest hit so far (geometry/sight_casting.py's bookkeeping).
  * segments_meet_boxes: the occlusion cache's test of which cached rays a moved box may touch.
  * box_exits: where rays from inside an observer's body box leave it.
- * ranks_by_length: each ray's rank by length among its target's (the staged casting's order).
+ * ranks_by_length: each ray's rank by length among its target's (the staged casting's order;
+ *   by the definition, ties in order: it orders rays, no share depends on it).
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
  *
  * The arithmetic is the numpy code's it replaced, operation for operation (built with
- * -ffp-contract=off, so that no product and sum are fused into one rounding): the same inputs
- * give the same bits.
+ * -ffp-contract=off, so that no product and sum are fused into one rounding; numpy's maximum and
+ * minimum with their NaN rules): the same inputs give the same bits. The tests keep that numpy
+ * code as each kernel's reference. A caster's faces must index its vertices: the ray casters
+ * check them when they build (the kernels trust them).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -22,6 +25,10 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+
+/* numpy's maximum and minimum: a NaN on either side is the answer */
+static double np_maximum(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a >= b ? a : b; }
+static double np_minimum(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a <= b ? a : b; }
 
 /* ---- arrays through the buffer protocol ------------------------------------------------- */
 
@@ -440,11 +447,6 @@ static PyObject *in_view(PyObject *self, PyObject *args) {
 
 /* ---- segments_meet_boxes ---------------------------------------------------------------- */
 
-/* numpy's maximum and minimum (no NaN arises here: the inverse of a zero component is 1e300,
- * and the scene's coordinates are far below the products' overflow) */
-static double larger(double a, double b) { return a >= b ? a : b; }
-static double smaller(double a, double b) { return a <= b ? a : b; }
-
 /* Whether each segment start -> ends[k] comes within radii[k] of one of the boxes (rows 2j and
  * 2j + 1: box j's lo and hi): the slab test of geometry/occlusion_cache.py, operation for
  * operation. */
@@ -465,8 +467,8 @@ static void segments_run(const double *start, const double *ends, const double *
             for (int axis = 0; axis < 3; axis++) {
                 double a = (lo[axis] - widen - start[axis]) * inverse[axis];
                 double b = (hi[axis] + widen - start[axis]) * inverse[axis];
-                near = larger(near, smaller(a, b));
-                far = smaller(far, larger(a, b));
+                near = np_maximum(near, np_minimum(a, b));
+                far = np_minimum(far, np_maximum(a, b));
             }
             meet = near <= far;
         }
@@ -504,10 +506,6 @@ static PyObject *segments_meet_boxes(PyObject *self, PyObject *args) {
 
 /* ---- box_exits --------------------------------------------------------------------------- */
 
-/* numpy's maximum and minimum with NaN: a NaN on either side is the answer */
-static double nan_larger(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a >= b ? a : b; }
-static double nan_smaller(double a, double b) { return isnan(a) ? a : isnan(b) ? b : a <= b ? a : b; }
-
 /* How far each ray, from inside a box centred on the origin (half sizes halves[k]), goes before
  * it leaves it: geometry/rays.py's arithmetic, NaN and all (a zero direction component on the
  * box's face gives NaN, taken as never leaving along that axis). */
@@ -519,8 +517,8 @@ static void box_exits_run(const double *origins, const double *directions, const
             double o = origins[3 * k + axis], d = directions[3 * k + axis];
             double h = halves[3 * k + axis];
             double a = (h - o) / d, b = (-h - o) / d;
-            double far = isnan(a) ? INFINITY : nan_larger(a, b);
-            least = axis == 0 ? far : nan_smaller(least, far);
+            double far = isnan(a) ? INFINITY : np_maximum(a, b);
+            least = axis == 0 ? far : np_minimum(least, far);
         }
         exits[k] = least;
     }
