@@ -20,8 +20,11 @@ the middle, looking at a table.
 Every frame (30 per second) every object moves a little (a random walk on its table, 1 mm
 steps: perception noise, or someone fiddling with it) and every head turns (a random walk of
 its gaze, about 1.5 degrees a frame). The ``distinct beliefs`` row has a third of the humans
-leave in turn for a while and come back: meanwhile everything has moved, so each one back
-holds distinct beliefs about what he cannot see, and gets a view (and facts) of his own.
+leave in turn for a while and come back: meanwhile someone has moved objects across their
+tables (one a frame, 10 to 30 cm), so each one back holds distinct beliefs about those he
+cannot see, and gets a view (and facts) of his own. The random walk alone makes no distinct
+belief: a believed pose within ``same_place_m`` / ``same_turn_deg`` of the robot's is the same
+place (:func:`geometry.beliefs.same_place`).
 """
 
 from __future__ import annotations
@@ -75,6 +78,10 @@ TURN_DEG: Final = 1.5
 ROBOT: Final = "ROBOT"
 #: the distinct-beliefs row: how long a leaver is away (then as long back), frames
 AWAY_FRAMES: Final = 20
+#: the distinct-beliefs row: how many objects someone moves across their table each frame (the
+#: random walk is perception's noise: it makes no distinct belief), and how far, metres
+MOVED_PER_FRAME: Final = 1
+MOVED_BY_M: Final = (0.1, 0.3)
 
 
 # --- configuration ---------------------------------------------------------------------------
@@ -333,6 +340,15 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
         t = f / RATE_HZ
         # the first frame places everything; then only the objects move
         objects: dict[str, Pose] = dict(bench.poses) if f == 0 else {}
+        if f > 0 and case.comings_and_goings:
+            for ident in rng.sample(sorted(bench.objects), MOVED_PER_FRAME):
+                table, lift = bench.objects[ident]
+                tx, ty, tz = bench.tables[table]
+                x, y, _ = positions[ident]
+                angle, reach = rng.uniform(0.0, 2 * math.pi), rng.uniform(*MOVED_BY_M)
+                x = min(max(x + reach * math.cos(angle), tx - half_x), tx + half_x)
+                y = min(max(y + reach * math.sin(angle), ty - half_y), ty + half_y)
+                positions[ident] = (x, y, tz + lift)
         for ident, (table, lift) in bench.objects.items():
             if f == 0:
                 continue
@@ -542,8 +558,10 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         "  the robot's beliefs share its facts); facts/model: the robot's; changes/frame: facts",
         "  added + removed, summed over the models.",
         f"  distinct beliefs: a third of the humans leave in turn for {AWAY_FRAMES} frames and",
-        "  come back, holding distinct beliefs about what moved meanwhile out of their sight",
-        "  (while away they cost nothing: fewer agents are present than in the target-size row).",
+        "  come back, holding distinct beliefs about what someone moved meanwhile out of their",
+        f"  sight ({MOVED_PER_FRAME} object a frame, 10-30 cm; the random walk is perception's",
+        "  noise, no belief); while away they cost nothing: fewer agents are present than in",
+        "  the target-size row.",
     ]
     return "\n".join(lines)
 

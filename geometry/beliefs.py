@@ -37,13 +37,15 @@ Representation (see :mod:`geometry.types`):
   (by the paper's assumption Patrick saw what happened to it). When the robot locates it again
   Patrick shares the new position (same assumption).
 - A *distinct* position is one that differs from the robot's (the variable's definition): for an
-  agent present in the frame, a stored distinct position equal to the robot's current pose is
+  agent present in the frame, a stored distinct position at the robot's current pose (up to
+  perception's noise: :func:`same_place`, ``settings.same_place_m`` and ``same_turn_deg``) is
   dropped (he shares it) right after the ``isSeenAtRobotPosition`` step. This only happens when
-  an agent returns and the object did not move while he was away but he can't see it: his
-  placement, hence his facts, are the same either way, and he then follows the object's later
-  moves like every present agent. An *absent* agent's distinct position is the snapshot taken when
-  he left: it may equal the robot's pose while nobody has moved the object (it has to be stored,
-  the robot's pose may change before he comes back).
+  an agent returns and the object did not move while he was away (or only by perception's
+  noise) but he can't see it: his placement is the same (to within the noise) either way, and
+  he then follows the object's later moves like every present agent. An *absent* agent's
+  distinct position is the snapshot taken when he left: it may equal the robot's pose while
+  nobody has moved the object (it has to be stored, the robot's pose may change before he comes
+  back).
 - "Seen" (for ``previouslyUnseenAreUnknown``): an object the agent sees at the robot's position,
   in any frame where he is present (and one he is told about, :func:`tell`).
 - Initially (:func:`initial_beliefs`) no agent is present, knows or has seen anything: an agent
@@ -67,11 +69,14 @@ Not modelled: areas (an agent present in another room does not notice what happe
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Protocol
 
 from geometry.exceptions import GeometryError
+from geometry.settings import GeometrySettings
+from geometry.transforms import distance
 from geometry.types import (
     AgentBeliefs,
     AgentState,
@@ -89,6 +94,7 @@ __all__ = [
     "Perception",
     "agent_view",
     "initial_beliefs",
+    "same_place",
     "tell",
     "update_beliefs",
 ]
@@ -260,13 +266,30 @@ def _shared_placements(world: World, movable: tuple[str, ...]) -> dict[str, Pose
 @dataclass(frozen=True, slots=True)
 class _Frame:
     """What every present agent's pass reads of this frame: the robot's world, the movable
-    objects (``located``: those the robot knows where they are) and the believed placements of
-    an agent who shares them all."""
+    objects (``located``: those the robot knows where they are), the believed placements of
+    an agent who shares them all, and the settings (what counts as the same place)."""
 
     world: World
     movable: tuple[str, ...]
     located: tuple[str, ...]
     shared: Mapping[str, Pose]
+    settings: GeometrySettings
+
+
+def same_place(believed: Pose, perceived: Pose | None, settings: GeometrySettings) -> bool:
+    """Whether a believed pose is the robot's perceived one, up to perception's noise: its
+    position within ``settings.same_place_m``, its orientation turned by at most
+    ``settings.same_turn_deg`` (``None``: the robot does not know where the object is)."""
+    if perceived is None:
+        return False
+    if believed == perceived:
+        return True
+    if distance(believed.position, perceived.position) > settings.same_place_m:
+        return False
+    a, b = believed.orientation, perceived.orientation
+    cosine = abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3])
+    turned = math.degrees(2.0 * math.acos(min(1.0, cosine)))
+    return turned <= settings.same_turn_deg
 
 
 def _present_agent(
@@ -301,11 +324,11 @@ def _present_agent(
         for obj in pending:
             belief = rechecked[obj]
             seen_there = obj in visible  # then deleteDistinctPosition, positionKnown := true
-            # a "distinct" position equal to the robot's is not distinct: shared
-            same_place = belief.distinct_position is not None and (
-                belief.distinct_position == world.objects.get(obj)
+            # a "distinct" position at the robot's (up to noise) is not distinct: shared
+            there = belief.distinct_position is not None and same_place(
+                belief.distinct_position, world.objects.get(obj), frame.settings
             )
-            if seen_there or same_place:
+            if seen_there or there:
                 rechecked[obj] = _SHARED
         objects = rechecked
         pending = [obj for obj in pending if objects[obj] is not _SHARED]
@@ -331,8 +354,10 @@ def update_beliefs(
     scene: Scene,
     perception: Perception,
     algorithm: Algorithm = Algorithm.DISTINCT_BELIEFS,
+    settings: GeometrySettings | None = None,
 ) -> BeliefUpdate:
-    """One pass of the belief algorithm on a new world (see the module's docstring).
+    """One pass of the belief algorithm on a new world (see the module's docstring);
+    ``settings``: what counts as the same place (:func:`same_place`; default: the defaults).
 
     Pure: ``previous`` is not modified; the same inputs give the same outputs. An agent of the
     scene missing from ``world.agents`` is absent; one missing from ``previous`` starts from
@@ -365,7 +390,13 @@ def update_beliefs(
             views[agent] = replace(robot_view, agent=agent)
             continue
         if frame is None:
-            frame = _Frame(world, movable, located, _shared_placements(world, movable))
+            frame = _Frame(
+                world,
+                movable,
+                located,
+                _shared_placements(world, movable),
+                settings or GeometrySettings(),
+            )
         agents[agent], views[agent] = _present_agent(agent, state, before, frame, perception)
     return BeliefUpdate(state=BeliefState(agents=agents), views=views)
 

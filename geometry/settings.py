@@ -93,6 +93,14 @@ class GeometrySettings:
     #: isMoving: speed above which an object moves, metres per second
     moving_speed_m_s: Above = Above(0.05, 0.02)
 
+    # -- beliefs: a believed pose this close to the robot's perceived one is the same place
+    #: (Algorithm 2's distinct position is one that *differs* from the robot's: perception's
+    #: noise, a few millimetres from one frame to the next, makes no false belief)
+    #: how far the believed position may be from the robot's, metres
+    same_place_m: float = 0.02
+    #: how far the believed orientation may be turned from the robot's, degrees
+    same_turn_deg: float = 5.0
+
     # -- input checks
     #: how far from 1 a quaternion's norm may be, before the frame is refused
     quaternion_tolerance: float = 1e-3

@@ -130,7 +130,9 @@ class Worker:
         perceived = apply_frame(self.world, frame, self.scene, self.settings)
         world = within_the_robots_area(perceived, self.scene)
         self._prepare(world)
-        update = update_beliefs(self.beliefs, world, self.scene, self._perception, self.algorithm)
+        update = update_beliefs(
+            self.beliefs, world, self.scene, self._perception, self.algorithm, self.settings
+        )
         facts: dict[str, frozenset[Statement]] = {}
         # agents that believe what the robot believes (most of them, most of the time) get the
         # same facts: each distinct view is computed once, the robot's first

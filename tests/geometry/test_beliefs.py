@@ -9,6 +9,7 @@ grey box (``x = -2``); from the back of the room (``x = 3``) he sees neither; fr
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -22,10 +23,12 @@ from geometry.beliefs import (
     BeliefUpdate,
     agent_view,
     initial_beliefs,
+    same_place,
     tell,
     update_beliefs,
 )
 from geometry.exceptions import GeometryError
+from geometry.settings import GeometrySettings
 from geometry.types import (
     AgentSpec,
     AgentState,
@@ -343,6 +346,55 @@ def test_a_box_that_did_not_move_while_patrick_was_away_is_still_shared() -> Non
     story.move(W_BOX, ELSEWHERE_HIDDEN)  # moved before his eyes: he follows it
     story.frame()
     assert story.view(PATRICK).placements[W_BOX] == ELSEWHERE_HIDDEN
+
+
+def test_a_box_perception_sees_jitter_while_patrick_is_away_is_still_shared() -> None:
+    """Perception's noise is no move: the box perceived a few millimetres (and a degree) off
+    where he left it is where he left it; moved by more than the tolerance, it is not."""
+    story = Story()
+    story.everyone_shares_everything()
+    story.leave(PATRICK)
+    story.frame()
+    x, y, z = BEHIND_GREY_BOX.position
+    jittered = Pose(
+        (x + 0.004, y - 0.003, z),
+        (0.0, 0.0, math.sin(math.radians(0.5)), math.cos(math.radians(0.5))),
+    )
+    story.move(W_BOX, jittered)
+    story.stand(PATRICK, AT_BACK)  # can't see it
+    story.frame()
+    assert story.belief(PATRICK, W_BOX) == ObjectBelief(position_known=True)
+    assert story.view(PATRICK).placements[W_BOX] == jittered
+
+
+@pytest.mark.parametrize(
+    "moved",
+    [
+        Pose((-2.0 + 0.03, 0.0, 0.8)),  # 3 cm: past same_place_m
+        Pose((-2.0, 0.0, 0.8), (0.0, 0.0, math.sin(math.radians(5)), math.cos(math.radians(5)))),
+    ],
+    ids=["moved 3 cm", "turned 10 degrees"],
+)
+def test_a_box_moved_or_turned_past_the_noise_while_patrick_is_away_is_a_false_belief(
+    moved: Pose,
+) -> None:
+    story = Story()
+    story.everyone_shares_everything()
+    story.leave(PATRICK)
+    story.frame()
+    story.move(W_BOX, moved)
+    story.stand(PATRICK, AT_BACK)
+    story.frame()
+    assert story.belief(PATRICK, W_BOX) == ObjectBelief(True, BEHIND_GREY_BOX)
+
+
+def test_what_counts_as_the_same_place_is_the_settings() -> None:
+    here = Pose((1.0, 2.0, 0.8))
+    near = Pose((1.0, 2.015, 0.8))
+    assert same_place(here, here, GeometrySettings())
+    assert same_place(here, near, GeometrySettings())
+    assert not same_place(here, near, GeometrySettings(same_place_m=0.01))
+    assert not same_place(here, None, GeometrySettings())  # the robot does not know
 
 
 def test_a_present_agent_with_a_false_belief_does_not_follow_later_moves() -> None:
