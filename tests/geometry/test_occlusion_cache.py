@@ -4,8 +4,8 @@ ray again, and each kind of change drops what it may have changed."""
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pytest
@@ -17,6 +17,7 @@ from geometry.occlusion_cache import mostly_moved, moved_between, segments_meet_
 from geometry.raycast import EmbreeRayCaster
 from geometry.types import AgentSpec, AgentState, BoxShape, Entity, Pose, Scene
 from geometry.visibility import Visibility
+from tests.geometry.conftest import BuildRecordingCaster
 
 EYE = 1.0
 
@@ -276,35 +277,17 @@ def test_a_frame_where_most_moved_skips_the_cache_and_the_next_drops_what_it_mis
     assert CountingCaster.cast == 0
 
 
-class BuildCountingCaster(EmbreeRayCaster):
-    """Embree, counting its builds, by whether the layer holds the wall (the furniture's)."""
-
-    builds: ClassVar[list[bool]] = []
-
-    def build_joined(
-        self,
-        names: tuple[str, ...],
-        vertices: NDArray[np.float64],
-        faces: tuple[NDArray[np.int64], ...],
-        starts: Sequence[int],
-        *,
-        dynamic: bool = False,
-    ) -> None:
-        BuildCountingCaster.builds.append("WALL" in names)
-        super().build_joined(names, vertices, faces, starts, dynamic=dynamic)
-
-
 def _builds(
     cached: Visibility, placements: Mapping[str, Pose], agents: Mapping[str, AgentState]
 ) -> list[bool]:
     """The layers built for a frame (``True``: the furniture's), its shares checked."""
-    BuildCountingCaster.builds.clear()
+    BuildRecordingCaster.built.clear()
     _frame(cached, placements, agents)
-    return list(BuildCountingCaster.builds)
+    return ["WALL" in names for names in BuildRecordingCaster.built]
 
 
 def test_a_layer_none_of_whose_items_moved_is_kept_and_one_whose_item_moved_is_rebuilt() -> None:
-    cached = Visibility(caster=BuildCountingCaster)
+    cached = Visibility(caster=BuildRecordingCaster)
     assert sorted(_builds(cached, START, PEOPLE)) == [False, True]
     same = {i: Pose(p.position, p.orientation) for i, p in START.items()}  # equal, not the same
     assert _builds(cached, same, PEOPLE) == []
@@ -315,7 +298,7 @@ def test_a_layer_none_of_whose_items_moved_is_kept_and_one_whose_item_moved_is_r
 
 
 def test_a_body_leaving_or_coming_back_rebuilds_the_movable_layer() -> None:
-    cached = Visibility(caster=BuildCountingCaster)
+    cached = Visibility(caster=BuildRecordingCaster)
     _builds(cached, START, PEOPLE)
     gone = {**PEOPLE, "Q": AgentState(PEOPLE["Q"].body, PEOPLE["Q"].head, False)}
     assert _builds(cached, START, gone) == [False]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -14,6 +14,7 @@ from geometry.raycast import EmbreeRayCaster, NumpyRayCaster, RayCaster
 from geometry.settings import Above, GeometrySettings
 from geometry.types import AgentSpec, AgentState, BoxShape, Entity, Pose, Scene
 from geometry.visibility import Visibility
+from tests.geometry.conftest import BuildRecordingCaster
 
 EYE_HEIGHT = 1.6
 
@@ -331,22 +332,9 @@ def test_shares_capped_at_the_threshold_decide_as_the_exact_ones_for_fewer_rays(
 
 
 def test_furniture_is_built_once_while_only_small_objects_move() -> None:
-    built: list[tuple[str, ...]] = []
-
-    class CountingCaster(EmbreeRayCaster):
-        def build_joined(
-            self,
-            names: tuple[str, ...],
-            vertices: NDArray[np.float64],
-            faces: tuple[NDArray[np.int64], ...],
-            starts: Sequence[int],
-            *,
-            dynamic: bool = False,
-        ) -> None:
-            built.append(names)
-            super().build_joined(names, vertices, faces, starts, dynamic=dynamic)
-
-    visibility = Visibility(caster=CountingCaster)
+    built = BuildRecordingCaster.built
+    built.clear()
+    visibility = Visibility(caster=BuildRecordingCaster)
     for step in range(3):
         placements = {"WALL": at(5.0), "BOX": at(3.0, 0.1 * step)}
         visibility.prepare(placements, SCENE, {"PATRICK": standing()})
