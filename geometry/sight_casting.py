@@ -47,7 +47,8 @@ class BodyExits:
     def __init__(self, half_size: Callable[[str], FloatArray]) -> None:
         self._half_size = half_size
         self._bodies: Mapping[str, Pose] = {}
-        self._memo: dict[tuple[str, int], BodyBox | None] = {}
+        #: by observer and layer: the layer (held, so that its id stays its own), the box
+        self._memo: dict[tuple[str, int], tuple[Layer, BodyBox | None]] = {}
         #: by layer: the layer, and which bodies' boxes nothing else in it overlaps
         self._clear: dict[int, tuple[Layer, dict[str, bool]]] = {}
         #: by layer and list of ids: the layer's mapping, the list, the ids' indices in it
@@ -64,8 +65,9 @@ class BodyExits:
         """The observer's body box (rotation, centre, half size) if its eye is inside it and
         nothing else in ``layer`` overlaps it (``None`` otherwise)."""
         key = (observer, id(layer))
-        if key in self._memo:
-            return self._memo[key]
+        entry = self._memo.get(key)
+        if entry is not None and entry[0] is layer:
+            return entry[1]
         box: BodyBox | None = None
         body = self._bodies.get(observer)
         if body is not None and layer.boxes is not None:
@@ -74,7 +76,7 @@ class BodyExits:
             eye = (np.asarray(state.head.position) - centre) @ rotation
             if not (np.all(np.abs(eye) < half) and self._clear_of(layer, layer.boxes)[observer]):
                 box = None
-        self._memo[key] = box
+        self._memo[key] = (layer, box)
         return box
 
     def target_indices(self, layer: Layer, ids: Sequence[str]) -> IntpArray:
