@@ -6,9 +6,10 @@ libembree4-*.so.4``, which exports the whole Embree 4 C API); failing that, a sy
 ``libembree4``. ``embreex``'s own classes are not used: its mesh builder copies every
 coordinate and index through Python indexing, where here the scene reads our numpy buffers
 directly (Embree's shared buffers), and rays go to Embree sixteen at a time
-(``rtcIntersect16``): packed with numpy by :meth:`TriangleScene.first_faces`, or by compiled
-code given the scene's :attr:`~TriangleScene.handle` and :meth:`~TriangleScene.intersect16_address`
-(``geometry/_sight_kernels.c``, which the ray casters of :mod:`geometry.raycast` use).
+(``rtcIntersect16``) from compiled code, given the scene's :attr:`~TriangleScene.handle` and
+:meth:`~TriangleScene.intersect16_address` (``geometry/_sight_kernels.c``: the ray casters of
+:mod:`geometry.raycast` call it directly, :meth:`TriangleScene.first_faces` through the same
+kernel).
 
 One device serves the whole process (:func:`device`), made with the config string
 :data:`DEVICE_CONFIG`.
@@ -22,13 +23,19 @@ import enum
 import functools
 import glob
 import importlib.util
+import math
 import os
-import threading
 import weakref
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from geometry._sight_kernels import first_hits
+
+if TYPE_CHECKING:  # a type the kernels' stub declares
+    from geometry._sight_kernels import Caster
 
 #: Embree's device config: ``threads=1`` builds on the calling thread, with no pool of its own.
 #: Measured on a 2-core box (7,600 triangles, LOW quality: 0.36 ms against the default pool's
@@ -51,18 +58,8 @@ _ERRORS = {
     6: "cancelled",
 }
 
-#: rays in a packet (``rtcIntersect16``)
+#: rays in a packet (``rtcIntersect16``, as the compiled kernels call it)
 PACKET = 16
-#: the 4-byte fields of a packet (``RTCRayHit16``, structure of arrays, 64-byte aligned): the
-#: ray's org_x, org_y, org_z, tnear, dir_x, dir_y, dir_z, time, tfar, mask, id, flags; the
-#: hit's Ng_x, Ng_y, Ng_z, u, v, primID, geomID, then instID[levels] and (builds with instance
-#: arrays, as the wheel's) instPrimID[levels], each for 16 lanes. That is 21 fields for the
-#: default single instance level; each packet gets 24 (1536 bytes), so that a library built
-#: with more levels still writes inside its packet.
-_FIELDS = 24
-_PACKET_BYTES = _FIELDS * PACKET * 4
-_ORG, _DIR, _TFAR, _MASK, _PRIM, _GEOM = 0, 4, 8, 9, 17, 18
-_ALIGN = 64
 
 
 class EmbreeUnavailableError(ImportError):
@@ -167,38 +164,6 @@ def device() -> int:
     return handle
 
 
-class _Packets(threading.local):
-    """Each thread's packet buffer, 64-byte aligned, grown as needed and reused (the fields
-    Embree does not write are set once, when it is made): as floats, as signed integers, and
-    its address."""
-
-    def __init__(self) -> None:
-        self.capacity = 0
-        self.words: NDArray[np.float32] = np.zeros((0, _FIELDS, PACKET), dtype=np.float32)
-        self.ints: NDArray[np.int32] = self.words.view(np.int32)
-        self.address = 0
-
-    def grow(self, packets: int) -> None:
-        capacity = max(packets, 2 * self.capacity)
-        raw = np.zeros(capacity * _PACKET_BYTES + _ALIGN, dtype=np.uint8)
-        shift = -raw.ctypes.data % _ALIGN
-        words = raw[shift : shift + capacity * _PACKET_BYTES].view(np.float32)
-        words = words.reshape(capacity, _FIELDS, PACKET)
-        ints = words.view(np.int32)
-        ints[:, _MASK] = -1  # all ones; tnear, time, id and flags stay 0
-        self.words, self.ints, self.capacity = words, ints, capacity
-        self.address = words.ctypes.data
-
-
-_PACKETS = _Packets()
-#: ``valid`` masks: row r has its first r lanes on (-1), the others off; row 16: a full packet
-_VALID = np.where(np.arange(PACKET)[None, :] < np.arange(PACKET + 1)[:, None], -1, 0).astype(
-    np.int32
-)
-_VALID.flags.writeable = False
-_VALID_ADDRESSES = [_VALID.ctypes.data + r * PACKET * 4 for r in range(PACKET + 1)]
-
-
 def _release(api: _Api, scene: int, *buffers: object) -> None:
     """Release a scene; its buffers (held here until then) may go after it."""
     api.lib.rtcReleaseScene(scene)
@@ -243,7 +208,8 @@ class TriangleScene:
         api, dev = _api(), device()
         self._api = api
         lib = api.lib
-        self._intersect = lib.rtcIntersect16
+        #: the scene as the compiled kernels take it (made on first use)
+        self._kernel: Caster | None = None
         scene: int | None = lib.rtcNewScene(dev)
         if not scene:
             api.check(dev, "making a scene")
@@ -293,9 +259,10 @@ class TriangleScene:
         return address
 
     def first_faces(self, origins32: ArrayLike, directions32: ArrayLike) -> NDArray[np.intp]:
-        """For (k, 3) origins and directions (single precision; directions need not be unit):
-        the index of the face each ray hits first (``primID``; -1: none), (k,). A hit counts
-        from distance 0 on (``tnear`` 0, ``tfar`` infinite).
+        """For (k, 3) origins and directions (single precision; directions need not be unit:
+        a zero one hits nothing): the index of the face each ray hits first (``primID``; -1:
+        none), (k,). A hit counts from distance 0 on (``tnear`` 0, ``tfar`` infinite). Cast by
+        the casters' compiled kernel, sixteen rays at a time.
 
         :raises ValueError: origins and directions are not both (k, 3)
         """
@@ -307,40 +274,29 @@ class TriangleScene:
             )
         if not self._finalizer.alive:
             raise EmbreeError("Embree: the scene was released")
-        n = len(o)
-        if n == 0:
-            return np.zeros(0, dtype=np.intp)
-        full, rest = divmod(n, PACKET)
-        count = full + (rest > 0)
-        packets = _PACKETS
-        if count > packets.capacity:
-            packets.grow(count)
-        words, ints = packets.words[:count], packets.ints[:count]
-        # (k, 3) rays -> per packet, per coordinate, 16 lanes
-        if full:
-            block = words[:full]
-            block[:, _ORG : _ORG + 3] = (
-                o[: full * PACKET].reshape(full, PACKET, 3).transpose(0, 2, 1)
+        face = np.full(len(o), -1, dtype=np.intp)
+        if len(o) and len(self._faces):
+            distance = np.empty(len(o))
+            first_hits(
+                self._kernel_scene(), o.astype(np.float64), d.astype(np.float64), face, distance
             )
-            block[:, _DIR : _DIR + 3] = (
-                d[: full * PACKET].reshape(full, PACKET, 3).transpose(0, 2, 1)
+        return face
+
+    def _kernel_scene(self) -> Caster:
+        """The scene for the kernel: in its own frame (no offset, scale 1), each face its own
+        mesh, no hit dropped for its distance."""
+        if self._kernel is None:
+            self._kernel = (
+                self.intersect16_address(),
+                self._scene,
+                np.zeros(3),
+                1.0,
+                self._vertices[:-1].astype(np.float64),
+                self._faces.astype(np.int64),
+                np.arange(len(self._faces), dtype=np.intp),
+                -math.inf,
             )
-        if rest:
-            last = words[full]
-            last[_ORG : _ORG + 3, :rest] = o[full * PACKET :].T
-            last[_DIR : _DIR + 3, :rest] = d[full * PACKET :].T
-        words[:, _TFAR] = np.inf
-        # primID and geomID invalid: Embree writes both on a hit only, so a miss keeps -1
-        ints[:, _PRIM : _GEOM + 1] = -1
-        intersect, scene = self._intersect, self._scene
-        base = packets.address
-        valid = _VALID_ADDRESSES[PACKET]
-        for address in range(base, base + full * _PACKET_BYTES, _PACKET_BYTES):
-            intersect(valid, scene, address, None)
-        if rest:
-            intersect(_VALID_ADDRESSES[rest], scene, base + full * _PACKET_BYTES, None)
-        prim: NDArray[np.intp] = ints[:, _PRIM].astype(np.intp).reshape(-1)[:n]
-        return prim
+        return self._kernel
 
     def release(self) -> None:
         """Release the scene now (it answers no query after this)."""

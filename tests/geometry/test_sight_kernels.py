@@ -127,7 +127,7 @@ def test_rays_with_a_non_finite_origin_or_direction_hit_nothing() -> None:
     assert distance[0] == pytest.approx(1.5) and np.isinf(distance[1:]).all()
 
 
-def test_the_kernel_finds_the_faces_the_binding_finds_whatever_the_batch_size() -> None:
+def test_the_caster_finds_the_faces_its_scene_finds_in_embrees_frame_for_any_batch() -> None:
     caster = _caster()
     assert caster._scene is not None
     rng = np.random.default_rng(3)
