@@ -1,4 +1,4 @@
-"""The compiled part of the package: the sight-ray kernels (``geometry/_sight_kernels.c``).
+"""The compiled part of the package: the sight-ray kernels (``geometry/sight/_kernels.c``).
 
 Everything else is in ``pyproject.toml``. A C compiler is needed to install (gcc or clang); the
 kernels use only Python's C API, no numpy headers.
@@ -9,8 +9,8 @@ from setuptools import Extension, setup
 setup(
     ext_modules=[
         Extension(
-            "geometry._sight_kernels",
-            sources=["geometry/_sight_kernels.c"],
+            "geometry.sight._kernels",
+            sources=["geometry/sight/_kernels.c"],
             # no fused multiply-adds: the kernels' arithmetic is the numpy code's, bit for bit
             extra_compile_args=["-O2", "-ffp-contract=off", "-std=c11"],
         )

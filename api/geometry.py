@@ -3,9 +3,9 @@
 With a scenario (``--scenario``, or ``ORO_SCENARIO``: a scenario file, or the name of a shipped
 one such as ``paper-fig1``), the server's start-up loads it, makes a
 :class:`~geometry.worker.Worker` that pushes into the server's knowledge base
-(:class:`~geometry.sinks.KnowledgeBaseSink`) and replays the scenario's story through it (the
+(:class:`~api.geometry_sink.KnowledgeBaseSink`) and replays the scenario's story through it (the
 static facts of its scene come with the first frame): the models then hold what the story leads
-to. The live endpoints of :mod:`geometry.live` are mounted under ``/geometry``, behind the
+to. The live endpoints of :mod:`worker.live` are mounted under ``/geometry``, behind the
 server's token like every route:
 
     POST /geometry/frames   a perception frame in, each model's fact changes out
@@ -15,7 +15,7 @@ server's token like every route:
     POST /geometry/replay   the story again from its start, optionally ``{"until": STEP}`` (the
                             step's name): what the worker pushed so far is retracted first
     POST /geometry/actions  scenario mode: an agent's action (go_to, pick, throw) simulated as
-                            perception would report it (:mod:`geometry.live_actions`)
+                            perception would report it (:mod:`geometry.simulation.scenario_mode`)
     POST /geometry/play     ``{"step": STEP}``: that step of the story played now, its frames
                             re-timed to follow the worker's last one (the gaps between them
                             kept); answered like a frame (the net changes); an unknown step is
@@ -41,20 +41,20 @@ from starlette.requests import HTTPConnection
 
 from api.auth import websocket_allowed
 from api.errors import ApiError
+from api.geometry_sink import KnowledgeBaseSink
 from api.responses import errors
 from api.settings import ServerSettings
-from geometry.actions import ActionSettings
 from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
-from geometry.live import FrameOut, LiveWorker, frame_out, live_router
-from geometry.live_actions import PlayIn
-from geometry.scenario import Scenario, Step, load_scenario, shipped_scenario
-from geometry.sinks import KnowledgeBaseSink
+from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
+from geometry.simulation.actions import ActionSettings
+from geometry.simulation.scenario_mode import PlayIn
 from geometry.types import FactChanges
 from geometry.worker import FrameResult, Worker
 from oro_server.exceptions import OroError
 from oro_server.grammar import parse_statement
 from oro_server.kb import KnowledgeBase
+from worker.live import FrameOut, LiveWorker, frame_out, live_router
 
 __all__ = ["EmbeddedGeometry", "PlayIn", "ReplayIn", "ReplayOut", "router", "scenario_path"]
 
@@ -63,7 +63,7 @@ _log = logging.getLogger(__name__)
 
 def scenario_path(value: Path) -> Path:
     """The scenario file ``value`` names: a path, or the name of a shipped scenario
-    (``paper-fig1``, see :data:`geometry.scenario.SCENARIOS_DIR`)."""
+    (``paper-fig1``, see :data:`geometry.scenario.loader.SCENARIOS_DIR`)."""
     shipped = shipped_scenario(str(value))
     if not value.exists() and shipped is not None:
         return shipped
@@ -108,7 +108,7 @@ class EmbeddedGeometry:
     """The scenario, its worker (on its thread) and the sink into the server's models.
 
     ``algorithm``: the worker's (Algorithm 2 by default; with Algorithm 1 the simulated actions
-    still follow what each agent really believes, see :mod:`geometry.live_actions`);
+    still follow what each agent really believes, see :mod:`geometry.simulation.scenario_mode`);
     ``actions``: the simulated actions' settings."""
 
     def __init__(

@@ -1,6 +1,6 @@
 """The geometry worker's client: :class:`WorkerClient`, sync, over HTTP.
 
-It speaks the live worker's endpoints (``geometry/live.py``'s documentation): the stand-alone
+It speaks the live worker's endpoints (``worker/live.py``'s documentation): the stand-alone
 ``oro worker --listen PORT`` (base URL ``http://host:port``) or the worker embedded in
 ``oro serve --scenario`` (base URL ``http://host:port/geometry``, where the story's ``play`` and
 ``replay`` exist too)::

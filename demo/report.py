@@ -16,7 +16,7 @@ from clients.executive import StepOutcome
 from clients.planner import SharedPlan
 from demo.script import DemoScript
 from geometry.replay import KeyFacts
-from geometry.scenario import Scenario
+from geometry.scenario.loader import Scenario
 
 __all__ = ["Report"]
 

@@ -42,7 +42,7 @@ from demo.report import Report
 from demo.script import DemoScript, DemoScriptError, Question
 from geometry.exceptions import InvalidScenario
 from geometry.replay import KeyFacts, key_facts
-from geometry.scenario import Scenario, Step, load_scenario
+from geometry.scenario.loader import Scenario, Step, load_scenario
 
 __all__ = ["DemoResult", "run_demo"]
 

@@ -27,7 +27,7 @@ from typing import Any
 
 import yaml
 
-from geometry.scenario import shipped_scenario
+from geometry.scenario.loader import shipped_scenario
 
 __all__ = [
     "SCRIPTS_DIR",

@@ -29,15 +29,17 @@ RUN useradd --system --create-home --uid 10001 --user-group oro \
 
 WORKDIR /src
 COPY pyproject.toml setup.py README.md constraints.txt ./
+COPY contracts ./contracts
 COPY oro_server ./oro_server
 COPY api ./api
 COPY geometry ./geometry
+COPY worker ./worker
 COPY clients ./clients
 COPY demo ./demo
 COPY ontologies ./ontologies
 # a regular (not editable) install from the lock (constraints.txt, the versions the tests
 # passed with): the sources are not needed afterwards. The geometry worker's sight-ray kernels
-# (geometry/_sight_kernels.c) are compiled here: a C compiler is installed for the build and
+# (geometry/sight/_kernels.c) are compiled here: a C compiler is installed for the build and
 # removed after it.
 RUN apt-get update \
     && apt-get install -y --no-install-recommends gcc libc6-dev \

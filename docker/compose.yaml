@@ -20,7 +20,7 @@ services:
     restart: unless-stopped
 
   # The geometry worker, live: perception frames in over HTTP and websocket on 6971 (POST /frames,
-  # WS /frames, POST /tell, GET /health; geometry/live.py), each agent's fact changes out into
+  # WS /frames, POST /tell, GET /health; worker/live.py), each agent's fact changes out into
   # `kb`, with the same token (for `kb`, and for its own endpoints), which `oro worker` reads
   # from ORO_TOKEN: never on its command line, which `ps` shows every user of the host (the
   # environment, like the kb's, only those who may run `docker inspect`).
@@ -46,7 +46,7 @@ services:
     environment:
       ORO_TOKEN: ${ORO_TOKEN:?export ORO_TOKEN before starting}
     volumes:
-      - ../geometry/scenarios:/scenarios:ro
+      - ../geometry/scenario/shipped:/scenarios:ro
     depends_on:
       kb:
         condition: service_healthy

@@ -38,7 +38,7 @@ class InvalidShape(GeometryError):
 
 
 class InvalidAction(GeometryError):
-    """A simulated action (:mod:`geometry.actions`) refused: ``agent`` who was to act,
+    """A simulated action (:mod:`geometry.simulation.actions`) refused: ``agent`` who was to act,
     ``action`` its kind (``go_to``, ``pick``, ``throw``), ``field`` the part of the request at
     fault (``agent``, ``action``, ``object`` or ``target``); all three are in ``detail`` too."""
 

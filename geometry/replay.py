@@ -5,15 +5,15 @@ into a sink, step by step.
 
     from clients import KnowledgeClient
     from geometry.replay import replay
-    from geometry.scenario import paper_scenario
-    from geometry.sinks import ClientSink
+    from geometry.scenario.loader import paper_scenario
+    from worker.http_sink import ClientSink
 
     with KnowledgeClient("http://127.0.0.1:6970") as kb:
         worker = replay(paper_scenario("paper-fig1"), ClientSink(kb))
         kb.model("PATRICK").check(["W_BOX isNextTo GREY_BOX"])    # True: his false belief
 
 ``on_step`` is called after the last frame of each step, when every push of the step has been
-acknowledged by the sink (a :class:`~geometry.sinks.ClientSink` returns once the server has the
+acknowledged by the sink (a :class:`~worker.http_sink.ClientSink` returns once the server has the
 revision): that is where a test checks the models, or the command line prints them.
 
 :func:`key_facts` is the short, readable summary of one model the command line prints: what it
@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 
 from geometry.beliefs import Algorithm
-from geometry.scenario import Scenario, Step
+from geometry.scenario.loader import Scenario, Step
 from geometry.settings import GeometrySettings
 from geometry.sinks import FactSink
 from geometry.types import Statement

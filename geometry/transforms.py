@@ -259,7 +259,7 @@ def pose_inverse(pose: Pose) -> Pose:
 def rotation_matrix(q: Quat) -> FloatArray:
     """The 3x3 rotation matrix of the quaternion ``q`` (``R @ v`` rotates ``v``; its columns are
     the rotated frame's axes), normalised here (so slightly off-unit inputs are fine). The
-    arithmetic of :func:`geometry.meshes.rotation_matrices`, one quaternion at a time: the two
+    arithmetic of :func:`geometry.scene.meshes.rotation_matrices`, one quaternion at a time: the two
     give the same bits.
 
     :raises ValueError: the zero quaternion

@@ -26,17 +26,18 @@ from geometry.beliefs import (
 )
 from geometry.diff import diff
 from geometry.exceptions import GeometryError
-from geometry.fact_memos import FactMemos
-from geometry.frames import apply_frame
-from geometry.perspective import (
+from geometry.relations.memos import FactMemos
+from geometry.relations.perspective import (
     GEOMETRY_PREDICATES,
     VisibilityPerception,
     mesh_bounds,
     perspective_facts,
 )
-from geometry.raycast import EmbreeRayCaster, RayCaster
-from geometry.scene_boxes import SceneBoxes
+from geometry.scene.frames import apply_frame
+from geometry.scene.scene_boxes import SceneBoxes
 from geometry.settings import GeometrySettings
+from geometry.sight.raycast import EmbreeRayCaster, RayCaster
+from geometry.sight.visibility import Visibility
 from geometry.sinks import FactSink
 from geometry.types import (
     BeliefState,
@@ -47,7 +48,6 @@ from geometry.types import (
     Vec3,
     World,
 )
-from geometry.visibility import Visibility
 
 _log = logging.getLogger(__name__)
 

@@ -17,10 +17,10 @@ from api.app import create_app
 from api.cli import serve, settings_from
 from api.geometry import EmbeddedGeometry
 from api.settings import ServerSettings
-from geometry.actions import ActionKind, ActionRequest
 from geometry.beliefs import Algorithm
 from geometry.exceptions import InvalidAction
-from geometry.scenario import SCENARIOS_DIR, load_scenario
+from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
+from geometry.simulation.actions import ActionKind, ActionRequest
 from oro_server.cli import build_parser
 from oro_server.kb import KnowledgeBase
 from oro_server.settings import CoreSettings

@@ -19,12 +19,12 @@ from pydantic import BaseModel
 from api.app import create_app
 from api.schemas import Error, SchemaError
 from api.settings import ServerSettings
-from geometry.live import create_live_app
-from geometry.scenario import SCENARIOS_DIR, paper_scenario
+from geometry.scenario.loader import SCENARIOS_DIR, paper_scenario
 from geometry.sinks import MemorySink
 from geometry.worker import Worker
 from oro_server.kb import KnowledgeBase
 from tests.api.rest import SCENE
+from worker.live import create_live_app
 
 TOKEN = "s3cret"
 BODY_LIMIT = 4096

@@ -13,7 +13,7 @@ from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
 from clients.errors import UnknownAgent
-from geometry.scenario import SCENARIOS_DIR
+from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
 

@@ -27,12 +27,12 @@ from clients import (
     WorkerClient,
     WorkerState,
 )
-from geometry.actions import ActionKind
-from geometry.live import create_live_app, frame_json
-from geometry.scenario import SCENARIOS_DIR, paper_scenario
+from geometry.scenario.loader import SCENARIOS_DIR, paper_scenario
+from geometry.simulation.actions import ActionKind
 from geometry.sinks import MemorySink
 from geometry.worker import Worker
 from tests.api.conftest import AppTransport, LiveServer
+from worker.live import create_live_app, frame_json
 
 FIG1_FILE = SCENARIOS_DIR / "paper-fig1.yaml"
 FIG1 = paper_scenario("paper-fig1")

@@ -15,7 +15,7 @@ from demo.script import (
     load_script,
     shipped_scripts,
 )
-from geometry.scenario import SCENARIOS_DIR, load_scenario
+from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
 
 
 def test_every_paper_scenario_has_a_script() -> None:

@@ -31,13 +31,13 @@ from starlette.routing import Match
 from api.app import create_app
 from api.cli import settings_from
 from api.settings import ServerSettings
-from geometry.cli import settings_from as worker_settings_from
-from geometry.live import create_live_app
-from geometry.scenario import SCENARIOS_DIR, load_scenario
+from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
 from geometry.sinks import MemorySink
 from geometry.worker import Worker
 from oro_server.cli import build_parser
 from tests.api.conftest import LiveServer
+from worker.cli import settings_from as worker_settings_from
+from worker.live import create_live_app
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCKERFILE = ROOT / "docker" / "Dockerfile"
@@ -302,11 +302,11 @@ def test_the_build_context_leaves_out_venvs_and_caches() -> None:
         ".git/HEAD",
         ".mypy_cache/3.11/api/app.data.json",
         "oro_server/__pycache__/kb.cpython-311.pyc",
-        "geometry/_sight_kernels.cpython-311-x86_64-linux-gnu.so",
+        "geometry/sight/_kernels.cpython-311-x86_64-linux-gnu.so",
         "tests/api/test_auth.py",
     ]:
         assert ignored(path, patterns), f"the build context takes {path}"
-    for path in ["constraints.txt", "geometry/_sight_kernels.c", "ontologies/commonsense.ttl"]:
+    for path in ["constraints.txt", "geometry/sight/_kernels.c", "ontologies/commonsense.ttl"]:
         assert not ignored(path, patterns), f"the build context leaves out {path}"
 
 
@@ -426,7 +426,7 @@ def test_compose_has_the_server_and_the_geometry_worker() -> None:
 def test_the_geometry_worker_runs_live_against_the_kb_service() -> None:
     args = geometry_command()
     assert args.command == "worker"
-    assert args.handler.__module__ == "geometry.cli"
+    assert args.handler.__module__ == "worker.cli"
     kb = urlsplit(args.kb)
     assert (kb.scheme, kb.hostname, str(kb.port)) == ("http", "kb", only("EXPOSE"))
     host, _, port = args.listen.rpartition(":")

@@ -1,7 +1,7 @@
 """The paper's scenarios, replayed over a real knowledge server.
 
-Each scenario of ``geometry/scenarios/`` goes frame by frame through the geometry worker into a
-real server on a loopback socket (``ClientSink`` over ``KnowledgeClient``: one acknowledged
+Each scenario of ``geometry/scenario/shipped/`` goes frame by frame through the geometry worker into
+a real server on a loopback socket (``ClientSink`` over ``KnowledgeClient``: one acknowledged
 revision per frame that changed something). After each step, the robot's model (``myself``)
 and Patrick's (``PATRICK``) are queried through the client, inferences included: ``W_BOX isAt
 TABLE`` comes from ``isOn`` (a sub-property), ``X isNextTo Y`` from the ``Y isNextTo X`` the
@@ -30,10 +30,10 @@ import pytest
 from clients import MYSELF, KnowledgeClient
 from geometry.beliefs import Algorithm
 from geometry.replay import replay
-from geometry.scenario import Step, paper_scenario
-from geometry.sinks import ClientSink
+from geometry.scenario.loader import Step, paper_scenario
 from geometry.worker import Worker
 from tests.e2e.conftest import LiveServer
+from worker.http_sink import ClientSink
 
 PATRICK = "PATRICK"
 

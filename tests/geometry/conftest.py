@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry.raycast import EmbreeRayCaster
+from geometry.sight.raycast import EmbreeRayCaster
 from tests.api.conftest import LiveServer, app, live_server, server_kb, server_settings
 
 __all__ = [

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from geometry.beliefs import Algorithm
 from geometry.replay import key_facts, replay, summary
-from geometry.scenario import Step, paper_scenario
+from geometry.scenario.loader import Step, paper_scenario
 from geometry.sinks import MemorySink
 from geometry.worker import MYSELF, Worker
 

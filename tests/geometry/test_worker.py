@@ -2,9 +2,9 @@
 frame or a failing sink leaves the worker as it was, and telling ends a false belief.
 
 The scene: one white box on a table with a big grey box and a pink trashbin (the paper's Fig. 1
-places, see ``geometry/scenarios/paper-fig1.yaml`` for the sight lines), the robot and Patrick.
-The story: Patrick sees the box put behind the grey box, leaves, the robot moves it behind the
-trashbin, Patrick comes back and sees neither place: he believes it is still next to the grey
+places, see ``geometry/scenario/shipped/paper-fig1.yaml`` for the sight lines), the robot and
+Patrick. The story: Patrick sees the box put behind the grey box, leaves, the robot moves it behind
+the trashbin, Patrick comes back and sees neither place: he believes it is still next to the grey
 box.
 """
 
@@ -18,8 +18,8 @@ from pathlib import Path
 import pytest
 
 from geometry.exceptions import GeometryError, InvalidFrame
-from geometry.perspective import GEOMETRY_PREDICATES, static_facts
-from geometry.scenario import SCENARIOS_DIR, Scenario, load_scenario
+from geometry.relations.perspective import GEOMETRY_PREDICATES, static_facts
+from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
 from geometry.sinks import MemorySink
 from geometry.types import AgentState, FactChanges, Frame, Pose, Statement
 from geometry.worker import MYSELF, Worker

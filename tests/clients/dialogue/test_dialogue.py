@@ -14,7 +14,7 @@ from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.dialogue import NOT_UNDERSTOOD, Dialogue, Reply, ReplyKind
 from clients.errors import UnknownAgent
-from geometry.scenario import SCENARIOS_DIR
+from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
 PATRICK = "PATRICK"

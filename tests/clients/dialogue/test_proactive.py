@@ -20,10 +20,10 @@ from clients.dialogue import ProactiveHelper, Utterance
 from clients.errors import UnknownAgent
 from clients.types import Event
 from geometry.replay import replay
-from geometry.scenario import Step, paper_scenario
-from geometry.sinks import ClientSink
+from geometry.scenario.loader import Step, paper_scenario
 from geometry.worker import Worker
 from tests.e2e.conftest import LiveServer
+from worker.http_sink import ClientSink
 
 PATRICK = "PATRICK"
 MARKER = "DIALOGUE_TEST_MARKER"

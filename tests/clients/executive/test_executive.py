@@ -17,7 +17,7 @@ from clients.errors import ActionRefused
 from clients.executive import Executive, StepOutcome, StepStatus
 from clients.planner import Action, ActionKind, PlanStep, SharedPlan, plan, read_task
 from clients.worker import WorkerClient
-from geometry.scenario import SCENARIOS_DIR
+from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
 PATRICK = "PATRICK"

@@ -14,7 +14,7 @@ from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
 from clients.planner import CleanTheTable, SharedPlan, plan, read_task
-from geometry.scenario import SCENARIOS_DIR
+from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
 AGENTS = ("ROBOT", "PATRICK")

@@ -36,10 +36,10 @@ import uvicorn
 import api.app
 import api.cli
 import api.geometry
-import geometry.cli
+import worker.cli
 from oro_server.cli import main
 
-assert api.app and api.cli and api.geometry and geometry.cli
+assert api.app and api.cli and api.geometry and worker.cli
 
 CASE_TIMEOUT_S = 30
 

@@ -31,7 +31,7 @@ import pytest
 from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import ClientConnection, connect
 
-from geometry.scenario import load_scenario
+from geometry.scenario.loader import load_scenario
 from tests.e2e.hostile.cases import HttpCase, error_problems, refusal_problems
 from tests.e2e.hostile.conftest import ScenarioRuns
 from tests.e2e.hostile.http_corpus import http_cases

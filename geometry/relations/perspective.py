@@ -1,0 +1,328 @@
+"""``agent.computeFacts(objects)``: the symbolic facts of one agent's model, from its view.
+
+The facts an agent's model holds are computed with the objects placed where *that agent*
+believes they are (:class:`~geometry.beliefs.AgentView`): spatial relations between things,
+directions and reach relative to every present agent (the static entities' ``isOn`` / ``isIn``
+too: the same in every view, kept by :meth:`~geometry.scene.scene_boxes.SceneBoxes.static_facts`
+until one moves), what each present agent sees and looks
+at, what moves, and ``X hasKnownLocation false`` for what it knows it does not know. Static
+facts (what each thing is, its colour) are in every model.
+
+Pure, given a prepared :class:`~geometry.sight.visibility.Visibility` (which caches built
+ray-casting scenes by placements: views that agree with the robot's cost nothing more) and the
+caller's :class:`~geometry.relations.memos.FactMemos`. What those remember from call to call changes
+no answer: the statement grids, the last scene's static facts, and what each agent looks at in the
+facts a call returned (the next frame's ``previous``: not searched again).
+"""
+
+from __future__ import annotations
+
+import bisect
+import itertools
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from geometry.beliefs import AgentView
+from geometry.relations.agent_relative import agent_relative_statements, motion_facts
+from geometry.relations.memos import FactMemos
+from geometry.relations.spatial import float_rows, spatial_facts_of, static_spatial_facts
+from geometry.scene.boxes import Box
+from geometry.scene.meshes import mesh_data
+from geometry.scene.scene_boxes import SceneBoxes
+from geometry.settings import GeometrySettings
+from geometry.sight.gaze import nearest_in_cones
+from geometry.sight.visibility import Visibility
+from geometry.types import (
+    AgentState,
+    MeshShape,
+    Pose,
+    Scene,
+    Statement,
+    World,
+)
+
+#: the predicates of the facts :func:`perspective_facts` computes from the geometry (beside the
+#: static facts: what each thing is, and the scene's own statements): a model's statements with
+#: one of them, about an entity or agent of the scene, are the worker's to keep current (see
+#: :meth:`~geometry.worker.Worker.take_over`)
+GEOMETRY_PREDICATES = frozenset(
+    {
+        "isOn",
+        "isIn",
+        "isNextTo",
+        "isLeftOf",
+        "isRightOf",
+        "isInFrontOf",
+        "isBehind",
+        "isReachableBy",
+        "isMoving",
+        "isVisibleBy",
+        "looksAt",
+        "hasKnownLocation",
+    }
+)
+
+
+def static_facts(scene: Scene) -> frozenset[Statement]:
+    """What every model holds whatever happens: the class of each thing and agent (and
+    ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
+    them (every frame asks again: :meth:`~geometry.relations.memos.FactMemos.static_facts` remembers
+    them for the last scene)."""
+    facts: set[Statement] = set()
+    for entity in scene.entities.values():
+        facts.add(f"{entity.id} rdf:type {entity.cls}")
+        if entity.movable:
+            facts.add(f"{entity.id} rdf:type MovableObject")
+        facts.update(entity.facts)
+    for agent in scene.agents.values():
+        facts.add(f"{agent.id} rdf:type {agent.cls}")
+    return frozenset(facts)
+
+
+def _looked_before(previous: frozenset[Statement], memos: FactMemos) -> dict[str, str]:
+    """``A -> X`` for each statement ``A looksAt X`` of ``previous`` (its first word, and what
+    follows its second), the later one in iteration order for two of one ``A``: remembered in
+    ``memos`` if ``previous`` is facts returned with them, searched for otherwise."""
+    remembered = memos.looks(previous)
+    if remembered is not None:
+        return remembered
+    looked: dict[str, str] = {}
+    for statement in [s for s in previous if " looksAt " in s]:
+        subject, _, obj = statement.split(" ", 2)
+        looked[subject] = obj
+    return looked
+
+
+def mesh_bounds(scene: Scene) -> dict[str, Box]:
+    """The local bounds of every mesh-shaped entity (box shapes need none)."""
+    out: dict[str, Box] = {}
+    for entity in scene.entities.values():
+        if isinstance(entity.shape, MeshShape):
+            vertices = mesh_data(entity.shape, entity.id).vertices
+            lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+            out[entity.id] = (
+                (float(lo[0]), float(lo[1]), float(lo[2])),
+                (float(hi[0]), float(hi[1]), float(hi[2])),
+            )
+    return out
+
+
+class VisibilityPerception:
+    """The belief algorithm's :class:`~geometry.beliefs.Perception`, through ray casting.
+
+    The algorithm asks about one object at a time, each time with the same placements (the
+    robot's positions, or one agent's model): the first question about some placements answers
+    every object those placements hold, or only the ones placed away from the prepared
+    placements (an agent's distinct positions), in one batch of rays; the others are answered
+    from it. Batches last until :meth:`new_frame` (the worker calls it after each
+    :meth:`Visibility.prepare`).
+    """
+
+    def __init__(self, visibility: Visibility) -> None:
+        self.visibility = visibility
+        #: (agent, id of the placements) -> (the placements, the state, object -> share)
+        self._batches: dict[
+            tuple[str, int], tuple[Mapping[str, Pose], AgentState, dict[str, float]]
+        ] = {}
+        #: whether this frame's batch for every present agent at the prepared placements is done
+        self._everyone = False
+        #: the shares are asked up to the enter threshold: whether an object is seen is the
+        #: exact share's answer (see :meth:`Visibility.visible_shares`)
+        self._up_to = visibility.settings.visible_share.enter
+
+    def new_frame(self) -> None:
+        """Forget the batches (the prepared placements changed)."""
+        self._batches.clear()
+        self._everyone = False
+
+    def sees_at(
+        self,
+        agent: str,
+        state: AgentState,
+        obj: str,
+        pose: Pose,
+        placements: Mapping[str, Pose],
+    ) -> bool:
+        placed = placements.get(obj)
+        if placed is not pose and placed != pose:  # not asked by the algorithm: no batch
+            return self.visibility.visible_at(agent, state, obj, pose, placements)
+        share = self._shares_at(agent, state, placements, [obj])[obj]
+        return share >= self._up_to  # not seen before: the enter threshold
+
+    def sees_all(
+        self,
+        agent: str,
+        state: AgentState,
+        objects: Sequence[str],
+        placements: Mapping[str, Pose],
+    ) -> frozenset[str]:
+        shares = self._shares_at(agent, state, placements, objects)
+        # not seen before: the enter threshold (share >= enter, each share looked up in C)
+        seen = map(self._up_to.__le__, map(shares.__getitem__, objects))
+        return frozenset(itertools.compress(objects, seen))
+
+    def _shares_at(
+        self,
+        agent: str,
+        state: AgentState,
+        placements: Mapping[str, Pose],
+        objects: Sequence[str],
+    ) -> dict[str, float]:
+        """The batch of shares for the agent at these placements, with ``objects`` in it."""
+        key = (agent, id(placements))
+        batch = self._batches.get(key)
+        if (
+            batch is None
+            or batch[0] is not placements
+            or (batch[1] is not state and batch[1] != state)
+        ):
+            batch = (placements, state, self._batch(agent, state, placements))
+            self._batches[key] = batch
+        shares = batch[2]
+        if not shares.keys() >= set(objects):  # most often all are in the batch
+            for obj in objects:
+                if obj not in shares:  # one outside the batch, asked on its own
+                    shares[obj] = self.visibility.visible_share(
+                        agent, state, obj, placements, up_to=self._up_to
+                    )
+        return shares
+
+    def _batch(
+        self, agent: str, state: AgentState, placements: Mapping[str, Pose]
+    ) -> dict[str, float]:
+        """For the prepared placements: the shares of everything placed, for every present
+        agent at once (the visibility facts of the views that agree with the robot's find them
+        remembered). For other placements: the agent's shares of the movable objects placed
+        away from the prepared placements."""
+        visibility = self.visibility
+        prepared = visibility.placements
+        if placements is prepared or placements == prepared:
+            targets = sorted(placements)
+            present = visibility.present
+            if not self._everyone and present.get(agent) == state:
+                self._everyone = True  # the others' shares are remembered from now on
+                others = [(a, s, targets) for a, s in present.items() if a != agent]
+                mine, *_ = visibility.visible_shares_many(
+                    [(agent, state, targets), *others], placements, up_to=self._up_to
+                )
+                return mine
+            return visibility.visible_shares(agent, state, targets, placements, up_to=self._up_to)
+        entities = visibility.scene.entities
+        targets = [i for i, p in placements.items() if entities[i].movable and prepared.get(i) != p]
+        return visibility.visible_shares(agent, state, targets, placements, up_to=self._up_to)
+
+
+def perspective_facts(
+    view: AgentView,
+    world: World,
+    scene: Scene,
+    visibility: Visibility,
+    previous: frozenset[Statement],
+    previous_world: World | None,
+    settings: GeometrySettings,
+    bounds: Mapping[str, Box] | None = None,
+    *,
+    scene_boxes: SceneBoxes | None = None,
+    memos: FactMemos | None = None,
+) -> frozenset[Statement]:
+    """Every fact of ``view.agent``'s model for this frame (``previous``: its facts of the last
+    frame, for hysteresis; ``previous_world``: for motion; ``bounds``: mesh shapes' local
+    bounds, see :func:`mesh_bounds`; ``scene_boxes``: the scene's local boxes made from them
+    once, for every frame; ``memos``: what is remembered from frame to frame, by the owner of
+    the frames: without, a fresh one, for the same facts)."""
+    if memos is None:
+        memos = FactMemos()
+    present = {a: s for a, s in world.agents.items() if s.present}
+    placements = dict(view.placements)
+    local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
+    placed = local.place(placements)
+    # furniture on furniture: the same in every view, computed again only when it moves
+    static = local.static_facts(
+        placements, lambda boxes: static_spatial_facts(boxes, previous, settings)
+    )
+    spatial = spatial_facts_of(placed, previous, settings, static=static)
+    relative = agent_relative_statements(
+        placed, present, scene.agents, previous, settings, memos=memos
+    )
+    moving: frozenset[Statement] = frozenset()
+    if previous_world is not None:
+        # motion is what perception saw move: only for objects this agent places where the
+        # robot perceives them (a believed position elsewhere does not move)
+        dt = world.time - previous_world.time
+        # (most often the very pose object perception gave: no comparison of the fields)
+        shared = [k for k, p in placements.items() if (q := world.objects.get(k)) is p or q == p]
+        before = {
+            k: previous_world.objects[k].position for k in shared if k in previous_world.objects
+        }
+        now = {k: placements[k].position for k in shared}
+        moving = motion_facts(before, now, dt, previous, settings)
+    movable = frozenset(e.id for e in scene.entities.values() if e.movable)
+    perception, looks = _perception_facts(placements, present, visibility, previous, movable, memos)
+    unknown = [f"{obj} hasKnownLocation false" for obj in view.unknown]
+    constant, constant_looks = memos.static_facts(scene, static_facts)
+    facts = constant.union(spatial, relative, moving, perception, unknown)
+    if not constant_looks and _plain_ids([placements, present, view.unknown]):
+        # the only statements with looksAt in them are the agents' looksAt facts, one each
+        memos.remember_looks(facts, looks)
+    return facts
+
+
+def _plain_ids(ids: Iterable[Iterable[str]]) -> bool:
+    """Whether none of the ids has a space or ``looksAt`` in it: a statement made of such ids
+    and other predicates than ``looksAt`` has no ``looksAt`` in it."""
+    text = "\n".join("\n".join(part) for part in ids)
+    return " " not in text and "looksAt" not in text
+
+
+def _perception_facts(
+    placements: Mapping[str, Pose],
+    present: Mapping[str, AgentState],
+    visibility: Visibility,
+    previous: frozenset[Statement],
+    movable: frozenset[str],
+    memos: FactMemos,
+) -> tuple[list[Statement], dict[str, str]]:
+    """``X isVisibleBy A`` and ``A looksAt X`` for every present agent (and what each looks
+    at, ``A -> X``).
+
+    What an agent looks at is the nearest thing in the cone along its gaze among what it sees
+    and the small movable objects placed in this model, seen or hidden: looking behind the grey
+    box where one believes the white box is, is looking at the white box (the paper's
+    ``W_BOX isLookedAtBy PATRICK`` in Patrick's model)."""
+    targets = sorted(placements)
+    agents = sorted(present.items())
+    threshold = visibility.settings.visible_share
+    # shares up to the enter threshold: every decision below is the exact share's, for fewer rays
+    all_shares = visibility.visible_shares_many(
+        [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
+    )
+    looked_before = _looked_before(previous, memos)
+    centres = float_rows([placements[t].position for t in targets], 3)
+    is_movable = np.array([t in movable for t in targets], dtype=bool)
+    every = itertools.chain.from_iterable(map(s.__getitem__, targets) for s in all_shares)
+    values = np.fromiter(every, np.float64, len(agents) * len(targets))
+    values = values.reshape(len(agents), len(targets))
+    # Above.holds, with the previous facts looked up only between the two thresholds
+    observers = tuple(agent for agent, _ in agents)
+    grid = memos.statement_grid(tuple(targets), ("isVisibleBy",), observers)[:, 0]
+    candidates = values >= threshold.enter
+    rows, cols = np.nonzero((values >= threshold.leave) & ~candidates)
+    candidates[rows, cols] = [s in previous for s in grid[rows, cols].tolist()]
+    facts: list[Statement] = grid[candidates].tolist()
+    # what each looks at: among what it sees and the movable objects placed here, not itself
+    candidates |= is_movable
+    for a, (agent, _) in enumerate(agents):
+        if agent in placements:
+            candidates[a, bisect.bisect_left(targets, agent)] = False
+    looked = nearest_in_cones(
+        [state for _, state in agents],
+        targets,
+        centres,
+        candidates,
+        [looked_before.get(agent) for agent, _ in agents],
+        visibility.settings.look_cone_half_deg,
+    )
+    looks = {agent: x for (agent, _), x in zip(agents, looked, strict=True) if x}
+    facts.extend(f"{agent} looksAt {x}" for agent, x in looks.items())
+    return facts, looks

@@ -1,0 +1,102 @@
+# The paper's Fig. 2: a lack of belief.
+#
+# (a) Patrick, Bob and the robot share the same beliefs. The black box is next to the grey box,
+#     in everyone's view; Bob puts the white box behind the grey box while Patrick watches (from
+#     where Patrick stands the grey box hides it, but he saw it put there).
+# (b) Patrick is away; Bob moves the black box next to the pink trashbin, behind it as seen from
+#     Patrick's place.
+# (c) Patrick comes back. He cannot see the black box's new place (behind the trashbin), but he
+#     sees that its former place, next to the grey box, is empty: he knows that he does not know
+#     where it is ("B_BOX hasKnownLocation false" in his model). The white box stays behind the
+#     grey box: Patrick does not see it ("W_BOX notVisibleBy PATRICK") but still knows where it
+#     is; the robot sees both (section VI-A's extract of the two models). That extract also
+#     has "B_BOX isVisibleBy PATRICK" in the robot's model: it cannot hold beside "B_BOX
+#     hasKnownLocation false" in Patrick's (an object he sees where the robot sees it is one he
+#     knows the place of); here, as in the story, the black box is hidden from him.
+#
+# The scene is Fig. 1's (paper-fig1.yaml has the top view and every place's coordinates), but
+# for the black box, which starts at B_b (-0.15, -0.08), next to the grey box:
+#   - at the start everyone sees both boxes (W_init (0.0, -0.28), B_b);
+#   - every line from Patrick's eyes (-0.2, -0.75, 1.6) to W_a (-0.40, 0.26) goes through the
+#     grey box, every line to W_b (0.70, 0.31) through the trashbin: hidden, in his field of
+#     view; nothing stands between his eyes and B_b: in (c) he sees that place, empty;
+#   - the robot sees both boxes at every step.
+# (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line.)
+name: paper-fig2
+description: >-
+  Lack of belief: Patrick is away while Bob moves the black box behind the pink trashbin; back,
+  he sees its former place empty and knows he does not know where it is.
+time_step: 1.0
+
+entities:
+  - id: TABLE
+    class: Table
+    shape: {box: [1.6, 0.8, 0.75]}
+    pose: {position: [0.0, 0.0, 0.375]}
+  - id: GREY_BOX
+    class: Box
+    shape: {box: [0.5, 0.5, 0.5]}
+    pose: {on: TABLE, at: [-0.52, -0.12]}
+    movable: false
+    facts: {hasColor: grey}
+  - id: PINK_TRASHBIN
+    class: Trashbin
+    shape: {box: [0.3, 0.3, 0.45]}
+    pose: {on: TABLE, at: [0.45, 0.12]}
+    movable: false
+    container: open
+    facts: {hasColor: pink}
+  - id: W_BOX
+    class: Box
+    shape: {box: [0.12, 0.12, 0.12]}
+    pose: {on: TABLE, at: [0.0, -0.28]}        # W_init
+    movable: true
+    facts: {hasColor: white}
+  - id: B_BOX
+    class: Box
+    shape: {box: [0.12, 0.12, 0.12]}
+    pose: {on: TABLE, at: [-0.15, -0.08]}      # B_b: next to the grey box, in Patrick's view
+    movable: true
+    facts: {hasColor: black}
+
+agents:
+  - id: ROBOT
+    class: Robot
+    shape: {box: [0.6, 0.6, 1.3]}
+    body: {position: [0.2, 1.35, 0.65], yaw_deg: -90}
+    head: {position: [0.2, 1.25, 1.2], look_at: [0.15, 0.0, 0.8]}
+  - id: PATRICK
+    class: Human
+    body: {position: [-0.2, -0.85, 0.875], yaw_deg: 90}
+    head: {position: [-0.2, -0.75, 1.6], look_at: [0.2, 0.05, 0.8]}
+  - id: BOB
+    class: Human
+    body: {position: [1.25, -0.55, 0.875], yaw_deg: 180}
+    head: {position: [1.15, -0.55, 1.6], look_at: [0.0, 0.0, 0.8]}
+
+steps:
+  - name: a_all_present
+    description: >-
+      Fig. 2(a). Everyone sees both boxes; then Bob puts the white box behind the grey box, where
+      Patrick cannot see it any more but saw it go.
+    event:
+      event: BOB moves W_BOX
+      to: {on: TABLE, at: [-0.4, 0.26]}        # W_a
+
+  - name: b_patrick_away
+    description: Fig. 2(b). Patrick leaves; Bob moves the black box.
+    events:
+      - PATRICK leaves
+      - event: BOB moves B_BOX
+        to: {on: TABLE, at: [0.7, 0.31]}       # W_b's place: behind the trashbin from Patrick
+
+  - name: c_patrick_back
+    description: >-
+      Fig. 2(c). Patrick is back where he stood: the black box's former place (B_b) is in his view
+      and empty, its new place is hidden behind the trashbin: he knows he does not know.
+    events:
+      - PATRICK returns
+      # One more frame, nothing changing: Algorithm 2 computes an agent's facts before it checks
+      # whether he sees the place where he believes an object is, so what he notices on his
+      # return shows in his facts from the next frame on.
+      - PATRICK waits

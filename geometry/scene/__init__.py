@@ -1,0 +1,1 @@
+"""The scene and its input: shapes as meshes, world boxes, perception frames."""

@@ -1,0 +1,1 @@
+"""What an agent sees: rays from its eyes, cast through layers of meshes, occlusion, gaze."""

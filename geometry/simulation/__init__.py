@@ -1,0 +1,1 @@
+"""Simulated actions in scenario mode: what perception would report when an agent acts."""

@@ -1,0 +1,601 @@
+"""Live perception input: frames over HTTP and a websocket, into one geometry worker.
+
+::
+
+    POST /frames   one frame (JSON, below)   -> {"time": t, "changes": {model: {"added": [...],
+                                                                            "removed": [...]}}}
+    WS   /frames   frames as JSON text messages, each answered with its changes, or with an
+                   error; the socket stays open after a bad frame
+    POST /tell     {"agent": "PATRICK", "object": "W_BOX"}: inform / contradict (the agent now
+                   believes the robot's position of the object); answered like a frame
+    GET  /state    {"time": the last frame's time (null before the first), "frames": how many
+                   were applied, "present": the agents present}
+    POST /actions  {"agent": "PATRICK", "action": "go_to" | "pick" | "throw", "object": "W_BOX",
+                   "target": null | a container}: scenario mode, the action simulated as
+                   perception would report it (:mod:`geometry.simulation.scenario_mode`); answered
+                   like a frame, with the net changes of its frames; refused: 400 ``invalid_action``
+                   (``detail``: ``agent``, ``action``, ``field``), nothing changed
+
+A frame::
+
+    {"time": 12.5,
+     "objects": {"W_BOX": {"position": [0.6, -0.25, 0.81], "orientation": [0, 0, 0, 1]}},
+     "agents": {"PATRICK": {"body": {"position": [...], "orientation": [...]},
+                            "head": {"position": [...], "orientation": [...]},
+                            "present": true}},
+     "removed": ["B_BOX"]}
+
+Units and axes are :mod:`geometry.types`'s (metres, right-handed, z up, quaternions
+``[x, y, z, w]``, the gaze along the head's +x). What a frame leaves out is carried over, as in
+:class:`~geometry.types.Frame`: an entity not listed keeps its pose, an agent not listed its state;
+within an entry, an ``orientation`` left out keeps the last one (identity for an entity never
+placed; the body's for a head never given), an agent's ``body``, ``head`` or ``present`` left out
+keeps the last (an agent never seen needs its body and head; ``present`` defaults to true).
+
+Errors are the server's ``{"error", "message", "detail"}``: a request of the wrong shape (a
+missing field, an unknown one, a string for a number) is 422 ``schema``, each problem naming its
+field (``objects.W_BOX.position.0``); a frame the worker refuses (an unknown id, a NaN, a
+quaternion that is not unit, a time going back) is 400 ``invalid_frame`` naming the entity and
+the field (``detail``: ``entity``, ``field``, ``time``); a body nested deeper than the depth limit
+is 400 ``json_too_deep`` (:func:`api.limits.json_too_deep`), before it is parsed. Either way the
+worker is left exactly as it was. On the websocket the same bodies come back as messages. An error
+body echoing what was sent can always be encoded (a lone surrogate, JSON's ``"\\ud800"``, comes
+back escaped: :func:`api.errors.body`).
+
+The worker is not thread-safe and its calls are CPU work: :class:`LiveWorker` runs every call on
+one thread of its own, in the order they came, off the event loop. Beside the worker it keeps
+scenario mode's :class:`~geometry.simulation.scenario_mode.Simulation` (who holds what, and the
+Algorithm 2 shadow of a worker on Algorithm 1), which takes every frame and tell the worker takes.
+
+:func:`create_live_app` is the stand-alone app (``oro worker --listen``, through
+:func:`serve_live`); :func:`live_router` the same endpoints for another app to mount
+(``oro serve --scenario`` mounts them under ``/geometry``, see :mod:`api.geometry`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import os
+import sys
+from collections.abc import AsyncIterator, Awaitable, Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import Annotated, Any, TypeVar
+
+import uvicorn
+from fastapi import APIRouter, Depends, FastAPI, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from starlette.requests import HTTPConnection
+
+from api import errors, responses
+from api.auth import UNAUTHORIZED_MESSAGE, TokenGuard, token_matches
+from api.errors import ApiError, body, schema_body
+from api.head import HeadAsGet
+from api.http_protocol import HttpProtocol
+from api.limits import DEFAULT_MAX_JSON_DEPTH, BodyLimit, json_too_deep
+from clients import OroClientError
+from geometry.exceptions import InvalidFrame
+from geometry.simulation.actions import ActionRequest, ActionSettings
+from geometry.simulation.scenario_mode import ActionIn, Simulation, retimed
+from geometry.types import IDENTITY, AgentState, FactChanges, Frame, Pose, Scene, World
+from geometry.worker import FrameResult, Worker
+from oro_server.exceptions import OroError
+
+__all__ = [
+    "ActionIn",
+    "AgentIn",
+    "FrameIn",
+    "FrameOut",
+    "LiveWorker",
+    "PoseIn",
+    "TellIn",
+    "create_live_app",
+    "frame_json",
+    "live_router",
+    "serve_live",
+    "to_frame",
+]
+
+T = TypeVar("T")
+
+#: the largest request body the stand-alone app accepts, bytes
+MAX_BODY_BYTES = 4 * 1024 * 1024
+#: the largest websocket message, bytes
+MAX_MESSAGE_BYTES = 1024 * 1024
+#: the deepest a request body or websocket message may nest, levels
+MAX_JSON_DEPTH = DEFAULT_MAX_JSON_DEPTH
+
+
+# --- the wire's shapes -------------------------------------------------------------------------
+
+
+class _Strict(BaseModel):
+    """Unknown fields refused, no coercion (``"1"`` is not a number, ``"yes"`` not a boolean)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+Position = Annotated[list[float], Field(min_length=3, max_length=3)]
+Orientation = Annotated[list[float], Field(min_length=4, max_length=4)]
+
+
+class PoseIn(_Strict):
+    """A pose: ``position`` ``[x, y, z]`` in metres, ``orientation`` ``[x, y, z, w]``."""
+
+    position: Position
+    orientation: Orientation | None = None
+
+
+class AgentIn(_Strict):
+    """An agent's state; what is left out is carried over from its last state."""
+
+    body: PoseIn | None = None
+    head: PoseIn | None = None
+    present: bool | None = None
+
+
+class FrameIn(_Strict):
+    """One perception frame (see the module's documentation)."""
+
+    time: float
+    objects: dict[str, PoseIn] = Field(default_factory=dict)
+    agents: dict[str, AgentIn] = Field(default_factory=dict)
+    removed: list[str] = Field(default_factory=list)
+
+
+class TellIn(_Strict):
+    """Inform or contradict: ``agent`` now believes the robot's position of ``object``."""
+
+    agent: str
+    object: str
+
+
+class ChangesOut(BaseModel):
+    added: list[str]
+    removed: list[str]
+
+
+class FrameOut(BaseModel):
+    """What a frame (or a tell) changed: per model, the facts gained and lost (only the models
+    that changed; none when nothing did)."""
+
+    time: float
+    changes: dict[str, ChangesOut]
+
+
+class StateOut(BaseModel):
+    time: float | None
+    frames: int
+    present: list[str]
+
+
+def frame_out(result: FrameResult) -> dict[str, Any]:
+    """A :class:`FrameResult` as :class:`FrameOut`'s JSON (facts sorted)."""
+    return {
+        "time": result.time,
+        "changes": {model: _changes(c) for model, c in sorted(result.changes.items())},
+    }
+
+
+def _changes(change: FactChanges) -> dict[str, list[str]]:
+    return {"added": sorted(change.added), "removed": sorted(change.removed)}
+
+
+# --- from the wire to a frame ------------------------------------------------------------------
+
+
+def _missing(time: float, agent: str, part: str) -> InvalidFrame:
+    where = f"agents[{agent!r}].{part}"
+    reason = "missing, and there is no earlier state to carry over"
+    return InvalidFrame(
+        f"frame at t={time}: {agent}: {where}: {reason}", entity=agent, field=where, time=time
+    )
+
+
+def _pose(given: PoseIn, previous: Pose | None, default: Pose | None = None) -> Pose:
+    p = given.position
+    if given.orientation is not None:
+        q = given.orientation
+        return Pose((p[0], p[1], p[2]), (q[0], q[1], q[2], q[3]))
+    kept = previous or default
+    return Pose((p[0], p[1], p[2]), IDENTITY if kept is None else kept.orientation)
+
+
+def _pose_json(pose: Pose) -> dict[str, list[float]]:
+    return {"position": list(pose.position), "orientation": list(pose.orientation)}
+
+
+def frame_json(frame: Frame) -> dict[str, Any]:
+    """A :class:`~geometry.types.Frame` as the wire's JSON (what ``POST /frames`` takes): every
+    pose in full, so nothing is carried over."""
+    return {
+        "time": frame.time,
+        "objects": {ident: _pose_json(pose) for ident, pose in frame.objects.items()},
+        "agents": {
+            agent: {"body": _pose_json(s.body), "head": _pose_json(s.head), "present": s.present}
+            for agent, s in frame.agents.items()
+        },
+        "removed": sorted(frame.removed),
+    }
+
+
+def to_frame(data: FrameIn, world: World | None, scene: Scene) -> Frame:
+    """The :class:`~geometry.types.Frame` a wire frame means after ``world`` (what it leaves out
+    carried over, see the module's documentation). Raises :class:`InvalidFrame` for an agent
+    never seen whose body or head is missing; every other check is the worker's
+    (:func:`geometry.scene.frames.validate_frame`), ids it does not know included."""
+    objects_before: Mapping[str, Pose] = {} if world is None else world.objects
+    agents_before: Mapping[str, AgentState] = {} if world is None else world.agents
+    objects = {
+        ident: _pose(pose, objects_before.get(ident)) for ident, pose in data.objects.items()
+    }
+    agents: dict[str, AgentState] = {}
+    for ident, given in data.agents.items():
+        previous = agents_before.get(ident)
+        if ident not in scene.agents and previous is None:
+            # let the frame check refuse the id itself (it names what the id is, if anything)
+            placeholder = Pose((0.0, 0.0, 0.0))
+            agents[ident] = AgentState(placeholder, placeholder, bool(given.present))
+            continue
+        if given.body is not None:
+            body_pose = _pose(given.body, None if previous is None else previous.body)
+        elif previous is not None:
+            body_pose = previous.body
+        else:
+            raise _missing(data.time, ident, "body")
+        if given.head is not None:
+            head = _pose(given.head, None if previous is None else previous.head, body_pose)
+        elif previous is not None:
+            head = previous.head
+        else:
+            raise _missing(data.time, ident, "head")
+        present = given.present
+        if present is None:
+            present = True if previous is None else previous.present
+        agents[ident] = AgentState(body_pose, head, present)
+    return Frame(time=data.time, objects=objects, agents=agents, removed=frozenset(data.removed))
+
+
+# --- the worker, on one thread -----------------------------------------------------------------
+
+
+class LiveWorker:
+    """A :class:`~geometry.worker.Worker` behind one thread: every call runs there, in order.
+
+    ``actions``: the simulated actions' settings (their frames' time step included)."""
+
+    def __init__(self, worker: Worker, *, actions: ActionSettings | None = None) -> None:
+        self.worker = worker
+        #: frames applied since this wrapper was made (or :meth:`replace`): simulated ones too
+        self.frames = 0
+        #: scenario mode's state beside the worker
+        self.simulation = Simulation.of(worker, actions)
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oro-geometry")
+
+    async def run(self, call: Callable[[Worker], T]) -> T:
+        """``call(worker)`` on the worker's thread, after every call submitted before it."""
+        loop = asyncio.get_running_loop()
+        return await loop.run_in_executor(self._pool, lambda: call(self.worker))
+
+    def apply(self, frame: Frame) -> FrameResult:
+        """One frame into the worker, then the simulation (on the worker's thread)."""
+        result = self.worker.process(frame)
+        self.frames += 1
+        self.simulation.observe(self.worker, frame)
+        return result
+
+    async def process(self, data: FrameIn) -> FrameResult:
+        return await self.run(lambda worker: self.apply(to_frame(data, worker.world, worker.scene)))
+
+    async def tell(self, agent: str, obj: str) -> FrameResult:
+        def told(worker: Worker) -> FrameResult:
+            result = worker.tell(agent, obj)
+            self.simulation.told(agent, obj)
+            return result
+
+        return await self.run(told)
+
+    async def act(self, request: ActionRequest) -> FrameResult:
+        """The action simulated (:func:`geometry.simulation.actions.perform`) and its frames
+        applied: their net changes. :class:`~geometry.exceptions.InvalidAction` changes nothing; a
+        sink that fails on one of its frames (a walk has two) leaves the frames before it
+        applied."""
+
+        def act(worker: Worker) -> FrameResult:
+            outcome = self.simulation.plan(worker, request)
+            return self.simulation.run(worker, outcome.frames, self.apply, outcome.actors)
+
+        return await self.run(act)
+
+    async def play(self, frames: Sequence[Frame]) -> FrameResult:
+        """Scripted frames now: re-timed to follow the worker's last frame (the gaps between
+        them kept), then applied; their net changes (a frame refused, or a sink failing, stops
+        the play there: the frames before it stay applied)."""
+
+        def play(worker: Worker) -> FrameResult:
+            after = None if worker.world is None else worker.world.time
+            now = retimed(frames, after, self.simulation.settings.time_step_s)
+            return self.simulation.run(worker, now, self.apply)
+
+        return await self.run(play)
+
+    async def state(self) -> StateOut:
+        def read(worker: Worker) -> StateOut:
+            world = worker.world
+            present = (
+                [] if world is None else sorted(a for a, s in world.agents.items() if s.present)
+            )
+            return StateOut(
+                time=None if world is None else world.time, frames=self.frames, present=present
+            )
+
+        return await self.run(read)
+
+    def replace(self, worker: Worker, frames: int = 0) -> None:
+        """Use ``worker`` from now on, with a new simulation (nobody holds anything; see
+        :meth:`Simulation.of` for a worker on Algorithm 1 that has taken frames already; call it
+        on the worker's thread, through :meth:`run`)."""
+        self.worker = worker
+        self.frames = frames
+        self.simulation = Simulation.of(worker, self.simulation.settings)
+
+    def restart(self, worker: Worker, frames: Iterable[Frame]) -> int:
+        """``worker`` (new, no frame yet) and a new simulation take ``frames``, then replace the
+        current ones; how many frames. If one fails, the current worker stays (on the worker's
+        thread, through :meth:`run`)."""
+        previous = (self.worker, self.frames, self.simulation)
+        self.worker, self.frames = worker, 0
+        self.simulation = Simulation.of(worker, previous[2].settings)
+        try:
+            for frame in frames:
+                self.apply(frame)
+        except BaseException:
+            self.worker, self.frames, self.simulation = previous
+            raise
+        return self.frames
+
+    def close(self) -> None:
+        """Stop the thread (after the call running, if any; the queued ones are dropped)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+# --- the endpoints -----------------------------------------------------------------------------
+
+
+def _client_error(error: OroClientError) -> ApiError:
+    """The knowledge server behind a client sink failed: 502, with its answer."""
+    return ApiError(
+        502,
+        "knowledge_server",
+        f"the knowledge server refused the facts: {error.message}",
+        server_error=error.kind,
+        server_status=error.status,
+    )
+
+
+_NOT_RUNNING = (503, "no geometry worker is running")
+#: what a frame, a tell or an action may answer besides its changes
+_FRAME_ERRORS = responses.errors(
+    (400, "refused: `invalid_frame` or `invalid_action`, naming the entity and the field"),
+    413,
+    422,
+    502,
+    _NOT_RUNNING,
+)
+
+
+def live_router(
+    get: Callable[[HTTPConnection], LiveWorker],
+    *,
+    dependencies: Sequence[Any] = (),
+    authorize: Callable[[WebSocket], bool] | None = None,
+    max_message_bytes: int = MAX_MESSAGE_BYTES,
+    max_json_depth: int = MAX_JSON_DEPTH,
+) -> APIRouter:
+    """The live endpoints, over the worker ``get(request)`` returns (it may raise
+    :class:`~api.errors.ApiError`, e.g. 503 while there is none). ``dependencies``: of the
+    HTTP routes (a token check); ``authorize``: whether a websocket may connect;
+    ``max_message_bytes``, ``max_json_depth``: what a websocket message may be (the HTTP
+    bodies' limits are the app's :class:`~api.limits.BodyLimit`)."""
+    router = APIRouter(tags=["geometry"])
+    guard = list(dependencies)
+
+    # the answers are sent as built (FrameOut documents them): no second validation
+    @router.post(
+        "/frames",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="One perception frame in, every model's fact changes out",
+        responses=_FRAME_ERRORS,
+    )
+    async def post_frame(frame: FrameIn, request: Request) -> JSONResponse:
+        return await _changes_of(get(request).process(frame))
+
+    @router.post(
+        "/tell",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="Inform or contradict an agent: it now believes the robot's position",
+        responses=_FRAME_ERRORS,
+    )
+    async def post_tell(told: TellIn, request: Request) -> JSONResponse:
+        return await _changes_of(get(request).tell(told.agent, told.object))
+
+    @router.post(
+        "/actions",
+        response_model=FrameOut,
+        dependencies=guard,
+        summary="Scenario mode: an agent's action simulated, as perception would report it",
+        responses=_FRAME_ERRORS,
+    )
+    async def post_action(action: ActionIn, request: Request) -> JSONResponse:
+        return await _changes_of(get(request).act(action.request()))
+
+    @router.get(
+        "/state",
+        dependencies=guard,
+        summary="The last frame's time, how many frames, who is present",
+        responses=responses.errors(_NOT_RUNNING),
+    )
+    async def get_state(request: Request) -> StateOut:
+        return await get(request).state()
+
+    @router.websocket("/frames")
+    async def frames_socket(websocket: WebSocket) -> None:
+        if authorize is not None and not authorize(websocket):
+            denial = JSONResponse(
+                body("unauthorized", "this server needs 'Authorization: Bearer <token>'", {}), 401
+            )
+            await websocket.send_denial_response(denial)
+            return
+        try:
+            live = get(websocket)
+        except ApiError as error:
+            await websocket.send_denial_response(
+                JSONResponse(body(error.kind, error.message, error.detail), error.status)
+            )
+            return
+        await websocket.accept()
+        with contextlib.suppress(WebSocketDisconnect):
+            while True:
+                message = await websocket.receive()
+                if message["type"] == "websocket.disconnect":
+                    break
+                text = message.get("text")
+                if text is None:
+                    reply = body("invalid_argument", "send JSON in text messages, not binary", {})
+                else:
+                    reply = await _answer(live, text, max_message_bytes, max_json_depth)
+                await websocket.send_json(reply)
+
+    return router
+
+
+async def _changes_of(call: Awaitable[FrameResult]) -> JSONResponse:
+    """An HTTP answer: what a frame, a tell or an action changed (the sink's failure, the
+    knowledge server's error, mapped)."""
+    try:
+        result = await call
+    except OroClientError as error:
+        raise _client_error(error) from error
+    return JSONResponse(frame_out(result))
+
+
+async def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> dict[str, Any]:
+    """One websocket message: a frame's changes, or an error body (a message over the size
+    limit, nested deeper than ``max_depth``, not JSON, of the wrong shape, or refused)."""
+    if len(text.encode("utf-8", "surrogatepass")) > limit:
+        return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
+    too_deep = json_too_deep(text, max_depth)
+    if too_deep is not None:
+        return body(too_deep.kind, too_deep.message, too_deep.detail)
+    try:
+        data = FrameIn.model_validate(json.loads(text))
+        return frame_out(await live.process(data))
+    except json.JSONDecodeError as error:
+        return body("parse_error", f"not JSON: {error}", {"column": error.colno})
+    except ValidationError as error:
+        return schema_body(error.errors(include_url=False))
+    except OroError as error:
+        return body(error.kind, error.message, dict(error.detail))
+    except OroClientError as error:
+        failed = _client_error(error)
+        return body(failed.kind, failed.message, failed.detail)
+
+
+# --- the stand-alone app -----------------------------------------------------------------------
+
+
+def create_live_app(
+    worker: Worker,
+    *,
+    token: str | None = None,
+    max_body_bytes: int = MAX_BODY_BYTES,
+    max_message_bytes: int = MAX_MESSAGE_BYTES,
+    max_json_depth: int = MAX_JSON_DEPTH,
+) -> FastAPI:
+    """The live endpoints at the root, over ``worker``, plus ``GET /health``. With a ``token``,
+    every request and the websocket need ``Authorization: Bearer <token>``, checked first, as
+    the server checks it (:class:`~api.auth.TokenGuard`: without it, any path and any method is
+    401, no 404 or 405); ``HEAD`` is answered wherever ``GET`` is (:class:`~api.head.HeadAsGet`);
+    a body to a JSON route must be JSON, in UTF-8 (:class:`~api.limits.BodyLimit`)."""
+    live = LiveWorker(worker)
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        try:
+            yield
+        finally:
+            live.close()
+
+    def token_ok(connection: HTTPConnection) -> bool:
+        return token_matches(token, connection.headers.get("authorization"))
+
+    async def check_token(request: Request) -> None:
+        if not token_ok(request):
+            raise ApiError(401, "unauthorized", UNAUTHORIZED_MESSAGE)
+
+    app = FastAPI(
+        title="oro-shoes geometry worker",
+        summary="Perception frames in; each agent's fact changes out, into a knowledge server.",
+        version="0.1.0",
+        lifespan=lifespan,
+    )
+    app.state.live = live
+    errors.install(app)
+    # the last added runs first: HEAD as GET, the token, then the body limit (as the server's)
+    app.add_middleware(BodyLimit, max_bytes=max_body_bytes, max_json_depth=max_json_depth)
+    if token:
+        app.add_middleware(TokenGuard, token=token)
+    app.add_middleware(HeadAsGet)
+    guard = [Depends(check_token)] if token else []
+    router = live_router(
+        lambda connection: live,
+        dependencies=guard,
+        authorize=token_ok,
+        max_message_bytes=max_message_bytes,
+        max_json_depth=max_json_depth,
+    )
+    responses.describe_json_bodies(router.routes)  # the body limit's 415
+    app.include_router(router, responses=responses.app_wide(bool(token)))
+
+    @app.get(
+        "/health",
+        summary="Whether the worker answers",
+        dependencies=guard,
+        responses=responses.app_wide(bool(token)),
+    )
+    async def health() -> StateOut:
+        return await live.state()
+
+    return app
+
+
+def serve_live(
+    worker: Worker, host: str = "127.0.0.1", port: int = 6971, *, token: str | None = None
+) -> None:
+    """Serve :func:`create_live_app` on uvicorn until stopped (``oro worker --listen``).
+
+    :param token: required on every endpoint; default: ``ORO_TOKEN`` from the environment, as
+        ``oro serve`` reads it (none: a warning when ``host`` is beyond loopback)
+    """
+    if token is None:
+        token = os.environ.get("ORO_TOKEN") or None
+    if token is None and host not in ("127.0.0.1", "localhost", "::1"):
+        print(
+            f"warning: live frames on {host} without a token: anyone who can reach this address"
+            " can send frames (set ORO_TOKEN)",
+            file=sys.stderr,
+        )
+    config = uvicorn.Config(
+        create_live_app(worker, token=token),
+        host=host,
+        port=port,
+        http=HttpProtocol,  # httptools, its own refusals in JSON (414 past the URL limit)
+        ws="websockets-sansio",
+        ws_max_size=2 * MAX_MESSAGE_BYTES,
+        log_level="warning",
+    )
+    uvicorn.Server(config).run()
