@@ -54,6 +54,7 @@ from clients import DEFAULT_URL, KnowledgeClient, OroClientError, TransportError
 from geometry.beliefs import Algorithm
 from geometry.replay import replay, summary
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
+from geometry.sight.kernels import KERNELS
 from geometry.sinks import FactSink
 from geometry.types import FactChanges, Statement
 from geometry.worker import Worker
@@ -280,7 +281,7 @@ def _replay(settings: WorkerSettings, url: str) -> int:
     )
     print(
         f"oro worker: {scenario.name}: {len(scenario.steps)} steps, {frames} frames, "
-        f"into {url} ({mode})",
+        f"into {url} ({mode}; sight kernels: {KERNELS})",
         flush=True,
     )
     sink = _CountingSink(ClientSink(client))
@@ -356,7 +357,10 @@ def _live(settings: WorkerSettings, url: str) -> int:
         return _server_failure(url, error)
     with client:
         worker = Worker(scene, ClientSink(client), algorithm=settings.algorithm)
-        print(f"oro worker: live frames on {host}:{port}, into {url}", flush=True)
+        print(
+            f"oro worker: live frames on {host}:{port}, into {url} (sight kernels: {KERNELS})",
+            flush=True,
+        )
         try:
             worker.take_over()  # what an earlier worker left goes at the first frame
             serve(worker, host, port, token=token)

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from geometry.sight._kernels import first_hits
+from geometry.sight.kernels import first_hits
 
 if TYPE_CHECKING:  # a type the kernels' stub declares
     from geometry.sight._kernels import Caster

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry.sight._kernels import segments_meet_boxes as compiled_segments_meet_boxes
+from geometry.sight.kernels import segments_meet_boxes as compiled_segments_meet_boxes
 from geometry.types import Pose, Vec3
 
 FloatArray = NDArray[np.float64]

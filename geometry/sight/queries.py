@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from geometry.scene.meshes import MeshData, rotation_matrix, sample_points_many
-from geometry.sight._kernels import in_view as compiled_in_view
+from geometry.sight.kernels import in_view as compiled_in_view
 from geometry.types import AgentState, Pose
 
 FloatArray = NDArray[np.float64]

@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from geometry.sight._kernels import first_hits, nearest_hits
 from geometry.sight.embree import BuildQuality, TriangleScene
+from geometry.sight.kernels import first_hits, nearest_hits
 
 if TYPE_CHECKING:  # a type the kernels' stub declares
     from geometry.sight._kernels import Caster

@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry.sight._kernels import box_exits
-from geometry.sight._kernels import ranks_by_length as compiled_ranks_by_length
+from geometry.sight.kernels import box_exits
+from geometry.sight.kernels import ranks_by_length as compiled_ranks_by_length
 from geometry.sight.raycast import MAX_SKIPS, SKIP_STEP, RayCaster
 
 FloatArray = NDArray[np.float64]
