@@ -1,5 +1,5 @@
-/* Compiled kernels of the sight-ray path (typed in _kernels.pyi; used by
- * geometry/sight/raycast.py, rays.py, sight_queries.py and occlusion_cache.py).
+/* Compiled kernels of the sight-ray path (typed in _kernels.pyi; imported only by
+ * geometry/sight/kernels.py, which falls back to their numpy twins in numpy_kernels.py).
  *
  * first_hits: rays through an Embree 4 triangle scene, sixteen at a time (rtcIntersect16,
  *   called through the address geometry/sight/embree.py resolved), each ray's first mesh and its
@@ -13,11 +13,11 @@
  * in_view: which points lie in an agent's field of view and range, without angles (every half
  *   field under 90 degrees), with the vectors from the eye and their lengths.
  *
- * The arithmetic is the numpy code's it replaced, operation for operation (built with
- * -ffp-contract=off, so that no product and sum are fused into one rounding; numpy's maximum and
- * minimum with their NaN rules): the same inputs give the same bits. The tests keep that numpy
- * code as each kernel's reference. A caster's faces must index its vertices: the ray casters
- * check them when they build (the kernels trust them).
+ * The arithmetic is the numpy twins', operation for operation (built with -ffp-contract=off,
+ * so that no product and sum are fused into one rounding; numpy's maximum and minimum with
+ * their NaN rules): the same inputs give the same bits, which the tests check. A caster's
+ * faces must index its vertices: the ray casters check them when they build (the kernels
+ * trust them).
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>

@@ -6,10 +6,10 @@ libembree4-*.so.4``, which exports the whole Embree 4 C API); failing that, a sy
 ``libembree4``. ``embreex``'s own classes are not used: its mesh builder copies every
 coordinate and index through Python indexing, where here the scene reads our numpy buffers
 directly (Embree's shared buffers), and rays go to Embree sixteen at a time
-(``rtcIntersect16``) from compiled code, given the scene's :attr:`~TriangleScene.handle` and
-:meth:`~TriangleScene.intersect16_address` (``geometry/sight/_kernels.c``: the ray casters of
-:mod:`geometry.sight.raycast` call it directly, :meth:`TriangleScene.first_faces` through the same
-kernel).
+(``rtcIntersect16``) from the kernels (:mod:`geometry.sight.kernels`), given the scene's
+:attr:`~TriangleScene.handle` and :meth:`~TriangleScene.intersect16_address`: the ray casters of
+:mod:`geometry.sight.raycast` call them directly, :meth:`TriangleScene.first_faces` through the
+same kernel.
 
 One device serves the whole process (:func:`device`), made with the config string
 :data:`DEVICE_CONFIG`.
@@ -37,11 +37,8 @@ from geometry.sight.kernels import first_hits
 if TYPE_CHECKING:  # a type the kernels' stub declares
     from geometry.sight._kernels import Caster
 
-#: Embree's device config: ``threads=1`` builds on the calling thread, with no pool of its own.
-#: Measured on a 2-core box (7,600 triangles, LOW quality: 0.36 ms against the default pool's
-#: 0.39-0.40 ms, on both cores or pinned to one; MEDIUM and HIGH alike, queries the same):
-#: scenes this small gain nothing from a pool, and a pool would compete with the worker's own
-#: threads.
+#: Embree's device config: ``threads=1`` builds on the calling thread, with no pool of its own
+#: (the layers are small scenes, and a pool would compete with the worker's own threads).
 DEVICE_CONFIG = b"threads=1"
 
 _RTC_GEOMETRY_TYPE_TRIANGLE = 0
@@ -240,7 +237,7 @@ class TriangleScene:
 
     @property
     def handle(self) -> int:
-        """The ``RTCScene`` (for compiled code that queries it; valid while this object lives).
+        """The ``RTCScene`` (for the kernels that query it; valid while this object lives).
 
         :raises EmbreeError: the scene was released
         """
@@ -250,7 +247,7 @@ class TriangleScene:
 
     @staticmethod
     def intersect16_address() -> int:
-        """The address of ``rtcIntersect16`` (for compiled code that casts rays itself).
+        """The address of ``rtcIntersect16`` (for the kernels, which cast rays themselves).
 
         :raises EmbreeUnavailableError: no Embree 4 library found
         """
@@ -262,7 +259,7 @@ class TriangleScene:
         """For (k, 3) origins and directions (single precision; directions need not be unit:
         a zero one hits nothing): the index of the face each ray hits first (``primID``; -1:
         none), (k,). A hit counts from distance 0 on (``tnear`` 0, ``tfar`` infinite). Cast by
-        the casters' compiled kernel, sixteen rays at a time.
+        the casters' kernel, sixteen rays at a time.
 
         :raises ValueError: origins and directions are not both (k, 3)
         """

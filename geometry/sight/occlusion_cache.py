@@ -102,7 +102,7 @@ def segments_meet_boxes(
 ) -> BoolArray:
     """Whether each segment ``start -> ends[k]`` comes within ``radii[k]`` of one of the boxes
     (``(m, 2, 3)``: lo and hi): a slab test against each box widened by the radius (a box around
-    the true region: conservative), in compiled code (``geometry/sight/_kernels.c``: each
+    the true region: conservative), in a kernel (:mod:`geometry.sight.kernels`: each
     segment stops at the first box it meets)."""
     meets = np.zeros(len(ends), dtype=bool)
     if len(boxes) == 0 or len(ends) == 0:

@@ -127,7 +127,7 @@ def _in_view_without_angles(
     ranges: Sequence[float],
     half_vertical: float,
 ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-    """:func:`in_view` when every half field is under 90 degrees, in compiled code: there an
+    """:func:`in_view` when every half field is under 90 degrees, in a kernel: there an
     angle test needs no angle (``atan2(|b|, a) <= h`` is ``a > 0`` and
     ``b^2 <= a^2 tan^2 h``; the vertical one, from the horizontal plane, likewise)."""
     everything = (

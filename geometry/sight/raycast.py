@@ -5,19 +5,19 @@ Two implementations of one contract (:class:`RayCaster`):
 
 - :class:`EmbreeRayCaster`: Intel Embree 4 (through :mod:`geometry.sight.embree`, our ctypes binding
   to the library the ``embreex`` wheel ships; in trimesh's ``ray_pyembree`` frame) over one
-  concatenated mesh, with a face -> mesh index array, queried from compiled code. Fast
-  (millions of rays a second), in single precision: distances are recomputed in double
-  precision from the triangle hit.
-- :class:`NumpyRayCaster`: a plain vectorised Möller–Trumbore over every (ray, triangle) pair.
-  Obviously right, slow; the reference the other is tested against.
+  concatenated mesh, with a face -> mesh index array, queried through the sight-ray kernels
+  (:mod:`geometry.sight.kernels`: compiled, or their numpy twins). In single precision:
+  distances are recomputed in double precision from the triangle hit.
+- :class:`NumpyRayCaster`: a plain vectorised Möller–Trumbore over every (ray, triangle) pair,
+  in double precision: the reference the other is tested against (every ray meets every
+  triangle: for small scenes).
 
 Contract: directions need not be unit (they are normalised; a zero direction hits nothing);
 distances are along the ray, in the scene's unit, ``inf`` for a miss; triangles are two-sided,
 so a ray from inside a closed mesh hits it where it leaves; a hit at distance 0 or less does not
-count. A scene is rebuilt whole (:meth:`RayCaster.build`): Embree's build is fast for small
-meshes (a 7,600-triangle layer: 0.4 ms at the low build quality a scene rebuilt every frame
-asks for with ``dynamic=True``); keep large static meshes in a caster of their own, built once
-(see :mod:`geometry.sight.visibility`).
+count. A scene is rebuilt whole (:meth:`RayCaster.build`; ``dynamic=True`` asks for the
+cheapest build, for a scene rebuilt every frame); large static meshes go in a caster of their
+own, built once (see :mod:`geometry.sight.layers`).
 """
 
 from __future__ import annotations
@@ -45,8 +45,7 @@ SKIP_STEP = 1e-5
 #: the most surfaces of skipped meshes a ray passes through before it is given up as a miss
 MAX_SKIPS = 16
 
-#: the diagonal of the scene in Embree's single-precision frame (the choice of trimesh's
-#: wrapper, which this caster replaced)
+#: the diagonal of the scene in Embree's single-precision frame (trimesh's wrapper's choice)
 _EMBREE_SPAN = 100.0
 #: trimesh's zero: a shorter diagonal counts as none
 _TRIMESH_TOL_ZERO = 1e-13
@@ -137,8 +136,8 @@ def _rays(
 
 
 def _column_bounds(rows: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """The least and the greatest value of each column of ``(n, 3)`` rows (numpy reduces
-    three-wide rows along their first axis ten times slower than three columns)."""
+    """The least and the greatest value of each column of ``(n, 3)`` rows (reduced as three
+    contiguous columns)."""
     columns = rows.T.copy()
     return columns.min(axis=1), columns.max(axis=1)
 
@@ -386,19 +385,12 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     :data:`_EMBREE_SPAN`); the rays' origins go into it from double precision, their (unit)
     directions as they are. Embree only tells which face each ray hits first: the distance is
     computed again in double precision from the face's plane (for the faces hit only). A query
-    runs whole in compiled code (``geometry/sight/_kernels.c``: the rays packed sixteen at a
-    time for ``rtcIntersect16``, the distances, the faces' meshes), with the arithmetic of the
-    numpy code it replaced.
+    runs whole in one kernel call (:mod:`geometry.sight.kernels`: the rays packed sixteen at a
+    time for ``rtcIntersect16``, the distances, the faces' meshes).
 
-    Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``),
-    else :data:`STATIC_QUALITY`. Measured on a 2-core box, one core (with the rays packed in numpy,
-    before the compiled kernels): a 7,700-triangle layer of
-    moving objects, with the 12,700 rays a frame of the geometry bench casts at it, builds in
-    0.4 ms LOW against 1.1 ms MEDIUM and answers in 2.3 ms against 1.8 ms: LOW, the cheaper of
-    the two by a little (2.7 ms against 2.9; whole frames differ by less than their noise). A
-    static scene of 100,000 triangles (ten 10k-triangle spheres, forty boxes), 20,000 rays:
-    MEDIUM builds in 23 ms and answers in 4.4 ms, HIGH in 94 ms and 4.4 ms, LOW in 10 ms and
-    6.3 ms: MEDIUM, as HIGH's BVH answers no faster.
+    Build quality: :data:`DYNAMIC_QUALITY` for a scene rebuilt every frame (``dynamic=True``:
+    the cheapest build, built and queried once), else :data:`STATIC_QUALITY` (a BVH that
+    answers queries as fast as the best build's, for a scene queried many frames).
     """
 
     #: the BVH of a scene rebuilt every frame: the cheapest to build
@@ -456,7 +448,7 @@ class EmbreeRayCaster(_ConcatenatedCaster):
         distance = np.full(len(o), np.inf)
         if self._kernel is None:  # no faces
             return index, distance
-        # the whole query in compiled code: the rays into Embree's single-precision frame,
+        # the whole query in one kernel call: the rays into Embree's single-precision frame,
         # sixteen at a time through rtcIntersect16, each hit's distance again in double
         # precision from its face's plane (the distance to the face's centre for a ray along
         # it), a hit at MIN_DISTANCE or nearer dropped; zero or non-finite rays hit nothing
@@ -475,7 +467,7 @@ class EmbreeRayCaster(_ConcatenatedCaster):
     ) -> None:
         if self._kernel is None:  # no faces: nothing is hit
             return
-        # in compiled code, as first_hit_indices, with the rows' gathering and keeping
+        # in one kernel call, as first_hit_indices, with the rows' gathering and keeping
         nearest_hits(self._kernel, origins, directions, rows, starts, targets, best, best_is_target)
 
 

@@ -24,7 +24,7 @@ def local_box_exit(
     local_origins: FloatArray, local_directions: FloatArray, half: FloatArray
 ) -> FloatArray:
     """How far each ray, from inside a box and in the box's frame, goes before it leaves the box
-    (``half``: its half size, ``(3,)`` or one row per ray), in compiled code: per axis, the
+    (``half``: its half size, ``(3,)`` or one row per ray), in a kernel: per axis, the
     larger of the distances to the two faces (a zero component on a face, 0 / 0: never), the
     least of the three."""
     origins = np.ascontiguousarray(local_origins, dtype=np.float64)
@@ -42,7 +42,7 @@ def rays_to_reach(up_to: float, count: int) -> int:
 
 def ranks_by_length(groups: NDArray[np.intp], lengths: FloatArray) -> NDArray[np.intp]:
     """Each ray's rank by length (the shortest first; equal lengths in their order) among the
-    rays of its group (``groups`` sorted: each target's rays together), in compiled code (an
+    rays of its group (``groups`` sorted: each target's rays together), in a kernel (an
     insertion sort per target: a handful of rays each)."""
     ranks = np.empty(len(groups), dtype=np.intp)
     compiled_ranks_by_length(

@@ -96,11 +96,8 @@ class Visibility:
         a hypothetical pose) are kept, the least recently used going first (of the other agents'
         bodies: at least two per agent of the scene)
     :param staged_from: how many rays a batch needs for shares asked up to a cap to be cast in
-        two stages (see :meth:`visible_shares`): below, one pass costs no more than two. The
-        shares are the same either way. Measured on the geometry bench's stories, one core,
-        with the casting in compiled code: at the target size staging saves ~2 ms a frame
-        (9.5 against 11.4 ms); at the paper's size, with 10 objects or with 1 agent, any
-        threshold from 0 up gives the same frame time within the noise (~0.1 ms)
+        two stages (see :meth:`visible_shares`; below, one pass). The shares are the same
+        either way; only the rays cast differ
     """
 
     def __init__(
