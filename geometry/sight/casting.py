@@ -37,37 +37,31 @@ NOT_IN_LAYER = -2
 
 
 class BodyExits:
-    """The observers whose rays may start where they leave their own body's box, by observer and
-    layer, with that box, and the targets' indices in each layer: remembered for one frame
-    (until :meth:`new_frame`).
+    """One frame's observers whose rays may start where they leave their own body's box, by
+    observer and layer, with that box, and the targets' indices in each layer (one of these per
+    frame: see :class:`~geometry.sight.frame.SightFrame`). Remembered by layer serial and by
+    the ids' values.
 
     :param half_size: half the size of an agent's mesh
+    :param bodies: the frame's bodies (the present agents')
     """
 
-    def __init__(self, half_size: Callable[[str], FloatArray]) -> None:
+    def __init__(self, half_size: Callable[[str], FloatArray], bodies: Mapping[str, Pose]) -> None:
         self._half_size = half_size
-        self._bodies: Mapping[str, Pose] = {}
-        #: by observer and layer: the layer (held, so that its id stays its own), the box
-        self._memo: dict[tuple[str, int], tuple[Layer, BodyBox | None]] = {}
-        #: by layer: the layer, and which bodies' boxes nothing else in it overlaps
-        self._clear: dict[int, tuple[Layer, dict[str, bool]]] = {}
-        #: by layer and list of ids: the layer's mapping, the list, the ids' indices in it
-        self._indices: dict[tuple[int, int], tuple[Mapping[str, int], object, IntpArray]] = {}
-
-    def new_frame(self, bodies: Mapping[str, Pose]) -> None:
-        """Take a frame's bodies (the present agents'), forgetting the last frame's boxes."""
         self._bodies = bodies
-        self._memo.clear()
-        self._clear.clear()
-        self._indices.clear()
+        #: by observer and layer serial: the box
+        self._memo: dict[tuple[str, int], BodyBox | None] = {}
+        #: by layer serial: which bodies' boxes nothing else in it overlaps
+        self._clear: dict[int, dict[str, bool]] = {}
+        #: by layer serial and ids: the ids' indices in the layer
+        self._indices: dict[tuple[int, tuple[str, ...]], IntpArray] = {}
 
     def box(self, observer: str, state: AgentState, layer: Layer) -> BodyBox | None:
         """The observer's body box (rotation, centre, half size) if its eye is inside it and
         nothing else in ``layer`` overlaps it (``None`` otherwise)."""
-        key = (observer, id(layer))
-        entry = self._memo.get(key)
-        if entry is not None and entry[0] is layer:
-            return entry[1]
+        key = (observer, layer.serial)
+        if key in self._memo:
+            return self._memo[key]
         box: BodyBox | None = None
         body = self._bodies.get(observer)
         if body is not None and layer.boxes is not None:
@@ -76,31 +70,30 @@ class BodyExits:
             eye = (np.asarray(state.head.position) - centre) @ rotation
             if not (np.all(np.abs(eye) < half) and self._clear_of(layer, layer.boxes)[observer]):
                 box = None
-        self._memo[key] = (layer, box)
+        self._memo[key] = box
         return box
 
     def target_indices(self, layer: Layer, ids: Sequence[str]) -> IntpArray:
-        """The indices of ``ids`` in ``layer`` (-2: not there), for this list in this layer's
-        mapping (read-only)."""
-        key = (id(layer.index), id(ids))
-        entry = self._indices.get(key)
-        if entry is not None and entry[0] is layer.index and entry[1] is ids:
-            return entry[2]
+        """The indices of ``ids`` in ``layer`` (-2: not there), read-only."""
+        key = (layer.serial, tuple(ids))
+        indices = self._indices.get(key)
+        if indices is not None:
+            return indices
         indices = np.fromiter(
             map(layer.index.get, ids, itertools.repeat(NOT_IN_LAYER)),
             dtype=np.intp,
             count=len(ids),
         )
         indices.flags.writeable = False
-        self._indices[key] = (layer.index, ids, indices)
+        self._indices[key] = indices
         return indices
 
     def _clear_of(self, layer: Layer, boxes: FloatArray) -> dict[str, bool]:
         """For each body, whether nothing else in ``layer`` (its world ``boxes``) overlaps its
         box, all the bodies at once."""
-        entry = self._clear.get(id(layer))
-        if entry is not None and entry[0] is layer:
-            return entry[1]
+        remembered = self._clear.get(layer.serial)
+        if remembered is not None:
+            return remembered
         names = list(self._bodies)
         rotations = np.stack([rotation_matrix(self._bodies[name]) for name in names])
         centres = _positions([self._bodies[name] for name in names])
@@ -117,7 +110,7 @@ class BodyExits:
             if own is not None:
                 overlap[k, own] = False  # its own body
         clear = dict(zip(names, (~overlap.any(axis=1)).tolist(), strict=True))
-        self._clear[id(layer)] = (layer, clear)
+        self._clear[layer.serial] = clear
         return clear
 
     def _box_of(self, agent: str, body: Pose) -> BodyBox:

@@ -10,9 +10,10 @@ vertices (and turns those that are turned).
 
 from __future__ import annotations
 
+import itertools
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,8 +31,14 @@ LayerKey = tuple[tuple[str, Pose], ...]
 _IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 
+#: the next layer's serial
+_next_serial = itertools.count().__next__
+
+
 @dataclass(frozen=True, slots=True)
 class Layer:
+    """Meshes placed in one ray caster."""
+
     caster: RayCaster
     #: mesh name -> its index in the caster
     index: Mapping[str, int]
@@ -39,6 +46,8 @@ class Layer:
     static: bool = False
     #: each mesh's world axis-aligned box, ``(n, 2, 3)``: lo and hi, in index order
     boxes: FloatArray | None = None
+    #: the layer's name for memos: unique in the process, never reused
+    serial: int = field(default_factory=_next_serial)
 
 
 class LayerCache:

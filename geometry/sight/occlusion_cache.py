@@ -24,9 +24,10 @@ and motions).
 
 from __future__ import annotations
 
+import itertools
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,6 +52,24 @@ class ViewState:
     body: Pose | None
     #: per layer: its precision frame, and whether the agent's rays leave its body's box there
     layers: tuple[Hashable, ...]
+
+
+#: the next snapshot's serial
+_next_serial = itertools.count().__next__
+
+
+@dataclass(frozen=True, slots=True)
+class Snapshot:
+    """What the layers hold at some placements (the entities' poses and the bodies'), named by
+    a serial unique in the process and never reused (what moved between two snapshots is
+    remembered by their serials)."""
+
+    poses: Mapping[str, Pose]
+    serial: int = field(default_factory=_next_serial)
+
+
+#: the snapshot of an empty scene (what a new view cache was cast at)
+EMPTY = Snapshot({})
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,13 +170,13 @@ class ViewCache:
         self.centres: FloatArray = np.zeros((0, 3))
         self.state: ViewState | None = None
         #: what the layers held when the results were cast
-        self.snapshot: Mapping[str, Pose] = {}
+        self.snapshot: Snapshot = EMPTY
 
     def update(
         self,
         state: ViewState,
-        snapshot: Mapping[str, Pose],
-        changes: Callable[[Mapping[str, Pose], Mapping[str, Pose]], Changes],
+        snapshot: Snapshot,
+        changes: Callable[[Snapshot, Snapshot], Changes],
     ) -> None:
         """Drop what the change from the last state and snapshot to these may have changed
         (``changes``: what moved between two snapshots, and their old and new boxes)."""

@@ -36,7 +36,7 @@ class SightQuery:
 
 def sample_points(queries: Sequence[SightQuery], count: int) -> list[FloatArray]:
     """Each query's sample points, ``(targets x count, 3)``; each target's computed once,
-    however many queries ask about it (the same id at the same pose object)."""
+    however many queries ask about it (the same id at an equal pose)."""
     firsts, run_of = _runs(queries)
     if len(firsts) == 1:  # every query asks about the same targets: no need to find them out
         only = firsts[0]
@@ -63,19 +63,28 @@ def _runs(queries: Sequence[SightQuery]) -> tuple[list[SightQuery], list[int]]:
 def _unique_targets(
     queries: Sequence[SightQuery],
 ) -> tuple[list[MeshData], list[Pose], list[list[int]]]:
-    """The distinct targets of the queries (by id and pose object), their meshes and poses, and
-    for each query its targets' indices among them."""
-    unique: dict[tuple[str, int], int] = {}
+    """The distinct targets of the queries (by id and pose), their meshes and poses, and for
+    each query its targets' indices among them."""
+    #: by id: each pose it is asked at, and that target's index
+    unique: dict[str, list[tuple[Pose, int]]] = {}
     meshes: list[MeshData] = []
     poses: list[Pose] = []
     rows: list[list[int]] = []
     for query in queries:
         row: list[int] = []
         for ident, mesh, pose in zip(query.ids, query.meshes, query.poses, strict=True):
-            key = (ident, id(pose))
-            k = unique.get(key)
-            if k is None:
-                k = unique[key] = len(meshes)
+            seen = unique.get(ident)
+            k = -1
+            for asked, index in seen or ():
+                if asked is pose or asked == pose:
+                    k = index
+                    break
+            if k < 0:
+                k = len(meshes)
+                if seen is None:
+                    unique[ident] = [(pose, k)]
+                else:
+                    seen.append((pose, k))
                 meshes.append(mesh)
                 poses.append(pose)
             row.append(k)

@@ -28,10 +28,12 @@ for the targets those did not decide. The worker asks up to the visible threshol
 (``settings.visible_share``): every decision of the threshold (and of its looser ``leave``) is
 the exact share's, for about half the rays.
 
-This module is the facade (the frame, the queries, the layers and the caches); the questions it
-casts rays for, their sample points and the in-view tests are in :mod:`geometry.sight.queries`,
-the casting through the layers in :mod:`geometry.sight.casting`, the use of the occlusion cache
-in :mod:`geometry.sight.cached_views`.
+This module is the facade: the frame and the queries. Its state is in two objects, each
+replaced whole when it no longer holds: what it keeps across the frames of one scene
+(:class:`~geometry.sight.scene_caches.SceneCaches`: meshes, built layers, the views' ray results)
+and what it remembers for one frame (:class:`~geometry.sight.frame.SightFrame`: the placements,
+the bodies, the shares, the exits from the bodies). The questions it casts rays for are in
+:mod:`geometry.sight.queries`, the shares they get in :mod:`geometry.sight.shares`.
 """
 
 from __future__ import annotations
@@ -41,20 +43,16 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry.scene.meshes import MeshData, mesh_data, sample_count
+from geometry.scene.meshes import MeshData, sample_count
 from geometry.settings import GeometrySettings
-from geometry.sight.cached_views import ViewRecall
-from geometry.sight.casting import BodyExits, cast_rays
+from geometry.sight.frame import SightFrame
 from geometry.sight.gaze import nearest_in_cones
-from geometry.sight.layers import Layer, LayerBuilder, LayerCache, LayerKey
-from geometry.sight.occlusion_cache import (
-    ViewCache,
-    mostly_moved,
-    moved_between,
-)
-from geometry.sight.queries import SightQuery, in_view, sample_points
+from geometry.sight.layers import Layer
+from geometry.sight.occlusion_cache import mostly_moved
+from geometry.sight.queries import SightQuery
 from geometry.sight.raycast import EmbreeRayCaster, RayCaster
-from geometry.sight.rays import ranks_by_length, rays_to_reach
+from geometry.sight.scene_caches import SceneCaches
+from geometry.sight.shares import Sight, cast_shares
 from geometry.types import AgentState, Pose, Scene
 
 FloatArray = NDArray[np.float64]
@@ -62,12 +60,8 @@ FloatArray = NDArray[np.float64]
 #: how many rays a batch needs for a cap to cast them in two stages (see :class:`Visibility`)
 STAGED_FROM = 1024
 
-#: how many sets of placements other than the prepared ones a frame remembers the layers of
-_LAYERS_MEMO_SIZE = 64
-
-
-def _first(item: tuple[str, Pose]) -> str:
-    return item[0]
+#: per request: its shares, what was computed for it (``None``: all of them), its memo
+_Pending = tuple[dict[str, float], list[str] | None, dict[str, float] | None]
 
 
 def _every_one_of(memo: dict[str, float], ids: Sequence[str]) -> dict[str, float] | None:
@@ -108,38 +102,19 @@ class Visibility:
         staged_from: int = STAGED_FROM,
     ) -> None:
         self.settings = settings or GeometrySettings()
-        self._staged_from = staged_from
         self._new_caster = caster
-        size = max(2, cache_size)
-        self._cache_size = size
-        self._builder = LayerBuilder(caster, self._shape, self._half_size)
-        self._static = LayerCache(size)
-        self._dynamic = LayerCache(size)
-        self._single = LayerCache(4 * size)
-        self._scene: Scene | None = None
-        self._placements: Mapping[str, Pose] = {}
-        self._bodies: dict[str, Pose] = {}
-        self._present: dict[str, AgentState] = {}
-        self._meshes: dict[str, MeshData] = {}
-        self._halves: dict[str, FloatArray] = {}
-        self._prepared: list[Layer] = []
-        #: this frame's observers whose rays may start where they leave their own body's box
-        self._exits = BodyExits(self._half_size)
-        #: this frame's visible shares against the prepared placements: (agent, the cap they
-        #: were computed up to) -> (its state, target -> share)
-        self._shares_memo: dict[tuple[str, float], tuple[AgentState, dict[str, float]]] = {}
-        #: this frame's layers of other placements: (a copy of the placements, their layers)
-        self._layers_memo: list[tuple[dict[str, Pose], list[Layer]]] = []
-        #: each view's ray results, kept across frames (see :mod:`geometry.sight.cached_views`)
-        self._recall = ViewRecall(
-            sample_count(self.settings.visibility_samples), 8 * size, self._half_size, self._exits
+        self._cache_size = max(2, cache_size)
+        self._sight = Sight(
+            sample_count(self.settings.visibility_samples),
+            self.fov_deg,
+            self.range_m,
+            self.settings.vertical_fov_deg,
+            staged_from,
         )
-        #: what the layers held last frame (placements and bodies)
-        self._held: Mapping[str, Pose] = {}
-        #: whether this frame's views at the prepared placements use their caches (not when
-        #: most of what the layers hold moved since the last frame: they would drop it all; the
-        #: first frame of a scene keeps its results)
-        self._recalling = True
+        #: the prepared scene's caches (``None``: nothing prepared yet)
+        self._caches: SceneCaches | None = None
+        #: the prepared frame (``None``: nothing prepared yet)
+        self._frame: SightFrame | None = None
 
     # -- the frame -------------------------------------------------------------------------------
 
@@ -150,7 +125,8 @@ class Visibility:
         agents: Mapping[str, AgentState] | None = None,
     ) -> None:
         """Take a frame: the entities at ``placements`` (an entity absent from it is not in the
-        scene: its position is unknown) and the bodies of the present ``agents``.
+        scene: its position is unknown) and the bodies of the present ``agents``. Last frame's
+        memos go; what holds for the scene stays (all of it goes with a new scene).
 
         :raises KeyError: a placement or an agent the scene does not know
         """
@@ -163,46 +139,39 @@ class Visibility:
             if state.present:
                 bodies[agent_id] = state.body
                 present[agent_id] = state
-        if scene is not self._scene:
-            for cache in (self._static, self._dynamic, self._single):
-                cache.clear()
-            self._recall.clear()
-            self._held = {}
-            self._meshes.clear()
-            self._halves.clear()
-            self._builder.clear()
-            self._scene = scene
-        held, last = {**placements, **bodies}, self._prepared
-        self._recalling = not self._held or not mostly_moved(self._held, held)
-        kept = self._kept_layers(last, self._held, held) if self._recalling else []
-        self._held = held
-        self._placements = dict(placements)
-        self._bodies = bodies
-        self._present = present
-        self._prepared = []
-        self._shares_memo.clear()
-        self._layers_memo.clear()
-        self._exits.new_frame(bodies)
-        self._recall.new_frame(self._placements, bodies)
+        caches = self._caches
+        if caches is None or caches.scene is not scene:
+            caches = self._caches = SceneCaches(
+                scene, self._new_caster, self._sight.samples, self._cache_size
+            )
+        held = {**placements, **bodies}
+        #: whether this frame's views at the prepared placements use their caches (not when
+        #: most of what the layers hold moved since the last frame: they would drop it all; the
+        #: first frame of a scene keeps its results)
+        recalling = not caches.held or not mostly_moved(caches.held, held)
+        kept = caches.kept_layers(held) if recalling else []
+        frame = SightFrame(placements, bodies, present, caches.half_size, recalling)
         # built now, not in the first query; last frame's of a kind none of whose items moved
-        self._prepared = self._build_layers(self._placements, kept)
+        layers = caches.build_layers(frame.placements, bodies, kept)
+        frame.take_layers(layers)
+        caches.held = held
+        caches.last = layers
+        self._frame = frame
 
     @property
     def scene(self) -> Scene:
         """The prepared scene."""
-        return self._require_scene()
+        return self._require()[0].scene
 
     @property
     def placements(self) -> Mapping[str, Pose]:
         """The prepared placements."""
-        self._require_scene()
-        return self._placements
+        return self._require()[1].placements
 
     @property
     def present(self) -> Mapping[str, AgentState]:
         """The prepared agents that are present, with their states."""
-        self._require_scene()
-        return self._present
+        return self._require()[1].present
 
     # -- queries ---------------------------------------------------------------------------------
 
@@ -236,18 +205,17 @@ class Visibility:
     ) -> list[dict[str, float]]:
         """:meth:`visible_shares` for several ``(agent, state, targets)`` at once, every ray of
         every agent in one batch per layer (the same placements for all). Requests that pass
-        the same list of targets share the work of resolving them."""
+        equal lists of targets share the work of resolving them."""
+        caches, frame = self._require()
         placed = self._resolve(placements)
-        prepared = self._is_prepared(placed)
+        prepared = frame.is_prepared(placed)
         results: list[dict[str, float]] = []
         queries: list[SightQuery] = []
-        #: per request asked: its shares, what was computed for it (``None``: all of them), its
-        #: memo
-        pending: list[tuple[dict[str, float], list[str] | None, dict[str, float] | None]] = []
-        resolved: dict[int, tuple[list[str], list[MeshData], list[Pose]]] = {}
+        pending: list[_Pending] = []
+        resolved: dict[tuple[str, ...], tuple[list[str], list[MeshData], list[Pose]]] = {}
         for agent_id, state, targets in requests:
             ids = targets if isinstance(targets, list) else list(targets)
-            memo = self._memo_of(agent_id, state, prepared, up_to) if state.present else None
+            memo = frame.shares_memo(agent_id, state, up_to) if state.present and prepared else None
             remembered = _every_one_of(memo, ids) if memo else None
             if remembered is not None:
                 results.append(remembered)
@@ -258,21 +226,19 @@ class Visibility:
                 continue
             todo = ids if not memo else [i for i in ids if i not in memo]
             pending.append((shares, None if todo is ids else todo, memo))
-            entry = resolved.get(id(todo))
+            key = tuple(todo)
+            entry = resolved.get(key)
             if entry is None:
-                entry = self._targets(todo, placed)
-                if todo is ids:  # the caller's list: others may pass it too
-                    resolved[id(todo)] = entry
+                entry = resolved[key] = self._targets(todo, placed)
             if entry[0]:
                 queries.append(SightQuery(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
-            layers = [(layer, True) for layer in self._layers(placed, prepared)]
-            views = (
-                self._recall.views_of(queries, placed, prepared)
-                if self._recalling or not prepared
-                else None
-            )
-            computed_all = self._shares(queries, layers, views, up_to)
+            entry_layers = [(layer, True) for layer in self._layers(placed, prepared)]
+            recall = None
+            if frame.recalling or not prepared:
+                snapshot, views = caches.recall.views_of(queries, frame, placed)
+                recall = (caches.recall, snapshot, views)
+            computed_all = cast_shares(self._sight, frame, queries, entry_layers, recall, up_to)
             for query, computed in zip(queries, computed_all, strict=True):
                 pending[query.tag][0].update(zip(query.ids, computed.tolist(), strict=True))
         for shares, part, memo in pending:
@@ -284,25 +250,6 @@ class Visibility:
                 memo.update({i: shares[i] for i in part})
                 shares.update({i: memo[i] for i in shares})
         return results
-
-    def _targets(
-        self, ids: Sequence[str], placements: Mapping[str, Pose]
-    ) -> tuple[list[str], list[MeshData], list[Pose]]:
-        """The targets among ``ids`` that have a pose (the others have share 0), their meshes
-        and their poses."""
-        known: list[str] = []
-        meshes: list[MeshData] = []
-        poses: list[Pose] = []
-        for i in ids:
-            pose = placements.get(i)
-            if pose is None:
-                pose = self._pose_of(i, placements)
-                if pose is None:
-                    continue
-            known.append(i)
-            meshes.append(self._shape(i))
-            poses.append(pose)
-        return known, meshes, poses
 
     def visible_share(
         self,
@@ -331,6 +278,7 @@ class Visibility:
         at ``placements`` (default: the prepared ones; the target's own placement there, if
         any, is ignored). The belief algorithm's "can the agent see the place where it believes
         the object is". ``up_to``: see :meth:`visible_shares`."""
+        caches, frame = self._require()
         placed = self._resolve(placements)
         if not state.present:
             return 0.0
@@ -338,13 +286,13 @@ class Visibility:
             agent_id,
             state,
             [target_id],
-            [self._shape(target_id)],
+            [caches.shape(target_id)],
             [pose],
             frozenset({target_id}),
         )
         layers = [(layer, True) for layer in self._layers(placed)]
-        layers.append((self._layer(((target_id, pose),), self._single), False))
-        (share,) = self._shares([query], layers, up_to=up_to)
+        layers.append((caches.single_layer(target_id, pose), False))
+        (share,) = cast_shares(self._sight, frame, [query], layers, up_to=up_to)
         return float(share[0])
 
     def visible(
@@ -421,7 +369,7 @@ class Visibility:
 
     def fov_deg(self, agent_id: str) -> float:
         """The agent's full horizontal field of view, degrees."""
-        scene = self._require_scene()
+        scene = self.scene
         spec = scene.agents[agent_id]
         if spec.fov_deg is not None:
             return spec.fov_deg
@@ -430,199 +378,58 @@ class Visibility:
 
     def range_m(self, agent_id: str) -> float:
         """How far the agent sees, metres."""
-        spec = self._require_scene().agents[agent_id]
+        spec = self.scene.agents[agent_id]
         return spec.range_m if spec.range_m is not None else self.settings.view_range_m
 
     # -- internals -------------------------------------------------------------------------------
 
-    def _shares(
-        self,
-        queries: Sequence[SightQuery],
-        layers: Sequence[tuple[Layer, bool]],
-        views: tuple[Mapping[str, Pose], Sequence[ViewCache]] | None = None,
-        up_to: float = 1.0,
-    ) -> list[FloatArray]:
-        """The visible share of each query's targets (meshes at poses) over ``layers``, up to
-        ``up_to`` (see :meth:`visible_shares`), all the queries' rays in one batch per layer
-        and stage; in a layer marked ``True`` a query's rays pass through the meshes of its
-        ``passing`` ids. ``views``: what the layers hold and each query's view cache (queries
-        passing through nothing but their own body): the rays whose results it keeps are not
-        cast again.
-
-        With a cap below 1 (and at least ``staged_from`` rays), rays are cast in two stages:
-        first, for each target, as many of its rays in view as would make the cap, the shortest
-        (to the points on its side that faces the eye, the likeliest seen), then the rest of the
-        targets those did not decide."""
-        count = sample_count(self.settings.visibility_samples)
-        sizes = [len(query.ids) for query in queries]
-        offset = sum(sizes)
-        points = sample_points(queries, count)
-        vectors, lengths, kept = in_view(
-            queries, points, self.fov_deg, self.range_m, self.settings.vertical_fov_deg
-        )
-        owner = kept // count  # each ray's target, among all the queries' targets
-        reached = np.zeros(len(kept), dtype=bool)
-        pending = np.arange(len(kept), dtype=np.intp)  # the rays whose result is not known
-        slots: list[tuple[ViewCache, NDArray[np.intp], NDArray[np.intp], slice]] = []
-        if views is not None and len(kept):
-            pending, slots = self._recall.recall(queries, layers, views, points, kept, reached)
-        needed = rays_to_reach(up_to, count)
-        cast: list[NDArray[np.intp]] = []
-
-        def cast_now(rays: NDArray[np.intp]) -> None:
-            if len(rays):
-                reached[rays] = cast_rays(
-                    queries, layers, sizes, vectors[rays], lengths[rays], owner[rays], self._exits
-                )
-                cast.append(rays)
-
-        if needed < count and len(pending) >= self._staged_from:
-            # how many more of its rays each target needs to reach, then its pending rays' ranks
-            want = np.maximum(needed - np.bincount(owner[reached], minlength=offset), 0)
-            wanted = want[owner[pending]]
-            rank = ranks_by_length(owner[pending], lengths[pending])
-            cast_now(pending[rank < wanted])
-            seen = np.bincount(owner[reached], minlength=offset)
-            cast_now(pending[(rank >= wanted) & (seen[owner[pending]] < needed)])
-        else:
-            cast_now(pending)
-        if slots:
-            done = np.ones(len(kept), dtype=bool)  # known before, or cast now
-            done[pending] = False
-            for rays in cast:
-                done[rays] = True
-            for cache, rows, columns, part in slots:
-                mine = done[part]
-                cache.known[rows[mine], columns[mine]] = True
-                cache.reached[rows[mine], columns[mine]] = reached[part][mine]
-        seen = np.bincount(owner[reached], minlength=offset)
-        shares = np.where(seen >= needed, up_to, seen / count)
-        bounds = np.cumsum([0, *sizes])
-        return [shares[bounds[q] : bounds[q + 1]] for q in range(len(queries))]
-
-    def _half_size(self, item: str) -> FloatArray:
-        """Half the size of an entity's or agent's mesh (centred on its bounds)."""
-        half = self._halves.get(item)
-        if half is None:
-            half = self._halves[item] = self._shape(item).extents / 2.0
-        return half
-
-    def _is_prepared(self, placements: Mapping[str, Pose]) -> bool:
-        """Whether ``placements`` are the prepared ones (the same object, or equal)."""
-        return placements is self._placements or placements == self._placements
-
-    def _memo_of(
-        self, agent_id: str, state: AgentState, prepared: bool, up_to: float
-    ) -> dict[str, float] | None:
-        """This frame's remembered shares (computed up to ``up_to``) for the agent in that state,
-        when the placements asked about are the ``prepared`` ones (``None`` otherwise: nothing
-        is remembered for others)."""
-        if not prepared:
-            return None
-        key = (agent_id, up_to)
-        entry = self._shares_memo.get(key)
-        if entry is None or not (entry[0] is state or entry[0] == state):
-            entry = (state, {})
-            self._shares_memo[key] = entry
-        return entry[1]
-
-    def _require_scene(self) -> Scene:
-        if self._scene is None:
+    def _require(self) -> tuple[SceneCaches, SightFrame]:
+        if self._caches is None or self._frame is None:
             raise RuntimeError("Visibility.prepare() must be called before any query")
-        return self._scene
+        return self._caches, self._frame
 
     def _resolve(self, placements: Mapping[str, Pose] | None) -> Mapping[str, Pose]:
-        self._require_scene()
+        caches, frame = self._require()
         if placements is None:
-            return self._placements
-        _check(placements, self._require_scene())
+            return frame.placements
+        _check(placements, caches.scene)
         return placements
 
+    def _targets(
+        self, ids: Sequence[str], placements: Mapping[str, Pose]
+    ) -> tuple[list[str], list[MeshData], list[Pose]]:
+        """The targets among ``ids`` that have a pose (the others have share 0), their meshes
+        and their poses."""
+        caches = self._require()[0]
+        known: list[str] = []
+        meshes: list[MeshData] = []
+        poses: list[Pose] = []
+        for i in ids:
+            pose = placements.get(i)
+            if pose is None:
+                pose = self._pose_of(i, placements)
+                if pose is None:
+                    continue
+            known.append(i)
+            meshes.append(caches.shape(i))
+            poses.append(pose)
+        return known, meshes, poses
+
     def _pose_of(self, item: str, placements: Mapping[str, Pose]) -> Pose | None:
+        caches, frame = self._require()
         if item in placements:
             return placements[item]
-        if item in self._bodies:
-            return self._bodies[item]
-        scene = self._require_scene()
-        if item not in scene.entities and item not in scene.agents:
+        if item in frame.bodies:
+            return frame.bodies[item]
+        if item not in caches.scene.entities and item not in caches.scene.agents:
             raise KeyError(f"unknown entity or agent {item!r}")
         return None
 
-    def _shape(self, item: str) -> MeshData:
-        mesh = self._meshes.get(item)
-        if mesh is not None:
-            return mesh
-        scene = self._require_scene()
-        if item in scene.entities:
-            mesh = mesh_data(scene.entities[item].shape, owner=item)
-        elif item in scene.agents:
-            mesh = mesh_data(scene.agents[item].shape, owner=item)
-        else:
-            raise KeyError(f"unknown entity or agent {item!r}")
-        self._meshes[item] = mesh
-        return mesh
-
     def _layers(self, placements: Mapping[str, Pose], prepared: bool | None = None) -> list[Layer]:
         """The layers of ``placements`` (``prepared``: whether they are the prepared ones, if
-        known)."""
-        if prepared is None:
-            prepared = self._is_prepared(placements)
-        if self._prepared and prepared:
-            return self._prepared
-        for snapshot, layers in self._layers_memo:
-            if snapshot == placements:
-                return layers
-        layers = self._build_layers(placements)
-        if self._prepared:  # not while preparing: the prepared layers are kept apart
-            self._layers_memo.append((dict(placements), layers))
-            del self._layers_memo[:-_LAYERS_MEMO_SIZE]
-        return layers
-
-    def _kept_layers(
-        self, last: Sequence[Layer], old: Mapping[str, Pose], new: Mapping[str, Pose]
-    ) -> list[Layer]:
-        """Of last frame's prepared layers (``old``: what they held), those none of whose items
-        moved, appeared or went away in ``new``: the same layer (its precision frame too)."""
-        if not last or not old:
-            return []
-        entities = self._require_scene().entities
-        # a kind: whether static (a body is dynamic)
-        moved = {i in entities and not entities[i].movable for i in moved_between(old, new)}
-        return [layer for layer in last if layer.static not in moved]
-
-    def _build_layers(
-        self, placements: Mapping[str, Pose], kept: Sequence[Layer] = ()
-    ) -> list[Layer]:
-        """The layers of ``placements`` (and the bodies): static first, then dynamic; those of
-        ``kept`` (by kind) as they are."""
-        reused = {layer.static: layer for layer in kept}
-        layers: list[Layer] = []
-        for static, cache in ((True, self._static), (False, self._dynamic)):
-            layer = reused.get(static)
-            if layer is None:
-                items = self._items_of(placements, static)
-                layer = self._layer(tuple(items), cache, static=static) if items else None
-            if layer is not None:
-                layers.append(layer)
-        return layers
-
-    def _items_of(self, placements: Mapping[str, Pose], static: bool) -> list[tuple[str, Pose]]:
-        """The ``(id, pose)`` pairs of one kind of layer, in id order: the furniture, or the
-        movable objects and the bodies."""
-        entities = self._require_scene().entities
-        if static:
-            return sorted(
-                ((i, p) for i, p in placements.items() if not entities[i].movable), key=_first
-            )
-        return sorted(
-            [(i, p) for i, p in placements.items() if entities[i].movable]
-            + list(self._bodies.items()),
-            key=_first,
-        )
-
-    def _layer(self, items: LayerKey, cache: LayerCache, static: bool = False) -> Layer:
-        layer = cache.get(items)
-        if layer is None:
-            layer = self._builder.build(items, static)
-            cache.put(items, layer)
-        return layer
+        known), built once a frame."""
+        caches, frame = self._require()
+        entry = frame.placed(placements, prepared)
+        if entry.layers is None:
+            entry.layers = caches.build_layers(entry.placements, frame.bodies)
+        return entry.layers

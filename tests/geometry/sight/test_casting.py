@@ -53,8 +53,7 @@ def test_an_observer_leaves_its_body_when_its_eye_is_inside_and_nothing_else_ove
             + [np.stack([others - 0.1, others + 0.1], axis=1)]
         )
         layer = _layer(boxes, [*agents, *(f"O{k}" for k in range(8))])
-        exits = BodyExits(lambda _: HALF)
-        exits.new_frame(bodies)
+        exits = BodyExits(lambda _: HALF, bodies)
         for k, agent in enumerate(agents):
             state = AgentState(bodies[agent], eyes[agent])
             box = exits.box(agent, state, layer)
@@ -66,15 +65,15 @@ def test_an_observer_leaves_its_body_when_its_eye_is_inside_and_nothing_else_ove
     assert outcomes == {True, False}
 
 
-def test_targets_indices_in_a_layer_are_remembered_for_the_frame_by_list() -> None:
+def test_targets_indices_in_a_layer_are_remembered_for_the_frame_by_the_ids() -> None:
     layer = _layer(np.zeros((2, 2, 3)), ["B", "A"])
-    exits = BodyExits(lambda _: HALF)
-    exits.new_frame({})
+    exits = BodyExits(lambda _: HALF, {})
     ids = ["A", "C", "B"]
     indices = exits.target_indices(layer, ids)
     assert indices.tolist() == [1, -2, 0]
     assert exits.target_indices(layer, ids) is indices
-    assert exits.target_indices(layer, list(ids)) is not indices
+    assert exits.target_indices(layer, list(ids)) is indices  # equal ids: the same answer
+    assert exits.target_indices(layer, ["A", "B"]).tolist() == [1, 0]
+    # another layer, even with the same mapping, has its own
     assert exits.target_indices(_layer(np.zeros((1, 2, 3)), ["A"]), ids).tolist() == [0, -2, -2]
-    exits.new_frame({})
-    assert exits.target_indices(layer, ids) is not indices
+    assert exits.target_indices(_layer(np.zeros((2, 2, 3)), ["B", "A"]), ids) is not indices

@@ -264,7 +264,8 @@ def test_a_frame_where_most_moved_skips_the_cache_and_the_next_drops_what_it_mis
     everything = {i: Pose((p.position[0], p.position[1] + 0.02, EYE)) for i, p in START.items()}
     cached = Visibility(caster=CountingCaster, staged_from=0)
     _frame(cached, START, PEOPLE)
-    view = cached._recall.occlusion.view(("P", ()))
+    assert cached._caches is not None
+    view = cached._caches.recall.occlusion.view(("P", ()))
     state, snapshot = view.state, view.snapshot
     _frame(cached, everything, PEOPLE)  # cast afresh, the caches left as they were
     assert view.state is state and view.snapshot is snapshot
