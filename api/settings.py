@@ -63,7 +63,7 @@ class ServerSettings(BaseSettings):
     max_body_bytes: int = Field(4 * 1024 * 1024, gt=0)
     #: the garbage collector's generation thresholds for a served process: larger than
     #: Python's (700, 10, 10) so that a KB of many facts is not re-scanned every few
-    #: revisions (a full collection over 150k objects pauses the loop for ~50 ms)
+    #: revisions (a full collection scans every object, and the event loop waits for it)
     gc_thresholds: tuple[int, int, int] = (20_000, 20, 50)
     #: the largest websocket message accepted, in bytes
     max_ws_message_bytes: int = Field(256 * 1024, gt=0)

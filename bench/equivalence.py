@@ -51,11 +51,11 @@ from bench._table import Table, machine_line
 
 # --- the geometry side: every import of it, here ---------------------------------------------
 from bench.geometry import MAIN, Case, everyone_knows, make_frames, make_scene
-from geometry.actions import ActionKind, ActionRequest
 from geometry.beliefs import Algorithm
-from geometry.live_actions import Simulation
-from geometry.perspective import static_facts
-from geometry.scenario import SCENARIOS_DIR, Scenario, load_scenario
+from geometry.relations.perspective import static_facts
+from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
+from geometry.simulation.actions import ActionKind, ActionRequest
+from geometry.simulation.scenario_mode import Simulation
 from geometry.sinks import MemorySink
 from geometry.types import Frame, Scene, Statement
 from geometry.worker import Worker
