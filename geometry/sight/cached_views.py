@@ -55,13 +55,16 @@ class ViewRecall:
         return self._occlusion
 
     def views_of(
-        self, queries: Sequence[SightQuery], frame: SightFrame, placed: Mapping[str, Pose]
+        self,
+        queries: Sequence[SightQuery],
+        frame: SightFrame,
+        placed: Mapping[str, Pose],
+        prepared: bool,
     ) -> tuple[Snapshot, list[ViewCache]]:
-        """What the layers of ``placed`` hold, and each query's view cache: its agent's at
-        these placements (told apart from other placements by the ids placed away from the
-        prepared ones)."""
-        entry = frame.placed(placed)
-        prepared = entry is frame.prepared
+        """What the layers of ``placed`` (``prepared``: whether they are the frame's prepared
+        placements) hold, and each query's view cache: its agent's at these placements (told
+        apart from other placements by the ids placed away from the prepared ones)."""
+        entry = frame.placed(placed, prepared)
         away = () if prepared else tuple(sorted(moved_between(frame.placements, placed)))
         views = [self._occlusion.view((query.agent_id, away)) for query in queries]
         return frame.snapshot(entry), views

@@ -236,7 +236,7 @@ class Visibility:
             entry_layers = [(layer, True) for layer in self._layers(placed, prepared)]
             recall = None
             if frame.recalling or not prepared:
-                snapshot, views = caches.recall.views_of(queries, frame, placed)
+                snapshot, views = caches.recall.views_of(queries, frame, placed, prepared)
                 recall = (caches.recall, snapshot, views)
             computed_all = cast_shares(self._sight, frame, queries, entry_layers, recall, up_to)
             for query, computed in zip(queries, computed_all, strict=True):
