@@ -148,7 +148,7 @@ class ViewRecall:
             return self._changes(frame.moves, old, new)
 
         for q, (query, cache) in enumerate(zip(queries, caches, strict=True)):
-            ids = tuple(query.ids)
+            ids = query.ids
             entry = placed.get(ids)
             if entry is None:
                 centres = np.array([p.position for p in query.poses], dtype=np.float64)

@@ -73,9 +73,9 @@ class BodyExits:
         self._memo[key] = box
         return box
 
-    def target_indices(self, layer: Layer, ids: Sequence[str]) -> IntpArray:
+    def target_indices(self, layer: Layer, ids: tuple[str, ...]) -> IntpArray:
         """The indices of ``ids`` in ``layer`` (-2: not there), read-only."""
-        key = (layer.serial, tuple(ids))
+        key = (layer.serial, ids)
         indices = self._indices.get(key)
         if indices is not None:
             return indices

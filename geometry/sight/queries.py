@@ -25,7 +25,8 @@ class SightQuery:
 
     agent_id: str
     state: AgentState
-    ids: Sequence[str]
+    #: the targets (a tuple: it names them in memos)
+    ids: tuple[str, ...]
     meshes: Sequence[MeshData]
     poses: Sequence[Pose]
     #: the ids whose meshes its rays pass through (the target, when asked about another pose)

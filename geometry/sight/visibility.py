@@ -212,7 +212,7 @@ class Visibility:
         results: list[dict[str, float]] = []
         queries: list[SightQuery] = []
         pending: list[_Pending] = []
-        resolved: dict[tuple[str, ...], tuple[list[str], list[MeshData], list[Pose]]] = {}
+        resolved: dict[tuple[str, ...], tuple[tuple[str, ...], list[MeshData], list[Pose]]] = {}
         for agent_id, state, targets in requests:
             ids = targets if isinstance(targets, list) else list(targets)
             memo = frame.shares_memo(agent_id, state, up_to) if state.present and prepared else None
@@ -285,7 +285,7 @@ class Visibility:
         query = SightQuery(
             agent_id,
             state,
-            [target_id],
+            (target_id,),
             [caches.shape(target_id)],
             [pose],
             frozenset({target_id}),
@@ -369,7 +369,7 @@ class Visibility:
 
     def fov_deg(self, agent_id: str) -> float:
         """The agent's full horizontal field of view, degrees."""
-        scene = self.scene
+        scene = self._require()[0].scene
         spec = scene.agents[agent_id]
         if spec.fov_deg is not None:
             return spec.fov_deg
@@ -378,7 +378,7 @@ class Visibility:
 
     def range_m(self, agent_id: str) -> float:
         """How far the agent sees, metres."""
-        spec = self.scene.agents[agent_id]
+        spec = self._require()[0].scene.agents[agent_id]
         return spec.range_m if spec.range_m is not None else self.settings.view_range_m
 
     # -- internals -------------------------------------------------------------------------------
@@ -397,7 +397,7 @@ class Visibility:
 
     def _targets(
         self, ids: Sequence[str], placements: Mapping[str, Pose]
-    ) -> tuple[list[str], list[MeshData], list[Pose]]:
+    ) -> tuple[tuple[str, ...], list[MeshData], list[Pose]]:
         """The targets among ``ids`` that have a pose (the others have share 0), their meshes
         and their poses."""
         caches = self._require()[0]
@@ -413,7 +413,7 @@ class Visibility:
             known.append(i)
             meshes.append(caches.shape(i))
             poses.append(pose)
-        return known, meshes, poses
+        return tuple(known), meshes, poses
 
     def _pose_of(self, item: str, placements: Mapping[str, Pose]) -> Pose | None:
         caches, frame = self._require()

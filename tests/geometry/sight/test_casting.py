@@ -68,12 +68,12 @@ def test_an_observer_leaves_its_body_when_its_eye_is_inside_and_nothing_else_ove
 def test_targets_indices_in_a_layer_are_remembered_for_the_frame_by_the_ids() -> None:
     layer = _layer(np.zeros((2, 2, 3)), ["B", "A"])
     exits = BodyExits(lambda _: HALF, {})
-    ids = ["A", "C", "B"]
+    ids = ("A", "C", "B")
     indices = exits.target_indices(layer, ids)
     assert indices.tolist() == [1, -2, 0]
     assert exits.target_indices(layer, ids) is indices
-    assert exits.target_indices(layer, list(ids)) is indices  # equal ids: the same answer
-    assert exits.target_indices(layer, ["A", "B"]).tolist() == [1, 0]
+    assert exits.target_indices(layer, tuple(list(ids))) is indices  # equal ids: the same
+    assert exits.target_indices(layer, ("A", "B")).tolist() == [1, 0]
     # another layer, even with the same mapping, has its own
     assert exits.target_indices(_layer(np.zeros((1, 2, 3)), ["A"]), ids).tolist() == [0, -2, -2]
     assert exits.target_indices(_layer(np.zeros((2, 2, 3)), ["B", "A"]), ids) is not indices

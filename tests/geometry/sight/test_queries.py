@@ -73,7 +73,7 @@ def test_a_point_is_in_view_when_its_angles_from_the_gaze_are_within_the_field(
 ) -> None:
     state = _looking(yaw, pitch)
     mesh = mesh_data(BoxShape((0.2, 0.2, 0.2)))
-    ids = [f"B{k}" for k in range(len(centres))]
+    ids = tuple(f"B{k}" for k in range(len(centres)))
     poses = [Pose(c) for c in centres]
     query = SightQuery("P", state, ids, [mesh] * len(ids), poses, frozenset())
     points = np.array([p for c in centres for p in mesh.samples + np.asarray(c)])
@@ -118,7 +118,7 @@ def test_points_near_the_edges_of_the_field_are_told_apart_as_their_angles_are(
         )
     points = np.asarray(EYE) + np.array(local) @ rotation.T
     mesh = mesh_data(BoxShape((0.01, 0.01, 0.01)))
-    query = SightQuery("P", state, ["B"], [mesh], [Pose(EYE)], frozenset())
+    query = SightQuery("P", state, ("B",), [mesh], [Pose(EYE)], frozenset())
     _, _, kept = in_view([query], [points], lambda _: fov, lambda _: 5.0, vertical_fov)
     expected = [
         k
@@ -132,10 +132,10 @@ def test_each_query_has_its_targets_sample_points_in_order() -> None:
     box, small = mesh_data(BoxShape((0.2, 0.4, 0.6))), mesh_data(BoxShape((0.1, 0.1, 0.1)))
     here, there = Pose((1.0, 0.0, 0.5)), Pose((0.0, 2.0, 0.5), (0.0, 0.0, 0.6, 0.8))
     state = _looking(0.0, 0.0)
-    ids, meshes, poses = ["A", "B"], [box, small], [here, there]
+    ids, meshes, poses = ("A", "B"), [box, small], [here, there]
     same = [SightQuery(agent, state, ids, meshes, poses, frozenset()) for agent in "XY"]
     elsewhere = Pose((3.0, 0.0, 0.0))
-    other = SightQuery("Z", state, ["B", "C"], [small, box], [there, elsewhere], frozenset())
+    other = SightQuery("Z", state, ("B", "C"), [small, box], [there, elsewhere], frozenset())
     for queries in (same, [*same, other]):
         points = sample_points(queries, 5)
         for query, mine in zip(queries, points, strict=True):
@@ -145,7 +145,7 @@ def test_each_query_has_its_targets_sample_points_in_order() -> None:
             ]
             assert mine.tobytes() == np.concatenate(expected).tobytes()
     assert sample_points([], 5) == []
-    assert sample_points([SightQuery("X", state, [], [], [], frozenset())], 5)[0].shape == (0, 3)
+    assert sample_points([SightQuery("X", state, (), [], [], frozenset())], 5)[0].shape == (0, 3)
 
 
 def test_a_box_centred_on_the_eye_has_its_corners_on_the_edges_and_the_rest_decided() -> None:
@@ -154,7 +154,7 @@ def test_a_box_centred_on_the_eye_has_its_corners_on_the_edges_and_the_rest_deci
     centre (at the eye) and the points behind are not."""
     state = _looking(0.0, 0.0)
     mesh = mesh_data(BoxShape((0.2, 0.2, 0.2)))
-    query = SightQuery("P", state, ["B"], [mesh], [Pose(EYE)], frozenset())
+    query = SightQuery("P", state, ("B",), [mesh], [Pose(EYE)], frozenset())
     points = mesh.samples + np.asarray(EYE)
     _, _, kept = in_view([query], [points], lambda _: 90.0, lambda _: 5.0, 120.0)
     local = [point - np.asarray(EYE) for point in points]
