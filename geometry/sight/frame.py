@@ -63,8 +63,8 @@ class SightFrame:
         self.recalling = recalling
         #: the observers whose rays may start where they leave their own body's box
         self.exits = BodyExits(half_size, bodies)
-        #: the prepared placements, their layers (set by :meth:`take_layers`) and snapshot
-        self.prepared = Placed(self.placements, None, Snapshot({**self.placements, **bodies}))
+        #: the prepared placements, their layers (set by :meth:`take_layers`), their snapshot
+        self.prepared = Placed(self.placements)
         #: the other placements asked about, the least recently added first
         self._others: list[Placed] = []
         #: visible shares against the prepared placements: (agent, the cap they were computed

@@ -213,6 +213,9 @@ class Visibility:
         queries: list[SightQuery] = []
         pending: list[_Pending] = []
         resolved: dict[tuple[str, ...], tuple[tuple[str, ...], list[MeshData], list[Pose]]] = {}
+        #: the last request's targets and their resolution (most requests pass the same list)
+        last: tuple[list[str] | None, tuple[tuple[str, ...], list[MeshData], list[Pose]] | None]
+        last = (None, None)
         for agent_id, state, targets in requests:
             ids = targets if isinstance(targets, list) else list(targets)
             memo = frame.shares_memo(agent_id, state, up_to) if state.present and prepared else None
@@ -226,10 +229,13 @@ class Visibility:
                 continue
             todo = ids if not memo else [i for i in ids if i not in memo]
             pending.append((shares, None if todo is ids else todo, memo))
-            key = tuple(todo)
-            entry = resolved.get(key)
+            entry = last[1] if last[0] is todo else None
             if entry is None:
-                entry = resolved[key] = self._targets(todo, placed)
+                key = tuple(todo)
+                entry = resolved.get(key)
+                if entry is None:
+                    entry = resolved[key] = self._targets(todo, placed)
+                last = (todo, entry)
             if entry[0]:
                 queries.append(SightQuery(agent_id, state, *entry, frozenset(), len(pending) - 1))
         if queries:
