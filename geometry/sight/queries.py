@@ -19,13 +19,27 @@ from geometry.types import AgentState, Pose
 FloatArray = NDArray[np.float64]
 
 
+class TargetIds(tuple[str, ...]):
+    """A query's target ids: a tuple that computes its hash once, as it keys the frame's memos
+    (several times a frame, with a few hundred ids)."""
+
+    _hash: int
+
+    def __hash__(self) -> int:
+        try:
+            return self._hash
+        except AttributeError:
+            self._hash = super().__hash__()
+            return self._hash
+
+
 @dataclass(frozen=True, slots=True)
 class SightQuery:
     """One agent's visibility question: the share of each target (its mesh at its pose)."""
 
     agent_id: str
     state: AgentState
-    #: the targets (a tuple: it names them in memos)
+    #: the targets (a tuple: it names them in memos; a :class:`TargetIds` hashes once)
     ids: tuple[str, ...]
     meshes: Sequence[MeshData]
     poses: Sequence[Pose]

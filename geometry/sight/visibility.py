@@ -49,7 +49,7 @@ from geometry.sight.frame import SightFrame
 from geometry.sight.gaze import nearest_in_cones
 from geometry.sight.layers import Layer
 from geometry.sight.occlusion_cache import mostly_moved
-from geometry.sight.queries import SightQuery
+from geometry.sight.queries import SightQuery, TargetIds
 from geometry.sight.raycast import EmbreeRayCaster, RayCaster
 from geometry.sight.scene_caches import SceneCaches
 from geometry.sight.shares import Sight, cast_shares
@@ -419,7 +419,7 @@ class Visibility:
             known.append(i)
             meshes.append(caches.shape(i))
             poses.append(pose)
-        return tuple(known), meshes, poses
+        return TargetIds(known), meshes, poses
 
     def _pose_of(self, item: str, placements: Mapping[str, Pose]) -> Pose | None:
         caches, frame = self._require()
