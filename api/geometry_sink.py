@@ -3,18 +3,53 @@
 :class:`KnowledgeBaseSink` is :class:`geometry.sinks.FactSink` over the server's own
 :class:`~oro_server.kb.KnowledgeBase` (``oro serve --scenario``, and tests): a push is one
 atomic revision over every model it names; a model the knowledge base does not have yet is
-created first (once per model and sink).
+created first (once per model and sink). The facts go in as values
+(:class:`~oro_server.triple_edits.TripleEdit`: no statement text is written and read again);
+the scene's statements, text, are read by the grammar. :meth:`KnowledgeBaseSink.held` makes
+facts of the store's terms.
 """
 
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.sinks import non_empty
-from geometry.types import FactChanges, Statement
+from geometry.types import FactChanges
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import short_name
-from oro_server.types import Edit
+from oro_server.triple_edits import TermTriple, TripleEdit
+from oro_server.types import NamedNode, Triple
+
+_PREDICATES: dict[str, Predicate] = {p.value: p for p in Predicate}
+
+
+def _edit(change: FactChanges) -> TripleEdit:
+    return TripleEdit(
+        add=_facts(change.added),
+        remove=_facts(change.removed),
+        add_statements=_statements(change.added),
+        remove_statements=_statements(change.removed),
+    )
+
+
+def _facts(facts: frozenset[ModelFact]) -> list[TermTriple]:
+    return sorted(f for f in facts if isinstance(f, Fact))
+
+
+def _statements(facts: frozenset[ModelFact]) -> list[str]:
+    return sorted(f.text for f in facts if not isinstance(f, Fact))
+
+
+def _fact(triple: Triple) -> Fact | None:
+    """The fact a stored triple is, if its predicate is a geometry predicate."""
+    s, p, o = triple
+    if not isinstance(p, NamedNode):
+        return None
+    predicate = _PREDICATES.get(short_name(p))
+    if predicate is None:
+        return None
+    return Fact(short_name(s), predicate, short_name(o))
 
 
 class KnowledgeBaseSink:
@@ -23,10 +58,7 @@ class KnowledgeBaseSink:
         self._created: set[str] = set()
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
-        edits = {
-            model: Edit(add=sorted(c.added), remove=sorted(c.removed))
-            for model, c in non_empty(changes).items()
-        }
+        edits = {model: _edit(c) for model, c in non_empty(changes).items()}
         if not edits:
             return
         for model in sorted(edits.keys() - self._created):
@@ -35,12 +67,10 @@ class KnowledgeBaseSink:
             self._created.add(model)
         self.kb.revise_each(edits)
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
-        return {
-            model: frozenset(
-                " ".join(short_name(term) for term in triple)
-                for triple in self.kb.facts(model=model, inferred=False)
-            )
-            for model in models
-            if self.kb.has_model(model)
-        }
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
+        held: dict[str, frozenset[Fact]] = {}
+        for model in models:
+            if self.kb.has_model(model):
+                facts = map(_fact, self.kb.facts(model=model, inferred=False))
+                held[model] = frozenset(f for f in facts if f is not None)
+        return held

@@ -48,24 +48,25 @@ from pathlib import Path
 from typing import Final, TextIO
 
 from bench._table import Table, machine_line
+from bench.geometry import MAIN, Case, everyone_knows, make_frames, make_scene
 
 # --- the geometry side: every import of it, here ---------------------------------------------
-from bench.geometry import MAIN, Case, everyone_knows, make_frames, make_scene
+from contracts.facts import ModelFact
 from geometry.beliefs import Algorithm
 from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
 from geometry.simulation.actions import ActionKind, ActionRequest
 from geometry.simulation.scenario_mode import Simulation
 from geometry.sinks import MemorySink
-from geometry.types import Frame, Scene, Statement
+from geometry.types import Frame, Scene
 from geometry.worker import Worker
 
-Fact = Statement
+Fact = ModelFact
 
 
 def fact_text(fact: Fact) -> str:
     """A fact as the text the file holds: ``"W_BOX isOn TABLE"``."""
-    return fact
+    return fact.text
 
 
 # ---------------------------------------------------------------------------------------------

@@ -38,6 +38,7 @@ from clients.executive import ExecutionReport, Executive, StepOutcome
 from clients.planner import PlanStep, SharedPlan, plan, read_task
 from clients.types import Event
 from clients.worker import WorkerClient
+from contracts.facts import parse_fact
 from demo.report import Report
 from demo.script import DemoScript, DemoScriptError, Question
 from geometry.exceptions import InvalidScenario
@@ -149,7 +150,9 @@ class _Demo:
         for agent in self.agents:
             model = MYSELF if agent == robot else agent
             if model in existing:
-                out[model] = key_facts(kb.model(model).facts(inferred=False), self.objects)
+                texts = kb.model(model).facts(inferred=False)
+                facts = [f for f in map(parse_fact, texts) if f is not None]
+                out[model] = key_facts(facts, self.objects)
         return out
 
     def flush_utterances(self) -> None:

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from geometry.types import FactChanges, Statement
+from contracts.facts import ModelFact
+from geometry.types import FactChanges
 
 
 def diff(
-    before: Mapping[str, frozenset[Statement]], after: Mapping[str, frozenset[Statement]]
+    before: Mapping[str, frozenset[ModelFact]], after: Mapping[str, frozenset[ModelFact]]
 ) -> dict[str, FactChanges]:
     """For each model in ``after``: what it gains and loses since ``before`` (models absent
     from ``after`` are left alone: an agent away keeps its beliefs)."""

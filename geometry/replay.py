@@ -25,11 +25,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.beliefs import Algorithm
 from geometry.scenario.loader import Scenario, Step
 from geometry.settings import GeometrySettings
 from geometry.sinks import FactSink
-from geometry.types import Statement
 from geometry.worker import Worker, within_the_robots_area
 
 __all__ = ["KEY_PREDICATES", "KeyFacts", "key_facts", "replay", "summary"]
@@ -63,30 +63,34 @@ def replay(
     return worker
 
 
+#: how :func:`key_facts` shows ``A looksAt X``: ``X isLookedAtBy A``
+LOOKED_AT_BY = "isLookedAtBy"
+
 #: the predicates :func:`key_facts` keeps, in the order it shows them
 KEY_PREDICATES: tuple[str, ...] = (
-    "hasKnownLocation",
-    "isOn",
-    "isIn",
-    "isNextTo",
-    "isVisibleBy",
-    "isLookedAtBy",
+    Predicate.HAS_KNOWN_LOCATION,
+    Predicate.IS_ON,
+    Predicate.IS_IN,
+    Predicate.IS_NEXT_TO,
+    Predicate.IS_VISIBLE_BY,
+    LOOKED_AT_BY,
 )
 
-#: the predicates whose statements hold both ways (``GREY_BOX isNextTo W_BOX`` is shown as
+#: the predicates whose facts hold both ways (``GREY_BOX isNextTo W_BOX`` is shown as
 #: ``W_BOX isNextTo GREY_BOX``)
-_SYMMETRIC = frozenset({"isNextTo"})
+_SYMMETRIC = frozenset({Predicate.IS_NEXT_TO})
 
 #: one object's key facts: (predicate, its values sorted), in :data:`KEY_PREDICATES`' order
 KeyFacts = tuple[tuple[str, tuple[str, ...]], ...]
 
 
-def key_facts(facts: Iterable[Statement], objects: Iterable[str]) -> dict[str, KeyFacts]:
+def key_facts(facts: Iterable[ModelFact], objects: Iterable[str]) -> dict[str, KeyFacts]:
     """For each of ``objects`` (in the order given): what ``facts`` say of it with the
     predicates of :data:`KEY_PREDICATES`.
 
     ``A looksAt X`` is shown as ``X isLookedAtBy A``; a symmetric statement whose object is one
-    of ``objects`` is turned round. An object the facts say nothing about gets ``()``."""
+    of ``objects`` is turned round. An object the facts say nothing about gets ``()``; the
+    scene's statements are not looked at."""
     wanted = list(dict.fromkeys(objects))
     found: dict[str, dict[str, set[str]]] = {obj: {} for obj in wanted}
 
@@ -94,13 +98,12 @@ def key_facts(facts: Iterable[Statement], objects: Iterable[str]) -> dict[str, K
         if subject in found and predicate in KEY_PREDICATES:
             found[subject].setdefault(predicate, set()).add(value)
 
-    for statement in facts:
-        parts = statement.split(None, 2)
-        if len(parts) != 3:
+    for fact in facts:
+        if not isinstance(fact, Fact):
             continue
-        subject, predicate, value = parts
-        if predicate == "looksAt":
-            keep(value, "isLookedAtBy", subject)
+        subject, predicate, value = fact
+        if predicate is Predicate.LOOKS_AT:
+            keep(value, LOOKED_AT_BY, subject)
             continue
         keep(subject, predicate, value)
         if predicate in _SYMMETRIC:

@@ -11,8 +11,11 @@ HTTP: ``oro worker``). One contract suite runs against all three (``tests/sinks`
 A push is one atomic revision over every model it names; an empty push sends nothing. A model
 the knowledge base does not have yet (an agent's, on the worker's first push) is created first
 (``create_model``, idempotent; once per model and sink). :meth:`FactSink.held` tells what the
-models hold now (their asserted statements), for a worker that takes over from an earlier one
-(:meth:`~geometry.worker.Worker.take_over`).
+models hold now of the facts the geometry computes (their asserted statements with a
+:class:`~contracts.facts.Predicate`, as :class:`~contracts.facts.Fact` values), for a worker that
+takes over from an earlier one (:meth:`~geometry.worker.Worker.take_over`). Facts are values up
+to the sink; a sink that sends text makes it there (:func:`~contracts.facts.fact_text`) and reads
+what it is answered back there (:func:`~contracts.facts.parse_fact`).
 """
 
 from __future__ import annotations
@@ -21,7 +24,8 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from geometry.types import FactChanges, Statement
+from contracts.facts import Fact, ModelFact
+from geometry.types import FactChanges
 
 
 class FactSink(Protocol):
@@ -29,9 +33,10 @@ class FactSink(Protocol):
         """Apply each model's changes (model id -> changes) as one atomic revision."""
         ...
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
-        """Each of ``models``' asserted statements now, as the worker writes them
-        (``"W_BOX isOn TABLE"``); a model that does not exist holds none."""
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
+        """Each of ``models``' asserted facts now whose predicate is a
+        :class:`~contracts.facts.Predicate` (its other statements are not the worker's); a
+        model that does not exist is left out."""
         ...
 
 
@@ -44,7 +49,7 @@ class MemorySink:
     """Every push it was given, and the facts each model would hold."""
 
     pushes: list[dict[str, FactChanges]] = field(default_factory=list)
-    models: dict[str, set[Statement]] = field(default_factory=dict)
+    models: dict[str, set[ModelFact]] = field(default_factory=dict)
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         kept = non_empty(changes)
@@ -56,5 +61,9 @@ class MemorySink:
             facts -= change.removed
             facts |= change.added
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
-        return {model: frozenset(self.models[model]) for model in models if model in self.models}
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
+        return {
+            model: frozenset(f for f in self.models[model] if isinstance(f, Fact))
+            for model in models
+            if model in self.models
+        }

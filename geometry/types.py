@@ -18,6 +18,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from contracts.facts import ModelFact
+
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
 
@@ -179,16 +181,14 @@ class BeliefState:
 
 # -- facts ---------------------------------------------------------------------------------------
 
-#: One symbolic fact, as a statement in ORO's syntax: ``"W_BOX isOn TABLE"``.
-Statement = str
-
 
 @dataclass(frozen=True, slots=True)
 class FactChanges:
-    """What one model gains and loses between two frames."""
+    """What one model gains and loses between two frames (facts as values:
+    :mod:`contracts.facts`)."""
 
-    added: frozenset[Statement] = frozenset()
-    removed: frozenset[Statement] = frozenset()
+    added: frozenset[ModelFact] = frozenset()
+    removed: frozenset[ModelFact] = frozenset()
 
     def __bool__(self) -> bool:
         return bool(self.added or self.removed)

@@ -16,6 +16,7 @@ import logging
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, replace
 
+from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact
 from geometry.beliefs import (
     AgentView,
     Algorithm,
@@ -28,7 +29,8 @@ from geometry.diff import diff
 from geometry.exceptions import GeometryError
 from geometry.relations.memos import FactMemos
 from geometry.relations.perspective import (
-    GEOMETRY_PREDICATES,
+    FrameContext,
+    ViewFacts,
     VisibilityPerception,
     mesh_bounds,
     perspective_facts,
@@ -44,7 +46,6 @@ from geometry.types import (
     FactChanges,
     Frame,
     Scene,
-    Statement,
     Vec3,
     World,
 )
@@ -63,6 +64,16 @@ class FrameResult:
 
 
 class Worker:
+    """The robot's world, every agent's beliefs and each model's facts, frame after frame.
+
+    It owns every cache of the pipeline, each with its invalidation: the prepared
+    :class:`~geometry.sight.visibility.Visibility` (prepared again every frame), the belief
+    algorithm's perception batches (reset with it), the scene's boxes (one scene per worker) and
+    the :class:`~geometry.relations.memos.FactMemos` (keyed by values); each frame's shared
+    inputs reach the facts' computation as one
+    :class:`~geometry.relations.perspective.FrameContext`.
+    """
+
     def __init__(
         self,
         scene: Scene,
@@ -85,15 +96,32 @@ class Worker:
         self.world: World | None = None
         self.beliefs: BeliefState = initial_beliefs(scene)
         #: each model's facts as last pushed
-        self.facts: dict[str, frozenset[Statement]] = {}
+        self.facts: dict[str, frozenset[ModelFact]] = {}
+        #: per model, what each agent looks at in its facts (their ``looksAt`` hysteresis)
+        self._looks: dict[str, Mapping[str, str]] = {}
         #: before the first frame, what the models held of the worker's kind of facts
         #: (:meth:`take_over`): the first frame's changes remove what of it no longer holds
-        self._taken_over: dict[str, frozenset[Statement]] = {}
+        self._taken_over: dict[str, frozenset[ModelFact]] = {}
 
-    def _prepare(self, world: World) -> None:
-        """The frame's placements into the ray caster (and the perception's batches reset)."""
+    def _prepare(self, world: World, previous_world: World | None) -> FrameContext:
+        """The frame's placements into the ray caster (and the perception's batches reset);
+        the frame's context."""
         self._visibility.prepare(world.objects, self.scene, world.agents)
         self._perception.new_frame()
+        return FrameContext(
+            self.scene,
+            world,
+            previous_world,
+            self.settings,
+            self._visibility,
+            self._boxes,
+            self._memos,
+        )
+
+    def _facts_of(self, view: AgentView, model: str, frame: FrameContext) -> ViewFacts:
+        """``view``'s facts in ``frame``, with ``model``'s last facts for hysteresis."""
+        previous = self.facts.get(model, frozenset())
+        return perspective_facts(view, frame, previous, self._looks.get(model))
 
     def model_of(self, agent: str) -> str:
         return MYSELF if agent == self.scene.robot else agent
@@ -103,7 +131,7 @@ class Worker:
         """The models the worker writes: the robot's (``myself``) and each human's."""
         return sorted({self.model_of(agent) for agent in self.scene.agents})
 
-    def take_over(self) -> dict[str, frozenset[Statement]]:
+    def take_over(self) -> dict[str, frozenset[ModelFact]]:
         """Start from what the models hold, before the first frame: their statements about the
         scene's entities and agents with a geometric predicate (:data:`GEOMETRY_PREDICATES`)
         are what the first frame's changes are taken against, so that it removes those that no
@@ -120,8 +148,8 @@ class Worker:
             raise GeometryError("take_over comes before the first frame: this worker has facts")
         subjects = self.scene.entities.keys() | self.scene.agents.keys()
         self._taken_over = {
-            model: frozenset(s for s in statements if _geometric(s, subjects))
-            for model, statements in self.sink.held(self.models).items()
+            model: frozenset(f for f in facts if _geometric(f, subjects))
+            for model, facts in self.sink.held(self.models).items()
         }
         return dict(self._taken_over)
 
@@ -129,15 +157,15 @@ class Worker:
         """One perception frame in, the fact changes out (and pushed)."""
         perceived = apply_frame(self.world, frame, self.scene, self.settings)
         world = within_the_robots_area(perceived, self.scene)
-        self._prepare(world)
+        context = self._prepare(world, self.world)
         update = update_beliefs(
             self.beliefs, world, self.scene, self._perception, self.algorithm, self.settings
         )
-        facts: dict[str, frozenset[Statement]] = {}
+        facts: dict[str, ViewFacts] = {}
         # agents that believe what the robot believes (most of them, most of the time) get the
         # same facts: each distinct view is computed once, the robot's first
         # (views are compared whole: most are equal to the robot's, found at the first try)
-        computed: list[tuple[AgentView, frozenset[Statement]]] = []
+        computed: list[tuple[AgentView, ViewFacts]] = []
         robot_first = sorted(update.views.items(), key=lambda kv: kv[0] != self.scene.robot)
         for agent, view in robot_first:
             model = self.model_of(agent)
@@ -150,26 +178,17 @@ class Worker:
                 None,
             )
             if same is None:
-                same = perspective_facts(
-                    view,
-                    world,
-                    self.scene,
-                    self._visibility,
-                    self.facts.get(model, frozenset()),
-                    self.world,
-                    self.settings,
-                    self._bounds,
-                    scene_boxes=self._boxes,
-                    memos=self._memos,
-                )
+                same = self._facts_of(view, model, context)
                 computed.append((view, same))
             facts[model] = same
-        changes = _diff_shared(self._taken_over if self.world is None else self.facts, facts)
+        after = {model: done.facts for model, done in facts.items()}
+        changes = _diff_shared(self._taken_over if self.world is None else self.facts, after)
         self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
         self._taken_over = {}
         self.world = perceived
         self.beliefs = update.state
-        self.facts.update(facts)
+        self.facts.update(after)
+        self._looks.update({model: done.looks for model, done in facts.items()})
         return FrameResult(world.time, changes)
 
     def tell(self, agent: str, obj: str) -> FrameResult:
@@ -183,43 +202,32 @@ class Worker:
         changes: dict[str, FactChanges] = {}
         state = world.agents.get(agent)
         if state is not None and state.present:
-            self._prepare(world)
-            new = perspective_facts(
-                view,
-                world,
-                self.scene,
-                self._visibility,
-                self.facts.get(model, frozenset()),
-                None,
-                self.settings,
-                self._bounds,
-                scene_boxes=self._boxes,
-                memos=self._memos,
-            )
-            changes = diff(self.facts, {model: new})
+            new = self._facts_of(view, model, self._prepare(world, None))
+            changes = diff(self.facts, {model: new.facts})
             self.sink.push(changes)
-            self.facts[model] = new
+            self.facts[model] = new.facts
+            self._looks[model] = new.looks
         self.beliefs = beliefs
         return FrameResult(world.time, changes)
 
 
-def _geometric(statement: Statement, subjects: Collection[str]) -> bool:
-    """Whether a statement is one the worker computes: a geometric predicate's, about one of
-    the scene's things."""
-    parts = statement.split(" ", 2)
-    return len(parts) == 3 and parts[1] in GEOMETRY_PREDICATES and parts[0] in subjects
+def _geometric(fact: Fact, subjects: Collection[str]) -> bool:
+    """Whether a fact is one the worker computes: a geometric predicate's, about one of the
+    scene's things."""
+    return fact.predicate in GEOMETRY_PREDICATES and fact.subject in subjects
 
 
 def _diff_shared(
-    before: Mapping[str, frozenset[Statement]], after: Mapping[str, frozenset[Statement]]
+    before: Mapping[str, frozenset[ModelFact]], after: Mapping[str, frozenset[ModelFact]]
 ) -> dict[str, FactChanges]:
     """:func:`~geometry.diff.diff`, computed once for the models that go from the same facts to
-    the same facts (the agents that share the robot's view, most of the time)."""
+    the same facts (the agents that share the robot's view, most of the time; the pairs are
+    compared by value, a set's hash computed once)."""
     changes: dict[str, FactChanges] = {}
-    done: dict[tuple[int, int], FactChanges | None] = {}
+    done: dict[tuple[frozenset[ModelFact], frozenset[ModelFact]], FactChanges | None] = {}
     for model, facts in after.items():
         old = before.get(model, frozenset())
-        key = (id(old), id(facts))
+        key = (old, facts)
         if key not in done:
             done[key] = diff({model: old}, {model: facts}).get(model)
         change = done[key]

@@ -43,6 +43,7 @@ from oro_server.settings import CoreSettings
 from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
+from oro_server.triple_edits import TripleEdit, triples_of
 from oro_server.types import (
     Edit,
     Inconsistency,
@@ -162,18 +163,13 @@ class KnowledgeBase:
             return self._writer.commit(plans, now, expires_at, refuse_inconsistent)
 
     def revise_each(
-        self, edits: Mapping[str, Edit], *, refuse_inconsistent: bool = False
+        self, edits: Mapping[str, Edit | TripleEdit], *, refuse_inconsistent: bool = False
     ) -> Revision:
         """Apply a different edit to each model, all in one atomic revision (what the geometry
-        worker pushes after a frame: each agent's own fact changes)."""
-        parsed = {
-            name: (
-                _parsed(f"{name}.add", edit.add, parse_statements, self.settings),
-                _parsed(f"{name}.remove", edit.remove, parse_patterns, self.settings),
-                _parsed(f"{name}.update", edit.update, parse_statements, self.settings),
-            )
-            for name, edit in edits.items()
-        }
+        worker pushes after a frame: each agent's own fact changes). A :class:`TripleEdit`
+        gives its statements as triples of terms (:func:`~oro_server.triple_edits.triples_of`:
+        the same refusals as the grammar's), beside statements as text."""
+        parsed = {name: self._edit_terms(name, edit) for name, edit in edits.items()}
         with self._lock:
             self._expire_due()
             now = self._clock.now()
@@ -188,6 +184,28 @@ class KnowledgeBase:
                 seen.add(model.name)
                 plans.append((model, _plan(model, added, removed, updated)))
             return self._writer.commit(plans, now, None, refuse_inconsistent)
+
+    def _edit_terms(
+        self, name: str, edit: Edit | TripleEdit
+    ) -> tuple[list[Triple], list[Pattern], list[Triple]]:
+        """One model's edit as the store's terms: what to add, to remove, to update."""
+        settings = self.settings
+        if isinstance(edit, TripleEdit):
+            limit = settings.max_statement_chars
+            added = triples_of(f"{name}.add", edit.add, limit)
+            added += _parsed(
+                f"{name}.add_statements", edit.add_statements, parse_statements, settings
+            )
+            removed: list[Pattern] = list(triples_of(f"{name}.remove", edit.remove, limit))
+            removed += _parsed(
+                f"{name}.remove_statements", edit.remove_statements, parse_patterns, settings
+            )
+            return added, removed, []
+        return (
+            _parsed(f"{name}.add", edit.add, parse_statements, settings),
+            _parsed(f"{name}.remove", edit.remove, parse_patterns, settings),
+            _parsed(f"{name}.update", edit.update, parse_statements, settings),
+        )
 
     def add(
         self,

@@ -51,11 +51,12 @@ from pydantic import ValidationError
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from clients import DEFAULT_URL, KnowledgeClient, OroClientError, TransportError, Unauthorized
+from contracts.facts import Fact
 from geometry.beliefs import Algorithm
 from geometry.replay import replay, summary
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
 from geometry.sinks import FactSink
-from geometry.types import FactChanges, Statement
+from geometry.types import FactChanges
 from geometry.worker import Worker
 from worker.http_sink import ClientSink
 
@@ -125,7 +126,7 @@ class _CountingSink:
         if any(changes.values()):
             self.revisions += 1
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
         return self.inner.held(models)
 
 

@@ -3,7 +3,9 @@
 :class:`ClientSink` is :class:`geometry.sinks.FactSink` over a
 :class:`~clients.KnowledgeClient`: a push is one acknowledged revision over every model it
 names (``revise_each``); a model the server does not have yet is created first (idempotent,
-once per model and sink).
+once per model and sink). Facts become text here, on the way out
+(:func:`~contracts.facts.fact_text`), and the statements the server answers become facts here
+(:func:`~contracts.facts.parse_fact`).
 """
 
 from __future__ import annotations
@@ -11,8 +13,9 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping
 
 from clients import KnowledgeClient
+from contracts.facts import Fact, fact_text, parse_fact
 from geometry.sinks import non_empty
-from geometry.types import FactChanges, Statement
+from geometry.types import FactChanges
 
 
 class ClientSink:
@@ -22,7 +25,10 @@ class ClientSink:
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         edits = {
-            model: {"add": sorted(c.added), "remove": sorted(c.removed)}
+            model: {
+                "add": sorted(map(fact_text, c.added)),
+                "remove": sorted(map(fact_text, c.removed)),
+            }
             for model, c in non_empty(changes).items()
         }
         if not edits:
@@ -32,10 +38,11 @@ class ClientSink:
             self._created.add(model)
         self.client.revise_each(edits)
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
         existing = set(self.client.models())
-        return {
-            model: frozenset(self.client.model(model).facts(inferred=False))
-            for model in models
-            if model in existing
-        }
+        held: dict[str, frozenset[Fact]] = {}
+        for model in models:
+            if model in existing:
+                facts = map(parse_fact, self.client.model(model).facts(inferred=False))
+                held[model] = frozenset(f for f in facts if f is not None)
+        return held

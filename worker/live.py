@@ -76,6 +76,7 @@ from api.head import HeadAsGet
 from api.http_protocol import HttpProtocol
 from api.limits import DEFAULT_MAX_JSON_DEPTH, BodyLimit, json_too_deep
 from clients import OroClientError
+from contracts.facts import fact_text
 from geometry.exceptions import InvalidFrame
 from geometry.simulation.actions import ActionRequest, ActionSettings
 from geometry.simulation.scenario_mode import ActionIn, Simulation, retimed
@@ -180,7 +181,10 @@ def frame_out(result: FrameResult) -> dict[str, Any]:
 
 
 def _changes(change: FactChanges) -> dict[str, list[str]]:
-    return {"added": sorted(change.added), "removed": sorted(change.removed)}
+    return {
+        "added": sorted(map(fact_text, change.added)),
+        "removed": sorted(map(fact_text, change.removed)),
+    }
 
 
 # --- from the wire to a frame ------------------------------------------------------------------

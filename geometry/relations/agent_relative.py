@@ -4,15 +4,15 @@
 Every function is pure: the scene comes in as boxes (the :class:`~geometry.relations.spatial.Placed`
 boxes of :mod:`geometry.relations.spatial`, or their arrays,
 :func:`~geometry.relations.spatial.placed_boxes`), the agents as their states, the facts go out as
-ORO statements (``"W_BOX isLeftOf PATRICK"``). Hysteresis is decided per fact, as for the spatial
-relations: a fact in ``previous`` (the facts the same model held last frame) is kept with the looser
-*leave* threshold of its :class:`~geometry.settings.Below` / :class:`~geometry.settings.Above`
-setting, a new one needs the stricter *enter* threshold. Only the measure a rule has such a setting
+:class:`~contracts.facts.Fact` values (``Fact("W_BOX", Predicate.IS_LEFT_OF, "PATRICK")``).
+Hysteresis is decided per fact, as for the spatial relations: a fact in ``previous`` (the facts
+the same model held last frame) is kept with the looser *leave* threshold of its
+:class:`~geometry.settings.Below` / :class:`~geometry.settings.Above` setting, a new one needs the
+stricter *enter* threshold. Only the measure a rule has such a setting
 for (an angle, a distance, a speed) has hysteresis; its other conditions are plain tests. Outputs do
-not depend on the order of the inputs. The statements of the directions, which come for every agent
+not depend on the order of the inputs. The facts of the directions, which come for every agent
 and object, are made once per set of ids and kept in the caller's memos, if it passes them
-(:meth:`~geometry.relations.memos.FactMemos.statement_grid`): the next frames find them made, and
-hashed. About 0.4 ms for ``agent_relative_facts_of`` with 200 objects and 10 agents.
+(:meth:`~geometry.relations.memos.FactMemos.fact_grid`): the next frames find them made.
 
 Who the facts are about
 -----------------------
@@ -56,12 +56,13 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.relations.memos import FactMemos
 from geometry.relations.spatial import Placed, float_rows, held_below, only_held, placed_boxes
 from geometry.scene import boxes
 from geometry.scene.scene_boxes import PlacedBoxes
 from geometry.settings import Above, Below, GeometrySettings
-from geometry.types import AgentSpec, AgentState, Pose, Quat, Statement, Vec3
+from geometry.types import AgentSpec, AgentState, Pose, Quat, Vec3
 
 __all__ = [
     "agent_relative_facts",
@@ -74,7 +75,12 @@ Array = NDArray[np.float64]
 
 #: the direction predicates, by sector: front, left, back, right (counter-clockwise from the
 #: heading, as angles grow in a right-handed frame with z up)
-_SECTORS = ("isInFrontOf", "isLeftOf", "isBehind", "isRightOf")
+_SECTORS = (
+    Predicate.IS_IN_FRONT_OF,
+    Predicate.IS_LEFT_OF,
+    Predicate.IS_BEHIND,
+    Predicate.IS_RIGHT_OF,
+)
 _SECTOR_CENTRES_DEG = (0.0, 90.0, 180.0, -90.0)
 
 #: below this horizontal distance from the body centre, an object has no direction, metres
@@ -111,9 +117,9 @@ def agent_relative_facts(
     placed: Sequence[Placed],
     agents: Mapping[str, AgentState],
     specs: Mapping[str, AgentSpec],
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
-) -> frozenset[Statement]:
+) -> frozenset[Fact]:
     """``isInFrontOf``, ``isLeftOf``, ``isBehind``, ``isRightOf`` and ``isReachableBy`` of every
     movable object relative to every present agent (rules: module docstring). ``specs`` must
     have every agent of ``agents``."""
@@ -124,9 +130,9 @@ def agent_relative_facts_of(
     b: PlacedBoxes,
     agents: Mapping[str, AgentState],
     specs: Mapping[str, AgentSpec],
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
-) -> frozenset[Statement]:
+) -> frozenset[Fact]:
     """:func:`agent_relative_facts` of entities placed as arrays (ids unique, in id order)."""
     return frozenset(agent_relative_statements(b, agents, specs, previous, settings))
 
@@ -135,14 +141,14 @@ def agent_relative_statements(
     b: PlacedBoxes,
     agents: Mapping[str, AgentState],
     specs: Mapping[str, AgentSpec],
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
     *,
     memos: FactMemos | None = None,
-) -> list[Statement]:
-    """:func:`agent_relative_facts_of` as a list (each statement once), to be joined with
-    other facts without a set of its own; ``memos``: where the statements of the directions are
-    kept from frame to frame (without: made for this call)."""
+) -> list[Fact]:
+    """:func:`agent_relative_facts_of` as a list (each fact once), to be joined with other
+    facts without a set of its own; ``memos``: where the facts of the directions are kept from
+    frame to frame (without: made for this call)."""
     if not len(b.objects):
         return []
     ids = [b.ids[k] for k in b.objects.tolist()]
@@ -160,7 +166,7 @@ def agent_relative_statements(
     for agent, distance in zip(present, distances, strict=True):
         reach = _reach(specs[agent], settings)
         for k in np.nonzero(distance <= reach.leave)[0].tolist():
-            fact = f"{ids[k]} isReachableBy {agent}"
+            fact = Fact(ids[k], Predicate.IS_REACHABLE_BY, agent)
             if held_below(float(distance[k]), reach, fact, previous):
                 facts.append(fact)
     return facts
@@ -171,12 +177,12 @@ def _direction_facts(
     mid_xy: Array,
     agents: list[str],
     bodies: list[Pose],
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
     memos: FactMemos,
-) -> list[Statement]:
+) -> list[Fact]:
     """One direction fact per object (centres ``mid_xy``, ``(M, 2)``) relative to each agent
-    (its body ``bodies[a]``), for every agent at once (``(agents, M)`` arrays); the statements
+    (its body ``bodies[a]``), for every agent at once (``(agents, M)`` arrays); the facts
     from ``memos``' grids."""
     front = settings.sector_half_deg
     halves = (front, 90.0 - front, front, 90.0 - front)
@@ -193,7 +199,7 @@ def _direction_facts(
     )
     # only near a sector's edge can the previous sector differ from the plain one and be kept
     edge = (np.abs(off - front) <= widen) | (np.abs(off - (180.0 - front)) <= widen)
-    grid = memos.statement_grid(tuple(ids), _SECTORS, tuple(agents))
+    grid = memos.fact_grid(tuple(ids), _SECTORS, tuple(agents))
     rows, cols = np.nonzero(far & edge)
     plain, near_edge = sector[rows, cols], bearing[rows, cols]
     kept = np.full(len(rows), -1)  # the first other sector held before and still near enough
@@ -204,7 +210,7 @@ def _direction_facts(
         kept[ask[np.array(held, dtype=bool).reshape(-1)]] = t
     sector[rows, cols] = np.where(kept < 0, plain, kept)
     rows, cols = np.nonzero(far)
-    chosen: list[Statement] = grid[rows, sector[rows, cols], cols].tolist()
+    chosen: list[Fact] = grid[rows, sector[rows, cols], cols].tolist()
     return chosen
 
 
@@ -215,24 +221,25 @@ def motion_facts(
     previous_positions: Mapping[str, Vec3],
     positions: Mapping[str, Vec3],
     dt: float,
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
-) -> frozenset[Statement]:
+) -> frozenset[Fact]:
     """``X isMoving true`` for every ``X`` in both position maps whose speed over ``dt`` seconds
     reaches ``moving_speed_m_s`` (rules: module docstring). An id in only one map has no speed:
     no fact. With ``dt <= 0`` (two frames at the same time) no speed can be measured: the
     ``isMoving`` facts of ``previous`` are kept for the ids in both maps."""
     common = sorted(set(previous_positions) & set(positions))
+    moving = Predicate.IS_MOVING
     if not common:
         return frozenset()
     if dt <= 0:
-        return frozenset(f for f in (f"{i} isMoving true" for i in common) if f in previous)
+        return frozenset(f for f in (Fact(i, moving, "true") for i in common) if f in previous)
     before = float_rows([previous_positions[i] for i in common], 3)
     now = float_rows([positions[i] for i in common], 3)
     speed = np.linalg.norm(now - before, axis=1) / dt
     threshold: Above = settings.moving_speed_m_s
     fast = np.flatnonzero(speed >= threshold.leave)
-    facts = [f"{common[k]} isMoving true" for k in fast.tolist()]
+    facts = [Fact(common[k], moving, "true") for k in fast.tolist()]
     held = speed[fast] >= threshold.enter  # Above.holds: the others held before
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous

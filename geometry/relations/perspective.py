@@ -4,25 +4,29 @@ The facts an agent's model holds are computed with the objects placed where *tha
 believes they are (:class:`~geometry.beliefs.AgentView`): spatial relations between things,
 directions and reach relative to every present agent (the static entities' ``isOn`` / ``isIn``
 too: the same in every view, kept by :meth:`~geometry.scene.scene_boxes.SceneBoxes.static_facts`
-until one moves), what each present agent sees and looks
-at, what moves, and ``X hasKnownLocation false`` for what it knows it does not know. Static
-facts (what each thing is, its colour) are in every model.
+until one moves), what each present agent sees and looks at, what moves, and
+``X hasKnownLocation false`` for what it knows it does not know. Static facts (what each thing
+is, its colour: :class:`~contracts.facts.SceneStatement`) are in every model.
 
-Pure, given a prepared :class:`~geometry.sight.visibility.Visibility` (which caches built
-ray-casting scenes by placements: views that agree with the robot's cost nothing more) and the
-caller's :class:`~geometry.relations.memos.FactMemos`. What those remember from call to call changes
-no answer: the statement grids, the last scene's static facts, and what each agent looks at in the
-facts a call returned (the next frame's ``previous``: not searched again).
+A frame's shared inputs come in one :class:`FrameContext`, built by the owner of the frames
+(the :class:`~geometry.worker.Worker`), with the caches it owns: the prepared
+:class:`~geometry.sight.visibility.Visibility`, the scene's boxes and the
+:class:`~geometry.relations.memos.FactMemos`. What those remember changes no answer.
+:func:`perspective_facts` is pure given the context: each view's facts, and what each agent
+looks at in them (the next frame's hysteresis of ``looksAt``: :class:`ViewFacts`).
 """
 
 from __future__ import annotations
 
 import bisect
 import itertools
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
+from contracts.facts import Fact, ModelFact, Predicate, SceneStatement
 from geometry.beliefs import AgentView
 from geometry.relations.agent_relative import agent_relative_statements, motion_facts
 from geometry.relations.memos import FactMemos
@@ -38,60 +42,69 @@ from geometry.types import (
     MeshShape,
     Pose,
     Scene,
-    Statement,
     World,
 )
 
-#: the predicates of the facts :func:`perspective_facts` computes from the geometry (beside the
-#: static facts: what each thing is, and the scene's own statements): a model's statements with
-#: one of them, about an entity or agent of the scene, are the worker's to keep current (see
-#: :meth:`~geometry.worker.Worker.take_over`)
-GEOMETRY_PREDICATES = frozenset(
-    {
-        "isOn",
-        "isIn",
-        "isNextTo",
-        "isLeftOf",
-        "isRightOf",
-        "isInFrontOf",
-        "isBehind",
-        "isReachableBy",
-        "isMoving",
-        "isVisibleBy",
-        "looksAt",
-        "hasKnownLocation",
-    }
-)
+
+@dataclass(frozen=True, slots=True)
+class FrameContext:
+    """What every view's facts share in one frame: the scene, the robot's world now and at the
+    frame before (for motion; ``None``: no motion), the settings, and the caches of the owner of
+    the frames (the visibility prepared for ``world``, the scene's local boxes, the memos)."""
+
+    scene: Scene
+    world: World
+    previous_world: World | None
+    settings: GeometrySettings
+    visibility: Visibility
+    scene_boxes: SceneBoxes
+    memos: FactMemos
+
+    @classmethod
+    def fresh(
+        cls,
+        scene: Scene,
+        world: World,
+        visibility: Visibility,
+        settings: GeometrySettings,
+        *,
+        previous_world: World | None = None,
+    ) -> FrameContext:
+        """A context with caches of its own (the scene's boxes made here, empty memos): the
+        same facts as a worker's, for a caller that owns no frames."""
+        boxes = SceneBoxes(scene.entities, mesh_bounds(scene))
+        return cls(scene, world, previous_world, settings, visibility, boxes, FactMemos())
 
 
-def static_facts(scene: Scene) -> frozenset[Statement]:
+class ViewFacts(NamedTuple):
+    """One view's facts, and what each present agent looks at in them (agent -> thing)."""
+
+    facts: frozenset[ModelFact]
+    looks: Mapping[str, str]
+
+
+def static_facts(scene: Scene) -> frozenset[ModelFact]:
     """What every model holds whatever happens: the class of each thing and agent (and
     ``MovableObject`` for what is belief-tracked), and the statements the scene gives about
-    them (every frame asks again: :meth:`~geometry.relations.memos.FactMemos.static_facts` remembers
-    them for the last scene)."""
-    facts: set[Statement] = set()
+    them, as :class:`~contracts.facts.SceneStatement` (every frame asks again:
+    :meth:`~geometry.relations.memos.FactMemos.static_facts` remembers them for the last
+    scene)."""
+    facts: set[ModelFact] = set()
     for entity in scene.entities.values():
-        facts.add(f"{entity.id} rdf:type {entity.cls}")
+        facts.add(SceneStatement(f"{entity.id} rdf:type {entity.cls}"))
         if entity.movable:
-            facts.add(f"{entity.id} rdf:type MovableObject")
-        facts.update(entity.facts)
+            facts.add(SceneStatement(f"{entity.id} rdf:type MovableObject"))
+        facts.update(SceneStatement(statement) for statement in entity.facts)
     for agent in scene.agents.values():
-        facts.add(f"{agent.id} rdf:type {agent.cls}")
+        facts.add(SceneStatement(f"{agent.id} rdf:type {agent.cls}"))
     return frozenset(facts)
 
 
-def _looked_before(previous: frozenset[Statement], memos: FactMemos) -> dict[str, str]:
-    """``A -> X`` for each statement ``A looksAt X`` of ``previous`` (its first word, and what
-    follows its second), the later one in iteration order for two of one ``A``: remembered in
-    ``memos`` if ``previous`` is facts returned with them, searched for otherwise."""
-    remembered = memos.looks(previous)
-    if remembered is not None:
-        return remembered
-    looked: dict[str, str] = {}
-    for statement in [s for s in previous if " looksAt " in s]:
-        subject, _, obj = statement.split(" ", 2)
-        looked[subject] = obj
-    return looked
+def looks_in(facts: frozenset[ModelFact]) -> dict[str, str]:
+    """``A -> X`` for each fact ``A looksAt X`` of ``facts`` (the later one in iteration order
+    for two of one ``A``)."""
+    looks = Predicate.LOOKS_AT
+    return {f.subject: f.object for f in facts if isinstance(f, Fact) and f.predicate is looks}
 
 
 def mesh_bounds(scene: Scene) -> dict[str, Box]:
@@ -108,6 +121,9 @@ def mesh_bounds(scene: Scene) -> dict[str, Box]:
     return out
 
 
+_Batch = tuple[Mapping[str, Pose], AgentState, dict[str, float]]
+
+
 class VisibilityPerception:
     """The belief algorithm's :class:`~geometry.beliefs.Perception`, through ray casting.
 
@@ -121,10 +137,9 @@ class VisibilityPerception:
 
     def __init__(self, visibility: Visibility) -> None:
         self.visibility = visibility
-        #: (agent, id of the placements) -> (the placements, the state, object -> share)
-        self._batches: dict[
-            tuple[str, int], tuple[Mapping[str, Pose], AgentState, dict[str, float]]
-        ] = {}
+        #: agent -> this frame's batches: (the placements, the state, object -> share), found
+        #: by the placements' value (the very mapping first, as the algorithm passes it again)
+        self._batches: dict[str, list[_Batch]] = {}
         #: whether this frame's batch for every present agent at the prepared placements is done
         self._everyone = False
         #: the shares are asked up to the enter threshold: whether an object is seen is the
@@ -170,15 +185,15 @@ class VisibilityPerception:
         objects: Sequence[str],
     ) -> dict[str, float]:
         """The batch of shares for the agent at these placements, with ``objects`` in it."""
-        key = (agent, id(placements))
-        batch = self._batches.get(key)
-        if (
-            batch is None
-            or batch[0] is not placements
-            or (batch[1] is not state and batch[1] != state)
-        ):
+        batches = self._batches.setdefault(agent, [])
+        batch = next((b for b in batches if b[0] is placements), None)
+        if batch is None:
+            batch = next((b for b in batches if b[0] == placements), None)
+        if batch is None or (batch[1] is not state and batch[1] != state):
+            if batch is not None:
+                batches.remove(batch)
             batch = (placements, state, self._batch(agent, state, placements))
-            self._batches[key] = batch
+            batches.append(batch)
         shares = batch[2]
         if not shares.keys() >= set(objects):  # most often all are in the batch
             for obj in objects:
@@ -215,27 +230,17 @@ class VisibilityPerception:
 
 def perspective_facts(
     view: AgentView,
-    world: World,
-    scene: Scene,
-    visibility: Visibility,
-    previous: frozenset[Statement],
-    previous_world: World | None,
-    settings: GeometrySettings,
-    bounds: Mapping[str, Box] | None = None,
-    *,
-    scene_boxes: SceneBoxes | None = None,
-    memos: FactMemos | None = None,
-) -> frozenset[Statement]:
-    """Every fact of ``view.agent``'s model for this frame (``previous``: its facts of the last
-    frame, for hysteresis; ``previous_world``: for motion; ``bounds``: mesh shapes' local
-    bounds, see :func:`mesh_bounds`; ``scene_boxes``: the scene's local boxes made from them
-    once, for every frame; ``memos``: what is remembered from frame to frame, by the owner of
-    the frames: without, a fresh one, for the same facts)."""
-    if memos is None:
-        memos = FactMemos()
+    frame: FrameContext,
+    previous: frozenset[ModelFact] = frozenset(),
+    looked: Mapping[str, str] | None = None,
+) -> ViewFacts:
+    """Every fact of ``view.agent``'s model in ``frame``: ``previous``, its facts of the frame
+    before, for hysteresis; ``looked``, what each agent looks at in them (the ``looks`` of the
+    :class:`ViewFacts` that gave them; ``None``: read from ``previous``)."""
+    scene, world, settings, memos = frame.scene, frame.world, frame.settings, frame.memos
     present = {a: s for a, s in world.agents.items() if s.present}
     placements = dict(view.placements)
-    local = scene_boxes if scene_boxes is not None else SceneBoxes(scene.entities, bounds)
+    local = frame.scene_boxes
     placed = local.place(placements)
     # furniture on furniture: the same in every view, computed again only when it moves
     static = local.static_facts(
@@ -245,7 +250,8 @@ def perspective_facts(
     relative = agent_relative_statements(
         placed, present, scene.agents, previous, settings, memos=memos
     )
-    moving: frozenset[Statement] = frozenset()
+    moving: frozenset[Fact] = frozenset()
+    previous_world = frame.previous_world
     if previous_world is not None:
         # motion is what perception saw move: only for objects this agent places where the
         # robot perceives them (a believed position elsewhere does not move)
@@ -258,33 +264,28 @@ def perspective_facts(
         now = {k: placements[k].position for k in shared}
         moving = motion_facts(before, now, dt, previous, settings)
     movable = frozenset(e.id for e in scene.entities.values() if e.movable)
-    perception, looks = _perception_facts(placements, present, visibility, previous, movable, memos)
-    unknown = [f"{obj} hasKnownLocation false" for obj in view.unknown]
-    constant, constant_looks = memos.static_facts(scene, static_facts)
-    facts = constant.union(spatial, relative, moving, perception, unknown)
-    if not constant_looks and _plain_ids([placements, present, view.unknown]):
-        # the only statements with looksAt in them are the agents' looksAt facts, one each
-        memos.remember_looks(facts, looks)
-    return facts
-
-
-def _plain_ids(ids: Iterable[Iterable[str]]) -> bool:
-    """Whether none of the ids has a space or ``looksAt`` in it: a statement made of such ids
-    and other predicates than ``looksAt`` has no ``looksAt`` in it."""
-    text = "\n".join("\n".join(part) for part in ids)
-    return " " not in text and "looksAt" not in text
+    if looked is None:
+        looked = looks_in(previous)
+    perception, looks = _perception_facts(
+        placements, present, frame.visibility, previous, looked, movable, memos
+    )
+    unknown = Predicate.HAS_KNOWN_LOCATION
+    absent = [Fact(obj, unknown, "false") for obj in view.unknown]
+    constant = memos.static_facts(scene, static_facts)
+    return ViewFacts(constant.union(spatial, relative, moving, perception, absent), looks)
 
 
 def _perception_facts(
     placements: Mapping[str, Pose],
     present: Mapping[str, AgentState],
     visibility: Visibility,
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
+    looked_before: Mapping[str, str],
     movable: frozenset[str],
     memos: FactMemos,
-) -> tuple[list[Statement], dict[str, str]]:
+) -> tuple[list[Fact], dict[str, str]]:
     """``X isVisibleBy A`` and ``A looksAt X`` for every present agent (and what each looks
-    at, ``A -> X``).
+    at, ``A -> X``; ``looked_before``: the same, the frame before).
 
     What an agent looks at is the nearest thing in the cone along its gaze among what it sees
     and the small movable objects placed in this model, seen or hidden: looking behind the grey
@@ -297,7 +298,6 @@ def _perception_facts(
     all_shares = visibility.visible_shares_many(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
-    looked_before = _looked_before(previous, memos)
     centres = float_rows([placements[t].position for t in targets], 3)
     is_movable = np.array([t in movable for t in targets], dtype=bool)
     every = itertools.chain.from_iterable(map(s.__getitem__, targets) for s in all_shares)
@@ -305,11 +305,11 @@ def _perception_facts(
     values = values.reshape(len(agents), len(targets))
     # Above.holds, with the previous facts looked up only between the two thresholds
     observers = tuple(agent for agent, _ in agents)
-    grid = memos.statement_grid(tuple(targets), ("isVisibleBy",), observers)[:, 0]
+    grid = memos.fact_grid(tuple(targets), (Predicate.IS_VISIBLE_BY,), observers)[:, 0]
     candidates = values >= threshold.enter
     rows, cols = np.nonzero((values >= threshold.leave) & ~candidates)
     candidates[rows, cols] = [s in previous for s in grid[rows, cols].tolist()]
-    facts: list[Statement] = grid[candidates].tolist()
+    facts: list[Fact] = grid[candidates].tolist()
     # what each looks at: among what it sees and the movable objects placed here, not itself
     candidates |= is_movable
     for a, (agent, _) in enumerate(agents):
@@ -324,5 +324,6 @@ def _perception_facts(
         visibility.settings.look_cone_half_deg,
     )
     looks = {agent: x for (agent, _), x in zip(agents, looked, strict=True) if x}
-    facts.extend(f"{agent} looksAt {x}" for agent, x in looks.items())
+    looks_at = Predicate.LOOKS_AT
+    facts.extend(Fact(agent, looks_at, x) for agent, x in looks.items())
     return facts, looks

@@ -1,11 +1,12 @@
 """Symbolic spatial relations between boxes: ``isOn``, ``isIn``, ``isNextTo`` (SPARK-like rules).
 
 Every function is pure: the scene comes in as :class:`Placed` boxes (world AABBs), the facts go out
-as ORO statements (``"W_BOX isOn TABLE"``). Hysteresis is decided per fact: a fact in
-``previous`` (the facts the same model held last frame) is kept with the looser *leave* threshold
-of its :class:`~geometry.settings.Below` / :class:`~geometry.settings.Above` setting, a new one
-needs the stricter *enter* threshold. Only the measure a rule has such a setting for (a gap, a
-protrusion, a distance) has hysteresis; its other conditions are plain tests.
+as :class:`~contracts.facts.Fact` values (``Fact("W_BOX", Predicate.IS_ON, "TABLE")``).
+Hysteresis is decided per fact: a fact in ``previous`` (the facts the same model held last
+frame) is kept with the looser *leave* threshold of its :class:`~geometry.settings.Below` /
+:class:`~geometry.settings.Above` setting, a new one needs the stricter *enter* threshold. Only
+the measure a rule has such a setting for (a gap, a protrusion, a distance) has hysteresis; its
+other conditions are plain tests.
 Outputs do not depend on the order of the inputs. The facts relative to an agent and over time
 (the directions, ``isReachableBy``, ``isMoving``) are :mod:`geometry.relations.agent_relative`', on
 the same boxes (:func:`placed_boxes`) and with the same hysteresis (:func:`held_below`,
@@ -13,8 +14,7 @@ the same boxes (:func:`placed_boxes`) and with the same hysteresis (:func:`held_
 
 Pairs are found by a broad phase (the pairs close enough along x: the furniture against every
 object, the objects through a sort), pruned with whole-array numpy tests, and only the few
-candidates left are looked up in ``previous``: about 0.6 ms for ``spatial_facts_of`` on 220
-entities (200 objects on 10 tables).
+candidates left are looked up in ``previous``.
 
 Who the facts are about
 -----------------------
@@ -74,11 +74,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.scene import boxes
 from geometry.scene.boxes import Box
 from geometry.scene.scene_boxes import PlacedBoxes, SceneBoxes
 from geometry.settings import Below, GeometrySettings
-from geometry.types import ContainerState, Entity, Pose, Statement, Vec3
+from geometry.types import ContainerState, Entity, Pose, Vec3
 
 __all__ = [
     "Placed",
@@ -159,14 +160,12 @@ def placed_boxes(placed: Sequence[Placed]) -> PlacedBoxes:
     return _boxes_of(_sorted_unique(placed))
 
 
-def held_below(
-    value: float, threshold: Below, fact: Statement, previous: frozenset[Statement]
-) -> bool:
+def held_below(value: float, threshold: Below, fact: Fact, previous: frozenset[ModelFact]) -> bool:
     """For a value already known to be ``<= threshold.leave``: does the fact hold?"""
     return value <= threshold.enter or fact in previous
 
 
-def only_held(facts: list[Statement], held: NDArray[np.bool_]) -> list[Statement]:
+def only_held(facts: list[Fact], held: NDArray[np.bool_]) -> list[Fact]:
     """The facts that hold (``held[k]`` for ``facts[k]``): most often all of them."""
     if held.all():
         return facts
@@ -279,11 +278,11 @@ def _pair_keys(b: PlacedBoxes, i: NDArray[np.intp], j: NDArray[np.intp]) -> NDAr
 
 
 def _in_facts(
-    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
-) -> tuple[list[Statement], _Inside, NDArray[np.intp]]:
+    b: PlacedBoxes, previous: frozenset[ModelFact], settings: GeometrySettings
+) -> tuple[list[Fact], _Inside, NDArray[np.intp]]:
     """The ``isIn`` facts, what each object that is in something is in, and the
     :func:`_pair_keys` of those pairs."""
-    facts: list[Statement] = []
+    facts: list[Fact] = []
     inside: _Inside = {}
     rows, cols = b.objects, b.containers
     if not (len(rows) and len(cols)):
@@ -302,7 +301,7 @@ def _in_facts(
     for i, j, value in zip(
         rows[r].tolist(), cols[c].tolist(), protrusion[r, c].tolist(), strict=True
     ):
-        fact = f"{b.ids[i]} isIn {b.ids[j]}"
+        fact = Fact(b.ids[i], Predicate.IS_IN, b.ids[j])
         if held_below(value, margin, fact, previous):
             facts.append(fact)
             inside.setdefault(i, set()).add(j)
@@ -314,10 +313,10 @@ def _in_facts(
 def _on_facts(
     b: PlacedBoxes,
     near: _Near,
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
     inside: _Inside,
-) -> tuple[list[Statement], NDArray[np.intp]]:
+) -> tuple[list[Fact], NDArray[np.intp]]:
     """The ``isOn`` facts of the objects in nothing, among the pairs ``near`` (each object
     against what is within a margin along x), and the :func:`_pair_keys` of those pairs."""
     lo, hi = b.lo, b.hi
@@ -338,7 +337,8 @@ def _on_facts(
     keep = overlap >= settings.on_min_overlap * area[i]
     i, j, gap = i[keep], j[keep], gap[keep]
     ids = b.ids
-    facts = [f"{ids[x]} isOn {ids[y]}" for x, y in zip(i.tolist(), j.tolist(), strict=True)]
+    on = Predicate.IS_ON
+    facts = [Fact(ids[x], on, ids[y]) for x, y in zip(i.tolist(), j.tolist(), strict=True)]
     held = gap <= settings.on_gap_m.enter  # Below.holds: the others held before
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous
@@ -348,11 +348,11 @@ def _on_facts(
 def _next_to_facts(
     b: PlacedBoxes,
     near: _Near,
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
     inside: _Inside,
     related: NDArray[np.intp],
-) -> list[Statement]:
+) -> list[Fact]:
     """``isNextTo``, once per pair, ``i < j`` (ids are sorted), among the pairs ``near`` (each
     object against what is within ``next_to_cap_m.leave`` along x): each object against every
     entity of a higher index and every piece of furniture; none of the pairs one on or in the
@@ -386,10 +386,11 @@ def _next_to_facts(
     keep = keep[_unrelated(b, i[keep], j[keep], inside, related)]
     lower, upper = np.minimum(i[keep], j[keep]).tolist(), np.maximum(i[keep], j[keep]).tolist()
     ids = b.ids
-    facts = [f"{ids[x]} isNextTo {ids[y]}" for x, y in zip(lower, upper, strict=True)]
+    next_to = Predicate.IS_NEXT_TO
+    facts = [Fact(ids[x], next_to, ids[y]) for x, y in zip(lower, upper, strict=True)]
     held = distance[keep] <= enter[keep]  # Below.holds: the others held before, either way
     for k in np.flatnonzero(~held).tolist():
-        held[k] = facts[k] in previous or f"{ids[upper[k]]} isNextTo {ids[lower[k]]}" in previous
+        held[k] = facts[k] in previous or Fact(ids[upper[k]], next_to, ids[lower[k]]) in previous
     return only_held(facts, held)
 
 
@@ -420,8 +421,8 @@ def _unrelated(
 
 
 def spatial_facts(
-    placed: Sequence[Placed], previous: frozenset[Statement], settings: GeometrySettings
-) -> frozenset[Statement]:
+    placed: Sequence[Placed], previous: frozenset[ModelFact], settings: GeometrySettings
+) -> frozenset[Fact]:
     """``isIn``, ``isOn`` and ``isNextTo`` between the placed entities (rules: module docstring).
 
     Candidate pairs are found with whole-array tests at the looser (leave) thresholds; only they
@@ -432,11 +433,11 @@ def spatial_facts(
 
 def spatial_facts_of(
     b: PlacedBoxes,
-    previous: frozenset[Statement],
+    previous: frozenset[ModelFact],
     settings: GeometrySettings,
     *,
-    static: frozenset[Statement] | None = None,
-) -> frozenset[Statement]:
+    static: frozenset[Fact] | None = None,
+) -> frozenset[Fact]:
     """:func:`spatial_facts` of entities placed as arrays (ids unique, in id order);
     ``static``: the :func:`static_spatial_facts` of the same static placements, if known
     (computed here otherwise)."""
@@ -454,8 +455,8 @@ def spatial_facts_of(
 
 
 def static_spatial_facts(
-    b: PlacedBoxes, previous: frozenset[Statement], settings: GeometrySettings
-) -> frozenset[Statement]:
+    b: PlacedBoxes, previous: frozenset[ModelFact], settings: GeometrySettings
+) -> frozenset[Fact]:
     """The ``isIn`` and ``isOn`` facts whose subject is a static entity of ``b`` (ids unique, in
     id order), on or in another static entity (rules: module docstring); ``b``'s movable objects
     are ignored."""

@@ -16,10 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from contracts.facts import Fact
 from geometry.scene import boxes
 from geometry.scene.boxes import Box
 from geometry.scene.meshes import rotation_matrices
-from geometry.types import Entity, Pose, Statement
+from geometry.types import Entity, Pose
 
 Array = NDArray[np.float64]
 
@@ -56,13 +57,13 @@ class SceneBoxes:
         )
         self._static_ids = [i for i in self.ids if not entities[i].movable]
         #: the static entities' poses (``None``: not placed) and the facts computed from them
-        self._static: tuple[tuple[Pose | None, ...], frozenset[Statement]] | None = None
+        self._static: tuple[tuple[Pose | None, ...], frozenset[Fact]] | None = None
 
     def static_facts(
         self,
         poses: Mapping[str, Pose],
-        compute: Callable[[PlacedBoxes], frozenset[Statement]],
-    ) -> frozenset[Statement]:
+        compute: Callable[[PlacedBoxes], frozenset[Fact]],
+    ) -> frozenset[Fact]:
         """``compute`` of the static entities placed at their poses in ``poses`` (the movable
         ones left out), remembered until a static entity's pose differs: the facts that depend
         on the static placements alone (:func:`geometry.relations.spatial.static_spatial_facts`).

@@ -64,6 +64,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 
+from contracts.facts import Predicate
 from geometry.exceptions import InvalidAction
 from geometry.relations.spatial import place_all, spatial_facts
 from geometry.scene import boxes
@@ -103,6 +104,13 @@ __all__ = [
 
 #: how far (metres) a held object may be from its holder's hand before the hold is over
 _IN_HAND_M = 1e-3
+
+#: where a thing is, in words, by the first of these relations it has with the furniture
+_PLACE_WORDS = (
+    (Predicate.IS_NEXT_TO, "next to"),
+    (Predicate.IS_IN, "in"),
+    (Predicate.IS_ON, "on"),
+)
 
 
 class ActionKind(enum.Enum):
@@ -316,12 +324,11 @@ class _Act:
         poses[obj] = pose
         placed = place_all(self.scene.entities, poses, dict(self.bounds))
         facts = spatial_facts(placed, frozenset(), self.settings.geometry)
-        related: dict[str, list[str]] = {"isNextTo": [], "isIn": [], "isOn": []}
-        for fact in sorted(facts):
-            subject, predicate, other = fact.split()
+        related: dict[Predicate, list[str]] = {p: [] for p, _ in _PLACE_WORDS}
+        for subject, predicate, other in sorted(facts):
             if obj in (subject, other) and predicate in related:
                 related[predicate].append(other if subject == obj else subject)
-        for predicate, words in (("isNextTo", "next to"), ("isIn", "in"), ("isOn", "on")):
+        for predicate, words in _PLACE_WORDS:
             if related[predicate]:
                 return f"{words} {' and '.join(related[predicate])}"
         x, y, z = pose.position

@@ -34,6 +34,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from contracts.facts import Fact
 from geometry.beliefs import Algorithm
 from geometry.diff import diff
 from geometry.exceptions import InvalidAction
@@ -48,7 +49,7 @@ from geometry.simulation.actions import (
     released,
     shape_bounds,
 )
-from geometry.types import BeliefState, FactChanges, Frame, Statement
+from geometry.types import BeliefState, FactChanges, Frame
 from geometry.worker import FrameResult, Worker
 
 __all__ = ["ActionIn", "PlayIn", "Simulation", "retimed"]
@@ -84,7 +85,7 @@ class _Discard:
     def push(self, changes: Mapping[str, FactChanges]) -> None:
         return None
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
         return {}
 
 

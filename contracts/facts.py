@@ -1,0 +1,105 @@
+"""Facts as values: what the geometry worker computes and every sink passes on.
+
+- :class:`Predicate`: every predicate the geometry worker computes, declared once, its value
+  the ontology's name (``oro:isOn`` is ``Predicate.IS_ON``, ``"isOn"``); a test checks each
+  against ``ontologies/*.ttl``.
+- :class:`Fact`: one computed fact, ``(subject, predicate, object)``. Subject and object are
+  each one term of ORO's statement syntax: an id (``W_BOX``) or, for the predicates of
+  :data:`LITERAL_PREDICATES`, a literal (``true``, ``false``).
+- :class:`SceneStatement`: a statement the scene gives about its things (their classes, a
+  colour, anything a scenario says), kept as written: its predicate may be any property, and
+  the knowledge base's grammar reads it where it arrives.
+- :data:`ModelFact`: what a model's facts are made of, either of the two.
+
+Facts are compared and hashed as tuples (hysteresis and diffs put them in sets); their text,
+``"W_BOX isOn TABLE"``, is made where they leave the process (:func:`fact_text`) and read back
+there (:func:`parse_fact`).
+"""
+
+from __future__ import annotations
+
+import enum
+from typing import NamedTuple
+
+__all__ = [
+    "GEOMETRY_PREDICATES",
+    "LITERAL_PREDICATES",
+    "Fact",
+    "ModelFact",
+    "Predicate",
+    "SceneStatement",
+    "fact_text",
+    "parse_fact",
+]
+
+
+class Predicate(enum.StrEnum):
+    """The predicates of the facts the geometry worker computes (the ontology's names)."""
+
+    IS_ON = "isOn"
+    IS_IN = "isIn"
+    IS_NEXT_TO = "isNextTo"
+    IS_LEFT_OF = "isLeftOf"
+    IS_RIGHT_OF = "isRightOf"
+    IS_IN_FRONT_OF = "isInFrontOf"
+    IS_BEHIND = "isBehind"
+    IS_REACHABLE_BY = "isReachableBy"
+    IS_MOVING = "isMoving"
+    IS_VISIBLE_BY = "isVisibleBy"
+    LOOKS_AT = "looksAt"
+    HAS_KNOWN_LOCATION = "hasKnownLocation"
+
+
+#: every geometry predicate: a model's facts with one of them, about a thing of the scene, are
+#: the worker's to keep current
+GEOMETRY_PREDICATES: frozenset[Predicate] = frozenset(Predicate)
+
+#: the predicates whose object is a literal (a datatype property): ``X isMoving true``,
+#: ``X hasKnownLocation false``; the others relate two things (an object property)
+LITERAL_PREDICATES: frozenset[Predicate] = frozenset(
+    {Predicate.IS_MOVING, Predicate.HAS_KNOWN_LOCATION}
+)
+
+_BY_NAME: dict[str, Predicate] = {p.value: p for p in Predicate}
+
+
+class Fact(NamedTuple):
+    """``subject predicate object``: one fact the geometry computes."""
+
+    subject: str
+    predicate: Predicate
+    object: str
+
+    @property
+    def text(self) -> str:
+        """The fact as a statement of ORO's syntax: ``"W_BOX isOn TABLE"``."""
+        return " ".join(self)
+
+
+class SceneStatement(NamedTuple):
+    """A statement the scene gives, as written in ORO's syntax (``W_BOX hasColor "white"``,
+    ``TABLE rdf:type Table``)."""
+
+    text: str
+
+
+#: what a model's facts are made of: the computed facts and the scene's statements
+ModelFact = Fact | SceneStatement
+
+
+def fact_text(fact: ModelFact) -> str:
+    """The statement a fact is on the wire: ``"W_BOX isOn TABLE"``."""
+    return fact.text
+
+
+def parse_fact(text: str) -> Fact | None:
+    """The :class:`Fact` a statement written as :func:`fact_text` writes it is (three terms,
+    one space apart, the middle one a :class:`Predicate`'s name); ``None`` for any other
+    statement (it is not one the geometry computes)."""
+    parts = text.split(" ")
+    if len(parts) != 3:
+        return None
+    predicate = _BY_NAME.get(parts[1])
+    if predicate is None or not parts[0] or not parts[2]:
+        return None
+    return Fact(parts[0], predicate, parts[2])
