@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.relations.agent_relative import agent_relative_facts, motion_facts
 from geometry.relations.spatial import Placed
 from geometry.types import AgentSpec, AgentState, Pose
@@ -27,6 +28,8 @@ from tests.geometry.relations.test_spatial import (
     stays,
     yaw,
 )
+from tests.geometry.texts import facts as parsed
+from tests.geometry.texts import texts
 
 # -- directions relative to an agent ---------------------------------------------------------------
 
@@ -47,13 +50,19 @@ def box_at_bearing(degrees: float, distance: float = 1.0) -> Placed:
     return at(SMALL, distance * math.cos(a), distance * math.sin(a), 0.825)
 
 
+def direction_facts(
+    *placed: Placed, turn_deg: float = 0.0, previous: frozenset[ModelFact] = NOTHING
+) -> frozenset[Fact]:
+    out = agent_relative_facts(placed, {"PATRICK": patrick(turn_deg)}, SPECS, previous, SETTINGS)
+    return frozenset(f for f in out if f.predicate is not Predicate.IS_REACHABLE_BY)
+
+
 def directions(
     *placed: Placed, turn_deg: float = 0.0, previous: Iterable[str] = ()
 ) -> frozenset[str]:
-    out = agent_relative_facts(
-        placed, {"PATRICK": patrick(turn_deg)}, SPECS, frozenset(previous), SETTINGS
-    )
-    return frozenset(f for f in out if "isReachableBy" not in f)
+    """The direction facts' texts (``previous``: texts too)."""
+    out = direction_facts(*placed, turn_deg=turn_deg, previous=parsed(previous))
+    return frozenset(texts(out))
 
 
 @pytest.mark.parametrize(
@@ -140,20 +149,20 @@ def test_only_movable_objects_get_directions_and_reachability() -> None:
     out = agent_relative_facts(
         [TABLE, PINK_TRASHBIN, box_at_bearing(0)], {"PATRICK": patrick()}, SPECS, NOTHING, SETTINGS
     )
-    assert out == {"SMALL_BOX isInFrontOf PATRICK"}
+    assert texts(out) == {"SMALL_BOX isInFrontOf PATRICK"}
 
 
 def test_an_absent_agent_gets_no_facts() -> None:
     out = agent_relative_facts(
         [box_at_bearing(0, 0.3)], {"PATRICK": patrick(present=False)}, SPECS, NOTHING, SETTINGS
     )
-    assert out == NOTHING
+    assert not out
 
 
 def test_a_box_right_above_the_body_has_no_direction_but_is_reachable() -> None:
     above = at(SMALL, 0.0, 0.0, 1.3)
     out = agent_relative_facts([above], {"PATRICK": patrick()}, SPECS, NOTHING, SETTINGS)
-    assert out == {"SMALL_BOX isReachableBy PATRICK"}
+    assert texts(out) == {"SMALL_BOX isReachableBy PATRICK"}
 
 
 def test_facts_are_computed_for_every_agent() -> None:
@@ -161,7 +170,7 @@ def test_facts_are_computed_for_every_agent() -> None:
     out = agent_relative_facts(
         [box_at_bearing(0)], {"PATRICK": patrick(), "ROBOT": robot}, SPECS, NOTHING, SETTINGS
     )
-    assert out == {"SMALL_BOX isInFrontOf PATRICK", "SMALL_BOX isInFrontOf ROBOT"}
+    assert texts(out) == {"SMALL_BOX isInFrontOf PATRICK", "SMALL_BOX isInFrontOf ROBOT"}
 
 
 # -- isReachableBy ---------------------------------------------------------------------------------
@@ -177,8 +186,8 @@ def reachable(
     """Is a 10 cm box whose closest face is ``distance`` from the body centre reachable?"""
     box = at(SMALL, distance + 0.05, 0.0, 0.875 - 0.05)
     specs = {agent: spec or SPECS[agent]}
-    out = agent_relative_facts([box], {agent: patrick()}, specs, frozenset(previous), SETTINGS)
-    return f"SMALL_BOX isReachableBy {agent}" in out
+    out = agent_relative_facts([box], {agent: patrick()}, specs, parsed(previous), SETTINGS)
+    return f"SMALL_BOX isReachableBy {agent}" in texts(out)
 
 
 def test_a_box_at_60cm_is_reachable_and_one_at_1m20_is_not() -> None:
@@ -211,7 +220,7 @@ def test_an_agent_with_its_own_reach_keeps_the_default_margin() -> None:
 def moving(speed: float, *, dt: float = 0.1, previous: Iterable[str] = ()) -> frozenset[str]:
     before = {"W_BOX": (0.0, 0.0, 0.8)}
     after = {"W_BOX": (speed * dt * 0.6, speed * dt * 0.8, 0.8)}
-    return motion_facts(before, after, dt, frozenset(previous), SETTINGS)
+    return frozenset(texts(motion_facts(before, after, dt, parsed(previous), SETTINGS)))
 
 
 def test_a_box_moving_at_20cm_per_second_is_moving() -> None:
@@ -219,23 +228,23 @@ def test_a_box_moving_at_20cm_per_second_is_moving() -> None:
 
 
 def test_a_still_box_has_no_moving_fact_at_all() -> None:
-    assert moving(0.0) == NOTHING
-    assert moving(0.01, previous={"W_BOX isMoving true"}) == NOTHING
+    assert moving(0.0) == set()
+    assert moving(0.01, previous={"W_BOX isMoving true"}) == set()
 
 
 def test_a_slowing_box_keeps_moving_down_to_the_leave_speed() -> None:
-    assert moving(0.03) == NOTHING
+    assert moving(0.03) == set()
     assert moving(0.03, previous={"W_BOX isMoving true"}) == {"W_BOX isMoving true"}
 
 
 def test_without_elapsed_time_the_previous_motion_is_kept() -> None:
     assert moving(0.0, dt=0.0, previous={"W_BOX isMoving true"}) == {"W_BOX isMoving true"}
-    assert moving(0.0, dt=0.0) == NOTHING
+    assert moving(0.0, dt=0.0) == set()
 
 
 def test_an_object_seen_for_the_first_time_has_no_speed() -> None:
     out = motion_facts({}, {"W_BOX": (1.0, 0.0, 0.0)}, 0.1, NOTHING, SETTINGS)
-    assert out == NOTHING
+    assert not out
 
 
 # -- properties ------------------------------------------------------------------------------------
@@ -261,7 +270,7 @@ def test_facts_do_not_depend_on_the_input_order_nor_on_the_call(
 def test_hysteresis_never_flips_reachability_between_enter_and_leave(
     reaches: list[float], held: bool
 ) -> None:
-    def step(distance: float, previous: frozenset[str]) -> frozenset[str]:
+    def step(distance: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
         box = at(SMALL, distance + 0.05, 0.0, 0.825)
         return agent_relative_facts([box], {"PATRICK": patrick()}, SPECS, previous, SETTINGS)
 
@@ -274,7 +283,7 @@ def test_hysteresis_never_flips_reachability_between_enter_and_leave(
 def test_hysteresis_never_flips_moving_for_speeds_between_enter_and_leave(
     speeds: list[float], held: bool
 ) -> None:
-    def step(speed: float, previous: frozenset[str]) -> frozenset[str]:
+    def step(speed: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
         return motion_facts({"W_BOX": (0, 0, 0)}, {"W_BOX": (speed, 0, 0)}, 1.0, previous, SETTINGS)
 
     assert stays("W_BOX isMoving true", held, run_held(step, speeds, held, "W_BOX isMoving true"))
@@ -300,7 +309,7 @@ def test_hysteresis_never_flips_a_direction_within_5_degrees_past_an_edge(
     start = sector(edge - sign * away * 10.0)
     fact = f"SMALL_BOX {start} PATRICK"
 
-    def step(over: float, previous: frozenset[str]) -> frozenset[str]:
-        return directions(box_at_bearing(edge + sign * away * over), previous=previous)
+    def step(over: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
+        return direction_facts(box_at_bearing(edge + sign * away * over), previous=previous)
 
     assert stays(fact, True, run_held(step, past, True, fact))

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from contracts.facts import Fact, ModelFact, Predicate
 from geometry.relations.spatial import (
     Placed,
     _near_in_x,
@@ -22,10 +23,12 @@ from geometry.relations.spatial import (
 from geometry.scene.scene_boxes import PlacedBoxes
 from geometry.settings import GeometrySettings
 from geometry.types import BoxShape, ContainerState, Entity, Pose, Quat
+from tests.geometry.texts import fact, texts
+from tests.geometry.texts import facts as parsed
 
 SETTINGS = GeometrySettings()
 TABLE_TOP = 0.75
-NOTHING: frozenset[str] = frozenset()
+NOTHING: frozenset[ModelFact] = frozenset()
 
 
 def yaw(degrees: float) -> Quat:
@@ -69,8 +72,9 @@ PINK_TRASHBIN = at(
 )
 
 
-def facts(*placed: Placed, previous: Iterable[str] = ()) -> frozenset[str]:
-    return spatial_facts(placed, frozenset(previous), SETTINGS)
+def facts(*placed: Placed, previous: Iterable[str] = ()) -> set[str]:
+    """The spatial facts' texts (``previous``: texts too)."""
+    return texts(spatial_facts(placed, parsed(previous), SETTINGS))
 
 
 # -- isOn ------------------------------------------------------------------------------------------
@@ -85,23 +89,23 @@ def test_a_box_sunk_slightly_into_the_table_is_still_on_it() -> None:
 
 
 def test_a_box_sunk_deeper_than_the_allowed_penetration_is_not_on_the_table() -> None:
-    assert facts(TABLE, at(W_BOX, 0.0, 0.0, TABLE_TOP - 0.05)) == NOTHING
+    assert facts(TABLE, at(W_BOX, 0.0, 0.0, TABLE_TOP - 0.05)) == set()
 
 
 def test_a_box_lifted_5cm_stays_on_the_table_only_if_it_was_on_it_before() -> None:
     lifted = at(W_BOX, 0.0, 0.0, TABLE_TOP + 0.05)
     assert facts(TABLE, lifted, previous={"W_BOX isOn TABLE"}) == {"W_BOX isOn TABLE"}
-    assert facts(TABLE, lifted) == NOTHING
+    assert facts(TABLE, lifted) == set()
 
 
 def test_a_box_lifted_10cm_is_not_on_the_table_even_if_it_was() -> None:
     lifted = at(W_BOX, 0.0, 0.0, TABLE_TOP + 0.10)
-    assert facts(TABLE, lifted, previous={"W_BOX isOn TABLE"}) == NOTHING
+    assert facts(TABLE, lifted, previous={"W_BOX isOn TABLE"}) == set()
 
 
 def test_a_box_mostly_over_the_edge_is_not_on_the_table() -> None:
     # 20 cm wide: centred 6 cm past the edge, 20 % of it is over the table (30 % needed)
-    assert facts(TABLE, at(W_BOX, 0.86, 0.0, TABLE_TOP)) == NOTHING
+    assert facts(TABLE, at(W_BOX, 0.86, 0.0, TABLE_TOP)) == set()
     assert facts(TABLE, at(W_BOX, 0.80, 0.0, TABLE_TOP)) == {"W_BOX isOn TABLE"}
 
 
@@ -127,11 +131,11 @@ def test_furniture_is_on_furniture_by_the_same_thresholds_and_hysteresis() -> No
     shelf = entity("SHELF", (0.5, 0.3, 0.4), cls="Shelf", movable=False)
     on = {"SHELF isOn TABLE"}
     assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP - 0.02)) == on
-    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP - 0.05)) == NOTHING
+    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP - 0.05)) == set()
     lifted = at(shelf, 0.0, 0.0, TABLE_TOP + 0.05)
     assert facts(TABLE, lifted, previous=on) == on
-    assert facts(TABLE, lifted) == NOTHING
-    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP + 0.10), previous=on) == NOTHING
+    assert facts(TABLE, lifted) == set()
+    assert facts(TABLE, at(shelf, 0.0, 0.0, TABLE_TOP + 0.10), previous=on) == set()
 
 
 def test_furniture_is_never_on_a_movable_object() -> None:
@@ -348,12 +352,12 @@ def test_facts_do_not_depend_on_the_input_order_nor_on_the_call(
     assert spatial_facts(shuffled, first, SETTINGS) == again
     assert spatial_facts(scene, first, SETTINGS) == again
     # next to: once per pair, never with something it is on or in
-    pairs = [f.split(" isNextTo ") for f in first if " isNextTo " in f]
+    pairs = [(f.subject, f.object) for f in first if f.predicate is Predicate.IS_NEXT_TO]
     assert all(a < b for a, b in pairs)
     for a, b in pairs:
-        for rel in ("isOn", "isIn"):
-            assert f"{a} {rel} {b}" not in first
-            assert f"{b} {rel} {a}" not in first
+        for rel in (Predicate.IS_ON, Predicate.IS_IN):
+            assert Fact(a, rel, b) not in first
+            assert Fact(b, rel, a) not in first
 
 
 def band(enter: float, leave: float) -> st.SearchStrategy[float]:
@@ -362,17 +366,17 @@ def band(enter: float, leave: float) -> st.SearchStrategy[float]:
     return st.floats(enter + span * 1e-3, leave - span * 1e-3)
 
 
-def stays(fact: str, held: bool, outputs: Iterable[frozenset[str]]) -> bool:
-    return all((fact in out) == held for out in outputs)
+def stays(text: str, held: bool, outputs: Iterable[frozenset[ModelFact]]) -> bool:
+    return all((text in texts(out)) == held for out in outputs)
 
 
-Step = Callable[[float, frozenset[str]], frozenset[str]]
+Step = Callable[[float, frozenset[ModelFact]], frozenset[ModelFact]]
 
 
-def run_held(step: Step, values: list[float], held: bool, fact: str) -> list[frozenset[str]]:
+def run_held(step: Step, values: list[float], held: bool, text: str) -> list[frozenset[ModelFact]]:
     """Feed each frame's facts back as the next frame's ``previous``."""
-    previous = frozenset({fact}) if held else NOTHING
-    outputs: list[frozenset[str]] = []
+    previous: frozenset[ModelFact] = frozenset({fact(text)}) if held else NOTHING
+    outputs: list[frozenset[ModelFact]] = []
     for v in values:
         previous = step(v, previous)
         outputs.append(previous)
@@ -384,7 +388,7 @@ def run_held(step: Step, values: list[float], held: bool, fact: str) -> list[fro
 def test_hysteresis_never_flips_on_for_gaps_between_enter_and_leave(
     gaps: list[float], held: bool
 ) -> None:
-    def step(gap: float, previous: frozenset[str]) -> frozenset[str]:
+    def step(gap: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
         return spatial_facts([TABLE, at(W_BOX, 0.0, 0.0, TABLE_TOP + gap)], previous, SETTINGS)
 
     assert stays("W_BOX isOn TABLE", held, run_held(step, gaps, held, "W_BOX isOn TABLE"))
@@ -397,7 +401,7 @@ def test_hysteresis_never_flips_next_to_for_distances_between_enter_and_leave(
 ) -> None:
     a, b = entity("A", (0.3, 0.3, 0.3)), entity("B", (0.3, 0.3, 0.3))
 
-    def step(gap: float, previous: frozenset[str]) -> frozenset[str]:
+    def step(gap: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
         placed = [at(a, 0.0, 0.0, TABLE_TOP), at(b, 0.3 + gap, 0.0, TABLE_TOP)]
         return spatial_facts(placed, previous, SETTINGS)
 
@@ -409,7 +413,7 @@ def test_hysteresis_never_flips_next_to_for_distances_between_enter_and_leave(
 def test_hysteresis_never_flips_in_for_protrusions_between_enter_and_leave(
     outs: list[float], held: bool
 ) -> None:
-    def step(out: float, previous: frozenset[str]) -> frozenset[str]:
+    def step(out: float, previous: frozenset[ModelFact]) -> frozenset[ModelFact]:
         box = at(SMALL, 0.65 + out - 0.05, 0.0, TABLE_TOP + 0.01)
         return spatial_facts([PINK_TRASHBIN, box], previous, SETTINGS)
 

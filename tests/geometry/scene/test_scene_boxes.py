@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from contracts.facts import Fact, Predicate
 from geometry.relations.spatial import place
 from geometry.scene.scene_boxes import PlacedBoxes, SceneBoxes
 from geometry.types import BoxShape, ContainerState, Entity, Pose
@@ -67,20 +68,22 @@ def test_static_facts_are_computed_again_only_when_a_static_entity_moves() -> No
     scene = SceneBoxes({e.id: e for e in (table, bin_, cup)})
     calls: list[list[str]] = []
 
-    def compute(placed: PlacedBoxes) -> frozenset[str]:
+    def compute(placed: PlacedBoxes) -> frozenset[Fact]:
         calls.append(placed.ids)
-        return frozenset({f"{len(calls)}"})
+        return frozenset({Fact(f"{len(calls)}", Predicate.IS_ON, "TABLE")})
 
     poses = {
         "TABLE": Pose((0.0, 0.0, 0.375)),
         "BIN": Pose((0.5, 0.0, 0.975)),
         "CUP": Pose((0.0, 0.0, 0.8)),
     }
-    assert scene.static_facts(poses, compute) == {"1"}
+    assert scene.static_facts(poses, compute) == {Fact("1", Predicate.IS_ON, "TABLE")}
     assert calls == [["BIN", "TABLE"]]  # the static entities only
     moved_cup = {**poses, "CUP": Pose((0.2, 0.0, 0.8))}
-    assert scene.static_facts(moved_cup, compute) == {"1"}  # a movable moved: remembered
+    assert scene.static_facts(moved_cup, compute) == {
+        Fact("1", Predicate.IS_ON, "TABLE")
+    }  # a movable moved: remembered
     moved_bin = {**poses, "BIN": Pose((1.2, 0.0, 0.225))}
-    assert scene.static_facts(moved_bin, compute) == {"2"}
-    assert scene.static_facts(moved_bin, compute) == {"2"}
+    assert scene.static_facts(moved_bin, compute) == {Fact("2", Predicate.IS_ON, "TABLE")}
+    assert scene.static_facts(moved_bin, compute) == {Fact("2", Predicate.IS_ON, "TABLE")}
     assert len(calls) == 2

@@ -1,0 +1,24 @@
+"""Facts as the texts a user reads (``"W_BOX isOn TABLE"``), for the geometry tests."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from contracts.facts import Fact, ModelFact, parse_fact
+
+
+def texts(facts: Iterable[ModelFact]) -> set[str]:
+    """The statements the facts are on the wire."""
+    return {f.text for f in facts}
+
+
+def fact(text: str) -> Fact:
+    """The geometry fact ``text`` writes."""
+    parsed = parse_fact(text)
+    assert parsed is not None, f"{text!r} is no geometry fact"
+    return parsed
+
+
+def facts(statements: Iterable[str]) -> frozenset[Fact]:
+    """The geometry facts the statements write."""
+    return frozenset(map(fact, statements))
