@@ -33,6 +33,7 @@ from geometry.replay import replay
 from geometry.scenario.loader import Step, paper_scenario
 from geometry.worker import Worker
 from tests.e2e.conftest import LiveServer
+from tests.geometry.texts import texts
 from worker.http_sink import ClientSink
 
 PATRICK = "PATRICK"
@@ -197,8 +198,8 @@ def test_fig1_patrick_back_keeps_a_false_belief_about_the_white_box(
     worker = replay_checking(server, "paper-fig1", FIG1)
 
     # the worker asserted what Patrick looks at; the server inferred what is looked at by him
-    assert "PATRICK looksAt W_BOX" in worker.facts[PATRICK]
-    assert "W_BOX isLookedAtBy PATRICK" not in worker.facts[PATRICK]
+    assert "PATRICK looksAt W_BOX" in texts(worker.facts[PATRICK])
+    assert "W_BOX isLookedAtBy PATRICK" not in texts(worker.facts[PATRICK])
     patrick = server.model(PATRICK)
     assert "W_BOX isLookedAtBy PATRICK" not in patrick.facts(inferred=False)
     # proactive help (section VI-A): what he looks for, and where the robot sees it

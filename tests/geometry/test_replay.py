@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from contracts.facts import SceneStatement
 from geometry.beliefs import Algorithm
 from geometry.replay import key_facts, replay, summary
 from geometry.scenario.loader import Step, paper_scenario
 from geometry.sinks import MemorySink
 from geometry.worker import MYSELF, Worker
+from tests.geometry.texts import fact
 
 
 def test_replay_calls_on_step_after_each_step_with_its_frames_processed() -> None:
@@ -41,7 +43,8 @@ def test_key_facts_turn_symmetric_and_looks_at_statements_round() -> None:
         "B_BOX hasKnownLocation false",
         "W_BOX rdf:type Box",
     ]
-    assert key_facts(facts, ["W_BOX", "B_BOX", "CUP"]) == {
+    given = [SceneStatement(f) if "rdf:type" in f else fact(f) for f in facts]
+    assert key_facts(given, ["W_BOX", "B_BOX", "CUP"]) == {
         "W_BOX": (
             ("isOn", ("TABLE",)),
             ("isNextTo", ("GREY_BOX",)),

@@ -17,12 +17,14 @@ from pathlib import Path
 
 import pytest
 
+from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact, Predicate, SceneStatement
 from geometry.exceptions import GeometryError, InvalidFrame
-from geometry.relations.perspective import GEOMETRY_PREDICATES, static_facts
+from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
 from geometry.sinks import MemorySink
-from geometry.types import AgentState, FactChanges, Frame, Pose, Statement
+from geometry.types import AgentState, FactChanges, Frame, Pose
 from geometry.worker import MYSELF, Worker
+from tests.geometry.texts import texts
 
 SCENE = """\
 entities:
@@ -84,10 +86,10 @@ def run(worker: Worker, story: Scenario, *steps: str) -> None:
             worker.process(frame)
 
 
-def next_to(facts: frozenset[Statement] | set[Statement], a: str, b: str) -> bool:
+def next_to(facts: frozenset[ModelFact] | set[ModelFact], a: str, b: str) -> bool:
     """``a isNextTo b`` in either direction (the worker writes one; the ontology makes it
     symmetric)."""
-    return f"{a} isNextTo {b}" in facts or f"{b} isNextTo {a}" in facts
+    return f"{a} isNextTo {b}" in texts(facts) or f"{b} isNextTo {a}" in texts(facts)
 
 
 class FailingOnce:
@@ -103,11 +105,11 @@ class FailingOnce:
             raise ConnectionError("the knowledge server went away")
         self.memory.push(changes)
 
-    def held(self, models: Collection[str]) -> dict[str, frozenset[Statement]]:
+    def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
         return self.memory.held(models)
 
 
-def snapshot(worker: Worker) -> tuple[object, object, dict[str, frozenset[Statement]]]:
+def snapshot(worker: Worker) -> tuple[object, object, dict[str, frozenset[ModelFact]]]:
     return worker.world, worker.beliefs, dict(worker.facts)
 
 
@@ -120,8 +122,8 @@ def test_the_first_frame_sends_every_present_agents_model(story: Scenario) -> No
     run(worker, story, "start")
     assert len(sink.pushes) == 1
     assert set(sink.pushes[0]) == {MYSELF, "PATRICK"}
-    assert "W_BOX isOn TABLE" in sink.models[MYSELF]
-    assert "PATRICK rdf:type Human" in sink.models[MYSELF]
+    assert "W_BOX isOn TABLE" in texts(sink.models[MYSELF])
+    assert "PATRICK rdf:type Human" in texts(sink.models[MYSELF])
     assert sink.models["PATRICK"] == set(worker.facts["PATRICK"])
 
 
@@ -146,9 +148,9 @@ def test_a_move_sends_only_what_changed(story: Scenario) -> None:
     run(worker, story, "start", "hidden_while_patrick_watches")
     assert len(sink.pushes) == 2
     robot = sink.pushes[1][MYSELF]
-    assert robot.added == {"W_BOX isMoving true"}
-    assert "W_BOX isVisibleBy PATRICK" in robot.removed  # behind the grey box, from Patrick
-    assert "W_BOX isOn TABLE" not in robot.removed  # still on the table: not sent again
+    assert texts(robot.added) == {"W_BOX isMoving true"}
+    assert "W_BOX isVisibleBy PATRICK" in texts(robot.removed)  # behind the grey box, from Patrick
+    assert "W_BOX isOn TABLE" not in texts(robot.removed)  # still on the table: not sent again
     assert sink.models[MYSELF] == set(worker.facts[MYSELF])
 
 
@@ -162,35 +164,35 @@ def test_in_fig1_every_model_says_what_the_furniture_stands_on() -> None:
     worker = Worker(fig1.scene, MemorySink())
     for step in fig1.steps:
         run(worker, fig1, step.name)
-        assert worker.facts[MYSELF] >= FURNITURE_ON_THE_TABLE, step.name
+        assert texts(worker.facts[MYSELF]) >= FURNITURE_ON_THE_TABLE, step.name
         if "PATRICK" in worker.facts:  # the same in his model, away or with a false belief
-            assert worker.facts["PATRICK"] >= FURNITURE_ON_THE_TABLE, step.name
+            assert texts(worker.facts["PATRICK"]) >= FURNITURE_ON_THE_TABLE, step.name
     assert set(worker.facts) >= {MYSELF, "PATRICK"}
     # furniture-furniture pairs are never next to each other; a fixed box is in no trashbin
     for facts in worker.facts.values():
         assert not next_to(facts, "GREY_BOX", "PINK_TRASHBIN")
         assert not next_to(facts, "GREY_BOX", "TABLE")
-        assert not any(f.startswith(("TABLE isOn", "TABLE isIn")) for f in facts)
+        assert not any(f.text.startswith(("TABLE isOn", "TABLE isIn")) for f in facts)
 
 
 def test_moving_a_piece_of_furniture_off_the_table_withdraws_its_fact(story: Scenario) -> None:
     sink = MemorySink()
     worker = Worker(story.scene, sink)
     run(worker, story, "start")
-    assert worker.facts[MYSELF] >= FURNITURE_ON_THE_TABLE and worker.world is not None
+    assert texts(worker.facts[MYSELF]) >= FURNITURE_ON_THE_TABLE and worker.world is not None
     before = worker.world.objects["PINK_TRASHBIN"]
     # onto the floor, beside the table (0.3 m wide, 0.45 high: centre 0.225 above the floor)
     floor = Pose((1.2, 0.12, 0.225), before.orientation)
     moved = worker.process(Frame(time=worker.world.time + 1.0, objects={"PINK_TRASHBIN": floor}))
     for model in (MYSELF, "PATRICK"):
-        assert "PINK_TRASHBIN isOn TABLE" in moved.changes[model].removed
-        assert "PINK_TRASHBIN isOn TABLE" not in worker.facts[model]
-        assert "GREY_BOX isOn TABLE" in worker.facts[model]  # the other one has not moved
+        assert "PINK_TRASHBIN isOn TABLE" in texts(moved.changes[model].removed)
+        assert "PINK_TRASHBIN isOn TABLE" not in texts(worker.facts[model])
+        assert "GREY_BOX isOn TABLE" in texts(worker.facts[model])  # the other one has not moved
     # and back on the table: the fact is written again
     back = worker.process(Frame(time=worker.world.time + 1.0, objects={"PINK_TRASHBIN": before}))
     for model in (MYSELF, "PATRICK"):
-        assert back.changes[model].added >= {"PINK_TRASHBIN isOn TABLE"}
-        assert worker.facts[model] >= FURNITURE_ON_THE_TABLE
+        assert "PINK_TRASHBIN isOn TABLE" in texts(back.changes[model].added)
+        assert texts(worker.facts[model]) >= FURNITURE_ON_THE_TABLE
 
 
 def test_a_box_resting_in_the_open_trashbin_is_still_in_it(tmp_path: Path) -> None:
@@ -204,7 +206,7 @@ def test_a_box_resting_in_the_open_trashbin_is_still_in_it(tmp_path: Path) -> No
     binned = load_scenario(path)
     worker = Worker(binned.scene, MemorySink())
     run(worker, binned, "start")
-    robot = worker.facts[MYSELF]
+    robot = texts(worker.facts[MYSELF])
     assert {"W_BOX isIn PINK_TRASHBIN", "PINK_TRASHBIN isOn TABLE"} <= robot
     assert "W_BOX isOn TABLE" not in robot  # in a container: on nothing
     assert "W_BOX isOn PINK_TRASHBIN" not in robot
@@ -346,7 +348,7 @@ def test_a_sink_failure_leaves_the_worker_as_it_was(story: Scenario) -> None:
     reference = Worker(story.scene, MemorySink())
     run(reference, story, "start")
     assert result.changes == reference.process(frame).changes
-    assert "W_BOX isVisibleBy PATRICK" in result.changes[MYSELF].removed
+    assert "W_BOX isVisibleBy PATRICK" in texts(result.changes[MYSELF].removed)
     assert sink.memory.models[MYSELF] == set(worker.facts[MYSELF])
 
 
@@ -378,13 +380,16 @@ def test_a_worker_taking_over_removes_at_its_first_frame_what_an_earlier_run_lef
     run(earlier, story, "start", "hidden_while_patrick_watches", "moved_while_patrick_is_away")
     # what others told the server, and facts about things outside the scene, are not the
     # worker's: they stay
-    others = {"PATRICK likes W_BOX", "CUP isOn TABLE"}
+    others: set[ModelFact] = {
+        SceneStatement("PATRICK likes W_BOX"),
+        Fact("CUP", Predicate.IS_ON, "TABLE"),
+    }
     sink.push({MYSELF: FactChanges(added=frozenset(others))})
     fresh_sink = MemorySink()
     run(Worker(story.scene, fresh_sink), story, "start")
     stale = sink.models[MYSELF] - fresh_sink.models[MYSELF] - others
     # the earlier run ended with W_BOX moving, next to the trashbin
-    assert {"W_BOX isMoving true", "PINK_TRASHBIN isNextTo W_BOX"} <= stale
+    assert {"W_BOX isMoving true", "PINK_TRASHBIN isNextTo W_BOX"} <= texts(stale)
 
     worker = Worker(story.scene, sink)
     taken = worker.take_over()
@@ -414,10 +419,10 @@ def test_a_worker_taking_over_from_nothing_starts_as_a_fresh_one(story: Scenario
 
 
 def test_every_fact_the_worker_computes_has_a_predicate_it_takes_over() -> None:
-    """:data:`GEOMETRY_PREDICATES` names them all (the paper's three scenes use most of them):
-    besides them the worker writes only what each thing is and the scene's own statements
-    (which a new worker writes again)."""
-    predicates: set[str] = set()
+    """:data:`~contracts.facts.GEOMETRY_PREDICATES` names them all (the paper's three scenes
+    use most of them): besides them the worker writes only the scene's statements (what each
+    thing is, and what the scene says; a new worker writes them again)."""
+    predicates: set[Predicate] = set()
     for name in ("paper-fig1", "paper-fig2", "paper-fig5"):
         scenario = load_scenario(SCENARIOS_DIR / f"{name}.yaml")
         sink = MemorySink()
@@ -428,6 +433,8 @@ def test_every_fact_the_worker_computes_has_a_predicate_it_takes_over() -> None:
         written = {
             fact for push in sink.pushes for change in push.values() for fact in change.added
         }
-        predicates |= {fact.split(" ")[1] for fact in written - static_facts(scenario.scene)}
+        computed = written - static_facts(scenario.scene)
+        assert all(isinstance(fact, Fact) for fact in computed)
+        predicates |= {fact.predicate for fact in computed if isinstance(fact, Fact)}
     assert predicates <= GEOMETRY_PREDICATES
     assert {"isOn", "isNextTo", "isVisibleBy", "looksAt", "hasKnownLocation"} <= predicates

@@ -15,6 +15,7 @@ from geometry.types import (
     Scene,
 )
 from geometry.worker import Worker, area_of
+from tests.geometry.texts import texts
 
 KITCHEN = Area("KITCHEN", (-3.0, -3.0, 0.0), (3.0, 3.0, 3.0))
 LIVING_ROOM = Area("LIVING_ROOM", (3.0, -3.0, 0.0), (9.0, 3.0, 3.0))
@@ -55,7 +56,7 @@ def test_an_agent_in_another_room_keeps_its_belief_while_the_box_moves() -> None
         )
     )
     worker.process(Frame(1.0))
-    assert "W_BOX isOn TABLE" in sink.models["PATRICK"]
+    assert "W_BOX isOn TABLE" in texts(sink.models["PATRICK"])
     # Patrick walks to the living room: still present, but elsewhere
     worker.process(Frame(2.0, agents={"PATRICK": person(6.0, 0.0)}))
     pushes_before = len(sink.pushes)

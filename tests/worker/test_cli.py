@@ -15,8 +15,8 @@ import pytest
 
 from api.settings import ServerSettings
 from clients import KnowledgeClient
+from contracts.facts import GEOMETRY_PREDICATES, Fact, parse_fact
 from geometry.beliefs import Algorithm
-from geometry.relations.perspective import GEOMETRY_PREDICATES
 from geometry.replay import replay
 from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
 from geometry.sinks import MemorySink
@@ -228,9 +228,9 @@ def _geometric_facts(kb: KnowledgeClient, model: str, subjects: set[str]) -> set
     """The model's asserted statements the worker computes (its predicates, the scene's
     things)."""
     return {
-        fact
-        for fact in kb.model(model).facts(inferred=False)
-        if fact.split(" ")[1] in GEOMETRY_PREDICATES and fact.split(" ")[0] in subjects
+        text
+        for text in kb.model(model).facts(inferred=False)
+        if (fact := parse_fact(text)) is not None and fact.subject in subjects
     }
 
 
@@ -249,7 +249,9 @@ def test_a_second_replay_leaves_the_models_as_a_first_would(
     with KnowledgeClient(live_server.url) as kb:
         for model in fresh.models:
             expected = {
-                fact for fact in fresh.models[model] if fact.split(" ")[1] in GEOMETRY_PREDICATES
+                fact.text
+                for fact in fresh.models[model]
+                if isinstance(fact, Fact) and fact.predicate in GEOMETRY_PREDICATES
             }
             assert _geometric_facts(kb, model, subjects) == expected, model
 

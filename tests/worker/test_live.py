@@ -20,6 +20,7 @@ from geometry.scenario.loader import Scenario, paper_scenario
 from geometry.sinks import MemorySink
 from geometry.types import FactChanges, Pose
 from geometry.worker import MYSELF, Worker
+from tests.geometry.texts import texts
 from worker.live import FrameIn, create_live_app, frame_json, to_frame
 
 FIG1 = paper_scenario("paper-fig1")
@@ -103,7 +104,7 @@ def test_a_moved_object_changes_only_what_changed(live: Live) -> None:
     assert robot["added"] == ["W_BOX isMoving true"]
     assert "W_BOX isVisibleBy PATRICK" in robot["removed"]  # hidden from him now
     assert "B_BOX isNextTo W_BOX" in robot["removed"]
-    assert "W_BOX isOn TABLE" in live.sink.models[MYSELF]  # unchanged, not sent again
+    assert "W_BOX isOn TABLE" in texts(live.sink.models[MYSELF])  # unchanged, not sent again
     assert live.worker.world is not None
     assert live.worker.world.objects["W_BOX"].orientation == (0.0, 0.0, 0.0, 1.0)
 
@@ -378,15 +379,15 @@ def replay_over_http(client: TestClient, scenario: Scenario) -> None:
 def test_telling_ends_a_false_belief(live: Live) -> None:
     replay_over_http(live.client, FIG1)
     # back, Patrick still believes the white box is next to the grey box
-    assert "GREY_BOX isNextTo W_BOX" in live.sink.models["PATRICK"]
-    assert "GREY_BOX isNextTo W_BOX" not in live.sink.models[MYSELF]
+    assert "GREY_BOX isNextTo W_BOX" in texts(live.sink.models["PATRICK"])
+    assert "GREY_BOX isNextTo W_BOX" not in texts(live.sink.models[MYSELF])
     told = live.client.post("/tell", json={"agent": "PATRICK", "object": "W_BOX"})
     assert told.status_code == 200, told.text
     body = told.json()
     assert set(body["changes"]) == {"PATRICK"}
     assert "GREY_BOX isNextTo W_BOX" in body["changes"]["PATRICK"]["removed"]
     assert "PINK_TRASHBIN isNextTo W_BOX" in body["changes"]["PATRICK"]["added"]
-    assert "PINK_TRASHBIN isNextTo W_BOX" in live.sink.models["PATRICK"]
+    assert "PINK_TRASHBIN isNextTo W_BOX" in texts(live.sink.models["PATRICK"])
 
 
 @pytest.mark.parametrize(

@@ -29,6 +29,7 @@ from geometry.sinks import MemorySink
 from geometry.transforms import gaze_direction, normalised, sub, yaw_of
 from geometry.types import AgentState, ContainerState, Frame, Pose, Vec3
 from geometry.worker import MYSELF, Worker
+from tests.geometry.texts import texts
 
 FIG1 = paper_scenario("paper-fig1")
 SCENE = FIG1.scene
@@ -75,7 +76,8 @@ class Story:
         return outcome
 
     def facts(self, model: str) -> frozenset[str]:
-        return self.worker.facts[model]
+        """The model's facts as texts."""
+        return frozenset(texts(self.worker.facts[model]))
 
     def state(self, agent: str) -> AgentState:
         assert self.worker.world is not None
@@ -322,7 +324,7 @@ def test_he_does_not_walk_to_what_he_knows_he_does_not_know_the_place_of() -> No
     worker = Worker(fig2.scene, MemorySink())
     for frame in fig2.frames():
         worker.process(frame)
-    assert "B_BOX hasKnownLocation false" in worker.facts["PATRICK"]
+    assert "B_BOX hasKnownLocation false" in texts(worker.facts["PATRICK"])
     assert worker.world is not None
     request = ActionRequest("PATRICK", GO_TO, "B_BOX")
     with pytest.raises(InvalidAction, match="PATRICK does not know where B_BOX is") as refused:

@@ -22,6 +22,7 @@ from geometry.simulation.scenario_mode import retimed
 from geometry.sinks import MemorySink
 from geometry.types import Frame, Vec3
 from geometry.worker import MYSELF, Worker
+from tests.geometry.texts import texts
 from worker.live import LiveWorker, create_live_app, frame_json
 
 FIG1 = paper_scenario("paper-fig1")
@@ -138,7 +139,7 @@ def test_the_whole_plan_over_http(live: Live) -> None:
     thrown = live.act("throw", "W_BOX", "PINK_TRASHBIN").json()
     for model in (MYSELF, "PATRICK"):
         assert "W_BOX isIn PINK_TRASHBIN" in thrown["changes"][model]["added"]
-        assert "W_BOX isIn PINK_TRASHBIN" in live.sink.models[model]
+        assert "W_BOX isIn PINK_TRASHBIN" in texts(live.sink.models[model])
 
 
 def test_a_frame_that_takes_the_object_out_of_his_hand_ends_the_hold(live: Live) -> None:
@@ -173,8 +174,8 @@ def test_with_algorithm_1_patrick_s_model_is_right_yet_he_walks_behind_the_grey_
     simple: Live,
 ) -> None:
     # without belief management, Patrick's model shares the robot's: the box is by the trashbin
-    assert "PINK_TRASHBIN isNextTo W_BOX" in simple.sink.models["PATRICK"]
-    assert "GREY_BOX isNextTo W_BOX" not in simple.sink.models["PATRICK"]
+    assert "PINK_TRASHBIN isNextTo W_BOX" in texts(simple.sink.models["PATRICK"])
+    assert "GREY_BOX isNextTo W_BOX" not in texts(simple.sink.models["PATRICK"])
     # but he did not see it move: he walks to the grey box for it, and finds nothing there
     assert simple.act("go_to", "W_BOX").status_code == 200
     assert near(simple.patrick_at(), W_A) == pytest.approx(REACH)
@@ -199,7 +200,7 @@ def test_a_worker_on_algorithm_1_handed_over_with_a_history_starts_its_shadow_th
     live = LiveWorker(worker)
     try:
         picked = asyncio.run(live.act(ActionRequest("PATRICK", ActionKind.PICK, "B_BOX")))
-        assert "B_BOX isOn TABLE" in picked.changes[MYSELF].removed
+        assert "B_BOX isOn TABLE" in texts(picked.changes[MYSELF].removed)
         with pytest.raises(InvalidAction, match="PATRICK does not know where W_BOX is"):
             asyncio.run(live.act(ActionRequest("PATRICK", ActionKind.GO_TO, "W_BOX")))
     finally:
