@@ -82,7 +82,7 @@ def test_a_first_frame_gives_every_models_facts(live: Live) -> None:
     assert "W_BOX isOn TABLE" in robot["added"]
     assert 'W_BOX hasColor "white"' in robot["added"]  # the scene's static facts
     assert robot["added"] == sorted(robot["added"])
-    assert live.sink.models[MYSELF] == set(robot["added"])
+    assert texts(live.sink.models[MYSELF]) == set(robot["added"])
 
 
 def test_the_same_frame_again_changes_nothing(live: Live) -> None:
