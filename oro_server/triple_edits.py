@@ -40,7 +40,9 @@ _BARE: Final = re.compile(r"\w(?:[\w.-]*[\w-])?")
 _NOT_PLAIN: Final = frozenset({"a", "true", "false"})
 _NUMBER_START: Final = frozenset("0123456789+-.")
 _DEFAULT_NAMESPACE: Final = DEFAULT_PREFIXES.get("")
+#: how many term texts are remembered, and up to which length
 _TERMS_KEPT: Final = 8192
+_KEPT_CHARS: Final = 200
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,9 +57,13 @@ class TripleEdit:
     remove_statements: Sequence[str] = ()
 
 
-@functools.lru_cache(maxsize=_TERMS_KEPT)
 def _plain(text: str) -> NamedNode | None:
-    """The named node of a plain bare name; ``None`` for any other term text."""
+    """The named node of a plain bare name; ``None`` for any other term text (remembered for
+    the short ones: the ids of a scene come again in every frame)."""
+    return _plain_kept(text) if len(text) <= _KEPT_CHARS else _plain_of(text)
+
+
+def _plain_of(text: str) -> NamedNode | None:
     if (
         _DEFAULT_NAMESPACE is None
         or not text
@@ -67,6 +73,9 @@ def _plain(text: str) -> NamedNode | None:
     ):
         return None
     return NamedNode(_DEFAULT_NAMESPACE + text)
+
+
+_plain_kept = functools.lru_cache(maxsize=_TERMS_KEPT)(_plain_of)
 
 
 def triples_of(field: str, triples: Sequence[TermTriple], max_chars: int) -> list[Triple]:
