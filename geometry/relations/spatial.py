@@ -147,7 +147,7 @@ def place_all(
 
 def float_rows(rows: Sequence[Sequence[float]], width: int) -> Array:
     """The rows (each of ``width`` numbers) as an ``(N, width)`` array: ``np.array(rows)``,
-    through one iterator (several times faster than numpy's look at each tuple)."""
+    through one flat iterator (numpy does not look at each tuple)."""
     flat = np.fromiter(itertools.chain.from_iterable(rows), np.float64, len(rows) * width)
     return flat.reshape(len(rows), width)
 
@@ -220,7 +220,7 @@ class _Near:
     def of(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> _Near:
         """:func:`_near_in_x` with the overlaps."""
         i, j = _near_in_x(b, rows, margin)
-        # np.take and np.compress: rows of a 2-D array, several times faster than indexing
+        # np.take and np.compress: rows of a 2-D array, without fancy indexing's general path
         hi_i, hi_j = np.take(b.hi, i, axis=0), np.take(b.hi, j, axis=0)
         lo_i, lo_j = np.take(b.lo, i, axis=0), np.take(b.lo, j, axis=0)
         return _Near(i, j, np.minimum(hi_i, hi_j) - np.maximum(lo_i, lo_j))
