@@ -132,15 +132,15 @@ class Worker:
         return sorted({self.model_of(agent) for agent in self.scene.agents})
 
     def take_over(self) -> dict[str, frozenset[ModelFact]]:
-        """Start from what the models hold, before the first frame: their statements about the
-        scene's entities and agents with a geometric predicate (:data:`GEOMETRY_PREDICATES`)
-        are what the first frame's changes are taken against, so that it removes those that no
-        longer hold. They were left by an earlier worker: a replay run before, a worker
-        restarted while the server kept its models (durable, or still running). Statements
-        about other things, and the other predicates' (what someone told the server), are left
-        alone. The facts themselves are a fresh worker's (what was held is no hysteresis's
-        "held before": the same frames give the same facts, whoever ran before). Returns what
-        was taken over, by model.
+        """Start from what the models hold, before the first frame: their facts about the
+        scene's entities and agents with a geometric predicate
+        (:data:`~contracts.facts.GEOMETRY_PREDICATES`, :meth:`FactSink.held`) are what the first
+        frame's changes are taken against, so that it removes those that no longer hold. They
+        were left by an earlier worker: a replay run before, a worker restarted while the server
+        kept its models (durable, or still running). Statements about other things, and the
+        other predicates' (what someone told the server), are left alone. The facts themselves
+        are a fresh worker's (what was held is no hysteresis's "held before": the same frames
+        give the same facts, whoever ran before). Returns what was taken over, by model.
 
         :raises GeometryError: the worker has taken frames (its facts are its own then)
         """
