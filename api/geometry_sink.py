@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Collection, Mapping
 
-from contracts.facts import Fact, ModelFact, Predicate
+from contracts.facts import Fact, ModelFact, Predicate, SceneStatement, is_fact
 from geometry.sinks import non_empty
 from geometry.types import FactChanges
 from oro_server.kb import KnowledgeBase
@@ -34,11 +34,11 @@ def _edit(change: FactChanges) -> TripleEdit:
 
 
 def _facts(facts: frozenset[ModelFact]) -> list[TermTriple]:
-    return sorted(f for f in facts if isinstance(f, Fact))
+    return sorted(f for f in facts if is_fact(f))
 
 
 def _statements(facts: frozenset[ModelFact]) -> list[str]:
-    return sorted(f.text for f in facts if not isinstance(f, Fact))
+    return sorted(f.text for f in facts if isinstance(f, SceneStatement))
 
 
 def _fact(triple: Triple) -> Fact | None:
@@ -49,7 +49,7 @@ def _fact(triple: Triple) -> Fact | None:
     predicate = _PREDICATES.get(short_name(p))
     if predicate is None:
         return None
-    return Fact(short_name(s), predicate, short_name(o))
+    return (short_name(s), predicate, short_name(o))
 
 
 class KnowledgeBaseSink:

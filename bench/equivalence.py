@@ -52,6 +52,7 @@ from bench.geometry import MAIN, Case, everyone_knows, make_frames, make_scene
 
 # --- the geometry side: every import of it, here ---------------------------------------------
 from contracts.facts import ModelFact
+from contracts.facts import fact_text as contracts_fact_text
 from geometry.beliefs import Algorithm
 from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
@@ -66,7 +67,7 @@ Fact = ModelFact
 
 def fact_text(fact: Fact) -> str:
     """A fact as the text the file holds: ``"W_BOX isOn TABLE"``."""
-    return fact.text
+    return contracts_fact_text(fact)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -3,15 +3,16 @@
 - :class:`Predicate`: every predicate the geometry worker computes, declared once, its value
   the ontology's name (``oro:isOn`` is ``Predicate.IS_ON``, ``"isOn"``); a test checks each
   against ``ontologies/*.ttl``.
-- :class:`Fact`: one computed fact, ``(subject, predicate, object)``. Subject and object are
-  each one term of ORO's statement syntax: an id (``W_BOX``) or, for the predicates of
-  :data:`LITERAL_PREDICATES`, a literal (``true``, ``false``).
+- :data:`Fact`: one computed fact, the tuple ``(subject, predicate, object)``. Subject and
+  object are each one term of ORO's statement syntax: an id (``W_BOX``) or, for the predicates
+  of :data:`LITERAL_PREDICATES`, a literal (``true``, ``false``).
 - :class:`SceneStatement`: a statement the scene gives about its things (their classes, a
   colour, anything a scenario says), kept as written: its predicate may be any property, and
   the knowledge base's grammar reads it where it arrives.
 - :data:`ModelFact`: what a model's facts are made of, either of the two.
 
-Facts are compared and hashed as tuples (hysteresis and diffs put them in sets); their text,
+Facts are plain tuples: the cheapest value to make, hash and compare (hysteresis and diffs put
+thousands in sets every frame), typed by their three positions. Their text,
 ``"W_BOX isOn TABLE"``, is made where they leave the process (:func:`fact_text`) and read back
 there (:func:`parse_fact`).
 """
@@ -19,7 +20,7 @@ there (:func:`parse_fact`).
 from __future__ import annotations
 
 import enum
-from typing import NamedTuple
+from typing import NamedTuple, TypeGuard
 
 __all__ = [
     "GEOMETRY_PREDICATES",
@@ -29,6 +30,7 @@ __all__ = [
     "Predicate",
     "SceneStatement",
     "fact_text",
+    "is_fact",
     "parse_fact",
 ]
 
@@ -63,17 +65,8 @@ LITERAL_PREDICATES: frozenset[Predicate] = frozenset(
 _BY_NAME: dict[str, Predicate] = {p.value: p for p in Predicate}
 
 
-class Fact(NamedTuple):
-    """``subject predicate object``: one fact the geometry computes."""
-
-    subject: str
-    predicate: Predicate
-    object: str
-
-    @property
-    def text(self) -> str:
-        """The fact as a statement of ORO's syntax: ``"W_BOX isOn TABLE"``."""
-        return " ".join(self)
+#: ``(subject, predicate, object)``: one fact the geometry computes
+Fact = tuple[str, Predicate, str]
 
 
 class SceneStatement(NamedTuple):
@@ -89,11 +82,18 @@ ModelFact = Fact | SceneStatement
 
 def fact_text(fact: ModelFact) -> str:
     """The statement a fact is on the wire: ``"W_BOX isOn TABLE"``."""
-    return fact.text
+    if isinstance(fact, SceneStatement):
+        return fact.text
+    return " ".join(fact)
+
+
+def is_fact(fact: ModelFact) -> TypeGuard[Fact]:
+    """Whether ``fact`` is a computed :data:`Fact` (not a scene's statement)."""
+    return not isinstance(fact, SceneStatement)
 
 
 def parse_fact(text: str) -> Fact | None:
-    """The :class:`Fact` a statement written as :func:`fact_text` writes it is (three terms,
+    """The :data:`Fact` a statement written as :func:`fact_text` writes it is (three terms,
     one space apart, the middle one a :class:`Predicate`'s name); ``None`` for any other
     statement (it is not one the geometry computes)."""
     parts = text.split(" ")
@@ -102,4 +102,4 @@ def parse_fact(text: str) -> Fact | None:
     predicate = _BY_NAME.get(parts[1])
     if predicate is None or not parts[0] or not parts[2]:
         return None
-    return Fact(parts[0], predicate, parts[2])
+    return (parts[0], predicate, parts[2])

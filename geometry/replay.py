@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 
-from contracts.facts import Fact, ModelFact, Predicate
+from contracts.facts import ModelFact, Predicate, is_fact
 from geometry.beliefs import Algorithm
 from geometry.scenario.loader import Scenario, Step
 from geometry.settings import GeometrySettings
@@ -99,7 +99,7 @@ def key_facts(facts: Iterable[ModelFact], objects: Iterable[str]) -> dict[str, K
             found[subject].setdefault(predicate, set()).add(value)
 
     for fact in facts:
-        if not isinstance(fact, Fact):
+        if not is_fact(fact):
             continue
         subject, predicate, value = fact
         if predicate is Predicate.LOOKS_AT:

@@ -12,7 +12,7 @@ A push is one atomic revision over every model it names; an empty push sends not
 the knowledge base does not have yet (an agent's, on the worker's first push) is created first
 (``create_model``, idempotent; once per model and sink). :meth:`FactSink.held` tells what the
 models hold now of the facts the geometry computes (their asserted statements with a
-:class:`~contracts.facts.Predicate`, as :class:`~contracts.facts.Fact` values), for a worker that
+:class:`~contracts.facts.Predicate`, as :data:`~contracts.facts.Fact` tuples), for a worker that
 takes over from an earlier one (:meth:`~geometry.worker.Worker.take_over`). Facts are values up
 to the sink; a sink that sends text makes it there (:func:`~contracts.facts.fact_text`) and reads
 what it is answered back there (:func:`~contracts.facts.parse_fact`).
@@ -24,7 +24,7 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from contracts.facts import Fact, ModelFact
+from contracts.facts import Fact, ModelFact, is_fact
 from geometry.types import FactChanges
 
 
@@ -63,7 +63,7 @@ class MemorySink:
 
     def held(self, models: Collection[str]) -> dict[str, frozenset[Fact]]:
         return {
-            model: frozenset(f for f in self.models[model] if isinstance(f, Fact))
+            model: frozenset(f for f in self.models[model] if is_fact(f))
             for model in models
             if model in self.models
         }

@@ -214,7 +214,7 @@ class Worker:
 def _geometric(fact: Fact, subjects: Collection[str]) -> bool:
     """Whether a fact is one the worker computes: a geometric predicate's, about one of the
     scene's things."""
-    return fact.predicate in GEOMETRY_PREDICATES and fact.subject in subjects
+    return fact[1] in GEOMETRY_PREDICATES and fact[0] in subjects
 
 
 def _diff_shared(

@@ -2,7 +2,7 @@
 
 A :class:`TripleEdit` is one model's change, each statement a ``(subject, predicate, object)``
 of term texts in ORO's syntax (``("W_BOX", "isOn", "TABLE")``, ``("W_BOX", "hasKnownLocation",
-"false")``): what the geometry worker computes (its :class:`~contracts.facts.Fact` values are
+"false")``): what the geometry worker computes (its :data:`~contracts.facts.Fact` tuples are
 such triples), handed to :meth:`~oro_server.kb.KnowledgeBase.revise_each` without being written
 as statements and read again. Statements that are text (what a scene tells about its things)
 come beside them, read by the grammar.

@@ -4,7 +4,7 @@
 Every function is pure: the scene comes in as boxes (the :class:`~geometry.relations.spatial.Placed`
 boxes of :mod:`geometry.relations.spatial`, or their arrays,
 :func:`~geometry.relations.spatial.placed_boxes`), the agents as their states, the facts go out as
-:class:`~contracts.facts.Fact` values (``Fact("W_BOX", Predicate.IS_LEFT_OF, "PATRICK")``).
+:data:`~contracts.facts.Fact` tuples (``("W_BOX", Predicate.IS_LEFT_OF, "PATRICK")``).
 Hysteresis is decided per fact, as for the spatial relations: a fact in ``previous`` (the facts
 the same model held last frame) is kept with the looser *leave* threshold of its
 :class:`~geometry.settings.Below` / :class:`~geometry.settings.Above` setting, a new one needs the
@@ -166,7 +166,7 @@ def agent_relative_statements(
     for agent, distance in zip(present, distances, strict=True):
         reach = _reach(specs[agent], settings)
         for k in np.nonzero(distance <= reach.leave)[0].tolist():
-            fact = Fact(ids[k], Predicate.IS_REACHABLE_BY, agent)
+            fact = (ids[k], Predicate.IS_REACHABLE_BY, agent)
             if held_below(float(distance[k]), reach, fact, previous):
                 facts.append(fact)
     return facts
@@ -233,13 +233,13 @@ def motion_facts(
     if not common:
         return frozenset()
     if dt <= 0:
-        return frozenset(f for f in (Fact(i, moving, "true") for i in common) if f in previous)
+        return frozenset(f for f in ((i, moving, "true") for i in common) if f in previous)
     before = float_rows([previous_positions[i] for i in common], 3)
     now = float_rows([positions[i] for i in common], 3)
     speed = np.linalg.norm(now - before, axis=1) / dt
     threshold: Above = settings.moving_speed_m_s
     fast = np.flatnonzero(speed >= threshold.leave)
-    facts = [Fact(common[k], moving, "true") for k in fast.tolist()]
+    facts = [(common[k], moving, "true") for k in fast.tolist()]
     held = speed[fast] >= threshold.enter  # Above.holds: the others held before
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous

@@ -15,7 +15,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from contracts.facts import Fact, ModelFact, Predicate
+from contracts.facts import ModelFact, Predicate
 from geometry.types import AgentSpec, Entity, Scene
 
 __all__ = ["FactMemos", "fact_grid"]
@@ -31,12 +31,14 @@ _SceneKey = tuple[tuple[Entity, ...], tuple[AgentSpec, ...]]
 def fact_grid(
     subjects: tuple[str, ...], predicates: tuple[Predicate, ...], objects: tuple[str, ...]
 ) -> NDArray[np.object_]:
-    """``[o, p, s]``: the fact ``Fact(subjects[s], predicates[p], objects[o])``, for every
+    """``[o, p, s]``: the fact ``(subjects[s], predicates[p], objects[o])``, for every
     triple at once; read-only (it is shared: see :meth:`FactMemos.fact_grid`)."""
     grid = np.empty((len(objects), len(predicates), len(subjects)), dtype=object)
     for o, obj in enumerate(objects):
         for p, predicate in enumerate(predicates):
-            grid[o, p, :] = [Fact(s, predicate, obj) for s in subjects]
+            # one object per cell: each fact stays a tuple, never a row of the array
+            row = ((s, predicate, obj) for s in subjects)
+            grid[o, p, :] = np.fromiter(row, dtype=object, count=len(subjects))
     grid.flags.writeable = False
     return grid
 

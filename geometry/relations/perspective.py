@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from contracts.facts import Fact, ModelFact, Predicate, SceneStatement
+from contracts.facts import Fact, ModelFact, Predicate, SceneStatement, is_fact
 from geometry.beliefs import AgentView
 from geometry.relations.agent_relative import agent_relative_statements, motion_facts
 from geometry.relations.memos import FactMemos
@@ -104,7 +104,7 @@ def looks_in(facts: frozenset[ModelFact]) -> dict[str, str]:
     """``A -> X`` for each fact ``A looksAt X`` of ``facts`` (the later one in iteration order
     for two of one ``A``)."""
     looks = Predicate.LOOKS_AT
-    return {f.subject: f.object for f in facts if isinstance(f, Fact) and f.predicate is looks}
+    return {f[0]: f[2] for f in facts if is_fact(f) and f[1] is looks}
 
 
 def mesh_bounds(scene: Scene) -> dict[str, Box]:
@@ -270,7 +270,7 @@ def perspective_facts(
         placements, present, frame.visibility, previous, looked, movable, memos
     )
     unknown = Predicate.HAS_KNOWN_LOCATION
-    absent = [Fact(obj, unknown, "false") for obj in view.unknown]
+    absent = [(obj, unknown, "false") for obj in view.unknown]
     constant = memos.static_facts(scene, static_facts)
     return ViewFacts(constant.union(spatial, relative, moving, perception, absent), looks)
 
@@ -325,5 +325,5 @@ def _perception_facts(
     )
     looks = {agent: x for (agent, _), x in zip(agents, looked, strict=True) if x}
     looks_at = Predicate.LOOKS_AT
-    facts.extend(Fact(agent, looks_at, x) for agent, x in looks.items())
+    facts.extend((agent, looks_at, x) for agent, x in looks.items())
     return facts, looks

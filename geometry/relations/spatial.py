@@ -1,7 +1,7 @@
 """Symbolic spatial relations between boxes: ``isOn``, ``isIn``, ``isNextTo`` (SPARK-like rules).
 
 Every function is pure: the scene comes in as :class:`Placed` boxes (world AABBs), the facts go out
-as :class:`~contracts.facts.Fact` values (``Fact("W_BOX", Predicate.IS_ON, "TABLE")``).
+as :data:`~contracts.facts.Fact` tuples (``("W_BOX", Predicate.IS_ON, "TABLE")``).
 Hysteresis is decided per fact: a fact in ``previous`` (the facts the same model held last
 frame) is kept with the looser *leave* threshold of its :class:`~geometry.settings.Below` /
 :class:`~geometry.settings.Above` setting, a new one needs the stricter *enter* threshold. Only
@@ -301,7 +301,7 @@ def _in_facts(
     for i, j, value in zip(
         rows[r].tolist(), cols[c].tolist(), protrusion[r, c].tolist(), strict=True
     ):
-        fact = Fact(b.ids[i], Predicate.IS_IN, b.ids[j])
+        fact = (b.ids[i], Predicate.IS_IN, b.ids[j])
         if held_below(value, margin, fact, previous):
             facts.append(fact)
             inside.setdefault(i, set()).add(j)
@@ -338,7 +338,7 @@ def _on_facts(
     i, j, gap = i[keep], j[keep], gap[keep]
     ids = b.ids
     on = Predicate.IS_ON
-    facts = [Fact(ids[x], on, ids[y]) for x, y in zip(i.tolist(), j.tolist(), strict=True)]
+    facts = [(ids[x], on, ids[y]) for x, y in zip(i.tolist(), j.tolist(), strict=True)]
     held = gap <= settings.on_gap_m.enter  # Below.holds: the others held before
     for k in np.flatnonzero(~held).tolist():
         held[k] = facts[k] in previous
@@ -387,10 +387,10 @@ def _next_to_facts(
     lower, upper = np.minimum(i[keep], j[keep]).tolist(), np.maximum(i[keep], j[keep]).tolist()
     ids = b.ids
     next_to = Predicate.IS_NEXT_TO
-    facts = [Fact(ids[x], next_to, ids[y]) for x, y in zip(lower, upper, strict=True)]
+    facts = [(ids[x], next_to, ids[y]) for x, y in zip(lower, upper, strict=True)]
     held = distance[keep] <= enter[keep]  # Below.holds: the others held before, either way
     for k in np.flatnonzero(~held).tolist():
-        held[k] = facts[k] in previous or Fact(ids[upper[k]], next_to, ids[lower[k]]) in previous
+        held[k] = facts[k] in previous or (ids[upper[k]], next_to, ids[lower[k]]) in previous
     return only_held(facts, held)
 
 

@@ -58,8 +58,8 @@ def test_the_geometry_predicates_are_the_enums_members() -> None:
 
 
 def test_a_fact_is_written_as_the_statement_a_user_reads() -> None:
-    assert Fact("W_BOX", Predicate.IS_ON, "TABLE").text == "W_BOX isOn TABLE"
-    assert fact_text(Fact("B_BOX", Predicate.HAS_KNOWN_LOCATION, "false")) == (
+    assert fact_text(("W_BOX", Predicate.IS_ON, "TABLE")) == "W_BOX isOn TABLE"
+    assert fact_text(("B_BOX", Predicate.HAS_KNOWN_LOCATION, "false")) == (
         "B_BOX hasKnownLocation false"
     )
     assert fact_text(SceneStatement('W_BOX hasColor "light grey"')) == (
@@ -68,14 +68,15 @@ def test_a_fact_is_written_as_the_statement_a_user_reads() -> None:
 
 
 def test_a_facts_text_reads_back_as_the_same_fact() -> None:
-    for fact in (
-        Fact("W_BOX", Predicate.IS_ON, "TABLE"),
-        Fact("W_BOX", Predicate.IS_MOVING, "true"),
-        Fact("PATRICK", Predicate.LOOKS_AT, "W_BOX"),
-    ):
-        parsed = parse_fact(fact.text)
+    facts: list[Fact] = [
+        ("W_BOX", Predicate.IS_ON, "TABLE"),
+        ("W_BOX", Predicate.IS_MOVING, "true"),
+        ("PATRICK", Predicate.LOOKS_AT, "W_BOX"),
+    ]
+    for fact in facts:
+        parsed = parse_fact(fact_text(fact))
         assert parsed == fact
-        assert parsed is not None and parsed.predicate is fact.predicate
+        assert parsed is not None and parsed[1] is fact[1]
 
 
 @pytest.mark.parametrize(
@@ -87,8 +88,8 @@ def test_other_statements_are_no_geometry_fact(text: str) -> None:
 
 
 def test_facts_are_equal_and_hash_as_values() -> None:
-    a = Fact("W_BOX", Predicate.IS_ON, "TABLE")
-    b = Fact("W_BOX", Predicate("isOn"), "TAB" + "LE")
+    a = ("W_BOX", Predicate.IS_ON, "TABLE")
+    b = ("W_BOX", Predicate("isOn"), "TAB" + "LE")
     assert a == b and hash(a) == hash(b) and b in {a}
     held: set[ModelFact] = {a}
     assert SceneStatement("W_BOX isOn TABLE") not in held  # a scene's text is not a fact

@@ -14,17 +14,17 @@ from api.app import create_app
 from api.geometry_sink import KnowledgeBaseSink
 from api.settings import ServerSettings
 from clients import KnowledgeClient
-from contracts.facts import Fact, ModelFact, Predicate, SceneStatement
+from contracts.facts import ModelFact, Predicate, SceneStatement
 from geometry.sinks import FactSink, MemorySink
 from geometry.types import FactChanges
 from oro_server.kb import KnowledgeBase
 from tests.api.conftest import AppTransport
 from worker.http_sink import ClientSink
 
-ON = Fact("W_BOX", Predicate.IS_ON, "TABLE")
-UNKNOWN = Fact("B_BOX", Predicate.HAS_KNOWN_LOCATION, "false")
-MOVING = Fact("W_BOX", Predicate.IS_MOVING, "true")
-LOOKS = Fact("PATRICK", Predicate.LOOKS_AT, "W_BOX")
+ON = ("W_BOX", Predicate.IS_ON, "TABLE")
+UNKNOWN = ("B_BOX", Predicate.HAS_KNOWN_LOCATION, "false")
+MOVING = ("W_BOX", Predicate.IS_MOVING, "true")
+LOOKS = ("PATRICK", Predicate.LOOKS_AT, "W_BOX")
 SCENE: frozenset[ModelFact] = frozenset(
     {
         SceneStatement("PATRICK rdf:type Human"),
@@ -59,7 +59,7 @@ def test_what_was_pushed_is_held_as_facts_and_the_scenes_statements_are_not(
     sink.push({"myself": added(ON, UNKNOWN, MOVING, LOOKS, *SCENE), "PATRICK": added(LOOKS)})
     held = sink.held(["myself", "PATRICK"])
     assert held == {"myself": {ON, UNKNOWN, MOVING, LOOKS}, "PATRICK": {LOOKS}}
-    assert all(isinstance(f.predicate, Predicate) for f in held["myself"])
+    assert all(type(p) is Predicate for _, p, _ in held["myself"])
 
 
 def test_removed_facts_are_held_no_more(sink: FactSink) -> None:

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact, Predicate, SceneStatement
+from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact, Predicate, SceneStatement, is_fact
 from geometry.exceptions import GeometryError, InvalidFrame
 from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
@@ -172,7 +172,7 @@ def test_in_fig1_every_model_says_what_the_furniture_stands_on() -> None:
     for facts in worker.facts.values():
         assert not next_to(facts, "GREY_BOX", "PINK_TRASHBIN")
         assert not next_to(facts, "GREY_BOX", "TABLE")
-        assert not any(f.text.startswith(("TABLE isOn", "TABLE isIn")) for f in facts)
+        assert not any(f.startswith(("TABLE isOn", "TABLE isIn")) for f in texts(facts))
 
 
 def test_moving_a_piece_of_furniture_off_the_table_withdraws_its_fact(story: Scenario) -> None:
@@ -382,7 +382,7 @@ def test_a_worker_taking_over_removes_at_its_first_frame_what_an_earlier_run_lef
     # worker's: they stay
     others: set[ModelFact] = {
         SceneStatement("PATRICK likes W_BOX"),
-        Fact("CUP", Predicate.IS_ON, "TABLE"),
+        ("CUP", Predicate.IS_ON, "TABLE"),
     }
     sink.push({MYSELF: FactChanges(added=frozenset(others))})
     fresh_sink = MemorySink()
@@ -434,7 +434,7 @@ def test_every_fact_the_worker_computes_has_a_predicate_it_takes_over() -> None:
             fact for push in sink.pushes for change in push.values() for fact in change.added
         }
         computed = written - static_facts(scenario.scene)
-        assert all(isinstance(fact, Fact) for fact in computed)
-        predicates |= {fact.predicate for fact in computed if isinstance(fact, Fact)}
+        assert all(is_fact(fact) for fact in computed)
+        predicates |= {fact[1] for fact in computed if is_fact(fact)}
     assert predicates <= GEOMETRY_PREDICATES
     assert {"isOn", "isNextTo", "isVisibleBy", "looksAt", "hasKnownLocation"} <= predicates

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-from contracts.facts import Fact, ModelFact, parse_fact
+from contracts.facts import Fact, ModelFact, fact_text, parse_fact
 
 
 def texts(facts: Iterable[ModelFact]) -> set[str]:
     """The statements the facts are on the wire."""
-    return {f.text for f in facts}
+    return {fact_text(f) for f in facts}
 
 
 def fact(text: str) -> Fact:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from contracts.facts import Fact, Predicate
+from contracts.facts import Predicate
 from oro_server.exceptions import InvalidArgument, InvalidStatement, OroError, ParseError
 from oro_server.grammar import parse_statement
 from oro_server.kb import KnowledgeBase
@@ -39,7 +39,7 @@ def test_a_triple_is_the_statement_its_terms_make(triple: tuple[str, str, str]) 
 
 
 def test_a_fact_goes_in_as_it_is() -> None:
-    fact = Fact("W_BOX", Predicate.IS_ON, "TABLE")
+    fact = ("W_BOX", Predicate.IS_ON, "TABLE")
     assert read(fact) == [parse_statement("W_BOX isOn TABLE")]
 
 
@@ -82,8 +82,8 @@ def test_triples_and_statements_are_one_revision_over_every_model() -> None:
     kb.revise_each(
         {
             "myself": TripleEdit(
-                add=[Fact("W_BOX", Predicate.HAS_KNOWN_LOCATION, "false")],
-                remove=[Fact("W_BOX", Predicate.IS_ON, "TABLE")],
+                add=[("W_BOX", Predicate.HAS_KNOWN_LOCATION, "false")],
+                remove=[("W_BOX", Predicate.IS_ON, "TABLE")],
                 add_statements=['W_BOX hasColor "white"'],
             ),
             "PATRICK": Edit(add=["W_BOX isOn TABLE"]),

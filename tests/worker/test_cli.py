@@ -15,7 +15,7 @@ import pytest
 
 from api.settings import ServerSettings
 from clients import KnowledgeClient
-from contracts.facts import GEOMETRY_PREDICATES, Fact, parse_fact
+from contracts.facts import GEOMETRY_PREDICATES, fact_text, is_fact, parse_fact
 from geometry.beliefs import Algorithm
 from geometry.replay import replay
 from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
@@ -230,7 +230,7 @@ def _geometric_facts(kb: KnowledgeClient, model: str, subjects: set[str]) -> set
     return {
         text
         for text in kb.model(model).facts(inferred=False)
-        if (fact := parse_fact(text)) is not None and fact.subject in subjects
+        if (fact := parse_fact(text)) is not None and fact[0] in subjects
     }
 
 
@@ -249,9 +249,9 @@ def test_a_second_replay_leaves_the_models_as_a_first_would(
     with KnowledgeClient(live_server.url) as kb:
         for model in fresh.models:
             expected = {
-                fact.text
+                fact_text(fact)
                 for fact in fresh.models[model]
-                if isinstance(fact, Fact) and fact.predicate in GEOMETRY_PREDICATES
+                if is_fact(fact) and fact[1] in GEOMETRY_PREDICATES
             }
             assert _geometric_facts(kb, model, subjects) == expected, model
 

@@ -54,7 +54,7 @@ def direction_facts(
     *placed: Placed, turn_deg: float = 0.0, previous: frozenset[ModelFact] = NOTHING
 ) -> frozenset[Fact]:
     out = agent_relative_facts(placed, {"PATRICK": patrick(turn_deg)}, SPECS, previous, SETTINGS)
-    return frozenset(f for f in out if f.predicate is not Predicate.IS_REACHABLE_BY)
+    return frozenset(f for f in out if f[1] is not Predicate.IS_REACHABLE_BY)
 
 
 def directions(

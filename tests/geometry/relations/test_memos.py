@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from contracts.facts import Fact, ModelFact, Predicate, SceneStatement
+from contracts.facts import ModelFact, Predicate, SceneStatement, fact_text
 from geometry.beliefs import AgentView
 from geometry.relations.memos import GRIDS_KEPT, FactMemos, fact_grid
 from geometry.relations.perspective import (
@@ -59,7 +59,7 @@ def test_a_fact_grid_holds_every_triple_and_is_the_same_when_asked_again() -> No
     memos = FactMemos()
     grid = memos.fact_grid(("A", "B"), (ON, IN), ("T",))
     assert grid.shape == (1, 2, 2)
-    assert [[[f.text for f in row] for row in plane] for plane in grid.tolist()] == [
+    assert [[[fact_text(f) for f in row] for row in plane] for plane in grid.tolist()] == [
         [["A isOn T", "B isOn T"], ["A isIn T", "B isIn T"]]
     ]
     assert memos.fact_grid(("A", "B"), (ON, IN), ("T",)) is grid
@@ -71,7 +71,7 @@ def test_a_fact_grid_holds_every_triple_and_is_the_same_when_asked_again() -> No
 def test_a_shared_grid_is_read_only() -> None:
     grid = FactMemos().fact_grid(("A",), (ON,), ("T",))
     with pytest.raises(ValueError, match="read-only"):
-        grid[0, 0, 0] = Fact("A", IN, "T")
+        grid[0, 0, 0] = ("A", IN, "T")
     assert not grid[:, 0].flags.writeable
 
 
@@ -136,8 +136,8 @@ def test_a_scene_statement_with_looks_at_in_it_is_no_look() -> None:
     given: frozenset[ModelFact] = frozenset(
         {
             SceneStatement("ROBOT looksAt CUP"),
-            Fact("PATRICK", Predicate.LOOKS_AT, "CUP"),
-            Fact("CUP", ON, "TABLE"),
+            ("PATRICK", Predicate.LOOKS_AT, "CUP"),
+            ("CUP", ON, "TABLE"),
         }
     )
     assert looks_in(given) == {"PATRICK": "CUP"}

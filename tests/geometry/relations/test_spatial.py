@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from contracts.facts import Fact, ModelFact, Predicate
+from contracts.facts import ModelFact, Predicate
 from geometry.relations.spatial import (
     Placed,
     _near_in_x,
@@ -352,12 +352,12 @@ def test_facts_do_not_depend_on_the_input_order_nor_on_the_call(
     assert spatial_facts(shuffled, first, SETTINGS) == again
     assert spatial_facts(scene, first, SETTINGS) == again
     # next to: once per pair, never with something it is on or in
-    pairs = [(f.subject, f.object) for f in first if f.predicate is Predicate.IS_NEXT_TO]
+    pairs = [(a, b) for a, p, b in first if p is Predicate.IS_NEXT_TO]
     assert all(a < b for a, b in pairs)
     for a, b in pairs:
         for rel in (Predicate.IS_ON, Predicate.IS_IN):
-            assert Fact(a, rel, b) not in first
-            assert Fact(b, rel, a) not in first
+            assert (a, rel, b) not in first
+            assert (b, rel, a) not in first
 
 
 def band(enter: float, leave: float) -> st.SearchStrategy[float]:

@@ -70,20 +70,20 @@ def test_static_facts_are_computed_again_only_when_a_static_entity_moves() -> No
 
     def compute(placed: PlacedBoxes) -> frozenset[Fact]:
         calls.append(placed.ids)
-        return frozenset({Fact(f"{len(calls)}", Predicate.IS_ON, "TABLE")})
+        return frozenset({(f"{len(calls)}", Predicate.IS_ON, "TABLE")})
 
     poses = {
         "TABLE": Pose((0.0, 0.0, 0.375)),
         "BIN": Pose((0.5, 0.0, 0.975)),
         "CUP": Pose((0.0, 0.0, 0.8)),
     }
-    assert scene.static_facts(poses, compute) == {Fact("1", Predicate.IS_ON, "TABLE")}
+    assert scene.static_facts(poses, compute) == {("1", Predicate.IS_ON, "TABLE")}
     assert calls == [["BIN", "TABLE"]]  # the static entities only
     moved_cup = {**poses, "CUP": Pose((0.2, 0.0, 0.8))}
     assert scene.static_facts(moved_cup, compute) == {
-        Fact("1", Predicate.IS_ON, "TABLE")
+        ("1", Predicate.IS_ON, "TABLE")
     }  # a movable moved: remembered
     moved_bin = {**poses, "BIN": Pose((1.2, 0.0, 0.225))}
-    assert scene.static_facts(moved_bin, compute) == {Fact("2", Predicate.IS_ON, "TABLE")}
-    assert scene.static_facts(moved_bin, compute) == {Fact("2", Predicate.IS_ON, "TABLE")}
+    assert scene.static_facts(moved_bin, compute) == {("2", Predicate.IS_ON, "TABLE")}
+    assert scene.static_facts(moved_bin, compute) == {("2", Predicate.IS_ON, "TABLE")}
     assert len(calls) == 2
