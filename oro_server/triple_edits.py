@@ -13,12 +13,12 @@ not ``a``, ``true`` or ``false``) is the named node of the default namespace, di
 with any other term (a literal, a prefixed name, an IRI, anything malformed) is read by the
 grammar as the statement the three terms make: what the grammar refuses in a statement is
 refused here the same way, its error naming the field and the index. Unknown ids are fine, as
-in any statement.
+in any statement. The triples read are remembered (a scene's facts come again every frame):
+read again, a triple is one dictionary lookup.
 """
 
 from __future__ import annotations
 
-import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,8 +40,8 @@ _BARE: Final = re.compile(r"\w(?:[\w.-]*[\w-])?")
 _NOT_PLAIN: Final = frozenset({"a", "true", "false"})
 _NUMBER_START: Final = frozenset("0123456789+-.")
 _DEFAULT_NAMESPACE: Final = DEFAULT_PREFIXES.get("")
-#: how many term texts are remembered, and up to which length
-_TERMS_KEPT: Final = 8192
+#: how many plain triples are remembered, and up to which length as a statement
+_TRIPLES_KEPT: Final = 65536
 _KEPT_CHARS: Final = 200
 
 
@@ -57,25 +57,10 @@ class TripleEdit:
     remove_statements: Sequence[str] = ()
 
 
-def _plain(text: str) -> NamedNode | None:
-    """The named node of a plain bare name; ``None`` for any other term text (remembered for
-    the short ones: the ids of a scene come again in every frame)."""
-    return _plain_kept(text) if len(text) <= _KEPT_CHARS else _plain_of(text)
-
-
-def _plain_of(text: str) -> NamedNode | None:
-    if (
-        _DEFAULT_NAMESPACE is None
-        or not text
-        or text[0] in _NUMBER_START
-        or text in _NOT_PLAIN
-        or _BARE.fullmatch(text) is None
-    ):
-        return None
-    return NamedNode(_DEFAULT_NAMESPACE + text)
-
-
-_plain_kept = functools.lru_cache(maxsize=_TERMS_KEPT)(_plain_of)
+#: the store's triples of the triples read so far (the facts of a scene come again every
+#: frame): only triples at most :data:`_KEPT_CHARS` long as a statement, forgotten all at once
+#: past :data:`_TRIPLES_KEPT`
+_KEPT: dict[TermTriple, Triple] = {}
 
 
 def triples_of(field: str, triples: Sequence[TermTriple], max_chars: int) -> list[Triple]:
@@ -87,30 +72,55 @@ def triples_of(field: str, triples: Sequence[TermTriple], max_chars: int) -> lis
     """
     if isinstance(triples, str | bytes):
         raise InvalidArgument(f"{field} must be a list of triples, not one string", field=field)
+    kept = _KEPT if max_chars >= _KEPT_CHARS else {}
     out: list[Triple] = []
+    append = out.append
     for index, triple in enumerate(triples):
-        if not (isinstance(triple, tuple) and len(triple) == 3):
-            raise InvalidArgument(
-                f"{field}[{index}] must be a (subject, predicate, object) triple",
-                field=field,
-                index=index,
-            )
-        s, p, o = triple
-        if not (isinstance(s, str) and isinstance(p, str) and isinstance(o, str)):
-            raise InvalidArgument(
-                f"{field}[{index}]: each term must be a string", field=field, index=index
-            )
-        subject, predicate, obj = _plain(s), _plain(p), _plain(o)
-        if (
-            subject is not None
-            and predicate is not None
-            and obj is not None
-            and len(s) + len(p) + len(o) + 2 <= max_chars
-        ):
-            out.append((subject, predicate, obj))
-        else:
-            out.append(_read(field, index, f"{s} {p} {o}", max_chars))
+        try:
+            stored = kept.get(triple)
+        except TypeError:  # unhashable: no triple of strings
+            stored = None
+        append(stored if stored is not None else _triple(field, index, triple, max_chars))
     return out
+
+
+def _triple(field: str, index: int, triple: object, max_chars: int) -> Triple:
+    """One triple, checked and read (and kept, if short)."""
+    if not (isinstance(triple, tuple) and len(triple) == 3):
+        raise InvalidArgument(
+            f"{field}[{index}] must be a (subject, predicate, object) triple",
+            field=field,
+            index=index,
+        )
+    s, p, o = triple
+    if not (isinstance(s, str) and isinstance(p, str) and isinstance(o, str)):
+        raise InvalidArgument(
+            f"{field}[{index}]: each term must be a string", field=field, index=index
+        )
+    length = len(s) + len(p) + len(o) + 2
+    subject, predicate, obj = _plain(s), _plain(p), _plain(o)
+    if subject is None or predicate is None or obj is None or length > max_chars:
+        stored = _read(field, index, f"{s} {p} {o}", max_chars)
+    else:
+        stored = (subject, predicate, obj)
+    if length <= _KEPT_CHARS and max_chars >= _KEPT_CHARS:
+        if len(_KEPT) >= _TRIPLES_KEPT:
+            _KEPT.clear()
+        _KEPT[(s, p, o)] = stored
+    return stored
+
+
+def _plain(text: str) -> NamedNode | None:
+    """The named node of a plain bare name; ``None`` for any other term text."""
+    if (
+        _DEFAULT_NAMESPACE is None
+        or not text
+        or text[0] in _NUMBER_START
+        or text in _NOT_PLAIN
+        or _BARE.fullmatch(text) is None
+    ):
+        return None
+    return NamedNode(_DEFAULT_NAMESPACE + text)
 
 
 def _read(field: str, index: int, text: str, max_chars: int) -> Triple:

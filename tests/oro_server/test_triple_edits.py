@@ -38,6 +38,13 @@ def test_a_triple_is_the_statement_its_terms_make(triple: tuple[str, str, str]) 
     assert read(triple) == [parse_statement(" ".join(triple))]
 
 
+def test_a_triple_read_again_is_the_same_and_a_smaller_limit_still_holds() -> None:
+    triple = ("W_BOX", "isOn", "TABLE")
+    assert read(triple) == read(triple)
+    with pytest.raises(InvalidStatement):
+        triples_of("add", [triple], 10)  # 16 characters as a statement
+
+
 def test_a_fact_goes_in_as_it_is() -> None:
     fact = ("W_BOX", Predicate.IS_ON, "TABLE")
     assert read(fact) == [parse_statement("W_BOX isOn TABLE")]
@@ -68,7 +75,7 @@ def test_what_the_grammar_refuses_is_refused_naming_field_and_index(
 
 @pytest.mark.parametrize(
     "given",
-    [["A", "isOn", "B"], [("A", "isOn")], [("A", "isOn", 3)], "A isOn B"],
+    [["A", "isOn", "B"], [("A", "isOn")], [("A", "isOn", 3)], [("A", ["isOn"], "B")], "A isOn B"],
 )
 def test_anything_but_triples_of_strings_is_refused(given: object) -> None:
     with pytest.raises(InvalidArgument):
