@@ -12,20 +12,23 @@ from collections.abc import AsyncIterator
 
 from fastapi import FastAPI
 
-from api import docs, errors
-from api.auth import TokenGuard, require_token
+from api import docs
+from api.auth import require_token
 from api.expiry import ExpiryTimer
-from api.head import HeadAsGet
 from api.hot_paths import HotPaths
-from api.limits import BodyLimit
 from api.query_process import QueryProcesses
-from api.responses import app_wide, describe_json_bodies
+from api.responses import app_wide
 from api.routes import HOT_ROUTES, ROUTERS
 from api.runner import QueryRunner
 from api.settings import ServerSettings
 from api.websockets import EventHub
 from api.websockets import router as events_router
 from oro_server.kb import KnowledgeBase
+from serving import errors
+from serving.auth import TokenGuard
+from serving.body_limit import BodyLimit
+from serving.head import HeadAsGet
+from serving.responses import describe_json_bodies
 
 
 def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None = None) -> FastAPI:

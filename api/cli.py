@@ -21,10 +21,10 @@ import uvicorn
 from fastapi import FastAPI
 
 from api.app import create_app
-from api.http_protocol import HttpProtocol
 from api.settings import ServerSettings
-from oro_server.exceptions import OroError
+from contracts.errors import OroError
 from oro_server.kb import KnowledgeBase
+from serving.http_protocol import HttpProtocol
 
 if TYPE_CHECKING:
     from api.geometry import EmbeddedGeometry
@@ -190,7 +190,7 @@ def startup_lines(
 
 
 def uvicorn_config(app: FastAPI, settings: ServerSettings) -> uvicorn.Config:
-    """How ``oro serve`` runs the app: uvloop, httptools (:mod:`api.http_protocol`), websockets.
+    """How ``oro serve`` runs the app: uvloop, httptools (:mod:`serving.http_protocol`), websockets.
 
     The protocol layer lets websocket messages up to twice the app's limit through, so that a
     message a little over it gets a ``too_large`` answer on an open socket; one over twice the

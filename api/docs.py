@@ -18,7 +18,7 @@ from fastapi import FastAPI
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 
-from api.errors import ApiError
+from contracts.errors import NotFound
 
 OPENAPI_URL: Final = "/openapi.json"
 ASSETS_URL: Final = "/docs/assets"
@@ -68,9 +68,7 @@ def install(app: FastAPI, dependencies: Sequence[Any] = ()) -> None:
     async def asset(name: str) -> FileResponse:
         media_type = ASSETS.get(name)
         if media_type is None:
-            raise ApiError(
-                404,
-                "not_found",
+            raise NotFound(
                 f"no documentation asset {name!r} (there are: {', '.join(ASSETS)})",
                 path=f"{ASSETS_URL}/{name}",
             )

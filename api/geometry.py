@@ -40,9 +40,9 @@ from pydantic import BaseModel, ConfigDict
 from starlette.requests import HTTPConnection
 
 from api.auth import websocket_allowed
-from api.errors import ApiError
 from api.responses import errors
 from api.settings import ServerSettings
+from contracts.errors import OroError, Unavailable
 from geometry.actions import ActionSettings
 from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
@@ -52,7 +52,6 @@ from geometry.scenario import Scenario, Step, load_scenario, shipped_scenario
 from geometry.sinks import KnowledgeBaseSink
 from geometry.types import FactChanges
 from geometry.worker import FrameResult, Worker
-from oro_server.exceptions import OroError
 from oro_server.grammar import parse_statement
 from oro_server.kb import KnowledgeBase
 
@@ -209,7 +208,7 @@ class EmbeddedGeometry:
 def _embedded(connection: HTTPConnection) -> EmbeddedGeometry:
     geometry: EmbeddedGeometry | None = getattr(connection.app.state, "geometry", None)
     if geometry is None:
-        raise ApiError(503, "unavailable", "the geometry worker is not running")
+        raise Unavailable("the geometry worker is not running")
     return geometry
 
 

@@ -10,8 +10,8 @@ path is still FastAPI's 405).
 What a hot route answers is what it answers through FastAPI: the same handler (which checks the
 token), the same exception handlers (the app's own, looked up as Starlette looks them up), and
 an error no handler takes goes on up to the server-error layer (a 500). The app mounts it inside
-:class:`~api.limits.BodyLimit`, so the body limit holds as for any route. The routes' routers
-must be mounted at the root (no prefix): their paths are matched as they are written.
+:class:`~serving.body_limit.BodyLimit`, so the body limit holds as for any route. The routes'
+routers must be mounted at the root (no prefix): their paths are matched as they are written.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from starlette.responses import Response
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from api.lean import LeanRoute
-from api.limits import route_path
+from serving.body_limit import route_path
 
 Handler = Callable[[Request], Coroutine[Any, Any, Response]]
 ErrorHandler = Callable[[Request, Exception], Any]

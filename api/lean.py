@@ -34,7 +34,7 @@ from pydantic import BaseModel, ValidationError
 from starlette.exceptions import HTTPException
 
 from api.auth import check_token, is_token_check
-from api.errors import ApiError
+from contracts.errors import JsonTooDeep
 
 Dependency = Callable[[Request], Awaitable[Any]]
 
@@ -159,9 +159,9 @@ def parse_body(model: type[M], raw: bytes, content_type: str | None) -> M:
     or ``application/*+json``) is validated as bytes (so it is refused); a body that does not
     parse is a ``json_invalid`` error at its position; bytes that are not text are a 400. Every
     error's location starts with ``body``. A body nested too deep for ``json.loads`` is 400
-    ``json_too_deep``. Under the app, :class:`~api.limits.BodyLimit` refuses first what is no
-    JSON by its media type (415), what is not text (naming the encoding and the byte) and what
-    nests too deep (naming the limit), as for every route.
+    ``json_too_deep``. Under the app, :class:`~serving.body_limit.BodyLimit` refuses first what
+    is no JSON by its media type (415), what is not text (naming the encoding and the byte) and
+    what nests too deep (naming the limit), as for every route.
     """
     if not raw:
         raise _invalid([{"type": "missing", "loc": (), "msg": "Field required", "input": None}])
@@ -188,7 +188,7 @@ def parse_body(model: type[M], raw: bytes, content_type: str | None) -> M:
     except UnicodeDecodeError as error:
         raise HTTPException(400, "There was an error parsing the body") from error
     except RecursionError as error:  # the app's BodyLimit bounds the depth before: not there
-        raise ApiError(400, "json_too_deep", "the JSON body nests too deep to be parsed") from error
+        raise JsonTooDeep("the JSON body nests too deep to be parsed") from error
     return _validated(model, data)
 
 

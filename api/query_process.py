@@ -25,8 +25,8 @@ the deadline. What :class:`QueryProcesses` promises:
 - **Bounded memory.** A child may allocate ``query_max_memory_bytes`` beyond what it was
   forked with (``RLIMIT_AS``); past it, a 503 (or a 500 when the engine aborts on the failed
   allocation).
-- **Errors as from the core.** An :class:`~oro_server.exceptions.OroError` or
-  :class:`~api.errors.ApiError` raised in the child is the same JSON error; a child ended by a
+- **Errors as from the core.** An :class:`~contracts.errors.OroError` raised in the child is
+  the same JSON error, at the same status (:class:`~api.errors.RelayedError`); a child ended by a
   signal (an engine crash) is a 500 naming the signal, and the server goes on serving.
 
 Linux only (``os.pidfd_open``): the child's exit is awaited on the loop, without a SIGCHLD
@@ -53,8 +53,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final, NoReturn
 
-from api.errors import ApiError, status_of
-from oro_server.exceptions import OroError
+from api.errors import Busy, QueryCrashed, QueryOutOfMemory, RelayedError
+from contracts.errors import OroError
+from oro_server.exceptions import QueryTimeout
 
 _OK: Final = b"O"
 _ERROR: Final = b"E"
@@ -135,10 +136,8 @@ class QueryProcesses:
             child.reap_now()
         self._children.clear()
 
-    def _cut(self, what: str) -> ApiError:
-        return ApiError(
-            503,
-            "timeout",
+    def _cut(self, what: str) -> QueryTimeout:
+        return QueryTimeout(
             f"{what} ran past the {self.limits.timeout_s:g} s limit and was cut",
             limit_s=self.limits.timeout_s,
         )
@@ -158,9 +157,7 @@ class QueryProcesses:
                 await self._changed.wait_for(free)
         except TimeoutError:
             busy = self._running[client] >= limits.per_client
-            raise ApiError(
-                503,
-                "busy",
+            raise Busy(
                 f"{what} waited {limits.timeout_s:g} s for a query process and got none: "
                 + (
                     f"this client already runs {self._running[client]}"
@@ -194,9 +191,7 @@ class QueryProcesses:
             except OSError as error:  # out of processes or memory: the server goes on
                 os.close(read)
                 os.close(write)
-                raise ApiError(
-                    503, "busy", f"cannot start a query process: {error.strerror}"
-                ) from None
+                raise Busy(f"cannot start a query process: {error.strerror}") from None
             if pid == 0:
                 _child(call, read, write, cpu_s, self.limits.max_memory_bytes)
         os.close(write)
@@ -324,17 +319,14 @@ def _child(
             kind, payload = (
                 _ERROR,
                 _error_payload(
-                    503,
-                    "query_memory",
+                    QueryOutOfMemory.status,
+                    QueryOutOfMemory.kind,
                     f"the query needed more than the {memory_bytes:,} bytes a query may allocate"
                     " (query_max_memory_bytes) and was stopped",
                     {"limit": "query_max_memory_bytes", "maximum": memory_bytes},
                 ),
             )
         except OroError as error:
-            kind = _ERROR
-            payload = _error_payload(status_of(error), error.kind, error.message, error.detail)
-        except ApiError as error:
             kind = _ERROR
             payload = _error_payload(error.status, error.kind, error.message, error.detail)
         # written in parts: a large answer is not copied once more (within the memory limit)
@@ -374,18 +366,16 @@ def _payload(frame: bytes) -> bytes | None:
 def _unframe(payload: bytes) -> bytes:
     if payload[:1] == _ERROR:
         error = json.loads(payload[1:])
-        raise ApiError(error["status"], error["kind"], error["message"], **error["detail"])
+        raise RelayedError(error["status"], error["kind"], error["message"], **error["detail"])
     return payload[1:]
 
 
-def _crashed(status: int, what: str) -> ApiError:
+def _crashed(status: int, what: str) -> QueryCrashed:
     code = os.waitstatus_to_exitcode(status)
     ended = f"signal {signal.Signals(-code).name}" if code < 0 else f"exit code {code}"
     # the engine aborts when an allocation fails: past the memory limit, most likely
     hint = " (most likely past query_max_memory_bytes)" if code == -signal.SIGABRT else ""
-    return ApiError(
-        500,
-        "query_crashed",
+    return QueryCrashed(
         f"{what} ended its process with {ended}{hint} before answering; the server goes on serving",
         exit=ended,
     )

@@ -18,7 +18,7 @@ from typing import Any, Final
 import pyoxigraph
 from pyoxigraph import BlankNode, Literal, NamedNode, QueryResultsFormat, RdfFormat
 
-from api.errors import ApiError
+from contracts.errors import NotAcceptable
 from oro_server.namespaces import DEFAULT_PREFIXES, XSD
 from oro_server.sparql import SparqlResult
 from oro_server.types import Term, Triple
@@ -126,7 +126,8 @@ def parse_accept(header: str) -> list[_Range]:
 
 
 def negotiate(accept: str | None, formats: Sequence[Format], what: str) -> Format:
-    """The format to answer ``what`` in; :class:`ApiError` 406 when none is acceptable."""
+    """The format to answer ``what`` in; :class:`~contracts.errors.NotAcceptable` (406) when
+    none is acceptable."""
     ranges = parse_accept(accept) if accept else []
     if not ranges:
         return formats[0]
@@ -141,9 +142,7 @@ def negotiate(accept: str | None, formats: Sequence[Format], what: str) -> Forma
             best, chosen = ranked, fmt
     if chosen is None:
         available = [f.media_type for f in formats]
-        raise ApiError(
-            406,
-            "not_acceptable",
+        raise NotAcceptable(
             f"cannot answer {what} as {accept!r}: it can be {', '.join(available)}",
             accept=accept,
             available=available,

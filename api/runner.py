@@ -16,7 +16,7 @@ from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from typing import TypeVar
 
-from api.errors import ApiError
+from oro_server.exceptions import QueryTimeout
 
 T = TypeVar("T")
 
@@ -37,9 +37,7 @@ class QueryRunner:
                 future.add_done_callback(lambda _: self._slots.release())
                 return await asyncio.shield(future)
         except TimeoutError:
-            raise ApiError(
-                503,
-                "timeout",
+            raise QueryTimeout(
                 f"{what} ran past the {self.timeout_s:g} s limit and was cut",
                 limit_s=self.timeout_s,
             ) from None

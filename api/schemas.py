@@ -2,20 +2,21 @@
 
 Requests are strict (a string is not a number, one string is not a list) and refuse unknown
 fields, so a misspelled field is a 422 that names it. Lists are capped: a body is also capped in
-bytes (:mod:`api.limits`), but a cap per list says *which* list is too long. What a statement or
-a pattern means is not checked here: the core parses them and names the one that is wrong (400).
+bytes (:mod:`serving.body_limit`), but a cap per list says *which* list is too long. What a
+statement or a pattern means is not checked here: the core parses them and names the one that is
+wrong (400).
 
 Terms in responses are short names (``W_BOX``, ``rdf:type``) and literals JSON values.
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Final, Literal
+from typing import Annotated, Final, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from api.terms import JSONValue
-from oro_server.types import ChangeKind, LookupKind, Memory
+from contracts.enums import ChangeKind, LookupKind, Memory
 
 #: The most statements one change (``add``, ``remove`` or ``update``) or one check may hold.
 MAX_STATEMENTS: Final = 10_000
@@ -253,32 +254,3 @@ class History(_Response):
 class HistoryFindResult(_Response):
     time: float
     results: list[Binding]
-
-
-# --- errors -----------------------------------------------------------------------------------
-
-
-class Error(_Response):
-    """Every error the server answers (but a request's schema, :class:`SchemaError`): its kind,
-    a message naming what is wrong and where, and the same in machine-readable fields."""
-
-    error: str = Field(
-        description="the kind of error: `parse_error`, `unknown_model`, `too_large`, ..."
-    )
-    message: str = Field(description="what is wrong and where, for a person")
-    detail: dict[str, Any] = Field(
-        description="what is wrong, as fields: the statement, the column, the model, the limit"
-    )
-
-
-class SchemaProblem(_Response):
-    field: str = Field(description="where, dotted: `body.add.0`, `query.direct`")
-    problem: str
-
-
-class SchemaError(_Response):
-    """A request that does not fit its schema (422): each problem names its field."""
-
-    error: Literal["schema"]
-    message: str
-    detail: list[SchemaProblem]

@@ -7,8 +7,8 @@ from pathlib import Path
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-from api.limits import DEFAULT_MAX_JSON_DEPTH
 from api.query_process import ProcessLimits
+from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH
 from oro_server.settings import CoreSettings, QueryLimits, default_data_dir
 
 _LIMITS = QueryLimits()
@@ -60,7 +60,7 @@ class ServerSettings(BaseSettings):
     #: the most FILTER constraints in a find
     find_max_filters: int = Field(default=_LIMITS.find_max_filters, gt=0)
     #: the largest request body accepted, in bytes
-    max_body_bytes: int = Field(4 * 1024 * 1024, gt=0)
+    max_body_bytes: int = Field(DEFAULT_MAX_BODY_BYTES, gt=0)
     #: the garbage collector's generation thresholds for a served process: larger than
     #: Python's (700, 10, 10) so that a KB of many facts is not re-scanned every few
     #: revisions (a full collection over 150k objects pauses the loop for ~50 ms)

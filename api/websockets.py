@@ -48,17 +48,18 @@ from enum import IntEnum
 from typing import Any
 
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
-from fastapi.responses import JSONResponse
 
 from api import terms
 from api.auth import websocket_allowed
-from api.errors import body, wire_safe, wire_text
-from api.limits import json_too_deep
 from api.settings import ServerSettings
+from contracts.enums import Trigger
+from contracts.error_body import body, body_of, wire_safe, wire_text
+from contracts.errors import OroError
+from contracts.limits import json_too_deep
 from oro_server.events import Event
-from oro_server.exceptions import InvalidArgument, OroError
+from oro_server.exceptions import InvalidArgument
 from oro_server.kb import KnowledgeBase
-from oro_server.types import Trigger
+from serving.auth import unauthorized_response
 
 router = APIRouter()
 
@@ -242,10 +243,7 @@ class EventHub:
 @router.websocket("/events")
 async def events(websocket: WebSocket) -> None:
     if not websocket_allowed(websocket):
-        denial = JSONResponse(
-            body("unauthorized", "this server needs 'Authorization: Bearer <token>'", {}), 401
-        )
-        await websocket.send_denial_response(denial)
+        await websocket.send_denial_response(unauthorized_response())
         return
     hub: EventHub = websocket.app.state.hub
     await websocket.accept()
@@ -290,7 +288,7 @@ def _handle(hub: EventHub, text: str, socket: EventSocket) -> dict[str, Any]:
     if len(text.encode("utf-8", "surrogatepass")) > limit:
         return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
     if (too_deep := json_too_deep(text, settings.max_json_depth)) is not None:
-        return body(too_deep.kind, too_deep.message, too_deep.detail)
+        return body_of(too_deep)
     try:
         message = json.loads(text)
     except json.JSONDecodeError as error:
@@ -324,7 +322,7 @@ def _handle(hub: EventHub, text: str, socket: EventSocket) -> dict[str, Any]:
             socket.forget(subscription)
             return {"unsubscribed": subscription}
     except OroError as error:
-        return body(error.kind, error.message, dict(error.detail))
+        return body_of(error)
     return body("invalid_argument", f"unknown request {next(iter(message))!r}", {})
 
 
@@ -355,7 +353,7 @@ def lone_surrogate_at(value: Any, path: str = "") -> str | None:
 
 def encode(message: dict[str, Any]) -> str:
     """``message`` as JSON text that is valid UTF-8: a lone surrogate in it (echoed input) is
-    written as its escape's six characters, ``\\ud800`` (:func:`api.errors.wire_safe`)."""
+    written as its escape's six characters, ``\\ud800`` (:func:`contracts.error_body.wire_safe`)."""
     text = json.dumps(message, ensure_ascii=False, separators=_COMPACT)
     if text.isascii():
         return text

@@ -13,8 +13,8 @@ import time
 from collections.abc import Callable
 from functools import partial
 
-from api.limits import json_too_deep
 from bench._table import Table, format_duration, machine_line
+from contracts.limits import json_too_deep
 from oro_server.grammar import lone_surrogate
 from oro_server.literals import lexical_problem
 from oro_server.namespaces import XSD

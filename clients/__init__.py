@@ -37,7 +37,6 @@ from clients.types import (
     JSON,
     Binding,
     Change,
-    ChangeKind,
     Consistency,
     Difference,
     Discrimination,
@@ -45,12 +44,9 @@ from clients.types import (
     Health,
     HistoryEntry,
     Inconsistency,
-    LookupKind,
     LookupResult,
-    Memory,
     Revision,
     Similarity,
-    Trigger,
     Value,
 )
 from clients.worker import (
@@ -61,6 +57,7 @@ from clients.worker import (
     WorkerClient,
     WorkerState,
 )
+from contracts.enums import ChangeKind, LookupKind, Memory, Trigger
 
 __all__ = [
     "ALL",

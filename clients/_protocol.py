@@ -56,12 +56,11 @@ from clients.types import (
     Health,
     HistoryEntry,
     LookupResult,
-    Memory,
     Revision,
     Similarity,
-    Trigger,
     Value,
 )
+from contracts.enums import Memory, Trigger
 
 T = TypeVar("T")
 

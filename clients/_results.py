@@ -27,18 +27,17 @@ from clients._parsing import (
 )
 from clients.types import (
     Change,
-    ChangeKind,
     Consistency,
     Difference,
     Discrimination,
     Health,
     HistoryEntry,
     Inconsistency,
-    LookupKind,
     LookupResult,
     Revision,
     Similarity,
 )
+from contracts.enums import ChangeKind, LookupKind
 
 T = TypeVar("T")
 

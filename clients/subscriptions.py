@@ -40,7 +40,8 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus, WebSocketExce
 
 from clients import _protocol as P
 from clients.errors import OroClientError, ProtocolError, Timeout, TransportError
-from clients.types import Event, Trigger
+from clients.types import Event
+from contracts.enums import Trigger
 
 _log = logging.getLogger(__name__)
 

@@ -1,8 +1,9 @@
 """The client's own types: what the server's answers are parsed into.
 
-The client does not import the server package; these enums mirror the wire's strings (they are
-``StrEnum``s, so ``Trigger.NEW_MATCHES == "new_matches"`` and plain strings are accepted wherever
-an enum is).
+The client does not import the server package; the enums it shares with the server (``Trigger``,
+``Memory``, ``ChangeKind``, ``LookupKind``) are :mod:`contracts.enums`'s, ``StrEnum``s of the
+wire's strings (``Trigger.NEW_MATCHES == "new_matches"``; plain strings are accepted wherever an
+enum is).
 
 Terms in results are :data:`Value`s: short names for resources (``"W_BOX"``, ``"rdf:type"``,
 ``"<http://...>"``) and JSON values for literals (``True``, ``42``, ``1.5``, ``"white"``).
@@ -13,10 +14,11 @@ Every result record is a frozen dataclass; its collections are tuples and read-o
 
 from __future__ import annotations
 
-import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TypeAlias, Union
+
+from contracts.enums import ChangeKind, LookupKind, Trigger
 
 #: A term in a result: a resource's short name, or a literal's JSON value.
 Value: TypeAlias = str | int | float | bool
@@ -24,43 +26,6 @@ Value: TypeAlias = str | int | float | bool
 Binding: TypeAlias = dict[str, Value]
 #: Any JSON document, as :func:`json.loads` returns it.
 JSON: TypeAlias = Union[bool, int, float, str, list["JSON"], dict[str, "JSON"], None]  # noqa: UP007
-
-
-class Trigger(enum.StrEnum):
-    """When a subscription fires (ORO's triggers)."""
-
-    #: with the bindings that did not match before the change
-    NEW_MATCHES = "new_matches"
-    #: when the whole pattern set starts to hold
-    BECOMES_TRUE = "becomes_true"
-    #: when the whole pattern set stops holding (no bindings)
-    BECOMES_FALSE = "becomes_false"
-
-
-class Memory(enum.StrEnum):
-    """ORO's memory profiles: how long an added statement lives unless told otherwise."""
-
-    LONGTERM = "longterm"
-    EPISODIC = "episodic"
-    SHORTTERM = "shortterm"
-
-
-class ChangeKind(enum.StrEnum):
-    """What happened to a statement in a model's history."""
-
-    ADDED = "added"
-    REMOVED = "removed"
-
-
-class LookupKind(enum.StrEnum):
-    """What a looked-up id names."""
-
-    INSTANCE = "instance"
-    CLASS = "class"
-    OBJECT_PROPERTY = "object_property"
-    DATATYPE_PROPERTY = "datatype_property"
-    PROPERTY = "property"
-    LITERAL = "literal"
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,7 +153,6 @@ __all__ = [
     "JSON",
     "Binding",
     "Change",
-    "ChangeKind",
     "Consistency",
     "Difference",
     "Discrimination",
@@ -196,11 +160,8 @@ __all__ = [
     "Health",
     "HistoryEntry",
     "Inconsistency",
-    "LookupKind",
     "LookupResult",
-    "Memory",
     "Revision",
     "Similarity",
-    "Trigger",
     "Value",
 ]

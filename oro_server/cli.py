@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from importlib.metadata import entry_points
 from pathlib import Path
 
-from oro_server.exceptions import OroError
+from contracts.errors import OroError
 from oro_server.ontology import describe, load_ontology
 from oro_server.settings import default_data_dir
 from oro_server.tour import run_tour

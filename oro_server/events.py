@@ -61,18 +61,10 @@ from collections.abc import Callable, Collection, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Protocol, cast, runtime_checkable
 
+from contracts.enums import Trigger
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
-from oro_server.types import (
-    Binding,
-    ModelChange,
-    NamedNode,
-    Pattern,
-    Revision,
-    Term,
-    Trigger,
-    Triple,
-)
+from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Triple
 
 _log = logging.getLogger(__name__)
 

@@ -1,10 +1,11 @@
-"""The knowledge core's one exception hierarchy.
+"""The knowledge core's errors: its branch of the project's one exception hierarchy.
 
-Every error the core raises on purpose is an :class:`OroError`. The wire layers (REST, the ORO
-socket protocol) map this tree to their own status codes in one place each; nothing else catches
-broadly.
+The root, :class:`~contracts.errors.OroError`, and its branches, one per HTTP status, live in
+:mod:`contracts.errors` (each class carries its HTTP ``status`` and its wire ``kind``); the
+core's own errors hang under them, and every wire layer (REST, the ORO socket protocol) answers
+them at their class's status; nothing else catches broadly.
 
-    OroError
+    OroError                       (contracts.errors)
     ├── BadRequest                 the caller sent something wrong (HTTP 400)
     │   ├── ParseError             a statement or pattern does not parse: names the statement and
     │   │   │                      the column (a lone surrogate, not a character, is one)
@@ -14,20 +15,21 @@ broadly.
     │   │   └── IllTypedLiteral    a literal whose text is not a value of its XSD datatype
     │   │                          (``"maybe"^^xsd:boolean``): names the statement and datatype
     │   ├── FilterError            a FILTER constraint of a find is malformed
-    │   └── InvalidArgument        another argument is out of range (a negative lifespan, an
-    │       │                      unknown trigger, an empty pattern list)
-    │       └── InvalidModelName   a name outside the model-name grammar
-    │                              (:data:`oro_server.models.MODEL_NAME_RULE`), given as a model
-    │                              or made an agent by a statement (which it then names)
+    │   ├── InvalidArgument        another argument is out of range (a negative lifespan, an
+    │   │   │                      unknown trigger, an empty pattern list)
+    │   │   └── InvalidModelName   a name outside the model-name grammar
+    │   │                          (:data:`oro_server.models.MODEL_NAME_RULE`), given as a model
+    │   │                          or made an agent by a statement (which it then names)
+    │   └── OntologyError          an ontology file cannot be read or parsed
     ├── NotFound                   (HTTP 404)
     │   ├── UnknownModel           no model by that name
     │   └── UnknownTerm            the term appears nowhere in the model
     ├── Conflict                   (HTTP 409)
     │   ├── InconsistentChange     a change was refused because it makes a model inconsistent
     │   └── ModelExists            creating a model that already exists, when asked to refuse
-    ├── QueryTimeout               a query ran past the time it was given
-    ├── OntologyError              an ontology file cannot be read or parsed
-    └── StorageError               the durable store failed underneath (disk full, corrupt data)
+    └── Unavailable                (HTTP 503)
+        ├── QueryTimeout           a query ran past the time it was given
+        └── StorageError           the durable store failed underneath (disk full, corrupt data)
 
 Each error carries a human message and a ``detail`` mapping with machine-readable fields (the
 statement, the column, the model, ...). Messages name what is wrong and where.
@@ -35,26 +37,7 @@ statement, the column, the model, ...). Messages name what is wrong and where.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
-
-class OroError(Exception):
-    """Base of every error the knowledge core raises on purpose."""
-
-    kind = "error"
-
-    def __init__(self, message: str, **detail: Any) -> None:
-        super().__init__(message)
-        self.message = message
-        self.detail: Mapping[str, Any] = detail
-
-    def __str__(self) -> str:
-        return self.message
-
-
-class BadRequest(OroError):
-    kind = "bad_request"
+from contracts.errors import BadRequest, Conflict, NotFound, Unavailable
 
 
 class ParseError(BadRequest):
@@ -103,10 +86,6 @@ class InvalidModelName(InvalidArgument):
     kind = "invalid_model_name"
 
 
-class NotFound(OroError):
-    kind = "not_found"
-
-
 class UnknownModel(NotFound):
     kind = "unknown_model"
 
@@ -119,10 +98,6 @@ class UnknownTerm(NotFound):
     kind = "unknown_term"
 
 
-class Conflict(OroError):
-    kind = "conflict"
-
-
 class InconsistentChange(Conflict):
     kind = "inconsistent"
 
@@ -131,13 +106,13 @@ class ModelExists(Conflict):
     kind = "model_exists"
 
 
-class QueryTimeout(OroError):
+class QueryTimeout(Unavailable):
     kind = "timeout"
 
 
-class OntologyError(OroError):
+class OntologyError(BadRequest):
     kind = "ontology_error"
 
 
-class StorageError(OroError):
+class StorageError(Unavailable):
     kind = "storage_error"

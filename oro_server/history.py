@@ -33,9 +33,10 @@ from typing import Final
 
 from pyoxigraph import RdfFormat, parse
 
+from contracts.enums import ChangeKind
 from oro_server.exceptions import InvalidArgument, StorageError
 from oro_server.namespaces import XSD
-from oro_server.types import BlankNode, ChangeKind, Literal, NamedNode, Term, Triple
+from oro_server.types import BlankNode, Literal, NamedNode, Term, Triple
 
 HIST: Final = "urn:oro:history#"
 REVISION_PREFIX: Final = "urn:oro:revision/"

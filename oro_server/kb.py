@@ -23,11 +23,13 @@ import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Final, TypeVar
 
+from contracts.enums import LookupKind, Memory, Trigger
+from contracts.errors import OroError
 from oro_server import categorisation, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
 from oro_server.events import Callback, EventBus
-from oro_server.exceptions import InvalidArgument, OroError
+from oro_server.exceptions import InvalidArgument
 from oro_server.grammar import parse_patterns, parse_statements, parse_term
 from oro_server.history import Entry
 from oro_server.index import TripleIndex, UnionFacts
@@ -46,13 +48,10 @@ from oro_server.tbox import CompiledTBox
 from oro_server.types import (
     Edit,
     Inconsistency,
-    LookupKind,
-    Memory,
     NamedNode,
     Pattern,
     Revision,
     Term,
-    Trigger,
     Triple,
     Variable,
 )

@@ -12,9 +12,10 @@ import heapq
 import math
 from collections.abc import Iterable
 
+from contracts.enums import Memory
 from oro_server.exceptions import InvalidArgument
 from oro_server.settings import CoreSettings
-from oro_server.types import Memory, Triple
+from oro_server.types import Triple
 
 #: Compact the heap once it holds this many more stale entries than live ones (and twice as many).
 _COMPACT_SLACK = 64

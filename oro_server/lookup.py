@@ -17,11 +17,12 @@ from typing import Final
 
 from pyoxigraph import BlankNode, Literal, NamedNode
 
+from contracts.enums import LookupKind
 from oro_server.exceptions import UnknownTerm
 from oro_server.facts import FactView
 from oro_server.namespaces import DEFAULT_PREFIXES, ORO, V, short_name
 from oro_server.settings import CoreSettings
-from oro_server.types import LookupKind, Term, Triple
+from oro_server.types import Term, Triple
 
 #: Classes every individual (or class) belongs to, which say nothing about it.
 UNINFORMATIVE_CLASSES: Final = frozenset({V.Thing, V.Resource, V.NamedIndividual})

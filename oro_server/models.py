@@ -23,7 +23,8 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Final
 
-from oro_server.exceptions import InvalidArgument, InvalidModelName, OroError, UnknownModel
+from contracts.errors import OroError
+from oro_server.exceptions import InvalidArgument, InvalidModelName, UnknownModel
 from oro_server.history import Timeline
 from oro_server.namespaces import V, oro
 from oro_server.reasoner import Reasoner

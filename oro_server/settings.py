@@ -10,7 +10,7 @@ from pathlib import Path
 
 import platformdirs
 
-from oro_server.types import Memory
+from contracts.enums import Memory
 
 
 @dataclass(frozen=True, slots=True)

@@ -46,7 +46,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Final
 
-from oro_server.exceptions import BadRequest
+from contracts.errors import BadRequest
 from oro_server.settings import QueryLimits
 from oro_server.types import Term, Triple
 

@@ -1,4 +1,5 @@
-"""The types shared across the knowledge core (and by its clients through ``oro_server``).
+"""The types shared across the knowledge core (the enums it shares with the wire and the client
+are :mod:`contracts.enums`'s).
 
 A *term* is a pyoxigraph ``NamedNode``, ``BlankNode`` or ``Literal``; a *triple* is a plain tuple of
 three terms (hashable and cheap, which the reasoner's indexes need). A *pattern* may hold
@@ -22,48 +23,11 @@ Pattern = tuple[PatternTerm, PatternTerm, PatternTerm]
 Binding = Mapping[str, Term]
 
 
-class ChangeKind(enum.Enum):
-    """What happened to a statement in a model's timeline."""
-
-    ADDED = "added"
-    REMOVED = "removed"
-
-
 class Origin(enum.Enum):
     """Where a fact in a model comes from. Asserted and inferred facts are kept apart."""
 
     ASSERTED = "asserted"
     INFERRED = "inferred"
-
-
-class Trigger(enum.Enum):
-    """ORO's event triggers."""
-
-    #: fire with the bindings that did not match before the change
-    NEW_MATCHES = "new_matches"
-    #: fire when the whole pattern set starts to hold
-    BECOMES_TRUE = "becomes_true"
-    #: fire when the whole pattern set stops holding
-    BECOMES_FALSE = "becomes_false"
-
-
-class Memory(enum.Enum):
-    """ORO's memory profiles: how long a statement lives unless told otherwise."""
-
-    LONGTERM = "longterm"
-    EPISODIC = "episodic"
-    SHORTTERM = "shortterm"
-
-
-class LookupKind(enum.Enum):
-    """What a looked-up id names."""
-
-    INSTANCE = "instance"
-    CLASS = "class"
-    OBJECT_PROPERTY = "object_property"
-    DATATYPE_PROPERTY = "datatype_property"
-    PROPERTY = "property"
-    LITERAL = "literal"
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,13 +104,10 @@ class Inconsistency:
 __all__ = [
     "Binding",
     "BlankNode",
-    "ChangeKind",
     "Delta",
     "Edit",
     "Inconsistency",
     "Literal",
-    "LookupKind",
-    "Memory",
     "ModelChange",
     "NamedNode",
     "Origin",
@@ -155,7 +116,6 @@ __all__ = [
     "Resource",
     "Revision",
     "Term",
-    "Trigger",
     "Triple",
     "Variable",
 ]

@@ -30,8 +30,9 @@ from starlette.datastructures import FormData, QueryParams
 
 from api import rdf_formats
 from api.deps import KB, Processes, client_of
-from api.errors import ApiError
+from api.errors import DatasetFixed
 from api.responses import errors
+from contracts.errors import BadRequest, UnsupportedMediaType
 from oro_server.exceptions import UnknownModel
 from oro_server.kb import KnowledgeBase
 from oro_server.sparql import QueryForm, ReadOnlyEndpoint, query_form
@@ -125,9 +126,7 @@ async def sparql_post(model: str, request: Request, kb: KB, processes: Processes
     if media == _UPDATE_BODY:
         raise ReadOnlyEndpoint()
     if "query" in params:
-        raise ApiError(
-            400,
-            "bad_request",
+        raise BadRequest(
             "a POSTed query goes in the body (a form field or application/sparql-query),"
             " not in the URL",
         )
@@ -138,20 +137,16 @@ async def sparql_post(model: str, request: Request, kb: KB, processes: Processes
         _refuse_dataset(form)
         values = form.getlist("query")
         if not all(isinstance(v, str) for v in values):
-            raise ApiError(400, "bad_request", "the query field must be text")
+            raise BadRequest("the query field must be text")
         query = _one_query([str(v) for v in values], "query form field")
     elif media == _QUERY_BODY:
         body = await request.body()
         try:
             query = body.decode("utf-8")
         except UnicodeDecodeError as e:
-            raise ApiError(
-                400, "bad_request", f"the query is not UTF-8: {e}", position=e.start
-            ) from None
+            raise BadRequest(f"the query is not UTF-8: {e}", position=e.start) from None
     else:
-        raise ApiError(
-            415,
-            "unsupported_media_type",
+        raise UnsupportedMediaType(
             f"POST a query as {_FORM} (a 'query' field) or as {_QUERY_BODY},"
             f" not {content_type or 'a body without Content-Type'}",
             content_type=content_type,
@@ -166,9 +161,7 @@ def _refuse_undecodable(encoded: bytes, where: str) -> None:
     try:
         parse_qsl(encoded.decode("latin-1"), keep_blank_values=True, errors="strict")
     except UnicodeDecodeError as e:
-        raise ApiError(
-            400,
-            "bad_request",
+        raise BadRequest(
             f"the {where} is not UTF-8 once its %-escapes are decoded: {e}",
             field=where,
             position=e.start,
@@ -183,9 +176,7 @@ def _refuse_update(fields: QueryParams | FormData) -> None:
 def _refuse_dataset(fields: QueryParams | FormData) -> None:
     given = [name for name in _DATASET_PARAMS if name in fields]
     if given:
-        raise ApiError(
-            400,
-            "dataset_fixed",
+        raise DatasetFixed(
             f"{' and '.join(given)} cannot be given: the dataset of /models/{{model}}/sparql is"
             " the model (its default graph holds the T-box and the model's asserted and"
             " inferred facts); query another model at its own endpoint",
@@ -195,9 +186,9 @@ def _refuse_dataset(fields: QueryParams | FormData) -> None:
 
 def _one_query(values: Sequence[str], where: str) -> str:
     if not values:
-        raise ApiError(400, "bad_request", f"a SPARQL query is needed (the 'query' {where})")
+        raise BadRequest(f"a SPARQL query is needed (the 'query' {where})")
     if len(values) > 1:
-        raise ApiError(400, "bad_request", f"one SPARQL query at a time, got {len(values)}")
+        raise BadRequest(f"one SPARQL query at a time, got {len(values)}")
     return values[0]
 
 

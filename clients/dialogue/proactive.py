@@ -37,7 +37,8 @@ from clients.dialogue.phrases import Placement, looking_for_sentence
 from clients.errors import OroClientError
 from clients.knowledge import MYSELF, KnowledgeClient
 from clients.subscriptions import Subscription
-from clients.types import Event, Trigger
+from clients.types import Event
+from contracts.enums import Trigger
 
 __all__ = ["ProactiveHelper", "Utterance", "what_to_tell"]
 

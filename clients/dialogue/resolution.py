@@ -30,7 +30,7 @@ from clients.dialogue.phrases import (
     which_one,
 )
 from clients.knowledge import KnowledgeClient
-from clients.types import LookupKind
+from contracts.enums import LookupKind
 
 __all__ = ["Outcome", "Resolution", "clarification", "narrow", "noun_classes", "resolve"]
 

@@ -11,8 +11,8 @@ from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from api.errors import body as error_body
 from api.schemas import MAX_PATTERNS
+from contracts.error_body import body as error_body
 from tests.api.rest import SCENE, add, error, facts, models, ok
 
 

@@ -10,12 +10,12 @@ import pytest
 from fastapi import APIRouter, FastAPI, Response
 from fastapi.testclient import TestClient
 
-from api import errors
 from api.hot_paths import HotPaths
 from api.lean import LeanRoute, json_response
 from api.schemas import FindRequest
 from api.settings import ServerSettings
 from oro_server.exceptions import UnknownModel
+from serving import errors
 from tests.api.test_lean import BODIES
 
 CALLS: list[str] = []

@@ -14,9 +14,9 @@ from fastapi import FastAPI
 
 from api.background import BackgroundServer
 from api.cli import uvicorn_config
-from api.http_protocol import MAX_URL_BYTES
-from api.schemas import Error
 from api.settings import ServerSettings
+from contracts.limits import MAX_URL_BYTES
+from serving.error_schemas import Error
 
 
 class CliServer(BackgroundServer):

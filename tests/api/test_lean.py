@@ -10,10 +10,10 @@ import pytest
 from fastapi import APIRouter, Depends, FastAPI, Request, Response
 from fastapi.testclient import TestClient
 
-from api import errors
 from api.lean import LeanRoute, json_response
 from api.schemas import FindRequest, RevisionRequest, StatementsRequest
 from api.settings import ServerSettings
+from serving import errors
 
 JSON = {"content-type": "application/json"}
 

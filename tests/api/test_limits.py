@@ -14,8 +14,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from api.app import create_app
-from api.limits import json_too_deep
 from api.settings import ServerSettings
+from contracts.limits import json_too_deep
 from geometry.scenario import SCENARIOS_DIR
 from oro_server.kb import KnowledgeBase
 from tests.api.rest import error, facts, find, ok

@@ -17,13 +17,13 @@ from fastapi.testclient import TestClient
 from pydantic import BaseModel
 
 from api.app import create_app
-from api.schemas import Error, SchemaError
 from api.settings import ServerSettings
 from geometry.live import create_live_app
 from geometry.scenario import SCENARIOS_DIR, paper_scenario
 from geometry.sinks import MemorySink
 from geometry.worker import Worker
 from oro_server.kb import KnowledgeBase
+from serving.error_schemas import Error, SchemaError
 from tests.api.rest import SCENE
 
 TOKEN = "s3cret"

@@ -22,8 +22,8 @@ from typing import Any
 import httpx
 import pytest
 
-from api.errors import ApiError
 from api.query_process import ProcessLimits, QueryProcesses
+from contracts.errors import OroError
 from oro_server.exceptions import UnknownModel
 from tests.e2e.test_server_durability import ROOT, free_port
 
@@ -350,7 +350,7 @@ class TestRunner:
         assert len(run(lambda: b"x" * 1_000_000)) == 1_000_000  # more than a pipe holds
 
     def test_a_core_error_in_the_child_is_the_same_error(self) -> None:
-        with pytest.raises(ApiError) as caught:
+        with pytest.raises(OroError) as caught:
             run(refuse)
 
         assert (caught.value.status, caught.value.kind) == (404, "unknown_model")
@@ -371,13 +371,13 @@ class TestRunner:
 
         forked, answer = asyncio.run(go())
 
-        assert isinstance(answer, ApiError)
+        assert isinstance(answer, OroError)
         assert (answer.status, answer.kind) == (503, "timeout")
         assert len(forked) == 1
         assert not Path(f"/proc/{forked[0]}").exists()  # killed and reaped, not a zombie
 
     def test_a_call_past_the_memory_limit_is_503_naming_it(self) -> None:
-        with pytest.raises(ApiError) as caught:
+        with pytest.raises(OroError) as caught:
             run(lambda: b"x" * 200_000_000, max_memory_bytes=50_000_000)
 
         assert (caught.value.status, caught.value.kind) == (503, "query_memory")
@@ -400,8 +400,8 @@ class TestRunner:
 
         heavy, same_client, other_client = asyncio.run(go())
 
-        assert isinstance(heavy, ApiError) and heavy.kind == "timeout"
+        assert isinstance(heavy, OroError) and heavy.kind == "timeout"
         # it waited for the greedy client's one slot: busy, or cut once it had it, never run
-        assert isinstance(same_client, ApiError) and same_client.status == 503
+        assert isinstance(same_client, OroError) and same_client.status == 503
         assert same_client.kind in {"busy", "timeout"}
         assert other_client == b"other"

@@ -7,8 +7,8 @@ from typing import Any
 import pytest
 from fastapi.testclient import TestClient
 
+from contracts.enums import Memory
 from oro_server.kb import KnowledgeBase
-from oro_server.types import Memory
 from tests.api.rest import (
     SCENE,
     add,

@@ -25,17 +25,8 @@ from clients.errors import (
     UnknownModel,
     error_for,
 )
-from clients.types import (
-    Change,
-    ChangeKind,
-    Event,
-    HistoryEntry,
-    LookupKind,
-    LookupResult,
-    Memory,
-    Revision,
-    Trigger,
-)
+from clients.types import Change, Event, HistoryEntry, LookupResult, Revision
+from contracts.enums import ChangeKind, LookupKind, Memory, Trigger
 
 
 def answer(call: P.Call[Any], status: int = 200, body: Any = None, **kw: Any) -> httpx.Response:

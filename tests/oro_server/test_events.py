@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from contracts.enums import Trigger
 from oro_server import events as events_module
 from oro_server.events import Event, EventBus
 from oro_server.exceptions import InvalidArgument
@@ -14,17 +15,7 @@ from oro_server.facts import SetFacts
 from oro_server.grammar import is_generated_variable
 from oro_server.matching import ModelMatcher
 from oro_server.namespaces import V, oro
-from oro_server.types import (
-    Binding,
-    Delta,
-    ModelChange,
-    Pattern,
-    Revision,
-    Term,
-    Trigger,
-    Triple,
-    Variable,
-)
+from oro_server.types import Binding, Delta, ModelChange, Pattern, Revision, Term, Triple, Variable
 
 IS_IN = oro("isIn")
 LIKES = oro("likes")

@@ -7,8 +7,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from pyoxigraph import BlankNode, Literal, NamedNode, Store, Variable
 
+from contracts.errors import BadRequest
 from oro_server.exceptions import (
-    BadRequest,
     IllTypedLiteral,
     InvalidArgument,
     InvalidStatement,

@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from contracts.enums import ChangeKind
 from oro_server.exceptions import InvalidArgument, StorageError
 from oro_server.history import (
     HIST,
@@ -16,7 +17,7 @@ from oro_server.history import (
     encode_timeline,
 )
 from oro_server.namespaces import XSD, oro
-from oro_server.types import BlankNode, ChangeKind, Literal, NamedNode, Triple
+from oro_server.types import BlankNode, Literal, NamedNode, Triple
 
 A = (oro("cup"), oro("isIn"), oro("table"))
 B = (oro("book"), oro("isIn"), oro("shelf"))

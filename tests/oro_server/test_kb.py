@@ -12,6 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from contracts.enums import LookupKind
+from contracts.errors import OroError
 from oro_server.clock import FakeClock
 from oro_server.exceptions import (
     FilterError,
@@ -20,7 +22,6 @@ from oro_server.exceptions import (
     InvalidArgument,
     InvalidModelName,
     InvalidStatement,
-    OroError,
     ParseError,
     UnknownModel,
     UnknownPrefix,
@@ -32,7 +33,7 @@ from oro_server.models import MODEL_NAME_RULE
 from oro_server.namespaces import oro, python_value, short_name
 from oro_server.rdflib_store import RdflibStore
 from oro_server.settings import CoreSettings
-from oro_server.types import Edit, LookupKind, Term, Triple
+from oro_server.types import Edit, Term, Triple
 
 SCENE = [
     "ROBOT rdf:type Robot",

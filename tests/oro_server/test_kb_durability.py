@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 
+from contracts.enums import Trigger
 from oro_server.clock import FakeClock
 from oro_server.events import Event
 from oro_server.exceptions import StorageError
@@ -30,7 +31,7 @@ from oro_server.namespaces import V, oro
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.settings import CoreSettings
 from oro_server.store import QueryResult, Store, Transaction, asserted_graph
-from oro_server.types import NamedNode, Revision, Trigger, Triple
+from oro_server.types import NamedNode, Revision, Triple
 
 W_BOX, TABLE, SHELF, KITCHEN, CUP = (
     oro("W_BOX"),

@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from contracts.enums import Trigger
 from oro_server import matching
 from oro_server.clock import FakeClock
 from oro_server.events import Event
@@ -21,7 +22,7 @@ from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import oro
 from oro_server.queries import build_query
 from oro_server.settings import CoreSettings
-from oro_server.types import Term, Trigger
+from oro_server.types import Term
 
 CUP, BOOK, W_BOX, TABLE = oro("CUP"), oro("BOOK"), oro("W_BOX"), oro("TABLE")
 

@@ -9,13 +9,14 @@ from pathlib import Path
 
 import pytest
 
+from contracts.enums import ChangeKind
 from oro_server.clock import FakeClock
 from oro_server.exceptions import InvalidArgument, UnknownModel
 from oro_server.history import Entry
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import V, oro
 from oro_server.settings import CoreSettings
-from oro_server.types import ChangeKind, Term, Triple
+from oro_server.types import Term, Triple
 
 W_BOX, TABLE, SHELF, CUP, KITCHEN = (
     oro("W_BOX"),

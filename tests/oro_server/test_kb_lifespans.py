@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
+from contracts.enums import ChangeKind, Memory
 from oro_server.clock import FakeClock
 from oro_server.exceptions import InvalidArgument, UnknownTerm
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import oro
 from oro_server.settings import CoreSettings
-from oro_server.types import ChangeKind, Memory
 
 CUP, BOOK, TABLE = oro("CUP"), oro("BOOK"), oro("TABLE")
 IS_ON, IS_AT, IS_UNDER = oro("isOn"), oro("isAt"), oro("isUnder")

@@ -6,11 +6,12 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from contracts.enums import Memory
 from oro_server.exceptions import InvalidArgument
 from oro_server.lifespans import ExpiryQueue, lifespan_for
 from oro_server.namespaces import oro
 from oro_server.settings import CoreSettings
-from oro_server.types import Memory, Triple
+from oro_server.types import Triple
 
 
 def t(n: int) -> Triple:

@@ -8,6 +8,7 @@ from collections.abc import Iterable
 import pytest
 from pyoxigraph import Literal, NamedNode
 
+from contracts.enums import LookupKind
 from oro_server.exceptions import UnknownTerm
 from oro_server.facts import SetFacts
 from oro_server.lookup import (
@@ -21,7 +22,7 @@ from oro_server.lookup import (
 )
 from oro_server.namespaces import V, oro
 from oro_server.settings import CoreSettings
-from oro_server.types import LookupKind, Triple
+from oro_server.types import Triple
 
 BOX, CONTAINER, TRASHBIN, PHYSICAL = (
     oro("Box"),

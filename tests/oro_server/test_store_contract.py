@@ -21,7 +21,8 @@ import pytest
 import rdflib
 from pyoxigraph import BaseDirection, BlankNode, Literal, NamedNode, Variable
 
-from oro_server.exceptions import BadRequest, InvalidArgument, StorageError
+from contracts.errors import BadRequest
+from oro_server.exceptions import InvalidArgument, StorageError
 from oro_server.namespaces import DEFAULT_PREFIXES, ORO, XSD
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.rdflib_store import RdflibStore

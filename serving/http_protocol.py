@@ -1,11 +1,12 @@
-"""The HTTP/1.1 layer ``oro serve`` runs: uvicorn's httptools protocol, its own refusals in JSON.
+"""The HTTP/1.1 layer the servers run: uvicorn's httptools protocol, its own refusals in JSON.
 
 A few requests never reach the app: the protocol layer refuses them. uvicorn answers those with
 a ``text/plain`` 400; :class:`HttpProtocol` answers them as the app answers every error,
 ``{"error", "message", "detail"}``:
 
-- a URL over :data:`MAX_URL_BYTES` (httptools cannot parse a longer one): 414 ``uri_too_long``,
-  with the limit and the size; the API description lists it on every route;
+- a URL over :data:`~contracts.limits.MAX_URL_BYTES` (httptools cannot parse a longer one):
+  414 ``uri_too_long``, with the limit and the size; the API description lists it on every
+  route;
 - bytes that are not an HTTP/1.1 request: 400 ``bad_request``.
 
 Either way the connection is closed after the answer, as uvicorn closes it.
@@ -14,14 +15,11 @@ Either way the connection is closed after the answer, as uvicorn closes it.
 from __future__ import annotations
 
 import json
-from typing import Final
 
 from uvicorn.protocols.http.httptools_impl import STATUS_LINE, HttpToolsProtocol
 
-from api.errors import body
-
-#: the longest request URL (path and query) the server takes, in bytes: httptools' own limit
-MAX_URL_BYTES: Final = 65_535
+from contracts.error_body import body
+from contracts.limits import MAX_URL_BYTES
 
 
 class HttpProtocol(HttpToolsProtocol):

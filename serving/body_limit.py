@@ -2,12 +2,6 @@
 JSON, a body of another media type 415; a JSON body that is no text in its encoding, or nested
 deeper than the depth limit, 400 before any parser sees it.
 
-JSON parsers recurse once per level (Python's ``json`` stops at its recursion limit, with a
-``RecursionError``; pydantic's at 200 levels), and no request of this API nests more than a few
-levels, so the depth is bounded first, in one pass that skips strings (:func:`json_too_deep`):
-by :class:`BodyLimit` for every HTTP body that FastAPI would read as JSON, and by the websockets
-for each message.
-
 :class:`BodyLimit` checks, in this order, once for every route (FastAPI's and the hot ones):
 
 * the size: over ``max_bytes``, 413 ``too_large``;
@@ -19,17 +13,13 @@ for each message.
 * the encoding: a JSON body must be text in the encoding JSON's first bytes show (UTF-8, with
   or without a BOM; UTF-16 or UTF-32 with theirs), else 400 ``invalid_encoding``, naming the
   encoding, the byte offset and what is wrong there (:func:`encoding_error`);
-* the depth (:func:`json_too_deep`).
+* the depth (:func:`contracts.limits.json_too_deep`), 400 ``json_too_deep``.
 """
 
 from __future__ import annotations
 
 import json
 import re
-from array import array
-from functools import partial
-from itertools import accumulate
-from operator import lt
 from typing import Any, Final
 
 from fastapi import params
@@ -37,63 +27,9 @@ from fastapi.routing import APIRoute, iter_route_contexts
 from starlette.routing import BaseRoute
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from api.errors import ApiError, body
-
-#: The deepest a JSON document may nest (objects and arrays): ``ServerSettings.max_json_depth``'s
-#: default, and the stand-alone geometry worker's.
-DEFAULT_MAX_JSON_DEPTH: Final = 64
-
-# openers as +1, closers as -1 (signed bytes), quotes kept (to cut strings out), all else dropped
-_OPEN, _CLOSE = b"\x01", b"\xff"
-_AS_STEPS: Final = bytes.maketrans(b"[{]}", _OPEN * 2 + _CLOSE * 2)
-_NOT_STEPS: Final = bytes(b for b in range(256) if b not in b'[]{}"')
-
-
-def json_too_deep(document: bytes | str, max_depth: int) -> ApiError | None:
-    """The 400 for a JSON ``document`` nested more than ``max_depth`` levels (objects and
-    arrays, whatever their kind; brackets inside strings do not count), ``None`` when it is
-    not. Text that is no JSON is measured all the same (its parser then says what is wrong);
-    bytes are read as JSON reads them (UTF-8, or the UTF-16 or UTF-32 its first bytes show).
-
-    Every step runs in C: a document with no more brackets than ``max_depth`` is passed after
-    counting them; else its brackets are kept as steps up and down, its strings cut out (JSON
-    has no quote outside strings but theirs, and no backslash), and the running depth compared
-    with the limit, stopping where it is first passed."""
-    if isinstance(document, str):
-        if document.count("[") + document.count("{") <= max_depth:
-            return None
-        raw = document.encode("utf-8", "surrogatepass")
-    else:
-        if document.count(b"[") + document.count(b"{") <= max_depth:
-            return None
-        raw = document
-        encoding = json.detect_encoding(document)
-        if encoding not in ("utf-8", "utf-8-sig"):
-            try:
-                raw = document.decode(encoding).encode("utf-8", "surrogatepass")
-            except UnicodeDecodeError:
-                return None  # no text: its parser refuses it before any nesting
-    if b"\\" in raw:  # escapes: an escaped backslash, then an escaped quote, is no quote
-        raw = raw.replace(b"\\\\", b"").replace(b'\\"', b"")
-    steps = raw.translate(_AS_STEPS, _NOT_STEPS)
-    if b'"' in steps:  # what is between quotes is inside a string: every other piece
-        steps = b"".join(steps.split(b'"')[::2])
-    if steps.count(_OPEN) <= max_depth:
-        return None
-    # a run of openers nests one level each: the usual deep document is found here, at once
-    too_deep = _OPEN * (max_depth + 1) in steps or (
-        next(filter(partial(lt, max_depth), accumulate(array("b", steps))), None) is not None
-    )
-    if not too_deep:
-        return None
-    return ApiError(
-        400,
-        "json_too_deep",
-        f"the JSON document nests more than {max_depth} levels of objects and arrays (the "
-        "limit, the setting max_json_depth)",
-        max_json_depth=max_depth,
-    )
-
+from contracts.error_body import body_of
+from contracts.errors import BadRequest, OroError, TooLarge, UnsupportedMediaType
+from contracts.limits import json_too_deep
 
 #: the media types a JSON body may be sent as (a ``charset`` parameter or none)
 JSON_MEDIA_TYPES: Final = ("application/json", "application/*+json")
@@ -110,7 +46,14 @@ _ENCODING_NAMES: Final = {
 }
 
 
-def encoding_error(document: bytes) -> ApiError | None:
+class InvalidEncoding(BadRequest):
+    """A JSON body that is no text in its encoding (``detail``: ``encoding``, ``byte_offset``,
+    ``reason``)."""
+
+    kind = "invalid_encoding"
+
+
+def encoding_error(document: bytes) -> InvalidEncoding | None:
     """The 400 ``invalid_encoding`` for a JSON ``document`` that is no text in its encoding
     (UTF-8, or the UTF-16 or UTF-32 its first bytes show, as :func:`json.loads` reads it): a
     byte that starts no character (``\\xff``), a sequence cut short, an overlong form, a
@@ -126,9 +69,7 @@ def encoding_error(document: bytes) -> ApiError | None:
     except UnicodeDecodeError as error:
         name = _ENCODING_NAMES.get(encoding, encoding)
         found = document[error.start : min(error.end, error.start + 4)]
-        return ApiError(
-            400,
-            "invalid_encoding",
+        return InvalidEncoding(
             f"the JSON body is not valid {name}: byte offset {error.start} ({found.hex(' ')}): "
             f"{error.reason} (a JSON body must be UTF-8, or UTF-16 or UTF-32 with a BOM)",
             encoding=name,
@@ -138,14 +79,12 @@ def encoding_error(document: bytes) -> ApiError | None:
     return None
 
 
-def media_type_error(content_type: bytes | None) -> ApiError:
+def media_type_error(content_type: bytes | None) -> UnsupportedMediaType:
     """The 415 ``unsupported_media_type`` for a body of ``content_type`` (``None``: the request
     had no ``Content-Type``) sent to a route that takes JSON."""
     given = content_type.decode("latin-1") if content_type else None
     sent = f"Content-Type {given!r}" if given else "no Content-Type"
-    return ApiError(
-        415,
-        "unsupported_media_type",
+    return UnsupportedMediaType(
         f"this route takes a JSON body, sent as {' or '.join(JSON_MEDIA_TYPES)}; the request "
         f"has {sent}",
         content_type=given,
@@ -251,7 +190,7 @@ class BodyLimit:
         whole = chunks[0] if len(chunks) == 1 else b"".join(chunks)
         refused = self._refusal(scope, whole, content_type) if whole else None
         if refused is not None:
-            await _answer(send, refused.status, body(refused.kind, refused.message, refused.detail))
+            await _answer(send, refused.status, body_of(refused))
             return
         replayed = False
 
@@ -268,11 +207,11 @@ class BodyLimit:
 
         await self.app(scope, replay, send)
 
-    def _refusal(self, scope: Scope, whole: bytes, content_type: bytes | None) -> ApiError | None:
+    def _refusal(self, scope: Scope, whole: bytes, content_type: bytes | None) -> OroError | None:
         """The error a non-empty body gets before any route sees it, or ``None``."""
         if not is_json_media_type(content_type):
             return media_type_error(content_type) if self._for_json_route(scope) else None
-        refused = encoding_error(whole)
+        refused: OroError | None = encoding_error(whole)
         if refused is None and self.max_json_depth is not None:
             refused = json_too_deep(whole, self.max_json_depth)
         return refused
@@ -287,15 +226,12 @@ class BodyLimit:
         )
 
     async def _refuse(self, send: Send, size: int) -> None:
-        await _answer(
-            send,
-            413,
-            body(
-                "too_large",
-                f"the request body ({size} bytes) is over the {self.max_bytes} byte limit",
-                {"limit_bytes": self.max_bytes, "size_bytes": size},
-            ),
+        refused = TooLarge(
+            f"the request body ({size} bytes) is over the {self.max_bytes} byte limit",
+            limit_bytes=self.max_bytes,
+            size_bytes=size,
         )
+        await _answer(send, refused.status, body_of(refused))
 
 
 async def _answer(send: Send, status: int, content: dict[str, object]) -> None:
