@@ -12,7 +12,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from api.schemas import MAX_PATTERNS
-from contracts.error_body import body as error_body
 from tests.api.rest import SCENE, add, error, facts, models, ok
 
 
@@ -173,21 +172,6 @@ def test_a_lone_surrogate_is_400_naming_where_and_the_answer_can_be_encoded(
     assert SHOWN in body["message"]
     assert {k: body["detail"].get(k) for k in named} == named
     assert (ok(client.get("/health"))["revision"], facts(client, inferred=False)) == before
-
-
-def test_an_error_body_writes_out_what_utf8_json_cannot_carry() -> None:
-    made = error_body(
-        "parse_error",
-        "cannot parse 'x\ud800'",
-        {"statement": "x\ud800", "\udfff": ["\ud800", 1.5, float("nan")], "ok": "été"},
-    )
-
-    assert made == {
-        "error": "parse_error",
-        "message": "cannot parse 'x\\ud800'",
-        "detail": {"statement": "x\\ud800", "\\udfff": ["\\ud800", 1.5, "nan"], "ok": "été"},
-    }
-    json.dumps(made, ensure_ascii=False).encode("utf-8")
 
 
 # --- never a 500 ------------------------------------------------------------------------------

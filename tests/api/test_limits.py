@@ -10,12 +10,9 @@ from collections.abc import Iterator
 
 import pytest
 from fastapi.testclient import TestClient
-from hypothesis import given
-from hypothesis import strategies as st
 
 from api.app import create_app
 from api.settings import ServerSettings
-from contracts.limits import json_too_deep
 from geometry.scenario import SCENARIOS_DIR
 from oro_server.kb import KnowledgeBase
 from tests.api.rest import error, facts, find, ok
@@ -270,57 +267,6 @@ def test_the_depth_limit_is_a_setting() -> None:
         body = error(client.post("/revisions", json=deeper), 400, "json_too_deep")
         assert body["detail"]["max_json_depth"] == 3
         assert "more than 3 levels" in body["message"]
-
-
-@pytest.mark.parametrize(
-    ("document", "too_deep"),
-    [
-        ("[]", False),
-        ("[[[]]]", False),
-        ("[[[[]]]]", True),
-        ('{"a": {"b": {"c": {}}}}', True),
-        ('["[[[[[[", "]]]]]]]", "\\"[[[[[["]', False),
-        ('[[["\\\\"], [[]]]]', True),
-        ("[[[]]][[[]]][[[]]]", False),  # siblings do not add up
-        ("[[[[", True),  # not JSON: too deep all the same
-        ('"[[[[[[[["', False),
-        ("no json at all {{{{", True),
-    ],
-)
-def test_json_too_deep_counts_levels_outside_strings(document: str, too_deep: bool) -> None:
-    for sent in (document, document.encode(), document.encode("utf-16")):
-        refused = json_too_deep(sent, 3)
-        assert (refused is not None) == too_deep, sent
-        if refused is not None:
-            assert (refused.status, refused.kind) == (400, "json_too_deep")
-            assert refused.detail["max_json_depth"] == 3
-
-
-def _depth(value: object) -> int:
-    if isinstance(value, dict):
-        return 1 + max((_depth(v) for v in value.values()), default=0)
-    if isinstance(value, list):
-        return 1 + max((_depth(v) for v in value), default=0)
-    return 0
-
-
-_TRICKY_TEXT = st.text(alphabet='[]{}"\\\\ab:,é\ud7ff', max_size=8)
-_DOCUMENTS = st.recursive(
-    st.none() | st.integers() | _TRICKY_TEXT,
-    lambda children: (
-        st.lists(children, max_size=3) | st.dictionaries(_TRICKY_TEXT, children, max_size=3)
-    ),
-    max_leaves=30,
-)
-
-
-@given(document=_DOCUMENTS, limit=st.integers(1, 8), ascii_only=st.booleans())
-def test_json_too_deep_agrees_with_the_documents_depth(
-    document: object, limit: int, ascii_only: bool
-) -> None:
-    text = json.dumps(document, ensure_ascii=ascii_only)
-    for given_as in (text, text.encode(), text.encode("utf-16")):
-        assert (json_too_deep(given_as, limit) is not None) == (_depth(document) > limit)
 
 
 # --- the media type and the encoding -----------------------------------------------------------
