@@ -30,6 +30,7 @@ RUN useradd --system --create-home --uid 10001 --user-group oro \
 WORKDIR /src
 COPY pyproject.toml setup.py README.md constraints.txt ./
 COPY contracts ./contracts
+COPY serving ./serving
 COPY oro_server ./oro_server
 COPY api ./api
 COPY geometry ./geometry

@@ -1,5 +1,5 @@
 """The geometry worker's errors: a branch of the project's one hierarchy
-(:mod:`oro_server.exceptions`), so every wire layer maps them like the core's.
+(:mod:`contracts.errors`), so every wire layer answers them at their class's status.
 
     OroError
     └── BadRequest
@@ -18,7 +18,7 @@
 
 from __future__ import annotations
 
-from oro_server.exceptions import BadRequest
+from contracts.errors import BadRequest
 
 
 class GeometryError(BadRequest):
