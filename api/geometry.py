@@ -40,10 +40,10 @@ from pydantic import BaseModel, ConfigDict
 from starlette.requests import HTTPConnection
 
 from api.auth import websocket_allowed
-from api.errors import ApiError
 from api.geometry_sink import KnowledgeBaseSink
 from api.responses import errors
 from api.settings import ServerSettings
+from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
@@ -51,7 +51,6 @@ from geometry.simulation.actions import ActionSettings
 from geometry.simulation.scenario_mode import PlayIn
 from geometry.types import FactChanges
 from geometry.worker import FrameResult, Worker
-from oro_server.exceptions import OroError
 from oro_server.grammar import parse_statement
 from oro_server.kb import KnowledgeBase
 from worker.live import FrameOut, LiveWorker, frame_out, live_router
@@ -209,7 +208,7 @@ class EmbeddedGeometry:
 def _embedded(connection: HTTPConnection) -> EmbeddedGeometry:
     geometry: EmbeddedGeometry | None = getattr(connection.app.state, "geometry", None)
     if geometry is None:
-        raise ApiError(503, "unavailable", "the geometry worker is not running")
+        raise Unavailable("the geometry worker is not running")
     return geometry
 
 

@@ -37,10 +37,10 @@ missing field, an unknown one, a string for a number) is 422 ``schema``, each pr
 field (``objects.W_BOX.position.0``); a frame the worker refuses (an unknown id, a NaN, a
 quaternion that is not unit, a time going back) is 400 ``invalid_frame`` naming the entity and
 the field (``detail``: ``entity``, ``field``, ``time``); a body nested deeper than the depth limit
-is 400 ``json_too_deep`` (:func:`api.limits.json_too_deep`), before it is parsed. Either way the
-worker is left exactly as it was. On the websocket the same bodies come back as messages. An error
-body echoing what was sent can always be encoded (a lone surrogate, JSON's ``"\\ud800"``, comes
-back escaped: :func:`api.errors.body`).
+is 400 ``json_too_deep`` (:func:`contracts.limits.json_too_deep`), before it is parsed. Either way
+the worker is left exactly as it was. On the websocket the same bodies come back as messages.
+An error body echoing what was sent can always be encoded (a lone surrogate, JSON's
+``"\\ud800"``, comes back escaped: :func:`contracts.error_body.body`).
 
 The worker is not thread-safe and its calls are CPU work: :class:`LiveWorker` runs every call on
 one thread of its own, in the order they came, off the event loop. Beside the worker it keeps
@@ -69,20 +69,21 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from starlette.requests import HTTPConnection
 
-from api import errors, responses
-from api.auth import UNAUTHORIZED_MESSAGE, TokenGuard, token_matches
-from api.errors import ApiError, body, schema_body
-from api.head import HeadAsGet
-from api.http_protocol import HttpProtocol
-from api.limits import DEFAULT_MAX_JSON_DEPTH, BodyLimit, json_too_deep
 from clients import OroClientError
+from contracts.error_body import body, body_of, schema_body
+from contracts.errors import BadGateway, OroError
 from contracts.facts import fact_text
+from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH, json_too_deep
 from geometry.exceptions import InvalidFrame
 from geometry.simulation.actions import ActionRequest, ActionSettings
 from geometry.simulation.scenario_mode import ActionIn, Simulation, retimed
 from geometry.types import IDENTITY, AgentState, FactChanges, Frame, Pose, Scene, World
 from geometry.worker import FrameResult, Worker
-from oro_server.exceptions import OroError
+from serving import errors, responses
+from serving.auth import TokenGuard, token_matches, unauthorized, unauthorized_response
+from serving.body_limit import BodyLimit
+from serving.head import HeadAsGet
+from serving.http_protocol import HttpProtocol
 
 __all__ = [
     "ActionIn",
@@ -102,7 +103,7 @@ __all__ = [
 T = TypeVar("T")
 
 #: the largest request body the stand-alone app accepts, bytes
-MAX_BODY_BYTES = 4 * 1024 * 1024
+MAX_BODY_BYTES = DEFAULT_MAX_BODY_BYTES
 #: the largest websocket message, bytes
 MAX_MESSAGE_BYTES = 1024 * 1024
 #: the deepest a request body or websocket message may nest, levels
@@ -368,11 +369,16 @@ class LiveWorker:
 # --- the endpoints -----------------------------------------------------------------------------
 
 
-def _client_error(error: OroClientError) -> ApiError:
+class KnowledgeServerRefused(BadGateway):
+    """The knowledge server behind a client sink refused the facts (``detail``:
+    ``server_error``, its kind, and ``server_status``)."""
+
+    kind = "knowledge_server"
+
+
+def _client_error(error: OroClientError) -> KnowledgeServerRefused:
     """The knowledge server behind a client sink failed: 502, with its answer."""
-    return ApiError(
-        502,
-        "knowledge_server",
+    return KnowledgeServerRefused(
         f"the knowledge server refused the facts: {error.message}",
         server_error=error.kind,
         server_status=error.status,
@@ -385,7 +391,7 @@ _FRAME_ERRORS = responses.errors(
     (400, "refused: `invalid_frame` or `invalid_action`, naming the entity and the field"),
     413,
     422,
-    502,
+    (502, "the knowledge server behind the worker refused its facts"),
     _NOT_RUNNING,
 )
 
@@ -399,10 +405,10 @@ def live_router(
     max_json_depth: int = MAX_JSON_DEPTH,
 ) -> APIRouter:
     """The live endpoints, over the worker ``get(request)`` returns (it may raise
-    :class:`~api.errors.ApiError`, e.g. 503 while there is none). ``dependencies``: of the
+    :class:`~contracts.errors.OroError`, e.g. 503 while there is none). ``dependencies``: of the
     HTTP routes (a token check); ``authorize``: whether a websocket may connect;
     ``max_message_bytes``, ``max_json_depth``: what a websocket message may be (the HTTP
-    bodies' limits are the app's :class:`~api.limits.BodyLimit`)."""
+    bodies' limits are the app's :class:`~serving.body_limit.BodyLimit`)."""
     router = APIRouter(tags=["geometry"])
     guard = list(dependencies)
 
@@ -449,17 +455,12 @@ def live_router(
     @router.websocket("/frames")
     async def frames_socket(websocket: WebSocket) -> None:
         if authorize is not None and not authorize(websocket):
-            denial = JSONResponse(
-                body("unauthorized", "this server needs 'Authorization: Bearer <token>'", {}), 401
-            )
-            await websocket.send_denial_response(denial)
+            await websocket.send_denial_response(unauthorized_response())
             return
         try:
             live = get(websocket)
-        except ApiError as error:
-            await websocket.send_denial_response(
-                JSONResponse(body(error.kind, error.message, error.detail), error.status)
-            )
+        except OroError as error:
+            await websocket.send_denial_response(errors.response_of(error))
             return
         await websocket.accept()
         with contextlib.suppress(WebSocketDisconnect):
@@ -494,7 +495,7 @@ async def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> di
         return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
     too_deep = json_too_deep(text, max_depth)
     if too_deep is not None:
-        return body(too_deep.kind, too_deep.message, too_deep.detail)
+        return body_of(too_deep)
     try:
         data = FrameIn.model_validate(json.loads(text))
         return frame_out(await live.process(data))
@@ -503,10 +504,9 @@ async def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> di
     except ValidationError as error:
         return schema_body(error.errors(include_url=False))
     except OroError as error:
-        return body(error.kind, error.message, dict(error.detail))
+        return body_of(error)
     except OroClientError as error:
-        failed = _client_error(error)
-        return body(failed.kind, failed.message, failed.detail)
+        return body_of(_client_error(error))
 
 
 # --- the stand-alone app -----------------------------------------------------------------------
@@ -522,9 +522,10 @@ def create_live_app(
 ) -> FastAPI:
     """The live endpoints at the root, over ``worker``, plus ``GET /health``. With a ``token``,
     every request and the websocket need ``Authorization: Bearer <token>``, checked first, as
-    the server checks it (:class:`~api.auth.TokenGuard`: without it, any path and any method is
-    401, no 404 or 405); ``HEAD`` is answered wherever ``GET`` is (:class:`~api.head.HeadAsGet`);
-    a body to a JSON route must be JSON, in UTF-8 (:class:`~api.limits.BodyLimit`)."""
+    the server checks it (:class:`~serving.auth.TokenGuard`: without it, any path and any method
+    is 401, no 404 or 405); ``HEAD`` is answered wherever ``GET`` is
+    (:class:`~serving.head.HeadAsGet`); a body to a JSON route must be JSON, in UTF-8
+    (:class:`~serving.body_limit.BodyLimit`)."""
     live = LiveWorker(worker)
 
     @contextlib.asynccontextmanager
@@ -539,7 +540,7 @@ def create_live_app(
 
     async def check_token(request: Request) -> None:
         if not token_ok(request):
-            raise ApiError(401, "unauthorized", UNAUTHORIZED_MESSAGE)
+            raise unauthorized()
 
     app = FastAPI(
         title="oro-shoes geometry worker",

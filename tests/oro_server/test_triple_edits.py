@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import pytest
 
+from contracts.errors import OroError
 from contracts.facts import Predicate
-from oro_server.exceptions import InvalidArgument, InvalidStatement, OroError, ParseError
+from oro_server.exceptions import InvalidArgument, InvalidStatement, ParseError
 from oro_server.grammar import parse_statement
 from oro_server.kb import KnowledgeBase
 from oro_server.settings import CoreSettings
