@@ -23,11 +23,13 @@ import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Final, TypeVar
 
+from contracts.enums import LookupKind, Memory, Trigger
+from contracts.errors import OroError
 from oro_server import categorisation, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
 from oro_server.events import Callback, EventBus
-from oro_server.exceptions import InvalidArgument, OroError
+from oro_server.exceptions import InvalidArgument
 from oro_server.grammar import parse_patterns, parse_statements, parse_term
 from oro_server.history import Entry
 from oro_server.index import TripleIndex, UnionFacts
@@ -43,16 +45,14 @@ from oro_server.settings import CoreSettings
 from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
+from oro_server.triple_edits import TripleEdit, triples_of
 from oro_server.types import (
     Edit,
     Inconsistency,
-    LookupKind,
-    Memory,
     NamedNode,
     Pattern,
     Revision,
     Term,
-    Trigger,
     Triple,
     Variable,
 )
@@ -162,18 +162,13 @@ class KnowledgeBase:
             return self._writer.commit(plans, now, expires_at, refuse_inconsistent)
 
     def revise_each(
-        self, edits: Mapping[str, Edit], *, refuse_inconsistent: bool = False
+        self, edits: Mapping[str, Edit | TripleEdit], *, refuse_inconsistent: bool = False
     ) -> Revision:
         """Apply a different edit to each model, all in one atomic revision (what the geometry
-        worker pushes after a frame: each agent's own fact changes)."""
-        parsed = {
-            name: (
-                _parsed(f"{name}.add", edit.add, parse_statements, self.settings),
-                _parsed(f"{name}.remove", edit.remove, parse_patterns, self.settings),
-                _parsed(f"{name}.update", edit.update, parse_statements, self.settings),
-            )
-            for name, edit in edits.items()
-        }
+        worker pushes after a frame: each agent's own fact changes). A :class:`TripleEdit`
+        gives its statements as triples of terms (:func:`~oro_server.triple_edits.triples_of`:
+        the same refusals as the grammar's), beside statements as text."""
+        parsed = {name: self._edit_terms(name, edit) for name, edit in edits.items()}
         with self._lock:
             self._expire_due()
             now = self._clock.now()
@@ -188,6 +183,28 @@ class KnowledgeBase:
                 seen.add(model.name)
                 plans.append((model, _plan(model, added, removed, updated)))
             return self._writer.commit(plans, now, None, refuse_inconsistent)
+
+    def _edit_terms(
+        self, name: str, edit: Edit | TripleEdit
+    ) -> tuple[list[Triple], list[Pattern], list[Triple]]:
+        """One model's edit as the store's terms: what to add, to remove, to update."""
+        settings = self.settings
+        if isinstance(edit, TripleEdit):
+            limit = settings.max_statement_chars
+            added = triples_of(f"{name}.add", edit.add, limit)
+            added += _parsed(
+                f"{name}.add_statements", edit.add_statements, parse_statements, settings
+            )
+            removed: list[Pattern] = list(triples_of(f"{name}.remove", edit.remove, limit))
+            removed += _parsed(
+                f"{name}.remove_statements", edit.remove_statements, parse_patterns, settings
+            )
+            return added, removed, []
+        return (
+            _parsed(f"{name}.add", edit.add, parse_statements, settings),
+            _parsed(f"{name}.remove", edit.remove, parse_patterns, settings),
+            _parsed(f"{name}.update", edit.update, parse_statements, settings),
+        )
 
     def add(
         self,
