@@ -18,6 +18,8 @@ from api.expiry import ExpiryTimer
 from api.head import HeadAsGet
 from api.hot_paths import HotPaths
 from api.limits import BodyLimit
+from api.oro_socket.server import OroSocketServer, refusal
+from api.oro_socket.session import Services
 from api.query_process import QueryProcesses
 from api.responses import app_wide, describe_json_bodies
 from api.routes import HOT_ROUTES, ROUTERS
@@ -28,7 +30,15 @@ from api.websockets import router as events_router
 from oro_server.kb import KnowledgeBase
 
 
-def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None = None) -> FastAPI:
+def create_app(
+    settings: ServerSettings | None = None,
+    kb: KnowledgeBase | None = None,
+    *,
+    free_oro_port: bool = False,
+) -> FastAPI:
+    """The app; its lifespan also serves the ORO socket (:mod:`api.oro_socket`) on
+    ``settings.oro_port`` unless it is 0, or, with ``free_oro_port``, on a free loopback port
+    (what tests use: ``app.state.oro_socket.port`` says which)."""
     settings = settings or ServerSettings()
 
     @contextlib.asynccontextmanager
@@ -42,15 +52,15 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
         app.state.runner = runner
         app.state.processes = processes
         app.state.hub = hub
-        app.state.settings = settings
         expiry = ExpiryTimer(base, asyncio.get_running_loop())
         geometry = None
         try:
-            if settings.scenario is not None:
-                from api.geometry import EmbeddedGeometry  # noqa: PLC0415 - only with a scene
+            async with _oro_socket(app, base, processes, free_oro_port):
+                if settings.scenario is not None:
+                    from api.geometry import EmbeddedGeometry  # noqa: PLC0415 - with a scene
 
-                geometry = app.state.geometry = await EmbeddedGeometry.start(settings, base)
-            yield
+                    geometry = app.state.geometry = await EmbeddedGeometry.start(settings, base)
+                yield
         finally:
             if geometry is not None:
                 geometry.close()
@@ -98,3 +108,26 @@ def create_app(settings: ServerSettings | None = None, kb: KnowledgeBase | None 
         describe_json_bodies(live_routes.routes)
         app.include_router(live_routes, prefix="/geometry", responses=described)
     return app
+
+
+@contextlib.asynccontextmanager
+async def _oro_socket(
+    app: FastAPI, kb: KnowledgeBase, processes: QueryProcesses, free_port: bool
+) -> AsyncIterator[None]:
+    """The ORO socket on the running loop, as ``app.state.oro_socket``, while held: on a free
+    loopback port with ``free_port``, else on ``oro_port`` unless it is 0 or :func:`refusal`
+    forbids it (beside a token: ``oro serve`` says so, and refuses an unsafe host before it
+    starts)."""
+    settings: ServerSettings = app.state.settings
+    services = Services(kb, settings, asyncio.get_running_loop(), processes)
+    server = None
+    if free_port:
+        server = await OroSocketServer.start(services, "127.0.0.1", 0)
+    elif settings.oro_port and refusal(settings) is None:
+        server = await OroSocketServer.start(services, settings.oro_host, settings.oro_port)
+    app.state.oro_socket = server
+    try:
+        yield
+    finally:
+        if server is not None:
+            await server.close()

@@ -22,7 +22,8 @@ from fastapi import FastAPI
 
 from api.app import create_app
 from api.http_protocol import HttpProtocol
-from api.settings import ServerSettings
+from api.oro_socket.server import OroSocketServer, refusal
+from api.settings import LOOPBACK, ServerSettings
 from oro_server.exceptions import OroError
 from oro_server.kb import KnowledgeBase
 
@@ -42,6 +43,22 @@ def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
     )
     parser.add_argument("--robot-id", help="the robot's id, an alias of `myself` (default ROBOT)")
     parser.add_argument("--token", help="require 'Authorization: Bearer TOKEN' everywhere")
+    parser.add_argument(
+        "--oro-port",
+        type=int,
+        help="port of the ORO / KnowledgeCore socket protocol, for pykb, pyoro and liboro"
+        " (default 6969; 0 turns it off)",
+    )
+    parser.add_argument(
+        "--oro-host", help="address the ORO socket binds (default 127.0.0.1; see --oro-insecure)"
+    )
+    parser.add_argument(
+        "--oro-insecure",
+        action="store_true",
+        default=None,
+        help="serve the ORO socket, which has no authentication, even where that is unsafe: on"
+        " a --oro-host other than loopback, or beside a --token it cannot check",
+    )
     parser.add_argument("--query-timeout", type=float, dest="query_timeout_s", help="seconds")
     parser.add_argument(
         "--history-retention",
@@ -89,6 +106,9 @@ def settings_from(args: argparse.Namespace) -> ServerSettings:
             "memory",
             "robot_id",
             "token",
+            "oro_port",
+            "oro_host",
+            "oro_insecure",
             "query_timeout_s",
             "history_retention_s",
             "scenario",
@@ -109,6 +129,10 @@ def serve(args: argparse.Namespace) -> int:
             " address can read and change every model (use --token)",
             file=sys.stderr,
         )
+    if settings.oro_port and (why := refusal(settings)) is not None:
+        print(f"oro serve: {why}", file=sys.stderr)
+        if settings.oro_host not in LOOPBACK:
+            return 2  # beside a token it is only off
     if settings.scenario is not None:
         from api.geometry import check_scenario  # noqa: PLC0415 - geometry only when asked
 
@@ -150,7 +174,9 @@ class _AnnouncingServer(uvicorn.Server):
             return
         port = self.servers[0].sockets[0].getsockname()[1] if self.servers else self.config.port
         geometry: EmbeddedGeometry | None = getattr(self.app.state, "geometry", None)
-        lines = startup_lines(self.settings, int(port), self.kb.models(), geometry)
+        oro_socket: OroSocketServer | None = getattr(self.app.state, "oro_socket", None)
+        oro_port = oro_socket.port if oro_socket is not None else None
+        lines = startup_lines(self.settings, int(port), self.kb.models(), geometry, oro_port)
         print("\n".join(lines), flush=True)
 
 
@@ -159,9 +185,11 @@ def startup_lines(
     port: int,
     models: Sequence[str],
     geometry: EmbeddedGeometry | None = None,
+    oro_port: int | None = None,
 ) -> list[str]:
     """What ``oro serve`` prints once it listens on ``port``: where, the data, the replay and
-    the live frames (with a scenario), the models, the API's pages."""
+    the live frames (with a scenario), the models, the API's pages, and the ORO socket's
+    address when it listens on ``oro_port``."""
     host = f"[{settings.host}]" if ":" in settings.host else settings.host
     url = f"http://{host}:{port}"
     where = "memory" if settings.memory else str(settings.core().data_dir)
@@ -186,6 +214,12 @@ def startup_lines(
         )
     token = " (with the token)" if settings.token else ""
     lines.append(f"oro: API docs: {url}/docs{token}")
+    if oro_port is not None:
+        oro_host = f"[{settings.oro_host}]" if ":" in settings.oro_host else settings.oro_host
+        lines.append(
+            f"oro: ORO socket (pykb, KnowledgeCore's protocol): {oro_host}:{oro_port},"
+            " no authentication"
+        )
     return lines
 
 

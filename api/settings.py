@@ -85,6 +85,35 @@ class ServerSettings(BaseSettings):
     #: Algorithm 1 (every present agent shares the robot's beliefs: ``--no-beliefs``) when false
     geometry_beliefs: bool = True
 
+    #: the ORO / KnowledgeCore socket protocol's port (pykb, pyoro, liboro); 0 turns it off
+    oro_port: int = Field(default=6969, ge=0, le=65535)
+    #: the address the ORO socket binds: loopback unless ``oro_insecure`` (it has no
+    #: authentication)
+    oro_host: str = "127.0.0.1"
+    #: serve the unauthenticated ORO socket where it is unsafe: on a host other than loopback,
+    #: or beside a ``token`` it cannot check (``--oro-insecure``)
+    oro_insecure: bool = False
+    #: the most ORO socket connections served at once; one more is told so and closed
+    oro_max_connections: int = Field(default=128, ge=1)
+    #: the ORO socket's listen backlog: connections waiting to be accepted, in connections
+    oro_backlog: int = Field(default=256, ge=1)
+    #: the largest ORO request, ``#end#`` excluded, in bytes; past it the request is answered
+    #: ``request too large`` and discarded up to its ``#end#``
+    oro_max_request_bytes: int = Field(default=1024 * 1024, gt=0)
+    #: the longest line of an ORO request, in bytes (as ``oro_max_request_bytes``)
+    oro_max_line_bytes: int = Field(default=256 * 1024, gt=0)
+    #: the most requests one ORO connection may have read and not yet answered; past it the
+    #: server stops reading from that connection until it has answered one
+    oro_max_pending_requests: int = Field(default=64, ge=1)
+    #: a request begun and not ended (no ``#end#``) within this long is answered with an
+    #: error and discarded, in seconds
+    oro_partial_request_timeout_s: float = Field(default=60.0, gt=0, allow_inf_nan=False)
+    #: the most subscriptions one ORO connection may hold at once
+    oro_max_subscriptions_per_connection: int = Field(default=1_000, ge=1)
+    #: an ORO connection whose client leaves this much output unread (events, replies) is
+    #: closed, in bytes
+    oro_max_output_bytes: int = Field(default=64 * 1024 * 1024, gt=0)
+
     #: each model's history keeps the changes of the last this many seconds (older ones are
     #: forgotten, never the facts held now); ``None`` keeps every change
     history_retention_s: float | None = Field(default=None, gt=0, allow_inf_nan=False)

@@ -241,7 +241,10 @@ def run_demo(
     """Run ``script`` end to end; ``beliefs=False``: Algorithm 1 (everyone present is assumed to
     know everything), to see what goes wrong without belief management."""
     demo = _Demo(script, out)
-    settings = ServerSettings(memory=True, scenario=script.scenario, geometry_beliefs=beliefs)
+    # the demo's own server, on a free port: no ORO socket (an `oro serve` may hold 6969)
+    settings = ServerSettings(
+        memory=True, scenario=script.scenario, geometry_beliefs=beliefs, oro_port=0
+    )
     demo.report.title(script, demo.scenario, beliefs)
     with (
         BackgroundServer(create_app(settings)) as server,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -10,6 +11,12 @@ import pytest
 from oro_server.clock import FakeClock
 from oro_server.kb import KnowledgeBase
 from oro_server.settings import CoreSettings
+
+# Every app the suite builds from the environment's settings serves no ORO socket (its default
+# port, 6969, is one an `oro serve` on this machine may hold): a test that wants one asks for a
+# free port (`create_app(..., free_oro_port=True)`); the suite's `oro serve` subprocesses, which
+# drop ORO_* variables, pass `--oro-port 0`.
+os.environ.setdefault("ORO_ORO_PORT", "0")
 
 
 @pytest.fixture

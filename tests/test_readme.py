@@ -180,7 +180,7 @@ def readme_server() -> Iterator[Served]:
     oro = [str(script)] if script.exists() else [sys.executable, "-m", "oro_server.cli"]
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
     process = subprocess.Popen(
-        [*oro, *serve[1:], "--memory", "--port", "0"],
+        [*oro, *serve[1:], "--memory", "--port", "0", "--oro-port", "0"],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,

@@ -72,6 +72,8 @@ class Server:
             str(self.port),
             "--data-dir",
             str(data_dir),
+            "--oro-port",
+            "0",
         ]
         self.process = subprocess.Popen(
             command, cwd=ROOT, env=env, stdout=self._out, stderr=self._err

@@ -68,7 +68,18 @@ def commands(path: str) -> dict[str, list[str]]:
             "--kb",
             "http://127.0.0.1:1",
         ],
-        "serve": ["serve", "--memory", "--host", "127.0.0.1", "--port", "0", "--scenario", path],
+        "serve": [
+            "serve",
+            "--memory",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--oro-port",
+            "0",
+            "--scenario",
+            path,
+        ],
     }
 
 

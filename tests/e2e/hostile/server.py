@@ -128,6 +128,8 @@ class HostileServer:
             TOKEN,
             "--scenario",
             SCENARIO,
+            "--oro-port",
+            "0",
         ]
         self.process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=out, stderr=err)
         self._wait_healthy(time.monotonic() + START_TIMEOUT_S)

@@ -1,0 +1,78 @@
+"""Terms and find rows as KnowledgeCore's clients read them.
+
+A resource in the default namespace is its bare name (``myself``), one in a known prefix a CURIE
+(``owl:Thing``), another a full ``<iri>``; a literal is its JSON value (strings lose their quotes
+and language tag, numbers and booleans are JSON numbers and booleans, a date its ISO text).
+
+A find row is keyed by variable name without the ``?``. Variables starting ``?__`` are
+anonymous (pykb writes a ``*`` so): when every selected variable is anonymous the keys are
+``var1``, ``var2``, ... in order; otherwise the anonymous ones are left out. A row holding a
+blank node is left out, as KnowledgeCore leaves them out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+from oro_server.namespaces import python_value, short_name
+from oro_server.types import BlankNode, Term, Triple
+
+JSONValue = str | int | float | bool
+Row = dict[str, JSONValue]
+
+#: how an anonymous variable's name starts (without the ``?``)
+ANONYMOUS_PREFIX = "__"
+
+
+def value(term: Term) -> JSONValue:
+    return python_value(term)
+
+
+def name(term: Term) -> str:
+    return short_name(term)
+
+
+def triple(statement: Triple) -> list[JSONValue]:
+    s, p, o = statement
+    return [name(s), name(p), value(o)]
+
+
+def triples(statements: Iterable[Triple]) -> list[list[JSONValue]]:
+    return [triple(t) for t in statements if not isinstance(t[0], BlankNode)]
+
+
+@dataclass(frozen=True, slots=True)
+class Projection:
+    """Which variables a find (or an event) reports, and under which keys."""
+
+    #: (variable name without ``?``, the key it is reported under)
+    columns: tuple[tuple[str, str], ...]
+
+    @property
+    def variables(self) -> list[str]:
+        return [variable for variable, _ in self.columns]
+
+    def row(self, binding: Mapping[str, Term]) -> Row | None:
+        """The row for one solution; ``None`` when it binds a blank node (left out)."""
+        row: Row = {}
+        for variable, key in self.columns:
+            term = binding.get(variable)
+            if term is None:
+                continue
+            if isinstance(term, BlankNode):
+                return None
+            row[key] = value(term)
+        return row
+
+    def rows(self, bindings: Iterable[Mapping[str, Term]]) -> list[Row]:
+        return [row for b in bindings if (row := self.row(b)) is not None]
+
+
+def projection(selected: Sequence[str]) -> Projection:
+    """The projection of the selected variables (names without ``?``), KnowledgeCore's way."""
+    anonymous = [v.startswith(ANONYMOUS_PREFIX) for v in selected]
+    if selected and all(anonymous):
+        return Projection(tuple((v, f"var{i}") for i, v in enumerate(selected, start=1)))
+    named = (v for v, anon in zip(selected, anonymous, strict=True) if not anon)
+    return Projection(tuple((v, v) for v in named))
