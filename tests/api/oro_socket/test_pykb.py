@@ -148,11 +148,12 @@ def test_events_without_a_callback_are_polled(kb: Any) -> None:
     assert kb.events.get(timeout=READ_TIMEOUT_S) == (subscription, [{"o": "alfred"}])
 
 
-def test_a_one_shot_subscription_fires_once(kb: Any) -> None:
+def test_a_one_shot_subscription_fires_once_on_its_first_match(kb: Any) -> None:
     once: queue.Queue[Any] = queue.Queue()
     always: queue.Queue[Any] = queue.Queue()
     kb.subscribe(["?o isIn room"], once.put, one_shot=True)
     kb.subscribe(["?o isIn room", "?o rdf:type Human"], always.put)
+    kb += ["alfred isIn garden"]  # a write that does not match does not spend it
     kb += ["alfred isIn room"]
     assert once.get(timeout=READ_TIMEOUT_S) == [{"o": "alfred"}]
     kb += ["bob isIn room", "bob rdf:type Human"]
