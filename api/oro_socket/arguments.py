@@ -16,6 +16,7 @@ from __future__ import annotations
 import enum
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
@@ -81,7 +82,11 @@ class Signature:
         return Arguments(self, values)
 
 
-def decode_json_lines(signature: Signature, lines: Sequence[str]) -> Arguments:
+#: A request's argument values: the positional ones and the keywords.
+Values = tuple[list[Any], dict[str, Any]]
+
+
+def json_lines(signature: Signature, lines: Sequence[str]) -> Values:
     """KnowledgeCore's arguments: each line one JSON value, the last maybe ``{"kwargs": ...}``."""
     values: list[Any] = []
     for i, line in enumerate(lines, start=1):
@@ -93,6 +98,10 @@ def decode_json_lines(signature: Signature, lines: Sequence[str]) -> Arguments:
                 f"{signature.text()}: argument line {i} is not JSON ({error.msg} at column"
                 f" {error.colno}): {shown!r}"
             ) from None
+    return _keywords(signature, values)
+
+
+def _keywords(signature: Signature, values: list[Any]) -> Values:
     keywords: dict[str, Any] = {}
     if values and isinstance(values[-1], dict) and "kwargs" in values[-1]:
         given = values.pop()["kwargs"]
@@ -100,7 +109,82 @@ def decode_json_lines(signature: Signature, lines: Sequence[str]) -> Arguments:
             if not isinstance(given, dict):
                 raise ArgumentError(f"{signature.text()}: 'kwargs' must be an object")
             keywords = given
-    return signature.bind(values, keywords)
+    return values, keywords
+
+
+def oro_lines(signature: Signature, lines: Sequence[str]) -> Values:
+    """oro-server's arguments, for its names and for the names both servers have: each line
+    JSON if it parses, else oro-server's own text form (:func:`oro_value`); a last JSON line
+    ``{"kwargs": ...}`` holds keywords, as in KnowledgeCore."""
+    values: list[Any] = []
+    for line in lines:
+        try:
+            values.append(json.loads(line))
+        except json.JSONDecodeError:
+            values.append(oro_value(line))
+    return _keywords(signature, values)
+
+
+def oro_value(text: str) -> Any:
+    """oro-server's text form: ``[a, b, "c d"]`` a list, ``{k: v}`` a map (values strings), a
+    bare string trimmed, one pair of surrounding quotes removed and Java escapes decoded."""
+    text = text.strip()
+    if text in ("", "null"):
+        return None
+    if text.startswith("[") and text.endswith("]"):
+        return [_bare(item) for item in _split(text[1:-1])]
+    if text.startswith("{") and text.endswith("}"):
+        pairs = (item.partition(":") for item in _split(text[1:-1]))
+        return {_bare(k): _bare(v) for k, _, v in pairs}
+    return _bare(text)
+
+
+def _split(text: str) -> list[str]:
+    """Items separated by commas outside quotes, brackets and braces."""
+    items: list[str] = []
+    depth = 0
+    quote: str | None = None
+    start = 0
+    escaped = False
+    for i, char in enumerate(text):
+        if escaped:
+            escaped = False
+        elif char == "\\":
+            escaped = True
+        elif quote is not None:
+            if char == quote:
+                quote = None
+        elif char in "\"'":
+            quote = char
+        elif char in "[{":
+            depth += 1
+        elif char in "]}":
+            depth -= 1
+        elif char == "," and depth == 0:
+            items.append(text[start:i])
+            start = i + 1
+    items.append(text[start:])
+    return [item.strip() for item in items if item.strip()]
+
+
+def _bare(text: str) -> str:
+    text = text.strip()
+    if len(text) >= 2 and text[0] == text[-1] and text[0] in "\"'":
+        text = text[1:-1]
+    if "\\" in text:
+        text = _JAVA_ESCAPE.sub(_unescape, text)
+    return text
+
+
+_JAVA_ESCAPE: Final = re.compile(r"\\(u[0-9a-fA-F]{4}|.)")
+_ESCAPES: Final = {"n": "\n", "t": "\t", "r": "\r", '"': '"', "'": "'", "\\": "\\"}
+
+
+def _unescape(match: re.Match[str]) -> str:
+    code = match.group(1)
+    if code.startswith("u") and len(code) == 5:
+        return chr(int(code[1:], 16))
+    return _ESCAPES.get(code, match.group(0))
 
 
 @dataclass(frozen=True, slots=True)

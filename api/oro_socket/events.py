@@ -20,7 +20,7 @@ import hashlib
 
 from api.oro_socket import framing, results, targets
 from api.oro_socket.arguments import ArgumentError
-from api.oro_socket.session import Session
+from api.oro_socket.session import Session, Watch
 from oro_server.events import Event
 from oro_server.grammar import parse_patterns, pattern_variables
 from oro_server.types import Trigger
@@ -62,7 +62,8 @@ def subscribe(
             session.send_from_any_thread(framing.event(subscription, rows))
 
     chosen = targets.resolve(kb, models)
-    session.subscriptions[subscription] = kb.subscribe(
+    core_id = kb.subscribe(
         patterns, deliver, models=chosen, trigger=Trigger.NEW_MATCHES, one_shot=one_shot
     )
+    session.subscriptions[subscription] = Watch((core_id,), tuple(chosen))
     return subscription

@@ -180,6 +180,13 @@ class NoValue(enum.Enum):
 NO_VALUE: Final = NoValue.NONE
 
 
+@dataclass(frozen=True, slots=True)
+class Raw:
+    """A success whose value line is sent as it is, not as JSON (oro-server's bare event ids)."""
+
+    line: str
+
+
 def json_line(value: Any) -> bytes:
     """``value`` as one line of JSON, UTF-8, with no ``#`` (written ``\\u0023``)."""
     text = json.dumps(value, ensure_ascii=False, separators=_SEPARATORS, allow_nan=False)
@@ -187,9 +194,11 @@ def json_line(value: Any) -> bytes:
     return text.replace("#", "\\u0023").encode("utf-8", "backslashreplace")
 
 
-def ok(value: Any | NoValue = NO_VALUE) -> bytes:
+def ok(value: Any | NoValue | Raw = NO_VALUE) -> bytes:
     if value is NO_VALUE:
         return b"ok\n#end#\n"
+    if isinstance(value, Raw):
+        return b"ok\n" + value.line.encode("utf-8", "backslashreplace") + b"\n#end#\n"
     return b"ok\n" + json_line(value) + b"\n#end#\n"
 
 
@@ -199,5 +208,6 @@ def error(name: str, message: str) -> bytes:
     return f"error\n{name}\n{line}\n#end#\n".encode("utf-8", "backslashreplace")
 
 
-def event(subscription: str, payload: Any) -> bytes:
-    return f"event\n{subscription}\n".encode() + json_line(payload) + b"\n#end#\n"
+def event(subscription: str, payload: Any | Raw) -> bytes:
+    line = payload.line.encode() if isinstance(payload, Raw) else json_line(payload)
+    return f"event\n{subscription}\n".encode() + line + b"\n#end#\n"

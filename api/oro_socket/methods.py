@@ -1,8 +1,9 @@
-"""KnowledgeCore's methods over the ORO socket: each one a typed handler, in one explicit table.
+"""KnowledgeCore's methods over the ORO socket, each one a typed handler; :class:`Method`.
 
-:data:`METHODS` maps each wire name to its :class:`Method`: the signature ``methods()`` lists
-(and the arguments bind to, :mod:`api.oro_socket.arguments`) and the handler. Only the names in
-the table can be called; nothing is looked up by name on an object.
+A :class:`Method` is a wire name's signature (what ``methods()`` lists, what the arguments bind
+to: :mod:`api.oro_socket.arguments`), its handler and how its lines are read. The table of them
+is :data:`api.oro_socket.table.METHODS`: only the names in it can be called; nothing is looked up
+by name on an object.
 
 Every handler runs on the server's event loop, on the same knowledge base as REST: a write is
 one atomic revision of the core, its events (over both protocols) delivered before its reply.
@@ -14,18 +15,27 @@ from __future__ import annotations
 
 import enum
 import json
-from collections.abc import Awaitable, Callable, Mapping
+from collections.abc import Awaitable, Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
 
+from api import terms
 from api.oro_socket import events, framing, results, targets
-from api.oro_socket.arguments import ArgumentError, Arguments, Param, Signature
+from api.oro_socket.arguments import (
+    ArgumentError,
+    Arguments,
+    Param,
+    Signature,
+    Values,
+    json_lines,
+)
 from api.oro_socket.results import JSONValue
 from api.oro_socket.session import Session
 from api.rdf_formats import RESULT_FORMATS, serialize_result
 from oro_server.exceptions import ParseError, QueryTimeout, UnknownTerm
 from oro_server.grammar import parse_patterns, parse_term, pattern_variables
 from oro_server.kb import KnowledgeBase
+from oro_server.models import MYSELF, seed_facts
 from oro_server.namespaces import V
 from oro_server.types import Literal, LookupKind, NamedNode, Term, Triple
 
@@ -41,14 +51,27 @@ class Closing(enum.Enum):
 
 
 CLOSE: Final = Closing.CLOSE
-Result = Any | framing.NoValue | Closing
+Result = Any | framing.NoValue | Closing | framing.Raw
 Handler = Callable[[Session, Arguments], Awaitable[Result]]
+#: how a method reads its argument lines
+Decoder = Callable[[Signature, Sequence[str]], Values]
 
 
 @dataclass(frozen=True, slots=True)
 class Method:
+    """One wire name: the signature ``methods()`` lists and the arguments bind to, the handler,
+    how the lines are read, and, for a name both servers have, which form a call is in."""
+
     signature: Signature
     handler: Handler
+    decode: Decoder = json_lines
+    #: the positional and keyword values -> the oro-server form they are a call of, if any
+    overload: Callable[[list[Any], dict[str, Any]], Method | None] | None = None
+
+    def resolve(self, positional: list[Any], keywords: dict[str, Any]) -> Method:
+        if self.overload is not None and (other := self.overload(positional, keywords)):
+            return other
+        return self
 
 
 # -- introspection ------------------------------------------------------------------------------
@@ -60,10 +83,6 @@ async def hello(session: Session, args: Arguments) -> Result:
 
 async def version(session: Session, args: Arguments) -> Result:
     return PROTOCOL_VERSION
-
-
-async def methods(session: Session, args: Arguments) -> Result:
-    return [method.signature.text() for method in METHODS.values()]
 
 
 async def close(session: Session, args: Arguments) -> Result:
@@ -160,7 +179,7 @@ def _selected(args: Arguments, variables: list[str]) -> list[str]:
     return [v.removeprefix("?") for v in wanted]
 
 
-async def _find_rows(
+async def find_rows(
     session: Session, patterns: list[str], shape: results.Projection, model: str
 ) -> list[results.Row]:
     services = session.services
@@ -192,16 +211,16 @@ async def find(session: Session, args: Arguments) -> Result:
     variables = _variables(kb, patterns)
     models = targets.resolve(kb, args.model_names("models"))
     if not variables:  # KnowledgeCore's quirk: the patterns if they all hold, else []
-        holds = all(_holds(session, patterns, m) for m in models)
-        return patterns if holds else []
+        every = all(holds(session, patterns, m) for m in models)
+        return patterns if every else []
     shape = results.projection(_selected(args, variables))
     rows: list[results.Row] = []
     for model in models:  # concatenated, as KnowledgeCore does
-        rows.extend(await _find_rows(session, patterns, shape, model))
+        rows.extend(await find_rows(session, patterns, shape, model))
     return rows
 
 
-def _holds(session: Session, statements: list[str], model: str) -> bool:
+def holds(session: Session, statements: list[str], model: str) -> bool:
     """Whether the statements (patterns allowed) hold: in memory within the inline budget,
     else on the store's engine."""
     kb = session.services.kb
@@ -218,8 +237,8 @@ async def exist(session: Session, args: Arguments) -> Result:
     variables = _variables(kb, statements)
     models = targets.resolve(kb, args.model_names("models"))
     if variables:
-        return any(_holds(session, statements, m) for m in models)
-    return all(_holds(session, statements, m) for m in models)
+        return any(holds(session, statements, m) for m in models)
+    return all(holds(session, statements, m) for m in models)
 
 
 async def sparql(session: Session, args: Arguments) -> Result:
@@ -251,7 +270,7 @@ async def sparql(session: Session, args: Arguments) -> Result:
 
 # -- describing resources -----------------------------------------------------------------------
 
-_KINDS: Final[Mapping[LookupKind, str]] = {
+KINDS: Final[Mapping[LookupKind, str]] = {
     LookupKind.INSTANCE: "instance",
     LookupKind.CLASS: "class",
     LookupKind.OBJECT_PROPERTY: "object_property",
@@ -266,7 +285,7 @@ async def lookup(session: Session, args: Arguments) -> Result:
     term = args.text("term")
     found: list[list[str]] = []
     for model in targets.resolve(kb, args.model_names("models")):
-        found.extend([results.name(t), _KINDS[kind]] for t, kind in kb.lookup(term, model=model))
+        found.extend([results.name(t), KINDS[kind]] for t, kind in kb.lookup(term, model=model))
     return found
 
 
@@ -297,7 +316,7 @@ async def about(session: Session, args: Arguments) -> Result:
     return found
 
 
-def _labels(kb: KnowledgeBase, raw_term: str, model: str) -> dict[str, str]:
+def labels_of(kb: KnowledgeBase, raw_term: str, model: str) -> dict[str, str]:
     """KnowledgeCore's labels: by language, and ``default`` (the untagged label, else the
     English one, else the term's short name)."""
     term = parse_term(raw_term, max_chars=kb.settings.max_statement_chars)
@@ -316,7 +335,7 @@ def _labels(kb: KnowledgeBase, raw_term: str, model: str) -> dict[str, str]:
 async def label(session: Session, args: Arguments) -> Result:
     kb = session.services.kb
     model = targets.resolve(kb, args.model_names("models"))[0]
-    return _labels(kb, args.text("term"), model)
+    return labels_of(kb, args.text("term"), model)
 
 
 def _classes(kb: KnowledgeBase, term: str, model: str, direct: bool) -> list[NamedNode]:
@@ -342,7 +361,7 @@ _SCHEMA: Final = frozenset({V.type, V.label, V.subClassOf, V.sameAs})
 def _kind(kb: KnowledgeBase, term: Term, model: str) -> str:
     for found, kind in kb.lookup(results.name(term), model=model):
         if found == term:
-            return _KINDS[kind]
+            return KINDS[kind]
     return "undecided"
 
 
@@ -355,7 +374,7 @@ async def details(session: Session, args: Arguments) -> Result:
 
     def values(found: list[NamedNode], key: str) -> list[dict[str, str]]:
         return [
-            {"id": results.name(c), key: _labels(kb, results.name(c), model)["default"]}
+            {"id": results.name(c), key: labels_of(kb, results.name(c), model)["default"]}
             for c in found
         ]
 
@@ -375,7 +394,10 @@ async def details(session: Session, args: Arguments) -> Result:
                 "name": "Instances",
                 "id": "instances",
                 "values": [
-                    {"id": results.name(i), "label": _labels(kb, results.name(i), model)["default"]}
+                    {
+                        "id": results.name(i),
+                        "label": labels_of(kb, results.name(i), model)["default"],
+                    }
                     for i in kb.instances_of(raw_term, model=model, direct=True)
                     if isinstance(i, NamedNode)
                 ],
@@ -389,7 +411,7 @@ async def details(session: Session, args: Arguments) -> Result:
     )
     return {
         "id": results.name(term),
-        "label": _labels(kb, raw_term, model),
+        "label": labels_of(kb, raw_term, model),
         "type": kind,
         "attributes": attributes,
         "relations": relations,
@@ -405,33 +427,17 @@ async def subscribe(session: Session, args: Arguments) -> Result:
     )
 
 
-def _method(name: str, handler: Handler, *params: Param) -> Method:
-    return Method(Signature(name, params), handler)
-
-
-_STMTS = Param("stmts")
-_MODELS = Param("models", None)
-
-#: every method the socket serves, by wire name (KnowledgeCore's names and signatures)
-METHODS: Final[Mapping[str, Method]] = {
-    m.signature.name: m
-    for m in (
-        _method("about", about, Param("raw_term"), _MODELS),
-        _method("add", update, _STMTS, _MODELS, Param("lifespan", 0)),
-        _method("classesof", classesof, Param("term"), Param("direct", False), Param("models", [])),
-        _method("close", close),
-        _method("details", details, Param("raw_term"), Param("model", None)),
-        _method("exist", exist, Param("raw_stmts"), _MODELS),
-        _method("find", find, Param("patterns"), Param("vars", None), _MODELS),
-        _method("hello", hello),
-        _method("label", label, Param("term"), Param("models", [])),
-        _method("lookup", lookup, Param("term"), _MODELS),
-        _method("methods", methods),
-        _method("remove", remove, _STMTS, _MODELS),
-        _method("revise", revise, _STMTS, Param("policy")),
-        _method("sparql", sparql, Param("query"), Param("model", None)),
-        _method("subscribe", subscribe, Param("patterns"), Param("one_shot", False), _MODELS),
-        _method("update", update, _STMTS, _MODELS, Param("lifespan", 0)),
-        _method("version", version),
-    )
-}
+async def clear(session: Session, args: Arguments) -> Result:
+    """KnowledgeCore's reset: every model but the robot's goes, the robot's keeps only what a
+    new model holds, and every ORO connection's subscriptions go (REST's stay)."""
+    kb = session.services.kb
+    for model in kb.models():
+        if model != MYSELF:
+            kb.delete_model(model)
+    seed = set(seed_facts(MYSELF, kb.settings.robot_id))
+    asserted = [t for t in kb.facts(model=MYSELF, inferred=False) if t not in seed]
+    if asserted:
+        kb.revise(remove=[terms.statement(t) for t in asserted], models=MYSELF)
+    for other in list(session.services.sessions):
+        other.unsubscribe_all()
+    return framing.NO_VALUE

@@ -28,9 +28,10 @@ from typing import Final
 
 from api.errors import ApiError
 from api.oro_socket import framing
-from api.oro_socket.arguments import ArgumentError, decode_json_lines
-from api.oro_socket.methods import CLOSE, METHODS, Closing
+from api.oro_socket.arguments import ArgumentError
+from api.oro_socket.methods import CLOSE, Closing
 from api.oro_socket.session import Services, Session
+from api.oro_socket.table import METHODS
 from api.settings import LOOPBACK, ServerSettings
 from oro_server.exceptions import OroError
 
@@ -149,10 +150,13 @@ class _Connection:
             self.queue.put_nowait(None)
 
     async def run(self) -> None:
+        sessions = self.session.services.sessions
+        sessions.add(self.session)
         reading = asyncio.create_task(self._read())
         try:
             await self._answer_all()
         finally:
+            sessions.discard(self.session)
             self.session.close()
             reading.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -202,12 +206,15 @@ class _Connection:
         method = METHODS.get(frame.method)
         if method is None:
             return error_reply(
-                f"unknown method {frame.method!r}: this server serves "
-                f"{', '.join(METHODS)} (methods() lists their arguments)"
+                f"unknown method {frame.method!r} (names are case-sensitive): methods() lists"
+                " KnowledgeCore's with their arguments, listMethods() every one served"
             )
         signature = method.signature.text()
         try:
-            arguments = decode_json_lines(method.signature, frame.lines)
+            positional, keywords = method.decode(method.signature, frame.lines)
+            method = method.resolve(positional, keywords)
+            signature = method.signature.text()
+            arguments = method.signature.bind(positional, keywords)
             result = await method.handler(self.session, arguments)
             if isinstance(result, Closing):
                 return result

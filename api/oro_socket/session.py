@@ -17,6 +17,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -36,6 +37,19 @@ class Services:
     processes: QueryProcesses | None = None
     #: the loop's thread (events raised on it are written at once)
     loop_thread: int = field(default_factory=threading.get_ident)
+    #: every open connection's session (``clear`` drops all their subscriptions)
+    sessions: set[Session] = field(default_factory=set)
+    #: when the server started (``stats``), epoch seconds
+    started_at: float = field(default_factory=time.time)
+
+
+@dataclass(frozen=True, slots=True)
+class Watch:
+    """One subscription of a connection: the core's subscriptions behind it (two for an
+    oro-server ``ON_TOGGLE``), and the models they watch."""
+
+    core_ids: tuple[str, ...]
+    models: tuple[str, ...]
 
 
 class Session:
@@ -54,8 +68,8 @@ class Session:
         self._write = write
         self._output_bytes = output_bytes
         self._abort = abort
-        #: wire id -> the core's subscription id
-        self.subscriptions: dict[str, str] = {}
+        #: wire id -> what it watches
+        self.subscriptions: dict[str, Watch] = {}
         self.closed = False
 
     def send(self, message: bytes) -> None:
@@ -82,11 +96,24 @@ class Session:
             self.services.loop.call_soon_threadsafe(self.send, message)
 
     def forget(self, wire_id: str) -> None:
+        """Forget a subscription the core has dropped (a one-shot that fired)."""
         self.subscriptions.pop(wire_id, None)
+
+    def unsubscribe(self, wire_id: str) -> bool:
+        watch = self.subscriptions.pop(wire_id, None)
+        if watch is None:
+            return False
+        for core_id in watch.core_ids:
+            self.services.kb.unsubscribe(core_id)
+        return True
+
+    def unsubscribe_all(self, model: str | None = None) -> None:
+        """Drop this connection's subscriptions (only those watching ``model``, if given)."""
+        for wire_id, watch in list(self.subscriptions.items()):
+            if model is None or model in watch.models:
+                self.unsubscribe(wire_id)
 
     def close(self) -> None:
         """Drop every subscription of this connection (it is closing, or gone)."""
         self.closed = True
-        for core_id in self.subscriptions.values():
-            self.services.kb.unsubscribe(core_id)
-        self.subscriptions.clear()
+        self.unsubscribe_all()

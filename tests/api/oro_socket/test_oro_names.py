@@ -1,0 +1,141 @@
+"""oro-server's names (what pyoro and liboro call), by hand over a live server: its argument
+forms (bare strings, ``[a, b]`` sets), agents as models, its events with bare ids."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.api.oro_socket.conftest import Live, RawClient
+
+
+def ok(message: list[str]) -> object:
+    assert message[0] == "ok", message
+    return json.loads(message[1]) if len(message) > 1 and message[1] else None
+
+
+def test_find_for_an_agent_with_a_bare_variable_and_an_oro_set(raw: RawClient) -> None:
+    assert ok(raw.call("addForAgent", "bob", "[alice rdf:type Human, alice isIn kitchen]")) is None
+    found = raw.call("findForAgent", "bob", "x", "[?x rdf:type Human, ?x isIn kitchen]")
+    assert ok(found) == ["alice"]
+    assert ok(raw.call("find", "x", "[?x isIn kitchen]")) == []  # the robot's model has none
+    assert "bob" in ok(raw.call("listAgents"))  # type: ignore[operator]
+
+
+def test_find_with_a_filter_gives_the_values_of_the_variable(raw: RawClient) -> None:
+    raw.call("add", '["ball weighs 1500", "cup weighs 200"]')
+    assert ok(raw.call("find", "w", "[?x weighs ?w]", "[?w >= 1000]")) == [1500]
+    rows = ok(raw.call("find", '["?x", "?w"]', '["?x weighs ?w"]', "[?w < 1000]", "[myself]"))
+    assert rows == [["cup", 200]]
+
+
+def test_check_retract_and_memory_profiles(raw: RawClient, live: Live) -> None:
+    assert ok(raw.call("safeAdd", "[ball isOn table]")) is True
+    assert ok(raw.call("check", "[ball isOn table]")) is True
+    assert ok(raw.call("retract", "[ball isOn table]")) is None
+    assert ok(raw.call("check", "[ball isOn table]")) is False
+    assert live.kb.next_expiry() is None
+    assert ok(raw.call("add", "[cup isOn table]", "SHORTTERM")) is None
+    assert live.kb.next_expiry() is not None
+
+
+def test_labels_infos_lookup_and_taxonomy(raw: RawClient) -> None:
+    raw.call(
+        "add",
+        '["ball rdf:type Toy", "Toy rdfs:subClassOf Object", "ball rdfs:label \\"red ball\\""]',
+    )
+    assert ok(raw.call("getLabel", "ball")) == "red ball"
+    assert "ball rdf:type Toy" in ok(raw.call("getInfos", "ball"))  # type: ignore[operator]
+    assert ok(raw.call("lookup", "ball", "INSTANCE")) == ["ball"]
+    assert ok(raw.call("lookupForAgent", "myself", "red ball")) == [["ball", "INSTANCE"]]
+    assert ok(raw.call("getDirectClassesOf", "ball")) == {"Toy": "Toy"}
+    assert "Object" in ok(raw.call("getSuperclassesOf", "Toy"))  # type: ignore[operator]
+    assert ok(raw.call("getDirectInstancesOf", "Toy")) == {"ball": "red ball"}
+
+
+def test_similarities_differences_discrimination(raw: RawClient) -> None:
+    raw.call(
+        "add", '["b1 rdf:type Box", "b2 rdf:type Box", "b1 hasColor white", "b2 hasColor black"]'
+    )
+    assert "? rdf:type Box" in ok(raw.call("getSimilarities", "b1", "b2"))  # type: ignore[operator]
+    assert ["b1 hasColor white", "b2 hasColor black"] in ok(  # type: ignore[operator]
+        raw.call("getDifferences", "b1", "b2")
+    )
+    assert ok(raw.call("discriminate", "[b1, b2]")) == [["hasColor"], []]
+    assert ok(raw.call("checkConsistency")) is True
+
+
+def test_a_registered_event_has_a_bare_id_and_carries_the_variable_s_values(
+    raw: RawClient,
+) -> None:
+    reply = raw.call("registerEvent", "NEW_INSTANCE", "ON_TRUE", "x", "[?x isIn room]")
+    assert reply[0] == "ok"
+    event_id = reply[1]
+    assert not event_id.startswith('"')
+    raw.send("add\n[alfred isIn room]\n#end#")
+    assert raw.message() == ["event", event_id, '["alfred"]']
+    assert raw.message() == ["ok"]
+    assert ok(raw.call("clearEvent", event_id)) is None
+    raw.send("add\n[bob isIn room]\n#end#")
+    assert raw.message() == ["ok"]  # no event any more
+
+
+def test_a_fact_checking_event_fires_when_the_facts_start_to_hold(raw: RawClient) -> None:
+    event_id = raw.call("registerEvent", "FACT_CHECKING", "ON_TRUE_ONE_SHOT", "[ball isOn table]")[
+        1
+    ]
+    raw.send("add\n[ball isOn table]\n#end#")
+    assert raw.message() == ["event", event_id]  # and an empty payload line
+    assert raw.message() == ["ok"]
+
+
+def test_a_new_class_instance_event_for_an_agent(raw: RawClient) -> None:
+    reply = raw.call("registerEventForAgent", "bob", "NEW_CLASS_INSTANCE", "ON_TRUE", "Human")
+    event_id = reply[1]
+    raw.send("addForAgent\nbob\n[alice rdf:type Human]\n#end#")
+    assert raw.message() == ["event", event_id, '["alice"]']
+    assert raw.message() == ["ok"]
+    assert ok(raw.call("clearEventsForAgent", "bob")) is None
+    raw.send("addForAgent\nbob\n[carl rdf:type Human]\n#end#")
+    assert raw.message() == ["ok"]
+
+
+@pytest.mark.parametrize(
+    ("request_text", "named"),
+    [
+        ("registerEvent\nSOMETIMES\nON_TRUE\n[?x a b]\n#end#", "'type' is one of FACT_CHECKING"),
+        ("add\n[a b c]\nFOREVER\n#end#", ""),
+        ("lookup\nball\nNOT_A_TYPE\n#end#", ""),
+        ("getLabel\n#end#", "getLabel(id): argument 'id' is missing"),
+    ],
+)
+def test_bad_oro_calls_get_an_error_or_the_knowledgecore_form(
+    raw: RawClient, request_text: str, named: str
+) -> None:
+    raw.send(request_text)
+    reply = raw.message()
+    assert reply[0] in ("ok", "error")
+    if named:
+        assert reply[0] == "error" and named in reply[2], reply
+    assert ok(raw.call("version")) == "2.10.1"
+
+
+def test_clear_and_reset_forget_everything_but_the_robot_s_own_model(raw: RawClient) -> None:
+    raw.call("addForAgent", "bob", "[alice isIn kitchen]")
+    raw.call("add", "[ball isOn table]")
+    assert ok(raw.call("reset")) is None
+    assert ok(raw.call("listAgents")) == ["myself"]
+    assert ok(raw.call("check", "[ball isOn table]")) is False
+    raw.call("add", "[ball isOn table]")
+    assert ok(raw.call("clear")) is None
+    assert ok(raw.call("exist", '["ball isOn table"]')) is False
+
+
+def test_stats_and_the_lists_of_methods(raw: RawClient) -> None:
+    stats = ok(raw.call("stats"))
+    assert isinstance(stats, dict) and stats["version"] == "2.10.1" and stats["connections"] == 1
+    simple = ok(raw.call("listSimpleMethods"))
+    assert isinstance(simple, list) and "registerEventForAgent" in simple and "find" in simple
+    listed = ok(raw.call("listMethods"))
+    assert isinstance(listed, dict) and listed["getLabel"] == "getLabel(id)"
