@@ -137,6 +137,7 @@ def _served() -> Iterator[int]:
         port: int = probe.getsockname()[1]
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
     command = [sys.executable, "-m", "oro_server.cli", "serve", "--memory", "--port", str(port)]
+    command += ["--oro-port", "0"]
     process = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 30

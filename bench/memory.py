@@ -191,7 +191,7 @@ class ServerProcess:
     def start(self) -> None:
         env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
         command = [sys.executable, "-m", "oro_server.cli", "serve", "--host", HOST]
-        command += ["--port", str(self.port)]
+        command += ["--port", str(self.port), "--oro-port", "0"]
         if self.kind is StoreKind.MEMORY:
             command.append("--memory")
         else:

@@ -234,6 +234,7 @@ def running_server(
     stopped (then killed) after."""
     port = free_port()
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
+    env["ORO_ORO_PORT"] = "0"  # no ORO socket unless asked (6969 may be taken)
     env.update(settings or {})
     log_path = log_dir / f"{name}.log"
     log: IO[bytes] = log_path.open("wb")

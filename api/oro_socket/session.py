@@ -73,11 +73,12 @@ class Session:
         self.closed = False
 
     def send(self, message: bytes) -> None:
-        """Write one whole message (on the loop); past the output limit, close the connection."""
+        """Write one whole message (on the loop); once the client has left more than the output
+        limit unread, close the connection instead."""
         if self.closed:
             return
         limit = self.services.settings.oro_max_output_bytes
-        if self._output_bytes() + len(message) > limit:
+        if self._output_bytes() > limit:
             _log.warning(
                 "ORO socket %s: over %d bytes unread, closing it (oro_max_output_bytes)",
                 self.peer,

@@ -71,7 +71,7 @@ class Served:
         self._err = self._err_path.open("wb")
         where = ["--memory"] if data_dir is None else ["--data-dir", str(data_dir)]
         command = [sys.executable, "-m", "oro_server.cli", "serve", *where]
-        command += ["--host", "127.0.0.1", "--port", str(self.port)]
+        command += ["--host", "127.0.0.1", "--port", str(self.port), "--oro-port", "0"]
         self.process = subprocess.Popen(
             command, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=self._err
         )

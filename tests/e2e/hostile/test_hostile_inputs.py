@@ -327,7 +327,18 @@ def test_the_oro_command_exits_2_on_a_bad_scenario(
     same entry point many times in one process)."""
     path = str(scenario_files[case_id])
     argv = {
-        "serve": ["serve", "--memory", "--host", "127.0.0.1", "--port", "0", "--scenario", path],
+        "serve": [
+            "serve",
+            "--memory",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--oro-port",
+            "0",
+            "--scenario",
+            path,
+        ],
         "worker": ["worker", "--scenario", path, "--kb", "http://127.0.0.1:1"],
     }[command]
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
