@@ -4,6 +4,7 @@ replies, malformed frames, errors that keep the connection, limits, a storm of c
 from __future__ import annotations
 
 import json
+import socket
 import threading
 from collections.abc import Iterator
 
@@ -218,3 +219,36 @@ def test_a_storm_of_50_clients_connecting_at_once_is_served(live: Live) -> None:
         thread.join(READ_TIMEOUT_S)
     assert failures == []
     assert answers == [True] * 50
+
+
+@pytest.fixture
+def strict(server_kb: KnowledgeBase) -> Iterator[Live]:
+    settings = ServerSettings(memory=True, oro_max_pending_requests=1, oro_max_output_bytes=1)
+    yield from serve(settings, server_kb)
+
+
+def test_past_the_pending_limit_requests_wait_and_none_is_lost(strict: Live) -> None:
+    client = RawClient(strict.oro_port)
+    client.send("".join(f'update\n["robot{i} isIn room"]\n#end#' for i in range(20)))
+    assert [client.message() for _ in range(20)] == [["ok"]] * 20
+    assert ok_value(client.call("exist", '["robot19 isIn room"]')) is True
+    client.close()
+
+
+def test_a_client_that_leaves_its_events_unread_is_closed_and_others_go_on(strict: Live) -> None:
+    slow = socket.socket()
+    slow.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    slow.settimeout(READ_TIMEOUT_S)
+    slow.connect(("127.0.0.1", strict.oro_port))
+    slow.sendall(b'subscribe\n["?o says ?text"]\n#end#')
+    assert slow.recv(65536).startswith(b"ok\n")  # and never reads again
+    writer = RawClient(strict.oro_port)
+    text = "x" * 9_000
+    for i in range(2_000):  # 18 MB of events: more than any socket buffer holds
+        assert writer.call("update", f'["o{i} says \\"{text}\\""]') == ["ok"]
+        if not strict.kb._bus.subscriptions():
+            break  # the slow client's connection was closed, its subscription gone
+    assert strict.kb._bus.subscriptions() == []
+    assert ok_value(writer.call("version")) == "2.10.1"
+    writer.close()
+    slow.close()
