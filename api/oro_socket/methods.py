@@ -37,6 +37,7 @@ from oro_server.grammar import parse_patterns, parse_term, pattern_variables
 from oro_server.kb import KnowledgeBase
 from oro_server.models import MYSELF, seed_facts
 from oro_server.namespaces import V
+from oro_server.sparql import query_form
 from oro_server.types import Literal, LookupKind, NamedNode, Term, Triple
 
 #: the KnowledgeCore release whose protocol this server speaks (``version()``)
@@ -180,21 +181,28 @@ def _selected(args: Arguments, variables: list[str]) -> list[str]:
 
 
 async def find_rows(
-    session: Session, patterns: list[str], shape: results.Projection, model: str
+    session: Session,
+    patterns: list[str],
+    shape: results.Projection,
+    model: str,
+    filters: Sequence[str] = (),
 ) -> list[results.Row]:
+    """The rows of a find in one model: in memory within the inline budget; past it, or with
+    FILTER constraints, on the store's engine in a process under the query time limit."""
     services = session.services
     kb = services.kb
-    try:
-        found = kb.find(
-            patterns,
-            vars=shape.variables,
-            model=model,
-            budget_s=services.settings.inline_query_budget_s,
-        )
-        return shape.rows(found)
-    except QueryTimeout:
-        pass  # too long for the event loop: the store's engine takes it, in a process
-    prepared = kb.prepare_find(patterns, vars=shape.variables, model=model)
+    if not filters:
+        try:
+            found = kb.find(
+                patterns,
+                vars=shape.variables,
+                model=model,
+                budget_s=services.settings.inline_query_budget_s,
+            )
+            return shape.rows(found)
+        except QueryTimeout:
+            pass  # too long for the event loop: the store's engine takes it, in a process
+    prepared = kb.prepare_find(patterns, vars=shape.variables, filters=filters, model=model)
     if services.processes is None:
         return shape.rows(prepared())
 
@@ -211,8 +219,7 @@ async def find(session: Session, args: Arguments) -> Result:
     variables = _variables(kb, patterns)
     models = targets.resolve(kb, args.model_names("models"))
     if not variables:  # KnowledgeCore's quirk: the patterns if they all hold, else []
-        every = all(holds(session, patterns, m) for m in models)
-        return patterns if every else []
+        return patterns if await _every(session, patterns, models) else []
     shape = results.projection(_selected(args, variables))
     rows: list[results.Row] = []
     for model in models:  # concatenated, as KnowledgeCore does
@@ -220,15 +227,31 @@ async def find(session: Session, args: Arguments) -> Result:
     return rows
 
 
-def holds(session: Session, statements: list[str], model: str) -> bool:
+async def holds(session: Session, statements: list[str], model: str) -> bool:
     """Whether the statements (patterns allowed) hold: in memory within the inline budget,
-    else on the store's engine."""
-    kb = session.services.kb
-    budget = session.services.settings.inline_query_budget_s
+    else on the store's engine, in a process (as over REST)."""
+    services = session.services
+    kb = services.kb
     try:
-        return kb.check(statements, model=model, budget_s=budget)
+        return kb.check(statements, model=model, budget_s=services.settings.inline_query_budget_s)
     except QueryTimeout:
-        return kb.check(statements, model=model, use_store=True)
+        pass
+    prepared = kb.prepare_check(statements, model=model)
+    if services.processes is None:
+        return prepared()
+
+    def run() -> bytes:
+        return b"true" if prepared() else b"false"
+
+    return await services.processes.run(run, "check", session.peer) == b"true"
+
+
+async def _every(session: Session, statements: list[str], models: list[str]) -> bool:
+    return all([await holds(session, statements, m) for m in models])
+
+
+async def _any(session: Session, statements: list[str], models: list[str]) -> bool:
+    return any([await holds(session, statements, m) for m in models])
 
 
 async def exist(session: Session, args: Arguments) -> Result:
@@ -237,8 +260,8 @@ async def exist(session: Session, args: Arguments) -> Result:
     variables = _variables(kb, statements)
     models = targets.resolve(kb, args.model_names("models"))
     if variables:
-        return any(holds(session, statements, m) for m in models)
-    return all(holds(session, statements, m) for m in models)
+        return await _any(session, statements, models)
+    return await _every(session, statements, models)
 
 
 async def sparql(session: Session, args: Arguments) -> Result:
@@ -250,14 +273,14 @@ async def sparql(session: Session, args: Arguments) -> Result:
     models = targets.resolve(kb, names)
     if isinstance(given, list) and len(models) > 1:
         return framing.NO_VALUE  # KnowledgeCore answers a query over several models so
+    form = query_form(query)
+    if form is not None and form.is_graph:
+        raise ArgumentError(f"{args.signature.text()}: SELECT and ASK queries only")
     prepared = kb.prepare_sparql(query, model=models[0])
     json_format = RESULT_FORMATS[0]
 
     def run() -> bytes:
-        result = prepared()
-        if result.form.is_graph:
-            raise ArgumentError(f"{args.signature.text()}: only SELECT and ASK queries")
-        return serialize_result(result, json_format)
+        return serialize_result(prepared(), json_format)
 
     if services.processes is None:
         text = run()

@@ -135,14 +135,9 @@ async def clear_for_agent(session: Session, args: Arguments) -> Result:
 async def _oro_find(
     session: Session, variables: list[str], patterns: list[str], filters: list[str], model: str
 ) -> list[Any]:
-    kb = session.services.kb
     names = [v.removeprefix("?") for v in variables]
-    if filters:
-        found = kb.find(patterns, vars=names, filters=filters, model=model, use_store=True)
-        rows = results.Projection(tuple((v, v) for v in names)).rows(found)
-    else:
-        shape = results.Projection(tuple((v, v) for v in names))
-        rows = await find_rows(session, patterns, shape, model)
+    shape = results.Projection(tuple((v, v) for v in names))
+    rows = await find_rows(session, patterns, shape, model, filters)
     if len(names) == 1:
         return [row[names[0]] for row in rows if names[0] in row]
     return [[row.get(v) for v in names] for row in rows]
@@ -178,7 +173,7 @@ async def find_for_agent(session: Session, args: Arguments) -> Result:
 
 async def check(session: Session, args: Arguments) -> Result:
     statements = args.texts_or_one("stmts")
-    return holds(session, statements, targets.one(session.services.kb, None))
+    return await holds(session, statements, targets.one(session.services.kb, None))
 
 
 def _lookup(session: Session, text: str, model: str) -> list[tuple[str, str]]:
