@@ -110,6 +110,9 @@ class ServerSettings(BaseSettings):
     oro_partial_request_timeout_s: float = Field(default=60.0, gt=0, allow_inf_nan=False)
     #: the most subscriptions one ORO connection may hold at once
     oro_max_subscriptions_per_connection: int = Field(default=1_000, ge=1)
+    #: the directory the ORO socket's ``load`` and ``save`` read and write (paths relative to
+    #: it, never out of it); ``None`` refuses them
+    oro_files_dir: Path | None = None
     #: an ORO connection whose client leaves this much output unread (events, replies) is
     #: closed, in bytes
     oro_max_output_bytes: int = Field(default=64 * 1024 * 1024, gt=0)

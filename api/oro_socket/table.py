@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, Final
 
+from api.oro_socket import files
 from api.oro_socket import methods as kc
 from api.oro_socket import oro_names as oro
 from api.oro_socket.arguments import Arguments, Param, Signature, oro_lines
@@ -101,8 +102,7 @@ async def list_oro_methods(session: Session, args: Arguments) -> Result:
     return {name: method.signature.text() for name, method in sorted(METHODS.items())}
 
 
-#: KnowledgeCore 2.10.1's methods, as ``methods()`` lists them (``load``, ``save`` and
-#: ``debugger`` left out)
+#: KnowledgeCore 2.10.1's methods, as ``methods()`` lists them (``debugger`` left out)
 KNOWLEDGE_CORE: Final = (
     _kc("about", kc.about, Param("raw_term"), _MODELS),
     _kc(
@@ -124,10 +124,18 @@ KNOWLEDGE_CORE: Final = (
     ),
     _kc("hello", kc.hello),
     _kc("label", kc.label, Param("term"), Param("models", [])),
+    _kc(
+        "load",
+        files.load,
+        Param("filename"),
+        _MODELS,
+        Param("skip_normalisation", False),
+    ),
     _kc("lookup", kc.lookup, Param("term"), _MODELS, decode=oro_lines, overload=lookup_form),
     _kc("methods", list_methods),
     _kc("remove", kc.remove, _STMTS, _MODELS),
     _kc("revise", kc.revise, _STMTS, Param("policy")),
+    _kc("save", files.save, Param("path", None), Param("basename", "kb"), _MODELS),
     _kc("sparql", kc.sparql, Param("query"), Param("model", None)),
     _kc("subscribe", kc.subscribe, Param("patterns"), Param("one_shot", False), _MODELS),
     _kc("update", kc.update, _STMTS, _MODELS, Param("lifespan", 0)),
