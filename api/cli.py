@@ -21,11 +21,11 @@ import uvicorn
 from fastapi import FastAPI
 
 from api.app import create_app
-from api.http_protocol import HttpProtocol
 from api.oro_socket.server import OroSocketServer, refusal
 from api.settings import LOOPBACK, ServerSettings
-from oro_server.exceptions import OroError
+from contracts.errors import OroError
 from oro_server.kb import KnowledgeBase
+from serving.http_protocol import HttpProtocol
 
 if TYPE_CHECKING:
     from api.geometry import EmbeddedGeometry
@@ -224,7 +224,7 @@ def startup_lines(
 
 
 def uvicorn_config(app: FastAPI, settings: ServerSettings) -> uvicorn.Config:
-    """How ``oro serve`` runs the app: uvloop, httptools (:mod:`api.http_protocol`), websockets.
+    """How ``oro serve`` runs the app: uvloop, httptools (:mod:`serving.http_protocol`), websockets.
 
     The protocol layer lets websocket messages up to twice the app's limit through, so that a
     message a little over it gets a ``too_large`` answer on an open socket; one over twice the

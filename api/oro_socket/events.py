@@ -21,9 +21,9 @@ import hashlib
 from api.oro_socket import framing, results, targets
 from api.oro_socket.arguments import ArgumentError
 from api.oro_socket.session import Session, Watch
+from contracts.enums import Trigger
 from oro_server.events import Event
 from oro_server.grammar import parse_patterns, pattern_variables
-from oro_server.types import Trigger
 
 
 def wire_id(patterns: list[str], one_shot: bool, models: list[str] | None) -> str:

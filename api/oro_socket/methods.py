@@ -32,13 +32,14 @@ from api.oro_socket.arguments import (
 from api.oro_socket.results import JSONValue
 from api.oro_socket.session import Session
 from api.rdf_formats import RESULT_FORMATS, serialize_result
+from contracts.enums import LookupKind
 from oro_server.exceptions import ParseError, QueryTimeout, UnknownTerm
 from oro_server.grammar import parse_patterns, parse_term, pattern_variables
 from oro_server.kb import KnowledgeBase
 from oro_server.models import MYSELF, seed_facts
 from oro_server.namespaces import V
 from oro_server.sparql import query_form
-from oro_server.types import Literal, LookupKind, NamedNode, Term, Triple
+from oro_server.types import Literal, NamedNode, Term, Triple
 
 #: the KnowledgeCore release whose protocol this server speaks (``version()``)
 PROTOCOL_VERSION: Final = "2.10.1"

@@ -34,11 +34,12 @@ from api.oro_socket.methods import (
 )
 from api.oro_socket.methods import details as kc_details
 from api.oro_socket.session import Session, Watch
+from contracts.enums import Memory, Trigger
 from oro_server.events import Event
 from oro_server.exceptions import UnknownTerm
 from oro_server.grammar import parse_patterns, pattern_variables
 from oro_server.namespaces import short_name
-from oro_server.types import Memory, NamedNode, Term, Trigger
+from oro_server.types import NamedNode, Term
 
 #: oro-server's memory profiles: the core's, or ``None`` (kept until removed)
 MEMORY_PROFILES: Final[Mapping[str, Memory | None]] = {

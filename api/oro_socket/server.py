@@ -26,14 +26,13 @@ import contextlib
 import logging
 from typing import Final
 
-from api.errors import ApiError
 from api.oro_socket import framing
 from api.oro_socket.arguments import ArgumentError
 from api.oro_socket.methods import CLOSE, Closing
 from api.oro_socket.session import Services, Session
 from api.oro_socket.table import METHODS
 from api.settings import LOOPBACK, ServerSettings
-from oro_server.exceptions import OroError
+from contracts.errors import OroError
 
 _log = logging.getLogger(__name__)
 
@@ -221,9 +220,7 @@ class _Connection:
             return framing.ok(result)
         except ArgumentError as error:
             return error_reply(error.message)
-        except OroError as error:
-            return error_reply(f"{signature}: {error.message}")
-        except ApiError as error:  # a query cut at the time limit, no process free
+        except OroError as error:  # the core's, and the query processes' (cut, busy, crashed)
             return error_reply(f"{signature}: {error.message}")
         except (TypeError, ValueError) as error:  # a value JSON cannot hold
             _log.exception("ORO socket: %s failed", frame.method)
