@@ -1,0 +1,193 @@
+"""The geometry worker, this tree against another, frame by frame in one run: a paired A/B.
+
+Run ``taskset -c 1 python -m bench.paired_geometry OTHER_TREE [--rounds N] [--per-turn K]``,
+``OTHER_TREE`` a checkout of another version (with its compiled kernels built in place:
+``python setup.py build_ext --inplace``). For each story of :mod:`bench.geometry` two processes
+are started, one per tree (``PYTHONPATH`` set to it), each with the story's scene and frames made
+from the same seed. They then take turns, ``K`` frames each, for ``N`` rounds (the order
+alternating every round), and each reports the thread time its frames took. Because the two
+sides run side by side, a drift of the machine's speed falls on both: the paired ratio (this
+tree's time over the other's, round by round) is the figure to quote, with its spread.
+
+Each side runs its tree's own :class:`~geometry.worker.Worker` into a ``MemorySink``, as
+:mod:`bench.geometry` does; only names both trees have are used (``bench.geometry``'s
+``MAIN``, ``CASES``, ``make_scene``, ``make_frames``, ``everyone_knows``, and
+``geometry.sinks.MemorySink``, ``geometry.worker.Worker``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Final, TextIO
+
+import numpy as np
+
+from bench._table import Table, machine_line
+
+HERE: Final = Path(__file__).resolve().parent.parent
+
+#: the stories compared, by their name in ``bench.geometry``
+STORIES: Final = (
+    "the paper's size",
+    "target size",
+    "distinct beliefs",
+    "target size, 20 of 200 moving",
+)
+
+#: one side: set up a story, then on each line of stdin run the next frames and print their
+#: thread time per frame (ms); argv: story name, frames per turn, rounds
+SIDE: Final = """
+import gc, random, sys, tempfile, time
+from pathlib import Path
+from bench.geometry import CASES, MAIN, everyone_knows, make_frames, make_scene
+from geometry.sinks import MemorySink
+from geometry.worker import Worker
+name, per, rounds = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+case = next(c for c in (MAIN, *CASES) if c.name == name)
+rng = random.Random(1)
+bench = make_scene(case, Path(tempfile.mkdtemp()), rng)
+frames = make_frames(bench, case, per * rounds + 1, rng)
+worker = Worker(bench.scene, MemorySink())
+worker.beliefs = everyone_knows(bench.scene)
+worker.process(frames[0])
+print("ready", flush=True)
+k = 1
+for _ in sys.stdin:
+    gc.disable()
+    start = time.thread_time()
+    for frame in frames[k:k + per]:
+        worker.process(frame)
+    took = time.thread_time() - start
+    gc.enable()
+    k += per
+    print(f"{took * 1e3 / per:.4f}", flush=True)
+"""
+
+
+@dataclass(frozen=True)
+class Pair:
+    story: str
+    other: list[float]
+    this: list[float]
+
+    @property
+    def ratios(self) -> list[float]:
+        return [b / a for a, b in zip(self.other, self.this, strict=True)]
+
+
+class Side:
+    """One tree's process for one story."""
+
+    def __init__(self, tree: Path, story: str, per: int, rounds: int) -> None:
+        env = {**os.environ, "PYTHONPATH": str(tree)}
+        self.process = subprocess.Popen(
+            [sys.executable, "-c", SIDE, story, str(per), str(rounds)],
+            cwd=tree,
+            env=env,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        ready = self._line()
+        if ready != "ready":
+            raise RuntimeError(f"{tree}: the side for {story!r} did not start ({ready!r})")
+
+    def _line(self) -> str:
+        assert self.process.stdout is not None
+        return self.process.stdout.readline().strip()
+
+    def turn(self) -> float:
+        assert self.process.stdin is not None
+        self.process.stdin.write("go\n")
+        self.process.stdin.flush()
+        return float(self._line())
+
+    def close(self) -> None:
+        assert self.process.stdin is not None
+        self.process.stdin.close()
+        self.process.wait()
+
+
+def compare(other: Path, story: str, per: int, rounds: int) -> Pair:
+    a, b = Side(other, story, per, rounds), Side(HERE, story, per, rounds)
+    times: dict[Side, list[float]] = {a: [], b: []}
+    try:
+        for r in range(rounds):
+            for side in (a, b) if r % 2 == 0 else (b, a):
+                times[side].append(side.turn())
+    finally:
+        a.close()
+        b.close()
+    return Pair(story, times[a], times[b])
+
+
+def reference() -> str:
+    """The machine's speed now: a fixed pure-Python loop and a fixed numpy product."""
+    start = time.perf_counter()
+    total = 0
+    for i in range(2_000_000):
+        total += i
+    python_ms = (time.perf_counter() - start) * 1e3
+    m = np.random.default_rng(0).random((300, 300))
+    start = time.perf_counter()
+    for _ in range(20):
+        m = m @ m
+        m /= m.max()
+    numpy_ms = (time.perf_counter() - start) * 1e3
+    return (
+        f"reference: 2M Python additions {python_ms:.0f} ms, "
+        f"20 numpy 300x300 products {numpy_ms:.0f} ms"
+    )
+
+
+def render(pairs: Sequence[Pair], other: Path, per: int, rounds: int) -> str:
+    table = Table(
+        ["story", "turns", "other p50 (min)", "this p50 (min)", "ratio p50", "ratio IQR"],
+        "lrrrrr",
+    )
+    for pair in pairs:
+        q1, _, q3 = statistics.quantiles(pair.ratios, n=4)
+        table.add_row(
+            pair.story,
+            f"{rounds} x {per}",
+            f"{statistics.median(pair.other):.2f} ms ({min(pair.other):.2f})",
+            f"{statistics.median(pair.this):.2f} ms ({min(pair.this):.2f})",
+            f"{statistics.median(pair.ratios):.3f}",
+            f"{q1:.3f}-{q3:.3f}",
+        )
+    return "\n".join(
+        [
+            f"oro-shoes geometry A/B: this tree ({HERE}) against {other}",
+            machine_line(["numpy", "embreex"]),
+            reference(),
+            "thread time per frame; ratio = this / other, round by round (below 1: this is faster)",
+            "",
+            table.render(),
+        ]
+    )
+
+
+def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.paired_geometry")
+    parser.add_argument("other", type=Path, help="the other source tree")
+    parser.add_argument("--rounds", type=int, default=20)
+    parser.add_argument("--per-turn", type=int, default=3)
+    args = parser.parse_args(argv)
+    pairs = []
+    for story in STORIES:
+        print(f"comparing {story} ...", file=sys.stderr, flush=True)
+        pairs.append(compare(args.other.resolve(), story, args.per_turn, args.rounds))
+    print(render(pairs, args.other, args.per_turn, args.rounds), file=out or sys.stdout)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
