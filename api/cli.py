@@ -210,7 +210,7 @@ def startup_lines(
     if geometry is not None:
         lines.append(
             f"oro: live frames: {url}/geometry/frames (POST, or a websocket),"
-            f" the worker's state: {url}/geometry/state"
+            f" the worker's state: {url}/geometry/state (sight kernels: {geometry.sight_kernels})"
         )
     token = " (with the token)" if settings.token else ""
     lines.append(f"oro: API docs: {url}/docs{token}")

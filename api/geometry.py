@@ -47,6 +47,7 @@ from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
+from geometry.sight.kernels import KERNELS
 from geometry.simulation.actions import ActionSettings
 from geometry.simulation.scenario_mode import PlayIn
 from geometry.types import FactChanges
@@ -121,6 +122,8 @@ class EmbeddedGeometry:
         self.scenario = scenario
         self.sink = KnowledgeBaseSink(kb)
         self.algorithm = algorithm
+        #: the sight-ray kernels the worker casts with (compiled, or their numpy twins)
+        self.sight_kernels = KERNELS
         worker = Worker(scenario.scene, self.sink, algorithm=algorithm)
         self.live = LiveWorker(worker, actions=actions)
 

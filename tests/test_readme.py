@@ -24,6 +24,8 @@ from pathlib import Path
 import httpx
 import pytest
 
+from geometry.sight.kernels import KERNELS
+
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 #: where the README's snippets expect the server
@@ -221,6 +223,7 @@ def test_the_server_says_what_it_serves(readme_server: Served) -> None:
     assert lines[2].startswith("oro: models: ")
     assert set(lines[2].removeprefix("oro: models: ").split(", ")) == {"myself", "BOB", "PATRICK"}
     assert f"{url}/geometry/frames" in lines[3] and f"{url}/geometry/state" in lines[3]
+    assert lines[3].endswith(f"(sight kernels: {KERNELS})")
     assert lines[4] == f"oro: API docs: {url}/docs"
     # and it serves what it says
     assert httpx.get(f"{url}/docs", timeout=30).status_code == 200
