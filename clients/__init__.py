@@ -5,9 +5,11 @@
     from clients import KnowledgeClient
 
     with KnowledgeClient("http://127.0.0.1:6970") as kb:
-        kb += ["W_BOX isOn TABLE"]
+        kb += ["W_BOX isOn TABLE"]     # an update, as pykb's +=
         kb["?x isOn TABLE"]            # [{"x": "W_BOX"}]
+        kb["* isOn TABLE"]             # [{"var1": "W_BOX"}]
         sub = kb.subscribe(["?x isOn TABLE"], print)
+        kb.subscribe(["?x isIn ROOM"])  # no callback: its events go to kb.events
 
 The clients do not depend on the server package: they speak the HTTP API of
 ``docs/http-api.md`` and the events websocket of ``api/websockets.py``.

@@ -16,13 +16,16 @@ or every model (``kb.model("all")``). Closing any view closes the connection the
 from __future__ import annotations
 
 import asyncio
+import queue
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Self, TypeVar
 
 import httpx
 
 from clients import _protocol as P
+from clients import _sugar as S
 from clients._protocol import ALL, DEFAULT_URL, MYSELF, Call, Models, Statements
+from clients._sugar import Key
 from clients.errors import TransportError
 from clients.subscriptions import (
     AsyncCloseCallback,
@@ -40,6 +43,7 @@ from clients.types import (
     Consistency,
     Difference,
     Discrimination,
+    Event,
     Health,
     HistoryEntry,
     LookupResult,
@@ -99,6 +103,8 @@ class _SyncConnection(_Endpoint):
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
         self.http = http
         self.stream: EventStream | None = None
+        #: the events of subscriptions made without a callback
+        self.polled: queue.Queue[Event] = queue.Queue()
 
     def send(self, call: Call[T]) -> T:
         self.check_open()
@@ -116,7 +122,7 @@ class _SyncConnection(_Endpoint):
             raise P.transport_error(error, url, self.timeout) from error
         return P.finish(call, response)
 
-    def events(self) -> EventStream:
+    def open_events(self) -> EventStream:
         self.check_open()
         if self.stream is None or self.stream.closed:
             self.stream = EventStream(self.events_url(), self.headers, self.timeout)
@@ -148,6 +154,8 @@ class _AsyncConnection(_Endpoint):
         self.http = http
         self.stream: AsyncEventStream | None = None
         self._opening = asyncio.Lock()
+        #: the events of subscriptions made without a callback
+        self.polled: asyncio.Queue[Event] = asyncio.Queue()
 
     async def send(self, call: Call[T]) -> T:
         self.check_open()
@@ -165,7 +173,7 @@ class _AsyncConnection(_Endpoint):
             raise P.transport_error(error, url, self.timeout) from error
         return P.finish(call, response)
 
-    async def events(self) -> AsyncEventStream:
+    async def open_events(self) -> AsyncEventStream:
         self.check_open()
         async with self._opening:
             if self.stream is None or self.stream.closed:
@@ -190,23 +198,33 @@ class KnowledgeClient:
     ::
 
         with KnowledgeClient("http://127.0.0.1:6970") as kb:
-            kb += ["W_BOX isOn TABLE", "W_BOX rdf:type Box"]   # add to this view's model
+            kb += ["W_BOX isOn TABLE", "W_BOX rdf:type Box"]   # update this view's model
             kb["?x isOn TABLE"]                # -> [{"x": "W_BOX"}]
+            kb["* isOn TABLE"]                 # -> [{"var1": "W_BOX"}]
+            kb["white box"]                    # -> ["W_BOX"] (by id or label)
             "W_BOX isOn TABLE" in kb           # -> True
+            "white box" in kb                  # -> True
             kb -= ["W_BOX isOn *"]             # remove (wildcards allowed)
             patrick = kb.model("PATRICK")      # the same connection, PATRICK's model
             patrick.add(["W_BOX isOn TABLE"], memory="shortterm")
 
-    The sugar (``kb[...]``, ``+=``, ``-=``, ``in``) exists on this sync client only:
+    The sugar (``kb[...]``, ``+=``, ``-=``, ``in``) exists on this sync client only, and means
+    what pykb's (KnowledgeCore's client) means (:mod:`clients._sugar` has the details):
 
-    * ``kb[patterns]`` is :meth:`find` with one pattern (a string) or several (a list): a list of
-      solutions, each a dict from variable name (without ``?``) to value. ORO's "one variable
-      gives a list of values" is not applied: the type is always ``list[dict[str, Value]]``
-      (``[row["x"] for row in kb["?x isOn TABLE"]]`` for the values).
-    * ``kb += statements`` is :meth:`add`, ``kb -= patterns`` is :meth:`remove`.
-    * ``statements in kb`` is :meth:`check`.
+    * ``kb += statements`` is :meth:`update`: a functional property's old value is replaced,
+      other statements are added. ``kb -= patterns`` is :meth:`remove`.
+    * ``kb["s p o"]`` (a text of three terms, ``*`` an anonymous variable) and ``kb[[patterns]]``
+      are a find: the rows, keyed by variable name without ``?`` (``var1``, ``var2``, ... when
+      every variable is a ``*``); without variables, the patterns if they hold, else ``[]``.
+    * ``kb["white box"]`` (any other text) is a lookup by id or label: the ids found.
+    * ``kb["?x isOn ?y", ["PATRICK"]]``: a last item that is a list names the models
+      (``"default"`` the robot's, ``"all"`` every model); their answers, one after the other.
+    * ``"s p o" in kb``: whether it holds (inferences included); ``"W_BOX" in kb``: whether
+      something has that id or label. A list of statements holds as a whole.
 
-    Statements and patterns may be given as one string or an iterable of strings.
+    The answer of ``kb[...]`` depends on the key's text, so its type is a union: for typed rows,
+    call :meth:`find`. Statements and patterns may be given as one string or an iterable of
+    strings.
 
     ``base_url`` is the server's address. ``transport=`` an ``httpx.BaseTransport`` sends the
     requests through it (a mock, or the app in-process: the tests adapt a Starlette
@@ -324,7 +342,8 @@ class KnowledgeClient:
         return self.revise(update=statements, lifespan=lifespan, memory=memory)
 
     def __iadd__(self, statements: Statements) -> Self:
-        self.add(statements)
+        """``kb += statements``: :meth:`update`, as pykb's ``+=``."""
+        self.update(statements)
         return self
 
     def __isub__(self, patterns: Statements) -> Self:
@@ -344,17 +363,35 @@ class KnowledgeClient:
         ``filters`` are SPARQL FILTER constraints (``"?x != :W_BOX"``)."""
         return self._conn.send(P.find(self._model, patterns, vars, filters))
 
-    def __getitem__(self, patterns: Statements) -> list[Binding]:
-        return self.find(patterns)
+    def __getitem__(self, key: Key) -> list[Binding] | list[Value]:
+        """``kb[key]``: a find, or a lookup by id or label, as pykb's (see the class)."""
+        question = S.query(key)
+        every = self.models() if question.models and ALL in question.models else None
+        views = [self._view(self._conn, m) for m in S.model_names(question, self._model, every)]
+        if question.ask is S.Ask.LOOKUP:
+            return [found.id for view in views for found in view.lookup(question.term)]
+        if question.ask is S.Ask.HOLDS:
+            holds = all(view.check(question.patterns) for view in views)
+            return list[Value](question.patterns) if holds else []
+        return [
+            row
+            for view in views
+            for row in S.rows(question, view.find(question.patterns, vars=question.variables))
+        ]
 
     def check(self, statements: Statements) -> bool:
         """Whether the statements hold (patterns allowed), inferences included."""
         return self._conn.send(P.check(self._model, statements))
 
-    def __contains__(self, statements: object) -> bool:
-        if not isinstance(statements, str | Iterable):
+    def __contains__(self, item: object) -> bool:
+        """``"s p o" in kb``: whether it holds; ``"W_BOX" in kb``: whether something has that
+        id or label (as pykb's ``in``); a list of statements: whether they all hold."""
+        question = S.contains(item)
+        if question is None:
             return False
-        return self.check(statements)
+        if question.ask is S.Ask.LOOKUP:
+            return bool(self.lookup(question.term))
+        return self.check(question.patterns)
 
     def about(self, term: str) -> list[str]:
         """Every statement that mentions the term."""
@@ -450,24 +487,31 @@ class KnowledgeClient:
 
     # -- events --------------------------------------------------------------------------------
 
+    @property
+    def events(self) -> queue.Queue[Event]:
+        """The events of the subscriptions made without a callback, in the order they came
+        (pykb's polled ``kb.events``): ``kb.events.get(timeout=5.0)``. All views share it."""
+        return self._conn.polled
+
     def subscribe(
         self,
         patterns: Statements,
-        callback: EventCallback,
-        *,
-        models: Models | None = None,
-        trigger: Trigger | str = Trigger.NEW_MATCHES,
+        callback: EventCallback | None = None,
         one_shot: bool = False,
+        models: Models | None = None,
+        *,
+        trigger: Trigger | str = Trigger.NEW_MATCHES,
         on_close: CloseCallback | None = None,
     ) -> Subscription:
         """Call ``callback(event)`` (on a background thread) after each change that fires the
-        patterns in this view's model(s) (or ``models``). ``one_shot``: only the first time.
+        patterns in this view's model(s) (or ``models``); without a callback, put the event
+        on :attr:`events`, to be polled (as pykb does). ``one_shot``: only the first time.
         ``on_close(error)`` is called if the server closes the socket under the subscription.
         See :mod:`clients.subscriptions`."""
         target = P.model_list(P.model_id(models) if models is not None else self._model)
-        return self._conn.events().subscribe(
+        return self._conn.open_events().subscribe(
             P.statements(patterns, "patterns"),
-            callback,
+            callback if callback is not None else self._conn.polled.put,
             models=target,
             trigger=trigger,
             one_shot=one_shot,
@@ -492,8 +536,8 @@ class KnowledgeClient:
 
 class AsyncKnowledgeClient:
     """The async twin of :class:`KnowledgeClient`: the same methods, awaited, and
-    ``async with``. There is no sugar (``[]``, ``+=``, ``-=``, ``in``): call :meth:`find`,
-    :meth:`add`, :meth:`remove`, :meth:`check`.
+    ``async with``. There is no sugar (``[]``, ``+=``, ``-=``, ``in``): call :meth:`update`
+    (what the sync ``+=`` does), :meth:`remove`, :meth:`find`, :meth:`lookup`, :meth:`check`.
 
     For tests in-process, pass ``http=httpx.AsyncClient(transport=httpx.ASGITransport(app),
     base_url="http://test")`` (the app's lifespan must be running).
@@ -672,23 +716,29 @@ class AsyncKnowledgeClient:
     async def health(self) -> Health:
         return await self._conn.send(P.health())
 
+    @property
+    def events(self) -> asyncio.Queue[Event]:
+        """The events of the subscriptions made without a callback, in the order they came:
+        ``await kb.events.get()``. All views share it."""
+        return self._conn.polled
+
     async def subscribe(
         self,
         patterns: Statements,
-        callback: AsyncEventCallback,
-        *,
-        models: Models | None = None,
-        trigger: Trigger | str = Trigger.NEW_MATCHES,
+        callback: AsyncEventCallback | None = None,
         one_shot: bool = False,
+        models: Models | None = None,
+        *,
+        trigger: Trigger | str = Trigger.NEW_MATCHES,
         on_close: AsyncCloseCallback | None = None,
     ) -> AsyncSubscription:
         """See :meth:`KnowledgeClient.subscribe`; ``callback`` may be a coroutine function
-        (run on the client's dispatcher task)."""
+        (run on the client's dispatcher task); without one, the event goes on :attr:`events`."""
         target = P.model_list(P.model_id(models) if models is not None else self._model)
-        stream = await self._conn.events()
+        stream = await self._conn.open_events()
         return await stream.subscribe(
             P.statements(patterns, "patterns"),
-            callback,
+            callback if callback is not None else self._conn.polled.put_nowait,
             models=target,
             trigger=trigger,
             one_shot=one_shot,

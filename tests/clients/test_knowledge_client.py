@@ -56,10 +56,10 @@ def values(server_kb: KnowledgeBase, pattern: str, var: str, model: str = "mysel
     return {str(row[var].value) for row in server_kb.find([pattern], model=model)}
 
 
-# -- the sugar ---------------------------------------------------------------------------------
+# -- the sugar (pykb's meaning) ---------------------------------------------------------------
 
 
-def test_plus_equals_adds_to_the_servers_model(
+def test_plus_equals_updates_the_servers_model(
     kb: KnowledgeClient, server_kb: KnowledgeBase
 ) -> None:
     kb += ["W_BOX isOn TABLE"]
@@ -68,17 +68,70 @@ def test_plus_equals_adds_to_the_servers_model(
     assert server_kb.check(["W_BOX isOn TABLE", "B_BOX isOn TABLE", "W_BOX isAt TABLE"])
 
 
+def test_plus_equals_replaces_a_functional_propertys_value(
+    kb: KnowledgeClient, server_kb: KnowledgeBase
+) -> None:
+    kb += ["B_BOX hasKnownLocation true"]
+    kb += ["B_BOX hasKnownLocation false"]
+
+    assert values(server_kb, "B_BOX hasKnownLocation ?v", "v") == {"false"}
+    assert kb["B_BOX hasKnownLocation ?v"] == [{"v": False}]
+
+
 def test_getitem_finds_with_one_pattern_or_several(scene: KnowledgeClient) -> None:
-    assert sorted(row["x"] for row in scene["?x isOn TABLE"]) == ["B_BOX", "W_BOX"]
-    assert scene[["?x isOn TABLE", '?x hasColor "white"']] == [{"x": "W_BOX"}]
+    assert sorted(map(str, scene["?x isOn TABLE"])) == [str({"x": "B_BOX"}), str({"x": "W_BOX"})]
+    assert scene[["?x isOn TABLE", '?x hasColor "white"']] == [{"x": "W_BOX"}]  # quotes kept
+    assert scene[["?x isOn ?y", "?y rdf:type Table"]] == scene.find(
+        ["?x isOn ?y", "?y rdf:type Table"]
+    )
     assert scene["?x isOn SHELF"] == []
 
 
-def test_in_checks_statements_with_inferences(scene: KnowledgeClient) -> None:
+def test_getitem_numbers_the_stars_when_every_variable_is_one(scene: KnowledgeClient) -> None:
+    found = scene["* isOn TABLE"]
+    assert sorted(str(r) for r in found) == [str({"var1": "B_BOX"}), str({"var1": "W_BOX"})]
+    assert {"var1": "W_BOX", "var2": "isAt"} in scene["* * TABLE"]
+    assert scene["?x isOn *"] == scene.find("?x isOn TABLE")  # a named one: stars left out
+
+
+def test_getitem_without_variables_is_the_pattern_if_it_holds(scene: KnowledgeClient) -> None:
+    assert scene["W_BOX isAt TABLE"] == ["W_BOX isAt TABLE"]  # inferred
+    assert scene["W_BOX isOn PINK_TRASHBIN"] == []
+
+
+def test_getitem_of_another_text_looks_up_ids_and_labels(scene: KnowledgeClient) -> None:
+    assert scene["white box"] == ["W_BOX"]
+    assert scene["W_BOX"] == ["W_BOX"]
+    assert scene["box"] == ["Box"]  # a class, by its label
+    assert scene["no such thing at all"] == []
+
+
+def test_getitem_with_a_list_of_models_asks_each(
+    scene: KnowledgeClient, server_kb: KnowledgeBase
+) -> None:
+    scene.model("PATRICK").add(["W_BOX isOn SHELF"])
+
+    assert scene["?x isOn SHELF", ["PATRICK"]] == [{"x": "W_BOX"}]
+    assert scene["?x isOn SHELF", ["default"]] == []  # KnowledgeCore's name of the robot's
+    assert scene["?x isOn SHELF", ["myself", "PATRICK"]] == [{"x": "W_BOX"}]
+    assert sorted(map(str, scene["W_BOX isOn ?y", ["all"]])) == [
+        str({"y": "SHELF"}),
+        str({"y": "TABLE"}),
+    ]
+    assert scene["white box", ["PATRICK"]] == []  # his model has no label for it
+    with pytest.raises(UnknownModel):
+        scene["?x isOn ?y", ["NOBODY"]]
+
+
+def test_in_checks_statements_and_ids_and_labels(scene: KnowledgeClient) -> None:
     assert "W_BOX isAt TABLE" in scene  # inferred from isOn
     assert ["W_BOX isOn TABLE", "B_BOX isOn TABLE"] in scene
     assert "W_BOX isOn SHELF" not in scene
     assert "?x isOn TABLE" in scene  # patterns allowed
+    assert "* isOn TABLE" in scene
+    assert "W_BOX" in scene
+    assert "white box" in scene
+    assert "NOTHING_BY_THIS_NAME" not in scene
     assert 42 not in scene
 
 

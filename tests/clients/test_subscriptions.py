@@ -214,6 +214,38 @@ def test_the_socket_needs_the_token(server_kb: KnowledgeBase) -> None:
             seen.wait_for(1)
 
 
+def test_without_a_callback_events_are_queued_to_be_polled(kb: KnowledgeClient) -> None:
+    polled = kb.subscribe(["?x isOn TABLE"])
+    seen = Collector()
+    kb.subscribe(["?x isOn TABLE"], seen)  # one with a callback: its events are not queued
+
+    revision = kb.add(["W_BOX isOn TABLE"]).number
+    kb.model("myself").add(["B_BOX isOn TABLE"])
+
+    first = kb.events.get(timeout=WAIT)
+    assert first == Event(polled.id, "myself", revision, Trigger.NEW_MATCHES, ({"x": "W_BOX"},))
+    assert kb.model("myself").events.get(timeout=WAIT).bindings == ({"x": "B_BOX"},)  # shared
+    seen.wait_for(2)  # events come in order: any other queued event would be there by now
+    assert kb.events.empty()
+
+
+def test_one_shot_and_models_are_positional_as_in_pykb(kb: KnowledgeClient) -> None:
+    kb.create_model("BOB")
+    once = kb.subscribe(["?x isIn ROOM"], None, True, ["BOB"])
+    assert (once.one_shot, once.models) == (True, ("BOB",))
+
+    kb.model("BOB").add(["alfred isIn ROOM"])
+    kb.model("BOB").add(["bob isIn ROOM"])
+    kb.subscribe(["?x isIn GARDEN"])
+    kb += ["carl isIn GARDEN"]
+
+    assert [kb.events.get(timeout=WAIT).bindings for _ in range(2)] == [
+        ({"x": "alfred"},),
+        ({"x": "carl"},),
+    ]
+    assert not once.active
+
+
 # -- async -------------------------------------------------------------------------------------
 
 
@@ -253,5 +285,12 @@ def test_async_subscriptions(live_server: LiveServer) -> None:
 
             with pytest.raises(ParseError):
                 await kb.subscribe(["?x isOn"], on_later)
+
+            polled = await kb.subscribe(["?x isIn PINK_TRASHBIN"])  # no callback: queued
+            polled_revision = (await kb.add(["W_BOX isIn PINK_TRASHBIN"])).number
+            event = await asyncio.wait_for(kb.events.get(), WAIT)
+            assert event == Event(
+                polled.id, "myself", polled_revision, Trigger.NEW_MATCHES, ({"x": "W_BOX"},)
+            )
 
     asyncio.run(scenario())
