@@ -439,7 +439,9 @@ async def _through_server(
         for client, model in zip(clients, models, strict=True):
             await client.subscribe([PATTERN], received.callback(model), trigger=Trigger.NEW_MATCHES)
         socket_url = url.replace("http://", "ws://", 1) + "/geometry/frames"
-        async with websockets.asyncio.client.connect(socket_url, max_size=None) as frames:
+        # no keepalive pings: behind a backlog of frames the server reads a ping late
+        connect = websockets.asyncio.client.connect(socket_url, max_size=None, ping_interval=None)
+        async with connect as frames:
             for k in range(warmup):
                 await frames.send(texts[k])
                 _checked(json.loads(await frames.recv()), k)
