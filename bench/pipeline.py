@@ -12,11 +12,11 @@ frames, from the same seed). For each row:
 - the bench's scene is written as a scenario file (:func:`write_scenario`: the meshes beside it,
   every pose in full, one step holding the scene's initial frame) and a fresh server is made by
   the app factory with that scenario (``ServerSettings(scenario=...)``), on a temporary data
-  directory (the durable store) or in memory, and served by uvicorn on a free loopback port in a
-  thread of this process (:class:`~api.background.BackgroundServer`). Its start-up replays the
-  scenario through the embedded worker, as ``oro serve --scenario`` does; the worker's beliefs
-  are then set to the story's start (:func:`bench.geometry.everyone_knows`), as
-  :mod:`bench.geometry` sets them;
+  directory (the durable store) or in memory, and served by uvicorn on a free loopback port in
+  a thread of this process (:class:`Served`: ``oro serve``'s uvicorn configuration). Its
+  start-up replays the scenario through the embedded worker, as ``oro serve --scenario``
+  does; the worker's beliefs are then set to the story's start
+  (:func:`bench.geometry.everyone_knows`), as :mod:`bench.geometry` sets them;
 - one subscriber per model (an :class:`~clients.knowledge.AsyncKnowledgeClient` each, so one
   events socket each) subscribes ``?s ?p ?o`` with ``new_matches``: every fact a model gains is
   an event;
@@ -68,6 +68,7 @@ import os
 import random
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -77,11 +78,13 @@ from multiprocessing.process import BaseProcess
 from pathlib import Path
 from typing import Any, Final, TextIO
 
+import uvicorn
 import websockets.asyncio.client
 import yaml
 
 from api.app import create_app
-from api.background import BackgroundServer
+from api.background import START_TIMEOUT_S, ServerDidNotStart
+from api.cli import uvicorn_config
 from api.geometry import EmbeddedGeometry
 from api.settings import ServerSettings
 from bench._table import Summary, Table, format_duration, machine_line, time_steps
@@ -534,6 +537,36 @@ class _ServerSide:
                     raise RuntimeError(f"the clients' process sent {message!r:.200}")
 
 
+class Served:
+    """``app`` served as ``oro serve`` serves it (:func:`api.cli.uvicorn_config`: uvloop,
+    httptools, websockets-sansio, its keepalive pings), on a free loopback port, in a thread of
+    this process, for the time of a ``with`` block."""
+
+    def __init__(self, app: Any, settings: ServerSettings) -> None:
+        config = uvicorn_config(app, settings.model_copy(update={"host": "127.0.0.1", "port": 0}))
+        self.server = uvicorn.Server(config)
+        self._thread = threading.Thread(target=self.server.run, name="oro-bench-server")
+
+    def __enter__(self) -> Served:
+        self._thread.start()
+        deadline = time.perf_counter() + START_TIMEOUT_S
+        while not self.server.started:
+            if not self._thread.is_alive() or time.perf_counter() > deadline:
+                self.__exit__()
+                raise ServerDidNotStart(f"the server did not start in {START_TIMEOUT_S} s")
+            self._thread.join(0.01)
+        return self
+
+    @property
+    def url(self) -> str:
+        port: int = self.server.servers[0].sockets[0].getsockname()[1]
+        return f"http://127.0.0.1:{port}"
+
+    def __exit__(self, *exc: object) -> None:
+        self.server.should_exit = True
+        self._thread.join()
+
+
 def _timed_push(geometry: EmbeddedGeometry, pushes: list[float]) -> None:
     """Time every push of the embedded worker's sink (into ``pushes``, seconds)."""
     sink = geometry.sink
@@ -593,7 +626,7 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
         pushes: list[float] = []
         with served_gc(settings):
             app = create_app(settings)
-            with BackgroundServer(app) as server:
+            with Served(app, settings) as server:
                 geometry: EmbeddedGeometry = app.state.geometry
                 worker = geometry.live.worker
                 # the story's start, as bench.geometry's (the worker is idle: set up, no frame)
