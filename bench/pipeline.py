@@ -179,8 +179,9 @@ ROWS: Final = (
 @dataclass(frozen=True, slots=True)
 class Config:
     quick: bool = False
-    #: timed frames per row, after the warm-up
-    frames: int = 300
+    #: timed frames per row, after the warm-up (paced at 30 Hz, they back up where the server
+    #: is slower: ``oro serve`` closes a socket whose keepalive pong it has not read in 20 s)
+    frames: int = 120
     #: frames sent one at a time (each after the last one's answer) before the timed ones
     warmup: int = 30
     seed: int = 1
