@@ -276,47 +276,45 @@ def test_fig2_patrick_back_knows_he_does_not_know_where_the_black_box_is(
 # -- Fig. 5: a belief updated by looking ---------------------------------------------------------
 
 FIG5: Checks = {
-    "a_all_present": [Holds(PATRICK, holds=[*next_to("W_BOX", "GREY_BOX")])],
+    "a_all_present": [
+        Holds(
+            PATRICK,
+            holds=[*next_to("W_BOX", "PINK_TRASHBIN")],
+            absent=["W_BOX isVisibleBy PATRICK"],
+        )
+    ],
     "b_patrick_away": [
-        Holds(MYSELF, holds=[*next_to("W_BOX", "PINK_TRASHBIN")]),
-        Holds(PATRICK, holds=[*next_to("W_BOX", "GREY_BOX")]),
+        Holds(MYSELF, holds=[*next_to("W_BOX", "GREY_BOX")]),
+        Holds(PATRICK, holds=[*next_to("W_BOX", "PINK_TRASHBIN")]),
     ],
     "c_patrick_back": [
-        Holds(MYSELF, holds=[*next_to("W_BOX", "PINK_TRASHBIN")]),
-        Holds(PATRICK, holds=[*next_to("W_BOX", "GREY_BOX")], absent=["W_BOX isVisibleBy PATRICK"]),
+        # Fig. 5(a): he thinks the white box is still close to the pink trashbin
+        Holds(MYSELF, holds=[*next_to("W_BOX", "GREY_BOX"), "B_BOX isReachableBy PATRICK"]),
+        Holds(
+            PATRICK,
+            holds=[*next_to("W_BOX", "PINK_TRASHBIN"), "B_BOX isOn TABLE"],
+            absent=["W_BOX isVisibleBy PATRICK", "W_BOX hasKnownLocation false"],
+        ),
     ],
-    "d_patrick_first_action": [
-        # his first action is on the black box: he still believes the white one behind the grey
-        Holds(MYSELF, holds=["B_BOX isOn TABLE", "B_BOX isReachableBy PATRICK"]),
+    "d_patrick_sees_w_box": [
+        Holds(
+            MYSELF,
+            holds=[
+                *next_to("W_BOX", "GREY_BOX"),
+                "W_BOX isVisibleBy PATRICK",
+                "W_BOX isLookedAtBy PATRICK",
+            ],
+        ),
+        # Fig. 5(b): he sees it at its new place: his belief is updated in that very frame
         Holds(
             PATRICK,
             holds=[
                 *next_to("W_BOX", "GREY_BOX"),
-                "B_BOX isOn TABLE",
-                "B_BOX isReachableBy PATRICK",
-            ],
-            absent=["W_BOX isNextTo PINK_TRASHBIN", "W_BOX isVisibleBy PATRICK"],
-        ),
-    ],
-    "e_patrick_looks_at_w_box": [
-        Holds(
-            MYSELF,
-            holds=[
-                *next_to("W_BOX", "PINK_TRASHBIN"),
-                "W_BOX isVisibleBy PATRICK",
-                "W_BOX isLookedAtBy PATRICK",
-            ],
-        ),
-        # he sees it at its new place: his belief is updated in that very frame
-        Holds(
-            PATRICK,
-            holds=[
-                *next_to("W_BOX", "PINK_TRASHBIN"),
                 "W_BOX isOn TABLE",
                 "W_BOX isVisibleBy PATRICK",
                 "W_BOX isLookedAtBy PATRICK",
             ],
-            absent=[*next_to("W_BOX", "GREY_BOX"), "W_BOX hasKnownLocation false"],
+            absent=[*next_to("W_BOX", "PINK_TRASHBIN"), "W_BOX hasKnownLocation false"],
         ),
     ],
 }

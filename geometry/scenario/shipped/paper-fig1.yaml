@@ -91,8 +91,10 @@ agents:
   - id: ROBOT
     class: Robot
     shape: {box: [0.6, 0.6, 1.3]}
-    body: {position: [0.2, 1.35, 0.65], yaw_deg: -90}
-    head: {position: [0.2, 1.25, 1.2], look_at: [0.15, 0.0, 0.8]}
+    fov_deg: 120
+    reach_m: 0.85
+    body: {position: [-0.25, 0.8, 0.65], yaw_deg: -90}
+    head: {position: [0.0, 1.0, 1.2], look_at: [0.15, 0.0, 0.8]}
   - id: PATRICK
     class: Human
     body: {position: [-0.2, -0.85, 0.875], yaw_deg: 90}

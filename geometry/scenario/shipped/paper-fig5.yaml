@@ -1,25 +1,33 @@
-# The paper's Fig. 5: skipping a communication action.
+# The paper's Fig. 5 and Fig. 6: skipping a communication action.
 #
-# The story of Fig. 1 (paper-fig1.yaml has the top view and every place's coordinates) brings
-# Patrick to a false belief: back from his absence, he believes the white box is behind the grey
-# box (W_a), while the robot sees it next to the pink trashbin (W_b), hidden from Patrick by the
-# trashbin. The robot and Patrick must clean the table; the plan (Fig. 6(a)) has the robot
-# inform Patrick of the white box's place before his first action that involves it.
-# (d) Fig. 5(a): Patrick's first action, which does not involve the white box: he takes the black
-#     box and puts it down at the table's edge in front of him; he still cannot see W_b.
-# (e) Fig. 5(b): Patrick walks to the table's east end and looks at the white box's new place:
-#     he sees it there, his belief is updated, and the communication action is skipped: its
-#     effect already holds.
+# The room of Fig. 1 (paper-fig1.yaml has the top view and every place's coordinates), with the
+# robot at its original place (body (0.2, 1.35), out of reach of the table: it only speaks here)
+# and the black box next to the grey box, at B_b (-0.15, -0.08), within Patrick's reach.
+# (a) Everyone sees both boxes; then Bob puts the white box next to the pink trashbin, at W_b
+#     (0.70, 0.31): from where Patrick stands the trashbin hides it, but he saw it go (present
+#     agents notice every action).
+# (b) Patrick is away; Bob moves the white box away from the trashbin, to W_a (-0.40, 0.26),
+#     next to the grey box, which hides it from Patrick's place.
+# (c) Fig. 5(a): Patrick comes back. He can see neither W_b (behind the trashbin) nor W_a (behind
+#     the grey box): he thinks the white box is still close to the pink trashbin, a distinct
+#     belief. The plan (Fig. 6(a)) has Patrick take the black box first, and the robot contradict
+#     him just before his first action that involves the white box.
+# (d) Fig. 5(b): after his first action (the demo plays this step once Patrick has thrown the
+#     black box), Patrick steps to the table's west end and looks at the white box's new place:
+#     he sees it there, his belief is the robot's, and the contradiction is skipped when its turn
+#     comes: its effect already holds (Fig. 6(b)).
 #
 # Sight lines (checked by tests/geometry/scenario/test_loader.py):
-#   - in (c) and (d) every line from Patrick's eyes (-0.2, -0.75, 1.6) to W_b (0.70, 0.31) goes
-#     through the trashbin, and every line to W_a (-0.40, 0.26) through the grey box;
-#   - in (e) his eyes are at (1.05, 0.30, 1.6), 0.35 m from W_b, which nothing hides; his gaze
-#     goes through its centre.
+#   - in (a) and (c) every line from Patrick's eyes (-0.2, -0.75, 1.6) to W_b goes through the
+#     trashbin; in (c) every line to W_a through the grey box;
+#   - in (d) his eyes are at (-1.05, 0.15, 1.6), west of the grey box and north of its far side
+#     (y 0.13): nothing stands between them and W_a; his gaze goes through its centre;
+#   - the robot sees both boxes at every step.
 name: paper-fig5
 description: >-
-  Skipping communication: after Fig. 1's story and his first action, Patrick walks to the
-  trashbin's side and looks at the white box's new place, which updates his belief.
+  Skipping communication: while Patrick is away, Bob moves the white box from next to the pink
+  trashbin to behind the grey box; back, Patrick still thinks it is close to the trashbin, until,
+  after his first action, he looks at its new place.
 time_step: 1.0
 
 entities:
@@ -49,7 +57,7 @@ entities:
   - id: B_BOX
     class: Box
     shape: {box: [0.12, 0.12, 0.12]}
-    pose: {on: TABLE, at: [0.22, -0.16]}       # B_a: next to the pink trashbin
+    pose: {on: TABLE, at: [-0.15, -0.08]}      # B_b: next to the grey box, within his reach
     movable: true
     facts: {hasColor: black}
 
@@ -71,25 +79,23 @@ agents:
 steps:
   - name: a_all_present
     description: >-
-      Fig. 1(a) (as in paper-fig1.yaml). Everyone sees both boxes; then Bob puts the white box behind the grey box, where
-      Patrick cannot see it any more but saw it go.
+      Everyone sees both boxes; then Bob puts the white box next to the pink trashbin, where the
+      trashbin hides it from Patrick, who saw it go.
     event:
       event: BOB moves W_BOX
-      to: {on: TABLE, at: [-0.4, 0.26]}        # W_a
+      to: {on: TABLE, at: [0.7, 0.31]}         # W_b
 
   - name: b_patrick_away
-    description: Fig. 1(b). Patrick leaves; Bob moves both boxes.
+    description: Patrick leaves; Bob moves the white box away from the trashbin, behind the grey box.
     events:
       - PATRICK leaves
       - event: BOB moves W_BOX
-        to: {on: TABLE, at: [0.7, 0.31]}       # W_b: behind the trashbin from Patrick's place
-      - event: BOB moves B_BOX
-        to: {on: TABLE, at: [-0.15, -0.08]}    # B_b: next to the grey box, in Patrick's view
+        to: {on: TABLE, at: [-0.4, 0.26]}      # W_a: behind the grey box from Patrick's place
 
   - name: c_patrick_back
     description: >-
-      Fig. 1(c). Patrick is back where he stood: he sees B_BOX at B_b, but neither W_a (behind the
-      grey box) nor W_b (behind the trashbin): a distinct belief, W_BOX at W_a.
+      Fig. 5(a). Patrick is back where he stood: he sees neither W_b (behind the trashbin) nor W_a
+      (behind the grey box): he still thinks the white box is close to the pink trashbin.
     events:
       - PATRICK returns
       # One more frame, nothing changing: Algorithm 2 computes an agent's facts before it checks
@@ -97,20 +103,12 @@ steps:
       # return shows in his facts from the next frame on.
       - PATRICK waits
 
-  - name: d_patrick_first_action
+  - name: d_patrick_sees_w_box
     description: >-
-      Fig. 5(a). Patrick's first action, on the black box only: he puts it down at the table's
-      edge in front of him (within his reach). W_b stays hidden from him.
-    event:
-      event: PATRICK moves B_BOX
-      to: {on: TABLE, at: [-0.1, -0.3]}
-
-  - name: e_patrick_looks_at_w_box
-    description: >-
-      Fig. 5(b). Patrick walks to the table's east end and looks at the white box's new place,
-      next to the trashbin: he sees it.
+      Fig. 5(b). After his first action, Patrick steps to the table's west end and looks at the
+      white box's new place, behind the grey box: he sees it.
     frame:
       agents:
         PATRICK:
-          body: {position: [1.15, 0.3, 0.875], yaw_deg: 180}
-          head: {position: [1.05, 0.3, 1.6], look_at: W_BOX}
+          body: {position: [-1.15, 0.15, 0.875], yaw_deg: 0}
+          head: {position: [-1.05, 0.15, 1.6], look_at: W_BOX}

@@ -168,10 +168,15 @@ def test_the_paper_stories() -> None:
         == fig2.worlds["c_patrick_back"].objects["W_BOX"]
     )
     fig5 = paper_scenario("paper-fig5")
-    assert [s.name for s in fig5.steps][-2:] == [
-        "d_patrick_first_action",
-        "e_patrick_looks_at_w_box",
+    assert [s.name for s in fig5.steps] == [
+        "a_all_present",
+        "b_patrick_away",
+        "c_patrick_back",
+        "d_patrick_sees_w_box",
     ]
+    # the white box moved away from the trashbin while Patrick was away
+    w_a = fig5.worlds["a_all_present"].objects["W_BOX"].position
+    assert fig5.worlds["b_patrick_away"].objects["W_BOX"].position != w_a
 
 
 def test_the_documented_example_loads(tmp_path: Path) -> None:
@@ -1252,13 +1257,18 @@ SIGHTS: list[Sight] = [
     Sight(F2, "c_patrick_back", "PATRICK", "W_BOX", False, "GREY_BOX"),
     Sight(F2, "c_patrick_back", "PATRICK", "B_BOX", True, placed_as_after="a_all_present"),
     *everyone_sees(F2, "c_patrick_back", ("ROBOT",), BOXES),
-    # Fig. 5: Fig. 1's (c), Patrick's first action, then he sees W_BOX from the east end
-    Sight(F5, "c_patrick_back", "PATRICK", "W_BOX", False, "PINK_TRASHBIN"),
-    Sight(F5, "c_patrick_back", "PATRICK", "W_BOX", False, "GREY_BOX", "a_all_present"),
-    Sight(F5, "d_patrick_first_action", "PATRICK", "W_BOX", False, "PINK_TRASHBIN"),
-    Sight(F5, "d_patrick_first_action", "PATRICK", "B_BOX", True),
-    Sight(F5, "e_patrick_looks_at_w_box", "PATRICK", "W_BOX", True),
-    *everyone_sees(F5, "e_patrick_looks_at_w_box", ("ROBOT",), BOXES),
+    # Fig. 5 (a): W_BOX goes next to the trashbin, which hides it from Patrick
+    *everyone_sees(F5, "a_all_present#0", ALL, BOXES),
+    Sight(F5, "a_all_present", "PATRICK", "W_BOX", False, "PINK_TRASHBIN"),
+    Sight(F5, "a_all_present", "PATRICK", "B_BOX", True),
+    # (c): back, Patrick sees neither W_BOX's new place nor its former one
+    Sight(F5, "c_patrick_back", "PATRICK", "W_BOX", False, "GREY_BOX"),
+    Sight(F5, "c_patrick_back", "PATRICK", "W_BOX", False, "PINK_TRASHBIN", "a_all_present"),
+    Sight(F5, "c_patrick_back", "PATRICK", "B_BOX", True),
+    *everyone_sees(F5, "c_patrick_back", ("ROBOT",), BOXES),
+    # (d): from the table's west end he sees W_BOX's new place
+    Sight(F5, "d_patrick_sees_w_box", "PATRICK", "W_BOX", True),
+    *everyone_sees(F5, "d_patrick_sees_w_box", ("ROBOT",), BOXES),
 ]
 
 
@@ -1345,7 +1355,7 @@ def test_where_patrick_looks() -> None:
     assert math.degrees(angle_between(gaze, sub(former, looking.position))) < 1.0
     assert math.degrees(angle_between(gaze, sub(actual, looking.position))) > 20.0
     fig5 = paper_scenario(F5)
-    final = fig5.worlds["e_patrick_looks_at_w_box"]
+    final = fig5.worlds["d_patrick_sees_w_box"]
     head = final.agents["PATRICK"].head
     w_box = final.objects["W_BOX"].position
     assert (
