@@ -12,11 +12,11 @@ link from the communication to the action::
     with KnowledgeClient() as kb:
         beliefs = read_beliefs(kb)
         task = read_task(kb, ["ROBOT", "PATRICK"])
-    shared = plan(beliefs, task, SocialRules(human_effort=2.0))
+    shared = plan(beliefs, task, SocialRules(walk=4.0))
     print(shared.render())
 
 The modules: :mod:`~clients.planner.actions` (the actions), :mod:`~clients.planner.plan` (the
-shared plan), :mod:`~clients.planner.rules` (the social rules: costs),
+shared plan), :mod:`~clients.planner.rules` (the durations and the social rules: the cost),
 :mod:`~clients.planner.htn` (the generic engine), :mod:`~clients.planner.state` (the planning
 state), :mod:`~clients.planner.task` (the goal, read from the robot's model),
 :mod:`~clients.planner.domain` (the "clean the table" domain and :func:`plan`).
@@ -25,7 +25,7 @@ state), :mod:`~clients.planner.task` (the goal, read from the robot's model),
 from clients.planner.actions import Action, ActionKind
 from clients.planner.domain import plan
 from clients.planner.plan import CausalLink, PlanStep, SharedPlan
-from clients.planner.rules import SocialRules
+from clients.planner.rules import Durations, SocialRules
 from clients.planner.task import CleanTheTable, read_task
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "ActionKind",
     "CausalLink",
     "CleanTheTable",
+    "Durations",
     "PlanStep",
     "SharedPlan",
     "SocialRules",

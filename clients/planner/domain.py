@@ -1,13 +1,17 @@
 """The "clean the table" domain, and :func:`plan`, which solves it over a belief snapshot.
 
-Tasks and methods (alternatives in this order; objects sorted, agents in the task's order):
+Tasks and methods (alternatives in this order; objects sorted):
 
-- ``clean_the_table()``: done when every object is in the container; otherwise, for each object
-  still on the table and each agent, ``remove(agent, obj)`` then ``clean_the_table()``;
+- ``clean_the_table(retired)``: done when every object is in the container; otherwise the agent
+  whose stream is free first (of those not ``retired``) acts next: it throws what it holds, or
+  ``remove(agent, obj)`` for each object on the table, then ``clean_the_table(retired)``; or it
+  retires (``clean_the_table(retired | {agent})``). Deciding the streams in the order they are
+  free keeps the search to one interleaving of them;
 - ``remove(agent, obj)``: ``pick`` then ``throw`` if the agent reaches it; otherwise, for a human,
   ``go_to`` it first.
 
-Operators (preconditions; effects):
+Operators (preconditions; effects), each scheduled on its agent's stream
+(:mod:`~clients.planner.rules` has the durations):
 
 - ``go_to(agent, obj)``: a human, obj on the table, not already reached; the agent reaches obj and
   only it;
@@ -15,30 +19,34 @@ Operators (preconditions; effects):
 - ``throw(agent, obj, container)``: it holds obj; obj is in the container (thrown from where the
   agent stands);
 - ``inform(robot, agent, obj)`` / ``contradict(...)``: the agent does not know / believes
-  another position; it shares the robot's belief.
+  another position; it shares the robot's belief. It starts when both the robot and the
+  listener are free, and takes both.
 
 Communication, HATP's way: before each action of a non-robot agent, its beliefs on the objects
 the action needs are checked (``go_to`` and ``pick`` need obj's position; ``throw`` needs the
 container's, which does not move and is not belief-tracked): an unknown position brings an
-``inform``, a distinct one a ``contradict``, just before that action and linked to it.
+``inform``, a distinct one a ``contradict``, just before that action and linked to it. The plan's
+cost is the social rules' (:class:`~clients.planner.rules.SocialRules`): makespan, walks, waits,
+the busiest agent's work, communications.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from functools import partial
 
 from clients.beliefs import BeliefSnapshot, Knowledge
 from clients.errors import NoPlan, UnknownAgent, client_error
 from clients.planner.actions import Action, ActionKind
-from clients.planner.htn import Domain, Subtask, Task, find_plan
+from clients.planner.htn import Domain, Solution, Subtask, Task, TaskCall, find_plan
 from clients.planner.plan import PlanStep, SharedPlan
-from clients.planner.rules import DEFAULT_RULES, SocialRules
+from clients.planner.rules import DEFAULT_RULES, Durations, SocialRules
 from clients.planner.state import PlanningState
 from clients.planner.task import CleanTheTable
 
-__all__ = ["CLEAN_THE_TABLE", "REMOVE", "clean_the_table_domain", "plan"]
+__all__ = ["CLEAN_THE_TABLE", "REMOVE", "Timing", "clean_the_table_domain", "plan", "timing"]
 
 Alternatives = Sequence[Sequence[Subtask[PlanningState, Action]]]
 
@@ -46,14 +54,36 @@ Alternatives = Sequence[Sequence[Subtask[PlanningState, Action]]]
 # -- methods ------------------------------------------------------------------------------------
 
 
-def _remove_next(state: PlanningState) -> Alternatives:
-    """Nothing when the table is clean; else each object and each agent to remove it next."""
+def _next_agent(state: PlanningState, retired: frozenset[str]) -> str | None:
+    """The agent whose stream is free first, among those not retired (humans before the robot
+    on a tie: the robot may have to speak to them first; then the task's order)."""
+    active = [a for a in state.agents if a not in retired]
+    if not active:
+        return None
+    return min(
+        active,
+        key=lambda a: (state.free_at(a), a == state.robot, state.agents.index(a)),
+    )
+
+
+def _remove_next(state: PlanningState, retired: frozenset[str] = frozenset()) -> Alternatives:
+    """Nothing when the table is clean; else the agent free first acts next: it throws what it
+    holds, or removes an object, or does no more physical work (it retires)."""
     if state.done:
         return [[]]
+    agent = _next_agent(state, retired)
+    if agent is None:
+        return []
+    held = state.held_by(agent)
+    if held is not None:
+        return [[Action(ActionKind.THROW, agent, held, state.container), CLEAN_THE_TABLE(retired)]]
+    # what it reaches first, then what it must walk to, each object sorted
+    reached = [o for o in sorted(state.on_table) if state.reaches(agent, o)]
+    walked = [o for o in sorted(state.on_table) if o not in reached and state.can_walk(agent)]
+    able = reached + walked
     return [
-        [REMOVE(agent, obj), CLEAN_THE_TABLE()]
-        for obj in sorted(state.on_table)
-        for agent in state.agents
+        *([REMOVE(agent, obj), CLEAN_THE_TABLE(retired)] for obj in able),
+        [CLEAN_THE_TABLE(retired | {agent})],
     ]
 
 
@@ -108,14 +138,14 @@ def _throw(state: PlanningState, action: Action) -> PlanningState | None:
 
 def _tell(needs: Knowledge, state: PlanningState, action: Action) -> PlanningState | None:
     addressee = action.addressee
-    if action.agent != state.robot or addressee is None:
+    if action.agent != state.robot or addressee is None or addressee not in state.agents:
         return None
     if state.knowledge(addressee, action.object) is not needs:
         return None
     return state.told_of(addressee, action.object)
 
 
-_OPERATORS: Mapping[ActionKind, Callable[[PlanningState, Action], PlanningState | None]] = {
+_EFFECTS: Mapping[ActionKind, Callable[[PlanningState, Action], PlanningState | None]] = {
     ActionKind.GO_TO: _go_to,
     ActionKind.PICK: _pick,
     ActionKind.THROW: _throw,
@@ -130,6 +160,32 @@ _NEED_POSITION = frozenset({ActionKind.GO_TO, ActionKind.PICK})
 _COMMUNICATION = {Knowledge.UNKNOWN: ActionKind.INFORM, Knowledge.DISTINCT: ActionKind.CONTRADICT}
 
 
+@dataclass(frozen=True, slots=True)
+class Timing:
+    """When an action starts and ends on the streams, whose streams it takes, the physical work
+    it is for its agent and how long a human waits for it (seconds)."""
+
+    start: float
+    end: float
+    busy: tuple[str, ...]
+    physical: float
+    wait: float
+
+
+def timing(state: PlanningState, action: Action, durations: Durations) -> Timing:
+    """Where ``action`` goes on the streams of ``state``: a communication when both the robot
+    and its listener are free, a physical action when its agent is."""
+    took = durations.of(action, state.robot)
+    if action.is_communication:
+        listener = action.addressee
+        assert listener is not None
+        free = state.free_at(listener)
+        start = max(state.free_at(state.robot), free)
+        return Timing(start, start + took, (state.robot, listener), 0.0, start - free)
+    start = state.free_at(action.agent)
+    return Timing(start, start + took, (action.agent,), took, 0.0)
+
+
 def _communications(state: PlanningState, action: Action) -> Sequence[Action]:
     """What the robot must tell ``action``'s agent first, for it to know where to act."""
     if action.agent == state.robot or action.kind not in _NEED_POSITION:
@@ -140,37 +196,111 @@ def _communications(state: PlanningState, action: Action) -> Sequence[Action]:
     return (Action(kind, state.robot, action.object, action.agent),)
 
 
-def _cheapest_removal(state: PlanningState, obj: str, rules: SocialRules) -> float:
-    """The least ``obj``, on the table, can cost to remove: picked and thrown by one agent,
-    which walks to it first if it does not reach it, and is told first what it must be."""
-    costs = []
-    for agent in state.agents:
-        cost = 2 * rules.effort(agent, state.robot)
-        if not state.reaches(agent, obj):
+def _least_work(
+    state: PlanningState, obj: str, durations: Durations, agents: Sequence[str]
+) -> tuple[float, bool, bool]:
+    """The least physical work removing ``obj`` (on the table) takes one of ``agents``; whether
+    every one able to do it must walk; whether every one must be told first."""
+    works, walks, tells = [], True, True
+    for agent in agents:
+        work = durations.pick + durations.throw
+        if agent == state.robot:
+            work *= durations.robot_pace
+        reaches = state.reaches(agent, obj)
+        if not reaches:
             if not state.can_walk(agent):
                 continue
-            cost += rules.walk
-        if agent != state.robot and state.knowledge(agent, obj) in _COMMUNICATION:
-            cost += rules.speech
-        costs.append(cost)
-    return min(costs, default=math.inf)
+            work += durations.go_to
+        walks = walks and not reaches
+        tells = tells and (agent != state.robot and state.knowledge(agent, obj) in _COMMUNICATION)
+        works.append(work)
+    if not works:
+        return math.inf, False, False
+    return min(works), walks, tells
+
+
+def _retired(agenda: Sequence[Subtask[PlanningState, Action]]) -> frozenset[str]:
+    """The agents the agenda's ``clean_the_table`` has retired (none before it is there)."""
+    for item in agenda:
+        if isinstance(item, TaskCall) and item.task is CLEAN_THE_TABLE:
+            retired = item.args[0]
+            assert isinstance(retired, frozenset)
+            return retired
+    return frozenset()
+
+
+def _filled(levels: Sequence[float], amount: float) -> float:
+    """The least level ``T`` such that raising every level below it to ``T`` takes ``amount``
+    (water filling): what the highest of ``levels`` is at least once ``amount`` is added to them
+    in any way."""
+    ordered = sorted(levels)
+    poured, n = amount, len(ordered)
+    for i, level in enumerate(ordered):
+        ceiling = ordered[i + 1] if i + 1 < n else math.inf
+        room = (ceiling - level) * (i + 1)
+        if poured <= room:
+            return level + poured / (i + 1)
+        poured -= room
+    return ordered[-1] if ordered else 0.0
 
 
 def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
-    """The domain, its actions priced by ``rules``."""
+    """The domain, its actions scheduled and priced by ``rules``."""
+    durations = rules.durations
+
+    def apply(
+        effect: Callable[[PlanningState, Action], PlanningState | None],
+    ) -> Callable[[PlanningState, Action], PlanningState | None]:
+        def operator(state: PlanningState, action: Action) -> PlanningState | None:
+            after = effect(state, action)
+            if after is None:
+                return None
+            t = timing(state, action, durations)
+            return after.scheduled(t.busy, t.end, t.physical)
+
+        return operator
 
     def cost(state: PlanningState, action: Action) -> float:
-        return rules.cost(action, state.robot)
+        t = timing(state, action, durations)
+        work = state.work[state.agents.index(t.busy[0])] + t.physical
+        price = rules.time * max(0.0, t.end - state.makespan)
+        price += rules.balance * max(0.0, work - state.busiest) + rules.wait * t.wait
+        if action.kind is ActionKind.GO_TO:
+            price += rules.walk
+        if action.is_communication:
+            price += rules.speech
+        return price
 
-    def estimate(state: PlanningState, agenda: Sequence[object]) -> float:
-        # every action is about one object: the sum of each object's cheapest removal, from
-        # now on, never overestimates (reach changes only by walking, beliefs only by telling)
-        held = sum(rules.effort(agent, state.robot) for agent, _ in state.holding)
-        return held + sum(_cheapest_removal(state, obj, rules) for obj in state.on_table)
+    def estimate(state: PlanningState, agenda: Sequence[Subtask[PlanningState, Action]]) -> float:
+        # what is left, at the least: each object's least work, spread evenly over the agents
+        # (the makespan and the busiest agent are at least the average), a walk for each object
+        # nobody reaches, a communication for each one every able agent must be told of first
+        work = sum(
+            durations.throw * (durations.robot_pace if agent == state.robot else 1.0)
+            for agent, _ in state.holding
+        )
+        retired = _retired(agenda)
+        active = [a for a in state.agents if a not in retired]
+        extra = 0.0
+        for obj in state.on_table:
+            least, walks, tells = _least_work(state, obj, durations, active)
+            if math.isinf(least):
+                return math.inf
+            work += least
+            extra += rules.walk * walks + rules.speech * tells
+        clocks = [state.free_at(a) for a in active] or [0.0]
+        works = [state.work[state.agents.index(a)] for a in active] or [0.0]
+        makespan = max(state.makespan, _filled(clocks, work))
+        busiest = max(state.busiest, _filled(works, work))
+        return (
+            extra
+            + rules.time * (makespan - state.makespan)
+            + rules.balance * (busiest - state.busiest)
+        )
 
     return Domain(
         "clean the table",
-        operators=_OPERATORS,
+        operators={kind: apply(effect) for kind, effect in _EFFECTS.items()},
         cost=cost,
         supports=_communications,
         estimate=estimate,
@@ -180,7 +310,7 @@ def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
 # -- the entry point ----------------------------------------------------------------------------
 
 
-def _check(beliefs: BeliefSnapshot, task: CleanTheTable) -> None:
+def _check(beliefs: BeliefSnapshot, task: CleanTheTable, held: frozenset[str]) -> None:
     for agent in task.agents:
         if agent not in beliefs.agents:
             raise client_error(
@@ -198,7 +328,7 @@ def _check(beliefs: BeliefSnapshot, task: CleanTheTable) -> None:
                 reason="not_movable",
                 object=obj,
             )
-        if beliefs.knowledge(beliefs.robot, obj) is Knowledge.ROBOT_UNKNOWN:
+        if obj not in held and beliefs.knowledge(beliefs.robot, obj) is Knowledge.ROBOT_UNKNOWN:
             raise client_error(
                 NoPlan,
                 f"the robot does not know where {obj} is: it cannot plan to clean it away",
@@ -206,7 +336,7 @@ def _check(beliefs: BeliefSnapshot, task: CleanTheTable) -> None:
                 object=obj,
             )
     walkers = [a for a in task.agents if a in beliefs.humans]
-    for obj in sorted(task.objects):
+    for obj in sorted(set(task.objects) - held):
         if not walkers and not any(beliefs.reaches(a, obj) for a in task.agents):
             raise client_error(
                 NoPlan,
@@ -218,17 +348,27 @@ def _check(beliefs: BeliefSnapshot, task: CleanTheTable) -> None:
 
 
 def plan(
-    beliefs: BeliefSnapshot, task: CleanTheTable, rules: SocialRules = DEFAULT_RULES
+    beliefs: BeliefSnapshot,
+    task: CleanTheTable,
+    rules: SocialRules = DEFAULT_RULES,
+    *,
+    holding: Mapping[str, str] | None = None,
 ) -> SharedPlan:
-    """A least-cost shared plan for ``task``, from what ``beliefs`` say, priced by ``rules``.
+    """A least-cost shared plan for ``task``, from what ``beliefs`` say, scheduled and priced by
+    ``rules``; ``holding``: what an agent holds already (agent -> object: it is to be thrown).
 
-    Raises :class:`~clients.errors.UnknownAgent` for an agent not in the snapshot,
+    The steps are in the order they start (a stream's in its order); each waits for the other
+    agents' steps it is linked to: a communication's listener's action waits for it, and the
+    communication for the listener's step before (it is said just in time, when the listener
+    gets there). Raises :class:`~clients.errors.UnknownAgent` for an agent not in the snapshot,
     :class:`~clients.errors.NoPlan` (``detail``: ``reason``, ``object``) when an object's
     position is unknown to the robot or nobody can get to it. A table with nothing to clean
     gives an empty plan."""
-    _check(beliefs, task)
-    state = PlanningState.initial(beliefs, task.agents, task.objects, task.container)
-    solution = find_plan(clean_the_table_domain(rules), state, [CLEAN_THE_TABLE()])
+    held = dict(holding or {})
+    _check(beliefs, task, frozenset(held.values()))
+    state = PlanningState.initial(beliefs, task.agents, task.objects, task.container, held)
+    domain = clean_the_table_domain(rules)
+    solution = find_plan(domain, state, [CLEAN_THE_TABLE(frozenset())])
     if solution is None:
         raise client_error(
             NoPlan,
@@ -237,9 +377,35 @@ def plan(
             reason="no_decomposition",
             object=None,
         )
+    return _scheduled(solution, state, rules)
+
+
+def _scheduled(solution: Solution[Action], state: PlanningState, rules: SocialRules) -> SharedPlan:
+    """The solution's actions on the streams, in the order they start, with their links."""
+    domain = clean_the_table_domain(rules)
+    times: list[Timing] = []
+    last: dict[str, int] = {}  # per agent, its latest step so far (solution's order)
+    links: list[set[int]] = []
+    for i, planned in enumerate(solution.steps):
+        action = planned.action
+        times.append(timing(state, action, rules.durations))
+        needs = set(planned.after)
+        if action.is_communication and action.addressee in last:
+            needs.add(last[action.addressee])
+        links.append(needs)
+        next_state = domain.apply(state, action)
+        assert next_state is not None, f"{action}: the solution replays"
+        state = next_state
+        last[action.agent] = i
+    order = sorted(range(len(times)), key=lambda i: (times[i].start, i))
+    position = {old: new for new, old in enumerate(order)}
     steps = []
-    for index, planned in enumerate(solution.steps):
-        agent = planned.action.agent
-        after = tuple(i for i in planned.after if solution.steps[i].action.agent != agent)
-        steps.append(PlanStep(index, planned.action, after))
-    return SharedPlan(tuple(steps), solution.cost)
+    for new, old in enumerate(order):
+        action = solution.steps[old].action
+        after = tuple(
+            sorted(
+                position[b] for b in links[old] if solution.steps[b].action.agent != action.agent
+            )
+        )
+        steps.append(PlanStep(new, action, after, times[old].start, times[old].end))
+    return SharedPlan(tuple(steps), solution.cost, explored=solution.explored)

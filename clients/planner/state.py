@@ -1,5 +1,6 @@
-"""The planning state: where the task's objects are, who holds what, who reaches what, and what
-each agent believes of each object's position.
+"""The planning state: where the task's objects are, who holds what, who reaches what, what
+each agent believes of each object's position, and each agent's stream so far (when it is free
+again, how much physical work it has done).
 
 It starts from a :class:`~clients.beliefs.BeliefSnapshot` and changes only through the
 operators' effects, each a method returning a new state (states are values: hashable, compared
@@ -11,7 +12,7 @@ tells someone; since the search starts from one snapshot, *whom the robot has to
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 
 from clients.beliefs import BeliefSnapshot, Knowledge
@@ -41,6 +42,10 @@ class PlanningState:
     reach: frozenset[tuple[str, str]]
     #: (agent, object) whose position the robot has told the agent
     told: frozenset[tuple[str, str]] = frozenset()
+    #: per agent (in ``agents``' order): when its stream is free again, seconds from the start
+    clock: tuple[float, ...] = ()
+    #: per agent (in ``agents``' order): the seconds of physical work it has done
+    work: tuple[float, ...] = ()
     #: every agent's beliefs, the robot's telling included (determined by ``told``)
     beliefs: BeliefSnapshot = field(compare=False, hash=False, repr=False, kw_only=True)
 
@@ -51,21 +56,25 @@ class PlanningState:
         agents: Iterable[str],
         objects: Iterable[str],
         container: str,
+        holding: Mapping[str, str] | None = None,
     ) -> PlanningState:
         """The state ``beliefs`` describe, for ``agents`` taking ``objects`` to ``container``:
-        the objects on the table, nobody holding anything, each agent reaching what the
-        robot's model says it reaches."""
+        the objects on the table but those ``holding`` says an agent holds (agent -> object),
+        each agent reaching what the robot's model says it reaches, every stream empty."""
         agents = tuple(agents)
-        objects = frozenset(objects)
+        held = dict(holding or {})
+        objects = frozenset(objects) | frozenset(held.values())
         return cls(
             robot=beliefs.robot,
             agents=agents,
             walkers=frozenset(a for a in agents if a in beliefs.humans),
             container=container,
-            on_table=objects,
+            on_table=objects - frozenset(held.values()),
             thrown=frozenset(),
-            holding=frozenset(),
+            holding=frozenset(held.items()),
             reach=frozenset((a, o) for a in agents for o in objects if beliefs.reaches(a, o)),
+            clock=tuple(0.0 for _ in agents),
+            work=tuple(0.0 for _ in agents),
             beliefs=beliefs,
         )
 
@@ -85,12 +94,36 @@ class PlanningState:
         """What ``agent`` believes of ``obj``'s position, against the robot (now)."""
         return self.beliefs.knowledge(agent, obj)
 
+    def free_at(self, agent: str) -> float:
+        """When ``agent``'s stream is free again."""
+        return self.clock[self.agents.index(agent)]
+
+    @property
+    def makespan(self) -> float:
+        """When the last stream ends."""
+        return max(self.clock, default=0.0)
+
+    @property
+    def busiest(self) -> float:
+        """The most physical work any agent has done, seconds."""
+        return max(self.work, default=0.0)
+
     @property
     def done(self) -> bool:
         """Whether every object is in the container."""
         return not self.on_table and not self.holding
 
     # -- effects ---------------------------------------------------------------------------
+
+    def scheduled(self, agents: Iterable[str], end: float, physical: float = 0.0) -> PlanningState:
+        """``agents`` are busy until ``end``; the first of them did ``physical`` seconds of
+        physical work."""
+        busy = list(agents)
+        clock = tuple(end if a in busy else t for a, t in zip(self.agents, self.clock, strict=True))
+        work = tuple(
+            w + physical if a == busy[0] else w for a, w in zip(self.agents, self.work, strict=True)
+        )
+        return replace(self, clock=clock, work=work)
 
     def walked(self, agent: str, obj: str) -> PlanningState:
         """``agent`` has walked to ``obj``: it reaches that, and nothing it reached before."""

@@ -7,7 +7,7 @@ import pytest
 
 from clients.beliefs import Knowledge
 from clients.errors import NoPlan, UnknownAgent
-from clients.planner import ActionKind, CleanTheTable, SharedPlan, SocialRules, plan
+from clients.planner import ActionKind, CleanTheTable, Durations, SharedPlan, SocialRules, plan
 from tests.clients.planner.beliefs import BIN, BOB, PATRICK, ROBOT, TABLE, snapshot
 
 
@@ -19,25 +19,32 @@ def lines(shared: SharedPlan) -> list[str]:
     return [str(action) for action in shared.actions]
 
 
-def test_the_robot_takes_what_it_reaches_when_human_effort_costs_more() -> None:
-    beliefs = snapshot(("W_BOX",), reaches={ROBOT: {"W_BOX"}, PATRICK: {"W_BOX"}})
+def test_two_who_reach_share_the_work_and_a_slow_robot_is_spared_when_time_is_all() -> None:
+    objects = ("B_BOX", "W_BOX")
+    beliefs = snapshot(objects, reaches={ROBOT: set(objects), PATRICK: set(objects)})
 
-    spare_the_human = plan(beliefs, clean("W_BOX"), SocialRules(robot_effort=1, human_effort=2))
-    spare_the_robot = plan(beliefs, clean("W_BOX"), SocialRules(robot_effort=2, human_effort=1))
+    balanced = plan(beliefs, clean(*objects))
+    slow_robot = SocialRules(durations=Durations(robot_pace=3.0), balance=0.0)
+    alone = plan(beliefs, clean(*objects), slow_robot)
 
-    assert lines(spare_the_human) == ["pick(ROBOT, W_BOX)", f"throw(ROBOT, W_BOX, {BIN})"]
-    assert lines(spare_the_robot) == ["pick(PATRICK, W_BOX)", f"throw(PATRICK, W_BOX, {BIN})"]
+    # in parallel: each takes one box, the plan lasts as long as the robot's two actions
+    assert {s.agent for s in balanced.steps} == {ROBOT, PATRICK}
+    assert balanced.makespan == 2 * 1.5 + 2 * 1.5
+    assert lines(balanced)[:2] == ["pick(PATRICK, B_BOX)", "pick(ROBOT, W_BOX)"]
+    # a robot three times as slow as Patrick: he does both boxes sooner than it does one
+    assert {s.agent for s in alone.steps} == {PATRICK}
+    assert alone.makespan == 8
 
 
 def test_with_costly_speech_an_allocation_without_communication_is_preferred() -> None:
-    # Patrick believes the white box is elsewhere; both reach it, his effort is the cheaper
+    # Patrick believes the white box is elsewhere; both reach it, he is the quicker
     beliefs = snapshot(
         ("W_BOX",),
         reaches={ROBOT: {"W_BOX"}, PATRICK: {"W_BOX"}},
         knows={PATRICK: {"W_BOX": Knowledge.DISTINCT}},
     )
-    talkative = SocialRules(robot_effort=1.5, human_effort=1, speech=0.5)
-    quiet = SocialRules(robot_effort=1.5, human_effort=1, speech=5)
+    talkative = SocialRules(speech=0.5)
+    quiet = SocialRules(speech=5)
 
     assert lines(plan(beliefs, clean("W_BOX"), talkative)) == [
         "contradict(ROBOT, PATRICK, W_BOX)",
@@ -48,6 +55,36 @@ def test_with_costly_speech_an_allocation_without_communication_is_preferred() -
         "pick(ROBOT, W_BOX)",
         f"throw(ROBOT, W_BOX, {BIN})",
     ]
+
+
+def test_a_costly_walk_has_the_robot_take_what_only_a_walk_would_bring_patrick_to() -> None:
+    beliefs = snapshot(("B_BOX", "W_BOX"), reaches={ROBOT: {"B_BOX", "W_BOX"}, PATRICK: {"B_BOX"}})
+
+    cheap = plan(beliefs, clean("B_BOX", "W_BOX"), SocialRules(walk=0.0, balance=0.0))
+    costly = plan(beliefs, clean("B_BOX", "W_BOX"), SocialRules(walk=10.0))
+
+    assert "go_to(PATRICK, W_BOX)" not in lines(costly)
+    assert [s.agent for s in costly.steps if s.action.object == "W_BOX"] == [ROBOT, ROBOT]
+    assert cheap.cost < costly.cost
+
+
+def test_waiting_for_the_robot_to_speak_is_avoided_by_speaking_first() -> None:
+    # the robot has a box of its own; Patrick needs to be told about his: the robot tells him
+    # before it starts on its own box, so that he does not stand waiting for it
+    beliefs = snapshot(
+        ("B_BOX", "W_BOX"),
+        reaches={ROBOT: {"B_BOX"}, PATRICK: {"W_BOX"}},
+        knows={PATRICK: {"W_BOX": Knowledge.UNKNOWN}},
+    )
+
+    shared = plan(beliefs, clean("B_BOX", "W_BOX"))
+
+    assert [str(s.action) for s in shared.streams[ROBOT]] == [
+        "inform(ROBOT, PATRICK, W_BOX)",
+        "pick(ROBOT, B_BOX)",
+        f"throw(ROBOT, B_BOX, {BIN})",
+    ]
+    assert (shared.steps[0].start, shared.steps[0].end) == (0, 1)
 
 
 def test_the_human_who_shares_the_robot_s_belief_is_chosen_over_one_who_would_need_telling() -> (
@@ -65,6 +102,18 @@ def test_the_human_who_shares_the_robot_s_belief_is_chosen_over_one_who_would_ne
     assert lines(shared) == ["pick(BOB, W_BOX)", f"throw(BOB, W_BOX, {BIN})"]
 
 
+def test_what_an_agent_holds_already_is_thrown_first_and_not_picked() -> None:
+    beliefs = snapshot(("B_BOX", "W_BOX"), reaches={PATRICK: {"B_BOX"}}, knows={})
+
+    shared = plan(beliefs, clean("B_BOX"), holding={PATRICK: "W_BOX"})
+
+    assert lines(shared) == [
+        f"throw(PATRICK, W_BOX, {BIN})",
+        "pick(PATRICK, B_BOX)",
+        f"throw(PATRICK, B_BOX, {BIN})",
+    ]
+
+
 def test_a_shared_belief_adds_no_communication() -> None:
     beliefs = snapshot(("W_BOX",), reaches={PATRICK: {"W_BOX"}})
 
@@ -72,7 +121,8 @@ def test_a_shared_belief_adds_no_communication() -> None:
 
     assert lines(shared) == ["pick(PATRICK, W_BOX)", f"throw(PATRICK, W_BOX, {BIN})"]
     assert shared.causal_links == ()
-    assert shared.cost == SocialRules().human_effort * 2
+    # 4 s of makespan, and 4 s of work by the busiest (and only) agent at 0.5
+    assert shared.cost == 4 + 0.5 * 4
 
 
 def test_an_unknown_position_is_informed_just_before_the_first_action_that_needs_it() -> None:
@@ -84,7 +134,8 @@ def test_an_unknown_position_is_informed_just_before_the_first_action_that_needs
 
     shared = plan(beliefs, clean("W_BOX", "B_BOX"))
 
-    # W_BOX first: he reaches it where he stands, and walks once, to B_BOX, afterwards
+    # W_BOX first: he reaches it where he stands, and walks once, to B_BOX, afterwards; the robot,
+    # which reaches neither, only speaks
     assert lines(shared) == [
         "inform(ROBOT, PATRICK, W_BOX)",
         "pick(PATRICK, W_BOX)",
@@ -97,17 +148,21 @@ def test_an_unknown_position_is_informed_just_before_the_first_action_that_needs
     assert shared.steps[1].after == (0,)
 
 
-def test_the_robot_is_never_told_what_it_knows() -> None:
+def test_the_robot_does_it_all_rather_than_tell_when_walks_and_speech_cost_more() -> None:
     beliefs = snapshot(
         ("B_BOX", "W_BOX"),
         reaches={ROBOT: {"B_BOX", "W_BOX"}},
         knows={PATRICK: {"B_BOX": Knowledge.UNKNOWN, "W_BOX": Knowledge.DISTINCT}},
     )
 
-    shared = plan(beliefs, clean("B_BOX", "W_BOX"))
+    shared = plan(beliefs, clean("B_BOX", "W_BOX"), SocialRules(walk=10.0))
+    together = plan(beliefs, clean("B_BOX", "W_BOX"))
 
     assert not any(action.is_communication for action in shared.actions)
     assert list(shared.streams) == [ROBOT]
+    # by default the makespan wins: Patrick is told where one box is and walks to it
+    assert together.makespan < shared.makespan
+    assert [a.addressee for a in together.actions if a.is_communication] == [PATRICK]
 
 
 def test_each_agent_s_stream_keeps_the_plan_s_order() -> None:
@@ -133,9 +188,18 @@ def test_each_agent_s_stream_keeps_the_plan_s_order() -> None:
         "pick(PATRICK, W_BOX)",
         f"throw(PATRICK, W_BOX, {BIN})",
     ]
-    (link,) = shared.causal_links
-    assert str(shared.steps[link[0]].action) == "contradict(ROBOT, PATRICK, W_BOX)"
-    assert str(shared.steps[link[1]].action) == "go_to(PATRICK, W_BOX)"
+    # the contradiction waits for Patrick to be done with the black box (it is said just when he
+    # gets to the white one), and his walk waits for it
+    links = [
+        (str(shared.steps[a].action), str(shared.steps[b].action)) for a, b in shared.causal_links
+    ]
+    assert links == [
+        (f"throw(PATRICK, B_BOX, {BIN})", "contradict(ROBOT, PATRICK, W_BOX)"),
+        ("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)"),
+    ]
+    for step in shared.steps:
+        for before in step.after:
+            assert shared.steps[before].end <= step.start
 
 
 def test_an_empty_table_gives_an_empty_plan() -> None:
@@ -207,5 +271,9 @@ def test_a_crowded_table_is_cleared_each_object_thrown_once() -> None:
 
 
 def test_social_rules_refuse_a_negative_cost_by_name() -> None:
-    with pytest.raises(ValueError, match="walk"):
+    with pytest.raises(ValueError, match=r"SocialRules\.walk"):
         SocialRules(walk=-1)
+    with pytest.raises(ValueError, match=r"Durations\.pick must be positive"):
+        Durations(pick=0)
+    with pytest.raises(TypeError, match=r"SocialRules\.speech"):
+        SocialRules(speech="loud")  # type: ignore[arg-type]

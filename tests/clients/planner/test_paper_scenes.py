@@ -68,52 +68,87 @@ def test_the_task_is_read_from_the_robot_s_model(fig1c: Scene) -> None:
     )
 
 
-def test_fig4a_patrick_takes_the_black_box_then_is_contradicted_about_the_white_one(
+def streams(shared: SharedPlan) -> dict[str, list[str]]:
+    return {agent: [str(s.action) for s in steps] for agent, steps in shared.streams.items()}
+
+
+def test_fig4a_the_contradiction_first_then_patrick_takes_the_white_box_the_robot_the_black(
     fig1c: Scene,
 ) -> None:
     assert fig1c.beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.DISTINCT
+    assert fig1c.beliefs.reaches("ROBOT", "B_BOX")
+    assert not fig1c.beliefs.reaches("ROBOT", "W_BOX")
 
     shared = plan(fig1c.beliefs, fig1c.task)
 
     assert actions(shared) == [
-        "pick(PATRICK, B_BOX)",
-        "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
         "contradict(ROBOT, PATRICK, W_BOX)",
         "go_to(PATRICK, W_BOX)",
+        "pick(ROBOT, B_BOX)",
         "pick(PATRICK, W_BOX)",
+        "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
         "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
     ]
+    assert streams(shared) == {
+        "ROBOT": [
+            "contradict(ROBOT, PATRICK, W_BOX)",
+            "pick(ROBOT, B_BOX)",
+            "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
+        ],
+        "PATRICK": [
+            "go_to(PATRICK, W_BOX)",
+            "pick(PATRICK, W_BOX)",
+            "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+        ],
+    }
     assert link_names(shared) == [("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)")]
+    # the two streams run side by side: the robot's pick while Patrick walks
+    assert [(s.start, s.end) for s in shared.steps[:3]] == [(0, 1), (1, 4), (1, 4)]
+    assert shared.makespan == 8
 
 
-def test_fig4b_the_robot_first_informs_patrick_where_the_black_box_is(fig2c: Scene) -> None:
+def test_fig4b_the_inform_first_then_patrick_picks_the_black_box(fig2c: Scene) -> None:
     assert fig2c.beliefs.knowledge("PATRICK", "B_BOX") is Knowledge.UNKNOWN
 
     shared = plan(fig2c.beliefs, fig2c.task)
 
-    assert actions(shared) == [
-        "inform(ROBOT, PATRICK, B_BOX)",
-        "go_to(PATRICK, B_BOX)",
-        "pick(PATRICK, B_BOX)",
-        "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
-        "go_to(PATRICK, W_BOX)",
-        "pick(PATRICK, W_BOX)",
-        "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
-    ]
+    assert streams(shared) == {
+        "ROBOT": [
+            "inform(ROBOT, PATRICK, B_BOX)",
+            "pick(ROBOT, W_BOX)",
+            "throw(ROBOT, W_BOX, PINK_TRASHBIN)",
+        ],
+        # the black box is behind the trashbin, out of his reach: he walks to it
+        "PATRICK": [
+            "go_to(PATRICK, B_BOX)",
+            "pick(PATRICK, B_BOX)",
+            "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
+        ],
+    }
+    assert actions(shared)[0] == "inform(ROBOT, PATRICK, B_BOX)"
     assert link_names(shared) == [("inform(ROBOT, PATRICK, B_BOX)", "go_to(PATRICK, B_BOX)")]
 
 
 def test_fig6a_the_communication_comes_just_before_patrick_s_first_white_box_action(
     fig5a: Scene,
 ) -> None:
+    assert fig5a.beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.DISTINCT
+    assert fig5a.beliefs.reaches("PATRICK", "B_BOX")
+
     shared = plan(fig5a.beliefs, fig5a.task)
 
-    steps = actions(shared)
-    first_white = next(i for i, s in enumerate(steps) if s.startswith("go_to(PATRICK, W_BOX"))
-    assert steps[:first_white] == [
+    assert actions(shared) == [
         "pick(PATRICK, B_BOX)",
         "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
         "contradict(ROBOT, PATRICK, W_BOX)",
+        "go_to(PATRICK, W_BOX)",
+        "pick(PATRICK, W_BOX)",
+        "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
     ]
-    assert [str(s.action) for s in shared.streams["ROBOT"]] == ["contradict(ROBOT, PATRICK, W_BOX)"]
-    assert shared.steps[first_white].after == (first_white - 1,)
+    assert streams(shared)["ROBOT"] == ["contradict(ROBOT, PATRICK, W_BOX)"]
+    # said when Patrick is done with the black box, and his walk waits for it
+    assert link_names(shared) == [
+        ("throw(PATRICK, B_BOX, PINK_TRASHBIN)", "contradict(ROBOT, PATRICK, W_BOX)"),
+        ("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)"),
+    ]
+    assert (shared.steps[2].start, shared.steps[2].end) == (4, 5)

@@ -15,10 +15,10 @@ THROW = Action(ActionKind.THROW, "PATRICK", "W_BOX", "PINK_TRASHBIN")
 def fig4a_end() -> SharedPlan:
     return SharedPlan(
         (
-            PlanStep(0, CONTRADICT),
-            PlanStep(1, GO_TO, after=(0,)),
-            PlanStep(2, PICK),
-            PlanStep(3, THROW),
+            PlanStep(0, CONTRADICT, start=0, end=1),
+            PlanStep(1, GO_TO, after=(0,), start=1, end=4),
+            PlanStep(2, PICK, start=4, end=6),
+            PlanStep(3, THROW, start=6, end=8),
         ),
         cost=5.0,
     )
@@ -50,14 +50,15 @@ def test_streams_and_links() -> None:
     assert shared.causal_links == ((0, 1),)
 
 
-def test_render_numbers_each_step_with_its_agent_and_links() -> None:
+def test_render_numbers_each_step_with_its_agent_times_links_and_streams() -> None:
     assert fig4a_end().render() == "\n".join(
         [
-            "shared plan, cost 5 (ROBOT: 1 step, PATRICK: 3 steps)",
-            "  1. ROBOT    contradict(ROBOT, PATRICK, W_BOX)",
-            "  2. PATRICK  go_to(PATRICK, W_BOX)  after 1",
-            "  3. PATRICK  pick(PATRICK, W_BOX)",
-            "  4. PATRICK  throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+            "shared plan: makespan 8 s, cost 5 (ROBOT: 1 step, PATRICK: 3 steps)",
+            "  1. ROBOT    0-1  contradict(ROBOT, PATRICK, W_BOX)",
+            "  2. PATRICK  1-4  go_to(PATRICK, W_BOX)  after 1",
+            "  3. PATRICK  4-6  pick(PATRICK, W_BOX)",
+            "  4. PATRICK  6-8  throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+            "  streams: ROBOT 1 | PATRICK 2 > 3 > 4",
         ]
     )
 
