@@ -1,8 +1,9 @@
 """Running a shared plan against the server and the body that acts (the geometry worker's
-simulation in scenario mode), monitoring the humans' beliefs as it goes: see
-:mod:`clients.executive.executive`."""
+simulation in scenario mode): the streams side by side, each action checked against the current
+models (:mod:`clients.executive.checks`), a new plan when the world changed or a step failed:
+see :mod:`clients.executive.executive`."""
 
 from clients.executive.executive import Effector, Executive
-from clients.executive.outcomes import ExecutionReport, StepOutcome, StepStatus
+from clients.executive.outcomes import ExecutionReport, Replan, StepOutcome, StepStatus
 
-__all__ = ["Effector", "ExecutionReport", "Executive", "StepOutcome", "StepStatus"]
+__all__ = ["Effector", "ExecutionReport", "Executive", "Replan", "StepOutcome", "StepStatus"]

@@ -25,10 +25,11 @@ state), :mod:`~clients.planner.task` (the goal, read from the robot's model),
 from clients.planner.actions import Action, ActionKind
 from clients.planner.domain import plan
 from clients.planner.plan import CausalLink, PlanStep, SharedPlan
-from clients.planner.rules import Durations, SocialRules
+from clients.planner.rules import DEFAULT_RULES, Durations, SocialRules
 from clients.planner.task import CleanTheTable, read_task
 
 __all__ = [
+    "DEFAULT_RULES",
     "Action",
     "ActionKind",
     "CausalLink",
