@@ -1,9 +1,11 @@
 """``oro demo [SCRIPT] [--no-beliefs]``: a paper scenario end to end (see :mod:`demo.run`).
 
-``SCRIPT`` is a shipped demo script's name (``paper-fig1``, ``paper-fig2``, ``paper-fig5``, or
-just ``fig1``...; default ``paper-fig1``) or a script file (:mod:`demo.script`). Exit codes: 0
-when the plan was executed to its end, 3 when it was not (no plan, or a step failed: what
-``--no-beliefs`` shows), 2 for a bad script, 1 when a part of the system failed.
+``SCRIPT`` is a shipped demo script's name (``paper-fig1``, ``paper-fig2``, ``paper-fig5``,
+``moved-box``, or just ``fig1``...; default ``paper-fig1``) or a script file
+(:mod:`demo.script`). Exit codes: 0 when the table is clean at the end (the executive may have
+made new plans on the way), 3 when it is not (no plan, or the executive gave up), 2 for a bad
+script, 1 when a part of the system failed. What ``--no-beliefs`` shows per scenario is in the
+README's tour.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ def register_demo(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
     parser.add_argument(
         "--no-beliefs",
         action="store_true",
-        help="Algorithm 1: every present human is assumed to know everything (what goes wrong)",
+        help="Algorithm 1: every present human is assumed to know everything",
     )
     parser.set_defaults(handler=run)
 

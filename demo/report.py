@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 
 from clients import MYSELF
 from clients.dialogue import Reply, Utterance
-from clients.executive import StepOutcome
+from clients.executive import Replan, StepOutcome
 from clients.planner import SharedPlan
 from demo.script import DemoScript
 from geometry.replay import KeyFacts
@@ -82,6 +82,12 @@ class Report:
     def plan(self, shared: SharedPlan) -> None:
         for text in shared.render().splitlines():
             self.line(f"{_INDENT}{text}")
+
+    def replan(self, replan: Replan) -> None:
+        """A new plan, and why."""
+        self.line(f"{_INDENT}new plan: {replan.reason}")
+        for text in replan.plan.render().splitlines():
+            self.line(f"{_INDENT}  {text}")
 
     def moment(self, name: str, description: str) -> None:
         self.line(f"{_INDENT}(meanwhile, the scenario's step {name}: {description.strip()})")

@@ -9,8 +9,9 @@ One process runs everything the system has, each part through its published inte
 - the dialogue (:mod:`clients.dialogue`): the script's questions, and the proactive help, which
   listens to the events of each human's model all along;
 - the planner (:mod:`clients.planner`) over every agent's beliefs read from the server;
-- the executive (:mod:`clients.executive`), whose actions the worker simulates
-  (:class:`clients.worker.WorkerClient`), with the script's scripted moments played between steps.
+- the executive (:mod:`clients.executive`), whose actions, the robot's and the humans', the
+  worker simulates (:class:`clients.worker.WorkerClient`), with the script's scripted moments
+  played between steps; each new plan it makes is printed with why.
 
 Output is a readable log, step by step (:mod:`demo.report`); :func:`run_demo` also returns what
 happened (:class:`DemoResult`), which the end-to-end tests check.
@@ -35,7 +36,7 @@ from clients.beliefs import read_beliefs
 from clients.dialogue import Dialogue, ProactiveHelper, Reply, Utterance
 from clients.errors import NoPlan
 from clients.executive import ExecutionReport, Executive, StepOutcome
-from clients.planner import PlanStep, SharedPlan, plan, read_task
+from clients.planner import CleanTheTable, PlanStep, SharedPlan, plan, read_task
 from clients.types import Event
 from clients.worker import WorkerClient
 from contracts.facts import parse_fact
@@ -62,9 +63,11 @@ class DemoResult:
     replies: tuple[tuple[Question, Reply], ...]
     #: what the proactive help said, in order
     utterances: tuple[Utterance, ...]
+    #: the first plan (the one beside the script's figure)
     plan: SharedPlan | None
     #: why there is no plan, when there is none
     no_plan: str | None
+    #: what the executive did, its new plans included (``report.replans``)
     report: ExecutionReport | None
     #: the models' key facts at the end
     end: Mapping[str, Mapping[str, KeyFacts]] = field(default_factory=dict)
@@ -194,20 +197,28 @@ class _Demo:
             replies.append((question, reply))
         return replies
 
-    def planning(self, kb: KnowledgeClient) -> tuple[SharedPlan | None, str | None]:
-        self.report.section(f"plan: {self.script.goal} ({', '.join(self.agents)})")
+    def planning(
+        self, kb: KnowledgeClient
+    ) -> tuple[SharedPlan | None, CleanTheTable | None, str | None]:
+        beside = f", the paper's {self.script.figure}" if self.script.figure else ""
+        self.report.section(f"plan: {self.script.goal} ({', '.join(self.agents)}){beside}")
         humans = [a for a in self.agents if a != self.scenario.scene.robot]
         try:
             task = read_task(kb, self.agents)
             shared = plan(read_beliefs(kb, humans=humans), task)
         except NoPlan as error:
             self.report.line(f"no plan: {error.message}")
-            return None, error.message
+            return None, None, error.message
         self.report.plan(shared)
-        return shared, None
+        return shared, task, None
 
     def execution(
-        self, kb: KnowledgeClient, worker: WorkerClient, ticks: _Ticks, shared: SharedPlan
+        self,
+        kb: KnowledgeClient,
+        worker: WorkerClient,
+        ticks: _Ticks,
+        shared: SharedPlan,
+        task: CleanTheTable,
     ) -> ExecutionReport:
         self.report.section("execution")
         moments = {m.after: m.play for m in self.script.moments}
@@ -228,10 +239,19 @@ class _Demo:
         def on_outcome(outcome: StepOutcome) -> None:
             self.report.outcome(outcome)
 
-        executive = Executive(kb, worker, on_outcome=on_outcome, after_step=after_step)
-        result = executive.run(shared)
+        executive = Executive(
+            kb, worker, on_outcome=on_outcome, after_step=after_step, on_replan=self.report.replan
+        )
+        result = executive.run(shared, task)
         self.report.line("")
-        self.report.line("succeeded" if result.succeeded else "did not succeed")
+        if result.succeeded:
+            again = len(result.replans)
+            self.report.line(
+                "succeeded"
+                + (f", after {again} new plan{'s' if again > 1 else ''}" if again else "")
+            )
+        else:
+            self.report.line(f"did not succeed: {result.gave_up}")
         return result
 
 
@@ -263,8 +283,12 @@ def run_demo(
         with ProactiveHelper(kb, humans, demo.said.put):
             story = demo.story(kb, worker, ticks, steps)
             replies = demo.dialogue(kb)
-            shared, no_plan = demo.planning(kb)
-            report = None if shared is None else demo.execution(kb, worker, ticks, shared)
+            shared, task, no_plan = demo.planning(kb)
+            report = (
+                None
+                if shared is None or task is None
+                else demo.execution(kb, worker, ticks, shared, task)
+            )
             ticks.tick()
             demo.flush_utterances()
         end = demo.models(kb)

@@ -7,12 +7,13 @@ and the scenario's scripted moments during the plan's execution.
     story_until: c_patrick_back       # the story's steps replayed (and shown) before the robot acts
     questions:                        # asked once the story is there, in order
       - {speaker: PATRICK, text: "Where is the box?"}
+    figure: "Fig. 6(a)"               # the paper's figure the plan reproduces, printed beside it
     task:
       goal: clean_the_table
       agents: [ROBOT, PATRICK]
     moments:                          # scenario steps played during execution
       - after: "throw(PATRICK, B_BOX, PINK_TRASHBIN)"
-        play: e_patrick_looks_at_w_box
+        play: d_patrick_sees_w_box
 
 Every key but ``scenario`` and ``task`` may be left out (the whole story, no question, no
 moment). A malformed script raises :class:`DemoScriptError` naming the file and the field.
@@ -82,6 +83,8 @@ class DemoScript:
     #: the agents that share the task (the robot among them)
     agents: tuple[str, ...]
     moments: tuple[Moment, ...]
+    #: the paper's figure the plan reproduces (``None``: none)
+    figure: str | None = None
 
     @property
     def name(self) -> str:
@@ -143,7 +146,9 @@ def load_script(path: str | Path) -> DemoScript:
         raise f.fail("(file)", f"cannot read it: {error.strerror or error}") from None
     except yaml.YAMLError as error:
         raise f.fail("(file)", f"not valid YAML: {error}") from None
-    top = f.mapping(data, "", ("scenario", "task"), ("story_until", "questions", "moments"))
+    top = f.mapping(
+        data, "", ("scenario", "task"), ("story_until", "questions", "moments", "figure")
+    )
     scenario = _scenario_path(f.text(top["scenario"], "scenario"), path)
     if not scenario.is_file():
         raise f.fail("scenario", f"no such scenario: {top['scenario']!r}")
@@ -177,6 +182,7 @@ def load_script(path: str | Path) -> DemoScript:
         goal=goal,
         agents=f.texts(task["agents"], "task.agents"),
         moments=tuple(moments),
+        figure=None if top.get("figure") is None else f.text(top["figure"], "figure"),
     )
 
 

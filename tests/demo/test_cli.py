@@ -12,16 +12,19 @@ from oro_server.cli import main
 def test_the_demo_prints_the_plan_and_what_was_skipped(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["demo", "fig5"]) == 0
     out = capsys.readouterr().out
-    assert "== plan: clean_the_table (ROBOT, PATRICK) ==" in out
+    assert (
+        "== plan: clean_the_table (ROBOT, PATRICK), the paper's Fig. 6(a); executed as Fig. 6(b) =="
+        in out
+    )
     assert "contradict(ROBOT, PATRICK, W_BOX)  [skipped]" in out
     assert out.rstrip().endswith("PATRICK  same as myself")
 
 
-def test_without_beliefs_the_run_does_not_succeed(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo", "paper-fig1", "--no-beliefs"]) == 3
+def test_without_beliefs_fig2_does_not_succeed(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo", "paper-fig2", "--no-beliefs"]) == 3
     out = capsys.readouterr().out
     assert "Algorithm 1" in out
-    assert "pick(PATRICK, W_BOX)  [failed]" in out
+    assert "go_to(PATRICK, B_BOX)  [failed]" in out
 
 
 def test_a_bad_script_is_exit_2_with_the_field(

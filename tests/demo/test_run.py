@@ -1,6 +1,7 @@
 """``oro demo`` end to end: each paper scenario over a real server on loopback (the demo starts
-its own), checking the story's facts per step, the dialogue, the plan action by action, and what
-the executive executed and skipped."""
+its own), checking the story's facts per step, the dialogue, the plan action by action (agent,
+action, object, the streams' order and links), and what the executive executed, skipped and
+replanned; with and without belief management."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from demo.run import DemoResult, run_demo
 from demo.script import demo_script
 from geometry.replay import KeyFacts
 
-EXECUTED, SKIPPED = StepStatus.EXECUTED, StepStatus.SKIPPED
+EXECUTED, SKIPPED, REPLANNED = StepStatus.EXECUTED, StepStatus.SKIPPED, StepStatus.REPLANNED
 
 
 def run(name: str, beliefs: bool = True) -> tuple[DemoResult, list[str]]:
@@ -40,6 +41,17 @@ def actions(result: DemoResult) -> list[str]:
 def outcomes(result: DemoResult) -> list[tuple[str, StepStatus]]:
     assert result.report is not None
     return [(str(o.action), o.status) for o in result.report.outcomes]
+
+
+def streams(result: DemoResult) -> dict[str, list[str]]:
+    assert result.plan is not None
+    return {a: [str(s.action) for s in steps] for a, steps in result.plan.streams.items()}
+
+
+def links(result: DemoResult) -> list[tuple[str, str]]:
+    assert result.plan is not None
+    steps = result.plan.steps
+    return [(str(steps[a].action), str(steps[b].action)) for a, b in result.plan.causal_links]
 
 
 @pytest.fixture(scope="module")
@@ -101,23 +113,39 @@ def test_fig1_dialogue_asks_which_box_then_answers_from_the_robot_s_model(
     ]
 
 
-def test_fig1_plan_contradicts_patrick_before_he_goes_for_the_white_box(
+def test_fig4a_contradiction_first_patrick_on_the_white_box_the_robot_on_the_black(
     fig1: tuple[DemoResult, list[str]],
 ) -> None:
-    result, _ = fig1
+    result, lines = fig1
     assert actions(result) == [
-        "pick(PATRICK, B_BOX)",
-        "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
         "contradict(ROBOT, PATRICK, W_BOX)",
         "go_to(PATRICK, W_BOX)",
+        "pick(ROBOT, B_BOX)",
         "pick(PATRICK, W_BOX)",
+        "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
         "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
     ]
-    assert result.plan is not None
-    assert result.plan.causal_links == ((2, 3),)
+    assert streams(result) == {
+        "ROBOT": [
+            "contradict(ROBOT, PATRICK, W_BOX)",
+            "pick(ROBOT, B_BOX)",
+            "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
+        ],
+        "PATRICK": [
+            "go_to(PATRICK, W_BOX)",
+            "pick(PATRICK, W_BOX)",
+            "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+        ],
+    }
+    assert links(result) == [("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)")]
     assert outcomes(result) == [(a, EXECUTED) for a in actions(result)]
     assert where(result.end, "myself", "W_BOX") == {"isIn": {"PINK_TRASHBIN"}}
+    assert where(result.end, "myself", "B_BOX") == {"isIn": {"PINK_TRASHBIN"}}
     assert result.end["PATRICK"] == result.end["myself"]
+    # printed beside the figure it reproduces, in the paper's notation
+    heading = "== plan: clean_the_table (ROBOT, PATRICK), the paper's Fig. 4(a) =="
+    at = lines.index(heading)
+    assert lines[at + 2] == "      1. ROBOT    0-1  contradict(ROBOT, PATRICK, W_BOX)"
 
 
 def test_fig2_where_is_the_box_means_the_black_one_for_patrick(
@@ -134,16 +162,25 @@ def test_fig2_where_is_the_box_means_the_black_one_for_patrick(
     assert ("hasKnownLocation", ("false",)) in c["PATRICK"]["B_BOX"]
 
 
-def test_fig2_plan_informs_patrick_then_he_takes_the_black_box(
+def test_fig4b_plan_informs_patrick_then_he_takes_the_black_box_the_robot_the_white(
     fig2: tuple[DemoResult, list[str]],
 ) -> None:
     result, _ = fig2
-    assert actions(result)[:3] == [
-        "inform(ROBOT, PATRICK, B_BOX)",
-        "go_to(PATRICK, B_BOX)",
-        "pick(PATRICK, B_BOX)",
-    ]
-    assert outcomes(result)[0] == ("inform(ROBOT, PATRICK, B_BOX)", EXECUTED)
+    assert actions(result)[0] == "inform(ROBOT, PATRICK, B_BOX)"
+    assert streams(result) == {
+        "ROBOT": [
+            "inform(ROBOT, PATRICK, B_BOX)",
+            "pick(ROBOT, W_BOX)",
+            "throw(ROBOT, W_BOX, PINK_TRASHBIN)",
+        ],
+        "PATRICK": [
+            "go_to(PATRICK, B_BOX)",
+            "pick(PATRICK, B_BOX)",
+            "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
+        ],
+    }
+    assert links(result) == [("inform(ROBOT, PATRICK, B_BOX)", "go_to(PATRICK, B_BOX)")]
+    assert outcomes(result) == [(a, EXECUTED) for a in actions(result)]
     assert result.report is not None and result.report.succeeded
 
 
@@ -167,22 +204,75 @@ def test_fig5_communication_is_skipped_once_patrick_has_seen_the_white_box(
         ("pick(PATRICK, W_BOX)", EXECUTED),
         ("throw(PATRICK, W_BOX, PINK_TRASHBIN)", EXECUTED),
     ]
-    assert any("e_patrick_looks_at_w_box" in line for line in lines)
+    assert links(result) == [
+        ("throw(PATRICK, B_BOX, PINK_TRASHBIN)", "contradict(ROBOT, PATRICK, W_BOX)"),
+        ("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)"),
+    ]
+    assert streams(result)["ROBOT"] == ["contradict(ROBOT, PATRICK, W_BOX)"]
+    assert any("d_patrick_sees_w_box" in line for line in lines)
     assert any("[skipped]" in line for line in lines)
     # seeing it was enough: nothing had to be said
     assert result.utterances == ()
 
 
-def test_without_beliefs_no_communication_is_planned_and_patrick_reaches_behind_the_grey_box() -> (
-    None
-):
+def test_a_box_moved_during_the_execution_is_replanned_for_and_said_why() -> None:
+    result, lines = run("moved-box")
+    assert actions(result)[:3] == [
+        "contradict(ROBOT, PATRICK, W_BOX)",
+        "go_to(PATRICK, W_BOX)",
+        "pick(ROBOT, B_BOX)",
+    ]
+    assert outcomes(result)[:6] == [
+        ("contradict(ROBOT, PATRICK, W_BOX)", EXECUTED),
+        ("go_to(PATRICK, W_BOX)", EXECUTED),
+        ("pick(ROBOT, B_BOX)", EXECUTED),
+        ("pick(PATRICK, W_BOX)", REPLANNED),
+        ("throw(ROBOT, B_BOX, PINK_TRASHBIN)", REPLANNED),
+        ("throw(PATRICK, W_BOX, PINK_TRASHBIN)", REPLANNED),
+    ]
+    assert result.report is not None
+    (replan,) = result.report.replans
+    reason = "W_BOX moved: it was next to PINK_TRASHBIN, on TABLE, it is next to GREY_BOX, on TABLE"
+    assert replan.reason == reason
+    # the robot throws the black box it holds; Patrick, who saw Bob, walks to the white one
+    assert [str(a) for a in replan.plan.actions] == [
+        "go_to(PATRICK, W_BOX)",
+        "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
+        "pick(PATRICK, W_BOX)",
+        "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+    ]
+    assert outcomes(result)[6:] == [(str(a), EXECUTED) for a in replan.plan.actions]
+    assert f"    new plan: {reason}" in lines
+    assert "succeeded, after 1 new plan" in lines
+    assert where(result.end, "myself", "W_BOX") == {"isIn": {"PINK_TRASHBIN"}}
+
+
+def test_without_beliefs_fig1_has_no_contradiction_the_pick_fails_then_a_new_plan_works() -> None:
     result, lines = run("paper-fig1", beliefs=False)
     c = story(result)["c_patrick_back"]
     assert c["PATRICK"] == c["myself"]  # Algorithm 1: assumed to know everything
     assert result.utterances == ()
     assert not any("contradict" in a or "inform" in a for a in actions(result))
-    assert result.report is not None and not result.report.succeeded
+    assert result.report is not None and result.report.succeeded
     failed = result.report.with_status(StepStatus.FAILED)
     assert [str(o.action) for o in failed] == ["pick(PATRICK, W_BOX)"]
-    assert "GREY_BOX" in failed[0].reason
-    assert "did not succeed" in lines
+    assert "not within PATRICK's reach" in failed[0].reason
+    assert len(result.report.replans) == 1
+    assert "succeeded, after 1 new plan" in lines
+
+
+def test_without_beliefs_fig2_patrick_never_knows_where_to_go_and_the_run_gives_up() -> None:
+    result, lines = run("paper-fig2", beliefs=False)
+    assert result.report is not None and not result.report.succeeded
+    failed = result.report.with_status(StepStatus.FAILED)
+    assert {str(o.action) for o in failed} == {"go_to(PATRICK, B_BOX)"}
+    assert all("PATRICK does not know where B_BOX is" in o.reason for o in failed)
+    assert len(result.report.replans) == 3
+    assert any(line.startswith("did not succeed: ") for line in lines)
+
+
+def test_without_beliefs_fig5_plans_no_word_and_succeeds_as_patrick_sees_the_box() -> None:
+    result, _ = run("paper-fig5", beliefs=False)
+    assert not any("contradict" in a for a in actions(result))
+    assert result.report is not None and result.report.succeeded
+    assert result.report.replans == ()

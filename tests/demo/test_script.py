@@ -18,25 +18,36 @@ from demo.script import (
 from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
 
 
-def test_every_paper_scenario_has_a_script() -> None:
-    assert shipped_scripts() == ("paper-fig1", "paper-fig2", "paper-fig5")
+def test_every_paper_scenario_has_a_script_and_so_has_the_moved_box() -> None:
+    assert shipped_scripts() == ("moved-box", "paper-fig1", "paper-fig2", "paper-fig5")
 
 
-@pytest.mark.parametrize("name", ["paper-fig1", "paper-fig2", "paper-fig5"])
+SCENARIO_OF = {
+    "paper-fig1": "paper-fig1",
+    "paper-fig2": "paper-fig2",
+    "paper-fig5": "paper-fig5",
+    "moved-box": "moved-during-execution",
+}
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIO_OF))
 def test_a_shipped_script_names_its_scenario_s_steps(name: str) -> None:
     script = demo_script(name)
-    assert script.scenario == SCENARIOS_DIR / f"{name}.yaml"
+    assert script.scenario == SCENARIOS_DIR / f"{SCENARIO_OF[name]}.yaml"
     steps = {step.name for step in load_scenario(script.scenario).steps}
     assert script.story_until is None or script.story_until in steps
     assert all(moment.play in steps for moment in script.moments)
     assert script.goal == "clean_the_table"
     assert script.agents == ("ROBOT", "PATRICK")
+    assert script.figure is not None and script.figure.startswith("Fig. ")
 
 
 def test_a_script_by_its_short_name() -> None:
-    assert demo_script("fig5").moments == (
-        Moment("throw(PATRICK, B_BOX, PINK_TRASHBIN)", "e_patrick_looks_at_w_box"),
+    script = demo_script("fig5")
+    assert script.moments == (
+        Moment("throw(PATRICK, B_BOX, PINK_TRASHBIN)", "d_patrick_sees_w_box"),
     )
+    assert script.figure == "Fig. 6(a); executed as Fig. 6(b)"
 
 
 def write(tmp_path: Path, text: str) -> Path:
@@ -64,6 +75,10 @@ def write(tmp_path: Path, text: str) -> Path:
             "moments: [{after: 'pick(PATRICK, W_BOX)', play: 3}]\n",
             "moments[0].play",
         ),
+        (
+            "scenario: paper-fig1\ntask: {goal: clean_the_table, agents: [ROBOT]}\nfigure: 4\n",
+            "figure",
+        ),
         ("scenario: [unclosed\n", "(file)"),
         ("- just\n- a list\n", "(top)"),
     ],
@@ -80,7 +95,7 @@ def test_a_malformed_script_is_refused_naming_the_field(
 
 
 def test_an_unknown_script_lists_the_shipped_ones() -> None:
-    with pytest.raises(DemoScriptError, match="paper-fig1, paper-fig2, paper-fig5"):
+    with pytest.raises(DemoScriptError, match="moved-box, paper-fig1, paper-fig2, paper-fig5"):
         demo_script("fig9")
 
 
@@ -91,6 +106,7 @@ def test_a_script_file_next_to_its_scenario(tmp_path: Path) -> None:
     script = demo_script(str(path))
     assert script.scenario == scenario.resolve()
     assert script.story_until is None and script.questions == () and script.moments == ()
+    assert script.figure is None
     assert SCRIPTS_DIR.is_dir()
 
 
