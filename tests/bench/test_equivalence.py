@@ -20,7 +20,7 @@ def dumped(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("equivalence") / "facts.json.gz"
     out = io.StringIO()
     assert equivalence.main(["dump", str(path), "--quick"], out=out) == 0
-    assert f"wrote {path}: 12 stories" in out.getvalue()
+    assert f"wrote {path}: 14 stories" in out.getvalue()
     return path
 
 
@@ -49,7 +49,7 @@ def test_a_quick_dump_checks_equal_against_a_new_run(dumped: Path) -> None:
     status, report = _check(dumped, "--quick")
     assert status == 0, report
     rows = _rows(report)
-    assert len(rows) == 12
+    assert len(rows) == 14  # moved-during-execution.yaml, under both algorithms, too
     for story in ("bench: target size", "bench: distinct beliefs", "bench: the paper's size"):
         assert rows[story][:2] == [
             str(equivalence.QUICK_BENCH_FRAMES),

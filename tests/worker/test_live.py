@@ -101,7 +101,8 @@ def test_a_moved_object_changes_only_what_changed(live: Live) -> None:
         "/frames", json={"time": 1.0, "objects": {"W_BOX": {"position": [-0.4, 0.26, 0.81]}}}
     ).json()
     robot = moved["changes"][MYSELF]
-    assert robot["added"] == ["W_BOX isMoving true"]
+    # behind the grey box, it is within the robot's reach (the robot stands behind it)
+    assert robot["added"] == ["W_BOX isMoving true", "W_BOX isReachableBy ROBOT"]
     assert "W_BOX isVisibleBy PATRICK" in robot["removed"]  # hidden from him now
     assert "B_BOX isNextTo W_BOX" in robot["removed"]
     assert "W_BOX isOn TABLE" in texts(live.sink.models[MYSELF])  # unchanged, not sent again

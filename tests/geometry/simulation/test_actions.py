@@ -117,8 +117,10 @@ def test_patrick_walks_to_where_he_falsely_believes_the_white_box_is(story: Stor
     outcome = story.act("PATRICK", GO_TO, "W_BOX")
     patrick = story.state("PATRICK")
     body = patrick.body.position
-    # next to the grey box (W_a), a comfortable reach away, far from where the box really is
-    assert horizontal(body, W_A) == pytest.approx(ActionSettings().comfortable_reach_m)
+    # next to the grey box (W_a), far from where the box really is: at the table's west end (the
+    # north edge behind W_a is the robot's place), as near as the edge allows
+    assert body[0] == pytest.approx(-1.05) and body[1] == pytest.approx(W_A[1])
+    assert horizontal(body, W_A) == pytest.approx(0.65)
     assert horizontal(body, W_B) > 1.0
     # standing outside the furniture, facing that place, his head at its height, gazing at it
     table = box_of("TABLE", story.pose("TABLE"))

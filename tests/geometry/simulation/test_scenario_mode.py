@@ -80,6 +80,9 @@ def near(a: Vec3, b: Vec3) -> float:
 
 
 REACH = ActionSettings().comfortable_reach_m
+#: how far from W_a Patrick stands to reach for it: at the table's west end, as near as the edge
+#: allows (the robot stands at the north edge, behind W_a)
+WEST_END = 0.65
 
 
 # -- POST /actions --------------------------------------------------------------------------------
@@ -90,7 +93,8 @@ def test_an_action_is_answered_like_a_frame_with_its_net_changes(live: Live) -> 
     assert answer.status_code == 200, answer.text
     body = answer.json()
     assert body["time"] == 8.0  # the walk at 7, then a frame standing there
-    assert near(live.patrick_at(), W_A) == pytest.approx(REACH)
+    # at the table's west end: the north edge behind W_a is the robot's place
+    assert near(live.patrick_at(), W_A) == pytest.approx(WEST_END)
     # the robot sees Patrick walk around the table; nothing of it is lost on the way
     robot = body["changes"][MYSELF]
     assert robot["added"] == sorted(robot["added"])
@@ -178,7 +182,7 @@ def test_with_algorithm_1_patrick_s_model_is_right_yet_he_walks_behind_the_grey_
     assert "GREY_BOX isNextTo W_BOX" not in texts(simple.sink.models["PATRICK"])
     # but he did not see it move: he walks to the grey box for it, and finds nothing there
     assert simple.act("go_to", "W_BOX").status_code == 200
-    assert near(simple.patrick_at(), W_A) == pytest.approx(REACH)
+    assert near(simple.patrick_at(), W_A) == pytest.approx(WEST_END)
     refused = simple.act("pick", "W_BOX")
     assert refused.status_code == 400
     assert "PATRICK looked for it next to GREY_BOX" in refused.json()["message"]
