@@ -202,9 +202,10 @@ class WorkerClient:
     def act(
         self, agent: str, kind: str | enum.Enum, obj: str, target: str | None = None
     ) -> FrameChanges:
-        """Scenario mode: ``agent`` does ``kind`` (``go_to``, ``pick``, ``throw``) with ``obj``
-        (``target``: a throw's container), simulated as perception would report it; the net
-        changes of its frames. Refused: :class:`~clients.errors.ActionRefused`."""
+        """Scenario mode: ``agent`` does ``kind`` (``go_to``, ``pick``, ``throw``, ``place``) with
+        ``obj`` (``target``: a throw's container, a place's support), simulated as perception
+        would report it; the net changes of its frames. Refused:
+        :class:`~clients.errors.ActionRefused`."""
         body = {"agent": agent, "action": _kind(kind), "object": obj, "target": target}
         return self._send("POST", "/actions", _frame_changes, body)
 

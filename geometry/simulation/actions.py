@@ -47,6 +47,13 @@ The actions
     open, that the object fits in), resting on its bottom, centred: ``isIn`` holds. From where
     the agent stands (no walk).
 
+``PLACE(agent, object, support)``
+    The agent holds the object; it puts it down on the support's top (an entity that is not the
+    object, not a container), at the point of that top nearest to the agent's body centre (the
+    object wholly on it), turned with the body. That place must be within the agent's reach (as
+    for a pick: where ``isReachableBy`` would hold) and free: the object there overlaps nothing
+    else. From where the agent stands (no walk); the robot places as the humans do.
+
 Frames follow the world's last one, ``time_step_s`` apart. Invalid requests (an unknown agent,
 object or container, an absent agent, not holding, holding another, not a container, the robot
 walking...) raise :class:`~geometry.exceptions.InvalidAction` naming the agent, the action and
@@ -71,7 +78,7 @@ from geometry.scene import boxes
 from geometry.scene.boxes import Box
 from geometry.scene.meshes import mesh_data
 from geometry.settings import GeometrySettings
-from geometry.simulation.standing_spots import standing_pose
+from geometry.simulation.standing_spots import overlap, standing_pose
 from geometry.transforms import look_at, to_local, to_world
 from geometry.types import (
     AgentSpec,
@@ -117,11 +124,13 @@ class ActionKind(enum.Enum):
     GO_TO = "go_to"
     PICK = "pick"
     THROW = "throw"
+    PLACE = "place"
 
 
 @dataclass(frozen=True, slots=True)
 class ActionRequest:
-    """``agent`` does ``kind`` with ``object``; ``target``: THROW's container (else ``None``)."""
+    """``agent`` does ``kind`` with ``object``; ``target``: THROW's container, PLACE's support
+    (else ``None``)."""
 
     agent: str
     kind: ActionKind
@@ -349,12 +358,15 @@ def perform(
     state) and ``actors`` (who holds what); and the new :class:`Actors`. ``bounds``: the local
     bounds of mesh shapes (:func:`shape_bounds`). Raises :class:`InvalidAction`."""
     act = _Act(request, world, scene, beliefs, actors, settings or ActionSettings(), bounds or {})
-    if request.kind is not ActionKind.THROW and request.target is not None:
-        raise act.refuse("target", f"only throw takes a target, not {request.kind.value}")
+    targeted = (ActionKind.THROW, ActionKind.PLACE)
+    if request.kind not in targeted and request.target is not None:
+        raise act.refuse("target", f"only throw and place take a target, not {request.kind.value}")
     if request.kind is ActionKind.GO_TO:
         return _go_to(act)
     if request.kind is ActionKind.PICK:
         return _pick(act)
+    if request.kind is ActionKind.PLACE:
+        return _place(act)
     return _throw(act)
 
 
@@ -456,6 +468,56 @@ def _throw(act: _Act) -> Outcome:
         raise act.refuse("target", f"{obj} does not fit in {container.id}")
     resting = Pose((inside.position[0], inside.position[1], lo[2] - own[0][2]), where.orientation)
     frame = Frame(time=act.time(1), objects={obj: resting})
+    holding = {a: o for a, o in act.actors.holding.items() if a != agent}
+    return Outcome((frame,), replace(act.actors, holding=holding))
+
+
+def _place(act: _Act) -> Outcome:
+    agent, obj = act.request.agent, act.request.object
+    spec, state = act.actor()
+    entity = act.entity(obj, "object")
+    held = act.actors.holding.get(agent)
+    if held != obj:
+        hands = "empty-handed" if held is None else f"holding {held}"
+        raise act.refuse("object", f"{agent} does not hold {obj} ({agent} is {hands})")
+    if act.request.target is None:
+        raise act.refuse("target", "place needs a target: what to put it on")
+    support = act.entity(act.request.target, "target")
+    if support.id == obj:
+        raise act.refuse("target", f"{obj} cannot be put on itself")
+    if support.container is not None:
+        raise act.refuse("target", f"{support.id} is a container: throw into it")
+    where = act.world.objects.get(support.id)
+    if where is None:
+        raise act.refuse("target", f"the robot does not know where {support.id} is")
+    lo, hi = _world_box(support.id, support.shape, where, act.bounds)
+    own_lo, own_hi = boxes.local_bounds(entity.shape, entity.id, act.bounds)
+    turned = Pose((0.0, 0.0, 0.0), state.body.orientation)
+    own = boxes.world_aabb(turned, (own_lo, own_hi))
+    if any(own[1][k] - own[0][k] > hi[k] - lo[k] for k in range(2)):
+        raise act.refuse("target", f"{obj} does not fit on {support.id}")
+    body = state.body.position
+    # the nearest point of the top where the whole object rests on it
+    xy = [min(max(body[k], lo[k] - own[0][k]), hi[k] - own[1][k]) for k in range(2)]
+    pose = Pose((xy[0], xy[1], hi[2] - own[0][2]), state.body.orientation)
+    placed = _world_box(obj, entity.shape, pose, act.bounds)
+    distance = boxes.point_box_distance(body, placed)
+    reach = act.reach(spec)
+    if distance > reach:
+        raise act.refuse(
+            "target",
+            f"no place on {support.id} within {agent}'s reach (the nearest is {distance:.2f} m "
+            f"from {agent}, who reaches {reach:.2f} m)",
+        )
+    for other, other_pose in act.world.objects.items():
+        if other in (obj, support.id):
+            continue
+        shape = act.scene.entities[other].shape
+        if overlap(placed, _world_box(other, shape, other_pose, act.bounds)):
+            raise act.refuse(
+                "target", f"the place on {support.id} within reach is taken by {other}"
+            )
+    frame = Frame(time=act.time(1), objects={obj: pose})
     holding = {a: o for a, o in act.actors.holding.items() if a != agent}
     return Outcome((frame,), replace(act.actors, holding=holding))
 

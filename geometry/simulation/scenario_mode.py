@@ -4,7 +4,8 @@ beliefs the simulated humans act on.
 ::
 
     POST /actions  {"agent": "PATRICK", "action": "pick", "object": "W_BOX", "target": null}
-                   (``action``: ``go_to``, ``pick`` or ``throw``; ``target``: throw's container)
+                   (``action``: ``go_to``, ``pick``, ``throw`` or ``place``; ``target``: throw's
+                   container, place's support)
                    -> answered like a frame: {"time": t, "changes": {model: {"added": [...],
                    "removed": [...]}}}, the net changes of the action's frames
     POST /play     (embedded, :mod:`api.geometry`) {"step": "c_patrick_back"}: that step of the
@@ -56,8 +57,8 @@ __all__ = ["ActionIn", "PlayIn", "Simulation", "retimed"]
 
 
 class ActionIn(BaseModel):
-    """One action: ``agent`` does ``action`` (``go_to``, ``pick``, ``throw``) with ``object``;
-    ``target``: the container of a throw."""
+    """One action: ``agent`` does ``action`` (``go_to``, ``pick``, ``throw``, ``place``) with
+    ``object``; ``target``: the container of a throw, the support of a place."""
 
     model_config = ConfigDict(extra="forbid", strict=True)
 

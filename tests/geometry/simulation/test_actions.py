@@ -37,7 +37,7 @@ SCENE = FIG1.scene
 W_A: Vec3 = (-0.4, 0.26, 0.81)
 W_B: Vec3 = (0.7, 0.31, 0.81)
 
-GO_TO, PICK, THROW = ActionKind.GO_TO, ActionKind.PICK, ActionKind.THROW
+GO_TO, PICK, THROW, PLACE = ActionKind.GO_TO, ActionKind.PICK, ActionKind.THROW, ActionKind.PLACE
 
 
 def worker_at(step: str) -> Worker:
@@ -261,7 +261,8 @@ def test_for_an_object_on_the_floor_he_stands_a_comfortable_reach_from_it(story:
         ("PATRICK", GO_TO, "GHOST", None, "object", "no entity 'GHOST'"),
         ("ROBOT", GO_TO, "W_BOX", None, "action", "ROBOT cannot walk"),
         ("PATRICK", PICK, "TABLE", None, "object", "TABLE is not movable"),
-        ("PATRICK", PICK, "B_BOX", "PINK_TRASHBIN", "target", "only throw takes a target"),
+        ("PATRICK", PICK, "B_BOX", "PINK_TRASHBIN", "target", "only throw and place take a"),
+        ("PATRICK", PLACE, "B_BOX", "TABLE", "object", "PATRICK does not hold B_BOX"),
         ("PATRICK", THROW, "B_BOX", "PINK_TRASHBIN", "object", "PATRICK does not hold B_BOX"),
     ],
 )
@@ -291,6 +292,51 @@ def test_a_throw_needs_an_open_container(
     with pytest.raises(InvalidAction) as refused:
         story.plan("PATRICK", THROW, "B_BOX", target)
     assert refused.value.field == field and says in refused.value.message
+
+
+def test_the_robot_picks_the_black_box_and_places_it_at_the_table_s_edge_before_it(
+    story: Story,
+) -> None:
+    assert "B_BOX isReachableBy ROBOT" in story.facts(MYSELF)
+    story.act("ROBOT", PICK, "B_BOX")
+    assert story.actors.holding == {"ROBOT": "B_BOX"}
+    outcome = story.act("ROBOT", PLACE, "B_BOX", "TABLE")
+    assert story.actors.holding == {}
+    (frame,) = outcome.frames
+    # the point of the table's top nearest to the robot's body centre, the box wholly on it
+    assert frame.objects["B_BOX"].position == pytest.approx((-0.25, 0.34, 0.81))
+    facts = story.facts(MYSELF)
+    assert {"B_BOX isOn TABLE", "B_BOX isReachableBy ROBOT"} <= facts
+    assert "B_BOX isReachableBy PATRICK" not in facts
+
+
+@pytest.mark.parametrize(
+    ("target", "says"),
+    [
+        (None, "place needs a target"),
+        ("PINK_TRASHBIN", "PINK_TRASHBIN is a container: throw into it"),
+        ("B_BOX", "B_BOX cannot be put on itself"),
+        ("GREY_BOX", "no place on GREY_BOX within ROBOT's reach (the nearest is 0.90 m"),
+    ],
+)
+def test_a_place_needs_a_support_within_reach(story: Story, target: str | None, says: str) -> None:
+    story.act("ROBOT", PICK, "B_BOX")
+    with pytest.raises(InvalidAction) as refused:
+        story.plan("ROBOT", PLACE, "B_BOX", target)
+    assert refused.value.field == "target"
+    assert says in refused.value.message
+
+
+def test_a_place_taken_by_another_box_is_refused(story: Story) -> None:
+    story.act("ROBOT", PICK, "B_BOX")
+    assert story.worker.world is not None
+    # Bob puts the white box right where the robot would put the black one down
+    time = story.worker.world.time + 1
+    story.worker.process(Frame(time=time, objects={"W_BOX": Pose((-0.25, 0.34, 0.81))}))
+    with pytest.raises(InvalidAction) as refused:
+        story.plan("ROBOT", PLACE, "B_BOX", "TABLE")
+    assert "the place on TABLE within reach is taken by W_BOX" in refused.value.message
+    assert story.actors.holding == {"ROBOT": "B_BOX"}
 
 
 def test_a_closed_container_takes_nothing(story: Story) -> None:
