@@ -5,9 +5,9 @@ again, how much physical work it has done).
 It starts from a :class:`~clients.beliefs.BeliefSnapshot` and changes only through the
 operators' effects, each a method returning a new state (states are values: hashable, compared
 by what they say, so the search recognises a state it has reached before). Beliefs are the
-snapshot's, updated with :meth:`~clients.beliefs.BeliefSnapshot.with_shared` when the robot
-tells someone; since the search starts from one snapshot, *whom the robot has told what*
-(``told``) determines them, and is what the state compares.
+snapshot's, read once into a table (``initially``), but for what the robot has told someone:
+since the search starts from one snapshot, *whom the robot has told what* (``told``) determines
+them, and is what the state compares.
 """
 
 from __future__ import annotations
@@ -46,8 +46,10 @@ class PlanningState:
     clock: tuple[float, ...] = ()
     #: per agent (in ``agents``' order): the seconds of physical work it has done
     work: tuple[float, ...] = ()
-    #: every agent's beliefs, the robot's telling included (determined by ``told``)
-    beliefs: BeliefSnapshot = field(compare=False, hash=False, repr=False, kw_only=True)
+    #: per (agent, object) of the task, what the agent believed before anything was told
+    initially: Mapping[tuple[str, str], Knowledge] = field(
+        compare=False, hash=False, repr=False, kw_only=True
+    )
 
     @classmethod
     def initial(
@@ -75,7 +77,7 @@ class PlanningState:
             reach=frozenset((a, o) for a in agents for o in objects if beliefs.reaches(a, o)),
             clock=tuple(0.0 for _ in agents),
             work=tuple(0.0 for _ in agents),
-            beliefs=beliefs,
+            initially={(a, o): beliefs.knowledge(a, o) for a in agents for o in objects},
         )
 
     # -- what holds ------------------------------------------------------------------------
@@ -92,7 +94,9 @@ class PlanningState:
 
     def knowledge(self, agent: str, obj: str) -> Knowledge:
         """What ``agent`` believes of ``obj``'s position, against the robot (now)."""
-        return self.beliefs.knowledge(agent, obj)
+        if (agent, obj) in self.told:
+            return Knowledge.SHARED
+        return self.initially[(agent, obj)]
 
     def free_at(self, agent: str) -> float:
         """When ``agent``'s stream is free again."""
@@ -140,6 +144,4 @@ class PlanningState:
 
     def told_of(self, agent: str, obj: str) -> PlanningState:
         """The robot has told ``agent`` where ``obj`` is: the agent now shares its belief."""
-        return replace(
-            self, told=self.told | {(agent, obj)}, beliefs=self.beliefs.with_shared(agent, obj)
-        )
+        return replace(self, told=self.told | {(agent, obj)})
