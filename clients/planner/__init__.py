@@ -1,9 +1,11 @@
 """The belief-aware HTN planner, in the manner of HATP: a shared plan for "clean the table".
 
-The plan is computed over a :class:`~clients.beliefs.BeliefSnapshot`: before an action of a
-human, the planner checks what that human believes of the objects it needs, and has the robot
-``inform`` (an unknown position) or ``contradict`` (a distinct one) just before, with a causal
-link from the communication to the action::
+The plan is computed over a :class:`~clients.beliefs.BeliefSnapshot`: one stream of actions per
+agent (the robot's own picks and throws among them), each action with its duration, the plan's
+cost from its makespan and the social rules. Before an action of a human, the planner checks
+what that human believes of the objects it needs, and has the robot ``inform`` (an unknown
+position) or ``contradict`` (a distinct one) just before, with a causal link from the
+communication to the action::
 
     from clients import KnowledgeClient
     from clients.beliefs import read_beliefs
@@ -19,7 +21,8 @@ The modules: :mod:`~clients.planner.actions` (the actions), :mod:`~clients.plann
 shared plan), :mod:`~clients.planner.rules` (the durations and the social rules: the cost),
 :mod:`~clients.planner.htn` (the generic engine), :mod:`~clients.planner.state` (the planning
 state), :mod:`~clients.planner.task` (the goal, read from the robot's model),
-:mod:`~clients.planner.domain` (the "clean the table" domain and :func:`plan`).
+:mod:`~clients.planner.domain` (the "clean the table" domain and :func:`plan`),
+:mod:`~clients.planner.schedule` (the actions on the streams: times, links).
 """
 
 from clients.planner.actions import Action, ActionKind

@@ -6,12 +6,13 @@ Tasks and methods (alternatives in this order; objects sorted):
   whose stream is free first (of those not ``retired``) acts next: it throws what it holds, or
   ``remove(agent, obj)`` for each object on the table, then ``clean_the_table(retired)``; or it
   retires (``clean_the_table(retired | {agent})``). Deciding the streams in the order they are
-  free keeps the search to one interleaving of them;
+  free keeps the search to one interleaving of them (an agent never stands idle to act later:
+  it acts when it is free, or not any more);
 - ``remove(agent, obj)``: ``pick`` then ``throw`` if the agent reaches it; otherwise, for a human,
   ``go_to`` it first.
 
 Operators (preconditions; effects), each scheduled on its agent's stream
-(:mod:`~clients.planner.rules` has the durations):
+(:mod:`~clients.planner.schedule`; :mod:`~clients.planner.rules` has the durations):
 
 - ``go_to(agent, obj)``: a human, obj on the table, not already reached; the agent reaches obj and
   only it;
@@ -34,19 +35,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from functools import partial
 
 from clients.beliefs import BeliefSnapshot, Knowledge
 from clients.errors import NoPlan, UnknownAgent, client_error
 from clients.planner.actions import Action, ActionKind
-from clients.planner.htn import Domain, Solution, Subtask, Task, TaskCall, find_plan
-from clients.planner.plan import PlanStep, SharedPlan
+from clients.planner.htn import Domain, Subtask, Task, TaskCall, find_plan
+from clients.planner.plan import SharedPlan
 from clients.planner.rules import DEFAULT_RULES, Durations, SocialRules
+from clients.planner.schedule import scheduled, timing
 from clients.planner.state import PlanningState
 from clients.planner.task import CleanTheTable
 
-__all__ = ["CLEAN_THE_TABLE", "REMOVE", "Timing", "clean_the_table_domain", "plan", "timing"]
+__all__ = ["CLEAN_THE_TABLE", "REMOVE", "clean_the_table_domain", "plan"]
 
 Alternatives = Sequence[Sequence[Subtask[PlanningState, Action]]]
 
@@ -158,32 +159,6 @@ _NEED_POSITION = frozenset({ActionKind.GO_TO, ActionKind.PICK})
 
 #: what the robot says, by what the agent believes
 _COMMUNICATION = {Knowledge.UNKNOWN: ActionKind.INFORM, Knowledge.DISTINCT: ActionKind.CONTRADICT}
-
-
-@dataclass(frozen=True, slots=True)
-class Timing:
-    """When an action starts and ends on the streams, whose streams it takes, the physical work
-    it is for its agent and how long a human waits for it (seconds)."""
-
-    start: float
-    end: float
-    busy: tuple[str, ...]
-    physical: float
-    wait: float
-
-
-def timing(state: PlanningState, action: Action, durations: Durations) -> Timing:
-    """Where ``action`` goes on the streams of ``state``: a communication when both the robot
-    and its listener are free, a physical action when its agent is."""
-    took = durations.of(action, state.robot)
-    if action.is_communication:
-        listener = action.addressee
-        assert listener is not None
-        free = state.free_at(listener)
-        start = max(state.free_at(state.robot), free)
-        return Timing(start, start + took, (state.robot, listener), 0.0, start - free)
-    start = state.free_at(action.agent)
-    return Timing(start, start + took, (action.agent,), took, 0.0)
 
 
 def _communications(state: PlanningState, action: Action) -> Sequence[Action]:
@@ -377,35 +352,4 @@ def plan(
             reason="no_decomposition",
             object=None,
         )
-    return _scheduled(solution, state, rules)
-
-
-def _scheduled(solution: Solution[Action], state: PlanningState, rules: SocialRules) -> SharedPlan:
-    """The solution's actions on the streams, in the order they start, with their links."""
-    domain = clean_the_table_domain(rules)
-    times: list[Timing] = []
-    last: dict[str, int] = {}  # per agent, its latest step so far (solution's order)
-    links: list[set[int]] = []
-    for i, planned in enumerate(solution.steps):
-        action = planned.action
-        times.append(timing(state, action, rules.durations))
-        needs = set(planned.after)
-        if action.is_communication and action.addressee in last:
-            needs.add(last[action.addressee])
-        links.append(needs)
-        next_state = domain.apply(state, action)
-        assert next_state is not None, f"{action}: the solution replays"
-        state = next_state
-        last[action.agent] = i
-    order = sorted(range(len(times)), key=lambda i: (times[i].start, i))
-    position = {old: new for new, old in enumerate(order)}
-    steps = []
-    for new, old in enumerate(order):
-        action = solution.steps[old].action
-        after = tuple(
-            sorted(
-                position[b] for b in links[old] if solution.steps[b].action.agent != action.agent
-            )
-        )
-        steps.append(PlanStep(new, action, after, times[old].start, times[old].end))
-    return SharedPlan(tuple(steps), solution.cost, explored=solution.explored)
+    return scheduled(solution, state, domain, rules.durations)
