@@ -14,7 +14,7 @@
 #
 # Units: metres; x along the table, y across it, z up. Top view (not to scale):
 #
-#                               ROBOT  (0.2, 1.35), eyes (0.2, 1.25, 1.2), facing -y
+#               ROBOT (-0.25, 0.8), a 0.6 m square base, facing -y; its camera at (0.0, 1.0, 1.2)
 #
 #   y=+0.4 +------------------------------------------------------------+
 #          |           W_a                                       W_b    |
@@ -47,9 +47,15 @@
 #     see W_b in (c) and (d); both places are inside his field of view: they are hidden, not
 #     out of sight;
 #   - Patrick sees B_a and B_b: nothing stands between;
-#   - the robot sees both boxes at every step (its eyes at 1.2 m, from the north side: W_a is
-#     on its side of the grey box, W_b on its side of the trashbin); Bob sees W_init, B_a, W_b
-#     and B_b in full and most of W_a (the grey box's corner hides two of its corners).
+#   - the robot sees both boxes at every step (its camera at 1.2 m, 120 degrees wide, from the
+#     north side: W_a is on its side of the grey box, W_b on its side of the trashbin); Bob sees
+#     W_init, B_a, W_b and B_b in full and most of W_a (the grey box's corner hides two of its
+#     corners).
+#
+# Who reaches what: a person 0.75 m from the body centre, the robot 0.85 m (``reach_m``); leaving
+# at 0.10 m more. The robot reaches W_a and B_b, not W_b (1.0 m): in (c) it reaches the black
+# box, not the white one, which is beyond Patrick's reach too (he has to walk to it); Patrick
+# reaches B_b from where he stands.
 name: paper-fig1
 description: >-
   False belief: Patrick is away while Bob moves the white box from behind the grey box to next to

@@ -21,6 +21,8 @@
 #     grey box, every line to W_b (0.70, 0.31) through the trashbin: hidden, in his field of
 #     view; nothing stands between his eyes and B_b: in (c) he sees that place, empty;
 #   - the robot sees both boxes at every step.
+# The robot stands where it does in Fig. 1: in (c) it reaches the white box (W_a), not the black
+# one (W_b), which is beyond Patrick's reach too.
 # (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line.)
 name: paper-fig2
 description: >-
