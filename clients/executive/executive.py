@@ -165,7 +165,9 @@ class Executive:
                 return
             step = min(ready, key=lambda s: (s.start, s.index))
             now = self._beliefs()
-            left = {s.action.object for s in shared.steps if s.index not in done} - handled
+            # what is held moves with its holder: only the objects on the table are watched
+            left = {s.action.object for s in shared.steps if s.index not in done}
+            left -= handled | set(run.holding.values())
             change = moved(planned_over, now, left)
             if change is not None:
                 self._replaced(shared, done, run)
