@@ -79,11 +79,13 @@ class _Run:
 
 
 class _Replan(Exception):
-    """The current plan cannot go on (``reason``): a failure, or the world changed."""
+    """The current plan cannot go on (``reason``): a failure, or the world changed; ``left``: its
+    steps not done."""
 
-    def __init__(self, reason: str) -> None:
+    def __init__(self, reason: str, left: list[PlanStep]) -> None:
         super().__init__(reason)
         self.reason = reason
+        self.left = left
 
 
 class Executive:
@@ -127,16 +129,21 @@ class Executive:
                 self._execute(current, run)
                 return ExecutionReport(tuple(outcomes), tuple(replans))
             except _Replan as stop:
-                reason = stop.reason
+                reason, left = stop.reason, stop.left
+            given_up = None
             if run.attempt >= self.max_replans:
-                self._abandon(current, run, outcomes)
                 given_up = f"{reason} (after {run.attempt} new plans)"
-                return ExecutionReport(tuple(outcomes), tuple(replans), given_up)
-            try:
-                current = self._replan(current, task, run)
-            except NoPlan as error:
-                self._abandon(current, run, outcomes)
-                given_up = f"{reason}; no new plan: {error.message}"
+            else:
+                try:
+                    current = self._replan(current, task, run)
+                except NoPlan as error:
+                    given_up = f"{reason}; no new plan: {error.message}"
+            for step in left:
+                status, why = StepStatus.NOT_REACHED, ""
+                if given_up is None:
+                    status, why = StepStatus.REPLANNED, f"replaced by plan {run.attempt + 2}"
+                record(StepOutcome(step.index, step.action, status, why, run.attempt))
+            if given_up is not None:
                 return ExecutionReport(tuple(outcomes), tuple(replans), given_up)
             run.attempt += 1
             replans.append(Replan(reason, current))
@@ -170,36 +177,19 @@ class Executive:
             left -= handled | set(run.holding.values())
             change = moved(planned_over, now, left)
             if change is not None:
-                self._replaced(shared, done, run)
-                raise _Replan(change)
+                raise _Replan(change, [s for s in shared.steps if s.index not in done])
             outcome = self._turn(step, now, run, shared)
             if outcome.status is StepStatus.FAILED:
                 if outcome.index == step.index:
                     done.add(step.index)
-                self._replaced(shared, done, run)
-                raise _Replan(f"{step.action} failed: {outcome.reason}")
+                undone = [s for s in shared.steps if s.index not in done]
+                raise _Replan(f"{step.action} failed: {outcome.reason}", undone)
             if step.action.kind is ActionKind.PICK:
                 handled.add(step.action.object)
             done.add(step.index)
             streams[step.agent].pop(0)
             if self.after_step is not None:
                 self.after_step(step, outcome)
-
-    def _replaced(self, shared: SharedPlan, done: set[int], run: _Run) -> None:
-        for step in shared.steps:
-            if step.index not in done:
-                why = f"replaced by plan {run.attempt + 2}"
-                run.record(
-                    StepOutcome(step.index, step.action, StepStatus.REPLANNED, why, run.attempt)
-                )
-
-    def _abandon(self, shared: SharedPlan, run: _Run, outcomes: list[StepOutcome]) -> None:
-        """The steps just marked ``replanned`` are not reached: no new plan comes."""
-        for i, outcome in enumerate(outcomes):
-            if outcome.status is StepStatus.REPLANNED and outcome.attempt == run.attempt:
-                outcomes[i] = StepOutcome(
-                    outcome.index, outcome.action, StepStatus.NOT_REACHED, "", outcome.attempt
-                )
 
     def _replan(self, shared: SharedPlan, task: CleanTheTable | None, run: _Run) -> SharedPlan:
         beliefs = self._beliefs()
