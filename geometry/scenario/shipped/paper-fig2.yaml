@@ -21,6 +21,8 @@
 #     grey box, every line to W_b (0.70, 0.31) through the trashbin: hidden, in his field of
 #     view; nothing stands between his eyes and B_b: in (c) he sees that place, empty;
 #   - the robot sees both boxes at every step.
+# The robot stands where it does in Fig. 1: in (c) it reaches the white box (W_a), not the black
+# one (W_b), which is beyond Patrick's reach too.
 # (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line.)
 name: paper-fig2
 description: >-
@@ -63,8 +65,10 @@ agents:
   - id: ROBOT
     class: Robot
     shape: {box: [0.6, 0.6, 1.3]}
-    body: {position: [0.2, 1.35, 0.65], yaw_deg: -90}
-    head: {position: [0.2, 1.25, 1.2], look_at: [0.15, 0.0, 0.8]}
+    fov_deg: 120
+    reach_m: 0.85
+    body: {position: [-0.25, 0.8, 0.65], yaw_deg: -90}
+    head: {position: [0.0, 1.0, 1.2], look_at: [0.15, 0.0, 0.8]}
   - id: PATRICK
     class: Human
     body: {position: [-0.2, -0.85, 0.875], yaw_deg: 90}
