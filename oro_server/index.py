@@ -176,6 +176,11 @@ class UnionFacts:
     def __init__(self, *views: TripleIndex) -> None:
         self._views = views
 
+    @property
+    def views(self) -> tuple[TripleIndex, ...]:
+        """The indexes this is the union of, in the order they are read."""
+        return self._views
+
     def match(
         self, s: Term | None = None, p: Term | None = None, o: Term | None = None
     ) -> Iterator[Triple]:

@@ -7,7 +7,12 @@ FILTERs, and the SPARQL endpoint, go to the store; a contract test checks both g
 solutions.
 
 Patterns are joined one at a time, each time picking the pattern with the fewest unbound
-positions given what is already bound (ties: the order written).
+positions given what is already bound (ties: the order written; see
+:func:`~oro_server.compiled_join.next_pattern`). Over triple indexes (a
+:class:`~oro_server.index.TripleIndex`, or a :class:`~oro_server.index.UnionFacts` of them,
+what a model's view is) :func:`solutions` and :func:`holds` run the query compiled
+(:mod:`oro_server.compiled_join`); over any other :class:`FactView`, or for a query too large to
+compile, the streaming join here: both give the same list.
 
 The event bus keeps its subscriptions' solutions up to date incrementally with
 :func:`solutions_using` (the solutions that use one of some triples: a change's added or
@@ -17,15 +22,14 @@ removed ones) and :func:`holds_with` (is a stored solution still true), through
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 from pyoxigraph import Variable
 
-from oro_server.exceptions import QueryTimeout
+from oro_server.compiled_join import Budget, compile_join, next_pattern
 from oro_server.facts import FactView
 from oro_server.grammar import pattern_variables
-from oro_server.index import TripleIndex
+from oro_server.index import TripleIndex, UnionFacts
 from oro_server.types import Binding, Pattern, Term, Triple
 
 
@@ -40,9 +44,15 @@ def solutions(
 
     With ``budget_s``, gives up with :class:`QueryTimeout` once that much time has gone (so a
     caller can hand a pathological query to an engine that runs off the caller's thread)."""
+    budget = Budget(budget_s)
+    views = _indexes(facts)
+    if views is not None:
+        compiled = compile_join(tuple(patterns), tuple(variables), len(views))
+        if compiled is not None:
+            return compiled.solutions(views, budget)
     seen: set[tuple[Term | None, ...]] = set()
     rows: list[dict[str, Term]] = []
-    for binding in _join(facts, list(patterns), {}, _Budget(budget_s)):
+    for binding in _join(facts, list(patterns), {}, budget):
         key = tuple(binding.get(v) for v in variables)
         if key in seen:
             continue
@@ -53,43 +63,31 @@ def solutions(
 
 def holds(facts: FactView, patterns: Sequence[Pattern], *, budget_s: float | None = None) -> bool:
     """Whether the patterns have at least one solution (``budget_s`` as for :func:`solutions`)."""
-    return next(_join(facts, list(patterns), {}, _Budget(budget_s)), None) is not None
+    budget = Budget(budget_s)
+    views = _indexes(facts)
+    if views is not None:
+        compiled = compile_join(tuple(patterns), (), len(views), exists=True)
+        if compiled is not None:
+            return compiled.exists(views, budget)
+    return next(_join(facts, list(patterns), {}, budget), None) is not None
 
 
-#: How many candidate triples are examined between two looks at the clock.
-_CLOCK_EVERY = 256
-
-
-class _Budget:
-    """Counts the work of a join and stops it once its time is up."""
-
-    __slots__ = ("budget_s", "count", "deadline")
-
-    def __init__(self, budget_s: float | None) -> None:
-        self.budget_s = budget_s
-        self.deadline = None if budget_s is None else time.perf_counter() + budget_s
-        self.count = 0
-
-    def tick(self) -> None:
-        self.count += 1
-        if (
-            self.deadline is not None
-            and self.count % _CLOCK_EVERY == 0
-            and time.perf_counter() > self.deadline
-        ):
-            raise QueryTimeout(
-                f"the in-memory evaluation took more than {self.budget_s:g} s",
-                budget_s=self.budget_s,
-            )
+def _indexes(facts: FactView) -> tuple[TripleIndex, ...] | None:
+    """The triple indexes ``facts`` reads, if that is what it is."""
+    if isinstance(facts, TripleIndex):
+        return (facts,)
+    if isinstance(facts, UnionFacts):
+        return facts.views
+    return None
 
 
 def _join(
-    facts: FactView, remaining: list[Pattern], binding: dict[str, Term], budget: _Budget
+    facts: FactView, remaining: list[Pattern], binding: dict[str, Term], budget: Budget
 ) -> Iterator[dict[str, Term]]:
     if not remaining:
         yield binding
         return
-    index = _most_bound(remaining, binding)
+    index = next_pattern(_free(p, binding) for p in remaining)
     pattern = remaining[index]
     rest = remaining[:index] + remaining[index + 1 :]
     bound = [_resolve(t, binding) for t in pattern]
@@ -106,17 +104,8 @@ def _resolve(part: Term | Variable, binding: dict[str, Term]) -> Term | None:
     return part
 
 
-def _most_bound(patterns: list[Pattern], binding: dict[str, Term]) -> int:
-    best, best_free = 0, 4
-    for i, pattern in enumerate(patterns):
-        free = sum(
-            1 for part in pattern if isinstance(part, Variable) and part.value not in binding
-        )
-        if free < best_free:
-            best, best_free = i, free
-            if free == 0:
-                break
-    return best
+def _free(pattern: Pattern, binding: dict[str, Term]) -> int:
+    return sum(1 for part in pattern if isinstance(part, Variable) and part.value not in binding)
 
 
 def _extend(
@@ -152,7 +141,7 @@ def solutions_using(
     by_predicate: dict[Term, list[Triple]] | None = None
     seen: set[tuple[Term | None, ...]] = set()
     rows: list[dict[str, Term]] = []
-    budget = _Budget(None)
+    budget = Budget(None)
     pattern_list = list(patterns)
     for i, pattern in enumerate(pattern_list):
         predicate = pattern[1]
@@ -182,7 +171,12 @@ def solutions_using(
 def holds_with(facts: FactView, patterns: Sequence[Pattern], binding: Mapping[str, Term]) -> bool:
     """Whether the patterns have a solution that agrees with ``binding`` (the variables it does
     not bind are free)."""
-    return next(_join(facts, list(patterns), dict(binding), _Budget(None)), None) is not None
+    views = _indexes(facts)
+    if views is not None:
+        compiled = compile_join(tuple(patterns), (), len(views), given=tuple(binding), exists=True)
+        if compiled is not None:
+            return compiled.exists(views, Budget(None), [binding[name] for name in compiled.given])
+    return next(_join(facts, list(patterns), dict(binding), Budget(None)), None) is not None
 
 
 def _unify(pattern: Pattern, triple: Triple) -> dict[str, Term] | None:

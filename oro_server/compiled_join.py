@@ -1,0 +1,400 @@
+"""A basic graph pattern compiled into one Python function of nested loops over triple indexes.
+
+:func:`compile_join` turns a find's patterns into the source of a function that joins them over
+:class:`~oro_server.index.TripleIndex` views (a model's facts, then the shared T-box), compiles
+it once per query *shape* (the patterns with their constants and variable names abstracted: the
+constants and names are the function's arguments, never part of its text) and caches it. Each
+pattern is one loop (or one test, when all its positions are known) specialised for its access
+shape, reading the index dictionaries directly; the solution is written as a dict display. That
+is what makes a result row cheap: no generator, no binding dictionary per partial solution, no
+call per triple.
+
+It promises the same answers, in the same order, as :mod:`oro_server.matching`'s streaming join:
+
+- the patterns are joined in the order :func:`next_pattern` picks (the fewest positions holding
+  a variable not bound yet, ties: the order written), which depends on which variables are
+  bound, not on their values, so it is fixed when compiling;
+- each pattern's candidates are those of :meth:`TripleIndex.match` for its known positions,
+  view by view, a triple held by an earlier view skipped (as :class:`~oro_server.index.UnionFacts`
+  does);
+- solutions are projected on the selected variables, distinct, in the order first found. Every
+  solution of the whole join binds all the patterns' variables, and each comes out once (it
+  determines every triple it used), so a projection on all of them is distinct as it comes; a
+  projection that leaves some out (a ``*``) keeps a set of the rows given.
+
+The indexes must not change while the function runs (the knowledge base holds its lock).
+:class:`Budget` bounds its time. Python allows 20 nested loops in one function: a query that
+would need more loops than :data:`MAX_LOOPS` is not compiled (``None``), and the caller uses the
+streaming join.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Final, cast
+
+from pyoxigraph import Variable
+
+from oro_server.exceptions import QueryTimeout
+from oro_server.index import TripleIndex
+from oro_server.types import Pattern, Term
+
+#: The most loops one compiled join nests (a pattern whose positions are all known is a test,
+#: not a loop).
+MAX_LOOPS: Final = 16
+#: Loop iterations between two looks at the clock.
+_TICK_MASK: Final = 63
+
+#: A compiled join's body: (views, constants, names, given values, clock check) -> its answer.
+_Body = Callable[
+    [Sequence[TripleIndex], Sequence[Term], Sequence[str], Sequence[Term], Callable[[], None]],
+    object,
+]
+
+
+class Budget:
+    """How long a join may take (``budget_s``; ``None``: no limit)."""
+
+    __slots__ = ("budget_s", "count", "deadline")
+
+    def __init__(self, budget_s: float | None) -> None:
+        self.budget_s = budget_s
+        self.deadline = None if budget_s is None else time.perf_counter() + budget_s
+        self.count = 0
+
+    def tick(self) -> None:
+        """One candidate triple examined (checks the clock every so many)."""
+        self.count += 1
+        if not self.count & _TICK_MASK:
+            self.check()
+
+    def check(self) -> None:
+        """Raise :class:`~oro_server.exceptions.QueryTimeout` once the time is up."""
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise QueryTimeout(
+                f"the in-memory evaluation took more than {self.budget_s:g} s",
+                budget_s=self.budget_s,
+            )
+
+
+def next_pattern(free: Iterable[int]) -> int:
+    """Which pattern to join next, given how many of each one's positions hold a variable not
+    bound yet (a variable written twice counts twice): the first of the fewest."""
+    best, best_free = 0, 4
+    for i, count in enumerate(free):
+        if count < best_free:
+            best, best_free = i, count
+            if count == 0:
+                break
+    return best
+
+
+@dataclass(frozen=True, slots=True)
+class CompiledJoin:
+    """A query's compiled function and the values it is called with."""
+
+    body: _Body
+    constants: tuple[Term, ...]
+    #: the selected variables the patterns hold, each once: the solutions' keys
+    names: tuple[str, ...]
+    #: the variables bound before the join starts (:meth:`exists` takes their values)
+    given: tuple[str, ...]
+
+    def solutions(self, views: Sequence[TripleIndex], budget: Budget) -> list[dict[str, Term]]:
+        """The distinct solutions, projected on :attr:`names`: with no name, ``[{}]`` if there
+        is a solution."""
+        result = self.body(views, self.constants, self.names, (), _clock(budget))
+        if not self.names:
+            return [{}] if result else []
+        assert isinstance(result, list)
+        return result
+
+    def exists(
+        self, views: Sequence[TripleIndex], budget: Budget, given: Sequence[Term] = ()
+    ) -> bool:
+        """Whether there is a solution, ``given`` the values of :attr:`given` in that order
+        (what :func:`compile_join` with ``exists`` compiles)."""
+        return bool(self.body(views, self.constants, self.names, given, _clock(budget)))
+
+
+def _clock(budget: Budget) -> Callable[[], None]:
+    return budget.check if budget.deadline is not None else _no_limit
+
+
+def _no_limit() -> None:
+    pass
+
+
+@functools.lru_cache(maxsize=4096)
+def compile_join(
+    patterns: tuple[Pattern, ...],
+    variables: tuple[str, ...],
+    views: int,
+    *,
+    given: tuple[str, ...] = (),
+    exists: bool = False,
+) -> CompiledJoin | None:
+    """The join of ``patterns`` over ``views`` indexes, as a function.
+
+    It answers the solutions projected on ``variables`` (those the patterns do not hold are left
+    out), or with ``exists`` (or no variable to project on) whether there is one, the variables
+    in ``given`` bound beforehand. ``None`` for a join that needs more than :data:`MAX_LOOPS`
+    loops."""
+    constants: list[Term] = []
+    numbers: dict[str, int] = {}  # variable name -> its number, in the order first written
+    shape: list[_PatternShape] = []
+    for pattern in patterns:
+        positions: list[tuple[bool, int]] = []
+        for part in pattern:
+            if isinstance(part, Variable):
+                positions.append((True, numbers.setdefault(part.value, len(numbers))))
+            else:
+                positions.append((False, len(constants)))
+                constants.append(part)
+        shape.append((positions[0], positions[1], positions[2]))
+    names = tuple(name for name in dict.fromkeys(variables) if name in numbers)
+    given_in = tuple(name for name in dict.fromkeys(given) if name in numbers)
+    body = _compiled(
+        tuple(shape),
+        views,
+        tuple(numbers[name] for name in names),
+        tuple(numbers[name] for name in given_in),
+        len(numbers),
+        exists or not names,
+    )
+    if body is None:
+        return None
+    return CompiledJoin(body, tuple(constants), names, given_in)
+
+
+# -- the code generator -------------------------------------------------------------------------
+#
+# A shape is the patterns with each position as (is a variable, its number): the number of the
+# variable, or of the constant (they are numbered in the order written). In the generated text,
+# ``c{i}`` is the i-th constant, ``v{i}`` the i-th variable's value, ``n{j}`` the j-th selected
+# name, ``spo{k}``/``pos{k}``/``osp{k}`` the k-th view's indexes. Nothing the user wrote is
+# part of the text.
+
+_PatternShape = tuple[tuple[bool, int], tuple[bool, int], tuple[bool, int]]
+_Shape = tuple[_PatternShape, ...]
+_HELPERS: Final[dict[str, object]] = {}
+
+
+@functools.lru_cache(maxsize=1024)
+def _compiled(
+    shape: _Shape,
+    views: int,
+    selected: tuple[int, ...],
+    given: tuple[int, ...],
+    variables: int,
+    exists: bool,
+) -> _Body | None:
+    source = _source(shape, views, selected, given, variables, exists)
+    if source is None:
+        return None
+    namespace: dict[str, object] = dict(_HELPERS)
+    exec(compile(source, "<compiled join>", "exec"), namespace)
+    return cast(_Body, namespace["join"])
+
+
+class _Writer:
+    """Lines of Python, indented."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.depth = 1
+
+    def __call__(self, text: str) -> None:
+        self.lines.append("    " * self.depth + text)
+
+
+def _source(
+    shape: _Shape,
+    views: int,
+    selected: tuple[int, ...],
+    given: tuple[int, ...],
+    variables: int,
+    exists: bool,
+) -> str | None:
+    """The text of the join function (``None`` past :data:`MAX_LOOPS`)."""
+    out = _Writer()
+    constants = [f"c{i}" for pattern in shape for is_var, i in pattern if not is_var]
+    if constants:
+        out(f"({', '.join(constants)},) = constants")
+    if not exists:
+        out(f"({', '.join(f'n{j}' for j in range(len(selected)))},) = names")
+    if given:
+        out(f"({', '.join(f'v{i}' for i in given)},) = given")
+    for k in range(views):
+        out(f"spo{k}, pos{k}, osp{k} = views[{k}].spo, views[{k}].pos, views[{k}].osp")
+    # every solution binds every variable and comes once: projected on all, they are distinct
+    distinct = set(selected) != set(range(variables))
+    if not exists:
+        out("out = []")
+        out("append = out.append")
+        if distinct:
+            out("seen = set()")
+            out("add = seen.add")
+    out("n = 0")
+    bound = set(given)
+    remaining = list(shape)
+    loops = 0
+    while remaining:
+        pattern = remaining.pop(
+            next_pattern(sum(is_var and i not in bound for is_var, i in p) for p in remaining)
+        )
+        loops += _step(out, pattern, views, bound)
+        if loops > MAX_LOOPS:
+            return None
+    if exists:
+        out("return True")
+        out.depth = 1
+        out("return False")
+    else:
+        row = "{" + ", ".join(f"n{j}: v{i}" for j, i in enumerate(selected)) + "}"
+        if distinct:
+            key = f"v{selected[0]}" if len(selected) == 1 else f"({', '.join(_v(selected))},)"
+            out(f"key = {key}")
+            out("if key not in seen:")
+            out(f"    add(key); append({row})")
+        else:
+            out(f"append({row})")
+        out.depth = 1
+        out("return out")
+    return "def join(views, constants, names, given, check):\n" + "\n".join(out.lines) + "\n"
+
+
+def _v(numbers: Iterable[int]) -> list[str]:
+    return [f"v{i}" for i in numbers]
+
+
+#: For the patterns with two positions known: the index to read, and which two positions key it.
+_TWO_KNOWN: Final = {
+    (True, True, False): ("spo", 0, 1),
+    (True, False, True): ("osp", 2, 0),
+    (False, True, True): ("pos", 1, 2),
+}
+#: For the patterns with one position known or none: the helper giving the other positions.
+_SCANS: Final = {
+    (True, False, False): "_about(views, {0})",
+    (False, True, False): "_with_predicate(views, {1})",
+    (False, False, True): "_with_object(views, {2})",
+    (False, False, False): "_every(views)",
+}
+
+
+def _step(out: _Writer, pattern: _PatternShape, views: int, bound: set[int]) -> int:
+    """Write one pattern's loop (or test), binding its new variables; the loops it opened."""
+    parts = [f"v{i}" if is_var else f"c{i}" for is_var, i in pattern]
+    s_known, p_known, o_known = (not is_var or i in bound for is_var, i in pattern)
+    known = (s_known, p_known, o_known)
+    first: dict[int, int] = {}  # a new variable -> the first position it is at
+    for position, (_, i) in enumerate(pattern):
+        if not known[position]:
+            first.setdefault(i, position)
+    bound.update(first)
+    s, p, o = parts
+    if all(known):
+        tests = " or ".join(
+            f"((t := spo{k}.get({s})) is not None and (t := t.get({p})) is not None and {o} in t)"
+            for k in range(views)
+        )
+        out(f"if {tests}:")
+        out.depth += 1
+        return 0
+    if known in _TWO_KNOWN:
+        index, first_key, second_key = _TWO_KNOWN[known]
+        leaves = [f"a{out.depth}_{k}" for k in range(views)]  # one set per view, or None
+        for k, leaf in enumerate(leaves):
+            out(f"{leaf} = {index}{k}.get({parts[first_key]})")
+            out(f"if {leaf} is not None: {leaf} = {leaf}.get({parts[second_key]})")
+        out(f"for {parts[known.index(False)]} in {_union_of(leaves)}:")
+        out.depth += 1
+    else:
+        unknown = [position for position in range(3) if not known[position]]
+        out(f"for {', '.join(f'u{q}' for q in unknown)} in {_SCANS[known].format(*parts)}:")
+        out.depth += 1
+        for q in unknown:
+            i = pattern[q][1]
+            if first[i] != q:  # the variable again: the same value or no solution
+                out(f"if u{q} != u{first[i]}: continue")
+        for i, q in first.items():
+            out(f"v{i} = u{q}")
+    out("n += 1")
+    out(f"if not n & {_TICK_MASK}: check()")
+    return 1
+
+
+def _union_of(leaves: Sequence[str]) -> str:
+    """The expression for the terms in the views' sets (or ``None``s) ``leaves``, each once,
+    in view order: the first view's own set when the others have none (the usual case)."""
+    first, *others = leaves
+    if not others:
+        return f"{first} or ()"
+    rest = " and ".join(f"{leaf} is None" for leaf in others)
+    return f"({first} or ()) if {rest} else _union({', '.join(leaves)})"
+
+
+# -- candidates over several views, each once, in view order -------------------------------------
+
+
+def _union(*leaves: set[Term] | None) -> list[Term]:
+    out: list[Term] = []
+    for leaf in leaves:
+        if leaf:
+            if out:
+                seen = set(out)
+                out += [term for term in leaf if term not in seen]
+            else:
+                out += leaf
+    return out
+
+
+def _pairs(nested: Iterable[dict[Term, set[Term]] | None]) -> list[tuple[Term, Term]]:
+    out: list[tuple[Term, Term]] = []
+    for inner in nested:
+        if inner:
+            pairs = [(a, b) for a, leaf in inner.items() for b in leaf]
+            if out:
+                seen = set(out)
+                pairs = [pair for pair in pairs if pair not in seen]
+            out += pairs
+    return out
+
+
+def _about(views: Sequence[TripleIndex], s: Term) -> list[tuple[Term, Term]]:
+    """(predicate, object) of every triple about ``s``."""
+    return _pairs(view.spo.get(s) for view in views)
+
+
+def _with_predicate(views: Sequence[TripleIndex], p: Term) -> list[tuple[Term, Term]]:
+    """(subject, object) of every triple with predicate ``p``, in the index's order."""
+    return [(b, a) for a, b in _pairs(view.pos.get(p) for view in views)]
+
+
+def _with_object(views: Sequence[TripleIndex], o: Term) -> list[tuple[Term, Term]]:
+    """(subject, predicate) of every triple whose object is ``o``."""
+    return _pairs(view.osp.get(o) for view in views)
+
+
+def _every(views: Sequence[TripleIndex]) -> list[tuple[Term, Term, Term]]:
+    out: list[tuple[Term, Term, Term]] = []
+    for view in views:
+        triples = list(view)
+        if out:
+            seen = set(out)
+            triples = [triple for triple in triples if triple not in seen]
+        out += triples
+    return out
+
+
+_HELPERS.update(
+    _union=_union,
+    _about=_about,
+    _with_predicate=_with_predicate,
+    _with_object=_with_object,
+    _every=_every,
+)

@@ -1,0 +1,156 @@
+"""The compiled join gives exactly the streaming join's answers, in the same order."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from oro_server import matching
+from oro_server.compiled_join import MAX_LOOPS, compile_join
+from oro_server.exceptions import QueryTimeout
+from oro_server.facts import FactView
+from oro_server.index import TripleIndex, UnionFacts
+from oro_server.kb import KnowledgeBase
+from oro_server.namespaces import RDF, XSD, oro
+from oro_server.settings import CoreSettings
+from oro_server.types import BlankNode, Literal, NamedNode, Pattern, Term, Triple, Variable
+
+A, B, C = oro("A"), oro("B"), oro("C")
+P, Q, TYPE = oro("p"), oro("q"), NamedNode(RDF + "type")
+BNODE = BlankNode("b1")
+LITERALS = [
+    Literal("x"),
+    Literal("x", language="en"),
+    Literal("1", datatype=NamedNode(XSD + "integer")),
+    Literal("1.5", datatype=NamedNode(XSD + "decimal")),
+    Literal("true", datatype=NamedNode(XSD + "boolean")),
+    Literal('"); import os; ("\n'),  # text that would be code, were it pasted into the source
+]
+SUBJECTS = [A, B, C, BNODE]
+OBJECTS = [A, B, C, BNODE, *LITERALS]
+VARIABLES = [Variable(name) for name in ("x", "y", "z", "_star0", "n0", "check")]
+
+triple = st.tuples(
+    st.sampled_from(SUBJECTS), st.sampled_from([P, Q, TYPE]), st.sampled_from(OBJECTS)
+)
+position = st.sampled_from(VARIABLES)
+pattern = st.tuples(
+    st.one_of(position, st.sampled_from(SUBJECTS)),
+    st.one_of(position, st.sampled_from([P, Q, TYPE])),
+    st.one_of(position, st.sampled_from(OBJECTS)),
+)
+names = st.lists(st.sampled_from(["x", "y", "z", "n0", "check", "w"]), max_size=4)
+
+
+class Opaque:
+    """The same facts behind a view that is not an index: :mod:`oro_server.matching` takes its
+    streaming join."""
+
+    def __init__(self, facts: FactView) -> None:
+        self._facts = facts
+
+    def match(
+        self, s: Term | None = None, p: Term | None = None, o: Term | None = None
+    ) -> Iterator[Triple]:
+        return self._facts.match(s, p, o)
+
+    def __contains__(self, triple: object) -> bool:
+        return triple in self._facts
+
+    def __len__(self) -> int:
+        return len(self._facts)
+
+
+def _views(model: set[Triple], tbox: set[Triple], union: bool) -> FactView:
+    if union:
+        return UnionFacts(TripleIndex(model), TripleIndex(tbox))
+    return TripleIndex(model | tbox)
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    st.sets(triple, max_size=14),
+    st.sets(triple, max_size=6),
+    st.lists(pattern, min_size=1, max_size=4),
+    names,
+    st.booleans(),
+)
+def test_solutions_and_holds_equal_the_streaming_joins(
+    model: set[Triple],
+    tbox: set[Triple],
+    patterns: list[Pattern],
+    variables: list[str],
+    union: bool,
+) -> None:
+    facts = _views(model, tbox | set(list(model)[:2]), union)  # the views share some triples
+    compiled = matching.solutions(facts, patterns, variables)
+    streamed = matching.solutions(Opaque(facts), patterns, variables)
+    assert compiled == streamed  # the same rows, in the same order
+    assert matching.holds(facts, patterns) is matching.holds(Opaque(facts), patterns)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sets(triple, max_size=14),
+    st.lists(pattern, min_size=1, max_size=3),
+    st.dictionaries(st.sampled_from(["x", "y", "w"]), st.sampled_from(OBJECTS), max_size=2),
+)
+def test_holds_with_a_binding_equals_the_streaming_join(
+    model: set[Triple], patterns: list[Pattern], binding: dict[str, Term]
+) -> None:
+    facts = _views(model, set(), True)
+    assert matching.holds_with(facts, patterns, binding) is matching.holds_with(
+        Opaque(facts), patterns, binding
+    )
+
+
+def _chain(length: int) -> tuple[list[Pattern], set[Triple]]:
+    """``?v0 p ?v1 . ?v1 p ?v2 ...`` and facts that make one chain of that length."""
+    nodes = [oro(f"N{i}") for i in range(length + 1)]
+    patterns: list[Pattern] = [(Variable(f"v{i}"), P, Variable(f"v{i + 1}")) for i in range(length)]
+    return patterns, {(nodes[i], P, nodes[i + 1]) for i in range(length)}
+
+
+def test_a_join_too_deep_to_compile_is_answered_by_the_streaming_join() -> None:
+    patterns, facts = _chain(MAX_LOOPS + 1)
+    assert compile_join(tuple(patterns), ("v0",), 1) is None
+    assert compile_join(tuple(patterns[:MAX_LOOPS]), ("v0",), 1) is not None
+    answer = matching.solutions(TripleIndex(facts), patterns, ["v0", f"v{MAX_LOOPS + 1}"])
+    assert answer == [{"v0": oro("N0"), f"v{MAX_LOOPS + 1}": oro(f"N{MAX_LOOPS + 1}")}]
+    assert matching.holds(TripleIndex(facts), patterns)
+
+
+def test_the_budget_stops_a_long_join() -> None:
+    facts = TripleIndex((oro(f"S{i}"), P, oro(f"O{i}")) for i in range(200))
+    with pytest.raises(QueryTimeout):
+        matching.solutions(facts, [(Variable("a"), P, Variable("b"))] * 2, ["a"], budget_s=0)
+    with pytest.raises(QueryTimeout):
+        chain = [(Variable("a"), P, Variable("b")), (Variable("b"), P, Variable("c"))]
+        matching.holds(facts, chain, budget_s=0)  # none: 200 candidates looked at in vain
+
+
+def test_a_find_over_a_model_answers_with_its_inferred_types_and_each_kind_of_literal() -> None:
+    with KnowledgeBase(CoreSettings()) as kb:
+        kb.add(
+            [
+                "CUP rdf:type Box",
+                "CUP isOn TABLE",
+                'CUP hasColor "red"',
+                'CUP rdfs:label "tasse"@fr',
+                "CUP hasWeight 250",
+                "CUP isVisible true",
+                "MUG rdf:type Box",
+                "MUG isOn SHELF",
+            ]
+        )
+        assert kb.find(["?x rdf:type Container", "?x isOn TABLE"]) == [{"x": oro("CUP")}]
+        found = kb.find(["?x rdf:type Container", "?x isAt ?where"], vars=["where"])
+        assert {row["where"] for row in found} == {oro("TABLE"), oro("SHELF")}
+        for value in ('"red"', '"tasse"@fr', "250", "true"):
+            assert kb.find([f"?x ?p {value}"], vars=["x"]) == [{"x": oro("CUP")}], value
+        assert kb.find(["?x hasWeight 251"]) == []
+        assert kb.find(["CUP isOn *"]) == [{}]
+        assert kb.find(["MUG isOn TABLE", "?x isOn ?y"]) == []
