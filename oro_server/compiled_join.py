@@ -200,17 +200,6 @@ def _compiled(
     return cast(_Body, namespace["join"])
 
 
-class _Writer:
-    """Lines of Python, indented."""
-
-    def __init__(self) -> None:
-        self.lines: list[str] = []
-        self.depth = 1
-
-    def __call__(self, text: str) -> None:
-        self.lines.append("    " * self.depth + text)
-
-
 def _source(
     shape: _Shape,
     views: int,
@@ -220,63 +209,69 @@ def _source(
     exists: bool,
 ) -> str | None:
     """The text of the join function (``None`` past :data:`MAX_LOOPS`)."""
-    out = _Writer()
-    constants = [f"c{i}" for pattern in shape for is_var, i in pattern if not is_var]
-    if constants:
-        out(f"({', '.join(constants)},) = constants")
-    if not exists:
-        out(f"({', '.join(f'n{j}' for j in range(len(selected)))},) = names")
-    if given:
-        out(f"({', '.join(f'v{i}' for i in given)},) = given")
-    for k in range(views):
-        out(f"spo{k}, pos{k}, osp{k} = views[{k}].spo, views[{k}].pos, views[{k}].osp")
-    # every solution binds every variable and comes once: projected on all, they are distinct
-    distinct = set(selected) != set(range(variables))
-    if not exists:
-        out("out = []")
-        out("append = out.append")
-        if distinct:
-            out("seen = set()")
-            out("add = seen.add")
-    out("n = 0")
-    bound = set(given)
-    remaining = list(shape)
-    loops = 0
+    order: list[_PatternShape] = []
+    bound, remaining = set(given), list(shape)
     while remaining:
         pattern = remaining.pop(
             next_pattern(sum(is_var and i not in bound for is_var, i in p) for p in remaining)
         )
-        loops += _step(out, pattern, views, bound)
-        if loops > MAX_LOOPS:
+        order.append(pattern)
+        bound.update(i for is_var, i in pattern if is_var)
+    wanted = set() if exists else set(selected)
+    code = _Code(views)
+    bound = set(given)
+    distinct = False  # whether a loop binds a variable the rows leave out
+    for step, pattern in enumerate(order):
+        later = {i for p in order[step + 1 :] for is_var, i in p if is_var}
+        new = {i for is_var, i in pattern if is_var and i not in bound}
+        if code.step(pattern, bound, probe=not new & (wanted | later)):
+            distinct = distinct or bool(new - wanted)
+        if code.loops > MAX_LOOPS:
             return None
+        bound |= new
+    head = []
+    constants = [f"c{i}" for pattern in shape for is_var, i in pattern if not is_var]
+    if constants:
+        head.append(f"({', '.join(constants)},) = constants")
+    if not exists:
+        head.append(f"({', '.join(f'n{j}' for j in range(len(selected)))},) = names")
+    if given:
+        head.append(f"({', '.join(f'v{i}' for i in given)},) = given")
+    for k in range(views):
+        head.append(f"spo{k}, pos{k}, osp{k} = views[{k}].spo, views[{k}].pos, views[{k}].osp")
+    head += code.hoisted
     if exists:
-        out("return True")
-        out.depth = 1
-        out("return False")
+        code("return True")
+        tail = ["return False"]
     else:
+        head += ["out = []", "append = out.append"]
         row = "{" + ", ".join(f"n{j}: v{i}" for j, i in enumerate(selected)) + "}"
         if distinct:
+            head += ["seen = set()", "add = seen.add"]
             key = f"v{selected[0]}" if len(selected) == 1 else f"({', '.join(_v(selected))},)"
-            out(f"key = {key}")
-            out("if key not in seen:")
-            out(f"    add(key); append({row})")
+            code(f"key = {key}")
+            code("if key not in seen:")
+            code(f"    add(key); append({row})")
         else:
-            out(f"append({row})")
-        out.depth = 1
-        out("return out")
-    return "def join(views, constants, names, given, check):\n" + "\n".join(out.lines) + "\n"
+            code(f"append({row})")
+        tail = ["return out"]
+    head.append("n = 0")
+    lines = [f"    {line}" for line in head] + code.lines + [f"    {line}" for line in tail]
+    return "def join(views, constants, names, given, check):\n" + "\n".join(lines) + "\n"
 
 
 def _v(numbers: Iterable[int]) -> list[str]:
     return [f"v{i}" for i in numbers]
 
 
-#: For the patterns with two positions known: the index to read, and which two positions key it.
+#: For the patterns with two positions known: the index to read, and the positions of its two
+#: keys. With all three known, the index whose keys are looked up in that order.
 _TWO_KNOWN: Final = {
     (True, True, False): ("spo", 0, 1),
     (True, False, True): ("osp", 2, 0),
     (False, True, True): ("pos", 1, 2),
 }
+_THREE_KNOWN: Final = (("spo", 0, 1, 2), ("pos", 1, 2, 0), ("osp", 2, 0, 1))
 #: For the patterns with one position known or none: the helper giving the other positions.
 _SCANS: Final = {
     (True, False, False): "_about(views, {0})",
@@ -286,46 +281,131 @@ _SCANS: Final = {
 }
 
 
-def _step(out: _Writer, pattern: _PatternShape, views: int, bound: set[int]) -> int:
-    """Write one pattern's loop (or test), binding its new variables; the loops it opened."""
-    parts = [f"v{i}" if is_var else f"c{i}" for is_var, i in pattern]
-    s_known, p_known, o_known = (not is_var or i in bound for is_var, i in pattern)
-    known = (s_known, p_known, o_known)
-    first: dict[int, int] = {}  # a new variable -> the first position it is at
-    for position, (_, i) in enumerate(pattern):
-        if not known[position]:
-            first.setdefault(i, position)
-    bound.update(first)
-    s, p, o = parts
-    if all(known):
-        tests = " or ".join(
-            f"((t := spo{k}.get({s})) is not None and (t := t.get({p})) is not None and {o} in t)"
-            for k in range(views)
-        )
-        out(f"if {tests}:")
-        out.depth += 1
-        return 0
-    if known in _TWO_KNOWN:
-        index, first_key, second_key = _TWO_KNOWN[known]
-        leaves = [f"a{out.depth}_{k}" for k in range(views)]  # one set per view, or None
-        for k, leaf in enumerate(leaves):
-            out(f"{leaf} = {index}{k}.get({parts[first_key]})")
-            out(f"if {leaf} is not None: {leaf} = {leaf}.get({parts[second_key]})")
-        out(f"for {parts[known.index(False)]} in {_union_of(leaves)}:")
-        out.depth += 1
-    else:
-        unknown = [position for position in range(3) if not known[position]]
-        out(f"for {', '.join(f'u{q}' for q in unknown)} in {_SCANS[known].format(*parts)}:")
-        out.depth += 1
+class _Code:
+    """The join's body, a pattern at a time, and what it looks up once, before the loops."""
+
+    def __init__(self, views: int) -> None:
+        self.views = views
+        self.lines: list[str] = []
+        self.hoisted: list[str] = []
+        self.depth = 1
+        self.loops = 0
+        self._names: set[str] = set()
+
+    def __call__(self, text: str) -> None:
+        self.lines.append("    " * self.depth + text)
+
+    def step(self, pattern: _PatternShape, bound: set[int], *, probe: bool) -> bool:
+        """Write one pattern: a loop binding its new variables, or a test when it has none or
+        when nothing after it uses them (``probe``: there is such a triple). Whether it loops."""
+        parts = [f"v{i}" if is_var else f"c{i}" for is_var, i in pattern]
+        s_known, p_known, o_known = (not is_var or i in bound for is_var, i in pattern)
+        known = (s_known, p_known, o_known)
+        unknown = [q for q in range(3) if not known[q]]
+        first: dict[int, int] = {}  # a new variable -> the first position it is at
         for q in unknown:
-            i = pattern[q][1]
-            if first[i] != q:  # the variable again: the same value or no solution
-                out(f"if u{q} != u{first[i]}: continue")
-        for i, q in first.items():
-            out(f"v{i} = u{q}")
-    out("n += 1")
-    out(f"if not n & {_TICK_MASK}: check()")
-    return 1
+            first.setdefault(pattern[q][1], q)
+        if all(known):
+            index, *keys = max(_THREE_KNOWN, key=lambda c: _constant_prefix(pattern, c[1:]))
+            tests = [
+                self._contains(index, k, [parts[q] for q in keys], pattern, keys)
+                for k in range(self.views)
+            ]
+            self(f"if {' or '.join(tests)}:")
+            self.depth += 1
+            return False
+        if known in _TWO_KNOWN:
+            index, first_key, second_key = _TWO_KNOWN[known]
+            leaves = [
+                self._leaf(index, k, parts[first_key], parts[second_key], pattern, first_key)
+                for k in range(self.views)
+            ]
+            if probe:
+                self(f"if {' or '.join(leaves)}:")
+                self.depth += 1
+                return False
+            self(f"for {parts[unknown[0]]} in {_union_of(leaves)}:")
+        else:
+            source = _SCANS[known].format(*parts)
+            if probe and len(first) == len(unknown):
+                self(f"if {source}:")
+                self.depth += 1
+                return False
+            self(f"for {', '.join(f'u{q}' for q in unknown)} in {source}:")
+            self.depth += 1
+            for q in unknown:
+                if first[pattern[q][1]] != q:  # the variable again: the same value, or none
+                    self(f"if u{q} != u{first[pattern[q][1]]}: continue")
+            for i, q in first.items():
+                self(f"v{i} = u{q}")
+            self.depth -= 1
+        self.depth += 1
+        self.loops += 1
+        self("n += 1")
+        self(f"if not n & {_TICK_MASK}: check()")
+        return True
+
+    def _leaf(
+        self, index: str, view: int, first: str, second: str, pattern: _PatternShape, at: int
+    ) -> str:
+        """Write the look-up of ``index[first][second]`` in one view; the local holding the set
+        (or ``None``). A constant first key is looked up once, before the loops; in the views
+        after the first (the T-box), a predicate they never use is not looked up at all."""
+        leaf = f"a{self.depth}_{view}"
+        if not pattern[at][0]:
+            outer = self._hoist(f"{index}{view}_{first}", f"{index}{view}.get({first})")
+            self(f"{leaf} = {outer}.get({second}) if {outer} is not None else None")
+            return leaf
+        guard = self._guard(view, pattern)
+        lookup = f"{index}{view}.get({first})"
+        self(f"{leaf} = {lookup} if {guard} else None" if guard else f"{leaf} = {lookup}")
+        self(f"if {leaf} is not None: {leaf} = {leaf}.get({second})")
+        return leaf
+
+    def _contains(
+        self, index: str, view: int, keys: list[str], pattern: _PatternShape, at: list[int]
+    ) -> str:
+        """The test that ``index`` of one view holds the three keys (in the index's order), its
+        leading constant keys looked up before the loops."""
+        expression, hoisted, j = f"{index}{view}", False, 0
+        while j < 2 and not pattern[at[j]][0]:
+            lookup = f"{expression}.get({keys[j]})"
+            if hoisted:
+                lookup += f" if {expression} is not None else None"
+            expression, hoisted, j = self._hoist(f"{expression}_{keys[j]}", lookup), True, j + 1
+        tests = [f"{expression} is not None"] if hoisted else []
+        if j == 2:
+            return f"({' and '.join([*tests, f'{keys[2]} in {expression}'])})"
+        tests.append(f"(t := {expression}.get({keys[j]})) is not None")
+        if j == 0:
+            tests.append(f"(t := t.get({keys[1]})) is not None")
+            guard = self._guard(view, pattern)
+            tests = [guard, *tests] if guard else tests
+        tests.append(f"{keys[2]} in t")
+        return f"({' and '.join(tests)})"
+
+    def _guard(self, view: int, pattern: _PatternShape) -> str:
+        """For a view after the first, with a constant predicate: the local that says whether
+        the view has that predicate at all (``""``: no guard)."""
+        is_var, i = pattern[1]
+        if view == 0 or is_var:
+            return ""
+        return self._hoist(f"has{view}_c{i}", f"c{i} in pos{view}")
+
+    def _hoist(self, name: str, expression: str) -> str:
+        if name not in self._names:
+            self._names.add(name)
+            self.hoisted.append(f"{name} = {expression}")
+        return name
+
+
+def _constant_prefix(pattern: _PatternShape, keys: Sequence[int]) -> int:
+    count = 0
+    for q in keys:
+        if pattern[q][0]:
+            break
+        count += 1
+    return count
 
 
 def _union_of(leaves: Sequence[str]) -> str:

@@ -116,10 +116,11 @@ def _chain(length: int) -> tuple[list[Pattern], set[Triple]]:
 
 def test_a_join_too_deep_to_compile_is_answered_by_the_streaming_join() -> None:
     patterns, facts = _chain(MAX_LOOPS + 1)
-    assert compile_join(tuple(patterns), ("v0",), 1) is None
-    assert compile_join(tuple(patterns[:MAX_LOOPS]), ("v0",), 1) is not None
-    answer = matching.solutions(TripleIndex(facts), patterns, ["v0", f"v{MAX_LOOPS + 1}"])
-    assert answer == [{"v0": oro("N0"), f"v{MAX_LOOPS + 1}": oro(f"N{MAX_LOOPS + 1}")}]
+    every = tuple(f"v{i}" for i in range(MAX_LOOPS + 2))  # selected: each pattern is a loop
+    assert compile_join(tuple(patterns), every, 1) is None
+    assert compile_join(tuple(patterns[:MAX_LOOPS]), every, 1) is not None
+    answer = matching.solutions(TripleIndex(facts), patterns, every)
+    assert answer == [{name: oro(f"N{i}") for i, name in enumerate(every)}]
     assert matching.holds(TripleIndex(facts), patterns)
 
 
