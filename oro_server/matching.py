@@ -44,12 +44,12 @@ def solutions(
 
     With ``budget_s``, gives up with :class:`QueryTimeout` once that much time has gone (so a
     caller can hand a pathological query to an engine that runs off the caller's thread)."""
-    budget = Budget(budget_s)
     views = _indexes(facts)
     if views is not None:
         compiled = compile_join(tuple(patterns), tuple(variables), len(views))
-        if compiled is not None:
-            return compiled.solutions(views, budget)
+        if compiled is not None:  # the budget is the join's: compiling is bounded, and cached
+            return compiled.solutions(views, Budget(budget_s))
+    budget = Budget(budget_s)
     seen: set[tuple[Term | None, ...]] = set()
     rows: list[dict[str, Term]] = []
     for binding in _join(facts, list(patterns), {}, budget):
@@ -63,13 +63,12 @@ def solutions(
 
 def holds(facts: FactView, patterns: Sequence[Pattern], *, budget_s: float | None = None) -> bool:
     """Whether the patterns have at least one solution (``budget_s`` as for :func:`solutions`)."""
-    budget = Budget(budget_s)
     views = _indexes(facts)
     if views is not None:
         compiled = compile_join(tuple(patterns), (), len(views), exists=True)
         if compiled is not None:
-            return compiled.exists(views, budget)
-    return next(_join(facts, list(patterns), {}, budget), None) is not None
+            return compiled.exists(views, Budget(budget_s))
+    return next(_join(facts, list(patterns), {}, Budget(budget_s)), None) is not None
 
 
 def _indexes(facts: FactView) -> tuple[TripleIndex, ...] | None:

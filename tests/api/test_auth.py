@@ -85,9 +85,10 @@ def test_every_route_refuses_a_request_without_the_token(
 
     _unauthorised(scene.request(method, path, json=body, headers=headers))
 
-    # nothing was changed by the refused request
+    # nothing was changed by the refused request (rows in any order: the engine that answers
+    # a find, in memory or the store's, depends on how long it takes)
     after = scene.post("/models/myself/find", json={"patterns": ["?s ?p ?o"]}, headers=GOOD)
-    assert after.json() == before
+    assert sorted(map(str, after.json()["results"])) == sorted(map(str, before["results"]))
     models = scene.get("/models", headers=GOOD).json()["models"]
     assert "CAROL" not in models
     assert "BOB" in models

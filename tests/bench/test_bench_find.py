@@ -13,11 +13,13 @@ from bench import find
 
 
 def _cells(report: str) -> list[list[str]]:
-    return [
+    """The table's data rows, each as its stripped cells."""
+    rows = [
         [c.strip() for c in line.strip("|").split("|")]
         for line in report.splitlines()
-        if line.startswith("| ") and not line.startswith("| rows")
+        if line.startswith("| ")
     ]
+    return [cells for cells in rows if cells[0] != "rows"]
 
 
 def test_quick_run_against_this_tree_gives_the_same_answers_on_every_row() -> None:
