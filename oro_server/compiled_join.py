@@ -5,9 +5,11 @@
 it once per query *shape* (the patterns with their constants and variable names abstracted: the
 constants and names are the function's arguments, never part of its text) and caches it. Each
 pattern is one loop (or one test, when all its positions are known) specialised for its access
-shape, reading the index dictionaries directly; the solution is written as a dict display. That
-is what makes a result row cheap: no generator, no binding dictionary per partial solution, no
-call per triple.
+shape, reading the index dictionaries directly (a look-up keyed by constants is made once, before
+the loops); the solution is written as a dict display. That is what makes a result row cheap: no
+generator, no binding dictionary per partial solution, no call per triple. A pattern whose new
+variables nothing after it uses, and the rows leave out (a trailing ``* isNextTo ?x``), is a
+test too: is there such a triple.
 
 It promises the same answers, in the same order, as :mod:`oro_server.matching`'s streaming join:
 
@@ -17,10 +19,10 @@ It promises the same answers, in the same order, as :mod:`oro_server.matching`'s
 - each pattern's candidates are those of :meth:`TripleIndex.match` for its known positions,
   view by view, a triple held by an earlier view skipped (as :class:`~oro_server.index.UnionFacts`
   does);
-- solutions are projected on the selected variables, distinct, in the order first found. Every
-  solution of the whole join binds all the patterns' variables, and each comes out once (it
-  determines every triple it used), so a projection on all of them is distinct as it comes; a
-  projection that leaves some out (a ``*``) keeps a set of the rows given.
+- solutions are projected on the selected variables, distinct, in the order first found. A
+  solution comes out once for the triples its loops used (it determines them), so when every
+  variable a loop binds is selected the rows are distinct as they come; otherwise (a ``*``
+  joined on further) the function keeps a set of the rows given.
 
 The indexes must not change while the function runs (the knowledge base holds its lock).
 :class:`Budget` bounds its time. Python allows 20 nested loops in one function: a query that
@@ -45,6 +47,8 @@ from oro_server.types import Pattern, Term
 #: The most loops one compiled join nests (a pattern whose positions are all known is a test,
 #: not a loop).
 MAX_LOOPS: Final = 16
+#: The most blocks (loops and tests) one compiled join nests: Python's parser takes 100.
+MAX_BLOCKS: Final = 90
 #: Loop iterations between two looks at the clock.
 _TICK_MASK: Final = 63
 
@@ -102,12 +106,14 @@ class CompiledJoin:
     names: tuple[str, ...]
     #: the variables bound before the join starts (:meth:`exists` takes their values)
     given: tuple[str, ...]
+    #: whether the body gives the rows (else whether there is one)
+    gives_rows: bool
 
     def solutions(self, views: Sequence[TripleIndex], budget: Budget) -> list[dict[str, Term]]:
-        """The distinct solutions, projected on :attr:`names`: with no name, ``[{}]`` if there
-        is a solution."""
+        """The distinct solutions, projected on :attr:`names`: with no name (or compiled with
+        ``exists``), ``[{}]`` if there is a solution."""
         result = self.body(views, self.constants, self.names, (), _clock(budget))
-        if not self.names:
+        if not self.gives_rows:
             return [{}] if result else []
         assert isinstance(result, list)
         return result
@@ -142,7 +148,7 @@ def compile_join(
     It answers the solutions projected on ``variables`` (those the patterns do not hold are left
     out), or with ``exists`` (or no variable to project on) whether there is one, the variables
     in ``given`` bound beforehand. ``None`` for a join that needs more than :data:`MAX_LOOPS`
-    loops."""
+    loops (or :data:`MAX_BLOCKS` blocks)."""
     constants: list[Term] = []
     numbers: dict[str, int] = {}  # variable name -> its number, in the order first written
     shape: list[_PatternShape] = []
@@ -157,17 +163,18 @@ def compile_join(
         shape.append((positions[0], positions[1], positions[2]))
     names = tuple(name for name in dict.fromkeys(variables) if name in numbers)
     given_in = tuple(name for name in dict.fromkeys(given) if name in numbers)
+    gives_rows = bool(names) and not exists
     body = _compiled(
         tuple(shape),
         views,
         tuple(numbers[name] for name in names),
         tuple(numbers[name] for name in given_in),
         len(numbers),
-        exists or not names,
+        not gives_rows,
     )
     if body is None:
         return None
-    return CompiledJoin(body, tuple(constants), names, given_in)
+    return CompiledJoin(body, tuple(constants), names, given_in, gives_rows)
 
 
 # -- the code generator -------------------------------------------------------------------------
@@ -208,7 +215,7 @@ def _source(
     variables: int,
     exists: bool,
 ) -> str | None:
-    """The text of the join function (``None`` past :data:`MAX_LOOPS`)."""
+    """The text of the join function (``None`` past :data:`MAX_LOOPS` or :data:`MAX_BLOCKS`)."""
     order: list[_PatternShape] = []
     bound, remaining = set(given), list(shape)
     while remaining:
@@ -226,7 +233,7 @@ def _source(
         new = {i for is_var, i in pattern if is_var and i not in bound}
         if code.step(pattern, bound, probe=not new & (wanted | later)):
             distinct = distinct or bool(new - wanted)
-        if code.loops > MAX_LOOPS:
+        if code.loops > MAX_LOOPS or code.depth > MAX_BLOCKS:
             return None
         bound |= new
     head = []

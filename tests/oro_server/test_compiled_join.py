@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from oro_server import matching
-from oro_server.compiled_join import MAX_LOOPS, compile_join
+from oro_server.compiled_join import MAX_BLOCKS, MAX_LOOPS, compile_join
 from oro_server.exceptions import QueryTimeout
 from oro_server.facts import FactView
 from oro_server.index import TripleIndex, UnionFacts
@@ -122,6 +122,18 @@ def test_a_join_too_deep_to_compile_is_answered_by_the_streaming_join() -> None:
     answer = matching.solutions(TripleIndex(facts), patterns, every)
     assert answer == [{name: oro(f"N{i}") for i, name in enumerate(every)}]
     assert matching.holds(TripleIndex(facts), patterns)
+
+
+def test_a_join_of_too_many_tests_is_answered_by_the_streaming_join() -> None:
+    facts = {(oro(f"S{i}"), P, A) for i in range(MAX_BLOCKS + 1)}
+    ground: list[Pattern] = sorted(facts, key=str)
+    assert compile_join(tuple(ground), (), 1, exists=True) is None
+    assert compile_join(tuple(ground[: MAX_BLOCKS - 1]), (), 1, exists=True) is not None
+    assert matching.holds(TripleIndex(facts), ground)
+    assert not matching.holds(TripleIndex(facts), [*ground, (A, P, A)])
+    assert matching.solutions(TripleIndex(facts), [*ground, (Variable("x"), P, A)], ["x"]) == [
+        {"x": s} for s, _, _ in TripleIndex(facts).match(None, P, A)
+    ]
 
 
 def test_the_budget_stops_a_long_join() -> None:
