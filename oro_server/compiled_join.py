@@ -49,8 +49,10 @@ from oro_server.types import Pattern, Term
 MAX_LOOPS: Final = 16
 #: The most blocks (loops and tests) one compiled join nests: Python's parser takes 100.
 MAX_BLOCKS: Final = 90
-#: Loop iterations between two looks at the clock.
+#: Loop iterations of a compiled join between two looks at the clock.
 _TICK_MASK: Final = 63
+#: Candidate triples the streaming join examines between two looks at the clock.
+_STREAM_TICK_MASK: Final = 255
 
 #: A compiled join's body: (views, constants, names, given values, clock check) -> its answer.
 _Body = Callable[
@@ -70,9 +72,9 @@ class Budget:
         self.count = 0
 
     def tick(self) -> None:
-        """One candidate triple examined (checks the clock every so many)."""
+        """One candidate triple examined by the streaming join (checks the clock every 256)."""
         self.count += 1
-        if not self.count & _TICK_MASK:
+        if not self.count & _STREAM_TICK_MASK:
             self.check()
 
     def check(self) -> None:
