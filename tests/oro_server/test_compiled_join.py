@@ -37,9 +37,9 @@ triple = st.tuples(
     st.sampled_from(SUBJECTS), st.sampled_from([P, Q, TYPE]), st.sampled_from(OBJECTS)
 )
 position = st.sampled_from(VARIABLES)
-pattern = st.tuples(
-    st.one_of(position, st.sampled_from(SUBJECTS)),
-    st.one_of(position, st.sampled_from([P, Q, TYPE])),
+pattern = st.tuples(  # terms no fact holds there too (a literal subject): they match nothing
+    st.one_of(position, st.sampled_from(SUBJECTS), st.sampled_from(LITERALS[:1])),
+    st.one_of(position, st.sampled_from([P, Q, TYPE]), st.sampled_from([BNODE, A])),
     st.one_of(position, st.sampled_from(OBJECTS)),
 )
 names = st.lists(st.sampled_from(["x", "y", "z", "n0", "check", "w"]), max_size=4)
