@@ -7,8 +7,10 @@ per code tree (this one, and with ``--baseline`` a checkout of another version, 
 base. The processes then take turns: for each query, a batch of finds in one, the same batch in
 the other (the order alternating every round), so that a drift of the machine's speed falls on
 both. Each find is timed whole (parse, checks, lock, join, result rows), the garbage collector
-paused; a row's figure is the find's time over its rows. Both trees must give the same answers,
-row for row and in the same order (checked, and said in the table).
+paused, by its thread time (what the machine's other processes take is left out: the wall time
+of the median find is shown beside); a row's figure is the find's time over its rows. Both
+trees must give the same answers, row for row and in the same order (checked, and said in the
+table; the exit status is 1 when they do not).
 
 The model of size R: 20 tables, R boxes (``BOX_i rdf:type Box``, on a table, next to the next
 box) and R chairs (``CHAIR_i rdf:type Chair``, next to a box). The queries, each R rows:
@@ -16,7 +18,7 @@ box) and R chairs (``CHAIR_i rdf:type Chair``, next to a box). The queries, each
 - ``?x rdf:type Container``: an inferred type (a box is a container);
 - ``?x rdf:type Container . ?x isOn ?t``: the inferred type joined;
 - ``?x isAt ?t . ?t rdf:type Table . * isNextTo ?x``: an inferred property (``isOn`` is an
-  ``isAt``), a join on its object, and a ``*`` projected out (the rows made distinct).
+  ``isAt``), a join on its object, and a ``*`` projected out.
 
 Only what both trees have is used: ``KnowledgeBase(CoreSettings())``, ``add`` and ``find``.
 """
@@ -52,8 +54,7 @@ QUERIES: Final = (
 
 #: one side: build the model of the size given in argv, then answer commands on stdin, one a
 #: line: ``time Q K`` (K finds of query Q, each one's thread time and wall time in ns, as JSON)
-#: and ``answer Q``
-#: (query Q's rows, each term as N-Triples text, as JSON)
+#: and ``answer Q`` (query Q's rows, each term as N-Triples text, as JSON)
 SIDE: Final = """
 import gc, json, sys, time
 from oro_server.kb import KnowledgeBase
