@@ -42,6 +42,11 @@ def register_serve(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> 
         "--ontology", type=Path, action="append", help="a further ontology file (repeatable)"
     )
     parser.add_argument("--robot-id", help="the robot's id, an alias of `myself` (default ROBOT)")
+    parser.add_argument(
+        "--belief-depth",
+        type=int,
+        help="how many agents deep a chain of beliefs goes (default 2: PATRICK~BOB)",
+    )
     parser.add_argument("--token", help="require 'Authorization: Bearer TOKEN' everywhere")
     parser.add_argument(
         "--oro-port",
@@ -105,6 +110,7 @@ def settings_from(args: argparse.Namespace) -> ServerSettings:
             "data_dir",
             "memory",
             "robot_id",
+            "belief_depth",
             "token",
             "oro_port",
             "oro_host",

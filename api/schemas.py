@@ -128,6 +128,8 @@ class Health(_Response):
 
 class ModelList(_Response):
     models: list[str]
+    #: each model's chain of agents (``myself``: ``[]``, ``PATRICK~BOB``: ``["PATRICK", "BOB"]``)
+    chains: dict[str, list[str]] = {}
 
 
 class ModelCreated(_Response):

@@ -8,6 +8,7 @@ from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from api.query_process import ProcessLimits
+from contracts.chains import DEFAULT_DEPTH
 from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH
 from oro_server.settings import CoreSettings, QueryLimits, default_data_dir
 
@@ -27,6 +28,9 @@ class ServerSettings(BaseSettings):
     #: ontology files loaded after the common-sense one
     ontology: tuple[Path, ...] = ()
     robot_id: str = "ROBOT"
+    #: how many agents deep a chain of beliefs goes (``PATRICK~BOB``: 2), the models the
+    #: server accepts and the embedded geometry worker writes (:mod:`contracts.chains`)
+    belief_depth: int = Field(default=DEFAULT_DEPTH, ge=1, le=8)
     #: when set, every endpoint and the websocket require ``Authorization: Bearer <token>``
     token: str | None = None
     #: a SPARQL query or find running longer than this is answered 503, in seconds
@@ -126,6 +130,7 @@ class ServerSettings(BaseSettings):
         return CoreSettings(
             data_dir=data_dir,
             robot_id=self.robot_id,
+            belief_depth=self.belief_depth,
             ontology_files=tuple(self.ontology),
             query_limits=self.query_limits(),
             history_retention_s=self.history_retention_s,

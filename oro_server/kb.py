@@ -93,7 +93,9 @@ class KnowledgeBase:
         self._matcher = matching.ModelMatcher(self._model_facts)
         self._expiry = ExpiryQueue()
         self._registry = ModelRegistry(
-            self.settings.robot_id, lambda name: Model(name, reasoner(self.tbox))
+            self.settings.robot_id,
+            lambda name: Model(name, reasoner(self.tbox)),
+            self.settings.belief_depth,
         )
         self._writer = RevisionWriter(
             self._store,
@@ -112,6 +114,12 @@ class KnowledgeBase:
     def models(self) -> list[str]:
         with self._lock:
             return self._registry.names()
+
+    def chains(self) -> dict[str, tuple[str, ...]]:
+        """Each model's chain of agents (:mod:`contracts.chains`), in the order of
+        :meth:`models`."""
+        with self._lock:
+            return self._registry.chains()
 
     def create_model(self, name: str) -> Revision:
         """A new, empty model (the T-box and ``myself owl:sameAs NAME``); idempotent."""

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import platformdirs
 
+from contracts.chains import DEFAULT_DEPTH
 from contracts.enums import Memory
 
 
@@ -43,6 +44,8 @@ class CoreSettings:
     data_dir: Path | None = None
     #: The robot's own id; its model is ``myself`` and this id is an alias of it.
     robot_id: str = "ROBOT"
+    #: How many agents deep a chain's model may be (``PATRICK~BOB``: 2; :mod:`contracts.chains`).
+    belief_depth: int = DEFAULT_DEPTH
     #: Extra ontology files loaded after the bundled common-sense ontology.
     ontology_files: tuple[Path, ...] = ()
     #: Whether the bundled common-sense ontology is loaded.

@@ -17,9 +17,13 @@ async def health(kb: KB, request: Request) -> Health:
     return Health(models=len(kb.models()), revision=kb.revision, version=request.app.version)
 
 
-@router.get("/models", summary="Every model: `myself` first, then the agents'")
+@router.get(
+    "/models",
+    summary="Every model: `myself` first, then the agents' and their chains', each with its chain",
+)
 async def list_models(kb: KB) -> ModelList:
-    return ModelList(models=kb.models())
+    chains = kb.chains()
+    return ModelList(models=list(chains), chains={m: list(c) for m, c in chains.items()})
 
 
 @router.put(
