@@ -70,7 +70,7 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -91,9 +91,12 @@ __all__ = [
     "AgentView",
     "Algorithm",
     "BeliefUpdate",
+    "ParentFrame",
     "Perception",
     "agent_view",
+    "believe",
     "initial_beliefs",
+    "robot_frame",
     "same_place",
     "tell",
     "update_beliefs",
@@ -213,10 +216,10 @@ def _believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]
     return placements
 
 
-def _model_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
-    """The 3D model after ``setDistinctPositionsInModel``: the robot's positions, overridden by
-    the agent's distinct positions."""
-    placements = dict(world.objects)
+def _model_placements(beliefs: AgentBeliefs, parent: Mapping[str, Pose]) -> dict[str, Pose]:
+    """The 3D model after ``setDistinctPositionsInModel``: the parent's model (the robot's
+    positions, for a first-order agent), overridden by the agent's distinct positions."""
+    placements = dict(parent)
     for obj, belief in beliefs.objects.items():
         if belief.distinct_position is not None:
             placements[obj] = belief.distinct_position
@@ -264,16 +267,46 @@ def _shared_placements(world: World, movable: tuple[str, ...]) -> dict[str, Pose
 
 
 @dataclass(frozen=True, slots=True)
-class _Frame:
-    """What every present agent's pass reads of this frame: the robot's world, the movable
-    objects (``located``: those the robot knows where they are), the believed placements of
-    an agent who shares them all, and the settings (what counts as the same place)."""
+class ParentFrame:
+    """The believed world an agent's beliefs are updated in, for one frame: the robot's (for
+    the first-order beliefs), or a chain's (for the chains one agent longer,
+    :mod:`geometry.nested_beliefs`).
+
+    ``world``: the robot's (what a shared object's position is, and what a leaving agent
+    saves); ``movable``: the movable objects; ``located``: those the believer places (in the
+    order of ``movable``); ``model``: the 3D model as the believer's ``setDistinctPositionsInModel``
+    leaves it (the located objects at its believed poses, the others at its parent's model's);
+    ``adopt``: the believer's belief about each located object, what an agent who sees it there
+    comes to share (``None``: the robot's, shared by definition); ``shared``: the believed
+    placements of an agent who believes what the believer believes; ``settings``: what counts
+    as the same place."""
 
     world: World
     movable: tuple[str, ...]
     located: tuple[str, ...]
+    model: Mapping[str, Pose]
+    adopt: Mapping[str, ObjectBelief] | None
     shared: Mapping[str, Pose]
     settings: GeometrySettings
+
+    def belief(self, obj: str) -> ObjectBelief | None:
+        """The believer's belief about a movable object it places (``None``: it places none)."""
+        if self.adopt is None:
+            return _SHARED if obj in self.world.objects else None
+        return self.adopt.get(obj)
+
+    def pose(self, obj: str) -> Pose | None:
+        """Where the believer believes a movable object is (``None``: it places none)."""
+        if self.adopt is None or obj in self.adopt:
+            return self.model.get(obj)
+        return None
+
+
+def robot_frame(world: World, movable: tuple[str, ...], settings: GeometrySettings) -> ParentFrame:
+    """The robot's world as a :class:`ParentFrame`: the first-order beliefs' parent."""
+    located = tuple(obj for obj in movable if obj in world.objects)
+    shared = _shared_placements(world, movable)
+    return ParentFrame(world, movable, located, world.objects, None, shared, settings)
 
 
 def same_place(believed: Pose, perceived: Pose | None, settings: GeometrySettings) -> bool:
@@ -296,10 +329,13 @@ def _present_agent(
     agent: str,
     state: AgentState,
     before: AgentBeliefs,
-    frame: _Frame,
+    frame: ParentFrame,
     perception: Perception,
 ) -> tuple[AgentBeliefs, AgentView]:
-    world, movable = frame.world, frame.movable
+    """One present agent's pass of Algorithm 2 in the believer's world ``frame`` (the robot's,
+    or a chain's: :class:`ParentFrame`): its beliefs after it, and its view for
+    ``computeFacts``."""
+    world, movable, adopt = frame.world, frame.movable, frame.adopt
     objects: Mapping[str, ObjectBelief] = before.objects
     if not before.present or len(objects) != len(movable) or tuple(objects) != movable:
         # (else: his beliefs as they were, unless an object below is shared again)
@@ -310,7 +346,7 @@ def _present_agent(
                     copied[obj] = _UNKNOWN
         objects = copied
     # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
-    visible = perception.sees_all(agent, state, frame.located, world.objects)
+    visible = perception.sees_all(agent, state, frame.located, frame.model)
     seen = before.seen if visible <= before.seen else before.seen | visible
     # the objects he lacks the robot's position of (distinct, or unknown)
     pending = [
@@ -318,6 +354,7 @@ def _present_agent(
         for obj, belief in objects.items()
         if belief is not _SHARED
         and (belief.distinct_position is not None or not belief.position_known)
+        and (adopt is None or adopt.get(obj) is not belief)
     ]
     if pending:
         rechecked = dict(objects)
@@ -326,12 +363,15 @@ def _present_agent(
             seen_there = obj in visible  # then deleteDistinctPosition, positionKnown := true
             # a "distinct" position at the robot's (up to noise) is not distinct: shared
             there = belief.distinct_position is not None and same_place(
-                belief.distinct_position, world.objects.get(obj), frame.settings
+                belief.distinct_position, frame.pose(obj), frame.settings
             )
             if seen_there or there:
-                rechecked[obj] = _SHARED
+                rechecked[obj] = _SHARED if adopt is None else adopt[obj]
         objects = rechecked
-        pending = [obj for obj in pending if objects[obj] is not _SHARED]
+        if adopt is None:
+            pending = [obj for obj in pending if objects[obj] is not _SHARED]
+        else:
+            pending = [obj for obj in pending if objects[obj] is not adopt.get(obj)]
     checked = AgentBeliefs(present=True, objects=objects, seen=seen)
     if not pending:  # he shares every object: the frame's shared view, nothing to check
         return checked, AgentView(agent=agent, placements=frame.shared, unknown=frozenset())
@@ -341,7 +381,7 @@ def _present_agent(
     distinct = [obj for obj in pending if objects[obj].distinct_position is not None]
     if not distinct:
         return checked, view
-    model = _model_placements(checked, world)
+    model = _model_placements(checked, frame.model)
     after = dict(objects)
     for obj in perception.sees_all(agent, state, distinct, model):
         after[obj] = _UNKNOWN
@@ -371,34 +411,56 @@ def update_beliefs(
     agents[scene.robot] = robot
     robot_view = _robot_view(scene.robot, robot, world)
     views: dict[str, AgentView] = {scene.robot: robot_view}
-    frame: _Frame | None = None
+    frame = _Lazy(lambda: robot_frame(world, movable, settings or GeometrySettings()))
     for agent in scene.agents:
         if agent == scene.robot:
             continue
         before = previous.agents.get(agent)
         if before is None:
             before = _fresh(movable)
-        state = world.agents.get(agent)
-        if state is None or not state.present:
-            if before.present and algorithm is Algorithm.DISTINCT_BELIEFS:
-                agents[agent] = _save_current_shared_positions(before, world)
-            else:
-                agents[agent] = replace(before, present=False)
-            continue
-        if algorithm is Algorithm.SIMPLE:
-            agents[agent] = replace(before, present=True)
-            views[agent] = replace(robot_view, agent=agent)
-            continue
-        if frame is None:
-            frame = _Frame(
-                world,
-                movable,
-                located,
-                _shared_placements(world, movable),
-                settings or GeometrySettings(),
-            )
-        agents[agent], views[agent] = _present_agent(agent, state, before, frame, perception)
+        agents[agent], view = believe(
+            agent, world.agents.get(agent), before, world, frame, perception, algorithm, robot_view
+        )
+        if view is not None:
+            views[agent] = view
     return BeliefUpdate(state=BeliefState(agents=agents), views=views)
+
+
+class _Lazy:
+    """A :class:`ParentFrame` made at its first use (none when nobody present needs it)."""
+
+    def __init__(self, make: Callable[[], ParentFrame]) -> None:
+        self._make = make
+        self._frame: ParentFrame | None = None
+
+    def __call__(self) -> ParentFrame:
+        if self._frame is None:
+            self._frame = self._make()
+        return self._frame
+
+
+def believe(
+    agent: str,
+    state: AgentState | None,
+    before: AgentBeliefs,
+    world: World,
+    frame: Callable[[], ParentFrame],
+    perception: Perception,
+    algorithm: Algorithm,
+    robot_view: AgentView,
+) -> tuple[AgentBeliefs, AgentView | None]:
+    """One agent's step of Algorithm 2 in a believer's world (the robot's, or a chain's), the
+    one definition every depth uses: ``state``, the agent's as the believer perceives it
+    (``None`` or not present: away from it), ``before``, its beliefs the frame before;
+    ``frame``, the believer's world (made when first needed). Its beliefs after, and its view
+    if it is present (with :attr:`Algorithm.SIMPLE`, the robot's)."""
+    if state is None or not state.present:
+        if before.present and algorithm is Algorithm.DISTINCT_BELIEFS:
+            return _save_current_shared_positions(before, world), None
+        return replace(before, present=False), None
+    if algorithm is Algorithm.SIMPLE:
+        return replace(before, present=True), replace(robot_view, agent=agent)
+    return _present_agent(agent, state, before, frame(), perception)
 
 
 def tell(previous: BeliefState, agent: str, obj: str, world: World) -> BeliefState:
