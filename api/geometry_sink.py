@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Collection, Mapping
 
+from contracts.chains import creation_order
 from contracts.facts import Fact, ModelFact, Predicate, SceneStatement, is_fact
 from geometry.sinks import non_empty
 from geometry.types import FactChanges
@@ -61,7 +62,7 @@ class KnowledgeBaseSink:
         edits = {model: _edit(c) for model, c in non_empty(changes).items()}
         if not edits:
             return
-        for model in sorted(edits.keys() - self._created):
+        for model in creation_order(edits.keys() - self._created):
             if not self.kb.has_model(model):
                 self.kb.create_model(model)
             self._created.add(model)

@@ -23,6 +23,11 @@ The stories, each from a fixed seed or a fixed file, into a :class:`MemorySink`:
 
 Each story also records the scene's static facts (what every model holds whatever happens).
 
+``--depth N`` runs the workers with chains of beliefs ``N`` agents deep
+(``GeometrySettings.belief_depth``; default 1, the first-order beliefs alone) and records the
+first-order models only (``myself`` and each agent's): a file dumped at depth 1 then checks that
+deeper chains leave the first-order facts as they were.
+
 A frame's record holds, per model with changes, the sorted added and removed facts; and, per
 model of the worker, how many facts it holds and the SHA-256 of their sorted texts (one a line).
 The held facts of the first differing frame are rebuilt from the changes, on both sides.
@@ -56,6 +61,7 @@ from contracts.facts import fact_text as contracts_fact_text
 from geometry.beliefs import Algorithm
 from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
+from geometry.settings import GeometrySettings
 from geometry.simulation.actions import ActionKind, ActionRequest
 from geometry.simulation.scenario_mode import Simulation
 from geometry.sinks import MemorySink
@@ -142,7 +148,7 @@ class Recorder:
         self.sink = sink
         self.story = Story(
             name,
-            tuple(worker.models),
+            tuple(m for m in worker.models if "~" not in m),  # the first-order models
             tuple(sorted(fact_text(f) for f in static_facts(scene))),
         )
 
@@ -151,7 +157,7 @@ class Recorder:
         changes: dict[str, Change] = {}
         for push in self.sink.pushes[pushes_before:]:
             for model, change in push.items():
-                if change:
+                if change and model in self.story.models:
                     changes[model] = Change(
                         tuple(sorted(fact_text(f) for f in change.added)),
                         tuple(sorted(fact_text(f) for f in change.removed)),
@@ -171,14 +177,14 @@ class Recorder:
 # --- the stories -----------------------------------------------------------------------------
 
 
-def bench_story(case: Case, frames: int) -> Story:
+def bench_story(case: Case, frames: int, depth: int = 1) -> Story:
     """One of :mod:`bench.geometry`'s stories, as its benchmark runs it."""
     rng = random.Random(SEED)
     with tempfile.TemporaryDirectory(prefix="oro-equivalence-") as tmp:
         bench = make_scene(case, Path(tmp), rng)
         story = make_frames(bench, case, frames, rng)
         sink = MemorySink()
-        worker = Worker(bench.scene, sink)
+        worker = Worker(bench.scene, sink, settings=GeometrySettings(belief_depth=depth))
         worker.beliefs = everyone_knows(bench.scene)
         recorder = Recorder(f"bench: {case.name}", worker, sink, bench.scene)
         for n, frame in enumerate(story):
@@ -192,22 +198,24 @@ def _steps(scenario: Scenario) -> Iterator[tuple[str, Frame]]:
             yield f"{step.name}[{n}]", frame
 
 
-def scenario_story(path: Path, algorithm: Algorithm) -> Story:
+def scenario_story(path: Path, algorithm: Algorithm, depth: int = 1) -> Story:
     """A scenario file replayed through a worker (as :func:`geometry.replay.replay` does)."""
     scenario = load_scenario(path)
     sink = MemorySink()
-    worker = Worker(scenario.scene, sink, algorithm=algorithm)
+    settings = GeometrySettings(belief_depth=depth)
+    worker = Worker(scenario.scene, sink, settings=settings, algorithm=algorithm)
     recorder = Recorder(f"scenario: {path.stem}, {algorithm.value}", worker, sink, scenario.scene)
     for label, frame in _steps(scenario):
         recorder.process(label, frame)
     return recorder.story
 
 
-def actions_story(algorithm: Algorithm) -> Story:
+def actions_story(algorithm: Algorithm, depth: int = 1) -> Story:
     """Scenario mode on Fig. 1: its story up to Patrick's return, a tell, and three actions."""
     scenario = load_scenario(SCENARIOS_DIR / f"{ACTIONS_SCENARIO}.yaml")
     sink = MemorySink()
-    worker = Worker(scenario.scene, sink, algorithm=algorithm)
+    settings = GeometrySettings(belief_depth=depth)
+    worker = Worker(scenario.scene, sink, settings=settings, algorithm=algorithm)
     simulation = Simulation.of(worker)
     name = f"actions: {ACTIONS_SCENARIO}, {algorithm.value}"
     recorder = Recorder(name, worker, sink, scenario.scene)
@@ -244,19 +252,19 @@ def scenario_files() -> list[Path]:
     return sorted(SCENARIOS_DIR.glob("*.yaml"))
 
 
-def stories(quick: bool, progress: Callable[[str], None]) -> Iterator[Story]:
-    """Every story, in a fixed order."""
+def stories(quick: bool, progress: Callable[[str], None], depth: int = 1) -> Iterator[Story]:
+    """Every story, in a fixed order (the workers' chains ``depth`` agents deep)."""
     frames = QUICK_BENCH_FRAMES if quick else BENCH_FRAMES
     for case in BENCH_CASES:
         progress(f"bench: {case.name}, {frames} frames")
-        yield bench_story(case, frames)
+        yield bench_story(case, frames, depth)
     for path in scenario_files():
         for algorithm in Algorithm:
             progress(f"scenario: {path.stem}, {algorithm.value}")
-            yield scenario_story(path, algorithm)
+            yield scenario_story(path, algorithm, depth)
     for algorithm in Algorithm:
         progress(f"actions: {ACTIONS_SCENARIO}, {algorithm.value}")
-        yield actions_story(algorithm)
+        yield actions_story(algorithm, depth)
 
 
 # --- the file --------------------------------------------------------------------------------
@@ -490,6 +498,12 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--quick", action="store_true", help=f"{QUICK_BENCH_FRAMES} frames per bench story"
     )
+    parser.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="the workers' belief depth (the first-order models are recorded; default 1)",
+    )
     return parser.parse_args(argv)
 
 
@@ -504,7 +518,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     path: Path = args.file
     quick: bool = args.quick
     mode = "quick" if quick else "full"
-    print(f"oro-shoes facts equivalence ({mode} run)", file=out)
+    print(f"oro-shoes facts equivalence ({mode} run, belief depth {args.depth})", file=out)
     print(machine_line(["numpy", "trimesh", "embreex"]), file=out)
     before: list[Story] | None = None
     if args.command == "check":
@@ -514,7 +528,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
             print(f"cannot check {path}: {error}", file=out)
             return 2
     loaded = time.perf_counter()
-    recorded = list(stories(quick, progress))
+    recorded = list(stories(quick, progress, args.depth))
     ran = time.perf_counter() - loaded
     if before is None:
         write(path, recorded, quick)

@@ -32,6 +32,7 @@ __all__ = [
     "chain_of",
     "chain_problem",
     "chains_up_to",
+    "creation_order",
     "model_id",
 ]
 
@@ -102,3 +103,9 @@ def chains_up_to(agents: Sequence[str], robot: str, depth: int) -> Iterator[Chai
             if agent != (chain[-1] if chain else robot)
         ]
         yield from level
+
+
+def creation_order(models: Collection[str]) -> list[str]:
+    """``models`` in an order that makes each chain's agents before it: by depth, then by
+    name (a chain's model can only be made once each of its agents has one)."""
+    return sorted(models, key=lambda model: (model.count(SEPARATOR), model))

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from contracts.chains import DEFAULT_DEPTH
+
 
 @dataclass(frozen=True, slots=True)
 class Below:
@@ -100,6 +102,10 @@ class GeometrySettings:
     same_place_m: float = 0.02
     #: how far the believed orientation may be turned from the robot's, degrees
     same_turn_deg: float = 5.0
+    #: how many agents deep the chains of beliefs go (1: each human's own beliefs, Algorithm 2;
+    #: 2: also what each believes each other agent believes, ``PATRICK~BOB``;
+    #: :mod:`geometry.nested_beliefs`), in agents
+    belief_depth: int = DEFAULT_DEPTH
 
     # -- input checks
     #: how far from 1 a quaternion's norm may be, before the frame is refused

@@ -7,7 +7,9 @@ leaves the worker exactly as it was.
 
 Models: the robot's facts go to ``myself``; each human's to the model named by its id (the
 knowledge server creates it when ``PATRICK rdf:type Human`` reaches the robot's model, which the
-worker's first push does).
+worker's first push does); with ``settings.belief_depth`` above 1, each chain's
+(:mod:`geometry.nested_beliefs`) to the model its chain names (``PATRICK~BOB``:
+:func:`contracts.chains.model_id`).
 """
 
 from __future__ import annotations
@@ -16,17 +18,22 @@ import logging
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, replace
 
+from contracts.chains import Chain, model_id
 from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact
 from geometry.beliefs import (
     AgentView,
     Algorithm,
     agent_view,
-    initial_beliefs,
     tell,
-    update_beliefs,
 )
 from geometry.diff import diff
 from geometry.exceptions import GeometryError
+from geometry.nested_beliefs import (
+    ChainBeliefs,
+    chains_of,
+    initial_chain_beliefs,
+    update_chains,
+)
 from geometry.relations.memos import FactMemos
 from geometry.relations.perspective import (
     FrameContext,
@@ -94,7 +101,12 @@ class Worker:
         #: what the facts' computation remembers from frame to frame
         self._memos = FactMemos()
         self.world: World | None = None
-        self.beliefs: BeliefState = initial_beliefs(scene)
+        if self.settings.belief_depth < 1:
+            raise GeometryError(
+                f"belief_depth is {self.settings.belief_depth}: chains are 1 agent deep at least"
+            )
+        #: every chain's beliefs, up to ``settings.belief_depth`` agents
+        self.chains: ChainBeliefs = initial_chain_beliefs(scene)
         #: each model's facts as last pushed
         self.facts: dict[str, frozenset[ModelFact]] = {}
         #: per model, what each agent looks at in its facts (their ``looksAt`` hysteresis)
@@ -123,13 +135,28 @@ class Worker:
         previous = self.facts.get(model, frozenset())
         return perspective_facts(view, frame, previous, self._looks.get(model))
 
+    @property
+    def beliefs(self) -> BeliefState:
+        """The first-order beliefs (Algorithm 2's state: the robot's and each agent's)."""
+        return self.chains.first
+
+    @beliefs.setter
+    def beliefs(self, state: BeliefState) -> None:
+        self.chains = ChainBeliefs(first=state, deeper=self.chains.deeper)
+
     def model_of(self, agent: str) -> str:
         return MYSELF if agent == self.scene.robot else agent
 
     @property
     def models(self) -> list[str]:
-        """The models the worker writes: the robot's (``myself``) and each human's."""
-        return sorted({self.model_of(agent) for agent in self.scene.agents})
+        """The models the worker writes: the robot's (``myself``), each human's, and each
+        deeper chain's (``PATRICK~BOB``) up to ``settings.belief_depth``."""
+        return sorted(model_id(chain) for chain in chains_of(self.scene, self.depth))
+
+    @property
+    def depth(self) -> int:
+        """How many agents deep the chains go (``settings.belief_depth``)."""
+        return self.settings.belief_depth
 
     def take_over(self) -> dict[str, frozenset[ModelFact]]:
         """Start from what the models hold, before the first frame: their facts about the
@@ -158,22 +185,45 @@ class Worker:
         perceived = apply_frame(self.world, frame, self.scene, self.settings)
         world = within_the_robots_area(perceived, self.scene)
         context = self._prepare(world, self.world)
-        update = update_beliefs(
-            self.beliefs, world, self.scene, self._perception, self.algorithm, self.settings
+        update = update_chains(
+            self.chains,
+            world,
+            self.scene,
+            self._perception,
+            self.algorithm,
+            self.settings,
+            self.depth,
         )
+        facts = self._facts_of_views(update.views, context)
+        after = {model: done.facts for model, done in facts.items()}
+        changes = _diff_shared(self._taken_over if self.world is None else self.facts, after)
+        self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
+        self._taken_over = {}
+        self.world = perceived
+        self.chains = update.state
+        self.facts.update(after)
+        self._looks.update({model: done.looks for model, done in facts.items()})
+        return FrameResult(world.time, changes)
+
+    def _facts_of_views(
+        self, views: Mapping[Chain, AgentView], context: FrameContext
+    ) -> dict[str, ViewFacts]:
+        """Each present chain's facts, by model. Chains that believe what the robot believes
+        (most of them, most of the time), or what another chain does, get the same facts: each
+        distinct view is computed once, the robot's first, then by depth (so a first-order
+        model's facts are computed as with no deeper chains). Views are compared whole,
+        their placements first by identity (a chain that believes what its parent believes has
+        its parent's very placements)."""
         facts: dict[str, ViewFacts] = {}
-        # agents that believe what the robot believes (most of them, most of the time) get the
-        # same facts: each distinct view is computed once, the robot's first
-        # (views are compared whole: most are equal to the robot's, found at the first try)
         computed: list[tuple[AgentView, ViewFacts]] = []
-        robot_first = sorted(update.views.items(), key=lambda kv: kv[0] != self.scene.robot)
-        for agent, view in robot_first:
-            model = self.model_of(agent)
+        for chain, view in views.items():
+            model = model_id(chain)
             same = next(
                 (
                     done
                     for seen, done in computed
-                    if seen.unknown == view.unknown and seen.placements == view.placements
+                    if (seen.placements is view.placements or seen.placements == view.placements)
+                    and seen.unknown == view.unknown
                 ),
                 None,
             )
@@ -181,15 +231,7 @@ class Worker:
                 same = self._facts_of(view, model, context)
                 computed.append((view, same))
             facts[model] = same
-        after = {model: done.facts for model, done in facts.items()}
-        changes = _diff_shared(self._taken_over if self.world is None else self.facts, after)
-        self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
-        self._taken_over = {}
-        self.world = perceived
-        self.beliefs = update.state
-        self.facts.update(after)
-        self._looks.update({model: done.looks for model, done in facts.items()})
-        return FrameResult(world.time, changes)
+        return facts
 
     def tell(self, agent: str, obj: str) -> FrameResult:
         """Inform or contradict: the agent now believes the robot's position of ``obj``."""
@@ -207,7 +249,7 @@ class Worker:
             self.sink.push(changes)
             self.facts[model] = new.facts
             self._looks[model] = new.looks
-        self.beliefs = beliefs
+        self.beliefs = beliefs  # (the chains deeper than the listener's stay as they were)
         return FrameResult(world.time, changes)
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping
 
 from clients import KnowledgeClient
+from contracts.chains import creation_order
 from contracts.facts import Fact, fact_text, parse_fact
 from geometry.sinks import non_empty
 from geometry.types import FactChanges
@@ -33,7 +34,7 @@ class ClientSink:
         }
         if not edits:
             return
-        for model in sorted(edits.keys() - self._created):
+        for model in creation_order(edits.keys() - self._created):
             self.client.create_model(model)  # idempotent: False when it already exists
             self._created.add(model)
         self.client.revise_each(edits)

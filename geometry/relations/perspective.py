@@ -196,11 +196,12 @@ class VisibilityPerception:
             batches.append(batch)
         shares = batch[2]
         if not shares.keys() >= set(objects):  # most often all are in the batch
-            for obj in objects:
-                if obj not in shares:  # one outside the batch, asked on its own
-                    shares[obj] = self.visibility.visible_share(
-                        agent, state, obj, placements, up_to=self._up_to
-                    )
+            # those outside it (a chain's world: objects at the prepared poses, other
+            # occluders), asked at once
+            missing = [obj for obj in dict.fromkeys(objects) if obj not in shares]
+            shares.update(
+                self.visibility.visible_shares(agent, state, missing, placements, up_to=self._up_to)
+            )
         return shares
 
     def _batch(

@@ -121,7 +121,8 @@ def test_the_first_frame_sends_every_present_agents_model(story: Scenario) -> No
     worker = Worker(story.scene, sink)
     run(worker, story, "start")
     assert len(sink.pushes) == 1
-    assert set(sink.pushes[0]) == {MYSELF, "PATRICK"}
+    # and Patrick's chains (what he believes the robot believes: belief_depth 2)
+    assert set(sink.pushes[0]) == {MYSELF, "PATRICK", "PATRICK~ROBOT"}
     assert "W_BOX isOn TABLE" in texts(sink.models[MYSELF])
     assert "PATRICK rdf:type Human" in texts(sink.models[MYSELF])
     assert sink.models["PATRICK"] == set(worker.facts["PATRICK"])
@@ -314,8 +315,11 @@ def test_telling_patrick_resolves_his_false_belief_in_his_model(story: Scenario)
     # his model now says what the robot's says: he shares the robot's beliefs again
     assert worker.facts["PATRICK"] == worker.facts[MYSELF] == robot_before
 
-    # and keeps sharing them: the next frame changes nothing
-    assert worker.process(Frame(time=told.time + 1.0)).changes == {}
+    # and keeps sharing them: the next frame changes nothing of his or the robot's model
+    # (what he believes the robot believes follows, at that frame: he sees the robot see it)
+    after = worker.process(Frame(time=told.time + 1.0)).changes
+    assert set(after) == {"PATRICK~ROBOT"}
+    assert next_to(after["PATRICK~ROBOT"].added, "W_BOX", "PINK_TRASHBIN")
 
 
 def test_telling_before_anything_was_perceived_is_refused(story: Scenario) -> None:

@@ -27,6 +27,8 @@ FIG1 = paper_scenario("paper-fig1")
 
 
 FIRST = frame_json(next(FIG1.frames()))
+#: the chains of two agents the worker writes at its default depth (the robot is ROBOT)
+CHAINS = ("PATRICK~BOB", "PATRICK~ROBOT", "BOB~PATRICK", "BOB~ROBOT")
 
 
 class ThreadSink(MemorySink):
@@ -76,7 +78,7 @@ def test_a_first_frame_gives_every_models_facts(live: Live) -> None:
     assert answer.status_code == 200, answer.text
     body = answer.json()
     assert body["time"] == 0.0
-    assert set(body["changes"]) == {MYSELF, "PATRICK", "BOB"}
+    assert set(body["changes"]) == {MYSELF, "PATRICK", "BOB", *CHAINS}
     robot = body["changes"][MYSELF]
     assert robot["removed"] == []
     assert "W_BOX isOn TABLE" in robot["added"]
@@ -253,7 +255,12 @@ def test_the_websocket_answers_each_frame_and_stays_open_after_a_bad_one(live: L
     with live.client.websocket_connect("/frames") as socket:
         socket.send_text(json.dumps(FIRST))
         first = socket.receive_json()
-        assert first["time"] == 0.0 and set(first["changes"]) == {MYSELF, "PATRICK", "BOB"}
+        assert first["time"] == 0.0 and set(first["changes"]) == {
+            MYSELF,
+            "PATRICK",
+            "BOB",
+            *CHAINS,
+        }
 
         socket.send_text(json.dumps(FIRST))
         assert socket.receive_json() == {"time": 0.0, "changes": {}}
