@@ -47,6 +47,7 @@ from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm
 from geometry.exceptions import GeometryError, InvalidScenario
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
+from geometry.settings import GeometrySettings
 from geometry.sight.kernels import KERNELS
 from geometry.simulation.actions import ActionSettings
 from geometry.simulation.scenario_mode import PlayIn
@@ -124,7 +125,9 @@ class EmbeddedGeometry:
         self.algorithm = algorithm
         #: the sight-ray kernels the worker casts with (compiled, or their numpy twins)
         self.sight_kernels = KERNELS
-        worker = Worker(scenario.scene, self.sink, algorithm=algorithm)
+        #: the chains go as deep as the server's models may (``--belief-depth``)
+        self.settings = GeometrySettings(belief_depth=kb.settings.belief_depth)
+        worker = Worker(scenario.scene, self.sink, settings=self.settings, algorithm=algorithm)
         self.live = LiveWorker(worker, actions=actions)
 
     @classmethod
@@ -185,7 +188,9 @@ class EmbeddedGeometry:
 
         def run(old: Worker) -> ReplayOut:
             self.sink.push({m: FactChanges(removed=f) for m, f in old.facts.items() if f})
-            worker = Worker(self.scenario.scene, self.sink, algorithm=self.algorithm)
+            worker = Worker(
+                self.scenario.scene, self.sink, settings=self.settings, algorithm=self.algorithm
+            )
             # what an earlier run left (a durable store keeps the last server's): the first
             # frame removes what of it no longer holds
             worker.take_over()
