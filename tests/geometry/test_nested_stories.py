@@ -198,7 +198,7 @@ def test_the_ice_cream_van() -> None:
 # share his belief). Bruno turns to table 2 and sees the cup: now Alice believes he knows, and
 # that he believes Clara, who can see it there, knows too. Fourth order (ALICE~BRUNO~CLARA~
 # ALICE): saved at table 1 while Bruno is away, then as its parent.
-THREE_AGENTS: dict[str, Answers] = {
+THREE: dict[str, Answers] = {
     "start": {
         "myself": "TABLE_1",
         "BRUNO": "TABLE_1",
@@ -252,11 +252,9 @@ FOURTH_ORDER = {
 
 
 def test_a_third_order_belief_among_three_agents() -> None:
-    check_story("three-agents", "CUP", THREE_AGENTS, 3)
+    check_story("three-agents", "CUP", THREE, 3)
 
 
 def test_a_fourth_order_belief_among_three_agents() -> None:
-    expected = {
-        step: {**answers, FOURTH: FOURTH_ORDER[step]} for step, answers in THREE_AGENTS.items()
-    }
+    expected = {step: {**answers, FOURTH: FOURTH_ORDER[step]} for step, answers in THREE.items()}
     check_story("three-agents", "CUP", expected, 4)
