@@ -221,7 +221,15 @@ def test_the_server_says_what_it_serves(readme_server: Served) -> None:
         " own beliefs)"
     )
     assert lines[2].startswith("oro: models: ")
-    assert set(lines[2].removeprefix("oro: models: ").split(", ")) == {"myself", "BOB", "PATRICK"}
+    assert set(lines[2].removeprefix("oro: models: ").split(", ")) == {
+        "myself",
+        "BOB",
+        "PATRICK",
+        "BOB~PATRICK",
+        "BOB~ROBOT",
+        "PATRICK~BOB",
+        "PATRICK~ROBOT",
+    }
     assert f"{url}/geometry/frames" in lines[3] and f"{url}/geometry/state" in lines[3]
     assert lines[3].endswith(f"(sight kernels: {KERNELS})")
     assert lines[4] == f"oro: API docs: {url}/docs"

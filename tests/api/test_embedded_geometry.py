@@ -28,6 +28,8 @@ from oro_server.settings import CoreSettings
 FIG1 = SCENARIOS_DIR / "paper-fig1.yaml"
 
 #: W_BOX in plain view of everyone, away from the grey box (0.41 m: past isNextTo's leave)
+#: the chains of two agents of the paper's scenes (the embedded worker's default depth)
+CHAINS = ("PATRICK~BOB", "PATRICK~ROBOT", "BOB~PATRICK", "BOB~ROBOT")
 IN_VIEW = {"time": 8.0, "objects": {"W_BOX": {"position": [0.2, -0.3, 0.81]}}}
 
 
@@ -47,7 +49,7 @@ def holds(client: TestClient, model: str, *statements: str) -> bool:
 def test_after_start_up_every_agent_of_the_scenario_has_a_model(client: TestClient) -> None:
     models = client.get("/models").json()["models"]
     assert models[0] == "myself"
-    assert set(models) == {"myself", "PATRICK", "BOB"}
+    assert set(models) == {"myself", "PATRICK", "BOB", *CHAINS}
     assert client.get("/geometry/state").json() == {
         "time": 7.0,
         "frames": 8,
@@ -73,7 +75,7 @@ def test_a_live_frame_changes_the_facts(client: TestClient) -> None:
     answer = client.post("/geometry/frames", json=IN_VIEW)
     assert answer.status_code == 200, answer.text
     changes = answer.json()["changes"]
-    assert set(changes) == {"myself", "PATRICK", "BOB"}
+    assert set(changes) == {"myself", "PATRICK", "BOB", *CHAINS}
     assert "W_BOX isMoving true" in changes["myself"]["added"]
     # Patrick sees the white box where it is: his false belief is gone
     assert "GREY_BOX isNextTo W_BOX" in changes["PATRICK"]["removed"]
@@ -199,7 +201,12 @@ def test_a_shipped_scenario_by_name_and_from_the_environment(
     settings = ServerSettings(memory=True)
     assert settings.scenario == Path("paper-fig2")
     with TestClient(create_app(settings)) as client:
-        assert set(client.get("/models").json()["models"]) == {"myself", "PATRICK", "BOB"}
+        assert set(client.get("/models").json()["models"]) == {
+            "myself",
+            "PATRICK",
+            "BOB",
+            *CHAINS,
+        }
         # Fig. 2: back, Patrick sees the black box is gone from where he left it
         assert holds(client, "PATRICK", "B_BOX hasKnownLocation false")
 
