@@ -45,6 +45,9 @@ from typing import Final, TextIO
 import trimesh
 
 from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from contracts.chains import chain_of
+from geometry.nested_beliefs import ChainBeliefs, chains_of
+from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.transforms import look_at, yaw_quaternion
 from geometry.types import (
@@ -105,6 +108,9 @@ class Case:
     moving: int | None = None
     #: the targets are shown (and checked) for this row too, though it is not the main one
     shows_target: bool = False
+    #: how many agents deep the chains of beliefs go (``GeometrySettings.belief_depth``; 1:
+    #: Algorithm 2's agents alone, as every row but the ``nested beliefs`` ones)
+    depth: int = 1
 
     @property
     def checked(self) -> bool:
@@ -126,6 +132,13 @@ CASES: Final = (
     # where not recomputing what did not change pays: the target size, a few objects moving
     Case("target size, 20 of 200 moving", 10, 200, 20, moving=20, shows_target=True),
     Case("target size, none moving", 10, 200, 20, moving=0, shows_target=True),
+    # chains of beliefs (PATRICK~BOB): the number of chains, and of the distinct views
+    Case("nested beliefs, paper's size", 3, 5, 3, depth=1),
+    Case("nested beliefs, paper's size", 3, 5, 3, depth=2),
+    Case("nested beliefs, paper's size", 3, 5, 3, depth=3),
+    Case("nested beliefs, paper's size, distinct", 3, 5, 3, comings_and_goings=True, depth=2),
+    Case("nested beliefs, 5 x 50", 5, 50, 5, depth=1),
+    Case("nested beliefs, 5 x 50", 5, 50, 5, depth=2),
 )
 
 
@@ -412,6 +425,8 @@ class Row:
     #: mean facts added + removed per frame, over every model
     churn: float
     triangles: int
+    #: the chains (models) the worker writes, the robot's included
+    chains: int = 0
 
     def status(self) -> str:
         if not self.case.checked:
@@ -444,11 +459,11 @@ def bench_case(case: Case, cfg: Config, progress: Callable[[str], None]) -> Row:
         bench = make_scene(case, Path(tmp), rng)
         frames = make_frames(bench, case, cfg.warmup + frames_n + 1, rng)
         sink = MemorySink()
-        worker = Worker(bench.scene, sink)
-        worker.beliefs = everyone_knows(bench.scene)
+        worker = Worker(bench.scene, sink, settings=GeometrySettings(belief_depth=case.depth))
+        worker.chains = everyone_knows_chains(bench.scene, case.depth)
         progress(
             f"{case.name}: {case.agents} agents, {case.objects} objects, {case.furniture} "
-            f"furniture, {frames_n} frames"
+            f"furniture, depth {case.depth}, {frames_n} frames"
         )
         worker.process(frames[0])  # the first frame: every fact is new
         churn_before = _churn(sink)
@@ -469,14 +484,17 @@ def bench_case(case: Case, cfg: Config, progress: Callable[[str], None]) -> Row:
             views=max(views[cfg.warmup :]),
             churn=churn,
             triangles=bench.furniture_triangles,
+            chains=len(worker.models),
         )
 
 
 def _views(worker: Worker) -> int:
-    """How many distinct fact sets the present agents' models got in the last frame."""
+    """How many distinct fact sets the present chains' models got in the last frame (a chain
+    is present when each of its agents is)."""
     world = worker.world
     assert world is not None
-    models = [worker.model_of(a) for a, s in world.agents.items() if s.present]
+    present = {a for a, s in world.agents.items() if s.present}
+    models = [m for m in worker.models if set(chain_of(m)) <= present]
     return len({id(worker.facts[m]) for m in models if m in worker.facts})
 
 
@@ -488,6 +506,15 @@ def everyone_knows(scene: Scene) -> BeliefState:
         present=True, objects=dict.fromkeys(movable, ObjectBelief()), seen=frozenset(movable)
     )
     return BeliefState(agents=dict.fromkeys(scene.agents, known))
+
+
+def everyone_knows_chains(scene: Scene, depth: int) -> ChainBeliefs:
+    """:func:`everyone_knows`, for every chain up to ``depth`` agents: each believes every
+    object where the robot does."""
+    first = everyone_knows(scene)
+    known = next(iter(first.agents.values()))
+    deeper = {chain: known for chain in chains_of(scene, depth) if len(chain) > 1}
+    return ChainBeliefs(first=first, deeper=deeper)
 
 
 def _churn(sink: MemorySink) -> int:
@@ -514,11 +541,13 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
             "mean",
             "facts/model",
             "views",
+            "depth",
+            "chains",
             "changes/frame",
             "target",
             "status",
         ],
-        align="lrrrrrrrrrrll",
+        align="lrrrrrrrrrrrrll",
     )
     for r in rows:
         s, c = r.summary, r.case
@@ -533,6 +562,8 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
             format_duration(s.mean),
             f"{r.facts:,}",
             r.views,
+            c.depth,
+            r.chains,
             f"{r.churn:,.0f}",
             f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms" if c.checked else "—",
             r.status(),
@@ -556,7 +587,9 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         "  those rows show the same targets, the main row stays the one they apply to.",
         "  views: the most distinct views in one frame (each computed once; the agents sharing",
         "  the robot's beliefs share its facts); facts/model: the robot's; changes/frame: facts",
-        "  added + removed, summed over the models.",
+        "  added + removed, summed over the models. depth: how many agents deep the chains",
+        "  of beliefs go (PATRICK~BOB: 2); chains: the models written (the robot's included);",
+        "  at depth 1 (every row but the nested ones) Algorithm 2's agents alone.",
         f"  distinct beliefs: a third of the humans leave in turn for {AWAY_FRAMES} frames and",
         "  come back, holding distinct beliefs about what someone moved meanwhile out of their",
         f"  sight ({MOVED_PER_FRAME} object a frame, 10-30 cm; the random walk is perception's",
@@ -572,8 +605,14 @@ def parse_args(argv: Sequence[str] | None) -> Config:
         description="Frame time of the geometry worker: perception in, every agent's facts out.",
     )
     parser.add_argument("--quick", action="store_true", help="a few frames a row (seconds)")
+    parser.add_argument(
+        "--only", metavar="TEXT", help="only the rows whose name holds TEXT ('nested')"
+    )
     args = parser.parse_args(argv)
-    return Config.quick_config() if args.quick else Config()
+    cfg = Config.quick_config() if args.quick else Config()
+    if args.only:
+        cfg = replace(cfg, cases=tuple(c for c in cfg.cases if args.only in c.name))
+    return cfg
 
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:

@@ -62,6 +62,13 @@ Occluders: the robot-position checks run with the 3D model at the robot's positi
 leaves it (the robot's positions, overridden by the agent's distinct ones; objects the agent
 doesn't know are still in the 3D model, at the robot's positions).
 
+One agent's step (:func:`believe`) reads the believer's world from a :class:`ParentFrame`:
+the robot's (:func:`robot_frame`) here; a chain's, for the chains one agent longer, in
+:mod:`geometry.nested_beliefs`, which runs the same step at every depth. In the robot's frame,
+"the robot's position" and "the agent shares it" are the paper's; in a chain's, they are where
+the parent chain believes the object is and the parent's belief (which the agent comes to share,
+true or false).
+
 Not modelled: areas (an agent present in another room does not notice what happens in this one).
 ``AgentState`` has no area: a caller that wants it reports such an agent as not present.
 """
@@ -289,12 +296,6 @@ class ParentFrame:
     shared: Mapping[str, Pose]
     settings: GeometrySettings
 
-    def belief(self, obj: str) -> ObjectBelief | None:
-        """The believer's belief about a movable object it places (``None``: it places none)."""
-        if self.adopt is None:
-            return _SHARED if obj in self.world.objects else None
-        return self.adopt.get(obj)
-
     def pose(self, obj: str) -> Pose | None:
         """Where the believer believes a movable object is (``None``: it places none)."""
         if self.adopt is None or obj in self.adopt:
@@ -345,9 +346,6 @@ def _present_agent(
                 if obj not in before.seen:
                     copied[obj] = _UNKNOWN
         objects = copied
-    # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking)
-    visible = perception.sees_all(agent, state, frame.located, frame.model)
-    seen = before.seen if visible <= before.seen else before.seen | visible
     # the objects he lacks the robot's position of (distinct, or unknown)
     pending = [
         obj
@@ -356,6 +354,14 @@ def _present_agent(
         and (belief.distinct_position is not None or not belief.position_known)
         and (adopt is None or adopt.get(obj) is not belief)
     ]
+    # isSeenAtRobotPosition, once per object the robot knows (also the "seen" tracking): not
+    # asked when nothing is pending and he has seen every object already (the answer would
+    # change nothing)
+    seen = before.seen
+    visible: frozenset[str] = frozenset()
+    if pending or not seen.issuperset(frame.located):
+        visible = perception.sees_all(agent, state, frame.located, frame.model)
+        seen = seen if visible <= seen else seen | visible
     if pending:
         rechecked = dict(objects)
         for obj in pending:
