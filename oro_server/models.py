@@ -127,18 +127,14 @@ def check_model_name(name: object) -> str:
     return name
 
 
-class UnknownChainAgent(UnknownModel):
-    """A chain naming an agent that has no model (404 ``unknown_model``, naming both)."""
-
-    def __init__(self, model: str, chain: Chain, agent: str) -> None:
-        OroError.__init__(
-            self,
-            f"no model named {model!r}: its agent {agent!r} has no model",
-            model=model,
-            chain=list(chain),
-            agent=agent,
-        )
-        self.model = model
+def unknown_chain_agent(model: str, chain: Chain, agent: str) -> UnknownModel:
+    """The error for a chain naming an agent that has no model: 404 ``unknown_model`` (a
+    client's "no such model"), its message and ``detail`` naming the chain and the agent."""
+    error = UnknownModel(model)
+    error.message = f"no model named {model!r}: its agent {agent!r} has no model"
+    error.args = (error.message,)
+    error.detail = {"model": model, "chain": list(chain), "agent": agent}
+    return error
 
 
 def missing_model(name: str) -> OroError:
@@ -215,7 +211,7 @@ class ModelRegistry:
             )
         missing = next((a for a in chain if a != self.robot_id and a not in self._models), None)
         if missing is not None:
-            raise UnknownChainAgent(name, chain, missing)
+            raise unknown_chain_agent(name, chain, missing)
         return chain
 
     def resolve(self, target: str | Sequence[str]) -> list[Model]:
