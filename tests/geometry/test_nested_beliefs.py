@@ -1,6 +1,7 @@
 """Nested beliefs (:mod:`geometry.nested_beliefs`) as properties, over random stories: the
 first-order chains are Algorithm 2's agents, whatever the depth; a chain whose agents were
-always there and saw everything believes what the robot believes; and the pass is pure."""
+always there and saw everything believes what the robot believes; a chain's belief is one its
+parent held at some time; and the pass is pure."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from hypothesis import strategies as st
 
 from geometry.beliefs import Algorithm, initial_beliefs, tell, update_beliefs
 from geometry.nested_beliefs import ChainBeliefs, chains_of, initial_chain_beliefs, update_chains
-from geometry.types import AgentState, Pose, World
+from geometry.types import AgentBeliefs, AgentState, Pose, World
 from tests.geometry.test_beliefs import (
     BOB,
     MOVABLE,
@@ -118,3 +119,42 @@ def test_a_chain_whose_agents_were_there_and_saw_everything_believes_what_the_ro
             b.position_known and b.distinct_position is None for b in beliefs.objects.values()
         )
         chains = update.state
+
+
+def _believed(beliefs: AgentBeliefs, obj: str, world: World) -> Pose | None:
+    """Where a chain believes ``obj`` is (``None``: nowhere it could say)."""
+    belief = beliefs.objects.get(obj)
+    if belief is None or not belief.position_known:
+        return None
+    if belief.distinct_position is not None:
+        return belief.distinct_position
+    return world.objects.get(obj)
+
+
+@settings(max_examples=200, deadline=None)
+@given(visible=visibilities, steps=stories)
+def test_a_chains_belief_is_one_its_parent_held_at_some_time(
+    visible: frozenset[tuple[str, int, int]], steps: list[tuple[str, str, str, int]]
+) -> None:
+    # information only flows inward: from the robot to (A), from (A) to (A, B), and so on
+    oracle = Oracle(visible)
+    objects: dict[str, Pose] = {MOVABLE[0]: PLACES[0], MOVABLE[1]: PLACES[3]}
+    agents = {ROBOT: standing(0.0), PATRICK: standing(0.0), BOB: standing(1.0)}
+    chains = initial_chain_beliefs(SCENE)
+    held: dict[tuple[tuple[str, ...], str], set[Pose]] = {}
+    for time, (kind, agent, obj, n) in enumerate(steps):
+        _step(kind, agent, obj, n, objects, agents)
+        world = World(time=float(time), objects=dict(objects), agents=dict(agents))
+        if kind == "tell" and obj in world.objects:
+            chains = ChainBeliefs(tell(chains.first, agent, obj, world), chains.deeper)
+        chains = update_chains(chains, world, SCENE, oracle, depth=3).state
+        for chain in chains_of(SCENE, 3):
+            for thing in MOVABLE:
+                pose = _believed(chains.of(chain, SCENE), thing, world)
+                if pose is not None:
+                    held.setdefault((chain, thing), set()).add(pose)
+        for chain in chains_of(SCENE, 3)[1:]:
+            for thing in MOVABLE:
+                pose = _believed(chains.of(chain, SCENE), thing, world)
+                if pose is not None:
+                    assert pose in held.get((chain[:-1], thing), set()), (chain, thing)
