@@ -25,10 +25,12 @@ file, whose steps are ignored) and hands it over; until then ``--scenario`` is r
 the module up.
 
 Every flag also reads an ``ORO_*`` environment variable (:class:`WorkerSettings`): ``ORO_KB``,
-``ORO_TOKEN``, ``ORO_SCENARIO``, ``ORO_SCENE``, ``ORO_LISTEN``, and ``ORO_GEOMETRY_BELIEFS=false``
-for ``--no-beliefs`` (the names ``oro serve`` gives the same settings). A flag given on the
-command line wins over its variable. The token is for the server and, in live mode, for the
-worker's own endpoints; from the environment it never shows on a command line (``ps``).
+``ORO_TOKEN``, ``ORO_SCENARIO``, ``ORO_SCENE``, ``ORO_LISTEN``, ``ORO_BELIEF_DEPTH`` (the chains
+of beliefs' depth, ``--belief-depth``, default 2: at most the server's), and
+``ORO_GEOMETRY_BELIEFS=false`` for ``--no-beliefs`` (the names ``oro serve`` gives the same
+settings). A flag given on the command line wins over its variable. The token is for the
+server and, in live mode, for the worker's own endpoints; from the environment it never shows
+on a command line (``ps``).
 
 Exit codes: 0 at the story's end; 2 for bad input (a malformed scenario: the message names the
 file, the line and the field; a bad ``--kb`` or ``--listen``, or a bad ``ORO_*`` value: the
@@ -47,14 +49,16 @@ from pathlib import Path
 from typing import Any, Protocol, cast
 from urllib.parse import urlsplit
 
-from pydantic import ValidationError
+from pydantic import Field, ValidationError
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from clients import DEFAULT_URL, KnowledgeClient, OroClientError, TransportError, Unauthorized
+from contracts.chains import DEFAULT_DEPTH
 from contracts.facts import Fact
 from geometry.beliefs import Algorithm
 from geometry.replay import replay, summary
 from geometry.scenario.loader import Scenario, Step, load_scenario, shipped_scenario
+from geometry.settings import GeometrySettings
 from geometry.sight.kernels import KERNELS
 from geometry.sinks import FactSink
 from geometry.types import FactChanges
@@ -98,6 +102,14 @@ class WorkerSettings(BaseSettings):
     #: Algorithm 2 (each human's own beliefs) when true, Algorithm 1 (``--no-beliefs``) when
     #: false: ``ORO_GEOMETRY_BELIEFS``, as for the worker embedded in ``oro serve``
     geometry_beliefs: bool = True
+    #: how many agents deep the chains of beliefs go (``PATRICK~BOB``: 2), at most the
+    #: server's ``--belief-depth``: ``ORO_BELIEF_DEPTH``
+    belief_depth: int = Field(default=DEFAULT_DEPTH, ge=1)
+
+    @property
+    def geometry(self) -> GeometrySettings:
+        """The worker's settings: the defaults, with this depth."""
+        return GeometrySettings(belief_depth=self.belief_depth)
 
     @property
     def algorithm(self) -> Algorithm:
@@ -112,6 +124,7 @@ _FLAGS = {
     "scene": "--scene",
     "listen": "--listen",
     "geometry_beliefs": "--no-beliefs",
+    "belief_depth": "--belief-depth",
 }
 
 
@@ -173,6 +186,13 @@ def register_worker(sub: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=None,
         help="Algorithm 1: every present agent shares the robot's beliefs (no false beliefs;"
         " ORO_GEOMETRY_BELIEFS=false)",
+    )
+    parser.add_argument(
+        "--belief-depth",
+        type=int,
+        metavar="N",
+        help="how many agents deep the chains of beliefs go (default 2: PATRICK~BOB; at most"
+        " the server's; ORO_BELIEF_DEPTH)",
     )
     live = parser.add_argument_group(
         "live mode", "frames over HTTP / websocket instead of a story (needs worker.live)"
@@ -293,7 +313,14 @@ def _replay(settings: WorkerSettings, url: str) -> int:
     with client:
         try:
             # from what the models hold: what an earlier run left and no longer holds goes
-            replay(scenario, sink, algorithm=algorithm, on_step=on_step, take_over=True)
+            replay(
+                scenario,
+                sink,
+                settings=settings.geometry,
+                algorithm=algorithm,
+                on_step=on_step,
+                take_over=True,
+            )
         except OroClientError as error:
             return _server_failure(url, error)
     print(f"oro worker: {scenario.name}: done ({sink.revisions} revisions sent)", flush=True)
@@ -357,7 +384,9 @@ def _live(settings: WorkerSettings, url: str) -> int:
     except OroClientError as error:
         return _server_failure(url, error)
     with client:
-        worker = Worker(scene, ClientSink(client), algorithm=settings.algorithm)
+        worker = Worker(
+            scene, ClientSink(client), settings=settings.geometry, algorithm=settings.algorithm
+        )
         print(
             f"oro worker: live frames on {host}:{port}, into {url} (sight kernels: {KERNELS})",
             flush=True,
