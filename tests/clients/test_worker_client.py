@@ -79,7 +79,9 @@ def test_a_frame_gives_each_models_changes_typed(standalone: WorkerClient) -> No
     first = standalone.frame(FIRST)
     assert isinstance(first, FrameChanges) and first
     assert first.time == 0.0
-    assert set(first.changes) == {"myself", "PATRICK", "BOB"}
+    # and each pair's chain (the worker's default depth, 2)
+    chains = {"PATRICK~BOB", "PATRICK~ROBOT", "BOB~PATRICK", "BOB~ROBOT"}
+    assert set(first.changes) == {"myself", "PATRICK", "BOB", *chains}
     robot = first.of("myself")
     assert isinstance(robot, ModelChanges) and robot.removed == ()
     assert "W_BOX isOn TABLE" in robot.added and list(robot.added) == sorted(robot.added)
