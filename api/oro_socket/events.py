@@ -33,6 +33,16 @@ def wire_id(patterns: list[str], one_shot: bool, models: list[str] | None) -> st
     return "evt_" + hashlib.md5(text.encode("utf-8"), usedforsecurity=False).hexdigest()
 
 
+def check_room(session: Session, method: str) -> None:
+    """Refuse one more subscription on a connection that holds the most it may."""
+    limit = session.services.settings.oro_max_subscriptions_per_connection
+    if len(session.subscriptions) >= limit:
+        raise ArgumentError(
+            f"{method}: this connection already holds {limit} subscriptions, the most one may"
+            " hold (oro_max_subscriptions_per_connection)"
+        )
+
+
 def subscribe(
     session: Session, patterns: list[str], one_shot: bool, models: list[str] | None
 ) -> str:
@@ -46,12 +56,7 @@ def subscribe(
     subscription = wire_id(patterns, one_shot, models)
     if subscription in session.subscriptions:
         return subscription
-    limit = session.services.settings.oro_max_subscriptions_per_connection
-    if len(session.subscriptions) >= limit:
-        raise ArgumentError(
-            f"subscribe: this connection already holds {limit} subscriptions, the most one may"
-            " hold (oro_max_subscriptions_per_connection)"
-        )
+    check_room(session, "subscribe")
     shape = results.projection(variables)
 
     def deliver(event: Event) -> None:

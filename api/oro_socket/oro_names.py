@@ -9,7 +9,12 @@ KnowledgeCore also has (``find(var, patterns[, filters])``, ``lookup(id, type)``
 (:func:`find_form`, ...).
 
 ``registerEvent`` answers a bare id (not a JSON string), and its events carry the values of the
-variable (``NEW_INSTANCE``, ``NEW_CLASS_INSTANCE``) or an empty line (``FACT_CHECKING``).
+variable (``NEW_INSTANCE``, ``NEW_CLASS_INSTANCE``) or an empty line (``FACT_CHECKING``). Its
+triggers: ``ON_TRUE`` fires when the facts come to hold (``FACT_CHECKING``) or with each new
+instance (``NEW_*``, as oro-server); ``ON_FALSE`` when the patterns stop having any match (a
+``NEW_*`` event then carries ``[]``: oro-server never fires these for ``NEW_*``); ``ON_TOGGLE``
+both; the ``_ONE_SHOT`` forms once, then the event is gone. Matches that hold when it is
+registered are not reported. Each counts against ``oro_max_subscriptions_per_connection``.
 """
 
 from __future__ import annotations
@@ -21,7 +26,7 @@ from collections.abc import Mapping
 from typing import Any, Final
 
 from api import terms
-from api.oro_socket import framing, results, targets
+from api.oro_socket import events, framing, results, targets
 from api.oro_socket.arguments import ArgumentError, Arguments, Param, Signature
 from api.oro_socket.methods import (
     KINDS,
@@ -339,6 +344,18 @@ def _choice(args: Arguments, name: str, choices: type[enum.Enum]) -> Any:
         raise ArgumentError(f"{args.signature.text()}: {name!r} is one of {names}") from None
 
 
+def _core_triggers(kind: EventType, trigger: EventTrigger) -> tuple[Trigger, ...]:
+    """The core's triggers behind an oro-server trigger: ``ON_TRUE`` is the facts coming to
+    hold (``FACT_CHECKING``) or each new instance (``NEW_*``); ``ON_FALSE`` the patterns ceasing
+    to have any match; ``ON_TOGGLE`` both."""
+    on_true = Trigger.BECOMES_TRUE if kind is EventType.FACT_CHECKING else Trigger.NEW_MATCHES
+    if trigger in (EventTrigger.ON_TRUE, EventTrigger.ON_TRUE_ONE_SHOT):
+        return (on_true,)
+    if trigger in (EventTrigger.ON_FALSE, EventTrigger.ON_FALSE_ONE_SHOT):
+        return (Trigger.BECOMES_FALSE,)
+    return (on_true, Trigger.BECOMES_FALSE)
+
+
 async def _register(session: Session, args: Arguments, model: str) -> Result:
     kb = session.services.kb
     kind: EventType = _choice(args, "type", EventType)
@@ -359,20 +376,9 @@ async def _register(session: Session, args: Arguments, model: str) -> Result:
         var = var or (variables[0] if variables else None)
         if var is None or var not in variables:
             raise ArgumentError(f"{args.signature.text()}: name a variable of the patterns")
+    events.check_room(session, args.signature.name)
     wire = str(uuid.uuid4())
-    if kind is EventType.FACT_CHECKING or trigger in (
-        EventTrigger.ON_FALSE,
-        EventTrigger.ON_FALSE_ONE_SHOT,
-    ):
-        triggers = {
-            EventTrigger.ON_TRUE: [Trigger.BECOMES_TRUE],
-            EventTrigger.ON_TRUE_ONE_SHOT: [Trigger.BECOMES_TRUE],
-            EventTrigger.ON_FALSE: [Trigger.BECOMES_FALSE],
-            EventTrigger.ON_FALSE_ONE_SHOT: [Trigger.BECOMES_FALSE],
-            EventTrigger.ON_TOGGLE: [Trigger.BECOMES_TRUE, Trigger.BECOMES_FALSE],
-        }[trigger]
-    else:
-        triggers = [Trigger.NEW_MATCHES]
+    triggers = _core_triggers(kind, trigger)
     one_shot = trigger in (EventTrigger.ON_TRUE_ONE_SHOT, EventTrigger.ON_FALSE_ONE_SHOT)
 
     def deliver(event: Event) -> None:
