@@ -139,3 +139,80 @@ def test_stats_and_the_lists_of_methods(raw: RawClient) -> None:
     assert isinstance(simple, list) and "registerEventForAgent" in simple and "find" in simple
     listed = ok(raw.call("listMethods"))
     assert isinstance(listed, dict) and listed["getLabel"] == "getLabel(id)"
+
+
+def test_the_for_agent_writes_and_reads(raw: RawClient) -> None:
+    assert ok(raw.call("updateForAgent", "bob", "[box hasKnownLocation true]")) is None
+    assert ok(raw.call("updateForAgent", "bob", "[box hasKnownLocation false]")) is None
+    assert ok(raw.call("findForAgent", "bob", "v", "[box hasKnownLocation ?v]")) == [False]
+    assert ok(raw.call("safeAddForAgent", "bob", "[ball isOn table, cup isOn table]")) is True
+    assert "ball isOn table" in ok(raw.call("getInfosForAgent", "bob", "ball"))  # type: ignore[operator]
+    assert ok(raw.call("getInfos", "ball")) == []  # the robot's model has nothing of it
+    assert ok(raw.call("removeForAgent", "bob", "[ball isOn table]")) is None
+    assert ok(raw.call("findForAgent", "bob", "x", "[?x isOn table]")) == ["cup"]
+    assert ok(raw.call("clearForAgent", "bob", "[?x isOn table]")) is None
+    assert ok(raw.call("findForAgent", "bob", "x", "[?x isOn table]")) == []
+    assert ok(raw.call("checkConsistencyForAgent", "bob")) is True
+
+
+def test_clear_with_patterns_retracts_their_matches_in_the_robot_s_model(raw: RawClient) -> None:
+    raw.call("add", "[ball isOn table, cup isOn table, cup hasColor red]")
+    assert ok(raw.call("clear", "[?x isOn table]")) is None
+    assert ok(raw.call("find", "x", "[?x isOn table]")) == []
+    assert ok(raw.call("check", "[cup hasColor red]")) is True
+
+
+def test_episodic_memory_expires_later_than_short_term(raw: RawClient, live: Live) -> None:
+    raw.call("add", "[cup isOn table]", "SHORTTERM")
+    short = live.kb.next_expiry()
+    raw.call("add", "[ball isOn table]", "EPISODIC")
+    assert short is not None and live.kb.next_expiry() == short  # the earlier one is next
+    raw.call("retract", "[cup isOn table]")
+    episodic = live.kb.next_expiry()
+    assert episodic is not None and episodic > short
+
+
+def test_every_taxonomy_call(raw: RawClient) -> None:
+    # the ontology's classes: Box ⊑ Container ⊑ PhysicalObject ⊑ SpatialThing
+    raw.call("add", '["box1 rdf:type Box", "box1 rdfs:label \\"white box\\""]')
+    classes = ok(raw.call("getClassesOf", "box1"))
+    assert isinstance(classes, dict) and {"Box", "Container", "PhysicalObject"} <= set(classes)
+    assert ok(raw.call("getDirectClassesOf", "box1")) == {"Box": "box"}  # the ontology's label
+    assert ok(raw.call("getInstancesOf", "Container")) == {"box1": "white box"}  # inferred
+    assert ok(raw.call("getDirectInstancesOf", "Container")) == {}
+    assert list(ok(raw.call("getDirectSuperclassesOf", "Box"))) == ["Container"]  # type: ignore[call-overload]
+    superclasses = ok(raw.call("getSuperclassesOf", "Box"))
+    assert isinstance(superclasses, dict) and {"Container", "PhysicalObject"} <= set(superclasses)
+    assert "Box" in ok(raw.call("getDirectSubclassesOf", "Container"))  # type: ignore[operator]
+    assert "Box" in ok(raw.call("getSubclassesOf", "PhysicalObject"))  # type: ignore[operator]
+    assert ok(raw.call("getClassesOf", "nothing_by_this_name")) == {}
+    details = ok(raw.call("getResourceDetails", "box1"))
+    assert isinstance(details, dict) and details["id"] == "box1" and details["type"] == "instance"
+    assert details["label"]["default"] == "white box"
+
+
+def test_discriminate_for_an_agent(raw: RawClient) -> None:
+    raw.call("addForAgent", "bob", "[b1 rdf:type Box, b2 rdf:type Box, b1 hasColor white]")
+    raw.call("addForAgent", "bob", "[b2 hasColor black]")
+    assert ok(raw.call("discriminateForAgent", "bob", "[b1, b2]")) == [["hasColor"], []]
+
+
+def test_a_policy_given_as_a_json_string_as_oro_server_sends_it(raw: RawClient) -> None:
+    policy = json.dumps(json.dumps({"method": "add", "models": ["bob"]}))
+    assert ok(raw.call("revise", '["ball isOn table"]', policy)) is None
+    assert ok(raw.call("findForAgent", "bob", "x", "[?x isOn table]")) == ["ball"]
+
+
+def test_clear_events_one_by_agent_and_all(raw: RawClient) -> None:
+    mine = raw.call("registerEvent", "NEW_INSTANCE", "ON_TRUE", "x", "[?x isIn room]")[1]
+    pattern = "[?x isIn room]"
+    bobs = raw.call("registerEventForAgent", "bob", "NEW_INSTANCE", "ON_TRUE", "x", pattern)[1]
+    assert ok(raw.call("clearEvent", "bob", bobs)) is None
+    raw.send("addForAgent\nbob\n[alice isIn room]\n#end#")
+    assert raw.message() == ["ok"]  # bob's event is gone
+    raw.send("add\n[alice isIn room]\n#end#")
+    assert raw.message() == ["event", mine, '["alice"]']
+    assert raw.message() == ["ok"]
+    assert ok(raw.call("clearEvents")) is None
+    raw.send("add\n[carl isIn room]\n#end#")
+    assert raw.message() == ["ok"]

@@ -8,12 +8,17 @@ No sleeps: events are waited for on queues, with a bound.
 from __future__ import annotations
 
 import queue
+import time
 from collections.abc import Iterator
 from typing import Any
 
 import pytest
 
-from tests.api.oro_socket.conftest import READ_TIMEOUT_S, Live
+from api.settings import ServerSettings
+from oro_server.clock import FakeClock
+from oro_server.kb import KnowledgeBase
+from oro_server.settings import CoreSettings
+from tests.api.oro_socket.conftest import READ_TIMEOUT_S, Live, serve
 
 pykb = pytest.importorskip("kb", reason="pykb needs Python <= 3.11 (asyncore)")
 
@@ -85,6 +90,33 @@ def test_literals_of_each_kind_come_back_as_json_values(kb: Any) -> None:
     assert found["started"] == "2024-01-02"
 
 
+def test_more_literals_typed_signed_multiline_and_not_ascii(kb: Any) -> None:
+    kb += [
+        't2 says "plain"',
+        't2 names "typed"^^xsd:string',
+        't2 counts "42"^^xsd:integer',
+        "t2 owes -5",
+        "t2 gains +1",
+        't2 wrote """two\nlines"""',
+        't2 likes "cr\u00e8me br\u00fbl\u00e9e"',
+        't2 noted "issue #5"',
+        't2 met "2024-01-02T03:04:05"^^xsd:dateTime',
+    ]
+    found = {row["p"]: row["o"] for row in kb.find(["t2 ?p ?o"])}
+    assert found["says"] == "plain"
+    assert found["names"] == "typed"
+    assert found["counts"] == 42
+    assert found["owes"] == -5
+    assert found["gains"] == 1
+    assert found["wrote"] == "two\nlines"
+    assert found["likes"] == "cr\u00e8me br\u00fbl\u00e9e"
+    assert found["noted"] == "issue #5"
+    assert found["met"] == "2024-01-02T03:04:05"
+    with pytest.raises(pykb.KbError, match="expected 3 terms"):  # pykb's shlex drops quotes
+        kb['?who likes "cr\u00e8me br\u00fbl\u00e9e"']
+    assert kb.find(['?who likes "cr\u00e8me br\u00fbl\u00e9e"']) == [{"who": "t2"}]
+
+
 def test_models_default_named_and_all(kb: Any) -> None:
     kb.update(["ball isOn floor"], models=["BOB"])
     kb += ["ball isOn table"]
@@ -118,11 +150,56 @@ def test_revise_with_policies(kb: Any) -> None:
     assert "the policy has no 'method'" in refused.value.value
 
 
-def test_a_lifespan_gives_the_statement_an_expiry(kb: Any, live: Live) -> None:
-    assert live.kb.next_expiry() is None
-    kb.update(["ball looksAt cup"], lifespan=30)
-    assert live.kb.next_expiry() is not None
-    assert "ball looksAt cup" in kb
+@pytest.fixture
+def clock() -> FakeClock:
+    return FakeClock(start=time.time())
+
+
+@pytest.fixture
+def timed(clock: FakeClock) -> Iterator[Live]:
+    """A live server whose knowledge base reads a clock the test moves."""
+    with KnowledgeBase(CoreSettings(), clock=clock) as core:
+        yield from serve(ServerSettings(memory=True), core)
+
+
+@pytest.fixture
+def timed_kb(timed: Live) -> Iterator[Any]:
+    client = pykb.KB(host="127.0.0.1", port=timed.oro_port)
+    yield client
+    client.close()
+
+
+def test_a_statement_with_a_lifespan_is_gone_once_it_has_passed(
+    timed_kb: Any, timed: Live, clock: FakeClock
+) -> None:
+    timed_kb.update(["ball looksAt cup"], lifespan=30)
+    timed_kb += ["ball isOn table"]
+    clock.advance(29)
+    timed.kb.expire()
+    assert "ball looksAt cup" in timed_kb
+    clock.advance(2)
+    timed.kb.expire()
+    assert "ball looksAt cup" not in timed_kb
+    assert "ball isOn table" in timed_kb  # no lifespan: forever
+
+
+def test_a_lifespan_in_a_policy_and_in_another_model(
+    timed_kb: Any, timed: Live, clock: FakeClock
+) -> None:
+    timed_kb.revise(["ball looksAt cup"], {"method": "add", "models": ["BOB"], "lifespan": 10})
+    assert timed_kb.exist(["ball looksAt cup"], models=["BOB"]) is True
+    clock.advance(11)
+    timed.kb.expire()
+    assert timed_kb.exist(["ball looksAt cup"], models=["BOB"]) is False
+
+
+def test_saying_it_again_moves_the_expiry(timed_kb: Any, timed: Live, clock: FakeClock) -> None:
+    timed_kb.update(["ball looksAt cup"], lifespan=30)
+    clock.advance(20)
+    timed_kb.update(["ball looksAt cup"], lifespan=30)
+    clock.advance(20)  # 40 s after the first, 20 after the second
+    timed.kb.expire()
+    assert "ball looksAt cup" in timed_kb
 
 
 def test_an_error_is_a_kberror_and_the_client_goes_on(kb: Any) -> None:
@@ -146,6 +223,43 @@ def test_events_without_a_callback_are_polled(kb: Any) -> None:
     subscription = kb.subscribe(["?o isIn room"])
     kb += ["alfred isIn room"]
     assert kb.events.get(timeout=READ_TIMEOUT_S) == (subscription, [{"o": "alfred"}])
+
+
+def test_a_polled_match_that_goes_and_comes_back_fires_again(kb: Any) -> None:
+    kb += ["bob isIn kitchen"]
+    subscription = kb.subscribe(["?o isIn room"])
+    kb += ["bob isIn room"]  # isIn is no functional property: bob is in both now
+    kb -= ["bob isIn room"]
+    kb += ["bob isIn room"]
+    assert kb.events.get(timeout=READ_TIMEOUT_S) == (subscription, [{"o": "bob"}])
+    assert kb.events.get(timeout=READ_TIMEOUT_S) == (subscription, [{"o": "bob"}])
+    assert kb.events.empty()
+
+
+def test_a_match_that_held_before_the_subscription_is_not_reported(kb: Any) -> None:
+    kb += ["alfred isIn room"]
+    subscription = kb.subscribe(["?o isIn room"])
+    kb += ["bob isIn room"]
+    assert kb.events.get(timeout=READ_TIMEOUT_S) == (subscription, [{"o": "bob"}])
+
+
+def test_polled_events_from_several_subscriptions_come_in_order(kb: Any) -> None:
+    rooms = kb.subscribe(["?o isIn room"])
+    humans = kb.subscribe(["?h rdf:type Human"])
+    kb += ["alfred isIn room"]
+    kb += ["alfred rdf:type Human"]
+    kb += ["bob isIn room", "bob rdf:type Human"]
+    got = [kb.events.get(timeout=READ_TIMEOUT_S) for _ in range(4)]
+    assert got[:2] == [(rooms, [{"o": "alfred"}]), (humans, [{"h": "alfred"}])]
+    assert sorted(got[2:]) == sorted([(rooms, [{"o": "bob"}]), (humans, [{"h": "bob"}])])
+
+
+def test_a_write_by_one_pykb_client_fires_the_other_s_callback(kb: Any, live: Live) -> None:
+    got: queue.Queue[Any] = queue.Queue()
+    kb.subscribe(["?o isIn room"], got.put)
+    with pykb.KB(host="127.0.0.1", port=live.oro_port) as other:
+        other += ["alfred isIn room"]
+    assert got.get(timeout=READ_TIMEOUT_S) == [{"o": "alfred"}]
 
 
 def test_a_one_shot_subscription_fires_once_on_its_first_match(kb: Any) -> None:
@@ -182,3 +296,15 @@ def test_about_classesof_details_sparql_hello(kb: Any) -> None:
     ]
     assert kb.version() == "2.10.1"
     assert "KnowledgeCore" in kb.hello()
+
+
+def test_single_statements_and_clear(kb: Any) -> None:
+    kb += "ball isOn table"
+    assert "ball isOn table" in kb
+    kb -= "ball isOn table"
+    assert "ball isOn table" not in kb
+    kb.update(["cup isOn table"], models=["BOB"])
+    kb += ["ball isOn table"]
+    kb.clear()
+    assert "ball isOn table" not in kb
+    assert kb.exist(["cup isOn table"], models=["BOB"]) is False

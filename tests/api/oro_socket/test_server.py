@@ -50,6 +50,35 @@ def test_an_event_comes_before_the_reply_to_the_write_that_caused_it(raw: RawCli
     assert raw.message() == ["ok"]
 
 
+def test_events_from_another_connection_interleave_whole_with_pipelined_replies(
+    live: Live,
+) -> None:
+    watcher = RawClient(live.oro_port)
+    subscription = ok_value(watcher.call("subscribe", '["?o isIn room"]'))
+    finds = 60
+    watcher.send('find\n["?o isIn room"]\n#end#' * finds)
+    writer = RawClient(live.oro_port)
+    for i in range(10):
+        assert writer.call("update", f'["robot{i} isIn room"]') == ["ok"]
+    replies: list[list[object]] = []
+    events: list[object] = []
+    while len(replies) < finds or len(events) < 10:
+        message = watcher.message()
+        if message[0] == "event":
+            assert message[1] == subscription and len(message) == 3, message
+            events.append(json.loads(message[2]))
+        else:
+            rows = ok_value(message)
+            assert isinstance(rows, list)
+            replies.append(rows)
+    assert sorted(events, key=str) == sorted(([{"o": f"robot{i}"}] for i in range(10)), key=str)
+    sizes = [len(rows) for rows in replies]
+    assert sizes == sorted(sizes)  # in request order: a later find never sees less
+    assert ok_value(watcher.call("version")) == "2.10.1"  # nothing left over
+    watcher.close()
+    writer.close()
+
+
 def test_a_subscription_made_twice_on_one_connection_fires_once(raw: RawClient) -> None:
     first = ok_value(raw.call("subscribe", '["?o isIn room"]'))
     assert ok_value(raw.call("subscribe", '["?o isIn room"]')) == first
