@@ -13,6 +13,17 @@
 # the image); clients then send `Authorization: Bearer <token>`. Without it the server prints a
 # warning at start-up and serves everyone.
 #
+# The ORO / KnowledgeCore socket (pykb, pyoro, liboro; docs/oro-socket.md) is OFF in the image
+# (ORO_ORO_PORT=0): it has no authentication and cannot check ORO_TOKEN, and bound to the
+# container's loopback it would be unreachable anyway. ORO_ORO_HOST=0.0.0.0 is set so that
+# turning it on takes two explicit variables, one of which says it is insecure:
+#
+#   docker run ... -e ORO_ORO_PORT=6969 -e ORO_ORO_INSECURE=true -p 127.0.0.1:6969:6969 oro-shoes
+#
+# Whoever reaches that port can then read and change every model, token or not: publish it on
+# the host's loopback (as above), or on a network only the robot is on. ORO_ORO_PORT without
+# ORO_ORO_INSECURE is refused at start-up (exit 2, saying why). Compose: compose.oro-insecure.yaml.
+#
 # The base image is pinned: its full version tag, and the digest of that tag's multi-platform
 # index (the digest decides; the tag says what it is). Change both together.
 FROM python:3.11.14-slim-bookworm@sha256:65a93d69fa75478d554f4ad27c85c1e69fa184956261b4301ebaf6dbb0a3543d
@@ -53,7 +64,9 @@ VOLUME /data
 USER oro
 
 ENV ORO_HOST=0.0.0.0 \
-    ORO_DATA_DIR=/data
+    ORO_DATA_DIR=/data \
+    ORO_ORO_PORT=0 \
+    ORO_ORO_HOST=0.0.0.0
 
 EXPOSE 6970
 

@@ -29,7 +29,8 @@ import yaml
 from starlette.routing import Match
 
 from api.app import create_app
-from api.cli import settings_from
+from api.cli import serve, settings_from
+from api.oro_socket.server import refusal
 from api.settings import ServerSettings
 from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
 from geometry.sinks import MemorySink
@@ -42,6 +43,7 @@ from worker.live import create_live_app
 ROOT = Path(__file__).resolve().parents[2]
 DOCKERFILE = ROOT / "docker" / "Dockerfile"
 COMPOSE = ROOT / "docker" / "compose.yaml"
+ORO_INSECURE_COMPOSE = ROOT / "docker" / "compose.oro-insecure.yaml"
 DOCKERIGNORE = ROOT / ".dockerignore"
 
 
@@ -212,7 +214,7 @@ def test_every_oro_env_var_is_a_server_setting_and_validates(
 ) -> None:
     env = env_vars()
     oro = {key: value for key, value in env.items() if key.startswith("ORO_")}
-    assert set(oro) == {"ORO_HOST", "ORO_DATA_DIR"}
+    assert set(oro) == {"ORO_HOST", "ORO_DATA_DIR", "ORO_ORO_PORT", "ORO_ORO_HOST"}
     for key in oro:
         assert key in SETTINGS_ENV, f"{key} is not a ServerSettings field"
     for key in SETTINGS_ENV:
@@ -229,6 +231,8 @@ def test_every_oro_env_var_is_a_server_setting_and_validates(
     # the image's command line, over that environment, gives the same settings
     served = settings_from(build_parser().parse_args(exec_form(only("CMD"))[1:]))
     assert served == settings
+    # the ORO socket is off in the image (no authentication, and unreachable on loopback)
+    assert settings.oro_port == 0 and refusal(settings) is None
     monkeypatch.setenv("ORO_TOKEN", "s3cret")
     assert not ServerSettings().exposed_without_token
     assert "ORO_TOKEN" in DOCKERFILE.read_text()  # documented, never baked in
@@ -523,3 +527,69 @@ def test_the_geometry_healthcheck_passes_against_a_live_worker(token: str | None
                 [sys.executable, "-c", probe], env=env, capture_output=True, timeout=20, check=False
             )
             assert refused.returncode != 0
+
+
+# --- the ORO socket in a container ---------------------------------------------------------------
+
+
+def container_env(monkeypatch: pytest.MonkeyPatch, extra: dict[str, str]) -> None:
+    """The process environment as the container has it: the image's, then ``extra``."""
+    for key in list(os.environ):
+        if key.startswith("ORO_"):
+            monkeypatch.delenv(key)
+    for key, value in {**env_vars(), **extra}.items():
+        monkeypatch.setenv(key, value)
+
+
+def insecure_kb() -> dict[str, Any]:
+    loaded = yaml.safe_load(ORO_INSECURE_COMPOSE.read_text())
+    assert isinstance(loaded, dict) and set(loaded) == {"services"}
+    assert set(loaded["services"]) == {"kb"}  # it only adds to compose.yaml's kb service
+    service = loaded["services"]["kb"]
+    assert set(service) == {"environment", "ports"}
+    return dict(service)
+
+
+def test_the_image_s_socket_is_refused_on_without_the_insecure_flag(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Turning the socket on in the container takes ORO_ORO_INSECURE too: with the port alone
+    ``oro serve`` exits 2 saying why, before it serves anything."""
+    container_env(monkeypatch, {"ORO_ORO_PORT": "6969", "ORO_TOKEN": "s3cret"})
+    settings = ServerSettings()
+    why = refusal(settings)
+    assert why is not None and "ORO_ORO_INSECURE" in why and "'0.0.0.0'" in why
+    assert serve(build_parser().parse_args(exec_form(only("CMD"))[1:])) == 2
+    assert "ORO_ORO_INSECURE" in capsys.readouterr().err
+
+
+def test_the_insecure_compose_file_serves_the_socket_on_the_host_s_loopback_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    service = insecure_kb()
+    environment = service["environment"]
+    for key in environment:
+        assert key in SETTINGS_ENV, f"{key} is not a ServerSettings field"
+    assert "ORO_TOKEN" not in environment  # compose.yaml's token still applies to REST
+    # compose merges the files' environments: the image's, compose.yaml's, then this one
+    merged = {key: "s3cret" for key in kb_service()["environment"]} | {
+        key: str(value) for key, value in environment.items()
+    }
+    container_env(monkeypatch, merged)
+    settings = ServerSettings()
+    assert (settings.oro_host, settings.oro_insecure, settings.token) == ("0.0.0.0", True, "s3cret")
+    assert settings.oro_port != 0 and refusal(settings) is None
+    # the port it publishes: the container side is the socket's, the host side loopback
+    (published,) = service["ports"]
+    host, host_port, container_port = str(published).split(":")
+    assert container_port == str(settings.oro_port) == host_port
+    assert host == "127.0.0.1"
+    assert "INSECURE" in ORO_INSECURE_COMPOSE.read_text().split("\n", 1)[0]
+
+
+def test_the_dockerfile_and_compose_say_how_the_socket_is_turned_on() -> None:
+    text = DOCKERFILE.read_text()
+    assert "ORO_ORO_INSECURE=true" in text and "127.0.0.1:6969:6969" in text
+    assert ORO_INSECURE_COMPOSE.name in text
+    docs = (ROOT / "docs" / "oro-socket.md").read_text()
+    assert ORO_INSECURE_COMPOSE.name in docs and "ORO_ORO_INSECURE=true" in docs
