@@ -1,19 +1,28 @@
-"""The ORO socket beside REST: the same workload over three paths against one ``oro serve``.
+"""The ORO socket beside REST and KnowledgeCore: the same workload over each path, in one run.
 
-Run ``python -m bench.oro_socket [--quick]`` (pin it: ``taskset -c 1``). It starts
-``oro serve --memory`` in its own process with the ORO socket on a free loopback port, seeds
-100 boxes, then times, one request at a time on one kept-alive connection per path:
+Run ``taskset -c 1 python -m bench.oro_socket [--quick]``. It starts ``oro serve --memory`` in its
+own process with the ORO socket on a free loopback port, and, with the ``bench`` extra installed
+(Python <= 3.11), KnowledgeCore 2.8.10 itself on another (its own main loop, bound to loopback,
+with the same ontology, ``ontologies/commonsense.ttl``, and its reasoner, ``reasonable``). Both
+are seeded alike: 100 boxes (so ``?x rdf:type Container`` has 100 rows, each inferred: Box ⊑
+Container) and PATRICK's model. Then, for each row and path, one request at a time on one
+kept-alive connection:
 
-- *robot add*: two new statements into the robot's model;
-- *find, inferred type*: ``?x rdf:type Container`` (100 rows, each inferred: Box ⊑ Container);
-- *agent add*: two statements into PATRICK's model.
+- *robot add*: an update of two new statements in the robot's model;
+- *find, inferred type*: ``?x rdf:type Container`` (100 rows);
+- *agent add*: an update of two new statements in PATRICK's model;
+- *agent update*: in PATRICK's model, a functional property's value replaced
+  (``W_BOX hasKnownLocation``, true and false in turn) and a new statement added;
+- *10 clients × mixed rounds*: 10 threads at once, each with its own connection, each round a
+  robot add and a find (as ``bench.server``'s row 6).
 
-Paths: pykb 2.5.0 over the socket (what robots run, where pykb installs), a minimal raw socket
-client (the server's own cost), REST (``http.client``, kept alive), and, with the ``bench``
-extra installed (Python <= 3.11), pykb against KnowledgeCore 2.8.10 itself, started here on a
-loopback port with the same ontology (``ontologies/commonsense.ttl``) and its reasoner
-(``reasonable``). It prints the machine, then p50 and p99 per row and path, and each path's
-ratio to REST and to KnowledgeCore (p50 over p50).
+Paths: pykb 2.5.0 over our socket (what robots run), a minimal raw socket client (the server's
+own cost, without pykb's), our REST client (``clients.KnowledgeClient``, kept alive), and pykb
+against KnowledgeCore. A path that cannot start (pykb or KnowledgeCore not installed) is left
+out, and the output says why. It prints the machine and a speed reference, then p50 and p99 per
+row and path (a round's, for the 10 clients), the requests (or rounds) per second, and each
+path's ratio to REST and to KnowledgeCore: of p50 for the one-client rows, of rounds per second
+for the 10 clients.
 """
 
 from __future__ import annotations
@@ -26,18 +35,37 @@ import json
 import socket
 import subprocess
 import sys
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from tempfile import TemporaryDirectory
-from typing import Any, Final
+from typing import Any, Final, Protocol
 
-from bench._table import Summary, Table, format_duration, machine_line, time_calls
-from bench.server import Http, free_port, running_server
+from bench._table import Summary, Table, format_duration, gc_paused, machine_line, time_calls
+from bench.server import free_port, running_server
+from clients import KnowledgeClient
 
 BOXES: Final = 100
 FIND: Final = ["?x rdf:type Container"]
 ONTOLOGY: Final = Path(__file__).resolve().parents[1] / "ontologies" / "commonsense.ttl"
+CLIENTS: Final = 10
+#: how long a thread of the 10-clients row may take before the bench gives up, in seconds
+THREAD_TIMEOUT_S: Final = 600.0
+
+PYKB: Final = "pykb over our socket"
+RAW: Final = "raw socket"
+REST: Final = "REST (our client)"
 KNOWLEDGE_CORE: Final = "KnowledgeCore 2.8.10 (pykb)"
+
+ROBOT_ADD: Final = "robot add 2 statements"
+FIND_ROW: Final = "find, inferred type (100 rows)"
+AGENT_ADD: Final = "agent add 2 statements"
+AGENT_UPDATE: Final = "agent update (functional value replaced)"
+MIXED: Final = f"{CLIENTS} clients × rounds of robot add + find"
+ONE_CLIENT_ROWS: Final = (ROBOT_ADD, FIND_ROW, AGENT_ADD, AGENT_UPDATE)
+
 #: KnowledgeCore's own main loop, without ROS (its script's ``--no-ros`` fails), bound to
 #: loopback (its server binds every interface)
 _KC_LAUNCHER: Final = """
@@ -57,11 +85,29 @@ while True:
 """
 
 
+class Client(Protocol):
+    """One connection of one path: the workload's calls, by row."""
+
+    def robot_add(self, name: str) -> object: ...
+    def find(self) -> object: ...
+    def agent_add(self, name: str) -> object: ...
+    def agent_update(self, i: int) -> object: ...
+    def close(self) -> None: ...
+
+
+def _two(name: str) -> list[str]:
+    return [f"{name} rdf:type Chair", f"{name} isOn TABLE"]
+
+
+def _functional(i: int) -> list[str]:
+    return [f"W_BOX hasKnownLocation {'true' if i % 2 else 'false'}", f"u{i} isOn TABLE"]
+
+
 class RawSocket:
     """The ORO protocol by hand: one request, one reply."""
 
     def __init__(self, port: int) -> None:
-        self.sock = socket.create_connection(("127.0.0.1", port), timeout=10)
+        self.sock = socket.create_connection(("127.0.0.1", port), timeout=60)
         self.buffer = b""
 
     def call(self, method: str, *args: object) -> Any:
@@ -78,31 +124,87 @@ class RawSocket:
             raise RuntimeError(raw.decode())
         return json.loads(value) if value.strip() else None
 
+    def robot_add(self, name: str) -> object:
+        return self.call("update", _two(name))
+
+    def find(self) -> object:
+        return self.call("find", FIND)
+
+    def agent_add(self, name: str) -> object:
+        return self.call("update", _two(name), ["PATRICK"])
+
+    def agent_update(self, i: int) -> object:
+        return self.call("update", _functional(i), ["PATRICK"])
+
     def close(self) -> None:
         self.sock.close()
 
 
-Operation = Callable[[int], object]
+class Pykb:
+    """pykb 2.5.0 (untyped), the calls robots make."""
+
+    def __init__(self, port: int) -> None:
+        self.kb = importlib.import_module("kb").KB(host="127.0.0.1", port=port)
+
+    def robot_add(self, name: str) -> object:
+        return self.kb.update(_two(name))
+
+    def find(self) -> object:
+        return self.kb.find(FIND)
+
+    def agent_add(self, name: str) -> object:
+        return self.kb.update(_two(name), models=["PATRICK"])
+
+    def agent_update(self, i: int) -> object:
+        return self.kb.update(_functional(i), models=["PATRICK"])
+
+    def close(self) -> None:
+        self.kb.close()
 
 
-def _pykb_operations(client: Any, prefix: str) -> dict[str, Operation]:
-    return {
-        "robot add 2 statements": lambda i: client.update(
-            [f"{prefix}{i} rdf:type Chair", f"{prefix}{i} isOn TABLE"]
-        ),
-        "find, inferred type (100 rows)": lambda i: client.find(FIND),
-        "agent add 2 statements": lambda i: client.update(
-            [f"{prefix}a{i} rdf:type Chair", f"{prefix}a{i} isOn TABLE"], models=["PATRICK"]
-        ),
-    }
+class Rest:
+    """Our own client over REST (``clients.KnowledgeClient``, one kept-alive connection)."""
+
+    def __init__(self, url: str) -> None:
+        self.kb = KnowledgeClient(url)
+        self.patrick = self.kb.model("PATRICK")
+
+    def robot_add(self, name: str) -> object:
+        return self.kb.update(_two(name))
+
+    def find(self) -> object:
+        return self.kb.find(FIND)
+
+    def agent_add(self, name: str) -> object:
+        return self.patrick.update(_two(name))
+
+    def agent_update(self, i: int) -> object:
+        return self.patrick.update(_functional(i))
+
+    def close(self) -> None:
+        self.kb.close()
+
+
+@dataclass(frozen=True)
+class Route:
+    name: str
+    connect: Callable[[], Client]
+    #: a prefix that keeps this path's names apart from the others' (one server, shared)
+    prefix: str
+
+
+@dataclass(frozen=True)
+class Result:
+    summary: Summary
+    #: requests (or rounds, for the 10 clients) per second
+    rate: float
 
 
 @contextlib.contextmanager
-def knowledge_core(log_dir: Path) -> Iterator[int | None]:
-    """KnowledgeCore on a free loopback port, seeded like ours; ``None`` if not installed."""
+def knowledge_core(log_dir: Path) -> Iterator[int]:
+    """KnowledgeCore on a free loopback port; :class:`LookupError` saying why it cannot start."""
     if importlib.util.find_spec("knowledge_core") is None:
-        yield None
-        return
+        raise LookupError("KnowledgeCore is not installed (the bench extra, Python <= 3.11)")
     port = free_port()
     log = (log_dir / "knowledge_core.log").open("wb")
     command = [sys.executable, "-W", "ignore", "-c", _KC_LAUNCHER, str(port), str(ONTOLOGY)]
@@ -110,7 +212,9 @@ def knowledge_core(log_dir: Path) -> Iterator[int | None]:
     try:
         assert process.stdout is not None
         if process.stdout.readline().strip() != b"ready":
-            raise RuntimeError(f"KnowledgeCore did not start (log: {log_dir})")
+            log.flush()
+            tail = (log_dir / "knowledge_core.log").read_text(errors="replace")[-500:]
+            raise LookupError(f"KnowledgeCore did not start: {tail}")
         yield port
     finally:
         process.kill()
@@ -118,101 +222,175 @@ def knowledge_core(log_dir: Path) -> Iterator[int | None]:
         log.close()
 
 
-def _paths(port: int, oro_port: int) -> dict[str, dict[str, Operation]]:
-    rest = Http("127.0.0.1", port)
-    raw = RawSocket(oro_port)
-    paths: dict[str, dict[str, Operation]] = {
-        "raw socket": {
-            "robot add 2 statements": lambda i: raw.call(
-                "update", [f"r{i} rdf:type Chair", f"r{i} isOn TABLE"]
-            ),
-            "find, inferred type (100 rows)": lambda i: raw.call("find", FIND),
-            "agent add 2 statements": lambda i: raw.call(
-                "update", [f"a{i} rdf:type Chair", f"a{i} isOn TABLE"], ["PATRICK"]
-            ),
-        },
-        "REST": {
-            "robot add 2 statements": lambda i: rest.post(
-                "/models/myself/statements", {"add": [f"h{i} rdf:type Chair", f"h{i} isOn TABLE"]}
-            ),
-            "find, inferred type (100 rows)": lambda i: rest.post(
-                "/models/myself/find", {"patterns": FIND}
-            ),
-            "agent add 2 statements": lambda i: rest.post(
-                "/models/PATRICK/statements",
-                {"add": [f"p{i} rdf:type Chair", f"p{i} isOn TABLE"]},
-            ),
-        },
+def _seed(port: int) -> None:
+    seeder = RawSocket(port)
+    seeder.call("update", [f"box{i} rdf:type Box" for i in range(BOXES)])
+    seeder.call("update", ["PATRICK rdf:type Human", "W_BOX rdf:type Box"])
+    seeder.call("update", ["PATRICK rdf:type Human", "W_BOX rdf:type Box"], ["PATRICK"])
+    assert len(seeder.call("find", FIND)) >= BOXES
+    seeder.close()
+
+
+def _one_client(path: Route, row: str, samples: int, warmup: int) -> Result:
+    client = path.connect()
+    p = path.prefix
+    calls: dict[str, Callable[[int], object]] = {
+        ROBOT_ADD: lambda i: client.robot_add(f"{p}r{i}"),
+        FIND_ROW: lambda i: client.find(),
+        AGENT_ADD: lambda i: client.agent_add(f"{p}a{i}"),
+        AGENT_UPDATE: client.agent_update,
     }
-    try:  # pykb installs on Python <= 3.11 only; untyped
-        pykb = importlib.import_module("kb")
-    except ImportError:
-        return paths
-    paths["pykb over the socket"] = _pykb_operations(pykb.KB(host="127.0.0.1", port=oro_port), "k")
+    try:
+        seconds = time_calls(calls[row], samples=samples, warmup=warmup)
+    finally:
+        client.close()
+    return Result(Summary.of(seconds), len(seconds) / sum(seconds))
+
+
+def _mixed(path: Route, rounds: int, warmup: int) -> Result:
+    """``CLIENTS`` threads at once, each on its own connection, each doing ``rounds`` rounds."""
+    start = threading.Barrier(CLIENTS + 1)
+    latencies: list[list[float]] = [[] for _ in range(CLIENTS)]
+    failures: list[BaseException] = []
+
+    # connected one after another, as robots connect at start-up (KnowledgeCore's listen
+    # backlog of 5 refuses a storm: the ORO socket's tests cover that one)
+    clients = [path.connect() for _ in range(CLIENTS)]
+
+    def loop(k: int) -> None:
+        client = clients[k]
+        try:
+            for i in range(warmup):
+                client.robot_add(f"{path.prefix}w{k}_{i}")
+                client.find()
+            start.wait(THREAD_TIMEOUT_S)
+            for i in range(rounds):
+                began = time.perf_counter_ns()
+                client.robot_add(f"{path.prefix}m{k}_{i}")
+                client.find()
+                latencies[k].append((time.perf_counter_ns() - began) / 1e9)
+        except BaseException as error:  # noqa: BLE001 - handed to the main thread, which raises
+            failures.append(error)
+            start.abort()
+        finally:
+            client.close()
+
+    threads = [threading.Thread(target=loop, args=(k,), daemon=True) for k in range(CLIENTS)]
+    for thread in threads:
+        thread.start()
+    with gc_paused():
+        with contextlib.suppress(threading.BrokenBarrierError):
+            start.wait(THREAD_TIMEOUT_S)
+        began = time.perf_counter()
+        for thread in threads:
+            thread.join(THREAD_TIMEOUT_S)
+        elapsed = time.perf_counter() - began
+    if failures:
+        raise RuntimeError(f"{path.name}: a client failed: {failures[0]!r}") from failures[0]
+    samples = [d for mine in latencies for d in mine]
+    if len(samples) != CLIENTS * rounds:
+        raise RuntimeError(f"{path.name}: {len(samples)} rounds of {CLIENTS * rounds} timed")
+    return Result(Summary.of(samples), len(samples) / elapsed)
+
+
+def _reference_s() -> float:
+    """A fixed pure-Python loop in this process: the machine's speed, for scale."""
+    began = time.perf_counter()
+    total = 0
+    for i in range(2_000_000):
+        total += i
+    return time.perf_counter() - began
+
+
+def _paths(url: str, oro_port: int, skipped: list[str]) -> list[Route]:
+    paths: list[Route] = []
+    if importlib.util.find_spec("kb") is not None:
+        paths.append(Route(PYKB, lambda: Pykb(oro_port), "k"))
+    else:
+        skipped.append(f"{PYKB}: pykb is not installed (it needs Python <= 3.11)")
+    paths.append(Route(RAW, lambda: RawSocket(oro_port), "s"))
+    paths.append(Route(REST, lambda: Rest(url), "h"))
     return paths
 
 
-def _seed(call: Callable[..., Any]) -> None:
-    call("update", [f"box{i} rdf:type Box" for i in range(BOXES)])
-    call("update", ["PATRICK rdf:type Human"])
-    call("update", ["PATRICK rdf:type Human"], ["PATRICK"])
-    assert len(call("find", FIND)) >= BOXES
-
-
-def run(samples: int, warmup: int) -> str:
+def run(samples: int, warmup: int, rounds: int) -> str:
+    skipped: list[str] = []
+    results: dict[tuple[str, str], Result] = {}
     oro_port = free_port()
-    with (
-        TemporaryDirectory() as logs,
-        running_server(Path(logs), {"ORO_ORO_PORT": str(oro_port)}) as server,
-        knowledge_core(Path(logs)) as kc_port,
-    ):
-        seeder = RawSocket(oro_port)
-        _seed(seeder.call)
-        seeder.close()
-        paths = _paths(server.port, oro_port)
-        if kc_port is not None:
-            reference = RawSocket(kc_port)
-            _seed(reference.call)
-            reference.close()
-            pykb = importlib.import_module("kb")
-            client = pykb.KB(host="127.0.0.1", port=kc_port)
-            paths[KNOWLEDGE_CORE] = _pykb_operations(client, "c")
-        results: dict[tuple[str, str], Summary] = {}
-        rows = list(next(iter(paths.values())))
-        for row in rows:
-            for path, operations in paths.items():
-                samples_s = time_calls(operations[row], samples=samples, warmup=warmup)
-                results[(row, path)] = Summary.of(samples_s)
-    columns = ["operation", "path", "p50", "p99", "p50 vs REST", "p50 vs KnowledgeCore"]
-    table = Table(columns, align="llrrrr")
-    for row in rows:
-        rest = results[(row, "REST")].p50
-        kc = results[(row, KNOWLEDGE_CORE)].p50 if KNOWLEDGE_CORE in paths else None
+    with contextlib.ExitStack() as stack:
+        logs = Path(stack.enter_context(TemporaryDirectory()))
+        server = stack.enter_context(running_server(logs, {"ORO_ORO_PORT": str(oro_port)}))
+        _seed(oro_port)
+        paths = _paths(server.url, oro_port, skipped)
+        try:
+            kc_port = stack.enter_context(knowledge_core(logs))
+        except LookupError as why:
+            skipped.append(f"{KNOWLEDGE_CORE}: {why}")
+        else:
+            if importlib.util.find_spec("kb") is None:
+                skipped.append(f"{KNOWLEDGE_CORE}: pykb is not installed")
+            else:
+                _seed(kc_port)
+                paths.append(Route(KNOWLEDGE_CORE, lambda: Pykb(kc_port), "c"))
+        for row in ONE_CLIENT_ROWS:
+            for path in paths:
+                results[(row, path.name)] = _one_client(path, row, samples, warmup)
         for path in paths:
-            s = results[(row, path)]
+            results[(MIXED, path.name)] = _mixed(path, rounds, warmup=max(1, rounds // 10))
+    return render(results, [p.name for p in paths], skipped, samples, warmup, rounds)
+
+
+def _speed(results: dict[tuple[str, str], Result], row: str, path: str) -> float | None:
+    """What the ratios compare: 1 / p50 for one client, rounds per second for the 10."""
+    found = results.get((row, path))
+    if found is None:
+        return None
+    return found.rate if row == MIXED else 1 / found.summary.p50
+
+
+def render(
+    results: dict[tuple[str, str], Result],
+    paths: Sequence[str],
+    skipped: Sequence[str],
+    samples: int,
+    warmup: int,
+    rounds: int,
+) -> str:
+    columns = ["operation", "path", "p50", "p99", "per s", "vs REST", "vs KnowledgeCore"]
+    table = Table(columns, align="llrrrrr")
+    for row in (*ONE_CLIENT_ROWS, MIXED):
+        rest, kc = _speed(results, row, REST), _speed(results, row, KNOWLEDGE_CORE)
+        for path in paths:
+            result = results[(row, path)]
+            mine = _speed(results, row, path)
+            assert mine is not None
             table.add_row(
                 row,
                 path,
-                format_duration(s.p50),
-                format_duration(s.p99),
-                f"{rest / s.p50:.1f}×",
-                "—" if kc is None else f"{kc / s.p50:.1f}×",
+                format_duration(result.summary.p50),
+                format_duration(result.summary.p99),
+                f"{result.rate:,.0f}",
+                "—" if rest is None else f"{mine / rest:.1f}×",
+                "—" if kc is None else f"{mine / kc:.1f}×",
             )
-    return "\n".join(
-        [
-            machine_line(["pyoxigraph", "fastapi", "uvicorn", "pykb", "KnowledgeCore", "rdflib"]),
-            f"{samples} samples per row and path ({warmup} warm-up), one connection each",
-            table.render(),
-        ]
-    )
+    lines = [
+        machine_line(["pyoxigraph", "fastapi", "uvicorn", "pykb", "KnowledgeCore", "rdflib"]),
+        f"reference: a 2M-step Python loop takes {format_duration(_reference_s())}",
+        f"{samples} samples per row and path ({warmup} warm-up), one connection each;"
+        f" {CLIENTS} clients × {rounds} rounds each",
+        table.render(),
+        "vs: p50 over p50 (one client); rounds per second over rounds per second (10 clients)",
+    ]
+    lines += [f"left out: {why}" for why in skipped]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.oro_socket", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="a few samples (seconds)")
     args = parser.parse_args(argv)
-    samples, warmup = (30, 5) if args.quick else (300, 30)
-    print(run(samples, warmup))
+    samples, warmup, rounds = (30, 5, 5) if args.quick else (300, 30, 40)
+    print(run(samples, warmup, rounds))
     return 0
 
 
