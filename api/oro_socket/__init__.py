@@ -10,6 +10,8 @@ told otherwise; 0 turns it off), on the same knowledge base, models and events a
 - :mod:`~api.oro_socket.targets`: the models a call names;
 - :mod:`~api.oro_socket.events`: ``subscribe`` and its events on the subscribing connection;
 - :mod:`~api.oro_socket.session`: the shared services and one connection's state;
+- :mod:`~api.oro_socket.dispatch`: one frame in, its reply out;
+- :mod:`~api.oro_socket.connection`: one connection, an asyncio protocol answering as bytes come;
 - :mod:`~api.oro_socket.server`: the asyncio server, its limits and its security rules.
 
 ``docs/oro-socket.md`` says what is served, with which flags and limits.

@@ -67,6 +67,7 @@ class FrameReader:
     def __init__(self, max_request_bytes: int, max_line_bytes: int) -> None:
         self.max_request_bytes = max_request_bytes
         self.max_line_bytes = max_line_bytes
+        self._within = min(max_request_bytes, max_line_bytes)
         self._buffer = bytearray()
         #: where the search for the terminator resumes in the buffer
         self._scan_from = 0
@@ -117,6 +118,8 @@ class FrameReader:
 
     def _over_a_limit(self) -> BadFrame | None:
         buffer = self._buffer
+        if len(buffer) <= self._within:
+            return None  # no longer than the smaller limit: within both
         method = _first_line_method(bytes(buffer[:256]))
         if len(buffer) > self.max_request_bytes:
             return BadFrame(FrameProblem.TOO_LARGE, self._too_large(), method)
@@ -187,9 +190,12 @@ class Raw:
     line: str
 
 
+_ENCODER: Final = json.JSONEncoder(ensure_ascii=False, separators=_SEPARATORS, allow_nan=False)
+
+
 def json_line(value: Any) -> bytes:
     """``value`` as one line of JSON, UTF-8, with no ``#`` (written ``\\u0023``)."""
-    text = json.dumps(value, ensure_ascii=False, separators=_SEPARATORS, allow_nan=False)
+    text = _ENCODER.encode(value)
     # a lone surrogate (echoed input) becomes its JSON escape: the bytes stay valid UTF-8
     return text.replace("#", "\\u0023").encode("utf-8", "backslashreplace")
 

@@ -210,7 +210,7 @@ async def find_rows(
     def run() -> bytes:
         return json.dumps(shape.rows(prepared())).encode()
 
-    rows: list[results.Row] = json.loads(await services.processes.run(run, "find", session.peer))
+    rows: list[results.Row] = json.loads(await session.offload(run, "find"))
     return rows
 
 
@@ -244,7 +244,7 @@ async def holds(session: Session, statements: list[str], model: str) -> bool:
     def run() -> bytes:
         return b"true" if prepared() else b"false"
 
-    return await services.processes.run(run, "check", session.peer) == b"true"
+    return await session.offload(run, "check") == b"true"
 
 
 async def _every(session: Session, statements: list[str], models: list[str]) -> bool:
@@ -286,7 +286,7 @@ async def sparql(session: Session, args: Arguments) -> Result:
     if services.processes is None:
         text = run()
     else:
-        text = await services.processes.run(run, "sparql", session.peer)
+        text = await session.offload(run, "sparql")
     document: dict[str, Any] = json.loads(text)
     document["query"] = query
     return document

@@ -12,6 +12,7 @@ blank node is left out, as KnowledgeCore leaves them out.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -25,7 +26,9 @@ Row = dict[str, JSONValue]
 ANONYMOUS_PREFIX = "__"
 
 
+@functools.lru_cache(maxsize=1 << 16)
 def value(term: Term) -> JSONValue:
+    """A term's JSON value (memoised: a find's rows repeat their terms)."""
     return python_value(term)
 
 
@@ -66,7 +69,18 @@ class Projection:
         return row
 
     def rows(self, bindings: Iterable[Mapping[str, Term]]) -> list[Row]:
-        return [row for b in bindings if (row := self.row(b)) is not None]
+        if len(self.columns) != 1:
+            return [row for b in bindings if (row := self.row(b)) is not None]
+        # one column (the common find): the same rows as :meth:`row` gives, in one pass
+        ((variable, key),) = self.columns
+        found: list[Row] = []
+        for binding in bindings:
+            term = binding.get(variable)
+            if term is None:
+                found.append({})
+            elif not isinstance(term, BlankNode):
+                found.append({key: value(term)})
+        return found
 
 
 def projection(selected: Sequence[str]) -> Projection:

@@ -1,11 +1,10 @@
 """The ORO socket server: asyncio, on the app's event loop, beside REST.
 
-Each connection is read by one task and answered by another, in request order (pipelining
-works): the reader cuts frames (:mod:`api.oro_socket.framing`) and queues at most
-``oro_max_pending_requests`` of them, then stops reading (TCP holds the client back); the
-answerer runs each request's handler (:mod:`api.oro_socket.methods`) and writes its reply. Every
-request gets exactly one reply except ``close``, which gets none: the connection closes once its
-output is written, and its subscriptions go, as they go when the client hangs up.
+Each connection is an asyncio protocol (:mod:`api.oro_socket.connection`) that answers its
+requests in order as their bytes come (pipelining works), each through
+:func:`~api.oro_socket.dispatch.answer`. Every request gets exactly one reply except ``close``,
+which gets none: the connection closes once its output is written, and its subscriptions go, as
+they go when the client hangs up.
 
 Nothing a client sends stops the server or its connection: an unknown method, arguments that do
 not fit, a bad statement, a frame with no method, one that is not UTF-8, one over
@@ -22,24 +21,12 @@ refused unless ``oro_insecure`` (``--oro-insecure``) says so, and so is serving 
 from __future__ import annotations
 
 import asyncio
-import contextlib
-import logging
-from typing import Final
+from typing import cast
 
-from api.oro_socket import framing
-from api.oro_socket.arguments import ArgumentError
-from api.oro_socket.methods import CLOSE, Closing
-from api.oro_socket.session import Services, Session
-from api.oro_socket.table import METHODS
+from api.oro_socket.connection import Connection
+from api.oro_socket.dispatch import error_reply
+from api.oro_socket.session import Services
 from api.settings import LOOPBACK, ServerSettings
-from contracts.errors import OroError
-
-_log = logging.getLogger(__name__)
-
-#: KnowledgeCore's name for every error
-ERROR_NAME: Final = "kberror"
-#: how much one read takes from a socket, in bytes
-_READ_BYTES: Final = 64 * 1024
 
 
 def refusal(settings: ServerSettings) -> str | None:
@@ -59,9 +46,21 @@ def refusal(settings: ServerSettings) -> str | None:
     return None
 
 
-def error_reply(message: str) -> bytes:
-    """An error as KnowledgeCore writes it: its name, then the ``repr`` of the text."""
-    return framing.error(ERROR_NAME, repr(message))
+class _Refused(asyncio.Protocol):
+    """A connection past the limit: told so in an ``error`` message, then closed."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        transport = cast(asyncio.Transport, transport)  # uvloop's is no subclass of it
+        transport.write(
+            error_reply(
+                f"too many connections: this server takes {self.limit} at once"
+                " (oro_max_connections); try again later"
+            )
+        )
+        transport.close()
 
 
 class OroSocketServer:
@@ -70,12 +69,12 @@ class OroSocketServer:
     def __init__(self, services: Services) -> None:
         self.services = services
         self._server: asyncio.Server | None = None
-        self._connections: dict[asyncio.Task[None], _Connection] = {}
+        self._connections: set[Connection] = set()
 
     @classmethod
     async def start(cls, services: Services, host: str, port: int) -> OroSocketServer:
         self = cls(services)
-        self._server = await asyncio.start_server(
+        self._server = await services.loop.create_server(
             self._accept, host, port, backlog=services.settings.oro_backlog
         )
         return self
@@ -90,146 +89,18 @@ class OroSocketServer:
         """Stop listening, close every connection (their subscriptions go) and wait for them."""
         if self._server is not None:
             self._server.close()
-        for connection in list(self._connections.values()):
+        connections = list(self._connections)
+        for connection in connections:
             connection.abort()
-        if self._connections:
-            await asyncio.wait(list(self._connections))
+        if connections:
+            await asyncio.wait([c.gone for c in connections])
         if self._server is not None:
             await self._server.wait_closed()
 
-    async def _accept(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        task = asyncio.current_task()
-        assert task is not None
+    def _accept(self) -> asyncio.Protocol:
         limit = self.services.settings.oro_max_connections
         if len(self._connections) >= limit:
-            writer.write(
-                error_reply(
-                    f"too many connections: this server takes {limit} at once"
-                    " (oro_max_connections); try again later"
-                )
-            )
-            await _closed(writer)
-            return
-        connection = self._connections[task] = _Connection(self.services, reader, writer)
-        try:
-            await connection.run()
-        finally:
-            del self._connections[task]
-
-
-class _Connection:
-    def __init__(
-        self, services: Services, reader: asyncio.StreamReader, writer: asyncio.StreamWriter
-    ) -> None:
-        settings = services.settings
-        self.settings = settings
-        self.reader = reader
-        self.writer = writer
-        peer = writer.get_extra_info("peername")
-        transport = writer.transport
-        self.session = Session(
-            services,
-            f"{peer[0]}:{peer[1]}" if isinstance(peer, tuple) else str(peer),
-            writer.write,
-            transport.get_write_buffer_size,
-            transport.abort,
-        )
-        self.frames = framing.FrameReader(
-            settings.oro_max_request_bytes, settings.oro_max_line_bytes
-        )
-        self.queue: asyncio.Queue[framing.Frame | None] = asyncio.Queue(
-            maxsize=settings.oro_max_pending_requests
-        )
-
-    def abort(self) -> None:
-        """Close the connection now (the server stops): its tasks end on their own."""
-        self.session.close()
-        self.writer.transport.abort()
-        if not self.queue.full():  # else the answerer is busy: it sees the session closed
-            self.queue.put_nowait(None)
-
-    async def run(self) -> None:
-        sessions = self.session.services.sessions
-        sessions.add(self.session)
-        reading = asyncio.create_task(self._read())
-        try:
-            await self._answer_all()
-        finally:
-            sessions.discard(self.session)
-            self.session.close()
-            reading.cancel()
-            with contextlib.suppress(asyncio.CancelledError):
-                await reading
-            await _closed(self.writer)
-
-    async def _read(self) -> None:
-        timeout_s = self.settings.oro_partial_request_timeout_s
-        try:
-            while True:
-                waiting = timeout_s if self.frames.holds_partial else None
-                try:
-                    data = await asyncio.wait_for(self.reader.read(_READ_BYTES), waiting)
-                except TimeoutError:
-                    stalled = self.frames.drop_partial(
-                        f"incomplete request: no terminator within {timeout_s:g} s (discarded)"
-                    )
-                    if stalled is not None:
-                        await self.queue.put(stalled)
-                    continue
-                if not data:
-                    break
-                for frame in self.frames.feed(data):
-                    await self.queue.put(frame)
-        except (ConnectionError, OSError):
-            pass  # the client went away: what it sent before is still answered
-        await self.queue.put(None)
-
-    async def _answer_all(self) -> None:
-        while True:
-            frame = await self.queue.get()
-            if frame is None or self.session.closed:
-                return
-            reply = await self._answer(frame)
-            if reply is CLOSE:
-                return
-            self.session.send(reply)
-            try:
-                await self.writer.drain()
-            except (ConnectionError, OSError):
-                return
-
-    async def _answer(self, frame: framing.Frame) -> bytes | Closing:
-        if isinstance(frame, framing.BadFrame):
-            where = f"{frame.method}: " if frame.method else ""
-            return error_reply(where + frame.message)
-        method = METHODS.get(frame.method)
-        if method is None:
-            return error_reply(
-                f"unknown method {frame.method!r} (names are case-sensitive): methods() lists"
-                " KnowledgeCore's with their arguments, listMethods() every one served"
-            )
-        signature = method.signature.text()
-        try:
-            positional, keywords = method.decode(method.signature, frame.lines)
-            method = method.resolve(positional, keywords)
-            signature = method.signature.text()
-            arguments = method.signature.bind(positional, keywords)
-            result = await method.handler(self.session, arguments)
-            if isinstance(result, Closing):
-                return result
-            return framing.ok(result)
-        except ArgumentError as error:
-            return error_reply(error.message)
-        except OroError as error:  # the core's, and the query processes' (cut, busy, crashed)
-            return error_reply(f"{signature}: {error.message}")
-        except (TypeError, ValueError) as error:  # a value JSON cannot hold
-            _log.exception("ORO socket: %s failed", frame.method)
-            return error_reply(f"{signature}: the server failed on this call ({error})")
-
-
-async def _closed(writer: asyncio.StreamWriter) -> None:
-    with contextlib.suppress(ConnectionError, OSError):
-        await writer.drain()
-    writer.close()
-    with contextlib.suppress(ConnectionError, OSError):
-        await writer.wait_closed()
+            return _Refused(limit)
+        connection = Connection(self.services, self._connections.discard)
+        self._connections.add(connection)
+        return connection

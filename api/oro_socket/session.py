@@ -52,6 +52,11 @@ class Watch:
     models: tuple[str, ...]
 
 
+class Offload(Exception):
+    """A handler run eagerly (outside any task) has reached a query it must hand to its
+    process: the connection runs the request again, in a task."""
+
+
 class Session:
     """One connection's side: its output and its subscriptions."""
 
@@ -71,6 +76,17 @@ class Session:
         #: wire id -> what it watches
         self.subscriptions: dict[str, Watch] = {}
         self.closed = False
+        #: whether the request being answered runs eagerly, outside any task
+        self.eager = False
+
+    async def offload(self, run: Callable[[], bytes], what: str) -> bytes:
+        """``run`` in a query process (under the query time limit); :class:`Offload` when the
+        request runs eagerly (a process is waited for in a task)."""
+        if self.eager:
+            raise Offload(what)
+        processes = self.services.processes
+        assert processes is not None
+        return await processes.run(run, what, self.peer)
 
     def send(self, message: bytes) -> None:
         """Write one whole message (on the loop); once the client has left more than the output
