@@ -18,11 +18,12 @@ kept-alive connection:
 
 Paths: pykb 2.5.0 over our socket (what robots run), a minimal raw socket client (the server's
 own cost, without pykb's), our REST client (``clients.KnowledgeClient``, kept alive), and pykb
-against KnowledgeCore. A path that cannot start (pykb or KnowledgeCore not installed) is left
-out, and the output says why. It prints the machine and a speed reference, then p50 and p99 per
-row and path (a round's, for the 10 clients), the requests (or rounds) per second, and each
-path's ratio to REST and to KnowledgeCore: of p50 for the one-client rows, of rounds per second
-for the 10 clients.
+against KnowledgeCore. Our paths take each row's samples in ten slices, in turn, so that they
+meet the machine's varying load alike; KnowledgeCore's come after, on their own. A path that
+cannot start (pykb or KnowledgeCore not installed) is left out, and the output says why. It
+prints the machine and a speed reference, then p50 and p99 per row and path (a round's, for the
+10 clients), the requests (or rounds) per second, and each path's ratio to REST and to
+KnowledgeCore: of p50 for the one-client rows, of rounds per second for the 10 clients.
 """
 
 from __future__ import annotations
@@ -231,20 +232,42 @@ def _seed(port: int) -> None:
     seeder.close()
 
 
-def _one_client(path: Route, row: str, samples: int, warmup: int) -> Result:
-    client = path.connect()
-    p = path.prefix
-    calls: dict[str, Callable[[int], object]] = {
-        ROBOT_ADD: lambda i: client.robot_add(f"{p}r{i}"),
+#: how many slices each one-client row's samples are taken in, the paths in turn
+SLICES: Final = 10
+
+
+def _one_client_row(paths: Sequence[Route], row: str, samples: int, warmup: int) -> list[Result]:
+    """One row over some paths of one server, its samples taken in :data:`SLICES` slices with
+    the paths in turn, so that each path meets the machine's load as it varies alike."""
+    clients = [path.connect() for path in paths]
+    seconds: list[list[float]] = [[] for _ in paths]
+    try:
+        calls = [_calls(c, path.prefix)[row] for c, path in zip(clients, paths, strict=True)]
+        for call in calls:
+            time_calls(call, samples=0, warmup=warmup)
+        done = warmup  # fresh names in each slice: i goes on from where the last one stopped
+        for k in range(SLICES):
+            size = (samples - len(seconds[0])) // (SLICES - k)
+            for call, kept in zip(calls, seconds, strict=True):
+                kept.extend(time_calls(_from(call, done), samples=size))
+            done += size
+    finally:
+        for client in clients:
+            client.close()
+    return [Result(Summary.of(kept), len(kept) / sum(kept)) for kept in seconds]
+
+
+def _from(call: Callable[[int], object], offset: int) -> Callable[[int], object]:
+    return lambda i: call(offset + i)
+
+
+def _calls(client: Client, prefix: str) -> dict[str, Callable[[int], object]]:
+    return {
+        ROBOT_ADD: lambda i: client.robot_add(f"{prefix}r{i}"),
         FIND_ROW: lambda i: client.find(),
-        AGENT_ADD: lambda i: client.agent_add(f"{p}a{i}"),
+        AGENT_ADD: lambda i: client.agent_add(f"{prefix}a{i}"),
         AGENT_UPDATE: client.agent_update,
     }
-    try:
-        seconds = time_calls(calls[row], samples=samples, warmup=warmup)
-    finally:
-        client.close()
-    return Result(Summary.of(seconds), len(seconds) / sum(seconds))
 
 
 def _mixed(path: Route, rounds: int, warmup: int) -> Result:
@@ -332,9 +355,14 @@ def run(samples: int, warmup: int, rounds: int) -> str:
             else:
                 _seed(kc_port)
                 paths.append(Route(KNOWLEDGE_CORE, lambda: Pykb(kc_port), "c"))
+        # our paths in turn (one server); KnowledgeCore on its own, after: what a server does
+        # after its reply (KnowledgeCore's reasoner) would land on the other's samples
+        groups = [[p for p in paths if p.name != KNOWLEDGE_CORE]]
+        groups += [[p] for p in paths if p.name == KNOWLEDGE_CORE]
         for row in ONE_CLIENT_ROWS:
-            for path in paths:
-                results[(row, path.name)] = _one_client(path, row, samples, warmup)
+            for group in groups:
+                found = _one_client_row(group, row, samples, warmup)
+                results.update(((row, p.name), r) for p, r in zip(group, found, strict=True))
         for path in paths:
             results[(MIXED, path.name)] = _mixed(path, rounds, warmup=max(1, rounds // 10))
     return render(results, [p.name for p in paths], skipped, samples, warmup, rounds)
