@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import socket
 
 import pytest
 
@@ -83,3 +84,17 @@ def test_a_handler_s_unexpected_failure_is_an_error_reply_and_the_connection_goe
     reply = raw.message()
     assert reply[:2] == ["error", "kberror"] and "the server failed on this call" in reply[2]
     assert value(raw.message()) == "2.10.1"
+
+
+def test_requests_sent_before_the_client_s_eof_are_answered_then_the_connection_closes(
+    raw: RawClient,
+) -> None:
+    raw.send('update\n["ball weighs 1500"]\n#end#')
+    assert raw.message() == ["ok"]
+    # the first goes to the query process (a filter): EOF comes while it runs
+    raw.send("find\nw\n[?x weighs ?w]\n[?w >= 1000]\n#end#suspends\n4\n#end#version\n#end#")
+    raw.sock.shutdown(socket.SHUT_WR)
+    assert value(raw.message()) == [1500]
+    assert value(raw.message()) == 4
+    assert value(raw.message()) == "2.10.1"
+    assert raw.at_eof()
