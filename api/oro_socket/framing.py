@@ -190,19 +190,31 @@ class Raw:
     line: str
 
 
+@dataclass(frozen=True, slots=True)
+class Json:
+    """A success whose value is already JSON text (one line; its ``#`` are escaped here)."""
+
+    text: str
+
+
 _ENCODER: Final = json.JSONEncoder(ensure_ascii=False, separators=_SEPARATORS, allow_nan=False)
 
 
 def json_line(value: Any) -> bytes:
     """``value`` as one line of JSON, UTF-8, with no ``#`` (written ``\\u0023``)."""
-    text = _ENCODER.encode(value)
+    return _line(_ENCODER.encode(value))
+
+
+def _line(text: str) -> bytes:
     # a lone surrogate (echoed input) becomes its JSON escape: the bytes stay valid UTF-8
     return text.replace("#", "\\u0023").encode("utf-8", "backslashreplace")
 
 
-def ok(value: Any | NoValue | Raw = NO_VALUE) -> bytes:
+def ok(value: Any | NoValue | Raw | Json = NO_VALUE) -> bytes:
     if value is NO_VALUE:
         return b"ok\n#end#\n"
+    if isinstance(value, Json):
+        return b"ok\n" + _line(value.text) + b"\n#end#\n"
     if isinstance(value, Raw):
         return b"ok\n" + value.line.encode("utf-8", "backslashreplace") + b"\n#end#\n"
     return b"ok\n" + json_line(value) + b"\n#end#\n"

@@ -53,7 +53,7 @@ class Closing(enum.Enum):
 
 
 CLOSE: Final = Closing.CLOSE
-Result = Any | framing.NoValue | Closing | framing.Raw
+Result = Any | framing.NoValue | Closing | framing.Raw | framing.Json
 Handler = Callable[[Session, Arguments], Awaitable[Result]]
 #: how a method reads its argument lines
 Decoder = Callable[[Signature, Sequence[str]], Values]
@@ -187,12 +187,15 @@ async def find_rows(
     shape: results.Projection,
     model: str,
     filters: Sequence[str] = (),
+    *,
+    inline: bool = True,
 ) -> list[results.Row]:
-    """The rows of a find in one model: in memory within the inline budget; past it, or with
-    FILTER constraints, on the store's engine in a process under the query time limit."""
+    """The rows of a find in one model: in memory within the inline budget (unless ``inline``
+    is false: it was tried); past it, or with FILTER constraints, on the store's engine in a
+    process under the query time limit."""
     services = session.services
     kb = services.kb
-    if not filters:
+    if inline and not filters:
         try:
             found = kb.find(
                 patterns,
@@ -222,6 +225,19 @@ async def find(session: Session, args: Arguments) -> Result:
     if not variables:  # KnowledgeCore's quirk: the patterns if they all hold, else []
         return patterns if await _every(session, patterns, models) else []
     shape = results.projection(_selected(args, variables))
+    if len(models) == 1 and len(shape.columns) == 1:  # the common find: its JSON at once
+        try:
+            found = kb.find(
+                patterns,
+                vars=shape.variables,
+                model=models[0],
+                budget_s=session.services.settings.inline_query_budget_s,
+            )
+        except QueryTimeout:
+            return await find_rows(session, patterns, shape, models[0], inline=False)
+        text = results.rows_json(shape, found)
+        assert text is not None  # one column
+        return framing.Json(text)
     rows: list[results.Row] = []
     for model in models:  # concatenated, as KnowledgeCore does
         rows.extend(await find_rows(session, patterns, shape, model))

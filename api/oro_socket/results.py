@@ -13,6 +13,7 @@ blank node is left out, as KnowledgeCore leaves them out.
 from __future__ import annotations
 
 import functools
+import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -30,6 +31,16 @@ ANONYMOUS_PREFIX = "__"
 def value(term: Term) -> JSONValue:
     """A term's JSON value (memoised: a find's rows repeat their terms)."""
     return python_value(term)
+
+
+#: a scalar as JSON, as the replies write it (:mod:`api.oro_socket.framing`)
+_JSON = json.JSONEncoder(ensure_ascii=False, allow_nan=False)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def value_json(term: Term) -> str:
+    """A term's JSON value as JSON text (memoised)."""
+    return _JSON.encode(value(term))
 
 
 def name(term: Term) -> str:
@@ -81,6 +92,23 @@ class Projection:
             elif not isinstance(term, BlankNode):
                 found.append({key: value(term)})
         return found
+
+
+def rows_json(shape: Projection, bindings: Iterable[Mapping[str, Term]]) -> str | None:
+    """The JSON text of ``shape.rows(bindings)``, as a reply writes it, built at once from the
+    terms' memoised JSON (a one-column find, the common one); ``None`` for several columns."""
+    if len(shape.columns) != 1:
+        return None
+    ((variable, key),) = shape.columns
+    head = "{" + _JSON.encode(key) + ": "
+    parts: list[str] = []
+    for binding in bindings:
+        term = binding.get(variable)
+        if term is None:
+            parts.append("{}")
+        elif not isinstance(term, BlankNode):
+            parts.append(head + value_json(term) + "}")
+    return "[" + ", ".join(parts) + "]"
 
 
 def projection(selected: Sequence[str]) -> Projection:
