@@ -12,7 +12,7 @@ from collections.abc import AsyncIterator
 
 from fastapi import FastAPI
 
-from api import docs
+from api import docs, viewer
 from api.auth import require_token
 from api.expiry import ExpiryTimer
 from api.hot_paths import HotPaths
@@ -20,6 +20,7 @@ from api.oro_socket.server import OroSocketServer, refusal
 from api.oro_socket.session import Services
 from api.query_process import QueryProcesses
 from api.responses import app_wide
+from api.revision_feed import router as revisions_router
 from api.routes import HOT_ROUTES, ROUTERS
 from api.runner import QueryRunner
 from api.settings import ServerSettings
@@ -94,7 +95,7 @@ def create_app(
         BodyLimit, max_bytes=settings.max_body_bytes, max_json_depth=settings.max_json_depth
     )
     if settings.token:
-        app.add_middleware(TokenGuard, token=settings.token)
+        app.add_middleware(TokenGuard, token=settings.token, open_prefixes=[viewer.PATH])
     app.add_middleware(HeadAsGet)
     # without a token there is nothing to check: no per-request dependency at all
     guard = [require_token] if protected else []
@@ -103,7 +104,7 @@ def create_app(
     for router in ROUTERS:
         describe_json_bodies(router.routes)  # the body limit's 415
         app.include_router(router, dependencies=guard, responses=described)
-    app.include_router(events_router)
+    _sockets_and_viewer(app)
     if settings.scenario is not None:  # the embedded geometry worker's live frames
         from api.geometry import router as geometry_router  # noqa: PLC0415 - only with a scene
 
@@ -111,6 +112,14 @@ def create_app(
         describe_json_bodies(live_routes.routes)
         app.include_router(live_routes, prefix="/geometry", responses=described)
     return app
+
+
+def _sockets_and_viewer(app: FastAPI) -> None:
+    """The websockets (``/events``, ``/revisions``: each checks the token itself) and the
+    viewer's static page at ``/viewer`` (open: it asks for the token)."""
+    app.include_router(events_router)
+    app.include_router(revisions_router)
+    viewer.install(app)
 
 
 @contextlib.asynccontextmanager

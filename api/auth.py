@@ -12,7 +12,7 @@ from typing import Any
 from fastapi import Depends, Request, WebSocket
 
 from api.settings import ServerSettings
-from serving.auth import token_matches, unauthorized
+from serving.auth import offered_bearer, subprotocol_authorization, token_matches, unauthorized
 
 
 def token_ok(settings: ServerSettings, authorization: str | None) -> bool:
@@ -31,8 +31,19 @@ async def _check(request: Request) -> None:
 
 
 def websocket_allowed(websocket: WebSocket) -> bool:
+    """Whether the handshake carries the token: its ``Authorization`` header, or the bearer
+    subprotocol a browser offers (:func:`serving.auth.subprotocol_authorization`)."""
     settings: ServerSettings = websocket.app.state.settings
-    return token_ok(settings, websocket.headers.get("authorization"))
+    given = websocket.headers.get("authorization")
+    if given is None:
+        given = subprotocol_authorization(websocket.headers.get("sec-websocket-protocol"))
+    return token_ok(settings, given)
+
+
+def accepted_subprotocol(websocket: WebSocket) -> str | None:
+    """The subprotocol to accept the handshake with: the bearer one, if the client offered it
+    (a browser fails a handshake whose offered subprotocol is not accepted)."""
+    return offered_bearer(websocket.headers.get("sec-websocket-protocol"))
 
 
 require_token = Depends(_check)

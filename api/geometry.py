@@ -42,6 +42,7 @@ from starlette.requests import HTTPConnection
 from api.auth import websocket_allowed
 from api.geometry_sink import KnowledgeBaseSink
 from api.responses import errors
+from api.routes.scene import SceneWatch, scene_router
 from api.settings import ServerSettings
 from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm
@@ -126,6 +127,9 @@ class EmbeddedGeometry:
         self.sight_kernels = KERNELS
         worker = Worker(scenario.scene, self.sink, algorithm=algorithm)
         self.live = LiveWorker(worker, actions=actions)
+        #: the believed poses over the frames (``GET /geometry/world``)
+        self.watch = SceneWatch()
+        self.live.observers.append(self.watch.observe)
 
     @classmethod
     async def start(
@@ -253,4 +257,14 @@ def router(settings: ServerSettings, dependencies: Sequence[Any] = ()) -> APIRou
     async def play(given: PlayIn, request: Request) -> JSONResponse:
         return JSONResponse(frame_out(await _embedded(request).play(given.step)))
 
+    routes.include_router(
+        scene_router(
+            lambda connection: (
+                _embedded(connection).live,
+                _embedded(connection).watch,
+                _embedded(connection).scenario.name,
+            ),
+            dependencies,
+        )
+    )
     return routes

@@ -50,7 +50,7 @@ from typing import Any
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 
 from api import terms
-from api.auth import websocket_allowed
+from api.auth import accepted_subprotocol, websocket_allowed
 from api.settings import ServerSettings
 from contracts.enums import Trigger
 from contracts.error_body import body, body_of, wire_safe, wire_text
@@ -246,7 +246,7 @@ async def events(websocket: WebSocket) -> None:
         await websocket.send_denial_response(unauthorized_response())
         return
     hub: EventHub = websocket.app.state.hub
-    await websocket.accept()
+    await websocket.accept(subprotocol=accepted_subprotocol(websocket))
     socket = hub.socket()
     socket.websocket = websocket
     socket.sender = sender = asyncio.create_task(_send_messages(websocket, socket.queue))

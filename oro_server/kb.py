@@ -442,6 +442,15 @@ class KnowledgeBase:
             tbox_triples = list(self._tbox_facts)
         return self._writer.query_snapshot(m.name, asserted, tbox_triples, self.tbox, query)
 
+    def facts_at(self, time: float, *, model: str = MYSELF) -> tuple[set[Triple], set[Triple]]:
+        """The model's A-box as it was at a past time: its asserted facts then, and what the
+        reasoner derives from them (the inferred ones, without the asserted)."""
+        with self._lock:
+            self._expire_due()
+            asserted = self._registry.get(model).timeline.asserted_at(time)
+        derived = IncrementalReasoner(self.tbox, asserted).facts
+        return asserted, {t for t in derived if t not in asserted}
+
     # -- events --------------------------------------------------------------------------------
 
     def subscribe(

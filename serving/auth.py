@@ -10,12 +10,19 @@ probe sends it: see the Dockerfile's and compose's health checks).
 
 The header is ``Authorization: Bearer <token>``; the scheme is case-insensitive (RFC 7235),
 the spaces around the token are ignored, and the token is compared in constant time
-(:func:`token_matches`).
+(:func:`token_matches`). A browser cannot set that header on a websocket: a handshake without
+it may offer the subprotocol ``oro.bearer.<token in unpadded base64url>`` instead
+(:func:`subprotocol_authorization`), which the endpoint then accepts. A guard may leave a few
+path prefixes open to ``GET`` and ``HEAD`` (``open_prefixes``: the knowledge server's viewer
+page, the same static files for every server, which then asks for the token).
 """
 
 from __future__ import annotations
 
+import base64
+import binascii
 import hmac
+from collections.abc import Sequence
 from typing import Final
 
 from starlette.responses import JSONResponse
@@ -26,6 +33,8 @@ from contracts.errors import Unauthorized
 
 SCHEME: Final = "bearer"
 UNAUTHORIZED_MESSAGE: Final = "this server needs 'Authorization: Bearer <token>'"
+#: the prefix of the websocket subprotocol that carries the token (browsers set no header)
+BEARER_SUBPROTOCOL: Final = "oro.bearer."
 #: the websocket close code of a handshake refused before it could be answered in HTTP
 POLICY_VIOLATION: Final = 1008
 
@@ -61,13 +70,24 @@ class TokenGuard:
     before they reach the app (module docstring). An app adds it only when it has a token
     (``oro serve``'s, and ``oro worker --listen``'s)."""
 
-    def __init__(self, app: ASGIApp, token: str) -> None:
+    def __init__(self, app: ASGIApp, token: str, open_prefixes: Sequence[str] = ()) -> None:
         self.app = app
         self.token = token
+        self.open_prefixes = tuple(open_prefixes)
+
+    def _open(self, scope: Scope) -> bool:
+        if scope["type"] != "http" or scope.get("method") not in ("GET", "HEAD"):
+            return False
+        path: str = scope.get("path", "")
+        return any(path == p or path.startswith(p + "/") for p in self.open_prefixes)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         kind = scope["type"]
-        if kind not in ("http", "websocket") or token_matches(self.token, _authorization(scope)):
+        if (
+            kind not in ("http", "websocket")
+            or self._open(scope)
+            or token_matches(self.token, _authorization(scope))
+        ):
             await self.app(scope, receive, send)
             return
         if kind == "http" or "websocket.http.response" in scope.get("extensions", {}):
@@ -77,9 +97,37 @@ class TokenGuard:
             await send({"type": "websocket.close", **close})
 
 
+def offered_bearer(protocols: str | None) -> str | None:
+    """The bearer subprotocol (``oro.bearer.…``) among a ``Sec-WebSocket-Protocol`` header's
+    comma-separated ``protocols``, if one is offered."""
+    for offered in (protocols or "").split(","):
+        if offered.strip().startswith(BEARER_SUBPROTOCOL):
+            return offered.strip()
+    return None
+
+
+def subprotocol_authorization(protocols: str | None) -> str | None:
+    """``Bearer <token>`` from the bearer subprotocol offered in ``protocols`` (``None``: none
+    offered, or not base64url)."""
+    offered = offered_bearer(protocols)
+    if offered is None:
+        return None
+    encoded = offered[len(BEARER_SUBPROTOCOL) :]
+    try:
+        token = base64.urlsafe_b64decode(encoded + "=" * (-len(encoded) % 4)).decode()
+    except (binascii.Error, UnicodeDecodeError):
+        return None
+    return f"Bearer {token}"
+
+
 def _authorization(scope: Scope) -> str | None:
+    protocols = None
     for name, value in scope.get("headers", ()):
         if name == b"authorization":
             text: str = value.decode("latin-1")
             return text
+        if name == b"sec-websocket-protocol":
+            protocols = value.decode("latin-1")
+    if scope["type"] == "websocket":
+        return subprotocol_authorization(protocols)
     return None

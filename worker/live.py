@@ -277,6 +277,9 @@ class LiveWorker:
         self.frames = 0
         #: scenario mode's state beside the worker
         self.simulation = Simulation.of(worker, actions)
+        #: called on the worker's thread with the worker after each frame and each tell
+        #: (what a viewer of the beliefs follows); they must be quick and must not raise
+        self.observers: list[Callable[[Worker], None]] = []
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oro-geometry")
 
     async def run(self, call: Callable[[Worker], T]) -> T:
@@ -289,6 +292,8 @@ class LiveWorker:
         result = self.worker.process(frame)
         self.frames += 1
         self.simulation.observe(self.worker, frame)
+        for observer in self.observers:
+            observer(self.worker)
         return result
 
     async def process(self, data: FrameIn) -> FrameResult:
@@ -298,6 +303,8 @@ class LiveWorker:
         def told(worker: Worker) -> FrameResult:
             result = worker.tell(agent, obj)
             self.simulation.told(agent, obj)
+            for observer in self.observers:
+                observer(worker)
             return result
 
         return await self.run(told)

@@ -10,7 +10,16 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from api.lean import LeanRoute
-from api.routes import graph, history, knowledge, models, queries, sparql, statements
+from api.routes import (
+    graph,
+    history,
+    knowledge,
+    model_state,
+    models,
+    queries,
+    sparql,
+    statements,
+)
 
 _HOT_ROUTERS: list[APIRouter] = [statements.hot_router, queries.hot_router]
 
@@ -22,6 +31,7 @@ ROUTERS: list[APIRouter] = [
     queries.router,
     knowledge.router,
     history.router,
+    model_state.router,
     sparql.router,
     graph.router,
 ]

@@ -38,6 +38,7 @@ TIMED = {
     ("get", "/models/{model}/sparql"),
     ("post", "/models/{model}/sparql"),
     ("get", "/models/{model}/graph"),
+    ("get", "/models/{model}/state"),
 }
 #: the writes, which a store failing underneath answers 503 (and, some, 409)
 WRITES = {

@@ -1,0 +1,153 @@
+"""``WS /revisions``: every committed revision, as it commits, its changes per model.
+
+Where ``WS /events`` answers "tell me when this pattern matches", this socket answers "tell me
+everything that changes", removals included: what a viewer needs to keep a model's facts live
+(``GET /models/{model}/state`` first, then each revision after its ``revision`` on top).
+
+Protocol (JSON text messages, server to client only):
+
+- on connect: ``{"revision": n}``, the last revision committed (``GET /health``'s);
+- after each committed revision that changes one of the models asked for:
+  ``{"revision": n, "time": t, "created_models": [...], "changes": {model: {"added": [...],
+  "removed": [...], "inferred_added": [...], "inferred_removed": [...]}}}`` (sorted statements,
+  only the models asked for, only those it changed).
+
+The query parameter ``models`` (``?models=PATRICK,myself``) names the models to follow (model
+names, comma-separated; default: every model); a name that is no model name closes the socket
+with 1008 and the reason naming it. A message from the client is answered with an
+``invalid_argument`` error (this socket takes nothing). A reader that falls behind (its queue
+over ``max_ws_queued_messages``) is closed with 1008, reason ``send queue over N messages``; it
+can connect again and start from ``/state``. With a token, the handshake needs it
+(:func:`api.auth.websocket_allowed`: the header, or the bearer subprotocol a browser can send).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+from typing import Any
+
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+
+from api import terms
+from api.auth import accepted_subprotocol, websocket_allowed
+from api.settings import ServerSettings
+from contracts.error_body import body
+from contracts.errors import OroError
+from oro_server.kb import KnowledgeBase
+from oro_server.models import check_model_name
+from oro_server.types import Revision
+from serving.auth import unauthorized_response
+
+router = APIRouter()
+
+POLICY_VIOLATION = 1008
+
+
+def revision_message(revision: Revision, models: frozenset[str] | None) -> dict[str, Any] | None:
+    """The message of one revision for a reader of ``models`` (``None``: every model), or
+    ``None`` when it changed none of them."""
+    changes = {
+        change.model: {
+            "added": terms.statements(change.asserted.added),
+            "removed": terms.statements(change.asserted.removed),
+            "inferred_added": terms.statements(change.inferred.added),
+            "inferred_removed": terms.statements(change.inferred.removed),
+        }
+        for change in revision.changes
+        if change and (models is None or change.model in models)
+    }
+    created = [m for m in revision.created_models if models is None or m in models]
+    if not changes and not created:
+        return None
+    return {
+        "revision": revision.number,
+        "time": revision.time,
+        "created_models": created,
+        "changes": changes,
+    }
+
+
+def _models_asked(websocket: WebSocket) -> frozenset[str] | None:
+    given = websocket.query_params.get("models")
+    if given is None or given == "":
+        return None
+    names = [name.strip() for name in given.split(",")]
+    for name in names:
+        check_model_name(name)
+    return frozenset(names)
+
+
+#: what the loop queues, in place of a message, when a reader fell behind
+_OVERFLOW: dict[str, Any] = {}
+
+
+class _Reader:
+    """One socket's queue, fed from committing threads through the loop."""
+
+    def __init__(
+        self, loop: asyncio.AbstractEventLoop, models: frozenset[str] | None, limit: int
+    ) -> None:
+        self.loop = loop
+        self.models = models
+        self.limit = limit
+        #: unbounded, but fed only while it holds fewer than ``limit`` messages
+        self.queue: asyncio.Queue[dict[str, Any]] = asyncio.Queue()
+        self.overflowed = False
+
+    def on_revision(self, revision: Revision) -> None:
+        """On the committing thread: hand the revision to the loop (nothing else here)."""
+        self.loop.call_soon_threadsafe(self._put, revision)
+
+    def _put(self, revision: Revision) -> None:
+        if self.overflowed:
+            return
+        message = revision_message(revision, self.models)
+        if message is None:
+            return
+        if self.queue.qsize() >= self.limit:
+            self.overflowed = True
+            message = _OVERFLOW
+        self.queue.put_nowait(message)
+
+
+@router.websocket("/revisions")
+async def revisions(websocket: WebSocket) -> None:
+    if not websocket_allowed(websocket):
+        await websocket.send_denial_response(unauthorized_response())
+        return
+    kb: KnowledgeBase = websocket.app.state.kb
+    settings: ServerSettings = websocket.app.state.settings
+    await websocket.accept(subprotocol=accepted_subprotocol(websocket))
+    try:
+        models = _models_asked(websocket)
+    except OroError as error:
+        await websocket.close(POLICY_VIOLATION, error.message[:120])
+        return
+    reader = _Reader(asyncio.get_running_loop(), models, settings.max_ws_queued_messages)
+    kb.add_revision_listener(reader.on_revision)
+    sender = asyncio.create_task(_send(websocket, reader, kb.revision))
+    try:
+        while True:
+            received = await websocket.receive()
+            if received["type"] == "websocket.disconnect":
+                break
+            reader.queue.put_nowait(
+                body("invalid_argument", "this socket only sends: it takes no message", {})
+            )
+    finally:
+        kb.remove_revision_listener(reader.on_revision)
+        sender.cancel()
+        await asyncio.wait({sender})
+
+
+async def _send(websocket: WebSocket, reader: _Reader, revision: int) -> None:
+    with contextlib.suppress(WebSocketDisconnect, RuntimeError):
+        await websocket.send_text(json.dumps({"revision": revision}))
+        while True:
+            message = await reader.queue.get()
+            if message is _OVERFLOW:
+                await websocket.close(POLICY_VIOLATION, f"send queue over {reader.limit} messages")
+                return
+            await websocket.send_text(json.dumps(message, ensure_ascii=False))

@@ -1,0 +1,105 @@
+"""``GET /geometry/scene`` and ``/geometry/world``: the embedded worker's scene and each model's
+beliefs as data (the paper's Fig. 1 and Fig. 2, replayed at start-up)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+
+from api.app import create_app
+from api.settings import ServerSettings
+from geometry.scenario.loader import SCENARIOS_DIR
+from tests.api.rest import ok
+
+#: where Fig. 1 and 2 put the boxes (x, y on the table; the small boxes' centres at z 0.81)
+W_A = [-0.4, 0.26, 0.81]  # behind the grey box
+W_B = [0.7, 0.31, 0.81]  # behind the trashbin
+B_B = [-0.15, -0.08, 0.81]  # next to the grey box
+
+
+def serving(name: str) -> Iterator[TestClient]:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / f"{name}.yaml")
+    with TestClient(create_app(settings)) as client:
+        yield client
+
+
+@pytest.fixture
+def fig1() -> Iterator[TestClient]:
+    yield from serving("paper-fig1")
+
+
+@pytest.fixture
+def fig2() -> Iterator[TestClient]:
+    yield from serving("paper-fig2")
+
+
+def close(a: list[float] | None, b: list[float]) -> bool:
+    return a is not None and all(abs(x - y) < 1e-6 for x, y in zip(a, b, strict=True))
+
+
+def test_the_scene_lists_its_furniture_objects_and_agents(fig1: TestClient) -> None:
+    scene = ok(fig1.get("/geometry/scene"))
+
+    assert scene["scenario"] == "paper-fig1"
+    assert scene["robot"] == "ROBOT"
+    entities = {e["id"]: e for e in scene["entities"]}
+    assert set(entities) == {"TABLE", "GREY_BOX", "PINK_TRASHBIN", "W_BOX", "B_BOX"}
+    assert entities["GREY_BOX"]["shape"] == {"box": [0.5, 0.5, 0.5], "mesh": None}
+    assert entities["W_BOX"]["movable"] and not entities["TABLE"]["movable"]
+    assert entities["PINK_TRASHBIN"]["container"] == "open"
+    agents = {a["id"]: a for a in scene["agents"]}
+    assert agents["ROBOT"]["model"] == "myself"
+    assert agents["PATRICK"]["model"] == "PATRICK"
+    # the settings' defaults: a person sees 120 degrees across, the robot's cameras 90
+    assert (agents["PATRICK"]["fov_deg"], agents["ROBOT"]["fov_deg"]) == (120.0, 90.0)
+
+
+def test_after_fig1_patrick_believes_the_white_box_behind_the_grey_box(fig1: TestClient) -> None:
+    world = ok(fig1.get("/geometry/world"))
+
+    assert close(world["objects"]["W_BOX"]["position"], W_B)  # where the robot sees it
+    patrick = world["beliefs"]["PATRICK"]["W_BOX"]
+    assert patrick["kind"] == "distinct"
+    assert close(patrick["position"], W_A)
+    robot = world["beliefs"]["myself"]["W_BOX"]
+    assert robot["kind"] == "perceived"
+    assert close(robot["position"], W_B)
+    assert world["beliefs"]["BOB"]["W_BOX"]["kind"] == "shared"
+    assert world["agents"]["PATRICK"]["present"]
+
+
+def test_after_fig2_patrick_lacks_a_belief_last_held_where_he_left_it(fig2: TestClient) -> None:
+    belief = ok(fig2.get("/geometry/world"))["beliefs"]["PATRICK"]["B_BOX"]
+
+    assert belief["kind"] == "unknown"
+    assert belief["position"] is None
+    assert close(belief["last_position"], B_B)  # where it was when he left
+
+
+def test_a_replay_starts_a_new_trail(fig2: TestClient) -> None:
+    ok(fig2.post("/geometry/replay", json={"until": "a_all_present"}))
+
+    belief = ok(fig2.get("/geometry/world"))["beliefs"]["PATRICK"]["B_BOX"]
+
+    assert belief["kind"] == "shared"
+    assert close(belief["last_position"], B_B)
+
+
+def test_a_live_frame_moves_what_the_world_answers(fig1: TestClient) -> None:
+    frame: dict[str, Any] = {"time": 8.0, "objects": {"B_BOX": {"position": [0.3, -0.3, 0.81]}}}
+    ok(fig1.post("/geometry/frames", json=frame))
+
+    world = ok(fig1.get("/geometry/world"))
+
+    assert world["time"] == 8.0
+    assert close(world["objects"]["B_BOX"]["position"], [0.3, -0.3, 0.81])
+    assert close(world["beliefs"]["PATRICK"]["B_BOX"]["position"], [0.3, -0.3, 0.81])
+
+
+def test_without_a_scenario_there_is_no_scene() -> None:
+    with TestClient(create_app(ServerSettings(memory=True))) as client:
+        assert client.get("/geometry/scene").status_code == 404
+        assert client.get("/geometry/world").status_code == 404
