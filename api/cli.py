@@ -188,8 +188,8 @@ def startup_lines(
     oro_port: int | None = None,
 ) -> list[str]:
     """What ``oro serve`` prints once it listens on ``port``: where, the data, the replay and
-    the live frames (with a scenario), the models, the API's pages, and the ORO socket's
-    address when it listens on ``oro_port``."""
+    the live frames (with a scenario), the models, the viewer and the API's pages, and the ORO
+    socket's address when it listens on ``oro_port``."""
     host = f"[{settings.host}]" if ":" in settings.host else settings.host
     url = f"http://{host}:{port}"
     where = "memory" if settings.memory else str(settings.core().data_dir)
@@ -213,6 +213,8 @@ def startup_lines(
             f" the worker's state: {url}/geometry/state (sight kernels: {geometry.sight_kernels})"
         )
     token = " (with the token)" if settings.token else ""
+    asks = " (it asks for the token)" if settings.token else ""
+    lines.append(f"oro: viewer: {url}/viewer/{asks}")
     lines.append(f"oro: API docs: {url}/docs{token}")
     if oro_port is not None:
         oro_host = f"[{settings.oro_host}]" if ":" in settings.oro_host else settings.oro_host

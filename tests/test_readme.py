@@ -224,7 +224,8 @@ def test_the_server_says_what_it_serves(readme_server: Served) -> None:
     assert set(lines[2].removeprefix("oro: models: ").split(", ")) == {"myself", "BOB", "PATRICK"}
     assert f"{url}/geometry/frames" in lines[3] and f"{url}/geometry/state" in lines[3]
     assert lines[3].endswith(f"(sight kernels: {KERNELS})")
-    assert lines[4] == f"oro: API docs: {url}/docs"
+    assert lines[4] == f"oro: viewer: {url}/viewer/"
+    assert lines[5] == f"oro: API docs: {url}/docs"
     # and it serves what it says
     assert httpx.get(f"{url}/docs", timeout=30).status_code == 200
     state = httpx.get(f"{url}/geometry/state", timeout=30)

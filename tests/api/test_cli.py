@@ -26,6 +26,7 @@ def test_without_a_scenario_the_start_up_lines_name_the_models_and_the_docs() ->
     assert startup_lines(ServerSettings(memory=True), 6970, ["myself"]) == [
         "oro: serving on http://127.0.0.1:6970 (data: memory)",
         "oro: models: myself",
+        "oro: viewer: http://127.0.0.1:6970/viewer/",
         "oro: API docs: http://127.0.0.1:6970/docs",
     ]
 
@@ -35,6 +36,7 @@ def test_the_start_up_lines_say_the_docs_need_the_token_and_bracket_ipv6() -> No
     lines = startup_lines(settings, 7000, ["myself", "PATRICK"])
     assert lines[0] == "oro: serving on http://[::1]:7000 (data: memory)"
     assert lines[1] == "oro: models: myself, PATRICK"
+    assert lines[-2] == "oro: viewer: http://[::1]:7000/viewer/ (it asks for the token)"
     assert lines[-1] == "oro: API docs: http://[::1]:7000/docs (with the token)"
 
 

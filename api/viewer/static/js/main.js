@@ -1,0 +1,194 @@
+// The page: the model selector, the 3D view of the geometry worker's scene in the selected
+// model's view, and that model's facts, all kept live over `WS /revisions`.
+
+import { ApiError, getJSON } from "./api.js";
+import { follow } from "./feed.js";
+import { FactsPanel, ModelFacts } from "./facts.js";
+import { clear, connection, say } from "./messages.js";
+import { Scene3D } from "./scene3d.js";
+import { Stage } from "./stage.js";
+
+const ROBOT = "myself";
+const select = document.getElementById("model");
+const panel = new FactsPanel(
+  document.getElementById("fact-list"),
+  document.getElementById("filter"),
+  document.getElementById("fact-count"),
+);
+
+const state = {
+  model: new URLSearchParams(window.location.search).get("model") ?? ROBOT,
+  facts: new Map(), // model -> ModelFacts
+  scene: null, // Scene3D, when the server runs a geometry worker
+  world: null,
+  stop: null,
+};
+
+/** What tests and benches read of the page. */
+window.oroViewer = {
+  state,
+  stage: null,
+  /** The belief marks drawn in the 3D scene, read from the scene graph. */
+  marks() {
+    const group = state.scene?.marks.group;
+    if (!group) return [];
+    return group.children.map((child) => ({
+      name: child.name,
+      type: child.type,
+      position: child.position.toArray(),
+      opacity: child.material.opacity,
+      transparent: child.material.transparent,
+      points: child.type === "Line"
+        ? Array.from(child.geometry.getAttribute("position").array) : null,
+    }));
+  },
+};
+
+function status(text) {
+  document.body.dataset.status = text;
+}
+
+async function loadModels() {
+  const { models } = await getJSON("models");
+  const options = models.map((name) => {
+    const option = document.createElement("option");
+    option.value = name;
+    option.textContent = name === ROBOT ? `${ROBOT} (the robot)` : name;
+    return option;
+  });
+  select.replaceChildren(...options);
+  if (models.includes(state.model)) {
+    select.value = state.model;
+    clear("model");
+  } else {
+    select.value = "";
+    say("model", `There is no model "${state.model}" on this server (its models: `
+      + `${models.join(", ")}): choose one.`, "error");
+  }
+  return models;
+}
+
+async function loadScene() {
+  // the API description says whether the geometry worker's routes exist (asking them would
+  // be a 404 in the console)
+  const { paths } = await getJSON("openapi.json");
+  if (!("/geometry/scene" in paths)) {
+    document.getElementById("view").hidden = true;
+    say("geometry", "This server runs no geometry worker: facts only, no scene "
+      + "(start it with `oro serve --scenario ...`).");
+    return;
+  }
+  const description = await getJSON("geometry/scene");
+  const stage = new Stage(document.getElementById("canvas"));
+  window.oroViewer.stage = stage;
+  state.scene = new Scene3D(stage, description);
+  clear("geometry");
+}
+
+let worldWanted = false;
+let worldLoading = false;
+
+/** Fetch the world again (once at a time; a request meanwhile fetches once more after). */
+async function refreshWorld() {
+  if (!state.scene) return;
+  worldWanted = true;
+  if (worldLoading) return;
+  worldLoading = true;
+  try {
+    while (worldWanted) {
+      worldWanted = false;
+      state.world = await getJSON("geometry/world");
+      drawWorld();
+    }
+  } finally {
+    worldLoading = false;
+  }
+}
+
+function drawWorld() {
+  if (!state.scene || !state.world) return;
+  const robot = state.facts.get(ROBOT);
+  if (robot) state.scene.colour([...robot.facts.keys()]);
+  state.scene.show(state.world, state.model);
+}
+
+function showPanel() {
+  const shown = state.facts.get(state.model) ?? null;
+  const robot = state.model === ROBOT ? null : state.facts.get(ROBOT) ?? null;
+  panel.show(shown, robot);
+}
+
+async function loadFacts(models) {
+  const known = await loadModels();
+  for (const model of models) {
+    if (!known.includes(model)) {
+      state.facts.delete(model);
+      continue;
+    }
+    try {
+      state.facts.set(model, new ModelFacts(await getJSON(`models/${model}/state`)));
+    } catch (error) {
+      if (!(error instanceof ApiError) || error.kind !== "unknown_model") throw error;
+      state.facts.delete(model);
+    }
+  }
+  showPanel();
+}
+
+function watch() {
+  state.stop?.();
+  const models = [...new Set([state.model, ROBOT])];
+  state.stop = follow(models, {
+    async open() {
+      connection("live", "live");
+      clear("connection");
+      await loadFacts(models);
+      await refreshWorld();
+      status("ready");
+    },
+    revision(message) {
+      if (message.created_models.length) {
+        if (message.created_models.includes(state.model)) {
+          loadFacts([state.model]).then(drawWorld);
+        } else {
+          loadModels();
+        }
+      }
+      let changed = false;
+      for (const [model, change] of Object.entries(message.changes)) {
+        changed = state.facts.get(model)?.apply(message.revision, change) || changed;
+      }
+      if (changed) panel.changed();
+      refreshWorld();
+    },
+    lost(waitMs) {
+      status("lost");
+      connection("lost", "connection lost");
+      say("connection", `Lost the connection to the server: reconnecting (next try in `
+        + `${(waitMs / 1000).toFixed(1)} s)…`, "error");
+    },
+  });
+}
+
+select.addEventListener("change", () => {
+  state.model = select.value;
+  const url = new URL(window.location.href);
+  url.searchParams.set("model", state.model);
+  window.history.replaceState(null, "", url);
+  clear("model");
+  status("loading");
+  drawWorld();
+  watch();
+});
+
+async function start() {
+  status("loading");
+  await loadScene();
+  watch();
+}
+
+start().catch((error) => {
+  status("failed");
+  say("start", `The viewer could not start: ${error.message}`, "error");
+  throw error;
+});
