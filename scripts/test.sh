@@ -9,6 +9,10 @@ venv=${ORO_VENV:-.venv}
 . "$venv/bin/activate"
 # (the build's own setuptools is pinned in pyproject.toml)
 python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'
+# the viewer's browser tests drive Debian's Chromium (Playwright downloads no browser here)
+if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+    apt-get update -qq && apt-get install -y -qq chromium >/dev/null
+fi
 python -m ruff check .
 python -m ruff format --check .
 python -m mypy
