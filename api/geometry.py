@@ -42,7 +42,8 @@ from starlette.requests import HTTPConnection
 from api.auth import websocket_allowed
 from api.geometry_sink import KnowledgeBaseSink
 from api.responses import errors
-from api.routes.scene import SceneWatch, scene_router
+from api.routes.scene import scene_router
+from api.scene_watch import SceneWatch
 from api.settings import ServerSettings
 from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm

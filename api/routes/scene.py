@@ -5,7 +5,11 @@ each agent believes each object is (mounted under ``/geometry`` with a scenario,
     GET /geometry/scene   the scene's shapes: furniture and objects (boxes, or meshes as
                           vertices and faces), the agents with their fields of view, the areas
     GET /geometry/world   the last frame's world: every pose the robot perceives, each
-                          agent's body and head, and per model each movable object's belief
+                          agent's body and head, and per model each movable object's belief;
+                          ``?time=t``: the world after the last frame applied at or before t
+                          (epoch seconds, the clock of the models' history: with
+                          ``/models/{model}/state?time=t``, the scene and the facts as they were)
+    GET /geometry/timeline  the frames kept for that (:data:`api.scene_watch.MOMENTS_KEPT`)
 
 A belief is one of :class:`~geometry.belief_trail.BeliefKind`'s cases with the position it
 implies; ``last_position`` is where the agent last believed the object was (what a lack of
@@ -16,20 +20,22 @@ metres, z up (:mod:`geometry.types`).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Query
 from pydantic import BaseModel, ConfigDict
 from starlette.requests import HTTPConnection
 
 from api.responses import errors
-from geometry.belief_trail import BeliefKind, BeliefTrail, believed
+from api.scene_watch import Moment, SceneWatch
+from geometry.belief_trail import BeliefKind, believed
 from geometry.scene.meshes import mesh_data
-from geometry.types import BoxShape, Pose, Scene, Shape
+from geometry.types import BoxShape, Pose, Shape
 from geometry.worker import Worker
+from oro_server.exceptions import InvalidArgument
 from worker.live import LiveWorker
 
-__all__ = ["SceneWatch", "scene_router"]
+__all__ = ["scene_router", "world_out"]
 
 Vector = list[float]
 
@@ -103,14 +109,31 @@ class BeliefOut(BaseModel):
 
 
 class WorldOut(BaseModel):
-    #: the last frame's time (``None``: no frame yet)
+    #: the frame's time (``None``: no frame yet)
     time: float | None
+    #: when the server applied it (epoch seconds: the clock of the models' history)
+    applied_at: float | None = None
+    #: the frames the server had applied then
     frames: int
     #: every entity the robot locates, at its perceived pose
     objects: dict[str, PoseOut]
     agents: dict[str, AgentStateOut]
     #: per model, each movable object's belief
     beliefs: dict[str, dict[str, BeliefOut]]
+
+
+class FrameMoment(BaseModel):
+    #: the frames applied, this one included
+    frames: int
+    #: when the server applied it (epoch seconds): ``/world?time=`` and the models' ``state``
+    applied_at: float
+    #: the frame's own time
+    time: float
+
+
+class TimelineOut(BaseModel):
+    #: oldest first, at most the last 1000
+    frames: list[FrameMoment]
 
 
 def _pose(pose: Pose) -> PoseOut:
@@ -165,53 +188,36 @@ def scene_out(worker: Worker, scenario: str) -> SceneOut:
     )
 
 
-class SceneWatch:
-    """The trail of believed poses of the live worker's frames (a
-    :attr:`LiveWorker.observers` entry, on the worker's thread); a new worker (a replay)
-    starts a new trail."""
-
-    def __init__(self) -> None:
-        self.trail = BeliefTrail()
-        self._worker: Worker | None = None
-
-    def observe(self, worker: Worker) -> None:
-        if worker is not self._worker:
-            self.trail.clear()
-            self._worker = worker
-        if worker.world is not None:
-            self.trail.observe(worker.beliefs, worker.world, worker.scene)
-
-    def world_out(self, worker: Worker, frames: int) -> WorldOut:
-        """The worker's last world and beliefs (call on the worker's thread)."""
-        world = worker.world
-        if world is None:
-            return WorldOut(time=None, frames=frames, objects={}, agents={}, beliefs={})
-        scene: Scene = worker.scene
-        trail = self.trail if worker is self._worker else BeliefTrail()
-        movable = [eid for eid, e in scene.entities.items() if e.movable]
-        beliefs: dict[str, dict[str, BeliefOut]] = {}
-        for agent in scene.agents:
-            per_object = {}
-            for obj in movable:
-                belief = believed(worker.beliefs, world, scene, agent, obj)
-                last = belief.pose if belief.pose is not None else trail.last(agent, obj)
-                per_object[obj] = BeliefOut(
-                    kind=belief.kind,
-                    position=None if belief.pose is None else list(belief.pose.position),
-                    orientation=None if belief.pose is None else list(belief.pose.orientation),
-                    last_position=None if last is None else list(last.position),
-                )
-            beliefs[worker.model_of(agent)] = per_object
-        return WorldOut(
-            time=world.time,
-            frames=frames,
-            objects={eid: _pose(pose) for eid, pose in world.objects.items()},
-            agents={
-                aid: AgentStateOut(body=_pose(s.body), head=_pose(s.head), present=s.present)
-                for aid, s in world.agents.items()
-            },
-            beliefs=beliefs,
-        )
+def world_out(moment: Moment | None) -> WorldOut:
+    """A moment of the worker as the route answers it (``None``: before the first frame)."""
+    if moment is None:
+        return WorldOut(time=None, frames=0, objects={}, agents={}, beliefs={})
+    world, scene = moment.world, moment.scene
+    movable = [eid for eid, e in scene.entities.items() if e.movable]
+    beliefs: dict[str, dict[str, BeliefOut]] = {}
+    for agent in scene.agents:
+        per_object = {}
+        for obj in movable:
+            belief = believed(moment.beliefs, world, scene, agent, obj)
+            last = belief.pose if belief.pose is not None else moment.unknown_last.get((agent, obj))
+            per_object[obj] = BeliefOut(
+                kind=belief.kind,
+                position=None if belief.pose is None else list(belief.pose.position),
+                orientation=None if belief.pose is None else list(belief.pose.orientation),
+                last_position=None if last is None else list(last.position),
+            )
+        beliefs[moment.models[agent]] = per_object
+    return WorldOut(
+        time=world.time,
+        applied_at=moment.time,
+        frames=moment.frames,
+        objects={eid: _pose(pose) for eid, pose in world.objects.items()},
+        agents={
+            aid: AgentStateOut(body=_pose(s.body), head=_pose(s.head), present=s.present)
+            for aid, s in world.agents.items()
+        },
+        beliefs=beliefs,
+    )
 
 
 def scene_router(
@@ -222,6 +228,9 @@ def scene_router(
     name (503 when the worker is not running)."""
     routes = APIRouter(tags=["geometry"], dependencies=list(dependencies))
     unavailable = errors((503, "the geometry worker is not running"))
+    with_time = errors(
+        (400, "no frame kept at or before `time`"), 422, (503, "the geometry worker is not running")
+    )
 
     @routes.get(
         "/scene",
@@ -234,11 +243,46 @@ def scene_router(
 
     @routes.get(
         "/world",
-        summary="The last frame's poses, and where each model believes each movable object is",
+        summary="A frame's poses, and where each model believes each movable object is: the last"
+        " frame's, or the last applied at or before `time`",
+        responses=with_time,
+    )
+    async def get_world(
+        request: HTTPConnection,
+        time: Annotated[
+            float | None,
+            Query(allow_inf_nan=False, description="epoch seconds (default: the last frame)"),
+        ] = None,
+    ) -> WorldOut:
+        live, watch, _ = embedded(request)
+        if time is None:
+            return await live.run(
+                lambda worker: world_out(None if worker.world is None else watch.now(worker))
+            )
+        at = time
+        moment = await live.run(lambda _: watch.at(at))
+        if moment is None:
+            kept = watch.moments()
+            raise InvalidArgument(
+                f"no frame kept at or before {at}"
+                + (f" (the oldest kept: {kept[0].time})" if kept else " (none applied yet)"),
+                field="time",
+                oldest=kept[0].time if kept else None,
+            )
+        return world_out(moment)
+
+    @routes.get(
+        "/timeline",
+        summary="The frames kept for `/world?time=`: when each was applied, and its time",
         responses=unavailable,
     )
-    async def get_world(request: HTTPConnection) -> WorldOut:
+    async def get_timeline(request: HTTPConnection) -> TimelineOut:
         live, watch, _ = embedded(request)
-        return await live.run(lambda worker: watch.world_out(worker, live.frames))
+        moments = await live.run(lambda _: watch.moments())
+        return TimelineOut(
+            frames=[
+                FrameMoment(frames=m.frames, applied_at=m.time, time=m.world.time) for m in moments
+            ]
+        )
 
     return routes

@@ -12,7 +12,7 @@ from fastapi.testclient import TestClient
 from api.app import create_app
 from api.settings import ServerSettings
 from geometry.scenario.loader import SCENARIOS_DIR
-from tests.api.rest import ok
+from tests.api.rest import error, ok
 
 #: where Fig. 1 and 2 put the boxes (x, y on the table; the small boxes' centres at z 0.81)
 W_A = [-0.4, 0.26, 0.81]  # behind the grey box
@@ -103,3 +103,39 @@ def test_without_a_scenario_there_is_no_scene() -> None:
     with TestClient(create_app(ServerSettings(memory=True))) as client:
         assert client.get("/geometry/scene").status_code == 404
         assert client.get("/geometry/world").status_code == 404
+
+
+def test_the_timeline_lists_the_replayed_frames_and_the_world_then(fig1: TestClient) -> None:
+    frames = ok(fig1.get("/geometry/timeline"))["frames"]
+
+    assert [f["frames"] for f in frames] == list(range(1, 9))  # Fig. 1's 8 frames
+    assert [f["time"] for f in frames] == sorted(f["time"] for f in frames)
+    first = ok(fig1.get("/geometry/world", params={"time": frames[0]["applied_at"]}))
+    assert first["frames"] == 1
+    assert first["applied_at"] == frames[0]["applied_at"]
+    assert first["beliefs"]["PATRICK"]["W_BOX"]["kind"] == "shared"  # before Bob moved it
+    last = ok(fig1.get("/geometry/world", params={"time": frames[-1]["applied_at"]}))
+    assert last["beliefs"]["PATRICK"]["W_BOX"]["kind"] == "distinct"
+
+
+def test_the_facts_then_match_the_world_then(fig1: TestClient) -> None:
+    frames = ok(fig1.get("/geometry/timeline"))["frames"]
+
+    first, last = (
+        ok(fig1.get("/models/PATRICK/state", params={"time": frames[i]["applied_at"]}))
+        for i in (0, -1)
+    )
+
+    # at the start the white box stands by the black one; Bob then takes it away
+    assert "W_BOX isNextTo B_BOX" in first["asserted"] + first["inferred"]
+    assert "W_BOX isNextTo B_BOX" not in last["asserted"] + last["inferred"]
+    assert first["revision"] < last["revision"]
+
+
+def test_a_time_before_the_first_frame_kept_is_400_naming_it(fig1: TestClient) -> None:
+    oldest = ok(fig1.get("/geometry/timeline"))["frames"][0]["applied_at"]
+
+    body = error(fig1.get("/geometry/world", params={"time": oldest - 60}), 400, "invalid_argument")
+
+    assert body["detail"]["field"] == "time"
+    assert body["detail"]["oldest"] == oldest

@@ -131,6 +131,26 @@ def test_switching_the_selector_switches_the_view(
     browsing.check_clean()
 
 
+def test_the_timeline_shows_an_earlier_step_and_live_returns(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    open_view(page, fig1, "PATRICK")
+    page.wait_for_selector("#beliefs li[data-object=W_BOX]", timeout=WAIT_MS)
+
+    page.focus("#time")
+    page.keyboard.press("Home")  # the first frame: everyone sees the white box where it starts
+    page.wait_for_selector("body[data-time-mode=past][data-status=ready]", timeout=WAIT_MS)
+    page.wait_for_selector("#beliefs li", state="detached", timeout=WAIT_MS)
+    assert "frame 1 of 8" in (page.text_content("#time-label") or "")
+    assert page.locator('#fact-list li:text-is("W_BOX isNextTo B_BOX")').count() == 1
+    browsing.snapshot(page)
+
+    page.click("#live")
+    page.wait_for_selector("#beliefs li[data-object=W_BOX][data-kind=distinct]", timeout=WAIT_MS)
+    assert page.locator('#fact-list li:text-is("W_BOX isNextTo B_BOX")').count() == 0
+    browsing.check_clean()
+
+
 def test_a_fact_written_over_rest_appears_in_the_panel_and_goes(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:

@@ -7,6 +7,7 @@ import { FactsPanel, ModelFacts } from "./facts.js";
 import { clear, connection, say } from "./messages.js";
 import { Scene3D } from "./scene3d.js";
 import { Stage } from "./stage.js";
+import { Timeline } from "./timeline.js";
 
 const ROBOT = "myself";
 const select = document.getElementById("model");
@@ -21,6 +22,9 @@ const state = {
   facts: new Map(), // model -> ModelFacts
   scene: null, // Scene3D, when the server runs a geometry worker
   world: null,
+  // the frame picked on the timeline, with the world and the facts then (null: live)
+  past: null,
+  timeline: null,
   stop: null,
 };
 
@@ -74,6 +78,7 @@ async function loadScene() {
   const { paths } = await getJSON("openapi.json");
   if (!("/geometry/scene" in paths)) {
     document.getElementById("view").hidden = true;
+    document.getElementById("timeline").hidden = true;
     say("geometry", "This server runs no geometry worker: facts only, no scene "
       + "(start it with `oro serve --scenario ...`).");
     return;
@@ -82,6 +87,8 @@ async function loadScene() {
   const stage = new Stage(document.getElementById("canvas"));
   window.oroViewer.stage = stage;
   state.scene = new Scene3D(stage, description);
+  state.timeline = new Timeline((frame) => showTime(frame));
+  document.body.dataset.timeMode = "live";
   clear("geometry");
 }
 
@@ -98,6 +105,7 @@ async function refreshWorld() {
     while (worldWanted) {
       worldWanted = false;
       state.world = await getJSON("geometry/world");
+      await state.timeline.load();
       drawWorld();
     }
   } finally {
@@ -106,16 +114,39 @@ async function refreshWorld() {
 }
 
 function drawWorld() {
-  if (!state.scene || !state.world) return;
+  const world = state.past?.world ?? state.world;
+  if (!state.scene || !world) return;
   const robot = state.facts.get(ROBOT);
   if (robot) state.scene.colour([...robot.facts.keys()]);
-  state.scene.show(state.world, state.model);
+  state.scene.show(world, state.model);
 }
 
 function showPanel() {
-  const shown = state.facts.get(state.model) ?? null;
-  const robot = state.model === ROBOT ? null : state.facts.get(ROBOT) ?? null;
+  const facts = state.past?.facts ?? state.facts;
+  const shown = facts.get(state.model) ?? null;
+  const robot = state.model === ROBOT ? null : facts.get(ROBOT) ?? null;
   panel.show(shown, robot);
+}
+
+/** Show the scene and the facts at a frame of the timeline (`null`: live again). */
+async function showTime(frame) {
+  status("loading");
+  if (frame === null) {
+    state.past = null;
+  } else {
+    const time = frame.applied_at;
+    const facts = new Map();
+    for (const model of new Set([state.model, ROBOT])) {
+      if (!state.facts.has(model)) continue; // no such model now: none then either
+      facts.set(model, new ModelFacts(await getJSON(`models/${model}/state?time=${time}`)));
+    }
+    const world = await getJSON(`geometry/world?time=${time}`);
+    if (state.timeline.picked !== frame) return; // another was picked meanwhile
+    state.past = { frame, world, facts };
+  }
+  drawWorld();
+  showPanel();
+  status("ready");
 }
 
 async function loadFacts(models) {
@@ -158,7 +189,7 @@ function watch() {
       for (const [model, change] of Object.entries(message.changes)) {
         changed = state.facts.get(model)?.apply(message.revision, change) || changed;
       }
-      if (changed) panel.changed();
+      if (changed && !state.past) panel.changed();
       refreshWorld();
     },
     lost(waitMs) {
@@ -177,6 +208,7 @@ select.addEventListener("change", () => {
   window.history.replaceState(null, "", url);
   clear("model");
   status("loading");
+  if (state.timeline?.picked) state.timeline.live();
   drawWorld();
   watch();
 });

@@ -1,0 +1,93 @@
+"""What the embedded geometry worker's frames leave for a viewer: the trail of believed poses,
+and the moments of the last frames (each frame's world and beliefs, kept for a timeline).
+
+:class:`SceneWatch` is a :attr:`~worker.live.LiveWorker.observers` entry: it runs on the
+worker's thread after each frame (and each ``tell``). A new worker (a replay) starts a new
+trail; the moments go on (they are the server's past, as the models' history is).
+"""
+
+from __future__ import annotations
+
+import bisect
+import time
+from collections import deque
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Final
+
+from geometry.belief_trail import BeliefKind, BeliefTrail, believed
+from geometry.types import BeliefState, Pose, Scene, World
+from geometry.worker import Worker
+
+#: how many frames' moments a watch keeps (the oldest go first)
+MOMENTS_KEPT: Final = 1000
+
+
+@dataclass(frozen=True, slots=True)
+class Moment:
+    """The worker's state after one frame: when it was applied (epoch seconds, the clock the
+    models' history uses), the frames applied so far, the world and every agent's beliefs, and
+    for each (agent, object) he does not know the position of, where he last believed it."""
+
+    time: float
+    frames: int
+    scene: Scene
+    models: Mapping[str, str]
+    world: World
+    beliefs: BeliefState
+    unknown_last: Mapping[tuple[str, str], Pose]
+
+
+class SceneWatch:
+    """The trail of the live worker's frames and its last :data:`MOMENTS_KEPT` moments."""
+
+    def __init__(self, clock: Callable[[], float] = time.time, kept: int = MOMENTS_KEPT) -> None:
+        self.trail = BeliefTrail()
+        self._clock = clock
+        self._worker: Worker | None = None
+        self._frames = 0
+        self._moments: deque[Moment] = deque(maxlen=kept)
+
+    def observe(self, worker: Worker) -> None:
+        if worker is not self._worker:
+            self.trail.clear()
+            self._worker = worker
+        if worker.world is None:
+            return
+        self.trail.observe(worker.beliefs, worker.world, worker.scene)
+        self._frames += 1
+        self._moments.append(self.now(worker))
+
+    def now(self, worker: Worker) -> Moment:
+        """The worker's state now (on the worker's thread)."""
+        trail = self.trail if worker is self._worker else BeliefTrail()
+        world = worker.world
+        assert world is not None
+        scene = worker.scene
+        unknown: dict[tuple[str, str], Pose] = {}
+        for agent in scene.agents:
+            for obj, entity in scene.entities.items():
+                if not entity.movable:
+                    continue
+                if believed(worker.beliefs, world, scene, agent, obj).kind is BeliefKind.UNKNOWN:
+                    last = trail.last(agent, obj)
+                    if last is not None:
+                        unknown[agent, obj] = last
+        return Moment(
+            time=self._clock(),
+            frames=self._frames,
+            scene=scene,
+            models={agent: worker.model_of(agent) for agent in scene.agents},
+            world=world,
+            beliefs=worker.beliefs,
+            unknown_last=unknown,
+        )
+
+    def moments(self) -> list[Moment]:
+        return list(self._moments)
+
+    def at(self, when: float) -> Moment | None:
+        """The moment of the last frame applied at or before ``when`` (``None``: none kept)."""
+        moments = list(self._moments)
+        index = bisect.bisect_right([m.time for m in moments], when)
+        return moments[index - 1] if index else None
