@@ -128,6 +128,22 @@ function showPanel() {
   panel.show(shown, robot);
 }
 
+/** Whether a revision says anything about the scene's entities or agents (a frame does; a
+ * fact about something else leaves the world as it was). */
+function touchesScene(message) {
+  if (!state.scene) return false;
+  const { entities, agents } = state.scene;
+  for (const change of Object.values(message.changes)) {
+    for (const list of [change.added, change.removed]) {
+      for (const statement of list) {
+        const subject = statement.slice(0, statement.indexOf(" "));
+        if (entities.has(subject) || agents.has(subject)) return true;
+      }
+    }
+  }
+  return false;
+}
+
 /** Show the scene and the facts at a frame of the timeline (`null`: live again). */
 async function showTime(frame) {
   status("loading");
@@ -190,7 +206,7 @@ function watch() {
         changed = state.facts.get(model)?.apply(message.revision, change) || changed;
       }
       if (changed && !state.past) panel.changed();
-      refreshWorld();
+      if (touchesScene(message)) refreshWorld();
     },
     lost(waitMs) {
       status("lost");

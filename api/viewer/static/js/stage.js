@@ -8,7 +8,8 @@ import { OrbitControls } from "../vendor/three/OrbitControls.js";
 export class Stage {
   constructor(container) {
     this.container = container;
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // no multisampling: in software WebGL (headless, no GPU) it costs most of a frame
+    this.renderer = new THREE.WebGLRenderer({ antialias: false });
     this.renderer.setPixelRatio(window.devicePixelRatio);
     container.appendChild(this.renderer.domElement);
     this.labels = new CSS2DRenderer();

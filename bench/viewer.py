@@ -1,0 +1,215 @@
+"""The viewer's benchmark: frames a second in headless Chromium, and fact updates reaching it.
+
+Run ``python -m bench.viewer [--quick]`` (Debian's ``chromium`` and Playwright, the test extra).
+It starts ``oro serve --memory`` on a free loopback port for each scene, opens the viewer in
+headless Chromium (software WebGL: SwiftShader) at 1280×800 on PATRICK's view, and reads the
+page's own frame counter (``window.oroViewer.stage.frames``, one per frame drawn) over a
+window. Rows:
+
+1. paper-fig1 (5 entities, 3 agents), nothing changing;
+2. a generated scene of 200 movable boxes on a table and 10 agents (9 humans and the robot);
+3. the same scene while a writer sends fact updates to PATRICK's model over HTTP at a target
+   rate (each one revision: one fact added, the one added 20 writes before removed): the rate
+   it reached, and the page's frames a second meanwhile. "lag": from the last write's answer
+   to its fact shown in the panel (the page is behind by that much when the writes stop);
+   "kept up": the revisions socket stayed open (a reader that falls behind is closed).
+
+Progress goes to stderr, the table to stdout, with the machine's line and a speed reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import http.client
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from playwright.sync_api import Page, sync_playwright
+
+from bench._table import Table, machine_line
+from bench.paired_geometry import reference
+from bench.server import running_server
+
+TARGET_FPS = 30.0
+TARGET_UPDATES_S = 300.0
+#: the longest wait on the page (a deadline)
+WAIT_MS = 60_000
+#: WebGL in software, as the viewer's tests run it (tests/viewer/conftest.py)
+CHROMIUM_ARGS = ["--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+
+
+def chromium_path() -> str | None:
+    return os.environ.get("ORO_CHROMIUM") or shutil.which("chromium")
+
+
+def big_scene(objects: int, humans: int) -> str:
+    """A scenario: ``objects`` small boxes in a grid on a 4 m table, ``humans`` people around
+    it and the robot, one step (everyone waits)."""
+    lines = [
+        "name: bench-viewer",
+        "description: the viewer's benchmark scene",
+        "time_step: 1.0",
+        "entities:",
+        "  - id: TABLE",
+        "    class: Table",
+        "    shape: {box: [4.0, 2.0, 0.75]}",
+        "    pose: {position: [0.0, 0.0, 0.375]}",
+    ]
+    per_row = 20
+    for i in range(objects):
+        x = -1.9 + (i % per_row) * 0.2
+        y = -0.9 + (i // per_row) * 0.2
+        lines += [
+            f"  - id: OBJ_{i}",
+            "    class: Box",
+            "    shape: {box: [0.08, 0.08, 0.08]}",
+            f"    pose: {{on: TABLE, at: [{x:.2f}, {y:.2f}]}}",
+            "    movable: true",
+        ]
+    lines += [
+        "agents:",
+        "  - id: ROBOT",
+        "    class: Robot",
+        "    shape: {box: [0.6, 0.6, 1.3]}",
+        "    body: {position: [0.0, 1.6, 0.65], yaw_deg: -90}",
+        "    head: {position: [0.0, 1.5, 1.2], look_at: [0.0, 0.0, 0.8]}",
+    ]
+    for h in range(humans):
+        x = -1.8 + h * (3.6 / max(humans - 1, 1))
+        lines += [
+            f"  - id: {'PATRICK' if h == 0 else f'HUMAN_{h}'}",
+            "    class: Human",
+            f"    body: {{position: [{x:.2f}, -1.5, 0.875], yaw_deg: 90}}",
+            f"    head: {{position: [{x:.2f}, -1.4, 1.6], look_at: [{x:.2f}, 0.0, 0.8]}}",
+        ]
+    lines += ["steps:", "  - name: all_there", "    event: PATRICK waits"]
+    return "\n".join(lines) + "\n"
+
+
+def progress(text: str) -> None:
+    print(f"bench.viewer: {text}", file=sys.stderr, flush=True)
+
+
+def open_view(page: Page, url: str) -> None:
+    page.goto(f"{url}/viewer/?model=PATRICK")
+    page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
+
+
+def frames_per_second(page: Page, window_s: float) -> float:
+    """The page's frames drawn a second over ``window_s`` (its own counter)."""
+    before = page.evaluate("[window.oroViewer.stage.frames, performance.now()]")
+    page.wait_for_timeout(window_s * 1000)
+    after = page.evaluate("[window.oroViewer.stage.frames, performance.now()]")
+    return float((after[0] - before[0]) / ((after[1] - before[1]) / 1000))
+
+
+@dataclass
+class Writes:
+    sent: int = 0
+    seconds: float = 0.0
+    last_fact: str = ""
+    last_answered: float = 0.0
+
+
+def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
+    """``rate`` revisions a second to PATRICK for ``seconds`` (paced by the clock)."""
+    host, port = url.removeprefix("http://").split(":")
+    connection = http.client.HTTPConnection(host, int(port), timeout=10)
+    start = time.perf_counter()
+    i = 0
+    while (now := time.perf_counter()) - start < seconds:
+        due = start + i / rate
+        if now < due:
+            time.sleep(due - now)
+        fact = f"NOTE_{i} isOn TABLE"
+        body = {"add": [fact], "remove": [f"NOTE_{i - 20} isOn TABLE"] if i >= 20 else []}
+        connection.request(
+            "POST",
+            "/models/PATRICK/statements",
+            json.dumps(body),
+            {"Content-Type": "application/json"},
+        )
+        answer = connection.getresponse()
+        answer.read()
+        assert answer.status == 200, answer.status
+        writes.last_fact, writes.last_answered = fact, time.perf_counter()
+        i += 1
+    writes.sent, writes.seconds = i, time.perf_counter() - start
+    connection.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="shorter windows")
+    args = parser.parse_args()
+    window = 2.0 if args.quick else 5.0
+    path = chromium_path()
+    if path is None:
+        sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
+    table = Table(["scene", "load", "fps", "target", "met", "lag", "kept up"], "llrrlrl")
+    with tempfile.TemporaryDirectory() as tmp, sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 800})
+        errors: list[str] = []
+        page.on("pageerror", lambda error: errors.append(str(error)))
+
+        progress("paper-fig1")
+        logs = Path(tmp)
+        with running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1") as server:
+            open_view(page, server.url)
+            fps = frames_per_second(page, window)
+        table.add_row(
+            "paper-fig1 (5 entities, 3 agents)", "idle", f"{fps:.1f}", f"≥ {TARGET_FPS:.0f}",
+            "yes" if fps >= TARGET_FPS else "no", "", "",
+        )  # fmt: skip
+
+        scene = Path(tmp) / "bench-viewer.yaml"
+        scene.write_text(big_scene(200, 9))
+        progress("200 objects, 10 agents")
+        with running_server(logs, {"ORO_SCENARIO": str(scene)}, "big") as server:
+            open_view(page, server.url)
+            fps = frames_per_second(page, window)
+            table.add_row(
+                "200 objects, 10 agents", "idle", f"{fps:.1f}", f"≥ {TARGET_FPS:.0f}",
+                "yes" if fps >= TARGET_FPS else "no", "", "",
+            )  # fmt: skip
+            progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second")
+            writes = Writes()
+            writer = threading.Thread(
+                target=write_facts, args=(server.url, TARGET_UPDATES_S, window, writes)
+            )
+            writer.start()
+            fps = frames_per_second(page, window)
+            writer.join()
+            page.wait_for_selector(f'#fact-list li:text-is("{writes.last_fact}")', timeout=WAIT_MS)
+            lag = time.perf_counter() - writes.last_answered
+            kept_up = page.get_attribute("body", "data-status") == "ready"
+            rate = writes.sent / writes.seconds
+            table.add_row(
+                "200 objects, 10 agents", f"{rate:.0f} updates/s", f"{fps:.1f}",
+                f"≥ {TARGET_FPS:.0f}", "yes" if fps >= TARGET_FPS else "no",
+                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
+            )  # fmt: skip
+        browser.close()
+    print(machine_line(["playwright"]) + f", {browser_version(path)}")
+    print(reference())
+    print(table.render())
+    if errors:
+        print("page errors: " + "; ".join(errors))
+
+
+def browser_version(path: str) -> str:
+    out = subprocess.run([path, "--version"], capture_output=True, text=True, check=False)
+    return out.stdout.strip() or "chromium"
+
+
+if __name__ == "__main__":
+    main()
