@@ -133,9 +133,10 @@ async def revisions(websocket: WebSocket) -> None:
             received = await websocket.receive()
             if received["type"] == "websocket.disconnect":
                 break
-            reader.queue.put_nowait(
-                body("invalid_argument", "this socket only sends: it takes no message", {})
-            )
+            if reader.queue.qsize() < reader.limit:  # else it is closing anyway
+                reader.queue.put_nowait(
+                    body("invalid_argument", "this socket only sends: it takes no message", {})
+                )
     finally:
         kb.remove_revision_listener(reader.on_revision)
         sender.cancel()

@@ -10,7 +10,6 @@ lack of belief there. The belief state itself forgets it (``deleteDistinctPositi
 from __future__ import annotations
 
 import enum
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 from geometry.types import BeliefState, Pose, Scene, World
@@ -82,6 +81,3 @@ class BeliefTrail:
 
     def clear(self) -> None:
         self._last.clear()
-
-    def snapshot(self) -> Mapping[tuple[str, str], Pose]:
-        return dict(self._last)

@@ -1,0 +1,66 @@
+"""Each agent's believed pose of each object, as the paper's cases, and the trail of the last
+one believed (what a lack of belief is drawn at)."""
+
+from __future__ import annotations
+
+from geometry.belief_trail import BeliefKind, BeliefTrail, believed
+from geometry.types import (
+    AgentBeliefs,
+    AgentSpec,
+    BeliefState,
+    BoxShape,
+    Entity,
+    ObjectBelief,
+    Pose,
+    Scene,
+    World,
+)
+
+BOX = BoxShape((0.1, 0.1, 0.1))
+SCENE = Scene(
+    entities={
+        "TABLE": Entity("TABLE", "Table", BoxShape((1.0, 1.0, 0.7)), movable=False),
+        "W_BOX": Entity("W_BOX", "Box", BOX, movable=True),
+    },
+    agents={"ROBOT": AgentSpec("ROBOT", "Robot"), "PATRICK": AgentSpec("PATRICK", "Human")},
+    robot="ROBOT",
+)
+HERE = Pose((0.1, 0.2, 0.8))
+THERE = Pose((-0.3, 0.1, 0.8))
+
+
+def world(*, located: bool = True) -> World:
+    objects = {"TABLE": Pose((0.0, 0.0, 0.35))}
+    if located:
+        objects["W_BOX"] = HERE
+    return World(time=0.0, objects=objects, agents={})
+
+
+def state(belief: ObjectBelief) -> BeliefState:
+    return BeliefState(agents={"PATRICK": AgentBeliefs(present=True, objects={"W_BOX": belief})})
+
+
+def test_the_four_cases_and_the_robot_s_own() -> None:
+    shared = state(ObjectBelief(position_known=True))
+    distinct = state(ObjectBelief(position_known=True, distinct_position=THERE))
+    unknown = state(ObjectBelief(position_known=False))
+
+    assert believed(shared, world(), SCENE, "PATRICK", "W_BOX").kind is BeliefKind.SHARED
+    assert believed(shared, world(), SCENE, "PATRICK", "W_BOX").pose == HERE
+    assert believed(distinct, world(), SCENE, "PATRICK", "W_BOX").pose == THERE
+    assert believed(unknown, world(), SCENE, "PATRICK", "W_BOX").pose is None
+    lost = believed(shared, world(located=False), SCENE, "PATRICK", "W_BOX")
+    assert lost.kind is BeliefKind.UNLOCATED  # he believes a place the robot does not know
+    robot = believed(shared, world(), SCENE, "ROBOT", "W_BOX")
+    assert (robot.kind, robot.pose) == (BeliefKind.PERCEIVED, HERE)
+
+
+def test_the_trail_keeps_the_last_pose_believed_once_it_is_unknown() -> None:
+    trail = BeliefTrail()
+    trail.observe(state(ObjectBelief(position_known=True, distinct_position=THERE)), world(), SCENE)
+    trail.observe(state(ObjectBelief(position_known=False)), world(), SCENE)
+
+    assert trail.last("PATRICK", "W_BOX") == THERE
+    assert trail.last("ROBOT", "W_BOX") == HERE
+    trail.clear()
+    assert trail.last("PATRICK", "W_BOX") is None
