@@ -11,7 +11,8 @@ venv=${ORO_VENV:-.venv}
 python -m pip install --quiet --disable-pip-version-check -c constraints.txt -e '.[test]'
 # the viewer's browser tests drive Debian's Chromium (Playwright downloads no browser here)
 if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
-    apt-get update -qq && apt-get install -y -qq chromium >/dev/null
+    apt-get update -qq && apt-get install -y -qq chromium >/dev/null ||
+        echo "scripts/test.sh: chromium did not install: the browser tests will skip" >&2
 fi
 python -m ruff check .
 python -m ruff format --check .
