@@ -1,7 +1,8 @@
 // The paper's marks in an agent's view: a false belief as an opaque sphere where the agent
 // believes the object is, with a line to where it really is; a lack of belief as a
 // translucent sphere where the agent last believed it was. The object's real place is drawn
-// as a wire box. Each mark is also listed in the page (`#beliefs`).
+// as a wire box. The marks are drawn over the rest (a believed place is often hidden: that is
+// why it is believed). Each mark is also listed in the page (`#beliefs`).
 
 import * as THREE from "three";
 import { FALSE_BELIEF, NO_BELIEF } from "./colours.js";
@@ -63,14 +64,16 @@ export class BeliefMarks {
   mark(id, kind, position, opacity, colour) {
     const material = new THREE.MeshStandardMaterial({
       color: colour, transparent: opacity < 1, opacity, depthWrite: opacity >= 1,
+      depthTest: false,
     });
     const sphere = new THREE.Mesh(this.sphere, material);
+    sphere.renderOrder = 10;
     sphere.position.set(...position);
     sphere.name = `belief:${id}`;
     sphere.userData = { object: id, kind };
     if (opacity < 1) { // a wire over the translucent sphere, to see it through the rest
       sphere.add(new THREE.Mesh(this.sphere, new THREE.MeshBasicMaterial({
-        color: colour, wireframe: true, transparent: true, opacity: 0.5,
+        color: colour, wireframe: true, transparent: true, opacity: 0.5, depthTest: false,
       })));
     }
     this.group.add(sphere);
@@ -80,7 +83,10 @@ export class BeliefMarks {
     const geometry = new THREE.BufferGeometry().setFromPoints([
       new THREE.Vector3(...from), new THREE.Vector3(...to),
     ]);
-    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: FALSE_BELIEF }));
+    const line = new THREE.Line(
+      geometry, new THREE.LineBasicMaterial({ color: FALSE_BELIEF, depthTest: false }),
+    );
+    line.renderOrder = 10;
     line.name = `belief-line:${id}`;
     this.group.add(line);
   }
