@@ -11,7 +11,8 @@ from fastapi.testclient import TestClient
 
 from api.app import create_app
 from api.settings import ServerSettings
-from geometry.scenario.loader import SCENARIOS_DIR
+from geometry.scenario.loader import SCENARIOS_DIR, load_scenario
+from geometry.settings import GeometrySettings
 from tests.api.rest import error, ok
 
 #: where Fig. 1 and 2 put the boxes (x, y on the table; the small boxes' centres at z 0.81)
@@ -53,8 +54,13 @@ def test_the_scene_lists_its_furniture_objects_and_agents(fig1: TestClient) -> N
     agents = {a["id"]: a for a in scene["agents"]}
     assert agents["ROBOT"]["model"] == "myself"
     assert agents["PATRICK"]["model"] == "PATRICK"
-    # the settings' defaults: a person sees 120 degrees across, the robot's cameras 90
-    assert (agents["PATRICK"]["fov_deg"], agents["ROBOT"]["fov_deg"]) == (120.0, 90.0)
+    # the scenario's field of view where it gives one, else the settings' (a person's, a robot's)
+    settings = GeometrySettings()
+    for spec in load_scenario(SCENARIOS_DIR / "paper-fig1.yaml").scene.agents.values():
+        default = settings.robot_fov_deg if spec.cls == "Robot" else settings.human_fov_deg
+        expected = spec.fov_deg if spec.fov_deg is not None else default
+        assert agents[spec.id]["fov_deg"] == expected
+    assert agents["PATRICK"]["vertical_fov_deg"] == settings.vertical_fov_deg
 
 
 def test_after_fig1_patrick_believes_the_white_box_behind_the_grey_box(fig1: TestClient) -> None:

@@ -67,7 +67,7 @@ def test_the_selector_lists_the_scenario_s_agents(
         models = httpx.get(f"{server.url}/models", timeout=10).json()["models"]
         browsing.snapshot(page)
     assert options == models
-    assert set(options) == {"myself", "BOB", "PATRICK"}
+    assert {"myself", "BOB", "PATRICK"} <= set(options)
     assert page.input_value("#model") == "PATRICK"
     browsing.check_clean()
 
@@ -191,7 +191,7 @@ def test_an_unknown_model_is_named_with_the_models_there_are(
 
     message = page.text_content("#messages [data-topic=model]") or ""
     assert 'There is no model "NOBODY"' in message
-    assert "myself, BOB, PATRICK" in message
+    assert "myself, BOB, PATRICK" in message  # (then any chains of agents)
     browsing.check_clean()
 
 
