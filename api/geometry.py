@@ -42,6 +42,8 @@ from starlette.requests import HTTPConnection
 from api.auth import websocket_allowed
 from api.geometry_sink import KnowledgeBaseSink
 from api.responses import errors
+from api.routes.scene import scene_router
+from api.scene_watch import SceneWatch
 from api.settings import ServerSettings
 from contracts.errors import OroError, Unavailable
 from geometry.beliefs import Algorithm
@@ -129,6 +131,9 @@ class EmbeddedGeometry:
         self.settings = GeometrySettings(belief_depth=kb.settings.belief_depth)
         worker = Worker(scenario.scene, self.sink, settings=self.settings, algorithm=algorithm)
         self.live = LiveWorker(worker, actions=actions)
+        #: the believed poses over the frames (``GET /geometry/world``)
+        self.watch = SceneWatch()
+        self.live.observers.append(self.watch.observe)
 
     @classmethod
     async def start(
@@ -258,4 +263,14 @@ def router(settings: ServerSettings, dependencies: Sequence[Any] = ()) -> APIRou
     async def play(given: PlayIn, request: Request) -> JSONResponse:
         return JSONResponse(frame_out(await _embedded(request).play(given.step)))
 
+    routes.include_router(
+        scene_router(
+            lambda connection: (
+                _embedded(connection).live,
+                _embedded(connection).watch,
+                _embedded(connection).scenario.name,
+            ),
+            dependencies,
+        )
+    )
     return routes
