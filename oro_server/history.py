@@ -12,15 +12,19 @@ asserted ones.
 The durable store keeps a model's timeline in a history graph, one resource per revision::
 
     <urn:oro:revision/42> hist:time "1700000000.5"^^xsd:double ;
-        hist:added "<http://kb.openrobots.org#a> <http://kb.openrobots.org#p> \\"x\\"@en ." ;
-        hist:removed "..." ;
+        hist:adds "<http://kb.openrobots.org#a> <http://kb.openrobots.org#p> \\"x\\"@en .\\n..." ;
+        hist:removes "..." ;
         hist:expires "1700000010.5"^^xsd:double .
 
-with ``hist:`` = ``urn:oro:history#`` and each statement written as one N-Triples line (an
-expiry only with added statements). A pruned timeline also records its horizon:
-``<urn:oro:history> hist:horizon "t"^^xsd:double``. The graph always holds the encoding of the
-timeline's changes, so a prune changes it from what :meth:`Timeline.prune` reports
-(:class:`Pruned`), without reading it back.
+with ``hist:`` = ``urn:oro:history#``: the statements a revision added (and those it removed)
+written as one N-Triples document, one line per statement, sorted, in one literal (a frame's
+changes are a few quads to store, not one per statement), and an expiry only with added
+statements. Stores written before hold ``hist:added`` and ``hist:removed``, one statement per
+literal: they are read the same (and :func:`encode_timeline` gives what to write instead).
+A pruned timeline also records its horizon: ``<urn:oro:history> hist:horizon "t"^^xsd:double``.
+The graph always holds the encoding of the timeline's changes, so a prune changes it from what
+:meth:`Timeline.prune` reports (:class:`Pruned`), without reading it back; a store's graph in the
+older encoding is rewritten when the store is opened.
 """
 
 from __future__ import annotations
@@ -43,6 +47,9 @@ REVISION_PREFIX: Final = "urn:oro:revision/"
 #: The subject of the timeline-wide facts of a history graph (its horizon).
 HISTORY_NODE: Final = NamedNode("urn:oro:history")
 _TIME: Final = NamedNode(HIST + "time")
+_ADDS: Final = NamedNode(HIST + "adds")
+_REMOVES: Final = NamedNode(HIST + "removes")
+#: one statement per literal: what stores written before the batched encoding hold
 _ADDED: Final = NamedNode(HIST + "added")
 _REMOVED: Final = NamedNode(HIST + "removed")
 _EXPIRES: Final = NamedNode(HIST + "expires")
@@ -285,14 +292,16 @@ def encode_revision(
     _check_time(time, "time")
     node = revision_node(revision)
     added_lines = sorted({_line(t) for t in added})
+    removed_lines = sorted({_line(t) for t in removed})
     triples: list[Triple] = [(node, _TIME, _double(time))]
-    triples.extend((node, _ADDED, Literal(line)) for line in added_lines)
-    triples.extend((node, _REMOVED, Literal(line)) for line in sorted({_line(t) for t in removed}))
+    if added_lines:
+        triples.append((node, _ADDS, Literal("\n".join(added_lines))))
+    if removed_lines:
+        triples.append((node, _REMOVES, Literal("\n".join(removed_lines))))
     if expires_at is not None:
         _check_time(expires_at, "expires_at")
-        if (
-            added_lines
-        ):  # the expiry is the added statements': a revision that only removes has none
+        # the expiry is the added statements': a revision that only removes has none
+        if added_lines:
             triples.append((node, _EXPIRES, _double(expires_at)))
     return triples
 
@@ -336,13 +345,17 @@ def encode_entries(entries: Iterable[Entry]) -> list[Triple]:
 
 
 class _Revision:
-    __slots__ = ("added", "expires", "removed", "times")
+    __slots__ = ("added", "adds", "expires", "removed", "removes", "times")
 
     def __init__(self) -> None:
         self.times: list[Term] = []
         self.expires: list[Term] = []
+        #: one statement per literal (the older encoding)
         self.added: list[Term] = []
         self.removed: list[Term] = []
+        #: N-Triples documents, one statement per line
+        self.adds: list[Term] = []
+        self.removes: list[Term] = []
 
 
 def decode_timeline(triples: Iterable[Triple]) -> Timeline:
@@ -358,6 +371,10 @@ def decode_timeline(triples: Iterable[Triple]) -> Timeline:
         fields = revisions.setdefault(revision, _Revision())
         if p == _TIME:
             fields.times.append(o)
+        elif p == _ADDS:
+            fields.adds.append(o)
+        elif p == _REMOVES:
+            fields.removes.append(o)
         elif p == _ADDED:
             fields.added.append(o)
         elif p == _REMOVED:
@@ -374,7 +391,7 @@ def decode_timeline(triples: Iterable[Triple]) -> Timeline:
     timeline = Timeline(horizon=_decode_double(horizons[0], None) if horizons else None)
     for revision in sorted(revisions):
         fields = revisions[revision]
-        if not (fields.times or fields.added or fields.removed):
+        if not (fields.times or fields.added or fields.removed or fields.adds or fields.removes):
             # only an expiry: what an older encoding kept of a revision that only removed,
             # once its changes were forgotten; it records nothing
             continue
@@ -392,6 +409,10 @@ def decode_timeline(triples: Iterable[Triple]) -> Timeline:
         expires = _decode_double(fields.expires[0], revision) if fields.expires else None
         added = [_decode_line(line, revision) for line in fields.added]
         removed = [_decode_line(line, revision) for line in fields.removed]
+        for document in fields.adds:
+            added += _decode_lines(document, revision)
+        for document in fields.removes:
+            removed += _decode_lines(document, revision)
         try:
             timeline.record(revision, time, added, removed, expires)
         except InvalidArgument as error:
@@ -438,6 +459,19 @@ def _decode_double(term: Term, revision: int | None) -> float:
 
 
 def _decode_line(term: Term, revision: int) -> Triple:
+    """The one statement of a literal of the older encoding."""
+    triples = _decode_lines(term, revision)
+    if len(triples) != 1:
+        where = f"history entry of revision {revision}"
+        shown = term.value if isinstance(term, Literal) else str(term)
+        raise StorageError(
+            f"{where} holds {len(triples)} statements in one line {shown!r}", revision=revision
+        )
+    return triples[0]
+
+
+def _decode_lines(term: Term, revision: int) -> list[Triple]:
+    """The statements of a literal holding N-Triples lines (at least one)."""
     where = f"history entry of revision {revision}"
     if not isinstance(term, Literal):
         raise StorageError(f"{where} holds {term}, not a statement line", revision=revision)
@@ -447,15 +481,17 @@ def _decode_line(term: Term, revision: int) -> Triple:
         raise StorageError(
             f"{where} holds a malformed statement {term.value!r}: {error}", revision=revision
         ) from error
-    if len(quads) != 1:
-        raise StorageError(
-            f"{where} holds {len(quads)} statements in one line {term.value!r}", revision=revision
-        )
-    s, p, o = quads[0].subject, quads[0].predicate, quads[0].object
-    if not isinstance(s, NamedNode | BlankNode) or not isinstance(
-        o, NamedNode | BlankNode | Literal
-    ):
-        raise StorageError(
-            f"{where} holds a statement with a quoted triple {term.value!r}", revision=revision
-        )
-    return (s, p, o)
+    if not quads:
+        raise StorageError(f"{where} holds no statement in {term.value!r}", revision=revision)
+    triples: list[Triple] = []
+    for quad in quads:
+        s, p, o = quad.subject, quad.predicate, quad.object
+        if not isinstance(s, NamedNode | BlankNode) or not isinstance(
+            o, NamedNode | BlankNode | Literal
+        ):
+            raise StorageError(
+                f"{where} holds a statement with a quoted triple {term.value!r}",
+                revision=revision,
+            )
+        triples.append((s, p, o))
+    return triples

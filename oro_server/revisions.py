@@ -26,6 +26,7 @@ from oro_server.history import (
     encode_entries,
     encode_horizon,
     encode_revision,
+    encode_timeline,
 )
 from oro_server.lifespans import ExpiryQueue
 from oro_server.models import (
@@ -108,11 +109,16 @@ class RevisionWriter:
         for _, p, o in self._store.triples(META_GRAPH):
             if p == _REVISION and isinstance(o, Literal):
                 self.revision = int(o.value)
-        timelines = {
-            o.value: decode_timeline(self._store.triples(history_graph(o.value)))
-            for _, p, o in self._store.triples(META_GRAPH)
-            if p == _MODEL_NAME
-        }
+        timelines: dict[str, Timeline] = {}
+        for _, p, o in self._store.triples(META_GRAPH):
+            if p != _MODEL_NAME:
+                continue
+            graph = history_graph(o.value)
+            stored = set(self._store.triples(graph))
+            timelines[o.value] = decode_timeline(stored)
+            # a history graph written in an older encoding is rewritten in the current one: a
+            # prune then changes it from what the timeline reports (nothing is read back)
+            _replace_graph(self._store, tx, graph, set(encode_timeline(timelines[o.value])), stored)
         # myself first, then the others in the order they were made (their first revision)
         names = sorted(timelines, key=lambda n: (n != MYSELF, _first_revision(timelines[n]), n))
         for name in names:
@@ -434,8 +440,16 @@ def _count(n: int) -> Literal:
     return Literal(str(n), datatype=_INTEGER)
 
 
-def _replace_graph(store: Store, tx: Transaction, graph: NamedNode, wanted: set[Triple]) -> None:
-    stored = set(store.triples(graph))
+def _replace_graph(
+    store: Store,
+    tx: Transaction,
+    graph: NamedNode,
+    wanted: set[Triple],
+    stored: set[Triple] | None = None,
+) -> None:
+    """Make ``graph`` hold ``wanted`` (``stored``: what it holds, when already read)."""
+    if stored is None:
+        stored = set(store.triples(graph))
     if stored != wanted:
         tx.remove_triples(graph, stored - wanted)
         tx.add_triples(graph, wanted - stored)

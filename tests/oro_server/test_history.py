@@ -192,13 +192,41 @@ def test_encode_revision_shape() -> None:
     double = NamedNode(XSD + "double")
     assert set(triples) == {
         (node, NamedNode(HIST + "time"), Literal("12.5", datatype=double)),
-        (node, NamedNode(HIST + "added"), Literal(_line(A))),
-        (node, NamedNode(HIST + "removed"), Literal(_line(B))),
+        (node, NamedNode(HIST + "adds"), Literal(_line(A))),
+        (node, NamedNode(HIST + "removes"), Literal(_line(B))),
         (node, NamedNode(HIST + "expires"), Literal("22.5", datatype=double)),
     }
     assert not any(
         p == NamedNode(HIST + "expires") for _, p, _ in encode_revision(8, 1.0, [A], [], None)
     )
+
+
+def test_a_revision_is_a_few_quads_however_many_statements_it_changes() -> None:
+    added = [(oro(f"obj{i}"), oro("isOn"), oro("table")) for i in range(50)]
+    removed = [(oro(f"obj{i}"), oro("isOn"), oro("shelf")) for i in range(30)]
+    triples = encode_revision(3, 1.0, added, removed, None)
+    assert len(triples) == 3  # the time, one literal of additions, one of removals
+    adds = next(o for _, p, o in triples if p == NamedNode(HIST + "adds"))
+    assert isinstance(adds, Literal)
+    assert adds.value.split("\n") == sorted(_line(t) for t in added)
+    timeline = decode_timeline(triples)
+    assert timeline.current() == set(added)
+    assert {e.triple for e in timeline.entries() if e.kind is ChangeKind.REMOVED} == set(removed)
+
+
+def test_the_older_encoding_one_statement_a_literal_is_read_the_same() -> None:
+    node = NamedNode("urn:oro:revision/1")
+    double = NamedNode(XSD + "double")
+    older = [
+        (node, NamedNode(HIST + "time"), Literal("5.0", datatype=double)),
+        (node, NamedNode(HIST + "added"), Literal(_line(A))),
+        (node, NamedNode(HIST + "added"), Literal(_line(B))),
+        (node, NamedNode(HIST + "expires"), Literal("9.0", datatype=double)),
+    ]
+    timeline = decode_timeline(older)
+    assert timeline.current() == {A, B}
+    assert timeline.latest_expiries() == {A: 9.0, B: 9.0}
+    assert set(encode_timeline(timeline)) == set(encode_revision(1, 5.0, [A, B], [], 9.0))
 
 
 def test_encode_decode_round_trip_with_awkward_literals() -> None:

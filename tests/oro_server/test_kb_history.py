@@ -12,11 +12,13 @@ import pytest
 from contracts.enums import ChangeKind
 from oro_server.clock import FakeClock
 from oro_server.exceptions import InvalidArgument, UnknownModel
-from oro_server.history import Entry
+from oro_server.history import HIST, Entry
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import V, oro
+from oro_server.oxigraph_store import OxigraphStore
 from oro_server.settings import CoreSettings
-from oro_server.types import Term, Triple
+from oro_server.store import Transaction, history_graph
+from oro_server.types import Literal, NamedNode, Term, Triple
 
 W_BOX, TABLE, SHELF, CUP, KITCHEN = (
     oro("W_BOX"),
@@ -373,3 +375,41 @@ def test_asking_for_history_older_than_the_retention_is_refused_naming_it(
         assert after_restart.value.detail["retention_s"] == 100.0
         assert (W_BOX, IS_ON, TABLE) in again.facts(inferred=False)
         assert again.find_at(now - 50, ["?x isOn TABLE"]) == [{"x": W_BOX}]
+
+
+def _older_encoding(data_dir: Path, model: str) -> None:
+    """Rewrite ``model``'s history graph as stores written before the batched encoding hold
+    it: one statement per ``hist:added`` / ``hist:removed`` literal."""
+    store = OxigraphStore(data_dir)
+    graph = history_graph(model)
+    batched = {"adds": "added", "removes": "removed"}
+    tx = Transaction()
+    for s, p, o in list(store.triples(graph)):
+        name = p.value.removeprefix(HIST)
+        if name in batched and isinstance(o, Literal):
+            tx.remove_triples(graph, [(s, p, o)])
+            older = NamedNode(HIST + batched[name])
+            tx.add_triples(graph, [(s, older, Literal(line)) for line in o.value.split("\n")])
+    assert tx
+    store.commit(tx)
+    store.close()
+
+
+def test_a_history_in_the_older_encoding_is_read_and_pruned_as_the_current_one(
+    data_dir: Path,
+) -> None:
+    clock = FakeClock()
+    with KnowledgeBase(_retained(data_dir), clock=clock) as kb:
+        kb.add(["W_BOX isOn TABLE", "B_BOX isOn TABLE"])
+        clock.advance(10)
+        kb.revise(add=["B_BOX isOn SHELF"], remove=["B_BOX isOn TABLE"])
+        before = kb.history()
+    _older_encoding(data_dir, "myself")
+    with KnowledgeBase(_retained(data_dir), clock=clock) as kb:
+        assert kb.history() == before
+        clock.advance(200)  # past the retention: the next revision prunes the older changes
+        kb.add(["CUP isOn TABLE"])
+        entries = kb.history()
+        assert (oro("B_BOX"), oro("isOn"), oro("TABLE")) not in {e.triple for e in entries}
+    with KnowledgeBase(_retained(data_dir), clock=clock) as again:
+        assert again.history() == entries
