@@ -6,8 +6,10 @@ of :mod:`bench.geometry`'s stories into a :class:`~geometry.sinks.MemorySink` fi
 then replays the pushes it recorded into a fresh knowledge base through the embedded worker's
 sink (:class:`~api.geometry_sink.KnowledgeBaseSink`), with a subscriber per model on
 ``?s ?p ?o`` (``new_matches``, its callback making the websocket's message), and times each
-push: what :mod:`bench.pipeline` calls the knowledge base's time, without the server around it.
-It prints one table: per frame p50 / p99 / mean, and per fact change.
+push: what :mod:`bench.pipeline` calls the knowledge base's time, without the server around it
+(the collector set as ``oro serve`` sets it).
+It prints one table: per frame p50 / p99 / mean, per fact change, and the process's CPU time per
+frame (every thread's: the store's too), which a busy machine disturbs less.
 
 ``--dump FILE`` writes, frame after frame, what every model holds (asserted and inferred apart,
 as digests of their sorted N-Triples lines), the events in delivery order, and at the end every
@@ -18,6 +20,7 @@ same and compares: ``differing 0`` when everything is the same. Exit status 1 wh
 from __future__ import annotations
 
 import argparse
+import gc
 import gzip
 import hashlib
 import json
@@ -31,6 +34,7 @@ from typing import Any, Final, TextIO
 
 from api import terms
 from api.geometry_sink import KnowledgeBaseSink
+from api.settings import ServerSettings
 from bench._table import Summary, Table, format_duration, machine_line
 from bench.geometry import CASES, MAIN, everyone_knows, make_frames, make_scene
 from bench.paired_geometry import reference
@@ -128,6 +132,37 @@ def final_state(kb: KnowledgeBase, data_dir: Path | None) -> dict[str, Any]:
     return out
 
 
+def render(
+    args: argparse.Namespace,
+    times: Sequence[float],
+    cpu: Sequence[float],
+    changes: Sequence[int],
+    out: TextIO,
+) -> None:
+    """The table: the pushes' wall and CPU times."""
+    frame = Summary.of(times)
+    per_change = [t / max(1, n) for t, n in zip(times, changes, strict=True)]
+    change = Summary.of(per_change)
+    print(machine_line(["pyoxigraph"]), file=out)
+    print(f"reference: {reference()}", file=out)
+    columns = ["row", "frames", "changes/frame", "p50", "p99", "mean", "per change p50"]
+    columns += ["CPU p50", "CPU mean"]
+    table = Table(columns, "lrrrrrrrr")
+    cpu_summary = Summary.of(cpu)
+    table.add_row(
+        f"{args.case}, {args.store}",
+        str(len(times)),
+        f"{sum(changes) / len(changes):.0f}",
+        format_duration(frame.p50),
+        format_duration(frame.p99),
+        format_duration(frame.mean),
+        format_duration(change.p50),
+        format_duration(cpu_summary.p50),
+        format_duration(cpu_summary.mean),
+    )
+    print(table.render(), file=out)
+
+
 def run(args: argparse.Namespace, out: TextIO) -> int:
     progress = sys.stderr
     t0 = time.perf_counter()
@@ -143,16 +178,22 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
         for model in kb.models():
             kb.subscribe([PATTERN], recorder.deliver, models=model)
         print("first push done, subscribed", file=progress, flush=True)
+        # the collector as `oro serve` runs it
+        gc.collect()
+        gc.freeze()
+        gc.set_threshold(*ServerSettings().gc_thresholds)
         frames: list[dict[str, Any]] = []
         times: list[float] = []
+        cpu: list[float] = []
         changes: list[int] = []
         for i, push in enumerate(pushes[1:]):
             before = len(recorder.messages)
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             sink.push(push)
             elapsed = time.perf_counter() - start
             if i >= WARMUP:
                 times.append(elapsed)
+                cpu.append(time.process_time() - cpu_start)
                 changes.append(sum(len(c.added) + len(c.removed) for c in push.values()))
             if checking:
                 events = recorder.messages[before:]
@@ -172,23 +213,7 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
             with KnowledgeBase(CoreSettings(data_dir=data_dir)) as again:
                 record["reopened"] = state_of(again)
                 record["reopened_final"] = final_state(again, data_dir)
-    frame = Summary.of(times)
-    per_change = [t / max(1, n) for t, n in zip(times, changes, strict=True)]
-    change = Summary.of(per_change)
-    print(machine_line(["pyoxigraph"]), file=out)
-    print(f"reference: {reference()}", file=out)
-    columns = ["row", "frames", "changes/frame", "p50", "p99", "mean", "per change p50"]
-    table = Table(columns, "lrrrrrr")
-    table.add_row(
-        f"{args.case}, {args.store}",
-        str(len(times)),
-        f"{sum(changes) / len(changes):.0f}",
-        format_duration(frame.p50),
-        format_duration(frame.p99),
-        format_duration(frame.mean),
-        format_duration(change.p50),
-    )
-    print(table.render(), file=out)
+    render(args, times, cpu, changes, out)
     if args.dump is not None:
         with gzip.open(args.dump, "wt", encoding="utf-8") as f:
             json.dump(record, f)

@@ -37,7 +37,11 @@ def plan_change(
     """Removals (with wildcards) first, then updates, then additions."""
     plan = Plan()
     for pattern in remove:
-        plan.remove.update(matching_asserted(facts, asserted, pattern))
+        s, p, o = pattern
+        if isinstance(s, Variable) or isinstance(p, Variable) or isinstance(o, Variable):
+            plan.remove.update(matching_asserted(facts, asserted, pattern))
+        elif pattern in asserted:  # a ground pattern matches itself, if asserted
+            plan.remove.add((s, p, o))
     for s, p, o in update:
         if p in tbox.functional:
             # the old value may be asserted on an alias of the subject (ROBOT for myself)

@@ -57,6 +57,21 @@ _HORIZON: Final = NamedNode(HIST + "horizon")
 _DOUBLE: Final = NamedNode(XSD + "double")
 
 
+class Lines(dict[Triple, str]):
+    """Statements and their N-Triples lines, each written once: one revision changes the same
+    statements in many models (every agent's model sees the same scene), and both its history
+    encoding and the timelines' order need the lines."""
+
+    __slots__ = ()
+
+    def line(self, triple: Triple) -> str:
+        """The line of ``triple`` (``<s> <p> <o> .``), written at the first call."""
+        text = self.get(triple)
+        if text is None:
+            text = self[triple] = _line(triple)
+        return text
+
+
 @dataclass(frozen=True, slots=True)
 class Entry:
     """One asserted statement added to or removed from a model, at one revision."""
@@ -112,12 +127,15 @@ class Timeline:
         added: Iterable[Triple],
         removed: Iterable[Triple],
         expires_at: float | None = None,
+        *,
+        lines: Lines | None = None,
     ) -> None:
         """Record what ``revision`` (at ``time``) changed in the model's asserted statements.
 
         Revisions must come in increasing order and times must not go backwards (the core passes
         a monotonic commit time); ``InvalidArgument`` otherwise. ``expires_at`` applies to every
-        added statement.
+        added statement. ``lines``: the N-Triples lines of statements already written (see
+        :class:`Lines`), shared with the other models of the revision and its encoding.
         """
         _check_time(time, "time")
         if expires_at is not None:
@@ -137,10 +155,11 @@ class Timeline:
             )
         self._last_revision = revision
         self._last_time = time
-        for triple in sorted(set(removed), key=_line):
+        line = _line if lines is None else lines.line
+        for triple in sorted(set(removed), key=line):
             self._append(Entry(revision, time, ChangeKind.REMOVED, triple, None))
             self._current.pop(triple, None)
-        for triple in sorted(set(added), key=_line):
+        for triple in sorted(set(added), key=line):
             self._append(Entry(revision, time, ChangeKind.ADDED, triple, expires_at))
             self._current[triple] = expires_at
 
@@ -287,12 +306,16 @@ def encode_revision(
     added: Iterable[Triple],
     removed: Iterable[Triple],
     expires_at: float | None,
+    *,
+    lines: Lines | None = None,
 ) -> list[Triple]:
-    """The history-graph triples of one revision of one model (see the module docstring)."""
+    """The history-graph triples of one revision of one model (see the module docstring);
+    ``lines`` as for :meth:`Timeline.record`."""
     _check_time(time, "time")
     node = revision_node(revision)
-    added_lines = sorted({_line(t) for t in added})
-    removed_lines = sorted({_line(t) for t in removed})
+    line = _line if lines is None else lines.line
+    added_lines = sorted({line(t) for t in added})
+    removed_lines = sorted({line(t) for t in removed})
     triples: list[Triple] = [(node, _TIME, _double(time))]
     if added_lines:
         triples.append((node, _ADDS, Literal("\n".join(added_lines))))

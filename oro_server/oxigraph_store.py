@@ -281,8 +281,10 @@ def update_request(tx: Transaction) -> tuple[str, bool]:
     ``""`` for an empty transaction.
     """
     operations = [f"DROP SILENT GRAPH {graph}" for graph in tx.drop]
-    delete_data, delete_rows = _split(tx.remove)
-    insert_data, insert_rows = _split(tx.add)
+    # the same statements often go to many graphs (one change in every agent's model)
+    written: dict[Triple, str] = {}
+    delete_data, delete_rows = _split(tx.remove, written)
+    insert_data, insert_rows = _split(tx.add, written)
     if delete_data:
         operations.append(f"DELETE DATA {{ {delete_data} }}")
     if delete_rows:
@@ -297,17 +299,26 @@ def update_request(tx: Transaction) -> tuple[str, bool]:
 _BNODE_TEMPLATE: Final = "{ GRAPH ?g { ?S ?p ?O } }"
 
 
-def _split(part: Mapping[NamedNode, set[Triple]]) -> tuple[str, list[str]]:
-    """The ``GRAPH <g> { ... }`` blocks of the ground triples and the VALUES rows of the others."""
+def _split(
+    part: Mapping[NamedNode, set[Triple]], written: dict[Triple, str]
+) -> tuple[str, list[str]]:
+    """The ``GRAPH <g> { ... }`` blocks of the ground triples and the VALUES rows of the others
+    (``written``: the ground triples' text so far, each written once)."""
     blocks: list[str] = []
     rows: list[str] = []
     for graph, triples in part.items():
         ground: list[str] = []
-        for s, p, o in triples:
+        for triple in triples:
+            text = written.get(triple)
+            if text is not None:
+                ground.append(text)
+                continue
+            s, p, o = triple
             if isinstance(s, BlankNode) or isinstance(o, BlankNode):
                 rows.append(f"({graph} {_cells(s)} {p} {_cells(o)})")
             else:
-                ground.append(f"{s} {p} {o} .")
+                text = written[triple] = f"{s} {p} {o} ."
+                ground.append(text)
         if ground:
             blocks.append(f"GRAPH {graph} {{ {' '.join(ground)} }}")
     return " ".join(blocks), rows

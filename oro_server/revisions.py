@@ -20,6 +20,7 @@ from oro_server.changes import Plan, new_agents
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, InvalidModelName
 from oro_server.history import (
+    Lines,
     Pruned,
     Timeline,
     decode_timeline,
@@ -189,8 +190,9 @@ class RevisionWriter:
             if not changes and not new_models and not any(renewed.values()):
                 return Revision(self.revision, now, ())
             number = self.revision + 1
+            lines = Lines()
             self._store.commit(
-                self._transaction(applied, renewed, new_models, number, now, expires_at)
+                self._transaction(applied, renewed, new_models, number, now, expires_at, lines)
             )
         except BaseException:
             for model, asserted, inferred in reversed(applied):
@@ -205,7 +207,7 @@ class RevisionWriter:
             again = renewed.get(model.name, frozenset())
             if asserted or again:
                 model.timeline.record(
-                    number, now, asserted.added | again, asserted.removed, expires_at
+                    number, now, asserted.added | again, asserted.removed, expires_at, lines=lines
                 )
         self._schedule(plans, expires_at)
         self._prune_history(now)
@@ -369,6 +371,7 @@ class RevisionWriter:
         number: int,
         now: float,
         expires_at: float | None,
+        lines: Lines,
     ) -> Transaction:
         tx = Transaction()
         for model, asserted, inferred in applied:
@@ -381,7 +384,7 @@ class RevisionWriter:
                 added = asserted.added | again
                 tx.add_triples(
                     history_graph(model.name),
-                    encode_revision(number, now, added, asserted.removed, expires_at),
+                    encode_revision(number, now, added, asserted.removed, expires_at, lines=lines),
                 )
         for model in new_models:
             tx.add_triples(
