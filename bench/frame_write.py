@@ -29,6 +29,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Final, TextIO
 
@@ -163,6 +164,15 @@ def render(
     print(table.render(), file=out)
 
 
+def _settings(args: argparse.Namespace, data_dir: Path | None) -> CoreSettings:
+    settings = CoreSettings(data_dir=data_dir)
+    if args.flush_every is not None:
+        settings = replace(settings, store_flush_every_commits=args.flush_every)
+    if args.flush_every_quads is not None:
+        settings = replace(settings, store_flush_every_quads=args.flush_every_quads or None)
+    return settings
+
+
 def run(args: argparse.Namespace, out: TextIO) -> int:
     progress = sys.stderr
     t0 = time.perf_counter()
@@ -171,7 +181,8 @@ def run(args: argparse.Namespace, out: TextIO) -> int:
     checking = args.dump is not None or args.check is not None
     with tempfile.TemporaryDirectory(prefix="oro-bench-frame-write-kb-") as tmp:
         data_dir = Path(tmp) / "kb" if args.store == "durable" else None
-        kb = KnowledgeBase(CoreSettings(data_dir=data_dir))
+        settings = _settings(args, data_dir)
+        kb = KnowledgeBase(settings)
         sink = KnowledgeBaseSink(kb)
         recorder = Recorder()
         sink.push(pushes[0])
@@ -253,6 +264,12 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     parser.add_argument("--store", choices=("durable", "memory"), default="durable")
     parser.add_argument("--case", default=MAIN.name, help="one of bench.geometry's stories")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--flush-every", type=int, help="the store's flush_every_commits (default: the setting's)"
+    )
+    parser.add_argument(
+        "--flush-every-quads", type=int, help="the store's flush_every_quads (0: none)"
+    )
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--dump", type=Path, help="write what every frame did to FILE")
     group.add_argument("--check", type=Path, help="compare with what FILE holds")

@@ -80,7 +80,9 @@ class KnowledgeBase:
             store
             if store is not None
             else OxigraphStore(
-                self.settings.data_dir, flush_every_commits=self.settings.store_flush_every_commits
+                self.settings.data_dir,
+                flush_every_commits=self.settings.store_flush_every_commits,
+                flush_every_quads=self.settings.store_flush_every_quads,
             )
         )
         ontology = load_ontology(

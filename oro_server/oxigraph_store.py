@@ -25,7 +25,9 @@ the default write options: log on, no fsync), so a commit survives the process b
 does not promise to survive a power cut or an OS crash; :meth:`OxigraphStore.close` flushes.
 RocksDB keeps every change since its last flush in memory too, in write buffers of each index
 that it flushes only when they fill: the store flushes them itself every ``flush_every_commits``
-commits, which bounds that memory.
+commits or ``flush_every_quads`` quads written, which bounds that memory and keeps writes fast
+(RocksDB keeps every version of a key until a flush: a statement that comes and goes at every
+frame makes each write slower as they fill).
 """
 
 from __future__ import annotations
@@ -67,17 +69,28 @@ _COUNT: Final = "SELECT (COUNT(*) AS ?n) WHERE {{ GRAPH {graph} {{ ?s ?p ?o }} }
 class OxigraphStore:
     """A :class:`~oro_server.store.Store` over pyoxigraph; ``path=None`` keeps it in memory."""
 
-    def __init__(self, path: Path | None = None, *, flush_every_commits: int | None = None) -> None:
+    def __init__(
+        self,
+        path: Path | None = None,
+        *,
+        flush_every_commits: int | None = None,
+        flush_every_quads: int | None = None,
+    ) -> None:
         """The store at ``path`` (in memory for ``None``); on disk, its write buffers are flushed
-        after every ``flush_every_commits`` commits (``None``: when RocksDB decides)."""
-        if flush_every_commits is not None and flush_every_commits < 1:
-            raise InvalidArgument(
-                f"flush_every_commits must be at least 1, not {flush_every_commits}",
-                field="flush_every_commits",
-            )
+        after every ``flush_every_commits`` commits, or as soon as the commits since the last
+        flush have written ``flush_every_quads`` quads (added and removed), whichever comes
+        first (``None`` for both: when RocksDB decides)."""
+        for name, value in (
+            ("flush_every_commits", flush_every_commits),
+            ("flush_every_quads", flush_every_quads),
+        ):
+            if value is not None and value < 1:
+                raise InvalidArgument(f"{name} must be at least 1, not {value}", field=name)
         self.path = path
         self._flush_every = flush_every_commits if path is not None else None
+        self._flush_every_quads = flush_every_quads if path is not None else None
         self._commits_since_flush = 0
+        self._quads_since_flush = 0
         try:
             if path is not None:
                 # the embedded default lives under the user's data directory, which a fresh
@@ -109,19 +122,34 @@ class OxigraphStore:
             raise InvalidArgument(f"cannot write the transaction: {e}") from e
         except OSError as e:
             raise self._storage_error("cannot commit", e) from e
-        self._committed(store)
+        self._committed(store, tx)
 
-    def _committed(self, store: pyoxigraph.Store) -> None:
-        """Count a commit; flush the write buffers to disk every ``flush_every_commits``.
+    def _committed(self, store: pyoxigraph.Store, tx: Transaction) -> None:
+        """Count a commit and its quads; flush the write buffers to disk every
+        ``flush_every_commits`` commits or ``flush_every_quads`` quads.
 
-        The commit is already in the write-ahead log: a failed flush is logged, not raised (it
-        is retried at the next count), so that the caller does not undo a committed change."""
-        if self._flush_every is None:
+        RocksDB keeps every version of a key in its write buffers until they are flushed: a
+        store whose statements come and go at each frame (``isMoving``, seen or not) makes
+        each later write slower as they fill, which a flush resets. The commit is already in
+        the write-ahead log: a failed flush is logged, not raised (it is retried at the next
+        count), so that the caller does not undo a committed change."""
+        if self._flush_every is None and self._flush_every_quads is None:
             return
         self._commits_since_flush += 1
-        if self._commits_since_flush < self._flush_every:
+        self._quads_since_flush += sum(map(len, tx.add.values())) + sum(
+            map(len, tx.remove.values())
+        )
+        commits_due = (
+            self._flush_every is not None and self._commits_since_flush >= self._flush_every
+        )
+        quads_due = (
+            self._flush_every_quads is not None
+            and self._quads_since_flush >= self._flush_every_quads
+        )
+        if not (commits_due or quads_due):
             return
         self._commits_since_flush = 0
+        self._quads_since_flush = 0
         try:
             store.flush()
         except OSError as e:
@@ -141,7 +169,7 @@ class OxigraphStore:
             store.extend(quads)
         except OSError as e:
             raise self._storage_error("cannot commit", e) from e
-        self._committed(store)
+        self._committed(store, tx)
 
     # --- reading -----------------------------------------------------------------------------
 

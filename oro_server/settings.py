@@ -71,6 +71,11 @@ class CoreSettings:
     #: otherwise holds every change since its last flush in memory, up to tens of megabytes per
     #: index); ``None`` leaves it to RocksDB.
     store_flush_every_commits: int | None = 1_000
+    #: ... and as soon as the commits since the last flush have written this many quads (a
+    #: perception frame at the target size writes several hundred): RocksDB's write buffers
+    #: keep every version of a key, so statements that come and go at each frame make each
+    #: write slower until they are flushed; ``None``: by commits only.
+    store_flush_every_quads: int | None = 10_000
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
     #: How large a user query may be (see :class:`QueryLimits`).

@@ -597,10 +597,31 @@ def test_a_disk_store_flushes_its_write_buffers_to_disk_every_so_many_commits(
     assert tables[0] == tables[1] < tables[2]
 
 
+def test_a_disk_store_flushes_once_its_commits_have_written_so_many_quads(
+    store_path: Path,
+) -> None:
+    store = OxigraphStore(store_path, flush_every_quads=5)
+    tables: list[int] = []
+    try:
+        # two quads, two more (4: no flush yet), then three (7: the flush)
+        for size in (2, 2, 3):
+            tx = Transaction()
+            tx.add_triples(G1, [(NamedNode(f"urn:t:q{size}_{i}"), TYPE, BOX) for i in range(size)])
+            store.commit(tx)
+            tables.append(len(list(store_path.glob("*.sst"))))
+    finally:
+        store.close()
+
+    assert tables[0] == tables[1] < tables[2]
+
+
 def test_a_flush_interval_below_one_commit_is_refused(store_path: Path) -> None:
     with pytest.raises(InvalidArgument) as refused:
         OxigraphStore(store_path, flush_every_commits=0)
     assert refused.value.detail == {"field": "flush_every_commits"}
+    with pytest.raises(InvalidArgument) as refused:
+        OxigraphStore(store_path, flush_every_quads=0)
+    assert refused.value.detail == {"field": "flush_every_quads"}
 
 
 CHILD = textwrap.dedent(
