@@ -150,8 +150,25 @@ def _by_seq(sub: _Subscription) -> int:
     return sub.seq
 
 
-def _sort_key(binding: Binding) -> tuple[tuple[str, str], ...]:
-    return tuple(sorted((name, str(term)) for name, term in binding.items()))
+_SortKey = tuple[tuple[str, str], ...]
+#: how many bindings' sort keys :class:`_SortKeys` remembers before it starts again
+_SORT_KEYS_KEPT = 65_536
+
+
+class _SortKeys(dict[_Key, _SortKey]):
+    """The order events list their bindings in, by binding: a key is a pure function of its
+    binding, and one revision gives the same new bindings in many models (every agent's model
+    sees the same scene), so each is written once."""
+
+    __slots__ = ()
+
+    def of(self, key: _Key) -> _SortKey:
+        found = self.get(key)
+        if found is None:
+            if len(self) >= _SORT_KEYS_KEPT:
+                self.clear()
+            found = self[key] = tuple(sorted((name, str(term)) for name, term in key))
+        return found
 
 
 class _Subscription:
@@ -336,6 +353,7 @@ class EventBus:
         self._all_models: dict[str, _Subscription] = {}
         #: the subscriptions with changes still pending (a delivery in progress)
         self._pending: dict[str, _Subscription] = {}
+        self._sort_keys = _SortKeys()
 
     def subscribe(
         self,
@@ -574,7 +592,7 @@ class EventBus:
             subscription=sub.id,
             model=model,
             revision=revision,
-            bindings=tuple(sorted((dict(key) for key in keys), key=_sort_key)),
+            bindings=tuple(dict(key) for key in sorted(keys, key=self._sort_keys.of)),
             trigger=sub.trigger,
         )
 
