@@ -15,6 +15,9 @@ frame (every thread's: the store's too), which a busy machine disturbs less.
 as digests of their sorted N-Triples lines), the events in delivery order, and at the end every
 model's history and every graph of the store, reopened (gzip JSON); ``--check FILE`` runs the
 same and compares: ``differing 0`` when everything is the same. Exit status 1 when it differs.
+To dump an earlier version's, run this file from that tree, whose code it then imports:
+``cd OTHER && PYTHONPATH=OTHER python -c "import runpy, sys; sys.argv[1:] = ['--dump', 'F'];
+runpy.run_path('THIS/bench/frame_write.py', run_name='__main__')"``.
 """
 
 from __future__ import annotations
