@@ -20,12 +20,14 @@ from oro_server.changes import Plan, new_agents
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, InvalidModelName
 from oro_server.history import (
+    Lines,
     Pruned,
     Timeline,
     decode_timeline,
     encode_entries,
     encode_horizon,
     encode_revision,
+    encode_timeline,
 )
 from oro_server.lifespans import ExpiryQueue
 from oro_server.models import (
@@ -108,11 +110,16 @@ class RevisionWriter:
         for _, p, o in self._store.triples(META_GRAPH):
             if p == _REVISION and isinstance(o, Literal):
                 self.revision = int(o.value)
-        timelines = {
-            o.value: decode_timeline(self._store.triples(history_graph(o.value)))
-            for _, p, o in self._store.triples(META_GRAPH)
-            if p == _MODEL_NAME
-        }
+        timelines: dict[str, Timeline] = {}
+        for _, p, o in self._store.triples(META_GRAPH):
+            if p != _MODEL_NAME:
+                continue
+            graph = history_graph(o.value)
+            stored = set(self._store.triples(graph))
+            timelines[o.value] = decode_timeline(stored)
+            # a history graph written in an older encoding is rewritten in the current one: a
+            # prune then changes it from what the timeline reports (nothing is read back)
+            _replace_graph(self._store, tx, graph, set(encode_timeline(timelines[o.value])), stored)
         # myself first, then the others in the order they were made (their first revision)
         names = sorted(timelines, key=lambda n: (n != MYSELF, _first_revision(timelines[n]), n))
         for name in names:
@@ -183,8 +190,9 @@ class RevisionWriter:
             if not changes and not new_models and not any(renewed.values()):
                 return Revision(self.revision, now, ())
             number = self.revision + 1
+            lines = Lines()
             self._store.commit(
-                self._transaction(applied, renewed, new_models, number, now, expires_at)
+                self._transaction(applied, renewed, new_models, number, now, expires_at, lines)
             )
         except BaseException:
             for model, asserted, inferred in reversed(applied):
@@ -199,7 +207,7 @@ class RevisionWriter:
             again = renewed.get(model.name, frozenset())
             if asserted or again:
                 model.timeline.record(
-                    number, now, asserted.added | again, asserted.removed, expires_at
+                    number, now, asserted.added | again, asserted.removed, expires_at, lines=lines
                 )
         self._schedule(plans, expires_at)
         self._prune_history(now)
@@ -363,6 +371,7 @@ class RevisionWriter:
         number: int,
         now: float,
         expires_at: float | None,
+        lines: Lines,
     ) -> Transaction:
         tx = Transaction()
         for model, asserted, inferred in applied:
@@ -375,7 +384,7 @@ class RevisionWriter:
                 added = asserted.added | again
                 tx.add_triples(
                     history_graph(model.name),
-                    encode_revision(number, now, added, asserted.removed, expires_at),
+                    encode_revision(number, now, added, asserted.removed, expires_at, lines=lines),
                 )
         for model in new_models:
             tx.add_triples(
@@ -434,8 +443,16 @@ def _count(n: int) -> Literal:
     return Literal(str(n), datatype=_INTEGER)
 
 
-def _replace_graph(store: Store, tx: Transaction, graph: NamedNode, wanted: set[Triple]) -> None:
-    stored = set(store.triples(graph))
+def _replace_graph(
+    store: Store,
+    tx: Transaction,
+    graph: NamedNode,
+    wanted: set[Triple],
+    stored: set[Triple] | None = None,
+) -> None:
+    """Make ``graph`` hold ``wanted`` (``stored``: what it holds, when already read)."""
+    if stored is None:
+        stored = set(store.triples(graph))
     if stored != wanted:
         tx.remove_triples(graph, stored - wanted)
         tx.add_triples(graph, wanted - stored)
