@@ -12,11 +12,11 @@ frames, from the same seed). For each row:
 - the bench's scene is written as a scenario file (:func:`write_scenario`: the meshes beside it,
   every pose in full, one step holding the scene's initial frame) and a fresh server is made by
   the app factory with that scenario (``ServerSettings(scenario=...)``), on a temporary data
-  directory (the durable store) or in memory, and served by uvicorn on a free loopback port in
-  a thread of this process (:class:`Served`: ``oro serve``'s uvicorn configuration). Its
-  start-up replays the scenario through the embedded worker, as ``oro serve --scenario``
-  does; the worker's beliefs are then set to the story's start
-  (:func:`bench.geometry.everyone_knows`), as :mod:`bench.geometry` sets them;
+  directory (the durable store) or in memory, with one model per agent (belief depth 1), and
+  served by uvicorn on a free loopback port in a thread of this process (:class:`Served`:
+  ``oro serve``'s uvicorn configuration). Its start-up replays the scenario through the
+  embedded worker, as ``oro serve --scenario`` does; the worker's beliefs are then set to the
+  story's start (:func:`bench.geometry.everyone_knows`), as :mod:`bench.geometry` sets them;
 - one subscriber per model (an :class:`~clients.knowledge.AsyncKnowledgeClient` each, so one
   events socket each) subscribes ``?s ?p ?o`` with ``new_matches``: every fact a model gains is
   an event;
@@ -618,6 +618,8 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
             memory=row.store is Store.MEMORY,
             oro_port=0,
             robot_id=bench.scene.robot,
+            # one model per agent, as the targets were set; deeper chains: bench.geometry's rows
+            belief_depth=1,
             token=None,
         )
         progress(
