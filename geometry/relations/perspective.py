@@ -299,7 +299,7 @@ def _perception_facts(
         [(agent, state, targets) for agent, state in agents], placements, up_to=threshold.enter
     )
     centres = float_rows([placements[t].position for t in targets], 3)
-    is_movable = np.array([t in movable for t in targets], dtype=bool)
+    is_movable = np.fromiter(map(movable.__contains__, targets), bool, len(targets))
     every = itertools.chain.from_iterable(map(s.__getitem__, targets) for s in all_shares)
     values = np.fromiter(every, np.float64, len(agents) * len(targets))
     values = values.reshape(len(agents), len(targets))

@@ -283,5 +283,12 @@ def _stacked_samples(meshes: Sequence[MeshData], n: int) -> FloatArray:
 
 def _positions(poses: Sequence[Pose]) -> FloatArray:
     """(len(poses), 3): the poses' positions."""
-    flat = itertools.chain.from_iterable([pose.position for pose in poses])
-    return np.fromiter(flat, dtype=np.float64, count=3 * len(poses)).reshape(-1, 3)
+    return float_table([pose.position for pose in poses], 3)
+
+
+def float_table(rows: Sequence[Sequence[float]], width: int) -> FloatArray:
+    """``(len(rows), width)``: the rows (each of ``width`` numbers) as ``np.array(rows)`` gives
+    them, through one flat iterator (numpy does not look at each tuple: a few hundred poses'
+    positions or orientations, several times a frame)."""
+    flat = itertools.chain.from_iterable(rows)
+    return np.fromiter(flat, dtype=np.float64, count=width * len(rows)).reshape(-1, width)

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from contracts.facts import Fact
 from geometry.scene import boxes
 from geometry.scene.boxes import Box
-from geometry.scene.meshes import rotation_matrices
+from geometry.scene.meshes import float_table, rotation_matrices
 from geometry.types import Entity, Pose
 
 Array = NDArray[np.float64]
@@ -94,8 +94,9 @@ class SceneBoxes:
             none = np.zeros(0, dtype=np.intp)
             return PlacedBoxes(ids, empty, empty, none, none)
         index = np.asarray(rows, dtype=np.intp)
-        rot = rotation_matrices(np.array([poses[i].orientation for i in ids], dtype=np.float64))
-        position = np.array([poses[i].position for i in ids], dtype=np.float64)
+        placed = [poses[i] for i in ids]
+        rot = rotation_matrices(float_table([pose.orientation for pose in placed], 4))
+        position = float_table([pose.position for pose in placed], 3)
         centre = position + np.einsum("nij,nj->ni", rot, self._centre[index])
         half = np.einsum("nij,nj->ni", np.abs(rot), self._half[index])
         return PlacedBoxes(

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from geometry.scene.meshes import MeshData, rotation_matrices
+from geometry.scene.meshes import MeshData, float_table, rotation_matrices
 from geometry.sight.raycast import RayCaster
 from geometry.types import Pose
 
@@ -50,6 +50,20 @@ class Layer:
     serial: int = field(default_factory=_next_serial)
 
 
+class _HashedKey(tuple[tuple[str, Pose], ...]):
+    """A layer's content that computes its hash once: a layer of a few hundred poses is looked
+    up, then stored or moved to the end, under one key (equal to the plain tuple)."""
+
+    _hash: int
+
+    def __hash__(self) -> int:
+        try:
+            return self._hash
+        except AttributeError:
+            self._hash = super().__hash__()
+            return self._hash
+
+
 class LayerCache:
     """Built layers by their content, the least recently used forgotten first."""
 
@@ -67,6 +81,16 @@ class LayerCache:
         self._layers[key] = layer
         while len(self._layers) > self._size:
             self._layers.popitem(last=False)
+
+    def get_or_build(self, key: LayerKey, build: Callable[[LayerKey], Layer]) -> Layer:
+        """The layer of ``key``, built by ``build`` (and kept) when it is not remembered; the
+        key's content hashed once."""
+        hashed = key if isinstance(key, _HashedKey) else _HashedKey(key)
+        layer = self.get(hashed)
+        if layer is None:
+            layer = build(hashed)
+            self.put(hashed, layer)
+        return layer
 
     def clear(self) -> None:
         self._layers.clear()
@@ -116,8 +140,8 @@ class LayerBuilder:
         ids = tuple(item for item, _ in items)
         composition = self._composition(ids)
         orientations = [pose.orientation for _, pose in items]
-        rotations = rotation_matrices(orientations)
-        centres = np.array([pose.position for _, pose in items], dtype=np.float64)
+        rotations = rotation_matrices(float_table(orientations, 4))
+        centres = float_table([pose.position for _, pose in items], 3)
         world = composition.local + np.repeat(centres, composition.counts, axis=0)
         starts = composition.starts
         for k, orientation in enumerate(orientations):

@@ -129,8 +129,4 @@ class SceneCaches:
         )
 
     def _layer(self, items: LayerKey, cache: LayerCache, static: bool = False) -> Layer:
-        layer = cache.get(items)
-        if layer is None:
-            layer = self._builder.build(items, static)
-            cache.put(items, layer)
-        return layer
+        return cache.get_or_build(items, lambda key: self._builder.build(key, static))
