@@ -141,7 +141,7 @@ def cast_rays(
     query = np.repeat(np.arange(len(queries), dtype=np.intp), sizes)[ray_owner]
     eyes = _positions([q.state.head for q in queries])
     rays = Rays(
-        origins=eyes[query],
+        origins=eyes.take(query, axis=0),  # (take: a row gather several times faster)
         directions=vectors / lengths[:, None],
         lengths=lengths,
         owner=ray_owner,
@@ -261,7 +261,8 @@ def _cast(
             rays.best_is_target,
         )
         return
-    origins, directions = rays.origins[selected], rays.directions[selected]
+    origins = rays.origins.take(selected, axis=0)
+    directions = rays.directions.take(selected, axis=0)
     if travelled is not None:
         origins = origins + directions * travelled[:, None]
     index, distance = first_hits_skipping_rays(layer.caster, origins, directions, skip)
@@ -294,8 +295,9 @@ def _cast_static(
     if len(back) == 0:
         return
     lengths = rays.lengths[back]
-    points = rays.origins[back] + rays.directions[back] * lengths[:, None]
-    index, distance = layer.caster.first_hit_indices(points, -rays.directions[back])
+    directions = rays.directions.take(back, axis=0)
+    points = rays.origins.take(back, axis=0) + directions * lengths[:, None]
+    index, distance = layer.caster.first_hit_indices(points, -directions)
     between = (index >= 0) & (distance < lengths)
     at = lengths - distance  # from the eye
     hidden = between & (at < np.minimum(rays.best[back], lengths - POINT_TOLERANCE))

@@ -141,7 +141,7 @@ def in_view(
     vertical = np.degrees(np.arctan2(np.abs(z), np.hypot(x, y)))
     inside = (horizontal <= np.repeat(half_fov, sizes)) & (vertical <= half_vertical) & in_range
     rays = np.flatnonzero(inside)
-    return vectors[rays], lengths[rays], rays
+    return vectors.take(rays, axis=0), lengths[rays], rays
 
 
 def _in_view_without_angles(

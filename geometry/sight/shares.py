@@ -80,7 +80,13 @@ def cast_shares(
     def cast_now(rays: NDArray[np.intp]) -> None:
         if len(rays):
             reached[rays] = cast_rays(
-                queries, layers, sizes, vectors[rays], lengths[rays], owner[rays], frame.exits
+                queries,
+                layers,
+                sizes,
+                vectors.take(rays, axis=0),  # (a row gather: several times faster than [rays])
+                lengths[rays],
+                owner[rays],
+                frame.exits,
             )
             cast.append(rays)
 
