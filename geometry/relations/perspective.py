@@ -142,6 +142,9 @@ class VisibilityPerception:
         self._batches: dict[str, list[_Batch]] = {}
         #: whether this frame's batch for every present agent at the prepared placements is done
         self._everyone = False
+        #: that batch's shares of the agents it was not asked for: agent -> (its state, its
+        #: shares), each handed out once, as that agent's batch (what it would get again)
+        self._others: dict[str, tuple[AgentState, dict[str, float]]] = {}
         #: the shares are asked up to the enter threshold: whether an object is seen is the
         #: exact share's answer (see :meth:`Visibility.visible_shares`)
         self._up_to = visibility.settings.visible_share.enter
@@ -150,6 +153,7 @@ class VisibilityPerception:
         """Forget the batches (the prepared placements changed)."""
         self._batches.clear()
         self._everyone = False
+        self._others.clear()
 
     def sees_at(
         self,
@@ -213,14 +217,20 @@ class VisibilityPerception:
         visibility = self.visibility
         prepared = visibility.placements
         if placements is prepared or placements == prepared:
+            kept = self._others.pop(agent, None)
+            if kept is not None and (kept[0] is state or kept[0] == state):
+                return kept[1]  # what visible_shares would give again, from the frame's memo
             targets = sorted(placements)
             present = visibility.present
             if not self._everyone and present.get(agent) == state:
                 self._everyone = True  # the others' shares are remembered from now on
                 others = [(a, s, targets) for a, s in present.items() if a != agent]
-                mine, *_ = visibility.visible_shares_many(
+                mine, *rest = visibility.visible_shares_many(
                     [(agent, state, targets), *others], placements, up_to=self._up_to
                 )
+                self._others = {
+                    a: (s, shares) for (a, s, _), shares in zip(others, rest, strict=True)
+                }
                 return mine
             return visibility.visible_shares(agent, state, targets, placements, up_to=self._up_to)
         entities = visibility.scene.entities

@@ -68,7 +68,7 @@ class BodyExits:
             box = self._box_of(observer, body)
             rotation, centre, half = box
             eye = (np.asarray(state.head.position) - centre) @ rotation
-            if not (np.all(np.abs(eye) < half) and self._clear_of(layer, layer.boxes)[observer]):
+            if not ((np.abs(eye) < half).all() and self._clear_of(layer, layer.boxes)[observer]):
                 box = None
         self._memo[key] = box
         return box
