@@ -227,7 +227,8 @@ class _Near:
 
     def where(self, mask: NDArray[np.bool_]) -> _Near:
         """The pairs of ``mask``."""
-        return _Near(self.i[mask], self.j[mask], np.compress(mask, self.overlap, axis=0))
+        keep = np.flatnonzero(mask)  # once, for the three (take: no fancy indexing's general path)
+        return _Near(self.i.take(keep), self.j.take(keep), self.overlap.take(keep, axis=0))
 
 
 def _near_in_x(b: PlacedBoxes, rows: NDArray[np.intp], margin: float) -> Pairs:

@@ -240,15 +240,18 @@ def segments_meet_boxes(
         raise ValueError(f"boxes: {len(boxes)} rows, not a lo and a hi per box")
     pairs = boxes.reshape(-1, 2, 3)
     direction = ends - start
-    inverse = 1.0 / np.where(direction == 0.0, 1e-300, direction)
     widen = radii[:, None]
     near = np.zeros((len(ends), len(pairs)))
     far = np.ones((len(ends), len(pairs)))
-    for axis in range(3):
-        lo = (pairs[None, :, 0, axis] - widen - start[axis]) * inverse[:, axis, None]
-        hi = (pairs[None, :, 1, axis] + widen - start[axis]) * inverse[:, axis, None]
-        np.maximum(near, np.minimum(lo, hi), out=near)
-        np.minimum(far, np.maximum(lo, hi), out=far)
+    # a subnormal component's inverse overflows to inf, and inf times 0 is NaN: the C kernel's
+    # IEEE results, without numpy's warnings
+    with np.errstate(over="ignore", invalid="ignore"):
+        inverse = 1.0 / np.where(direction == 0.0, 1e-300, direction)
+        for axis in range(3):
+            lo = (pairs[None, :, 0, axis] - widen - start[axis]) * inverse[:, axis, None]
+            hi = (pairs[None, :, 1, axis] + widen - start[axis]) * inverse[:, axis, None]
+            np.maximum(near, np.minimum(lo, hi), out=near)
+            np.minimum(far, np.maximum(lo, hi), out=far)
     meets[:] = (near <= far).any(axis=1)
 
 
