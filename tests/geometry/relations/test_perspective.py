@@ -52,3 +52,24 @@ def test_objects_elsewhere_are_seen_with_the_placements_asked_about() -> None:
 
 def test_asking_about_nothing_sees_nothing() -> None:
     assert perception().sees_all("PATRICK", PATRICK, [], PLACEMENTS) == frozenset()
+
+
+def test_an_agent_asked_after_another_sees_what_it_sees_when_asked_first() -> None:
+    # the robot's question casts everyone's rays at once: Patrick's answers come from that batch
+    objects = ["BEHIND", "FRONT", "HIDDEN"]
+    after = perception()
+    robot_sees = after.sees_all("ROBOT", ROBOT, objects, PLACEMENTS)
+    patrick_after = after.sees_all("PATRICK", PATRICK, objects, PLACEMENTS)
+    first = perception()
+    patrick_first = first.sees_all("PATRICK", PATRICK, objects, PLACEMENTS)
+    assert patrick_after == patrick_first == {"FRONT"}
+    assert robot_sees == first.sees_all("ROBOT", ROBOT, objects, PLACEMENTS)
+
+
+def test_an_agent_asked_in_another_state_is_answered_for_that_state() -> None:
+    # Patrick turned round since the batch was cast for everyone: he now faces what was behind
+    turned = AgentState(body=PATRICK.body, head=Pose((0.1, 0.0, 1.6), (0.0, 0.0, 1.0, 0.0)))
+    objects = ["BEHIND", "FRONT", "HIDDEN"]
+    asked = perception()
+    asked.sees_all("ROBOT", ROBOT, objects, PLACEMENTS)
+    assert asked.sees_all("PATRICK", turned, objects, PLACEMENTS) == {"BEHIND"}
