@@ -22,7 +22,8 @@ shared plan), :mod:`~clients.planner.rules` (the durations and the social rules:
 :mod:`~clients.planner.htn` (the generic engine), :mod:`~clients.planner.state` (the planning
 state), :mod:`~clients.planner.task` (the goal, read from the robot's model),
 :mod:`~clients.planner.domain` (the "clean the table" domain and :func:`plan`),
-:mod:`~clients.planner.schedule` (the actions on the streams: times, links).
+:mod:`~clients.planner.schedule` (the actions on the streams: times, links),
+:mod:`~clients.planner.bound` (the search's lower bound of the cost left).
 """
 
 from clients.planner.actions import Action, ActionKind

@@ -1,6 +1,8 @@
 """The "clean the table" domain, and :func:`plan`, which solves it over a belief snapshot.
 
-Tasks and methods (alternatives in this order; objects sorted):
+Tasks and methods (alternatives in this order; objects sorted, and of objects alike to every
+agent, reached by the same ones and believed the same way, only the first is tried: the others
+would give the same plans under other names):
 
 - ``clean_the_table(retired)``: done when every object is in the container; otherwise the agent
   whose stream is free first (of those not ``retired``) acts next: it throws what it holds, or
@@ -28,21 +30,22 @@ the action needs are checked (``go_to`` and ``pick`` need obj's position; ``thro
 container's, which does not move and is not belief-tracked): an unknown position brings an
 ``inform``, a distinct one a ``contradict``, just before that action and linked to it. The plan's
 cost is the social rules' (:class:`~clients.planner.rules.SocialRules`): makespan, walks, waits,
-the busiest agent's work, communications.
+the busiest agent's work, communications; the search prunes on :mod:`~clients.planner.bound`'s
+lower bound of what is left.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 
 from clients.beliefs import BeliefSnapshot, Knowledge
 from clients.errors import NoPlan, UnknownAgent, client_error
 from clients.planner.actions import Action, ActionKind
+from clients.planner.bound import lower_bound
 from clients.planner.htn import Domain, Subtask, Task, TaskCall, find_plan
 from clients.planner.plan import SharedPlan
-from clients.planner.rules import DEFAULT_RULES, Durations, SocialRules
+from clients.planner.rules import DEFAULT_RULES, SocialRules
 from clients.planner.schedule import scheduled, timing
 from clients.planner.state import PlanningState
 from clients.planner.task import CleanTheTable
@@ -67,6 +70,20 @@ def _next_agent(state: PlanningState, retired: frozenset[str]) -> str | None:
     )
 
 
+def _distinct(state: PlanningState) -> list[str]:
+    """The objects on the table, sorted, but those alike an earlier one: reached by the same
+    agents and believed the same way by each (the state with one removed is the state with the
+    other removed but for the names, so its plans cost the same)."""
+    seen: set[tuple[tuple[bool, Knowledge], ...]] = set()
+    distinct = []
+    for obj in sorted(state.on_table):
+        alike = tuple((state.reaches(a, obj), state.knowledge(a, obj)) for a in state.agents)
+        if alike not in seen:
+            seen.add(alike)
+            distinct.append(obj)
+    return distinct
+
+
 def _remove_next(state: PlanningState, retired: frozenset[str] = frozenset()) -> Alternatives:
     """Nothing when the table is clean; else the agent free first acts next: it throws what it
     holds, or removes an object, or does no more physical work (it retires)."""
@@ -78,9 +95,11 @@ def _remove_next(state: PlanningState, retired: frozenset[str] = frozenset()) ->
     held = state.held_by(agent)
     if held is not None:
         return [[Action(ActionKind.THROW, agent, held, state.container), CLEAN_THE_TABLE(retired)]]
-    # what it reaches first, then what it must walk to, each object sorted
-    reached = [o for o in sorted(state.on_table) if state.reaches(agent, o)]
-    walked = [o for o in sorted(state.on_table) if o not in reached and state.can_walk(agent)]
+    # what it reaches first, then what it must walk to, each object sorted; of objects alike
+    # (the same to every agent) only the first, since removing another gives the same costs
+    distinct = _distinct(state)
+    reached = [o for o in distinct if state.reaches(agent, o)]
+    walked = [o for o in distinct if o not in reached and state.can_walk(agent)]
     able = reached + walked
     return [
         *([REMOVE(agent, obj), CLEAN_THE_TABLE(retired)] for obj in able),
@@ -171,29 +190,6 @@ def _communications(state: PlanningState, action: Action) -> Sequence[Action]:
     return (Action(kind, state.robot, action.object, action.agent),)
 
 
-def _least_work(
-    state: PlanningState, obj: str, durations: Durations, agents: Sequence[str]
-) -> tuple[float, bool, bool]:
-    """The least physical work removing ``obj`` (on the table) takes one of ``agents``; whether
-    every one able to do it must walk; whether every one must be told first."""
-    works, walks, tells = [], True, True
-    for agent in agents:
-        work = durations.pick + durations.throw
-        if agent == state.robot:
-            work *= durations.robot_pace
-        reaches = state.reaches(agent, obj)
-        if not reaches:
-            if not state.can_walk(agent):
-                continue
-            work += durations.go_to
-        walks = walks and not reaches
-        tells = tells and (agent != state.robot and state.knowledge(agent, obj) in _COMMUNICATION)
-        works.append(work)
-    if not works:
-        return math.inf, False, False
-    return min(works), walks, tells
-
-
 def _retired(agenda: Sequence[Subtask[PlanningState, Action]]) -> frozenset[str]:
     """The agents the agenda's ``clean_the_table`` has retired (none before it is there)."""
     for item in agenda:
@@ -202,21 +198,6 @@ def _retired(agenda: Sequence[Subtask[PlanningState, Action]]) -> frozenset[str]
             assert isinstance(retired, frozenset)
             return retired
     return frozenset()
-
-
-def _filled(levels: Sequence[float], amount: float) -> float:
-    """The least level ``T`` such that raising every level below it to ``T`` takes ``amount``
-    (water filling): what the highest of ``levels`` is at least once ``amount`` is added to them
-    in any way."""
-    ordered = sorted(levels)
-    poured, n = amount, len(ordered)
-    for i, level in enumerate(ordered):
-        ceiling = ordered[i + 1] if i + 1 < n else math.inf
-        room = (ceiling - level) * (i + 1)
-        if poured <= room:
-            return level + poured / (i + 1)
-        poured -= room
-    return ordered[-1] if ordered else 0.0
 
 
 def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
@@ -246,32 +227,16 @@ def clean_the_table_domain(rules: SocialRules) -> Domain[PlanningState, Action]:
             price += rules.speech
         return price
 
+    bounds: dict[tuple[PlanningState, frozenset[str]], float] = {}
+
     def estimate(state: PlanningState, agenda: Sequence[Subtask[PlanningState, Action]]) -> float:
-        # what is left, at the least: each object's least work, spread evenly over the agents
-        # (the makespan and the busiest agent are at least the average), a walk for each object
-        # nobody reaches, a communication for each one every able agent must be told of first
-        work = sum(
-            durations.throw * (durations.robot_pace if agent == state.robot else 1.0)
-            for agent, _ in state.holding
-        )
-        retired = _retired(agenda)
-        active = [a for a in state.agents if a not in retired]
-        extra = 0.0
-        for obj in state.on_table:
-            least, walks, tells = _least_work(state, obj, durations, active)
-            if math.isinf(least):
-                return math.inf
-            work += least
-            extra += rules.walk * walks + rules.speech * tells
-        clocks = [state.free_at(a) for a in active] or [0.0]
-        works = [state.work[state.agents.index(a)] for a in active] or [0.0]
-        makespan = max(state.makespan, _filled(clocks, work))
-        busiest = max(state.busiest, _filled(works, work))
-        return (
-            extra
-            + rules.time * (makespan - state.makespan)
-            + rules.balance * (busiest - state.busiest)
-        )
+        # the same state comes back under several agendas (a task, its method, its first
+        # action): its bound is computed once
+        key = (state, _retired(agenda))
+        bound = bounds.get(key)
+        if bound is None:
+            bound = bounds[key] = lower_bound(state, key[1], rules)
+        return bound
 
     return Domain(
         "clean the table",

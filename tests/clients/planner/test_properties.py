@@ -1,17 +1,32 @@
 """Properties of every plan, whatever the scene and the social rules' weights: the robot never
 says what the listener already believes, no human acts on a belief the robot knows to be false,
-the streams never overlap, the links hold in time, every object is thrown once."""
+the streams never overlap, the links hold in time, every object is thrown once; and the search's
+shortcuts (its lower bound, one of alike objects) never miss a cheaper plan."""
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Mapping
+from unittest import mock
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from clients.beliefs import BeliefSnapshot, Knowledge
-from clients.planner import ActionKind, CleanTheTable, Durations, SharedPlan, SocialRules, plan
+from clients.planner import (
+    Action,
+    ActionKind,
+    CleanTheTable,
+    Durations,
+    SharedPlan,
+    SocialRules,
+    domain,
+    plan,
+)
+from clients.planner.bound import lower_bound
+from clients.planner.htn import Domain
+from clients.planner.state import PlanningState
 from tests.clients.planner.beliefs import BIN, BOB, PATRICK, ROBOT, TABLE, snapshot
 
 OBJECTS = ("A_BOX", "B_BOX", "W_BOX", "Z_BOX")
@@ -110,3 +125,31 @@ def test_a_dearer_speech_never_makes_the_plan_talk_more(
         return sum(a.is_communication for a in shared.actions)
 
     assert said(dear) <= said(cheap)
+
+
+CLEAN_THE_TABLE_DOMAIN = domain.clean_the_table_domain
+
+
+def exhaustive(social: SocialRules) -> Domain[PlanningState, Action]:
+    """The domain without its lower bound (the search prunes on the best plan's cost only)."""
+    full = CLEAN_THE_TABLE_DOMAIN(social)
+    return Domain(full.name, full.operators, full.cost, full.supports)
+
+
+@settings(max_examples=60, deadline=None)
+@given(scene=scenes(), social=rules)
+def test_the_bound_and_the_alike_objects_cut_no_plan_cheaper_than_the_one_found(
+    scene: tuple[BeliefSnapshot, CleanTheTable], social: SocialRules
+) -> None:
+    beliefs, task = scene
+    found = plan(beliefs, task, social)
+    start = PlanningState.initial(beliefs, task.agents, task.objects, task.container)
+
+    with (
+        mock.patch.object(domain, "clean_the_table_domain", exhaustive),
+        mock.patch.object(domain, "_distinct", lambda state: sorted(state.on_table)),
+    ):
+        every = plan(beliefs, task, social)
+
+    assert found.cost == pytest.approx(every.cost, rel=1e-9)
+    assert lower_bound(start, (), social) <= every.cost * (1 + 1e-9)
