@@ -36,7 +36,9 @@ The actions
     The object, where it really is, must be within the agent's reach: the distance from the body
     centre to the object's box at most the *enter* threshold of ``isReachableBy``
     (``human_reach_m``, ``robot_reach_m`` or the agent's own ``reach_m``, as in
-    :mod:`geometry.relations.agent_relative`), so a pick succeeds where the fact would appear. It
+    :mod:`geometry.relations.agent_relative`), so a pick succeeds where the fact would appear; a
+    human who does not know where the object is does not pick it, reach or not (refused: "PATRICK
+    does not know where B_BOX is"). It
     then leaves its support and is in the agent's hand: ``hand_gap_m`` in front of the body's front,
     at ``hand_height_m`` above the floor, turned with the body. One object at a time. Out of
     reach, the error says where the agent looked for it ("W_BOX is not within PATRICK's reach:
@@ -419,6 +421,9 @@ def _pick(act: _Act) -> Outcome:
     pose = act.world.objects.get(obj)
     if pose is None:
         raise act.refuse("object", f"the robot does not know where {obj} is: nothing to pick")
+    if spec.cls != "Robot" and believed_pose(act.beliefs, agent, obj, act.world) is None:
+        # within his reach or not, he does not know where to reach for it
+        raise act.refuse("object", f"{agent} does not know where {obj} is")
     distance = boxes.point_box_distance(
         state.body.position, _world_box(obj, entity.shape, pose, act.bounds)
     )

@@ -24,7 +24,7 @@ def test_without_beliefs_fig2_does_not_succeed(capsys: pytest.CaptureFixture[str
     assert main(["demo", "paper-fig2", "--no-beliefs"]) == 3
     out = capsys.readouterr().out
     assert "Algorithm 1" in out
-    assert "go_to(PATRICK, B_BOX)  [failed]" in out
+    assert "pick(PATRICK, B_BOX)  [failed]" in out
 
 
 def test_a_bad_script_is_exit_2_with_the_field(

@@ -173,13 +173,10 @@ def test_fig4b_plan_informs_patrick_then_he_takes_the_black_box_the_robot_the_wh
             "pick(ROBOT, W_BOX)",
             "throw(ROBOT, W_BOX, PINK_TRASHBIN)",
         ],
-        "PATRICK": [
-            "go_to(PATRICK, B_BOX)",
-            "pick(PATRICK, B_BOX)",
-            "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
-        ],
+        # he reaches the black box from where he stands: no walk before the pick
+        "PATRICK": ["pick(PATRICK, B_BOX)", "throw(PATRICK, B_BOX, PINK_TRASHBIN)"],
     }
-    assert links(result) == [("inform(ROBOT, PATRICK, B_BOX)", "go_to(PATRICK, B_BOX)")]
+    assert links(result) == [("inform(ROBOT, PATRICK, B_BOX)", "pick(PATRICK, B_BOX)")]
     assert outcomes(result) == [(a, EXECUTED) for a in actions(result)]
     assert result.report is not None and result.report.succeeded
 
@@ -261,11 +258,12 @@ def test_without_beliefs_fig1_has_no_contradiction_the_pick_fails_then_a_new_pla
     assert "succeeded, after 1 new plan" in lines
 
 
-def test_without_beliefs_fig2_patrick_never_knows_where_to_go_and_the_run_gives_up() -> None:
+def test_without_beliefs_fig2_patrick_never_knows_where_to_reach_and_the_run_gives_up() -> None:
     result, lines = run("paper-fig2", beliefs=False)
     assert result.report is not None and not result.report.succeeded
     failed = result.report.with_status(StepStatus.FAILED)
-    assert {str(o.action) for o in failed} == {"go_to(PATRICK, B_BOX)"}
+    # within his reach, but he does not know where to reach for it
+    assert {str(o.action) for o in failed} == {"pick(PATRICK, B_BOX)"}
     assert all("PATRICK does not know where B_BOX is" in o.reason for o in failed)
     assert len(result.report.replans) == 3
     assert any(line.startswith("did not succeed: ") for line in lines)

@@ -22,7 +22,13 @@
 #     view; nothing stands between his eyes and B_b: in (c) he sees that place, empty;
 #   - the robot sees both boxes at every step.
 # The robot stands where it does in Fig. 1: in (c) it reaches the white box (W_a), not the black
-# one (W_b), which is beyond Patrick's reach too.
+# one (W_b).
+# Patrick reaches the black box from where he stands: in Fig. 4(b), once informed, he picks it
+# up, no walk between. No place next to the trashbin is both hidden from his eyes and within a
+# person's default reach (0.75 m from the body centre): the trashbin's shadow, as seen from him,
+# begins more than 1.1 m away, and W_b is 1.38 m from him. So his reach here is 1.45 m (he
+# leans across the table): he reaches W_b and W_a (1.06 m), which the robot reaches too, and the
+# planner shares the work as the paper's plan does (Patrick the black box, the robot the white).
 # (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line.)
 name: paper-fig2
 description: >-
@@ -71,6 +77,7 @@ agents:
     head: {position: [0.0, 1.0, 1.2], look_at: [0.15, 0.0, 0.8]}
   - id: PATRICK
     class: Human
+    reach_m: 1.45                              # across the table: see the header
     body: {position: [-0.2, -0.85, 0.875], yaw_deg: 90}
     head: {position: [-0.2, -0.75, 1.6], look_at: [0.2, 0.05, 0.8]}
   - id: BOB

@@ -13,7 +13,7 @@ from api.app import create_app
 from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
-from clients.planner import CleanTheTable, SharedPlan, plan, read_task
+from clients.planner import ActionKind, CleanTheTable, SharedPlan, plan, read_task
 from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
@@ -109,24 +109,30 @@ def test_fig4a_the_contradiction_first_then_patrick_takes_the_white_box_the_robo
 
 def test_fig4b_the_inform_first_then_patrick_picks_the_black_box(fig2c: Scene) -> None:
     assert fig2c.beliefs.knowledge("PATRICK", "B_BOX") is Knowledge.UNKNOWN
+    # the black box is behind the trashbin, hidden from him but within his reach
+    assert fig2c.beliefs.reaches("PATRICK", "B_BOX")
+    assert not fig2c.beliefs.reaches("ROBOT", "B_BOX")
 
     shared = plan(fig2c.beliefs, fig2c.task)
 
+    # the paper's Fig. 4(b): the inform, then Patrick picks the black box (no walk between)
+    assert [(s.agent, str(s.action), s.after, s.start, s.end) for s in shared.steps] == [
+        ("ROBOT", "inform(ROBOT, PATRICK, B_BOX)", (), 0, 1),
+        ("PATRICK", "pick(PATRICK, B_BOX)", (0,), 1, 3),
+        ("ROBOT", "pick(ROBOT, W_BOX)", (), 1, 4),
+        ("PATRICK", "throw(PATRICK, B_BOX, PINK_TRASHBIN)", (), 3, 5),
+        ("ROBOT", "throw(ROBOT, W_BOX, PINK_TRASHBIN)", (), 4, 7),
+    ]
     assert streams(shared) == {
         "ROBOT": [
             "inform(ROBOT, PATRICK, B_BOX)",
             "pick(ROBOT, W_BOX)",
             "throw(ROBOT, W_BOX, PINK_TRASHBIN)",
         ],
-        # the black box is behind the trashbin, out of his reach: he walks to it
-        "PATRICK": [
-            "go_to(PATRICK, B_BOX)",
-            "pick(PATRICK, B_BOX)",
-            "throw(PATRICK, B_BOX, PINK_TRASHBIN)",
-        ],
+        "PATRICK": ["pick(PATRICK, B_BOX)", "throw(PATRICK, B_BOX, PINK_TRASHBIN)"],
     }
-    assert actions(shared)[0] == "inform(ROBOT, PATRICK, B_BOX)"
-    assert link_names(shared) == [("inform(ROBOT, PATRICK, B_BOX)", "go_to(PATRICK, B_BOX)")]
+    assert link_names(shared) == [("inform(ROBOT, PATRICK, B_BOX)", "pick(PATRICK, B_BOX)")]
+    assert not any(a.kind is ActionKind.GO_TO for a in shared.actions)
 
 
 def test_fig6a_the_communication_comes_just_before_patrick_s_first_white_box_action(

@@ -380,6 +380,20 @@ def test_he_does_not_walk_to_what_he_knows_he_does_not_know_the_place_of() -> No
     assert refused.value.field == "object"
 
 
+def test_he_does_not_pick_what_he_does_not_know_the_place_of_though_he_reaches_it() -> None:
+    # Fig. 2: the black box is within his reach, hidden from him behind the trashbin
+    fig2 = paper_scenario("paper-fig2")
+    worker = Worker(fig2.scene, MemorySink())
+    for frame in fig2.frames():
+        worker.process(frame)
+    assert "B_BOX isReachableBy PATRICK" in texts(worker.facts[MYSELF])
+    assert worker.world is not None
+    request = ActionRequest("PATRICK", PICK, "B_BOX")
+    with pytest.raises(InvalidAction, match="PATRICK does not know where B_BOX is") as refused:
+        perform(worker.world, fig2.scene, worker.beliefs, Actors(), request)
+    assert refused.value.field == "object"
+
+
 # -- holding and perception --------------------------------------------------------------------
 
 
