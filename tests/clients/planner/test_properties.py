@@ -137,19 +137,21 @@ def exhaustive(social: SocialRules) -> Domain[PlanningState, Action]:
 
 
 @settings(max_examples=60, deadline=None)
-@given(scene=scenes(), social=rules)
+@given(scene=scenes(), social=rules, holder=st.sampled_from([None, ROBOT, PATRICK]))
 def test_the_bound_and_the_alike_objects_cut_no_plan_cheaper_than_the_one_found(
-    scene: tuple[BeliefSnapshot, CleanTheTable], social: SocialRules
+    scene: tuple[BeliefSnapshot, CleanTheTable], social: SocialRules, holder: str | None
 ) -> None:
     beliefs, task = scene
-    found = plan(beliefs, task, social)
-    start = PlanningState.initial(beliefs, task.agents, task.objects, task.container)
+    # someone may hold the first object already (it is to be thrown)
+    holding = {holder: task.objects[0]} if holder is not None and len(task.objects) > 1 else {}
+    found = plan(beliefs, task, social, holding=holding)
+    start = PlanningState.initial(beliefs, task.agents, task.objects, task.container, holding)
 
     with (
         mock.patch.object(domain, "clean_the_table_domain", exhaustive),
         mock.patch.object(domain, "_distinct", lambda state: sorted(state.on_table)),
     ):
-        every = plan(beliefs, task, social)
+        every = plan(beliefs, task, social, holding=holding)
 
     assert found.cost == pytest.approx(every.cost, rel=1e-9)
     assert lower_bound(start, (), social) <= every.cost * (1 + 1e-9)
