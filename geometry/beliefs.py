@@ -95,12 +95,14 @@ from geometry.types import (
 )
 
 __all__ = [
+    "SHARED",
     "AgentView",
     "Algorithm",
     "BeliefUpdate",
     "ParentFrame",
     "Perception",
     "agent_view",
+    "belief_view",
     "believe",
     "initial_beliefs",
     "robot_frame",
@@ -110,6 +112,9 @@ __all__ = [
 ]
 
 _SHARED = ObjectBelief(position_known=True, distinct_position=None)
+#: The belief of a believer who shares its parent's position of an object (the robot's, at depth
+#: 1): one object, which the algorithm's steps recognise by identity.
+SHARED = _SHARED
 _UNKNOWN = ObjectBelief(position_known=False, distinct_position=None)
 
 
@@ -236,6 +241,12 @@ def _model_placements(beliefs: AgentBeliefs, parent: Mapping[str, Pose]) -> dict
 def _agent_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
     unknown = frozenset(obj for obj, belief in beliefs.objects.items() if not belief.position_known)
     return AgentView(agent=agent, placements=_believed_placements(beliefs, world), unknown=unknown)
+
+
+def belief_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
+    """The view of an agent or chain (``agent``: its last agent) from its beliefs, as
+    ``setDistinctPositionsInModel`` would give it (shared objects at the robot's pose)."""
+    return _agent_view(agent, beliefs, world)
 
 
 def agent_view(state: BeliefState, agent: str, world: World, scene: Scene) -> AgentView:

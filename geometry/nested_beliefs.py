@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 from contracts.chains import Chain
 from geometry.beliefs import (
+    SHARED,
     AgentView,
     Algorithm,
     BeliefUpdate,
@@ -67,7 +68,7 @@ __all__ = [
     "update_chains",
 ]
 
-_SHARED = ObjectBelief(position_known=True, distinct_position=None)
+_SHARED = SHARED  # (the very object: the step recognises it by identity)
 _UNKNOWN = ObjectBelief(position_known=False, distinct_position=None)
 
 

@@ -106,6 +106,9 @@ class GeometrySettings:
     #: 2: also what each believes each other agent believes, ``PATRICK~BOB``;
     #: :mod:`geometry.nested_beliefs`), in agents
     belief_depth: int = DEFAULT_DEPTH
+    #: how far from the robot (body to body) a present agent hears what it says to another,
+    #: metres: he overhears a public announcement (:mod:`geometry.announcements`)
+    hearing_m: float = 5.0
 
     # -- input checks
     #: how far from 1 a quaternion's norm may be, before the frame is refused

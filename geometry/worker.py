@@ -20,11 +20,11 @@ from dataclasses import dataclass, replace
 
 from contracts.chains import Chain, model_id
 from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact
+from geometry.announcements import announce
 from geometry.beliefs import (
     AgentView,
     Algorithm,
-    agent_view,
-    tell,
+    belief_view,
 )
 from geometry.diff import diff
 from geometry.exceptions import GeometryError
@@ -233,23 +233,38 @@ class Worker:
             facts[model] = same
         return facts
 
-    def tell(self, agent: str, obj: str) -> FrameResult:
-        """Inform or contradict: the agent now believes the robot's position of ``obj``."""
+    def tell(self, agent: str, obj: str, *, private: bool = False) -> FrameResult:
+        """Inform or contradict: the agent now believes the robot's position of ``obj``, and so
+        does every chain of the announcement's group (:func:`~geometry.announcements.announce`:
+        who heard it, unless it is ``private``, and what each believes the others believe).
+        The facts of the chains told that are present are computed again and pushed."""
         if self.world is None:
             raise GeometryError("nothing perceived yet: there is no position to tell")
         world = within_the_robots_area(self.world, self.scene)
-        beliefs = tell(self.beliefs, agent, obj, world)
-        view = agent_view(beliefs, agent, world, self.scene)
-        model = self.model_of(agent)
+        told = announce(
+            self.chains,
+            agent,
+            obj,
+            world,
+            self.scene,
+            depth=self.depth,
+            private=private,
+            settings=self.settings,
+        )
+        views = {
+            chain: belief_view(chain[-1], told.state.of(chain, self.scene), world)
+            for chain in told.told
+            if told.state.of(chain, self.scene).present
+        }
         changes: dict[str, FactChanges] = {}
-        state = world.agents.get(agent)
-        if state is not None and state.present:
-            new = self._facts_of(view, model, self._prepare(world, None))
-            changes = diff(self.facts, {model: new.facts})
-            self.sink.push(changes)
-            self.facts[model] = new.facts
-            self._looks[model] = new.looks
-        self.beliefs = beliefs  # (the chains deeper than the listener's stay as they were)
+        if views:
+            facts = self._facts_of_views(views, self._prepare(world, None))
+            after = {model: done.facts for model, done in facts.items()}
+            changes = _diff_shared(self.facts, after)
+            self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
+            self.facts.update(after)
+            self._looks.update({model: done.looks for model, done in facts.items()})
+        self.chains = told.state
         return FrameResult(world.time, changes)
 
 

@@ -304,7 +304,9 @@ def test_telling_patrick_resolves_his_false_belief_in_his_model(story: Scenario)
 
     told = worker.tell("PATRICK", "W_BOX")
 
-    assert set(told.changes) == {"PATRICK"}  # only his model changes
+    # his model changes, and what he believes the robot believes: it told him, so it knows
+    assert set(told.changes) == {"PATRICK", "PATRICK~ROBOT"}
+    assert next_to(told.changes["PATRICK~ROBOT"].added, "W_BOX", "PINK_TRASHBIN")
     change = told.changes["PATRICK"]
     assert next_to(change.added, "W_BOX", "PINK_TRASHBIN")
     assert next_to(change.removed, "W_BOX", "GREY_BOX")
@@ -315,11 +317,8 @@ def test_telling_patrick_resolves_his_false_belief_in_his_model(story: Scenario)
     # his model now says what the robot's says: he shares the robot's beliefs again
     assert worker.facts["PATRICK"] == worker.facts[MYSELF] == robot_before
 
-    # and keeps sharing them: the next frame changes nothing of his or the robot's model
-    # (what he believes the robot believes follows, at that frame: he sees the robot see it)
-    after = worker.process(Frame(time=told.time + 1.0)).changes
-    assert set(after) == {"PATRICK~ROBOT"}
-    assert next_to(after["PATRICK~ROBOT"].added, "W_BOX", "PINK_TRASHBIN")
+    # and keeps sharing them: the next frame changes nothing of any model
+    assert worker.process(Frame(time=told.time + 1.0)).changes == {}
 
 
 def test_telling_before_anything_was_perceived_is_refused(story: Scenario) -> None:
