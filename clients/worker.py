@@ -195,9 +195,12 @@ class WorkerClient:
         {...}, "removed": [...]}``) in, each model's changes out."""
         return self._send("POST", "/frames", _frame_changes, dict(frame))
 
-    def tell(self, agent: str, obj: str) -> FrameChanges:
-        """Inform or contradict: ``agent`` now believes the robot's position of ``obj``."""
-        return self._send("POST", "/tell", _frame_changes, {"agent": agent, "object": obj})
+    def tell(self, agent: str, obj: str, *, private: bool = False) -> FrameChanges:
+        """Inform or contradict: ``agent`` now believes the robot's position of ``obj``; said in
+        public, whoever is within hearing believes it too, and that he does (``private``: only
+        ``agent`` hears it)."""
+        body = {"agent": agent, "object": obj, "private": private}
+        return self._send("POST", "/tell", _frame_changes, body)
 
     def act(
         self, agent: str, kind: str | enum.Enum, obj: str, target: str | None = None

@@ -6,8 +6,10 @@
                                                                             "removed": [...]}}}
     WS   /frames   frames as JSON text messages, each answered with its changes, or with an
                    error; the socket stays open after a bad frame
-    POST /tell     {"agent": "PATRICK", "object": "W_BOX"}: inform / contradict (the agent now
-                   believes the robot's position of the object); answered like a frame
+    POST /tell     {"agent": "PATRICK", "object": "W_BOX", "private": false}: inform /
+                   contradict (the agent now believes the robot's position of the object, and
+                   who is within hearing, unless ``private``, believes it and that he does:
+                   :mod:`geometry.announcements`); answered like a frame
     GET  /state    {"time": the last frame's time (null before the first), "frames": how many
                    were applied, "present": the agents present}
     POST /actions  {"agent": "PATRICK", "action": "go_to" | "pick" | "throw", "object": "W_BOX",
@@ -148,10 +150,13 @@ class FrameIn(_Strict):
 
 
 class TellIn(_Strict):
-    """Inform or contradict: ``agent`` now believes the robot's position of ``object``."""
+    """Inform or contradict: ``agent`` now believes the robot's position of ``object``; said
+    in public (``private`` false, the default), whoever is present within hearing learns it
+    too, and each believes the others heard; in private, only ``agent`` hears it."""
 
     agent: str
     object: str
+    private: bool = False
 
 
 class ChangesOut(BaseModel):
@@ -299,10 +304,10 @@ class LiveWorker:
     async def process(self, data: FrameIn) -> FrameResult:
         return await self.run(lambda worker: self.apply(to_frame(data, worker.world, worker.scene)))
 
-    async def tell(self, agent: str, obj: str) -> FrameResult:
+    async def tell(self, agent: str, obj: str, *, private: bool = False) -> FrameResult:
         def told(worker: Worker) -> FrameResult:
-            result = worker.tell(agent, obj)
-            self.simulation.told(agent, obj)
+            result = worker.tell(agent, obj, private=private)
+            self.simulation.told(agent, obj, private=private)
             for observer in self.observers:
                 observer(worker)
             return result
@@ -438,7 +443,7 @@ def live_router(
         responses=_FRAME_ERRORS,
     )
     async def post_tell(told: TellIn, request: Request) -> JSONResponse:
-        return await _changes_of(get(request).tell(told.agent, told.object))
+        return await _changes_of(get(request).tell(told.agent, told.object, private=told.private))
 
     @router.post(
         "/actions",

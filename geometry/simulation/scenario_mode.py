@@ -143,10 +143,10 @@ class Simulation:
                 self.actors, worker.world, worker.scene, self.settings, self.bounds
             )
 
-    def told(self, agent: str, obj: str) -> None:
-        """After ``worker.tell(agent, obj)``: the shadow is told too."""
+    def told(self, agent: str, obj: str, *, private: bool = False) -> None:
+        """After ``worker.tell(agent, obj, private=private)``: the shadow is told too."""
         if self.shadow is not None:
-            self.shadow.tell(agent, obj)
+            self.shadow.tell(agent, obj, private=private)
 
     def plan(self, worker: Worker, request: ActionRequest) -> Outcome:
         """The frames of ``request`` after the worker's last one (raises

@@ -141,9 +141,37 @@ def test_a_frame_nested_too_deep_or_naming_no_unicode_changes_no_model(
 def test_telling_patrick_where_the_box_is(client: TestClient) -> None:
     answer = client.post("/geometry/tell", json={"agent": "PATRICK", "object": "W_BOX"})
     assert answer.status_code == 200, answer.text
-    assert set(answer.json()["changes"]) == {"PATRICK"}
+    # in public: Bob hears it, and believes Patrick knows (his chain's model says so)
+    assert set(answer.json()["changes"]) == {
+        "PATRICK",
+        "PATRICK~ROBOT",
+        "PATRICK~BOB",
+        "BOB~PATRICK",
+    }
     assert holds(client, "PATRICK", "W_BOX isNextTo PINK_TRASHBIN")
     assert not holds(client, "PATRICK", "W_BOX isNextTo GREY_BOX")
+    assert holds(client, "BOB~PATRICK", "W_BOX isNextTo PINK_TRASHBIN")
+
+
+def test_telling_patrick_in_private_leaves_what_bob_believes_he_believes(
+    client: TestClient,
+) -> None:
+    told = {"agent": "PATRICK", "object": "W_BOX", "private": True}
+    answer = client.post("/geometry/tell", json=told)
+    assert answer.status_code == 200, answer.text
+    assert set(answer.json()["changes"]) == {"PATRICK", "PATRICK~ROBOT"}
+    assert holds(client, "PATRICK~ROBOT", "W_BOX isNextTo PINK_TRASHBIN")
+    assert holds(client, "BOB~PATRICK", "W_BOX isNextTo GREY_BOX")
+
+
+def test_a_tell_with_a_private_that_is_no_boolean_is_refused_naming_it(
+    client: TestClient,
+) -> None:
+    told = {"agent": "PATRICK", "object": "W_BOX", "private": "no"}
+    answer = client.post("/geometry/tell", json=told)
+    assert answer.status_code == 422, answer.text
+    assert [problem["field"] for problem in answer.json()["detail"]] == ["body.private"]
+    assert holds(client, "PATRICK", "W_BOX isNextTo GREY_BOX")
 
 
 def test_replay_starts_the_story_afresh_up_to_a_step(client: TestClient) -> None:

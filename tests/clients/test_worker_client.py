@@ -119,6 +119,16 @@ def test_patrick_s_plan_through_the_embedded_worker(
     assert holds(server, "PATRICK", "W_BOX isIn PINK_TRASHBIN")
 
 
+def test_telling_in_private_and_in_public(embedded: WorkerClient, server: TestClient) -> None:
+    told = embedded.tell("PATRICK", "W_BOX", private=True)
+    assert set(told.changes) == {"PATRICK", "PATRICK~ROBOT"}
+    assert holds(server, "PATRICK", "W_BOX isNextTo PINK_TRASHBIN")
+    assert holds(server, "BOB~PATRICK", "W_BOX isNextTo GREY_BOX")  # Bob did not hear it
+    again = embedded.tell("PATRICK", "W_BOX")  # in public: now Bob hears it
+    assert set(again.changes) == {"PATRICK~BOB", "BOB~PATRICK"}
+    assert holds(server, "BOB~PATRICK", "W_BOX isNextTo PINK_TRASHBIN")
+
+
 def test_replay_and_play_the_story(embedded: WorkerClient, server: TestClient) -> None:
     replayed = embedded.replay(until="a_all_present")
     assert replayed == Replayed(scenario="paper-fig1", steps=("a_all_present",), frames=2, time=1.0)

@@ -392,10 +392,38 @@ def test_telling_ends_a_false_belief(live: Live) -> None:
     told = live.client.post("/tell", json={"agent": "PATRICK", "object": "W_BOX"})
     assert told.status_code == 200, told.text
     body = told.json()
-    assert set(body["changes"]) == {"PATRICK"}
+    # said in public: Bob, beside the robot, hears it, so he believes Patrick knows, and
+    # Patrick believes Bob heard and that the robot knows what it said
+    assert set(body["changes"]) == {"PATRICK", "PATRICK~ROBOT", "PATRICK~BOB", "BOB~PATRICK"}
+    for model in body["changes"]:
+        assert "PINK_TRASHBIN isNextTo W_BOX" in texts(live.sink.models[model]), model
     assert "GREY_BOX isNextTo W_BOX" in body["changes"]["PATRICK"]["removed"]
     assert "PINK_TRASHBIN isNextTo W_BOX" in body["changes"]["PATRICK"]["added"]
-    assert "PINK_TRASHBIN isNextTo W_BOX" in texts(live.sink.models["PATRICK"])
+
+
+def test_telling_in_private_reaches_only_the_listener(live: Live) -> None:
+    replay_over_http(live.client, FIG1)
+    told = live.client.post("/tell", json={"agent": "PATRICK", "object": "W_BOX", "private": True})
+    assert told.status_code == 200, told.text
+    assert set(told.json()["changes"]) == {"PATRICK", "PATRICK~ROBOT"}
+    # Bob still believes Patrick believes the box is by the grey box
+    assert "GREY_BOX isNextTo W_BOX" in texts(live.sink.models["BOB~PATRICK"])
+    assert "PINK_TRASHBIN isNextTo W_BOX" not in texts(live.sink.models["BOB~PATRICK"])
+
+
+@pytest.mark.parametrize("private", ["yes", 1, None, [True]])
+def test_a_tell_whose_private_is_no_boolean_is_refused_naming_it(
+    live: Live, private: object
+) -> None:
+    replay_over_http(live.client, FIG1)
+    before = snapshot(live.worker)
+    told = {"agent": "PATRICK", "object": "W_BOX", "private": private}
+    answer = live.client.post("/tell", json=told)
+    assert answer.status_code == 422, answer.text
+    body = answer.json()
+    assert body["error"] == "schema"
+    assert [problem["field"] for problem in body["detail"]] == ["body.private"]
+    assert_unchanged(before, live.worker)
 
 
 @pytest.mark.parametrize(
