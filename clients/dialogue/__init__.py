@@ -17,6 +17,7 @@
 - :mod:`~clients.dialogue.phrases`: noun phrases and sentences (pure);
 - :mod:`~clients.dialogue.descriptions`: what naming a thing needs, read from a model;
 - :mod:`~clients.dialogue.resolution`: what the speaker means, in his model;
+- :mod:`~clients.dialogue.nested`: what one believes another believes, from the chain's model;
 - :mod:`~clients.dialogue.dialogue`: :class:`Dialogue`, the replies;
 - :mod:`~clients.dialogue.proactive`: :class:`ProactiveHelper`, help unasked.
 """
@@ -24,12 +25,14 @@
 from clients.dialogue.dialogue import NOT_UNDERSTOOD, Dialogue, Reply, ReplyKind
 from clients.dialogue.grammar import (
     COLORS,
+    DoesKnow,
     NotUnderstood,
     Question,
     Reference,
     Relation,
     WhatIs,
     WhereIs,
+    WhereThinks,
     parse,
 )
 from clients.dialogue.proactive import ProactiveHelper, Utterance, what_to_tell
@@ -39,6 +42,7 @@ __all__ = [
     "COLORS",
     "NOT_UNDERSTOOD",
     "Dialogue",
+    "DoesKnow",
     "NotUnderstood",
     "Outcome",
     "ProactiveHelper",
@@ -51,6 +55,7 @@ __all__ = [
     "Utterance",
     "WhatIs",
     "WhereIs",
+    "WhereThinks",
     "parse",
     "what_to_tell",
 ]

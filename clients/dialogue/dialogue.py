@@ -3,7 +3,9 @@
 :meth:`Dialogue.reply` parses the utterance (:mod:`~clients.dialogue.grammar`), resolves what it
 refers to in the *speaker's* model (:mod:`~clients.dialogue.resolution`: "the box" Patrick asks
 the place of is the one he knows he does not know the place of) and answers from the *robot's*
-model, in English (:mod:`~clients.dialogue.phrases`)::
+model, in English (:mod:`~clients.dialogue.phrases`); a question about what one believes another
+believes ("Where does Patrick think Bob thinks the box is?", "Does Patrick know where the box
+is?") from the chain's model (:mod:`~clients.dialogue.nested`)::
 
     dialogue = Dialogue(kb)
     dialogue.reply("PATRICK", "Where is the box?")
@@ -23,7 +25,8 @@ from typing import Final
 
 from clients.beliefs import LOCATION_PREDICATES, Knowledge, read_beliefs
 from clients.dialogue.descriptions import Describer
-from clients.dialogue.grammar import NotUnderstood, WhatIs, WhereIs, parse
+from clients.dialogue.grammar import DoesKnow, NotUnderstood, WhatIs, WhereIs, WhereThinks, parse
+from clients.dialogue.nested import Believers, believers, does_know, where_thinks
 from clients.dialogue.phrases import (
     Placement,
     do_not_know_of,
@@ -51,8 +54,11 @@ class ReplyKind(enum.StrEnum):
     NOT_UNDERSTOOD = "not_understood"
     #: the speaker's model has nothing the reference could mean
     UNKNOWN_REFERENT = "unknown_referent"
-    #: the referent is resolved, but the robot does not know where it is
+    #: the referent is resolved, but the robot does not know where it is (or, asked what one
+    #: believes another believes, what they believe)
     DO_NOT_KNOW = "do_not_know"
+    #: a believer the question names is no human the robot knows of
+    UNKNOWN_AGENT = "unknown_agent"
 
 
 @dataclass(frozen=True, slots=True)
@@ -105,6 +111,14 @@ class Dialogue:
         question = parse(utterance)
         if isinstance(question, NotUnderstood):
             return Reply(NOT_UNDERSTOOD, ReplyKind.NOT_UNDERSTOOD)
+        who: Believers | None = None
+        if isinstance(question, WhereThinks | DoesKnow):
+            found = believers(self._robot, question.believers)
+            if isinstance(found, str):
+                return Reply(
+                    f"I do not know of anyone called {found.capitalize()}.", ReplyKind.UNKNOWN_AGENT
+                )
+            who = found
         speaker_kb = self._kb.model(speaker)
         if isinstance(question, WhereIs):
             beliefs = read_beliefs(self._kb, humans=[speaker])
@@ -120,6 +134,12 @@ class Dialogue:
         referent = resolution.referent
         assert referent is not None  # resolved: _unresolved answered every other outcome
         describer = Describer(self._robot)
+        if isinstance(question, WhereThinks | DoesKnow):
+            assert who is not None
+            ask = where_thinks if isinstance(question, WhereThinks) else does_know
+            answer = ask(self._kb, who, referent, describer)
+            kind = ReplyKind.ANSWER if answer.answered else ReplyKind.DO_NOT_KNOW
+            return Reply(answer.text, kind, referent, resolution.candidates)
         if isinstance(question, WhereIs):
             where = placements(self._robot, referent, describer)
             kind = ReplyKind.ANSWER if where else ReplyKind.DO_NOT_KNOW

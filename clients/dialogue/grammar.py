@@ -5,8 +5,17 @@ The grammar is small and says so; anything outside it is not understood, never g
 
     question  := "where is" reference
                | "what is" relation reference
+               | "where does" NAME "think" (NAME "thinks")* reference "is"
+               | "does" NAME ["think" (NAME "thinks")* NAME "knows"] "know"? "where" reference "is"
     relation  := "on" | "in" | "next to"
     reference := "the" [COLOR] NOUN+
+
+Precisely, the last form is ``does NAME know where ... is`` or ``does NAME think NAME (thinks
+NAME)* knows where ... is``; "think" and "thinks", "know" and "knows" are taken alike (``you``
+is a NAME: "where does Patrick think you think ..."). ``NAME`` is one word, none of the
+grammar's own ("the", "where", "is", "does", "think(s)", "know(s)"):
+whom it names is for the dialogue to say, as for the noun. The names, in order, are the chain
+of believers the question asks about (:mod:`contracts.chains`: ``PATRICK~BOB``).
 
 Case does not matter, a final ``?`` is optional, extra whitespace is ignored. ``COLOR`` is one of
 :data:`COLORS` (basic English colour words) and only counts as a colour when a noun follows it;
@@ -24,12 +33,14 @@ from typing import Final
 
 __all__ = [
     "COLORS",
+    "DoesKnow",
     "NotUnderstood",
     "Question",
     "Reference",
     "Relation",
     "WhatIs",
     "WhereIs",
+    "WhereThinks",
     "parse",
 ]
 
@@ -109,7 +120,31 @@ class NotUnderstood:
     reason: str
 
 
-Question = WhereIs | WhatIs
+@dataclass(frozen=True, slots=True)
+class WhereThinks:
+    """``where does Patrick think Bob thinks the X is?``: ``believers`` ``("patrick", "bob")``,
+    the names as said (lower case)."""
+
+    believers: tuple[str, ...]
+    reference: Reference
+
+
+@dataclass(frozen=True, slots=True)
+class DoesKnow:
+    """``does Patrick know where the X is?``, ``does Bob think Patrick knows where the X is?``:
+    whether the last believer, as the others believe him, knows where it is (``believers``,
+    the names as said, lower case)."""
+
+    believers: tuple[str, ...]
+    reference: Reference
+
+
+Question = WhereIs | WhatIs | WhereThinks | DoesKnow
+
+_THINK: Final = frozenset({"think", "thinks"})
+_KNOW: Final = frozenset({"know", "knows"})
+#: the words no NAME is
+_NOT_NAMES: Final = _THINK | _KNOW | {"the", "where", "is", "does"}
 
 
 def _words(utterance: str) -> list[str] | None:
@@ -132,12 +167,62 @@ def _reference(words: list[str]) -> Reference | str:
     return Reference(noun=" ".join(rest))
 
 
+def _where_thinks(utterance: str, words: list[str]) -> Question | NotUnderstood:
+    """``NAME think (NAME thinks)* the X is`` (after "where does")."""
+    usage = "'where does' takes NAME think (NAME thinks)* the X is"
+    if len(words) < 4 or words[-1] != "is" or words[1] not in _THINK or words[0] in _NOT_NAMES:
+        return NotUnderstood(utterance, usage)
+    believers = [words[0]]
+    i = 2
+    while i < len(words) - 1 and words[i] != "the":
+        if i + 1 >= len(words) - 1 or words[i + 1] not in _THINK or words[i] in _NOT_NAMES:
+            return NotUnderstood(utterance, usage)
+        believers.append(words[i])
+        i += 2
+    reference = _reference(words[i:-1])
+    if isinstance(reference, str):
+        return NotUnderstood(utterance, reference)
+    return WhereThinks(tuple(believers), reference)
+
+
+def _does_know(utterance: str, words: list[str]) -> Question | NotUnderstood:
+    """``NAME know where the X is``, ``NAME think NAME (thinks NAME)* knows where the X is``
+    (after "does")."""
+    usage = "'does' takes NAME know where the X is, or NAME think NAME knows where the X is"
+    if len(words) < 4 or words[-1] != "is" or words[0] in _NOT_NAMES:
+        return NotUnderstood(utterance, usage)
+    believers = [words[0]]
+    i = 1
+    if words[i] in _THINK:
+        i += 1
+        while True:
+            if i + 1 >= len(words) or words[i] in _NOT_NAMES:
+                return NotUnderstood(utterance, usage)
+            believers.append(words[i])
+            if words[i + 1] in _KNOW:
+                i += 1
+                break
+            if words[i + 1] not in _THINK:
+                return NotUnderstood(utterance, usage)
+            i += 2
+    if words[i] not in _KNOW or i + 1 >= len(words) or words[i + 1] != "where":
+        return NotUnderstood(utterance, usage)
+    reference = _reference(words[i + 2 : -1])
+    if isinstance(reference, str):
+        return NotUnderstood(utterance, reference)
+    return DoesKnow(tuple(believers), reference)
+
+
 def parse(utterance: str) -> Question | NotUnderstood:
     """The question ``utterance`` asks, or :class:`NotUnderstood` (with the reason)."""
     words = _words(utterance)
     if words is None:
         return NotUnderstood(utterance, "only plain words and a final '?' are understood")
     match words:
+        case ["where", "does", *rest]:
+            return _where_thinks(utterance, rest)
+        case ["does", *rest]:
+            return _does_know(utterance, rest)
         case ["where", "is", *rest]:
             reference = _reference(rest)
             if isinstance(reference, str):
@@ -153,5 +238,7 @@ def parse(utterance: str) -> Question | NotUnderstood:
             return NotUnderstood(utterance, "'what is' takes 'on', 'in' or 'next to' the X")
         case _:
             return NotUnderstood(
-                utterance, "the questions understood: where is the X, what is on/in/next to the X"
+                utterance,
+                "the questions understood: where is the X, what is on/in/next to the X, "
+                "where does NAME think the X is, does NAME know where the X is",
             )

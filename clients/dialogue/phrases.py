@@ -23,17 +23,23 @@ from clients.beliefs import LOCATION_PREDICATES
 __all__ = [
     "Description",
     "Placement",
+    "believed_sentence",
     "cannot_tell_apart",
     "capitalized",
     "colored_one",
     "do_not_know_of",
+    "do_not_know_what",
+    "do_not_know_whether",
     "join",
+    "knows_sentence",
     "location_phrase",
     "location_sentence",
     "looking_for_sentence",
+    "not_known_sentence",
     "noun_phrase",
     "placed_one",
     "things_sentence",
+    "thinks",
     "which_one",
 ]
 
@@ -161,3 +167,63 @@ def cannot_tell_apart(words: str) -> str:
 def do_not_know_of(words: str) -> str:
     """``I do not know of any box.`` / ``I do not know of any white box.``"""
     return f"I do not know of any {words}."
+
+
+# -- what one believes another believes: the believers named, "I" the robot ----------------------
+
+#: the robot's name for itself among believers
+ROBOT_SELF: Final = "I"
+
+
+def _verb(name: str, verb: str) -> str:
+    return f"{name} {verb}" if name == ROBOT_SELF else f"{name} {verb}s"
+
+
+def thinks(believers: Sequence[str]) -> str:
+    """``Patrick thinks Bob thinks`` (``I think`` for the robot); empty for no believer."""
+    return " ".join(_verb(name, "think") for name in believers)
+
+
+def _clause(believers: Sequence[str], text: str) -> str:
+    head = thinks(believers)
+    return f"{head} {text}" if head else text
+
+
+def believed_sentence(
+    believers: Sequence[str], placements: Iterable[Placement], answer: str = ""
+) -> str:
+    """``Patrick thinks Bob thinks it is on the table, next to the pink trashbin.``, after
+    ``answer`` (``No``) if one."""
+    phrase = location_phrase(placements)
+    if not phrase:
+        raise ValueError("nothing to say of where they think it is")
+    text = _clause(believers, f"it is {phrase}.")
+    return f"{answer}, {text}" if answer else capitalized(text)
+
+
+def not_known_sentence(believers: Sequence[str], answer: str = "") -> str:
+    """``Patrick thinks Bob does not know where it is.`` (the last believer does not know; the
+    others think so), after ``answer`` (``No``) if one."""
+    *others, last = believers
+    does = "do" if last == ROBOT_SELF else "does"
+    text = _clause(others, f"{last} {does} not know where it is.")
+    return f"{answer}, {text}" if answer else capitalized(text)
+
+
+def knows_sentence(believers: Sequence[str]) -> str:
+    """``Yes, Patrick thinks Bob knows where it is.`` (the last believer knows; the others
+    think so)."""
+    *others, last = believers
+    knows = _verb(last, "know")
+    return f"Yes, {_clause(others, f'{knows} where it is.')}"
+
+
+def do_not_know_whether(believers: Sequence[str]) -> str:
+    """``I do not know whether Patrick thinks Bob knows where it is.``"""
+    *others, last = believers
+    return f"I do not know whether {_clause(others, _verb(last, 'know'))} where it is."
+
+
+def do_not_know_what(believers: Sequence[str]) -> str:
+    """``I do not know where Patrick thinks Bob thinks it is.``"""
+    return f"I do not know where {thinks(believers)} it is."

@@ -5,12 +5,14 @@ from __future__ import annotations
 import pytest
 
 from clients.dialogue.grammar import (
+    DoesKnow,
     NotUnderstood,
     Question,
     Reference,
     Relation,
     WhatIs,
     WhereIs,
+    WhereThinks,
     parse,
 )
 
@@ -36,6 +38,20 @@ BOX = Reference("box")
         ("what is in the pink trashbin", WhatIs(Relation.IN, Reference("trashbin", "pink"))),
         ("What is next to the grey box?", WhatIs(Relation.NEXT_TO, Reference("box", "grey"))),
         ("what  is next   to the table ?", WhatIs(Relation.NEXT_TO, Reference("table"))),
+        # nested beliefs: the believers in the order said
+        ("Where does Patrick think the box is?", WhereThinks(("patrick",), BOX)),
+        ("Where does Patrick think Bob thinks the box is?", WhereThinks(("patrick", "bob"), BOX)),
+        (
+            "where does anne think sally thinks bob thinks the white box is",
+            WhereThinks(("anne", "sally", "bob"), Reference("box", "white")),
+        ),
+        ("where does Patrick think you think the box is", WhereThinks(("patrick", "you"), BOX)),
+        ("Does Patrick know where the box is?", DoesKnow(("patrick",), BOX)),
+        ("Does Bob think Patrick knows where the box is?", DoesKnow(("bob", "patrick"), BOX)),
+        (
+            "does bob think patrick thinks anne knows where the black box is",
+            DoesKnow(("bob", "patrick", "anne"), Reference("box", "black")),
+        ),
     ],
 )
 def test_questions_in_the_grammar_are_understood(utterance: str, question: Question) -> None:
@@ -66,6 +82,19 @@ def test_questions_in_the_grammar_are_understood(utterance: str, question: Quest
         "is the box on the table?",
         "where is the b0x",
         "Pick up the box.",
+        "where does patrick think is",
+        "where does patrick think the box",
+        "where does patrick the box is",
+        "where does patrick think bob the box is",
+        "where does the think the box is",
+        "where does patrick think knows thinks the box is",
+        "does patrick know the box is",
+        "does patrick know where the box",
+        "does patrick where the box is",
+        "does patrick think knows where the box is",
+        "does patrick think bob thinks where the box is",
+        "does the know where the box is",
+        "does patrick know where is",
     ],
 )
 def test_anything_else_is_not_understood(utterance: str) -> None:

@@ -5,17 +5,23 @@ from __future__ import annotations
 import pytest
 
 from clients.dialogue.phrases import (
+    ROBOT_SELF,
     Description,
     Placement,
+    believed_sentence,
     cannot_tell_apart,
     colored_one,
     do_not_know_of,
+    do_not_know_whether,
     join,
+    knows_sentence,
     location_sentence,
     looking_for_sentence,
+    not_known_sentence,
     noun_phrase,
     placed_one,
     things_sentence,
+    thinks,
     which_one,
 )
 
@@ -135,3 +141,26 @@ def test_joining_lists() -> None:
     assert join(["a", "b", "c"], "or") == "a, b or c"
     with pytest.raises(ValueError):
         join([])
+
+
+# -- what one believes another believes ----------------------------------------------------------
+
+
+def test_believers_are_chained_and_the_robot_speaks_of_itself_as_i() -> None:
+    table = [Placement("isOn", "the table")]
+    assert thinks(["Patrick", "Bob"]) == "Patrick thinks Bob thinks"
+    assert thinks([]) == ""
+    assert (
+        believed_sentence(["Patrick", ROBOT_SELF], table)
+        == "Patrick thinks I think it is on the table."
+    )
+    assert believed_sentence(["Bob"], table, "No") == "No, Bob thinks it is on the table."
+    assert (
+        not_known_sentence(["Patrick", ROBOT_SELF], "No")
+        == "No, Patrick thinks I do not know where it is."
+    )
+    assert not_known_sentence(["Patrick"]) == "Patrick does not know where it is."
+    assert knows_sentence(["Bob", "Patrick"]) == "Yes, Bob thinks Patrick knows where it is."
+    assert do_not_know_whether(["Patrick"]) == "I do not know whether Patrick knows where it is."
+    with pytest.raises(ValueError, match="nothing to say"):
+        believed_sentence(["Bob"], [])
