@@ -18,6 +18,7 @@ import pytest
 from api.geometry_sink import KnowledgeBaseSink
 from geometry.announcements import announce, audience_of
 from geometry.exceptions import GeometryError
+from geometry.nested_beliefs import chains_of
 from geometry.scenario.loader import load_scenario
 from geometry.settings import GeometrySettings
 from geometry.types import ObjectBelief
@@ -245,3 +246,54 @@ def test_bad_announcements_are_refused_naming_what(listener: str, obj: str, mess
     assert worker.world is not None
     with pytest.raises(GeometryError, match=message):
         announce(worker.chains, listener, obj, worker.world, worker.scene, depth=2)
+
+
+def _story_states(name: str, depth: int) -> list[Worker]:
+    """A worker after each step of the story (each its own, played afresh)."""
+    scenario = load_scenario(STORIES / f"{name}.yaml")
+    workers = []
+    for n in range(1, len(scenario.steps) + 1):
+        with KnowledgeBase(CoreSettings(data_dir=None, belief_depth=depth)) as kb:
+            worker = Worker(
+                scenario.scene,
+                KnowledgeBaseSink(kb),
+                settings=GeometrySettings(belief_depth=depth),
+            )
+            for step in scenario.steps[:n]:
+                for frame in step.frames:
+                    worker.process(frame)
+        workers.append(worker)
+    return workers
+
+
+@pytest.mark.parametrize(("name", "obj"), [("sally-anne", "MARBLE"), ("three-agents", "CUP")])
+@pytest.mark.parametrize("private", [False, True])
+def test_an_announcement_tells_a_group_and_no_one_else(name: str, obj: str, private: bool) -> None:
+    # after every step, to every agent: the chains told are those of the group's agents, each
+    # believes the robot's position, its parent chain is told too (or is the robot's), and
+    # every other chain's beliefs are as they were
+    for worker in _story_states(name, 3):
+        world, scene = worker.world, worker.scene
+        assert world is not None
+        for listener in scene.agents:
+            if listener == scene.robot:
+                continue
+            told = announce(worker.chains, listener, obj, world, scene, depth=3, private=private)
+            group = told.audience | {scene.robot}
+            assert listener in told.audience and (not private or told.audience == {listener})
+            for chain in chains_of_scene(worker):
+                after = told.state.of(chain, scene)
+                if chain in told.told:
+                    assert set(chain) <= group
+                    assert chain[:-1] == () or chain[:-1] in told.told
+                    belief = after.objects[obj]
+                    assert belief.position_known and obj in after.seen
+                    assert belief.distinct_position in (None, world.objects[obj])
+                    assert (belief.distinct_position is None) == after.present
+                else:
+                    assert not set(chain) <= group
+                    assert after == worker.chains.of(chain, scene), chain
+
+
+def chains_of_scene(worker: Worker) -> list[tuple[str, ...]]:
+    return [chain for chain in chains_of(worker.scene, 3) if chain]
