@@ -22,7 +22,7 @@
 - :mod:`~clients.dialogue.proactive`: :class:`ProactiveHelper`, help unasked.
 """
 
-from clients.dialogue.dialogue import NOT_UNDERSTOOD, Dialogue, Reply, ReplyKind
+from clients.dialogue.dialogue import NOT_UNDERSTOOD, Dialogue, Reply, ReplyKind, Tell
 from clients.dialogue.grammar import (
     COLORS,
     DoesKnow,
@@ -52,6 +52,7 @@ __all__ = [
     "Reply",
     "ReplyKind",
     "Resolution",
+    "Tell",
     "Utterance",
     "WhatIs",
     "WhereIs",

@@ -12,6 +12,11 @@ is?") from the chain's model (:mod:`~clients.dialogue.nested`)::
     # Reply(text='It is on the table, next to the pink trashbin.', kind=ReplyKind.ANSWER,
     #       referent='B_BOX', candidates=('B_BOX',))
 
+An answer to "where is ..." tells the speaker where the thing is: given ``tell`` (e.g.
+:meth:`clients.worker.WorkerClient.tell`), the dialogue calls it with the speaker and the thing,
+so that his beliefs, and those of whoever overheard the answer about his, follow
+(:mod:`geometry.announcements`).
+
 An unknown speaker (no ``Human`` of that name in the robot's model) is the caller's mistake, not
 a turn of the conversation: :meth:`~Dialogue.reply` raises
 :class:`~clients.errors.UnknownAgent` for it rather than answering.
@@ -20,6 +25,7 @@ a turn of the conversation: :meth:`~Dialogue.reply` raises
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Final
 
@@ -37,7 +43,11 @@ from clients.dialogue.resolution import Outcome, Resolution, clarification, reso
 from clients.errors import UnknownAgent, client_error
 from clients.knowledge import MYSELF, KnowledgeClient
 
-__all__ = ["NOT_UNDERSTOOD", "Dialogue", "Reply", "ReplyKind", "placements"]
+__all__ = ["NOT_UNDERSTOOD", "Dialogue", "Reply", "ReplyKind", "Tell", "placements"]
+
+#: what the robot's answer tells: ``tell(agent, obj)``, ``agent`` now believes the robot's
+#: position of ``obj`` (:meth:`clients.worker.WorkerClient.tell`)
+Tell = Callable[[str, str], object]
 
 #: what the robot says to anything outside its grammar
 NOT_UNDERSTOOD: Final = "I did not understand."
@@ -86,11 +96,13 @@ def placements(robot_kb: KnowledgeClient, term: str, describer: Describer) -> li
 
 
 class Dialogue:
-    """Replies to the humans' questions; ``kb``: a client of the server (any view of it)."""
+    """Replies to the humans' questions; ``kb``: a client of the server (any view of it);
+    ``tell``: called with the speaker and the thing after each answer saying where it is."""
 
-    def __init__(self, kb: KnowledgeClient) -> None:
+    def __init__(self, kb: KnowledgeClient, tell: Tell | None = None) -> None:
         self._robot = kb.model(MYSELF)
         self._kb = kb
+        self._tell = tell
 
     def _require_human(self, speaker: str) -> None:
         humans = sorted(str(b["h"]) for b in self._robot.find(["?h rdf:type Human"]))
@@ -143,6 +155,8 @@ class Dialogue:
         if isinstance(question, WhereIs):
             where = placements(self._robot, referent, describer)
             kind = ReplyKind.ANSWER if where else ReplyKind.DO_NOT_KNOW
+            if where and self._tell is not None:
+                self._tell(speaker, referent)
             return Reply(location_sentence(where), kind, referent, resolution.candidates)
         return self._what_is(question, referent, describer, resolution)
 

@@ -21,6 +21,7 @@ from api.app import create_app
 from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.dialogue import Dialogue, Reply, ReplyKind
+from clients.worker import WorkerClient
 from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
@@ -170,3 +171,30 @@ def test_told_in_public_bob_overhears_and_both_know_the_other_knows(
         ),
     }
     assert {q: dialogue.reply(BOB, q).text for q in answers} == answers
+
+
+def test_an_answer_tells_the_speaker_and_bob_overhears_it() -> None:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / "paper-fig1.yaml")
+    with (
+        TestClient(create_app(settings)) as http,
+        KnowledgeClient(transport=AppTransport(http)) as kb,
+        WorkerClient("http://testserver/geometry", transport=AppTransport(http)) as worker,
+    ):
+        http.post("/geometry/replay", json={"until": "c_patrick_back"}).raise_for_status()
+        told: list[tuple[str, str]] = []
+
+        def tell(agent: str, obj: str) -> object:
+            told.append((agent, obj))
+            return worker.tell(agent, obj)
+
+        dialogue = Dialogue(kb, tell=tell)
+        bob_asks = "Does Bob think Patrick knows where the white box is?"
+        assert dialogue.reply(BOB, bob_asks).text.startswith("No, ")
+        assert told == []  # (a question about beliefs tells nobody anything)
+        answer = dialogue.reply("PATRICK", "Where is the white box?")
+        assert answer.text == f"It is {PINK}"
+        assert told == [("PATRICK", "W_BOX")]
+        assert dialogue.reply(BOB, bob_asks).text == "Yes, Bob thinks Patrick knows where it is."
+        assert dialogue.reply(BOB, "Does Patrick know where the white box is?").text == (
+            "Yes, Patrick knows where it is."
+        )
