@@ -10,6 +10,7 @@ import copy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from geometry.announcements import announce
 from geometry.beliefs import Algorithm, initial_beliefs, tell, update_beliefs
 from geometry.nested_beliefs import ChainBeliefs, chains_of, initial_chain_beliefs, update_chains
 from geometry.types import AgentBeliefs, AgentState, Pose, World
@@ -136,7 +137,8 @@ def _believed(beliefs: AgentBeliefs, obj: str, world: World) -> Pose | None:
 def test_a_chains_belief_is_one_its_parent_held_at_some_time(
     visible: frozenset[tuple[str, int, int]], steps: list[tuple[str, str, str, int]]
 ) -> None:
-    # information only flows inward: from the robot to (A), from (A) to (A, B), and so on
+    # information only flows inward: from the robot to (A), from (A) to (A, B), and so on,
+    # announcements (public or private) included
     oracle = Oracle(visible)
     objects: dict[str, Pose] = {MOVABLE[0]: PLACES[0], MOVABLE[1]: PLACES[3]}
     agents = {ROBOT: standing(0.0), PATRICK: standing(0.0), BOB: standing(1.0)}
@@ -145,8 +147,9 @@ def test_a_chains_belief_is_one_its_parent_held_at_some_time(
     for time, (kind, agent, obj, n) in enumerate(steps):
         _step(kind, agent, obj, n, objects, agents)
         world = World(time=float(time), objects=dict(objects), agents=dict(agents))
-        if kind == "tell" and obj in world.objects:
-            chains = ChainBeliefs(tell(chains.first, agent, obj, world), chains.deeper)
+        if kind == "tell" and obj in world.objects:  # in public or in private, by n
+            told = announce(chains, agent, obj, world, SCENE, depth=3, private=n % 2 == 0)
+            chains = told.state
         chains = update_chains(chains, world, SCENE, oracle, depth=3).state
         for chain in chains_of(SCENE, 3):
             for thing in MOVABLE:
