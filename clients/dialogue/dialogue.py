@@ -3,12 +3,19 @@
 :meth:`Dialogue.reply` parses the utterance (:mod:`~clients.dialogue.grammar`), resolves what it
 refers to in the *speaker's* model (:mod:`~clients.dialogue.resolution`: "the box" Patrick asks
 the place of is the one he knows he does not know the place of) and answers from the *robot's*
-model, in English (:mod:`~clients.dialogue.phrases`)::
+model, in English (:mod:`~clients.dialogue.phrases`); a question about what one believes another
+believes ("Where does Patrick think Bob thinks the box is?", "Does Patrick know where the box
+is?") from the chain's model (:mod:`~clients.dialogue.nested`)::
 
     dialogue = Dialogue(kb)
     dialogue.reply("PATRICK", "Where is the box?")
     # Reply(text='It is on the table, next to the pink trashbin.', kind=ReplyKind.ANSWER,
     #       referent='B_BOX', candidates=('B_BOX',))
+
+An answer to "where is ..." tells the speaker where the thing is: given ``tell`` (e.g.
+:meth:`clients.worker.WorkerClient.tell`), the dialogue calls it with the speaker and the thing,
+so that his beliefs, and those of whoever overheard the answer about his, follow
+(:mod:`geometry.announcements`).
 
 An unknown speaker (no ``Human`` of that name in the robot's model) is the caller's mistake, not
 a turn of the conversation: :meth:`~Dialogue.reply` raises
@@ -18,12 +25,14 @@ a turn of the conversation: :meth:`~Dialogue.reply` raises
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Final
 
 from clients.beliefs import LOCATION_PREDICATES, Knowledge, read_beliefs
 from clients.dialogue.descriptions import Describer
-from clients.dialogue.grammar import NotUnderstood, WhatIs, WhereIs, parse
+from clients.dialogue.grammar import DoesKnow, NotUnderstood, WhatIs, WhereIs, WhereThinks, parse
+from clients.dialogue.nested import Believers, believers, does_know, where_thinks
 from clients.dialogue.phrases import (
     Placement,
     do_not_know_of,
@@ -34,7 +43,11 @@ from clients.dialogue.resolution import Outcome, Resolution, clarification, reso
 from clients.errors import UnknownAgent, client_error
 from clients.knowledge import MYSELF, KnowledgeClient
 
-__all__ = ["NOT_UNDERSTOOD", "Dialogue", "Reply", "ReplyKind", "placements"]
+__all__ = ["NOT_UNDERSTOOD", "Dialogue", "Reply", "ReplyKind", "Tell", "placements"]
+
+#: what the robot's answer tells: ``tell(agent, obj)``, ``agent`` now believes the robot's
+#: position of ``obj`` (:meth:`clients.worker.WorkerClient.tell`)
+Tell = Callable[[str, str], object]
 
 #: what the robot says to anything outside its grammar
 NOT_UNDERSTOOD: Final = "I did not understand."
@@ -51,8 +64,11 @@ class ReplyKind(enum.StrEnum):
     NOT_UNDERSTOOD = "not_understood"
     #: the speaker's model has nothing the reference could mean
     UNKNOWN_REFERENT = "unknown_referent"
-    #: the referent is resolved, but the robot does not know where it is
+    #: the referent is resolved, but the robot does not know where it is (or, asked what one
+    #: believes another believes, what they believe)
     DO_NOT_KNOW = "do_not_know"
+    #: a believer the question names is no human the robot knows of
+    UNKNOWN_AGENT = "unknown_agent"
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,11 +96,13 @@ def placements(robot_kb: KnowledgeClient, term: str, describer: Describer) -> li
 
 
 class Dialogue:
-    """Replies to the humans' questions; ``kb``: a client of the server (any view of it)."""
+    """Replies to the humans' questions; ``kb``: a client of the server (any view of it);
+    ``tell``: called with the speaker and the thing after each answer saying where it is."""
 
-    def __init__(self, kb: KnowledgeClient) -> None:
+    def __init__(self, kb: KnowledgeClient, tell: Tell | None = None) -> None:
         self._robot = kb.model(MYSELF)
         self._kb = kb
+        self._tell = tell
 
     def _require_human(self, speaker: str) -> None:
         humans = sorted(str(b["h"]) for b in self._robot.find(["?h rdf:type Human"]))
@@ -105,6 +123,14 @@ class Dialogue:
         question = parse(utterance)
         if isinstance(question, NotUnderstood):
             return Reply(NOT_UNDERSTOOD, ReplyKind.NOT_UNDERSTOOD)
+        who: Believers | None = None
+        if isinstance(question, WhereThinks | DoesKnow):
+            found = believers(self._robot, question.believers)
+            if isinstance(found, str):
+                return Reply(
+                    f"I do not know of anyone called {found.capitalize()}.", ReplyKind.UNKNOWN_AGENT
+                )
+            who = found
         speaker_kb = self._kb.model(speaker)
         if isinstance(question, WhereIs):
             beliefs = read_beliefs(self._kb, humans=[speaker])
@@ -120,9 +146,17 @@ class Dialogue:
         referent = resolution.referent
         assert referent is not None  # resolved: _unresolved answered every other outcome
         describer = Describer(self._robot)
+        if isinstance(question, WhereThinks | DoesKnow):
+            assert who is not None
+            ask = where_thinks if isinstance(question, WhereThinks) else does_know
+            answer = ask(self._kb, who, referent, describer)
+            kind = ReplyKind.ANSWER if answer.answered else ReplyKind.DO_NOT_KNOW
+            return Reply(answer.text, kind, referent, resolution.candidates)
         if isinstance(question, WhereIs):
             where = placements(self._robot, referent, describer)
             kind = ReplyKind.ANSWER if where else ReplyKind.DO_NOT_KNOW
+            if where and self._tell is not None:
+                self._tell(speaker, referent)
             return Reply(location_sentence(where), kind, referent, resolution.candidates)
         return self._what_is(question, referent, describer, resolution)
 
