@@ -12,12 +12,20 @@ Asserted and inferred facts stay apart: the closure knows which facts were asser
 inference is withdrawn as soon as nothing supports it any more, and a removed assertion that is
 still entailed stays, as an inference.
 
-A model that asserts schema axioms of its own (``Cup rdfs:subClassOf Container``) gets its own
-compiled T-box (the shared axioms plus its own) and a full re-closure: schema changes are rare.
+A model's T-box can change while it runs. Shared across models: the loaded ontology's compiled
+T-box and its entailed axioms (kept once, beside the models, not in any of them). Per model: the
+schema axioms it asserts (``Cup rdfs:subClassOf Container``, any :func:`is_schema_triple`), a
+T-box compiled from the shared axioms plus those, and the schema triples that T-box entails
+beyond the shared one (``Cup rdfs:subClassOf Object`` from a chain, a domain inherited from a
+super-property...), held as the model's inferences. Asserted axioms so reason exactly as a loaded
+ontology's do, in the T-box and in the A-box. Adding or removing one recompiles the model's T-box
+and re-closes the model (schema changes are rare): what the last support of an inference was,
+axiom or fact, its removal withdraws the inference.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Collection, Iterable, Set
 from typing import Protocol
 
@@ -63,6 +71,8 @@ class _Base:
         self._asserted: set[Triple] = set()
         self._facts = TripleIndex()
         self._local_schema: set[Triple] = set()
+        # the schema triples the model's own T-box entails beyond the shared one
+        self._schema_inferred: frozenset[Triple] = frozenset()
         initial = list(asserted)
         if initial:
             self._asserted.update(initial)
@@ -95,12 +105,13 @@ class _Base:
             self._tbox = CompiledTBox.compile(self._shared_tbox.axioms | self._local_schema)
         else:
             self._tbox = self._shared_tbox
+        self._schema_inferred = self._tbox.entailed_beyond(self._shared_tbox)
 
     def _reclose(self) -> None:
-        """Recompute the closure from the asserted facts alone."""
+        """Recompute the closure from the asserted facts and the model's schema inferences."""
         facts = TripleIndex()
         queue: list[Triple] = []
-        for t in self._asserted:
+        for t in itertools.chain(self._asserted, self._schema_inferred):
             if facts.add(t):
                 queue.append(t)
         self._saturate(facts, queue)
@@ -172,6 +183,7 @@ class IncrementalReasoner(_Base):
         facts = self._facts
         asserted = self._asserted
         tbox = self._tbox
+        schema = self._schema_inferred  # held by the T-box: no A-box change withdraws them
         # For every triple whose closure membership changes: was it in the closure before?
         log: dict[Triple, bool] = {}
         add_set = set(add)
@@ -187,7 +199,7 @@ class IncrementalReasoner(_Base):
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
-                    if c not in doomed and c in facts and c not in asserted:
+                    if c not in doomed and c in facts and c not in asserted and c not in schema:
                         doomed.add(c)
                         queue.append(c)
             for t in doomed:

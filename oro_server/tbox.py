@@ -1,18 +1,22 @@
 """The compiled T-box: an ontology's schema axioms turned into look-up tables, once.
 
-Every model shares one :class:`CompiledTBox` (building a model costs no re-parse and no
-re-closure). A model that asserts schema axioms of its own gets its own compiled copy, built from
-the shared axioms plus its local ones.
+Shared across models: one :class:`CompiledTBox`, compiled from the loaded ontology (building a
+model costs no re-parse and no re-closure), and its entailed axioms, kept once beside the
+ontology. Per model: a model that asserts schema axioms of its own (:func:`is_schema_triple`)
+gets its own compiled copy, built from the shared axioms plus its local ones; the schema triples
+that copy entails beyond the shared ones (:meth:`CompiledTBox.entailed_beyond`) are that model's
+inferences, and nothing of them reaches another model.
 
 The tables are closed under the OWL 2 RL schema rules (scm-sco, scm-spo, scm-eqc, scm-eqp, scm-dom,
-scm-rng), so the A-box rules need a single look-up per triple.
+scm-rng), so the A-box rules need a single look-up per triple, and the same closure serves
+whether an axiom came with the ontology or was asserted into a model.
 """
 
 from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from oro_server.namespaces import V
 from oro_server.types import Term, Triple
@@ -103,6 +107,8 @@ class CompiledTBox:
     disjoint: _Table
     #: property -> the properties it is disjoint with
     disjoint_properties: _Table
+    #: the schema triples the closed tables entail beyond the axioms (see :meth:`entailed_axioms`)
+    entailed: frozenset[Triple]
 
     @classmethod
     def compile(cls, axioms: Iterable[Triple]) -> CompiledTBox:  # noqa: PLR0915 one table each
@@ -174,7 +180,7 @@ class CompiledTBox:
                     for b2 in {b} | subclasses.get(b, frozenset()):
                         disjoint_closed[a2].add(b2)
                         disjoint_closed[b2].add(a2)
-        return cls(
+        tables = cls(
             axioms=kept,
             superclasses=superclasses,
             subclasses=subclasses,
@@ -191,10 +197,23 @@ class CompiledTBox:
             inverse_functional=frozenset(characteristics.get(V.InverseFunctionalProperty, ())),
             disjoint={k: frozenset(v) for k, v in disjoint_closed.items()},
             disjoint_properties={k: frozenset(v) for k, v in disjoint_props.items()},
+            entailed=frozenset(),
         )
+        return replace(tables, entailed=frozenset(tables._entail()))
 
     def entailed_axioms(self) -> set[Triple]:
-        """The schema triples the closed tables entail beyond the asserted axioms."""
+        """The schema triples the closed tables entail beyond the asserted axioms (scm-sco,
+        scm-spo, scm-eqc1, scm-eqp1, scm-dom1/2, scm-rng1/2, and ``inverseOf`` both ways)."""
+        return set(self.entailed)
+
+    def entailed_beyond(self, shared: CompiledTBox) -> frozenset[Triple]:
+        """What this T-box entails that ``shared`` neither states nor entails: for a model's own
+        T-box compiled over the shared one, the schema inferences that belong to the model."""
+        if self is shared:
+            return frozenset()
+        return self.entailed - shared.entailed - shared.axioms
+
+    def _entail(self) -> set[Triple]:
         out: set[Triple] = set()
         for c, sups in self.superclasses.items():
             out.update((c, V.subClassOf, d) for d in sups if d != c)
