@@ -241,3 +241,25 @@ def test_the_models_schema_inferences_are_in_its_inferred_facts_and_the_store(
     kb.remove(["Ball rdfs:subClassOf Toy"])
 
     assert not kb.check(["Ball rdfs:subClassOf Thing_made"], use_store=True)
+
+
+def test_a_past_state_re_derives_the_schema_inferences_it_had(
+    kb: KnowledgeBase, clock: FakeClock
+) -> None:
+    kb.add(["Ball rdfs:subClassOf Toy", "Toy rdfs:subClassOf Thing_made"])
+    told = clock.now()
+    clock.advance(10)
+    kb.remove(["Toy rdfs:subClassOf Thing_made"])
+
+    _, inferred_then = kb.facts_at(told)
+    _, inferred_now = kb.facts_at(clock.now())
+
+    entailed = {(short_name(s), short_name(o)) for s, _, o in inferred_then}
+    assert ("Ball", "Thing_made") in entailed
+    assert ("Ball", "Thing_made") not in {
+        (short_name(s), short_name(o)) for s, _, o in inferred_now
+    }
+    assert {short_name(r["c"]) for r in kb.find_at(told, ["Ball rdfs:subClassOf ?c"])} == {
+        "Toy",
+        "Thing_made",
+    }
