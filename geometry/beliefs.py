@@ -104,6 +104,7 @@ __all__ = [
     "agent_view",
     "belief_view",
     "believe",
+    "believed_placements",
     "initial_beliefs",
     "robot_frame",
     "same_place",
@@ -214,7 +215,7 @@ def _robot_view(robot: str, beliefs: AgentBeliefs, world: World) -> AgentView:
     return AgentView(agent=robot, placements=world.objects, unknown=unknown)
 
 
-def _believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
+def believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
     """The agent's believed world: static entities and shared objects at the robot's pose,
     distinct ones at theirs, unknown ones (and the table's 4th case) absent."""
     placements = {eid: pose for eid, pose in world.objects.items() if eid not in beliefs.objects}
@@ -240,7 +241,7 @@ def _model_placements(beliefs: AgentBeliefs, parent: Mapping[str, Pose]) -> dict
 
 def _agent_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
     unknown = frozenset(obj for obj, belief in beliefs.objects.items() if not belief.position_known)
-    return AgentView(agent=agent, placements=_believed_placements(beliefs, world), unknown=unknown)
+    return AgentView(agent=agent, placements=believed_placements(beliefs, world), unknown=unknown)
 
 
 def belief_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
@@ -272,7 +273,7 @@ def _save_current_shared_positions(before: AgentBeliefs, world: World) -> AgentB
 
 
 def _shared_placements(world: World, movable: tuple[str, ...]) -> dict[str, Pose]:
-    """:func:`_believed_placements` of an agent who shares every object with the robot (the same
+    """:func:`believed_placements` of an agent who shares every object with the robot (the same
     for every such agent of a frame, built once): the static entities, then the movable objects
     the robot locates."""
     placements = dict(world.objects)

@@ -52,6 +52,7 @@ from geometry.beliefs import (
     ParentFrame,
     Perception,
     believe,
+    believed_placements,
     initial_beliefs,
     robot_frame,
     update_beliefs,
@@ -135,20 +136,6 @@ def initial_chain_beliefs(scene: Scene) -> ChainBeliefs:
     return ChainBeliefs(first=initial_beliefs(scene), deeper={})
 
 
-def _believed_placements(beliefs: AgentBeliefs, world: World) -> dict[str, Pose]:
-    """A chain's believed world: static entities and shared objects at the robot's pose,
-    distinct ones at theirs, unknown ones absent (as :func:`geometry.beliefs.agent_view`)."""
-    placements = {eid: pose for eid, pose in world.objects.items() if eid not in beliefs.objects}
-    for obj, belief in beliefs.objects.items():
-        if not belief.position_known:
-            continue
-        if belief.distinct_position is not None:
-            placements[obj] = belief.distinct_position
-        elif obj in world.objects:
-            placements[obj] = world.objects[obj]
-    return placements
-
-
 def chain_frame(
     beliefs: AgentBeliefs, view: AgentView, parent: ParentFrame, world: World
 ) -> ParentFrame:
@@ -172,7 +159,7 @@ def chain_frame(
     located = tuple(adopt)
     model = {**parent.model, **distinct} if distinct else parent.model
     unknown = frozenset(obj for obj, belief in objects.items() if not belief.position_known)
-    shared = view.placements if unknown == view.unknown else _believed_placements(beliefs, world)
+    shared = view.placements if unknown == view.unknown else believed_placements(beliefs, world)
     return ParentFrame(world, parent.movable, located, model, adopt, shared, parent.settings)
 
 
