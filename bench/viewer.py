@@ -20,6 +20,7 @@ Progress goes to stderr, the table to stdout, with the machine's line and a spee
 from __future__ import annotations
 
 import argparse
+import contextlib
 import http.client
 import json
 import os
@@ -42,8 +43,15 @@ TARGET_FPS = 30.0
 TARGET_UPDATES_S = 300.0
 #: the longest wait on the page (a deadline)
 WAIT_MS = 60_000
-#: WebGL in software, as the viewer's tests run it (tests/viewer/conftest.py)
-CHROMIUM_ARGS = ["--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+#: WebGL in software, as the viewer's tests run it (tests/viewer/conftest.py); the page's
+#: frames composited in software too: compositing them in SwiftShader's emulated GPU costs
+#: more than drawing them (``--gpu-compositing`` measures that)
+CHROMIUM_ARGS = [
+    "--use-gl=angle",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-gpu-compositing",
+]
 
 
 def chromium_path() -> str | None:
@@ -103,12 +111,40 @@ def open_view(page: Page, url: str) -> None:
     page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
 
 
-def frames_per_second(page: Page, window_s: float) -> float:
-    """The page's frames drawn a second over ``window_s`` (its own counter)."""
-    before = page.evaluate("[window.oroViewer.stage.frames, performance.now()]")
+#: turns the camera about its target a little at every animation frame, as a user dragging the
+#: view would (the page draws only on a change: each frame counted shows a new view)
+ORBIT_JS = """() => {
+  const { camera, controls } = window.oroViewer.stage;
+  const offset = camera.position.clone().sub(controls.target);
+  const turn = () => {
+    if (!window.benchOrbit) return;
+    offset.applyAxisAngle(camera.up, 0.01);
+    camera.position.copy(controls.target).add(offset);
+    controls.update();
+    window.requestAnimationFrame(turn);
+  };
+  window.benchOrbit = true;
+  window.requestAnimationFrame(turn);
+}"""
+
+
+#: the page's frame counter, the time, and the size of the canvas's drawing buffer
+COUNTER_JS = """() => {
+  const { frames, renderer } = window.oroViewer.stage;
+  const canvas = renderer.domElement;
+  return [frames, performance.now(), `${canvas.width}×${canvas.height}`];
+}"""
+
+
+def frames_per_second(page: Page, window_s: float) -> tuple[float, str]:
+    """The page's frames drawn a second over ``window_s`` (its own counter) while the camera
+    turns at every animation frame, and the pixels each was drawn at (at the end)."""
+    page.evaluate(ORBIT_JS)
+    before = page.evaluate(COUNTER_JS)
     page.wait_for_timeout(window_s * 1000)
-    after = page.evaluate("[window.oroViewer.stage.frames, performance.now()]")
-    return float((after[0] - before[0]) / ((after[1] - before[1]) / 1000))
+    after = page.evaluate(COUNTER_JS)
+    page.evaluate("window.benchOrbit = false")
+    return float((after[0] - before[0]) / ((after[1] - before[1]) / 1000)), str(after[2])
 
 
 @dataclass
@@ -149,55 +185,69 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="shorter windows")
+    parser.add_argument(
+        "--gpu-compositing",
+        action="store_true",
+        help="composite the page's frames in SwiftShader (Chromium's default) instead",
+    )
     args = parser.parse_args()
+    flags = [f for f in CHROMIUM_ARGS if not (args.gpu_compositing and "compositing" in f)]
     window = 2.0 if args.quick else 5.0
     path = chromium_path()
     if path is None:
         sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
-    table = Table(["scene", "load", "fps", "target", "met", "lag", "kept up"], "llrrlrl")
-    with tempfile.TemporaryDirectory() as tmp, sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=path, args=CHROMIUM_ARGS)
+    table = Table(
+        ["scene", "load", "fps", "drawn at", "target", "met", "lag", "kept up"], "llrrrlrl"
+    )
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        sync_playwright() as playwright,
+        contextlib.ExitStack() as stack,
+    ):
+        browser = playwright.chromium.launch(executable_path=path, args=flags)
         page = browser.new_page(viewport={"width": 1280, "height": 800})
         errors: list[str] = []
         page.on("pageerror", lambda error: errors.append(str(error)))
 
-        progress("paper-fig1")
         logs = Path(tmp)
+        scene = Path(tmp) / "bench-viewer.yaml"
+        scene.write_text(big_scene(200, 9))
+        # the big scene's server starts first, while no page draws (its start takes a while)
+        big = stack.enter_context(running_server(logs, {"ORO_SCENARIO": str(scene)}, "big"))
+
+        progress("paper-fig1")
         with running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1") as server:
             open_view(page, server.url)
-            fps = frames_per_second(page, window)
+            fps, drawn = frames_per_second(page, window)
         table.add_row(
-            "paper-fig1 (5 entities, 3 agents)", "idle", f"{fps:.1f}", f"≥ {TARGET_FPS:.0f}",
+            "paper-fig1 (5 entities, 3 agents)", "idle", f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}",
             "yes" if fps >= TARGET_FPS else "no", "", "",
         )  # fmt: skip
 
-        scene = Path(tmp) / "bench-viewer.yaml"
-        scene.write_text(big_scene(200, 9))
         progress("200 objects, 10 agents")
-        with running_server(logs, {"ORO_SCENARIO": str(scene)}, "big") as server:
-            open_view(page, server.url)
-            fps = frames_per_second(page, window)
-            table.add_row(
-                "200 objects, 10 agents", "idle", f"{fps:.1f}", f"≥ {TARGET_FPS:.0f}",
-                "yes" if fps >= TARGET_FPS else "no", "", "",
-            )  # fmt: skip
-            progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second")
-            writes = Writes()
-            writer = threading.Thread(
-                target=write_facts, args=(server.url, TARGET_UPDATES_S, window, writes)
-            )
-            writer.start()
-            fps = frames_per_second(page, window)
-            writer.join()
-            page.wait_for_selector(f'#fact-list li:text-is("{writes.last_fact}")', timeout=WAIT_MS)
-            lag = time.perf_counter() - writes.last_answered
-            kept_up = page.get_attribute("body", "data-status") == "ready"
-            rate = writes.sent / writes.seconds
-            table.add_row(
-                "200 objects, 10 agents", f"{rate:.0f} updates/s", f"{fps:.1f}",
-                f"≥ {TARGET_FPS:.0f}", "yes" if fps >= TARGET_FPS else "no",
-                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
-            )  # fmt: skip
+        open_view(page, big.url)
+        fps, drawn = frames_per_second(page, window)
+        table.add_row(
+            "200 objects, 10 agents", "idle", f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}",
+            "yes" if fps >= TARGET_FPS else "no", "", "",
+        )  # fmt: skip
+        progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second")
+        writes = Writes()
+        writer = threading.Thread(
+            target=write_facts, args=(big.url, TARGET_UPDATES_S, window, writes)
+        )
+        writer.start()
+        fps, drawn = frames_per_second(page, window)
+        writer.join()
+        page.wait_for_selector(f'#fact-list li:text-is("{writes.last_fact}")', timeout=WAIT_MS)
+        lag = time.perf_counter() - writes.last_answered
+        kept_up = page.get_attribute("body", "data-status") == "ready"
+        rate = writes.sent / writes.seconds
+        table.add_row(
+            "200 objects, 10 agents", f"{rate:.0f} updates/s", f"{fps:.1f}", drawn,
+            f"≥ {TARGET_FPS:.0f}", "yes" if fps >= TARGET_FPS else "no",
+            f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
+        )  # fmt: skip
         browser.close()
     print(machine_line(["playwright"]) + f", {browser_version(path)}")
     print(reference())

@@ -1,5 +1,6 @@
 // A model's facts kept live (its state, then each revision on top), and the panel that lists
-// them: filterable, the inferred ones marked, those the robot's model lacks highlighted.
+// them: filterable, the inferred ones marked, those the robot's model lacks highlighted. The
+// list is rendered at most once an animation frame, by moving only the items that changed.
 
 /** One model's facts: statement -> "asserted" | "inferred". */
 export class ModelFacts {
@@ -37,6 +38,7 @@ export class FactsPanel {
     this.shown = null;
     this.robot = null;
     this.pending = false;
+    this.items = new Map(); // statement -> its <li> in the list
     filter.addEventListener("input", () => this.render());
   }
 
@@ -59,22 +61,50 @@ export class FactsPanel {
   render() {
     if (!this.shown) {
       this.list.replaceChildren();
+      this.items.clear();
       this.count.textContent = "";
       return;
     }
     const needle = this.filter.value.trim().toLowerCase();
     const statements = [...this.shown.facts.keys()].sort();
-    const items = [];
-    for (const statement of statements) {
-      if (needle && !statement.toLowerCase().includes(needle)) continue;
-      const li = document.createElement("li");
-      li.className = "fact";
-      li.textContent = statement;
-      if (this.shown.facts.get(statement) === "inferred") li.classList.add("inferred");
-      if (this.robot && !this.robot.has(statement)) li.classList.add("differs");
-      items.push(li);
+    const wanted = needle
+      ? statements.filter((statement) => statement.toLowerCase().includes(needle))
+      : statements;
+    this.reconcile(wanted);
+    this.count.textContent = `${wanted.length} of ${statements.length} facts`;
+  }
+
+  /** Make the list show `wanted` (sorted statements) in order, keeping the items already
+   * there: only the facts that came or went touch the page. */
+  reconcile(wanted) {
+    const keep = new Set(wanted);
+    for (const [statement, li] of this.items) {
+      if (!keep.has(statement)) {
+        li.remove();
+        this.items.delete(statement);
+      }
     }
-    this.list.replaceChildren(...items);
-    this.count.textContent = `${items.length} of ${statements.length} facts`;
+    let next = this.list.firstChild;
+    for (const statement of wanted) {
+      let li = this.items.get(statement);
+      if (!li) {
+        li = document.createElement("li");
+        li.textContent = statement;
+        this.items.set(statement, li);
+      }
+      li.className = this.classOf(statement);
+      if (li === next) {
+        next = next.nextSibling;
+      } else {
+        this.list.insertBefore(li, next);
+      }
+    }
+  }
+
+  classOf(statement) {
+    let name = "fact";
+    if (this.shown.facts.get(statement) === "inferred") name += " inferred";
+    if (this.robot && !this.robot.has(statement)) name += " differs";
+    return name;
   }
 }

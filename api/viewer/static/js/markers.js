@@ -62,7 +62,7 @@ export class BeliefMarks {
   }
 
   mark(id, kind, position, opacity, colour) {
-    const material = new THREE.MeshStandardMaterial({
+    const material = new THREE.MeshLambertMaterial({
       color: colour, transparent: opacity < 1, opacity, depthWrite: opacity >= 1,
       depthTest: false,
     });
@@ -91,9 +91,9 @@ export class BeliefMarks {
     this.group.add(line);
   }
 
-  ghost(id, mesh, pose) {
+  ghost(id, entity, pose) {
     const wire = new THREE.LineSegments(
-      new THREE.EdgesGeometry(mesh.geometry),
+      new THREE.EdgesGeometry(entity.userData.geometry),
       new THREE.LineBasicMaterial({ color: 0x333333, transparent: true, opacity: 0.6 }),
     );
     wire.position.set(...pose.position);

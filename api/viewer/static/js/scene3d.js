@@ -1,6 +1,7 @@
 // The scene of the geometry worker in 3D: its entities and agents (body, eyes, field of view
 // as a cone, gaze as a ray), and, in one model's view, its objects where that model believes
-// them, with the paper's marks for a false belief and a lack of belief (markers.js).
+// them, with the paper's marks for a false belief and a lack of belief (markers.js). Lambert
+// shading (diffuse only): in software WebGL a physically based material costs twice the frame.
 
 import * as THREE from "three";
 import { CSS2DObject } from "../vendor/three/CSS2DRenderer.js";
@@ -23,6 +24,62 @@ function label(text, height, kind) {
 }
 const GAZE_LENGTH_M = 2.0;
 
+/**
+ * The entities of one shape drawn together, in two draw calls whatever their number: an
+ * instanced mesh (each shown entity an instance, in its colour) and one set of edges.
+ */
+class Batch {
+  constructor(geometry, parent) {
+    this.geometry = geometry;
+    this.parent = parent;
+    this.slots = [];
+    this.capacity = 0;
+    this.mesh = null;
+    this.edges = null;
+    this.outline = new THREE.EdgesGeometry(geometry).getAttribute("position");
+  }
+
+  /** Make the meshes, once every entity of the batch is known. */
+  build() {
+    this.mesh = new THREE.InstancedMesh(
+      this.geometry, new THREE.MeshLambertMaterial({ color: 0xffffff }), this.capacity,
+    );
+    this.mesh.count = 0;
+    this.mesh.frustumCulled = false; // its bounds are those of the first instance only
+    const points = new Float32Array(this.outline.count * 3 * this.capacity);
+    const edges = new THREE.BufferGeometry();
+    edges.setAttribute("position", new THREE.BufferAttribute(points, 3));
+    edges.setDrawRange(0, 0);
+    this.edges = new THREE.LineSegments(edges, new THREE.LineBasicMaterial({ color: 0x555555 }));
+    this.edges.frustumCulled = false;
+    this.parent.add(this.mesh, this.edges);
+  }
+
+  /** Draw the shown entities where they stand now, in their colours. */
+  update() {
+    const point = new THREE.Vector3();
+    const points = this.edges.geometry.getAttribute("position");
+    let shown = 0;
+    for (const slot of this.slots) {
+      if (!slot.visible) continue;
+      slot.updateMatrix();
+      this.mesh.setMatrixAt(shown, slot.matrix);
+      this.mesh.setColorAt(shown, slot.userData.colour);
+      const offset = shown * this.outline.count;
+      for (let i = 0; i < this.outline.count; i += 1) {
+        point.fromBufferAttribute(this.outline, i).applyMatrix4(slot.matrix);
+        points.setXYZ(offset + i, point.x, point.y, point.z);
+      }
+      shown += 1;
+    }
+    this.mesh.count = shown;
+    this.mesh.instanceMatrix.needsUpdate = true;
+    if (this.mesh.instanceColor) this.mesh.instanceColor.needsUpdate = true;
+    points.needsUpdate = true;
+    this.edges.geometry.setDrawRange(0, shown * this.outline.count);
+  }
+}
+
 export class Scene3D {
   constructor(stage, scene) {
     this.stage = stage;
@@ -31,7 +88,9 @@ export class Scene3D {
     this.agents = new Map();
     this.root = new THREE.Group();
     stage.scene.add(this.root);
+    this.batches = new Map(); // shape key -> Batch
     for (const entity of scene.entities) this.addEntity(entity);
+    for (const batch of this.batches.values()) batch.build();
     for (const agent of scene.agents) this.addAgent(agent);
     for (const area of scene.areas) this.addArea(area);
     this.marks = new BeliefMarks(this.root);
@@ -40,20 +99,32 @@ export class Scene3D {
   addEntity(entity) {
     const fallback = entity.movable ? colours.MOVABLE
       : entity.cls === "Table" ? colours.TABLE : colours.FURNITURE;
-    const material = new THREE.MeshStandardMaterial({ color: fallback, roughness: 0.8 });
-    const mesh = new THREE.Mesh(shapeGeometry(entity.shape), material);
-    mesh.name = `entity:${entity.id}`;
-    mesh.userData = { id: entity.id, fallback };
-    mesh.visible = false;
-    const edges = new THREE.LineSegments(
-      new THREE.EdgesGeometry(mesh.geometry),
-      new THREE.LineBasicMaterial({ color: 0x555555 }),
-    );
-    mesh.add(edges);
+    // the entity itself draws nothing: it holds the pose and the label; its batch draws it
+    const slot = new THREE.Object3D();
+    slot.name = `entity:${entity.id}`;
+    slot.visible = false;
+    const batch = this.batchOf(entity);
+    slot.userData = {
+      id: entity.id, fallback, colour: new THREE.Color(fallback), batch,
+      geometry: batch.geometry,
+    };
+    batch.slots.push(slot);
     const height = entity.shape.box ? entity.shape.box[2] : 0.2;
-    mesh.add(label(entity.id, height / 2 + 0.05, "entity"));
-    this.root.add(mesh);
-    this.entities.set(entity.id, mesh);
+    slot.add(label(entity.id, height / 2 + 0.05, "entity"));
+    this.root.add(slot);
+    this.entities.set(entity.id, slot);
+  }
+
+  /** The batch drawing the entities of `entity`'s shape (a box's size; a mesh is its own). */
+  batchOf(entity) {
+    const key = entity.shape.box ? `box:${entity.shape.box.join(",")}` : `mesh:${entity.id}`;
+    let batch = this.batches.get(key);
+    if (!batch) {
+      batch = new Batch(shapeGeometry(entity.shape), this.root);
+      this.batches.set(key, batch);
+    }
+    batch.capacity += 1;
+    return batch;
   }
 
   addAgent(agent) {
@@ -62,14 +133,14 @@ export class Scene3D {
     const colour = agent.model === "myself" ? colours.ROBOT : colours.HUMAN;
     const body = new THREE.Mesh(
       shapeGeometry(agent.shape),
-      new THREE.MeshStandardMaterial({
+      new THREE.MeshLambertMaterial({
         color: colour, transparent: true, opacity: 0.3, depthWrite: false,
       }),
     );
     const head = new THREE.Group();
     const eyes = new THREE.Mesh(
       new THREE.SphereGeometry(0.08, 16, 12),
-      new THREE.MeshStandardMaterial({ color: colour }),
+      new THREE.MeshLambertMaterial({ color: colour }),
     );
     const cone = new THREE.Mesh(
       fieldOfView(agent.fov_deg, agent.vertical_fov_deg, FOV_LENGTH_M),
@@ -103,9 +174,11 @@ export class Scene3D {
 
   /** Colour the entities by the robot's `hasColor` facts (statements). */
   colour(robotFacts) {
-    for (const [id, mesh] of this.entities) {
-      mesh.material.color = colours.colourOf(id, robotFacts, mesh.userData.fallback);
+    for (const [id, slot] of this.entities) {
+      slot.userData.colour = colours.colourOf(id, robotFacts, slot.userData.fallback);
     }
+    for (const batch of this.batches.values()) batch.update();
+    this.stage.request();
   }
 
   /**
@@ -134,6 +207,8 @@ export class Scene3D {
       const selected = group.userData.spec.model === model;
       group.userData.cone.material.opacity = selected ? SELECTED_FOV_OPACITY : FOV_OPACITY;
     }
+    for (const batch of this.batches.values()) batch.update();
     this.marks.show(robotView ? {} : beliefs, world.objects, this.entities);
+    this.stage.request();
   }
 }
