@@ -10,11 +10,13 @@ from playwright.sync_api import Browser, ConsoleMessage, Page, sync_playwright
 
 from tests.viewer.browser import Browsing, chromium_path, screenshot_name
 
-#: WebGL in software: headless Chromium has no GPU here
+#: WebGL in software: headless Chromium has no GPU here; the page composited in software too
+#: (compositing in SwiftShader's emulated GPU costs more than drawing: see bench/viewer.py)
 CHROMIUM_ARGS = [
     "--use-gl=angle",
     "--use-angle=swiftshader",
     "--enable-unsafe-swiftshader",
+    "--disable-gpu-compositing",
 ]
 
 

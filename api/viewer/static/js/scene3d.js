@@ -8,10 +8,13 @@ import { CSS2DObject } from "../vendor/three/CSS2DRenderer.js";
 import * as colours from "./colours.js";
 import { fieldOfView, gazeRay, place, shapeGeometry } from "./shapes.js";
 import { BeliefMarks } from "./markers.js";
+import { Baked, bake } from "./merge.js";
 
 const FOV_LENGTH_M = 0.3;
 const FOV_OPACITY = 0.05;
 const SELECTED_FOV_OPACITY = 0.12;
+const FOV_COLOUR = new THREE.Color(0xf2b13d);
+const GAZE_COLOUR = new THREE.Color(0xd9453b);
 
 /** A text label above `object`, `height` metres over its centre. */
 function label(text, height, kind) {
@@ -91,7 +94,10 @@ export class Scene3D {
     this.batches = new Map(); // shape key -> Batch
     for (const entity of scene.entities) this.addEntity(entity);
     for (const batch of this.batches.values()) batch.build();
+    this.eyes = new THREE.SphereGeometry(0.08, 16, 12);
+    this.gaze = gazeRay(GAZE_LENGTH_M);
     for (const agent of scene.agents) this.addAgent(agent);
+    this.drawn = this.agentDrawables();
     for (const area of scene.areas) this.addArea(area);
     this.marks = new BeliefMarks(this.root);
   }
@@ -128,36 +134,63 @@ export class Scene3D {
   }
 
   addAgent(agent) {
+    // the agent's parts draw nothing themselves: they hold where each part stands, and the
+    // agents' parts are baked together when shown (drawAgents)
     const group = new THREE.Group();
     group.name = `agent:${agent.id}`;
-    const colour = agent.model === "myself" ? colours.ROBOT : colours.HUMAN;
-    const body = new THREE.Mesh(
-      shapeGeometry(agent.shape),
-      new THREE.MeshLambertMaterial({
-        color: colour, transparent: true, opacity: 0.3, depthWrite: false,
-      }),
-    );
+    const part = (geometry, name) => {
+      const object = new THREE.Mesh(geometry);
+      object.visible = false;
+      object.name = name;
+      return object;
+    };
+    const body = part(shapeGeometry(agent.shape), `body:${agent.id}`);
     const head = new THREE.Group();
-    const eyes = new THREE.Mesh(
-      new THREE.SphereGeometry(0.08, 16, 12),
-      new THREE.MeshLambertMaterial({ color: colour }),
+    const eyes = part(this.eyes, `eyes:${agent.id}`);
+    const cone = part(
+      fieldOfView(agent.fov_deg, agent.vertical_fov_deg, FOV_LENGTH_M), `fov:${agent.id}`,
     );
-    const cone = new THREE.Mesh(
-      fieldOfView(agent.fov_deg, agent.vertical_fov_deg, FOV_LENGTH_M),
-      new THREE.MeshBasicMaterial({
-        color: 0xf2b13d, transparent: true, opacity: FOV_OPACITY, side: THREE.DoubleSide,
-        depthWrite: false,
-      }),
-    );
-    cone.name = `fov:${agent.id}`;
-    const gaze = new THREE.Line(gazeRay(GAZE_LENGTH_M), new THREE.LineBasicMaterial({ color: 0xd9453b }));
-    gaze.name = `gaze:${agent.id}`;
+    const gaze = part(this.gaze, `gaze:${agent.id}`);
     head.add(eyes, cone, gaze, label(agent.id, 0.18, "agent"));
     group.add(body, head);
-    group.userData = { body, head, cone, spec: agent };
+    const colour = new THREE.Color(agent.model === "myself" ? colours.ROBOT : colours.HUMAN);
+    group.userData = { body, head, eyes, cone, gaze, colour, spec: agent };
     group.visible = false;
     this.root.add(group);
     this.agents.set(agent.id, group);
+  }
+
+  /** The drawables of every agent's parts, each one draw call (baked in drawAgents). */
+  agentDrawables() {
+    const surface = (material) => new Baked(new THREE.Mesh(new THREE.BufferGeometry(), material), this.root);
+    const translucent = (opacity) => new THREE.MeshBasicMaterial({
+      vertexColors: true, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false,
+    });
+    return {
+      bodies: surface(new THREE.MeshLambertMaterial({
+        vertexColors: true, transparent: true, opacity: 0.3, depthWrite: false,
+      })),
+      eyes: surface(new THREE.MeshLambertMaterial({ vertexColors: true })),
+      cones: surface(translucent(FOV_OPACITY)),
+      selectedCones: surface(translucent(SELECTED_FOV_OPACITY)),
+      gazes: new Baked(new THREE.LineSegments(
+        new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }),
+      ), this.root),
+    };
+  }
+
+  /** Bake the parts of the agents shown, `model`'s field of view the more opaque. */
+  drawAgents(model) {
+    const shown = [...this.agents.values()].filter((group) => group.visible);
+    const parts = (name, filter = () => true) => shown.filter(filter)
+      .map((group) => [group.userData[name], name === "cone" ? FOV_COLOUR
+        : name === "gaze" ? GAZE_COLOUR : group.userData.colour]);
+    const selected = (group) => group.userData.spec.model === model;
+    this.drawn.bodies.update(bake(parts("body")));
+    this.drawn.eyes.update(bake(parts("eyes")));
+    this.drawn.cones.update(bake(parts("cone", (group) => !selected(group))));
+    this.drawn.selectedCones.update(bake(parts("cone", selected)));
+    this.drawn.gazes.update(bake(parts("gaze"), true));
   }
 
   addArea(area) {
@@ -204,9 +237,8 @@ export class Scene3D {
       if (!state) continue;
       place(group.userData.body, state.body);
       place(group.userData.head, state.head);
-      const selected = group.userData.spec.model === model;
-      group.userData.cone.material.opacity = selected ? SELECTED_FOV_OPACITY : FOV_OPACITY;
     }
+    this.drawAgents(model);
     for (const batch of this.batches.values()) batch.update();
     this.marks.show(robotView ? {} : beliefs, world.objects, this.entities);
     this.stage.request();
