@@ -37,7 +37,7 @@ from playwright.sync_api import Page, sync_playwright
 
 from bench._table import Table, machine_line
 from bench.paired_geometry import reference
-from bench.server import running_server
+from bench.server import Server, running_server
 
 TARGET_FPS = 30.0
 TARGET_UPDATES_S = 300.0
@@ -182,6 +182,18 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
     connection.close()
 
 
+def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Server:
+    """The big scene's server, kept by ``stack``; tried three times (on a loaded machine its
+    start can outlast :func:`running_server`'s deadline)."""
+    for attempt in range(3):
+        settings = {"ORO_SCENARIO": str(scene)}
+        try:
+            return stack.enter_context(running_server(logs, settings, f"big-{attempt}"))
+        except RuntimeError as error:
+            progress(f"the big scene's server did not start ({error}): trying again")
+    sys.exit("bench.viewer: the big scene's server did not start in three tries")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="shorter windows")
@@ -213,7 +225,7 @@ def main() -> None:
         scene = Path(tmp) / "bench-viewer.yaml"
         scene.write_text(big_scene(200, 9))
         # the big scene's server starts first, while no page draws (its start takes a while)
-        big = stack.enter_context(running_server(logs, {"ORO_SCENARIO": str(scene)}, "big"))
+        big = start_big_server(stack, logs, scene)
 
         progress("paper-fig1")
         with running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1") as server:
