@@ -4,9 +4,12 @@ Run ``python -m bench.viewer [--quick]`` (Debian's ``chromium`` and Playwright, 
 It starts ``oro serve --memory`` on a free loopback port for each scene, opens the viewer in
 headless Chromium (software WebGL: SwiftShader) at 1280×800 on PATRICK's view, and reads the
 page's own frame counter (``window.oroViewer.stage.frames``, one per frame drawn) over a
-window. Rows:
+window while the camera turns a little at every animation frame (the page draws only when
+something changed, so each frame counted is a new view). "drawn at": the canvas's drawing
+buffer then (in software WebGL a moving view is drawn at half resolution). Chromium runs with
+``--disable-gpu-compositing`` unless ``--gpu-compositing`` is given. Rows ("idle": no writes):
 
-1. paper-fig1 (5 entities, 3 agents), nothing changing;
+1. paper-fig1 (5 entities, 3 agents);
 2. a generated scene of 200 movable boxes on a table and 10 agents (9 humans and the robot);
 3. the same scene while a writer sends fact updates to PATRICK's model over HTTP at a target
    rate (each one revision: one fact added, the one added 20 writes before removed): the rate
