@@ -104,10 +104,14 @@ from clients.knowledge import AsyncKnowledgeClient
 from clients.types import Event
 from contracts.enums import Trigger
 from geometry.scenario.loader import Scenario, load_scenario
+from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.types import BoxShape, Frame, MeshShape, Pose, Shape
 from geometry.worker import Worker
 from worker.live import frame_json
+
+#: one model per agent (no chains), as issue 13's targets were set; deeper: bench.geometry
+BELIEF_DEPTH: Final = 1
 
 # --- targets (issue 13), seconds ---------------------------------------------------------------
 
@@ -588,7 +592,9 @@ def _geometry_alone(
 ) -> Summary:
     """The worker alone over the same frames, into a MemorySink, as the server's took them:
     the scenario's frame, the story's beliefs, the warm-up frames, then the timed ones."""
-    worker = Worker(scenario.scene, MemorySink())
+    worker = Worker(
+        scenario.scene, MemorySink(), settings=GeometrySettings(belief_depth=BELIEF_DEPTH)
+    )
     for frame in (f for step in scenario.steps for f in step.frames):
         worker.process(frame)
     worker.beliefs = everyone_knows(bench.scene)
@@ -618,8 +624,7 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
             memory=row.store is Store.MEMORY,
             oro_port=0,
             robot_id=bench.scene.robot,
-            # one model per agent, as the targets were set; deeper chains: bench.geometry's rows
-            belief_depth=1,
+            belief_depth=BELIEF_DEPTH,
             token=None,
         )
         progress(
