@@ -30,15 +30,15 @@ outputs, ``previous`` is not modified.
 from __future__ import annotations
 
 from collections.abc import Collection
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 from contracts.chains import Chain
-from geometry.beliefs import SHARED
+from geometry.beliefs import told_beliefs
 from geometry.exceptions import GeometryError
 from geometry.nested_beliefs import ChainBeliefs, chains_of
 from geometry.settings import GeometrySettings
 from geometry.transforms import distance
-from geometry.types import AgentBeliefs, BeliefState, ObjectBelief, Scene, World
+from geometry.types import BeliefState, Scene, World
 
 __all__ = ["Announcement", "announce", "audience_of"]
 
@@ -75,15 +75,6 @@ def audience_of(
     )
 
 
-def _told(before: AgentBeliefs, obj: str, world: World) -> AgentBeliefs:
-    belief = (
-        SHARED
-        if before.present
-        else ObjectBelief(position_known=True, distinct_position=world.objects[obj])
-    )
-    return replace(before, objects={**before.objects, obj: belief}, seen=before.seen | {obj})
-
-
 def announce(
     previous: ChainBeliefs,
     listener: str,
@@ -118,7 +109,7 @@ def announce(
     first = dict(previous.first.agents)
     deeper = dict(previous.deeper)
     for chain in told:
-        after = _told(previous.of(chain, scene), obj, world)
+        after = told_beliefs(previous.of(chain, scene), obj, world)
         if len(chain) == 1:
             first[chain[0]] = after
         else:

@@ -109,6 +109,7 @@ __all__ = [
     "robot_frame",
     "same_place",
     "tell",
+    "told_beliefs",
     "update_beliefs",
 ]
 
@@ -239,15 +240,11 @@ def _model_placements(beliefs: AgentBeliefs, parent: Mapping[str, Pose]) -> dict
     return placements
 
 
-def _agent_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
-    unknown = frozenset(obj for obj, belief in beliefs.objects.items() if not belief.position_known)
-    return AgentView(agent=agent, placements=believed_placements(beliefs, world), unknown=unknown)
-
-
 def belief_view(agent: str, beliefs: AgentBeliefs, world: World) -> AgentView:
     """The view of an agent or chain (``agent``: its last agent) from its beliefs, as
     ``setDistinctPositionsInModel`` would give it (shared objects at the robot's pose)."""
-    return _agent_view(agent, beliefs, world)
+    unknown = frozenset(obj for obj, belief in beliefs.objects.items() if not belief.position_known)
+    return AgentView(agent=agent, placements=believed_placements(beliefs, world), unknown=unknown)
 
 
 def agent_view(state: BeliefState, agent: str, world: World, scene: Scene) -> AgentView:
@@ -258,7 +255,7 @@ def agent_view(state: BeliefState, agent: str, world: World, scene: Scene) -> Ag
         raise GeometryError(f"no beliefs for agent {agent!r}")
     if agent == scene.robot:
         return _robot_view(agent, state.agents[agent], world)
-    return _agent_view(agent, state.agents[agent], world)
+    return belief_view(agent, state.agents[agent], world)
 
 
 def _save_current_shared_positions(before: AgentBeliefs, world: World) -> AgentBeliefs:
@@ -394,7 +391,7 @@ def _present_agent(
     if not pending:  # he shares every object: the frame's shared view, nothing to check
         return checked, AgentView(agent=agent, placements=frame.shared, unknown=frozenset())
     # setDistinctPositionsInModel, computeFacts (the caller, from this view)
-    view = _agent_view(agent, checked, world)
+    view = belief_view(agent, checked, world)
     # isSeenAtDistinctPosition: he'd see the place, the object isn't there
     distinct = [obj for obj in pending if objects[obj].distinct_position is not None]
     if not distinct:
@@ -495,10 +492,16 @@ def tell(previous: BeliefState, agent: str, obj: str, world: World) -> BeliefSta
         raise GeometryError(f"{obj!r} is not a movable object of the scene")
     if obj not in world.objects:
         raise GeometryError(f"the robot does not know where {obj!r} is: nothing to tell")
+    return BeliefState(agents={**previous.agents, agent: told_beliefs(before, obj, world)})
+
+
+def told_beliefs(before: AgentBeliefs, obj: str, world: World) -> AgentBeliefs:
+    """A believer's beliefs once told the robot's position of ``obj`` (:func:`tell`'s rule, for
+    an agent or a chain): shared if present, else held as a distinct position; ``obj`` seen.
+    The robot must know where ``obj`` is."""
     belief = (
         _SHARED
         if before.present
         else ObjectBelief(position_known=True, distinct_position=world.objects[obj])
     )
-    told = replace(before, objects={**before.objects, obj: belief}, seen=before.seen | {obj})
-    return BeliefState(agents={**previous.agents, agent: told})
+    return replace(before, objects={**before.objects, obj: belief}, seen=before.seen | {obj})
