@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Final
 
-from geometry.belief_trail import BeliefKind, BeliefTrail, believed
+from geometry.belief_trail import BeliefTrail, unknown_pairs
 from geometry.types import BeliefState, Pose, Scene, World
 from geometry.worker import Worker
 
@@ -65,14 +65,10 @@ class SceneWatch:
         assert world is not None
         scene = worker.scene
         unknown: dict[tuple[str, str], Pose] = {}
-        for agent in scene.agents:
-            for obj, entity in scene.entities.items():
-                if not entity.movable:
-                    continue
-                if believed(worker.beliefs, world, scene, agent, obj).kind is BeliefKind.UNKNOWN:
-                    last = trail.last(agent, obj)
-                    if last is not None:
-                        unknown[agent, obj] = last
+        for pair in unknown_pairs(worker.beliefs, world, scene):
+            last = trail.last(*pair)
+            if last is not None:
+                unknown[pair] = last
         return Moment(
             time=self._clock(),
             frames=self._frames,

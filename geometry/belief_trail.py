@@ -10,6 +10,7 @@ lack of belief there. The belief state itself forgets it (``deleteDistinctPositi
 from __future__ import annotations
 
 import enum
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from geometry.types import BeliefState, Pose, Scene, World
@@ -68,16 +69,56 @@ class BeliefTrail:
         self._last: dict[tuple[str, str], Pose] = {}
 
     def observe(self, state: BeliefState, world: World, scene: Scene) -> None:
+        """Fold in one state: for each (agent, movable object) with a believed pose (the pose
+        :func:`believed` gives), that pose is now the last one."""
+        poses = world.objects
+        last = self._last
+        movable = movable_objects(scene)
         for agent in scene.agents:
-            for obj, entity in scene.entities.items():
-                if not entity.movable:
+            if agent == scene.robot:
+                for obj in movable:
+                    pose = poses.get(obj)
+                    if pose is not None:
+                        last[agent, obj] = pose
+                continue
+            beliefs = state.agents.get(agent)
+            if beliefs is None:
+                continue
+            held = beliefs.objects
+            for obj in movable:
+                belief = held.get(obj)
+                if belief is None or not belief.position_known:
                     continue
-                pose = believed(state, world, scene, agent, obj).pose
+                pose = belief.distinct_position
+                if pose is None:
+                    pose = poses.get(obj)
                 if pose is not None:
-                    self._last[agent, obj] = pose
+                    last[agent, obj] = pose
 
     def last(self, agent: str, obj: str) -> Pose | None:
         return self._last.get((agent, obj))
 
     def clear(self) -> None:
         self._last.clear()
+
+
+def movable_objects(scene: Scene) -> tuple[str, ...]:
+    """The scene's movable objects, in its order."""
+    return tuple(eid for eid, entity in scene.entities.items() if entity.movable)
+
+
+def unknown_pairs(state: BeliefState, world: World, scene: Scene) -> Iterator[tuple[str, str]]:
+    """Each (agent, movable object) whose belief is :attr:`BeliefKind.UNKNOWN` (as
+    :func:`believed` tells it), agent by agent in the scene's order."""
+    poses = world.objects
+    movable = movable_objects(scene)
+    for agent in scene.agents:
+        if agent == scene.robot:
+            yield from ((agent, obj) for obj in movable if obj not in poses)
+            continue
+        beliefs = state.agents.get(agent)
+        held = {} if beliefs is None else beliefs.objects
+        for obj in movable:
+            belief = held.get(obj)
+            if belief is None or not belief.position_known:
+                yield agent, obj

@@ -3,7 +3,7 @@ one believed (what a lack of belief is drawn at)."""
 
 from __future__ import annotations
 
-from geometry.belief_trail import BeliefKind, BeliefTrail, believed
+from geometry.belief_trail import BeliefKind, BeliefTrail, believed, unknown_pairs
 from geometry.types import (
     AgentBeliefs,
     AgentSpec,
@@ -64,3 +64,29 @@ def test_the_trail_keeps_the_last_pose_believed_once_it_is_unknown() -> None:
     assert trail.last("ROBOT", "W_BOX") == HERE
     trail.clear()
     assert trail.last("PATRICK", "W_BOX") is None
+
+
+CASES = [
+    (ObjectBelief(position_known=True), True),
+    (ObjectBelief(position_known=True, distinct_position=THERE), True),
+    (ObjectBelief(position_known=False), True),
+    (ObjectBelief(position_known=True), False),
+    (ObjectBelief(position_known=False), False),
+]
+
+
+def test_the_trail_and_the_unknown_pairs_follow_believed_in_every_case() -> None:
+    for belief, located in CASES:
+        states = [state(belief), BeliefState(agents={})]  # the second: no beliefs for PATRICK
+        for current in states:
+            here = world(located=located)
+            trail = BeliefTrail()
+            trail.observe(current, here, SCENE)
+            for agent in SCENE.agents:
+                expected = believed(current, here, SCENE, agent, "W_BOX")
+                assert trail.last(agent, "W_BOX") == expected.pose, (belief, located, agent)
+            assert list(unknown_pairs(current, here, SCENE)) == [
+                (agent, "W_BOX")
+                for agent in SCENE.agents
+                if believed(current, here, SCENE, agent, "W_BOX").kind is BeliefKind.UNKNOWN
+            ], (belief, located)
