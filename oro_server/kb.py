@@ -28,6 +28,7 @@ from contracts.errors import OroError
 from oro_server import categorisation, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
+from oro_server.datatypes import datatype_inconsistencies
 from oro_server.events import Callback, EventBus
 from oro_server.exceptions import InvalidArgument
 from oro_server.grammar import parse_patterns, parse_statements, parse_term
@@ -401,10 +402,12 @@ class KnowledgeBase:
             return categorisation.discriminate(self._view_of(model), terms)
 
     def inconsistencies(self, *, model: str = MYSELF) -> list[Inconsistency]:
-        """The OWL RL inconsistencies in a model (empty when it is consistent)."""
+        """The OWL RL inconsistencies in a model (empty when it is consistent), the datatype
+        rules' (:mod:`oro_server.datatypes`) included."""
         with self._lock:
             self._expire_due()
-            return self._registry.get(model).reasoner.inconsistencies()
+            r = self._registry.get(model).reasoner
+            return r.inconsistencies() + datatype_inconsistencies(r.facts, r.tbox)
 
     def facts(self, *, model: str = MYSELF, inferred: bool = True) -> list[Triple]:
         """The model's A-box: asserted facts, and the inferred ones unless told otherwise."""

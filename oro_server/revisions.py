@@ -17,6 +17,7 @@ from typing import Final
 from pyoxigraph import Literal, NamedNode
 
 from oro_server.changes import Plan, new_agents
+from oro_server.datatypes import datatype_inconsistencies
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, InvalidModelName
 from oro_server.history import (
@@ -347,19 +348,22 @@ class RevisionWriter:
     def _refuse_inconsistencies(self, applied: list[tuple[Model, Delta, Delta]]) -> None:
         for model, asserted, inferred in applied:
             added = asserted.added | inferred.added
-            problems = model.reasoner.inconsistencies(among=added)
+            r = model.reasoner
+            problems = r.inconsistencies(among=added) + datatype_inconsistencies(
+                r.facts, r.tbox, added
+            )
             if problems:
+                named = [[" ".join(short_name(x) for x in t) for t in p.triples] for p in problems]
                 raise InconsistentChange(
-                    f"the change makes model {model.name!r} inconsistent: "
-                    + "; ".join(p.message for p in problems),
+                    f"the change makes model {model.name!r} inconsistent, so nothing changed: "
+                    + "; ".join(
+                        f"{p.rule}: {p.message} ({', '.join(statements)})"
+                        for p, statements in zip(problems, named, strict=True)
+                    ),
                     model=model.name,
                     inconsistencies=[
-                        {
-                            "rule": p.rule,
-                            "message": p.message,
-                            "statements": [" ".join(short_name(x) for x in t) for t in p.triples],
-                        }
-                        for p in problems
+                        {"rule": p.rule, "message": p.message, "statements": statements}
+                        for p, statements in zip(problems, named, strict=True)
                     ],
                 )
 

@@ -21,6 +21,7 @@ from collections.abc import Iterable, Iterator
 
 from pyoxigraph import Literal
 
+from oro_server.datatypes import same_value
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V, short_name
 from oro_server.tbox import CompiledTBox
@@ -181,7 +182,7 @@ def inconsistencies(
                     )
         if p in tbox.functional and isinstance(o, Literal):
             for o2 in facts.objects(s, p):
-                if o2 != o and isinstance(o2, Literal):
+                if isinstance(o2, Literal) and not same_value(o, o2):  # dt-eq: one value
                     report(
                         "prp-fp",
                         f"{short_name(p)} is functional but {short_name(s)} has two values:"

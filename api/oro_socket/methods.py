@@ -112,7 +112,9 @@ async def remove(session: Session, args: Arguments) -> Result:
 
 
 class Policy(enum.Enum):
-    """``revise``'s policy methods: every add-like one is an update, ``retract`` a removal."""
+    """``revise``'s policy methods: every add-like one is an update, ``retract`` a removal; the
+    ``safe_*`` ones refuse (an error naming the rules and the clashing statements, nothing
+    changed) an update that would make a model inconsistent."""
 
     ADD = "add"
     SAFE_ADD = "safe_add"
@@ -157,7 +159,13 @@ async def revise(session: Session, args: Arguments) -> Result:
         kb.revise(remove=statements, models=models)
     else:
         lifespan = fields.seconds("lifespan")
-        kb.revise(update=statements, models=models, lifespan_s=lifespan or None)
+        safe = method in (Policy.SAFE_ADD, Policy.SAFE_UPDATE)
+        kb.revise(
+            update=statements,
+            models=models,
+            lifespan_s=lifespan or None,
+            refuse_inconsistent=safe,
+        )
     return framing.NO_VALUE
 
 

@@ -20,6 +20,7 @@ registered are not reported. Each counts against ``oro_max_subscriptions_per_con
 from __future__ import annotations
 
 import enum
+import logging
 import time
 import uuid
 from collections.abc import Mapping
@@ -41,10 +42,12 @@ from api.oro_socket.methods import details as kc_details
 from api.oro_socket.session import Session, Watch
 from contracts.enums import Memory, Trigger
 from oro_server.events import Event
-from oro_server.exceptions import UnknownTerm
+from oro_server.exceptions import InconsistentChange, UnknownTerm
 from oro_server.grammar import parse_patterns, pattern_variables
 from oro_server.namespaces import short_name
 from oro_server.types import NamedNode, Term
+
+_log = logging.getLogger(__name__)
 
 #: oro-server's memory profiles: the core's, or ``None`` (kept until removed)
 MEMORY_PROFILES: Final[Mapping[str, Memory | None]] = {
@@ -99,14 +102,29 @@ async def add_for_agent(session: Session, args: Arguments) -> Result:
     return framing.NO_VALUE
 
 
-async def safe_add(session: Session, args: Arguments) -> Result:
-    await _add(session, args, targets.one(session.services.kb, None))
+async def _safe_add(session: Session, args: Arguments, model: str) -> bool:
+    """oro-server's ``safeAdd``: the statements are added unless they would make the model
+    inconsistent; then nothing changes and the answer is ``false`` (as oro-server's), and the
+    refusal, naming each rule and its clashing statements, is logged."""
+    try:
+        session.services.kb.revise(
+            update=args.texts_or_one("stmts"),
+            models=model,
+            memory=_memory(args, "memProfile"),
+            refuse_inconsistent=True,
+        )
+    except InconsistentChange as refused:
+        _log.info("safeAdd refused: %s", refused.message)
+        return False
     return True
+
+
+async def safe_add(session: Session, args: Arguments) -> Result:
+    return await _safe_add(session, args, targets.one(session.services.kb, None))
 
 
 async def safe_add_for_agent(session: Session, args: Arguments) -> Result:
-    await _add(session, args, _agent(session, args))
-    return True
+    return await _safe_add(session, args, _agent(session, args))
 
 
 async def update_for_agent(session: Session, args: Arguments) -> Result:

@@ -216,3 +216,31 @@ def test_clear_events_one_by_agent_and_all(raw: RawClient) -> None:
     assert ok(raw.call("clearEvents")) is None
     raw.send("add\n[carl isIn room]\n#end#")
     assert raw.message() == ["ok"]
+
+
+def test_safe_add_refuses_what_would_make_the_model_inconsistent(raw: RawClient) -> None:
+    """oro-server's safeAdd: ``false`` and nothing changed when the statements would make the
+    model inconsistent; ``true`` and added otherwise."""
+    assert ok(raw.call("add", "[Human owl:disjointWith Table]")) is None
+    assert ok(raw.call("safeAdd", "[bob rdf:type Human]")) is True
+    assert ok(raw.call("safeAdd", "[bob rdf:type Table, bob isOn floor]")) is False
+    assert ok(raw.call("check", "[bob isOn floor]")) is False  # nothing of it was added
+    assert ok(raw.call("checkConsistency")) is True
+    assert ok(raw.call("safeAddForAgent", "alice", "[bob rdf:type Human]")) is True
+    assert ok(raw.call("safeAddForAgent", "alice", "[bob rdf:type Table]")) is False
+    assert ok(raw.call("checkConsistencyForAgent", "alice")) is True
+    # a plain add is not checked
+    assert ok(raw.call("add", "[bob rdf:type Table]")) is None
+    assert ok(raw.call("checkConsistency")) is False
+
+
+def test_revise_with_a_safe_policy_names_the_clash(raw: RawClient) -> None:
+    raw.call("add", '["age rdfs:range xsd:nonNegativeInteger"]')
+    for method in ("safe_add", "safe_update"):
+        reply = raw.call("revise", '["bob age -1"]', json.dumps({"method": method}))
+        assert reply[0] == "error", reply
+        assert "dt-not-type" in reply[2] and "bob age -1" in reply[2], reply
+    assert ok(raw.call("exist", '["bob age ?a"]')) is False
+    policy = json.dumps({"method": "update"})
+    assert ok(raw.call("revise", '["bob age -1"]', policy)) is None  # not checked
+    assert ok(raw.call("exist", '["bob age ?a"]')) is True
