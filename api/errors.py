@@ -7,9 +7,6 @@ from errors to HTTP)::
     OroError                        (contracts.errors)
     ├── QueryCrashed           500  query_crashed  a query process ended (a signal, an exit)
     │                                              before answering (``detail``: ``exit``)
-    ├── BadRequest             400
-    │   └── DatasetFixed            dataset_fixed  a SPARQL request naming a dataset: the
-    │                                              model's endpoint queries the model only
     ├── Unavailable            503
     │   ├── Busy                    busy           no query process to be had (the client's
     │   │                                          share in use, or none could start)
@@ -25,7 +22,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from contracts.errors import BadRequest, OroError, Unavailable
+from contracts.errors import OroError, Unavailable
 
 
 class QueryCrashed(OroError):
@@ -33,12 +30,6 @@ class QueryCrashed(OroError):
 
     kind = "query_crashed"
     status = 500
-
-
-class DatasetFixed(BadRequest):
-    """A SPARQL request naming a dataset (``detail``: ``parameters``, the ones given)."""
-
-    kind = "dataset_fixed"
 
 
 class Busy(Unavailable):

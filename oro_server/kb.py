@@ -43,7 +43,7 @@ from oro_server.queries import build_query, model_graphs, run_ask, run_find
 from oro_server.reasoner import IncrementalReasoner, Reasoner
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
-from oro_server.sparql import QueryForm, SparqlResult, check_query, syntax_error
+from oro_server.sparql import Dataset, QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
 from oro_server.triple_edits import TripleEdit, triples_of
@@ -537,30 +537,51 @@ class KnowledgeBase:
         """
         return self.prepare_sparql(query, model=model)()
 
-    def prepare_sparql(self, query: str, *, model: str = MYSELF) -> Callable[[], SparqlResult]:
+    def prepare_sparql(
+        self,
+        query: str,
+        *,
+        model: str = MYSELF,
+        dataset: Dataset | None = None,
+        base_iri: str | None = None,
+    ) -> Callable[[], SparqlResult]:
         """:meth:`sparql` in two steps: the query is checked (its form, its size against
         :class:`~oro_server.settings.QueryLimits`, ``SERVICE``) and its model resolved now, and
         the call returned runs it, reading the store only (no lock, no write): what a forked
-        process may run (see :meth:`quiescent`)."""
+        process may run (see :meth:`quiescent`).
+
+        ``dataset`` chooses among the model's graphs (:class:`~oro_server.sparql.Dataset`; by
+        default all of them, as one default graph); relative IRIs resolve against ``base_iri``.
+        """
         if not isinstance(query, str) or not query.strip():
             raise InvalidArgument("the SPARQL query is empty", field="query")
         form = check_query(query, self.settings.query_limits)
         with self._lock:
             self._expire_due()
             graphs = model_graphs(self._registry.get(model).name)
-        return functools.partial(self._run_sparql, query, form, graphs)
+        default, named = (dataset or Dataset()).select(graphs)
+        return functools.partial(self._run_sparql, query, form, default, named, base_iri)
 
     def _run_sparql(
-        self, query: str, form: QueryForm | None, graphs: list[NamedNode]
+        self,
+        query: str,
+        form: QueryForm | None,
+        graphs: list[NamedNode],
+        named: list[NamedNode],
+        base_iri: str | None,
     ) -> SparqlResult:
+        store, prefixes = self._store, DEFAULT_PREFIXES
         try:
             if form is QueryForm.ASK:
-                return SparqlResult(form, boolean=self._store.ask(query, graphs, DEFAULT_PREFIXES))
+                answer = store.ask(query, graphs, prefixes, named_graphs=named, base_iri=base_iri)
+                return SparqlResult(form, boolean=answer)
             if form is QueryForm.CONSTRUCT or form is QueryForm.DESCRIBE:
-                triples = self._store.construct(query, graphs, DEFAULT_PREFIXES)
+                triples = store.construct(
+                    query, graphs, prefixes, named_graphs=named, base_iri=base_iri
+                )
                 return SparqlResult(form, triples=triples)
             # a SELECT, or no form recognised: the parser says what is wrong
-            result = self._store.select(query, graphs, DEFAULT_PREFIXES)
+            result = store.select(query, graphs, prefixes, named_graphs=named, base_iri=base_iri)
         except InvalidArgument as error:
             located = syntax_error(query, error.message)
             if located is None:

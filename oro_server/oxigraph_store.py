@@ -217,8 +217,11 @@ class OxigraphStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> QueryResult:
-        results = self._query(query, default_graphs, prefixes)
+        results = self._query(query, default_graphs, prefixes, named_graphs, base_iri)
         if not isinstance(results, pyoxigraph.QuerySolutions):
             raise wrong_query_form(query, "SELECT", _form(results))
         variables = [variable.value for variable in results.variables]
@@ -239,8 +242,11 @@ class OxigraphStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> bool:
-        results = self._query(query, default_graphs, prefixes)
+        results = self._query(query, default_graphs, prefixes, named_graphs, base_iri)
         if not isinstance(results, pyoxigraph.QueryBoolean):
             raise wrong_query_form(query, "ASK", _form(results))
         return bool(results)
@@ -250,8 +256,11 @@ class OxigraphStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> list[Triple]:
-        results = self._query(query, default_graphs, prefixes)
+        results = self._query(query, default_graphs, prefixes, named_graphs, base_iri)
         if not isinstance(results, pyoxigraph.QueryTriples):
             raise wrong_query_form(query, "CONSTRUCT or DESCRIBE", _form(results))
         try:
@@ -260,19 +269,27 @@ class OxigraphStore:
             raise self._storage_error("cannot query", e) from e
 
     def _query(
-        self, query: str, default_graphs: Sequence[NamedNode], prefixes: Mapping[str, str] | None
+        self,
+        query: str,
+        default_graphs: Sequence[NamedNode],
+        prefixes: Mapping[str, str] | None,
+        named_graphs: Sequence[NamedNode] | None,
+        base_iri: str | None,
     ) -> pyoxigraph.QuerySolutions | pyoxigraph.QueryBoolean | pyoxigraph.QueryTriples:
         store = self._open()
-        for graph in default_graphs:
+        for graph in (*default_graphs, *(named_graphs or ())):
             check_graph(graph)
         # the query sees the given graphs only, also through GRAPH clauses, and whatever its
         # FROM clauses say. A graph listed twice would be matched twice: list each once.
         unique = list(dict.fromkeys(default_graphs))
         graphs: list[NamedNode | BlankNode | DefaultGraph] = list(unique)
-        named: list[NamedNode | BlankNode] = list(unique)
+        named: list[NamedNode | BlankNode] = list(
+            unique if named_graphs is None else dict.fromkeys(named_graphs)
+        )
         try:
             return store.query(
                 query,
+                base_iri=base_iri,
                 prefixes=dict(prefixes) if prefixes else None,
                 default_graph=graphs,
                 named_graphs=named,

@@ -169,8 +169,13 @@ class RdflibStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> QueryResult:
-        result = self._query(query, default_graphs, prefixes, "SelectQuery", "SELECT")
+        result = self._query(
+            query, default_graphs, prefixes, "SelectQuery", "SELECT", named_graphs, base_iri
+        )
         variables = [str(v) for v in result.vars or ()]
         rows: list[dict[str, Term]] = []
         for solution in result.bindings:
@@ -188,8 +193,13 @@ class RdflibStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> bool:
-        result = self._query(query, default_graphs, prefixes, "AskQuery", "ASK")
+        result = self._query(
+            query, default_graphs, prefixes, "AskQuery", "ASK", named_graphs, base_iri
+        )
         return bool(result.askAnswer)
 
     def construct(
@@ -197,6 +207,9 @@ class RdflibStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> list[Triple]:
         result = self._query(
             query,
@@ -204,6 +217,8 @@ class RdflibStore:
             prefixes,
             ("ConstructQuery", "DescribeQuery"),
             "CONSTRUCT or DESCRIBE",
+            named_graphs,
+            base_iri,
         )
         graph = result.graph
         if graph is None:
@@ -217,11 +232,13 @@ class RdflibStore:
         prefixes: Mapping[str, str] | None,
         forms: str | tuple[str, ...],
         expected: str,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> rdflib.query.Result:
         self._open()
-        for graph in default_graphs:
+        for graph in (*default_graphs, *(named_graphs or ())):
             check_graph(graph)
-        prepared = _prepare(query, prefixes)
+        prepared = _prepare(query, prefixes, base_iri)
         name = prepared.algebra.name
         if name not in ((forms,) if isinstance(forms, str) else forms):
             raise wrong_query_form(query, expected, _QUERY_FORMS.get(name, name))
@@ -229,7 +246,12 @@ class RdflibStore:
         # ignored (rdflib would otherwise fetch them from the web)
         prepared.algebra["datasetClause"] = None
         graphs = [self._graph(graph) for graph in dict.fromkeys(default_graphs)]
-        union: Graph = _Union(graphs) if graphs else Graph()
+        named = (
+            graphs
+            if named_graphs is None
+            else [self._graph(graph) for graph in dict.fromkeys(named_graphs)]
+        )
+        union: Graph = _Union(graphs, named)
         try:
             return union.query(prepared)
         except OSError as e:
@@ -251,15 +273,19 @@ class RdflibStore:
 
 
 class _Union(ReadOnlyGraphAggregate):
-    """The union of some named graphs, which are also the only graphs ``GRAPH`` clauses see."""
+    """The union of some named graphs, and the named graphs ``GRAPH`` clauses see (no other)."""
+
+    def __init__(self, graphs: list[Graph], named: list[Graph]) -> None:
+        super().__init__(graphs or [Graph()])
+        self.named = named
 
     def contexts(self, triple: Any = None) -> Generator[Graph, None, None]:
-        for graph in self.graphs:
+        for graph in self.named:
             if triple is None or triple in graph:
                 yield graph
 
     def get_context(self, identifier: Any, quoted: bool = False, base: str | None = None) -> Graph:
-        for graph in self.graphs:
+        for graph in self.named:
             if graph.identifier == identifier:
                 return graph
         return Graph(identifier=identifier)  # not one of the given graphs: empty
@@ -273,12 +299,12 @@ def _triple_to_rdflib(triple: Triple) -> RdflibTriple:
     return (to_rdflib(s), to_rdflib(p), to_rdflib(o))
 
 
-def _prepare(query: str, prefixes: Mapping[str, str] | None) -> Query:
+def _prepare(query: str, prefixes: Mapping[str, str] | None, base_iri: str | None) -> Query:
     try:
         parsed = parseQuery(query)
         if prefixes:
             parsed[1] = traverse(parsed[1], visitPost=_PrefixResolver(parsed[0], prefixes))
-        return translateQuery(parsed)
+        return translateQuery(parsed, base=base_iri)
     # rdflib raises pyparsing's ParseException, but a bare Exception for an unknown prefix
     except Exception as e:  # parsing only: any failure is a bad query
         raise invalid_sparql(query, str(e)) from e

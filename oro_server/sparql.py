@@ -48,7 +48,7 @@ from typing import Final
 
 from contracts.errors import BadRequest
 from oro_server.settings import QueryLimits
-from oro_server.types import Term, Triple
+from oro_server.types import NamedNode, Term, Triple
 
 
 class QueryForm(enum.Enum):
@@ -97,6 +97,54 @@ class ServiceRefused(BadRequest):
     """A query with a ``SERVICE`` clause (federated queries would make outbound requests)."""
 
     kind = "service_refused"
+
+
+class UnknownGraph(BadRequest):
+    """A ``default-graph-uri`` or ``named-graph-uri`` that names none of the model's graphs
+    (``detail``: ``parameter``, ``graphs`` the unknown ones, ``known`` the model's)."""
+
+    kind = "unknown_graph"
+
+
+@dataclass(frozen=True, slots=True)
+class Dataset:
+    """The SPARQL 1.1 Protocol's dataset of a query, chosen among one model's graphs.
+
+    A model's graphs (the store's names, :mod:`oro_server.store`): ``urn:oro:tbox`` (the
+    ontology as loaded), ``urn:oro:tbox/inferred`` (its entailments), ``urn:oro:model/{model}``
+    (the model's asserted facts) and ``urn:oro:model/{model}/inferred`` (what the reasoner
+    derives in it). With neither list given, the default graph is the union of the four and
+    ``GRAPH`` sees each of them. With either given, as the protocol says, the default graph is
+    the union of ``default_graphs`` (empty if none) and ``GRAPH`` sees ``named_graphs`` only.
+    """
+
+    default_graphs: tuple[str, ...] = ()
+    named_graphs: tuple[str, ...] = ()
+
+    def select(self, graphs: Sequence[NamedNode]) -> tuple[list[NamedNode], list[NamedNode]]:
+        """The default graphs and the named graphs, among the model's ``graphs``;
+        :class:`UnknownGraph` for an IRI that is none of them."""
+        if not self.default_graphs and not self.named_graphs:
+            return list(graphs), list(graphs)
+        known = {g.value: g for g in graphs}
+        for parameter, given in (
+            ("default-graph-uri", self.default_graphs),
+            ("named-graph-uri", self.named_graphs),
+        ):
+            unknown = [iri for iri in given if iri not in known]
+            if unknown:
+                raise UnknownGraph(
+                    f"{parameter} {', '.join(f'<{iri}>' for iri in unknown)} is not one of the"
+                    f" model's graphs: {', '.join(f'<{iri}>' for iri in known)} (query another"
+                    " model at its own endpoint)",
+                    parameter=parameter,
+                    graphs=unknown,
+                    known=list(known),
+                )
+        return (
+            [known[iri] for iri in dict.fromkeys(self.default_graphs)],
+            [known[iri] for iri in dict.fromkeys(self.named_graphs)],
+        )
 
 
 class SparqlSyntaxError(BadRequest):
@@ -440,6 +488,7 @@ def pointer(text: str, line: int, column: int) -> str:
 
 
 __all__ = [
+    "Dataset",
     "QueryForm",
     "QueryShape",
     "QueryTooLarge",
@@ -447,6 +496,7 @@ __all__ = [
     "ServiceRefused",
     "SparqlResult",
     "SparqlSyntaxError",
+    "UnknownGraph",
     "check_limits",
     "check_query",
     "check_shape",

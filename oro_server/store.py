@@ -177,8 +177,15 @@ class Store(Protocol):
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> QueryResult:
         """Run a SPARQL SELECT whose default graph is the union of ``default_graphs``.
+
+        ``GRAPH`` clauses see ``named_graphs`` (by default the ``default_graphs``), and no other;
+        relative IRIs in the query resolve against ``base_iri`` (where the query has no
+        ``BASE`` of its own; without either, a relative IRI does not parse).
 
         Raises :class:`InvalidArgument` for a query that does not parse or is not a SELECT.
         """
@@ -189,8 +196,11 @@ class Store(Protocol):
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> bool:
-        """Run a SPARQL ASK over the union of ``default_graphs``."""
+        """Run a SPARQL ASK over the union of ``default_graphs`` (the rest as :meth:`select`)."""
         ...
 
     def construct(
@@ -198,8 +208,12 @@ class Store(Protocol):
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> list[Triple]:
-        """Run a SPARQL CONSTRUCT or DESCRIBE over the union of ``default_graphs``."""
+        """Run a SPARQL CONSTRUCT or DESCRIBE over the union of ``default_graphs`` (the rest as
+        :meth:`select`)."""
         ...
 
     def close(self) -> None:

@@ -2,10 +2,18 @@
 
 - The query: ``GET ?query=...``, ``POST`` an ``application/x-www-form-urlencoded`` form with a
   ``query`` field, or ``POST`` it as the ``application/sparql-query`` body. Exactly one.
-- The dataset is the model: its default graph is the T-box, its entailments and the model's
-  asserted and inferred facts; ``FROM`` clauses cannot widen it. ``default-graph-uri`` and
-  ``named-graph-uri`` would choose another dataset: they are refused (400), not ignored. The
-  prefixes ``oro:`` (and ``:``), ``rdf:``, ``rdfs:``, ``owl:`` and ``xsd:`` need no declaring.
+- The dataset is the model's graphs (:class:`oro_server.sparql.Dataset` names them:
+  ``urn:oro:tbox``, ``urn:oro:tbox/inferred``, ``urn:oro:model/{model}`` for its asserted
+  facts, ``urn:oro:model/{model}/inferred`` for its inferred ones). By default the default graph
+  is their union and ``GRAPH`` sees each. ``default-graph-uri`` and ``named-graph-uri`` (each
+  repeatable; in the URL, or in the form of a form POST) choose among them, as the protocol
+  says: the default graph is the union of the ``default-graph-uri`` graphs (none: empty),
+  ``GRAPH`` sees the ``named-graph-uri`` ones only; any other graph is 400 ``unknown_graph``,
+  listing the model's. ``FROM`` clauses cannot widen the dataset. The prefixes ``oro:`` (and
+  ``:``), ``rdf:``, ``rdfs:``, ``owl:`` and ``xsd:`` need no declaring.
+- Relative IRIs resolve against the request's URL without its query string (the endpoint's
+  own IRI, ``http://host/models/{model}/sparql``), unless the query has a ``BASE``:
+  ``CONSTRUCT { <s> <p> <o> } WHERE {}`` gives ``<http://host/models/{model}/s>``...
 - Read-only: an update (an ``update`` field, an ``application/sparql-update`` body, or a query
   that is an update) is 400 ``read_only``; a ``SERVICE`` clause is 400 ``service_refused``
   (:mod:`oro_server.sparql` says how it is found).
@@ -30,12 +38,11 @@ from starlette.datastructures import FormData, QueryParams
 
 from api import rdf_formats
 from api.deps import KB, Processes, client_of
-from api.errors import DatasetFixed
 from api.responses import errors
 from contracts.errors import BadRequest, UnsupportedMediaType
 from oro_server.exceptions import UnknownModel
 from oro_server.kb import KnowledgeBase
-from oro_server.sparql import QueryForm, ReadOnlyEndpoint, query_form
+from oro_server.sparql import Dataset, QueryForm, ReadOnlyEndpoint, query_form
 
 router = APIRouter(tags=["sparql"])
 
@@ -55,8 +62,8 @@ _RESPONSES: Final[dict[int | str, dict[str, Any]]] = {
     **errors(
         (
             400,
-            "no query, a syntax error, an update, SERVICE, a dataset given, a query past the"
-            " size limits",
+            "no query, a syntax error, an update, SERVICE, a graph that is not the model's, a"
+            " query past the size limits",
         ),
         (404, "no such model"),
         406,
@@ -78,6 +85,24 @@ _POST_RESPONSES: Final[dict[int | str, dict[str, Any]]] = {
 QueryParam = Annotated[
     str | None, Query(description="the SPARQL query (SELECT, ASK, CONSTRUCT or DESCRIBE)")
 ]
+_GRAPHS: Final = (
+    "urn:oro:tbox, urn:oro:tbox/inferred, urn:oro:model/{model} (asserted facts) or"
+    " urn:oro:model/{model}/inferred"
+)
+DefaultGraphs = Annotated[
+    list[str] | None,
+    Query(
+        alias="default-graph-uri",
+        description=f"a graph of the default graph (repeatable): {_GRAPHS}",
+    ),
+]
+NamedGraphs = Annotated[
+    list[str] | None,
+    Query(
+        alias="named-graph-uri",
+        description=f"a graph GRAPH clauses see (repeatable): {_GRAPHS}",
+    ),
+]
 
 
 @router.get(
@@ -87,14 +112,19 @@ QueryParam = Annotated[
     responses=_RESPONSES,
 )
 async def sparql_get(
-    model: str, request: Request, kb: KB, processes: Processes, query: QueryParam = None
+    model: str,
+    request: Request,
+    kb: KB,
+    processes: Processes,
+    query: QueryParam = None,
+    default_graphs: DefaultGraphs = None,
+    named_graphs: NamedGraphs = None,
 ) -> Response:
     _refuse_undecodable(request.scope["query_string"], "URL's query string")
     params = request.query_params
     _refuse_update(params)
-    _refuse_dataset(params)
     text = _one_query(params.getlist("query"), "query parameter")
-    return await _answer(model, text, request, kb, processes)
+    return await _answer(model, text, _dataset(params), request, kb, processes)
 
 
 @router.post(
@@ -109,7 +139,11 @@ async def sparql_get(
                 _FORM: {
                     "schema": {
                         "type": "object",
-                        "properties": {"query": {"type": "string"}},
+                        "properties": {
+                            "query": {"type": "string"},
+                            "default-graph-uri": {"type": "array", "items": {"type": "string"}},
+                            "named-graph-uri": {"type": "array", "items": {"type": "string"}},
+                        },
                         "required": ["query"],
                     }
                 },
@@ -122,7 +156,7 @@ async def sparql_post(model: str, request: Request, kb: KB, processes: Processes
     content_type = request.headers.get("content-type", "")
     media = content_type.split(";")[0].strip().lower()
     params = request.query_params
-    _refuse_dataset(params)
+    dataset = _dataset(params)
     if media == _UPDATE_BODY:
         raise ReadOnlyEndpoint()
     if "query" in params:
@@ -134,7 +168,12 @@ async def sparql_post(model: str, request: Request, kb: KB, processes: Processes
         _refuse_undecodable(await request.body(), "form")
         form = await request.form()
         _refuse_update(form)
-        _refuse_dataset(form)
+        if dataset != Dataset():
+            raise BadRequest(
+                "a form POST gives default-graph-uri and named-graph-uri in the form, not in the"
+                " URL",
+            )
+        dataset = _dataset(form)
         values = form.getlist("query")
         if not all(isinstance(v, str) for v in values):
             raise BadRequest("the query field must be text")
@@ -152,7 +191,7 @@ async def sparql_post(model: str, request: Request, kb: KB, processes: Processes
             content_type=content_type,
             accepted=[_FORM, _QUERY_BODY],
         )
-    return await _answer(model, query, request, kb, processes)
+    return await _answer(model, query, dataset, request, kb, processes)
 
 
 def _refuse_undecodable(encoded: bytes, where: str) -> None:
@@ -173,15 +212,14 @@ def _refuse_update(fields: QueryParams | FormData) -> None:
         raise ReadOnlyEndpoint()
 
 
-def _refuse_dataset(fields: QueryParams | FormData) -> None:
-    given = [name for name in _DATASET_PARAMS if name in fields]
-    if given:
-        raise DatasetFixed(
-            f"{' and '.join(given)} cannot be given: the dataset of /models/{{model}}/sparql is"
-            " the model (its default graph holds the T-box and the model's asserted and"
-            " inferred facts); query another model at its own endpoint",
-            parameters=given,
-        )
+def _dataset(fields: QueryParams | FormData) -> Dataset:
+    chosen: list[tuple[str, ...]] = []
+    for name in _DATASET_PARAMS:
+        values = fields.getlist(name)
+        if not all(isinstance(v, str) and v for v in values):
+            raise BadRequest(f"{name} must be a graph IRI", field=name)
+        chosen.append(tuple(str(v) for v in values))
+    return Dataset(*chosen)
 
 
 def _one_query(values: Sequence[str], where: str) -> str:
@@ -193,7 +231,12 @@ def _one_query(values: Sequence[str], where: str) -> str:
 
 
 async def _answer(
-    model: str, query: str, request: Request, kb: KnowledgeBase, processes: Processes
+    model: str,
+    query: str,
+    dataset: Dataset,
+    request: Request,
+    kb: KnowledgeBase,
+    processes: Processes,
 ) -> Response:
     if not kb.has_model(model):
         raise UnknownModel(model)
@@ -204,7 +247,9 @@ async def _answer(
     # negotiated before the query runs when its form is known; else the parser will say why
     chosen = _negotiate(accept, form) if form is not None else None
 
-    prepared = kb.prepare_sparql(query, model=model)  # measured and checked here, on the loop
+    # measured and checked here, on the loop; relative IRIs against the endpoint's own IRI
+    base = str(request.url.replace(query="", fragment=""))
+    prepared = kb.prepare_sparql(query, model=model, dataset=dataset, base_iri=base)
 
     def run() -> bytes:  # in the query's process
         result = prepared()

@@ -1,6 +1,6 @@
 """The SPARQL 1.1 Protocol endpoint: forms of request, results by Accept, the dataset being the
-model, what it refuses (updates, SERVICE, another dataset), its time limit, and standard clients
-(SPARQLWrapper, rdflib's SPARQLStore) against a live server."""
+model, what it refuses (updates, SERVICE, another model's graphs), its time limit, and standard
+clients (SPARQLWrapper, rdflib's SPARQLStore) against a live server."""
 
 from __future__ import annotations
 
@@ -358,14 +358,15 @@ def test_from_and_graph_cannot_escape_the_model(client: TestClient) -> None:
 
 
 @pytest.mark.parametrize("param", ["default-graph-uri", "named-graph-uri"])
-def test_another_dataset_is_refused(client: TestClient, param: str) -> None:
+def test_another_models_graph_is_refused(client: TestClient, param: str) -> None:
     response = client.get(URL, params={"query": ON_TABLE, param: "urn:oro:model/PATRICK"})
-    body = error(response, 400, "dataset_fixed")
-    assert param in body["message"]
-    assert "the model" in body["message"]
+    body = error(response, 400, "unknown_graph")
+    assert param in body["message"] and "<urn:oro:model/PATRICK>" in body["message"]
+    assert "<urn:oro:model/myself>" in body["message"]  # the graphs it may choose among
+    assert body["detail"]["parameter"] == param
 
     form = client.post(URL, data={"query": ON_TABLE, param: "urn:oro:model/PATRICK"})
-    error(form, 400, "dataset_fixed")
+    error(form, 400, "unknown_graph")
 
 
 # --- read-only ---------------------------------------------------------------------------------

@@ -392,24 +392,39 @@ class FlakyStore:
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> QueryResult:
-        return self.inner.select(query, default_graphs, prefixes)
+        return self.inner.select(
+            query, default_graphs, prefixes, named_graphs=named_graphs, base_iri=base_iri
+        )
 
     def ask(
         self,
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> bool:
-        return self.inner.ask(query, default_graphs, prefixes)
+        return self.inner.ask(
+            query, default_graphs, prefixes, named_graphs=named_graphs, base_iri=base_iri
+        )
 
     def construct(
         self,
         query: str,
         default_graphs: Sequence[NamedNode],
         prefixes: Mapping[str, str] | None = None,
+        *,
+        named_graphs: Sequence[NamedNode] | None = None,
+        base_iri: str | None = None,
     ) -> list[Triple]:
-        return self.inner.construct(query, default_graphs, prefixes)
+        return self.inner.construct(
+            query, default_graphs, prefixes, named_graphs=named_graphs, base_iri=base_iri
+        )
 
     def close(self) -> None:
         self.inner.close()

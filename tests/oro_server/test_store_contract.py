@@ -379,6 +379,26 @@ def test_graph_clauses_see_the_default_graphs_only(two_graphs: Store) -> None:
     assert two_graphs.select(query, [G1, G2], DEFAULT_PREFIXES).rows == [{"g": G1, "box": B1}]
 
 
+def test_named_graphs_are_what_graph_clauses_see(two_graphs: Store) -> None:
+    query = "SELECT ?g ?box WHERE { GRAPH ?g { ?box a :Box } }"
+    rows = two_graphs.select(query, [G1], DEFAULT_PREFIXES, named_graphs=[G3]).rows
+    assert rows == [{"g": G3, "box": B2}]
+    assert two_graphs.select(query, [G1, G3], DEFAULT_PREFIXES, named_graphs=[]).rows == []
+    union = "ASK { ?box a :Box . FILTER(?box = <" + B2.value + ">) }"
+    assert not two_graphs.ask(union, [G1], DEFAULT_PREFIXES, named_graphs=[G3])
+    assert not two_graphs.ask(union, [], DEFAULT_PREFIXES, named_graphs=[G3])
+
+
+def test_relative_iris_resolve_against_the_base(two_graphs: Store) -> None:
+    query = "CONSTRUCT { <s> <p> <o> } WHERE {}"
+    base = "http://example.org/models/m/sparql"
+    triples = two_graphs.construct(query, [G1], DEFAULT_PREFIXES, base_iri=base)
+    at = "http://example.org/models/m/"
+    assert triples == [(NamedNode(at + "s"), NamedNode(at + "p"), NamedNode(at + "o"))]
+    found = "SELECT ?box WHERE { ?box a <#Box> }"  # ORO is http://kb.openrobots.org#
+    assert two_graphs.select(found, [G1], base_iri=ORO.rstrip("#")).rows == [{"box": B1}]
+
+
 def test_a_graph_listed_twice_is_queried_once(two_graphs: Store) -> None:
     query = "SELECT ?box WHERE { ?box a :Box }"
     assert two_graphs.select(query, [G1, G1], DEFAULT_PREFIXES).rows == [{"box": B1}]

@@ -969,13 +969,13 @@ def sparql_cases() -> Iterator[HttpCase]:
         "sparql/get/default-graph-uri",
         "GET",
         f"{path}?query={ask}&default-graph-uri=urn:g",
-        expect(400, where=("default-graph-uri",), kind="dataset_fixed"),
+        expect(400, where=("default-graph-uri",), kind="unknown_graph"),
     )
     yield HttpCase(
         "sparql/get/named-graph-uri",
         "GET",
         f"{path}?query={ask}&named-graph-uri=urn:g",
-        expect(400, where=("named-graph-uri",), kind="dataset_fixed"),
+        expect(400, where=("named-graph-uri",), kind="unknown_graph"),
     )
     yield HttpCase(
         "sparql/get/two-queries",
@@ -1049,7 +1049,7 @@ def sparql_cases() -> Iterator[HttpCase]:
         "sparql/post/form-default-graph-uri",
         "POST",
         path,
-        expect(400, kind="dataset_fixed"),
+        expect(400, kind="unknown_graph"),
         body=f"query={ask}&default-graph-uri=urn:g".encode(),
         content_type=form,
     )
