@@ -521,12 +521,20 @@ class KnowledgeBase:
 
     # -- SPARQL and RDF export (what the wire's SPARQL endpoint and graph route run) -----------
 
-    def sparql(self, query: str, *, model: str = MYSELF) -> SparqlResult:
+    def sparql(
+        self,
+        query: str,
+        *,
+        model: str = MYSELF,
+        dataset: Dataset | None = None,
+        base_iri: str | None = None,
+    ) -> SparqlResult:
         """Run a user's SPARQL query (SELECT, ASK, CONSTRUCT, DESCRIBE) over one model.
 
         The query's default graph is the model's graphs (the T-box and its entailments, the
-        model's asserted and inferred facts): ``FROM`` clauses cannot widen it and ``GRAPH``
-        clauses see those graphs only. The default prefixes (``oro:``, ``:``, ``rdf:``, ...) are
+        model's asserted and inferred facts), or those ``dataset`` chooses among them:
+        ``FROM`` clauses cannot widen it and ``GRAPH`` clauses see those graphs only. Relative
+        IRIs resolve against ``base_iri``. The default prefixes (``oro:``, ``:``, ``rdf:``, ...) are
         declared. Refused: updates (:class:`~oro_server.sparql.ReadOnlyEndpoint`) and ``SERVICE``
         (:class:`~oro_server.sparql.ServiceRefused`); a query that does not parse raises
         :class:`~oro_server.sparql.SparqlSyntaxError` with the line and column.
@@ -535,7 +543,7 @@ class KnowledgeBase:
         snapshot), so a slow one holds back no other call; it may run long: call it off any
         event loop, with a time limit.
         """
-        return self.prepare_sparql(query, model=model)()
+        return self.prepare_sparql(query, model=model, dataset=dataset, base_iri=base_iri)()
 
     def prepare_sparql(
         self,

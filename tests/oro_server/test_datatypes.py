@@ -6,6 +6,8 @@ knowledge base) the retraction that takes the clash away.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from pyoxigraph import Literal, NamedNode
 
@@ -21,6 +23,9 @@ from oro_server.exceptions import InconsistentChange
 from oro_server.index import TripleIndex
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import RDF, RDFS, XSD, V, oro
+from oro_server.oxigraph_store import OxigraphStore
+from oro_server.settings import CoreSettings
+from oro_server.store import Transaction, asserted_graph
 from oro_server.tbox import CompiledTBox
 
 
@@ -178,3 +183,21 @@ def test_a_functional_property_with_one_value_in_two_spellings_is_consistent(
     # dt-diff: 1 and 2 are two values of a functional property
     with pytest.raises(InconsistentChange, match="prp-fp"):
         kb.add(["box hasSize 2"], refuse_inconsistent=True)
+
+
+def test_an_ill_typed_literal_in_a_stored_model_is_reported(tmp_path: Path) -> None:
+    """A store written before the grammar refused ill-typed literals: the model comes back
+    with the literal, and its consistency report names the statement."""
+    with KnowledgeBase(CoreSettings(data_dir=tmp_path)) as kb:
+        kb.add(["bob rdf:type Human"])
+    bad = (oro("bob"), oro("age"), lit("abc", "integer"))
+    store = OxigraphStore(tmp_path)
+    tx = Transaction()
+    tx.add_triples(asserted_graph("myself"), [bad])
+    store.commit(tx)
+    store.close()
+    with KnowledgeBase(CoreSettings(data_dir=tmp_path)) as kb:
+        assert kb.check(["bob age ?a"])
+        (found,) = kb.inconsistencies()
+        assert found.rule == "dt-not-type" and found.triples == (bad,)
+        assert "bob age" in found.message and "is not a valid xsd:integer" in found.message

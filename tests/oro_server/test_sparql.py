@@ -6,12 +6,13 @@
 from __future__ import annotations
 
 import pytest
+from pyoxigraph import NamedNode
 
 from oro_server.grammar import parse_patterns
 from oro_server.kb import KnowledgeBase
 from oro_server.queries import build_query
 from oro_server.settings import CoreSettings, QueryLimits
-from oro_server.sparql import QueryTooLarge, check_query, measure
+from oro_server.sparql import Dataset, QueryTooLarge, UnknownGraph, check_query, measure
 
 LIMITS = QueryLimits()
 
@@ -140,3 +141,27 @@ class TestFindLimits:
                 kb.find(["?x p ?y", "?y p ?z"])
             with pytest.raises(QueryTooLarge):
                 kb.sparql(deep(200))
+
+
+# --- the dataset and the base ---------------------------------------------------------------
+
+
+def test_a_dataset_chooses_among_the_models_graphs(kb: KnowledgeBase) -> None:
+    kb.add(["W_BOX rdf:type Box", "W_BOX isOn TABLE"])
+    query = "SELECT ?p WHERE { oro:W_BOX ?p oro:TABLE }"
+
+    def predicates(dataset: Dataset | None) -> set[str]:
+        rows = kb.sparql(query, dataset=dataset).rows
+        return {row["p"].value.rsplit("#", 1)[-1] for row in rows}
+
+    assert {"isOn", "isAt"} <= predicates(None)
+    assert predicates(Dataset(default_graphs=("urn:oro:model/myself",))) == {"isOn"}
+    inferred = predicates(Dataset(default_graphs=("urn:oro:model/myself/inferred",)))
+    assert "isAt" in inferred and "isOn" not in inferred
+    assert predicates(Dataset(named_graphs=("urn:oro:model/myself",))) == set()
+    with pytest.raises(UnknownGraph, match="urn:oro:meta"):
+        kb.sparql(query, dataset=Dataset(default_graphs=("urn:oro:meta",)))
+    constructed = kb.sparql("CONSTRUCT { <s> <p> <o> } WHERE {}", base_iri="http://h/m/q")
+    assert constructed.triples == [
+        (NamedNode("http://h/m/s"), NamedNode("http://h/m/p"), NamedNode("http://h/m/o"))
+    ]
