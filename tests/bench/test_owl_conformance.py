@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from bench import owl_conformance
@@ -35,3 +37,13 @@ def test_a_failing_case_fails() -> None:
     with KnowledgeBase(CoreSettings(load_commonsense=False)) as kb:
         assert not owl_conformance.run_ours(kb, "case", wrong)
     assert not owl_conformance.run_owlrl(wrong)
+
+
+def test_the_schema_loaded_as_the_ontology(tmp_path: Path) -> None:
+    (case,) = [c for c in CASES if c.rule == "cax-dw"]
+    schema, facts = owl_conformance.schema_part(case)
+    assert len(schema) == 1 and facts == ["a rdf:type C1", "a rdf:type C2"]
+    assert owl_conformance.run_ours_loaded(case, tmp_path)
+    (sco,) = [c for c in CASES if c.rule == "scm-sco"]
+    assert owl_conformance.schema_part(sco)[1] == []
+    assert owl_conformance.run_ours_loaded(sco, tmp_path)
