@@ -219,7 +219,10 @@ def _floating(fmt: str, space: str) -> Callable[[str], Value | None]:
         number = float(lexical.replace("INF", "inf"))
         if math.isnan(number):
             return (space, "NaN")
-        return (space, struct.pack(fmt, number))
+        try:
+            return (space, struct.pack(fmt, number))
+        except OverflowError:  # past the largest single: it reads as an infinity
+            return (space, struct.pack(fmt, math.copysign(math.inf, number)))
 
     return read
 

@@ -52,6 +52,8 @@ def test_the_profiles_datatypes_are_recognised() -> None:
         (lit("1", "byte"), lit("+1.000", "decimal")),
         (lit("1.1", "float"), lit("1.1000000001", "float")),  # one IEEE single
         (lit("NaN", "double"), lit("NaN", "double")),
+        (lit("1e40", "float"), lit("INF", "float")),  # past the largest single
+        (lit("-1e40", "float"), lit("-INF", "float")),
         (lit("2012-09-10T10:00:00+02:00", "dateTime"), lit("2012-09-10T08:00:00Z", "dateTime")),
         (lit("true", "boolean"), lit("1", "boolean")),
         (lit("0FB7", "hexBinary"), lit("0fb7", "hexBinary")),
