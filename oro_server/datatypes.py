@@ -31,7 +31,8 @@ subject, and so does this core, so the triples the datatype rules would derive *
 are not materialised:
 
 - dt-type1 (``dt rdf:type rdfs:Datatype`` for each recognised datatype) is the axiomatic
-  :func:`datatype_axioms`; the core does not add it to the T-box;
+  :func:`datatype_axioms`; the core does not add it to the T-box (``lookup`` of everyday words,
+  ``name``, ``language``, ``token``, would otherwise find XSD datatypes);
 - dt-type2 (``lt rdf:type dt``), dt-eq (``lt1 owl:sameAs lt2``) and dt-diff (``lt1
   owl:differentFrom lt2``) are not stored, and ``find``, ``check`` and SPARQL do not see them:
   code asks :func:`has_type` and :func:`same_value` instead, which decide them from the
