@@ -18,11 +18,10 @@ data). The search tool's index holds a verbatim copy of the W3C export (``approv
 2,100,744 bytes, 355 approved cases, redistributed in a public repository under the W3C
 Document License) and pages of the RDF-Based Semantics suite (about 300 OWL 2 RL cases), but
 only through a reader of 16,000 characters a call, which cannot bring megabytes into this
-tree; nothing else beyond the package registries is reached. Nor would the RL cases alone do:
-the W3C Document License allows unmodified copies only, and W3C allows no performance claim on
-a partial run of its suites. The cases here are ours,
-labelled so, and so are their figures: they say which rules run, not how the W3C suite would
-score.
+tree; nothing else beyond the package registries is reached. And the RL cases alone, were
+they brought in, would be a partial run, on which W3C allows no performance claim. The cases
+here are ours, labelled so, and so are their figures: they say which rules run, not how the
+W3C suite would score.
 """
 
 from __future__ import annotations
