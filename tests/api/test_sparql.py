@@ -644,6 +644,24 @@ def test_sparqlwrapper_xml_select_posted(endpoint: str, method: str) -> None:
     assert uris == [ORO + "W_BOX"]
 
 
+@pytest.mark.parametrize("method", ["GET", POST, POSTDIRECTLY])
+def test_sparqlwrapper_chooses_the_asserted_graph(endpoint: str, method: str) -> None:
+    """A standard client's default graph (``addDefaultGraph``: ``default-graph-uri``), sent
+    each way it can: the asserted facts alone hold W_BOX isOn TABLE, not the inferred isAt."""
+    wrapper = SPARQLWrapper(endpoint)
+    wrapper.setQuery(PREFIX + "SELECT ?p WHERE { oro:W_BOX ?p oro:TABLE }")
+    wrapper.setReturnFormat(JSON)
+    wrapper.addDefaultGraph("urn:oro:model/myself")
+    if method != "GET":
+        wrapper.setMethod(POST)
+        wrapper.setRequestMethod(method if method == POSTDIRECTLY else "urlencoded")
+
+    result = wrapper.queryAndConvert()
+
+    assert isinstance(result, dict)
+    assert [b["p"]["value"] for b in result["results"]["bindings"]] == [ORO + "isOn"]
+
+
 def test_sparqlwrapper_ask(endpoint: str) -> None:
     wrapper = SPARQLWrapper(endpoint)
     wrapper.setQuery(PREFIX + "ASK { oro:W_BOX oro:isAt oro:TABLE }")

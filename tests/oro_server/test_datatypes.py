@@ -6,9 +6,12 @@ knowledge base) the retraction that takes the clash away.
 
 from __future__ import annotations
 
+from fractions import Fraction
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 from pyoxigraph import Literal, NamedNode
 
 from oro_server.datatypes import (
@@ -203,3 +206,63 @@ def test_an_ill_typed_literal_in_a_stored_model_is_reported(tmp_path: Path) -> N
         (found,) = kb.inconsistencies()
         assert found.rule == "dt-not-type" and found.triples == (bad,)
         assert "bob age" in found.message and "is not a valid xsd:integer" in found.message
+
+
+@st.composite
+def _spellings(draw: st.DrawFn) -> tuple[int, int, str, str]:
+    """Two numbers (a numerator over a power of ten), each spelt as a decimal with extra
+    zeros, a sign, or (when whole) as an integer."""
+    places = draw(st.integers(0, 4))
+    numerator = draw(st.integers(-(10**12), 10**12))
+    other = draw(st.one_of(st.just(numerator), st.integers(-(10**12), 10**12)))
+
+    def spell(n: int) -> str:
+        digits = str(abs(n)).rjust(places + 1, "0")
+        whole, fraction = digits[: len(digits) - places], digits[len(digits) - places :]
+        sign = "-" if n < 0 else draw(st.sampled_from(["", "+"]))
+        zeros = "0" * draw(st.integers(0, 3))
+        if places == 0 and draw(st.booleans()):
+            return f"{sign}{zeros}{whole}"
+        return f"{sign}{zeros}{whole}.{fraction}{'0' * draw(st.integers(0, 3))}"
+
+    return numerator, other, spell(numerator), spell(other)
+
+
+@given(
+    _spellings(), st.sampled_from(["decimal", "integer"]), st.sampled_from(["decimal", "integer"])
+)
+def test_numbers_are_one_value_exactly_when_they_are_equal(
+    spelt: tuple[int, int, str, str], first: str, second: str
+) -> None:
+    n, m, a, b = spelt
+    if "." in a:
+        first = "decimal"  # an integer's lexical form has no point
+    if "." in b:
+        second = "decimal"
+    assert same_value(lit(a, first), lit(b, second)) is (n == m)
+    # the value is an integer exactly when the number is whole, whatever its spelling
+    assert has_type(lit(a, first), XSD + "integer") is (Fraction(a) == int(Fraction(a)))
+
+
+#: XSD 1.1 Part 2's bounds of the integer types (the test's own table)
+_BOUNDS = {
+    "nonNegativeInteger": (0, None),
+    "positiveInteger": (1, None),
+    "nonPositiveInteger": (None, 0),
+    "negativeInteger": (None, -1),
+    "long": (-9223372036854775808, 9223372036854775807),
+    "int": (-2147483648, 2147483647),
+    "short": (-32768, 32767),
+    "byte": (-128, 127),
+    "unsignedLong": (0, 18446744073709551615),
+    "unsignedInt": (0, 4294967295),
+    "unsignedShort": (0, 65535),
+    "unsignedByte": (0, 255),
+}
+
+
+@given(st.integers(-(2**65), 2**65), st.sampled_from(sorted(_BOUNDS)))
+def test_integer_types_hold_the_values_within_their_bounds(value: int, name: str) -> None:
+    low, high = _BOUNDS[name]
+    inside = (low is None or value >= low) and (high is None or value <= high)
+    assert has_type(lit(str(value), "integer"), XSD + name) is inside
