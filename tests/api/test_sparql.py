@@ -1,6 +1,6 @@
 """The SPARQL 1.1 Protocol endpoint: forms of request, results by Accept, the dataset being the
-model, what it refuses (updates, SERVICE, another dataset), its time limit, and standard clients
-(SPARQLWrapper, rdflib's SPARQLStore) against a live server."""
+model, what it refuses (updates, SERVICE, another model's graphs), its time limit, and standard
+clients (SPARQLWrapper, rdflib's SPARQLStore) against a live server."""
 
 from __future__ import annotations
 
@@ -358,14 +358,15 @@ def test_from_and_graph_cannot_escape_the_model(client: TestClient) -> None:
 
 
 @pytest.mark.parametrize("param", ["default-graph-uri", "named-graph-uri"])
-def test_another_dataset_is_refused(client: TestClient, param: str) -> None:
+def test_another_models_graph_is_refused(client: TestClient, param: str) -> None:
     response = client.get(URL, params={"query": ON_TABLE, param: "urn:oro:model/PATRICK"})
-    body = error(response, 400, "dataset_fixed")
-    assert param in body["message"]
-    assert "the model" in body["message"]
+    body = error(response, 400, "unknown_graph")
+    assert param in body["message"] and "<urn:oro:model/PATRICK>" in body["message"]
+    assert "<urn:oro:model/myself>" in body["message"]  # the graphs it may choose among
+    assert body["detail"]["parameter"] == param
 
     form = client.post(URL, data={"query": ON_TABLE, param: "urn:oro:model/PATRICK"})
-    error(form, 400, "dataset_fixed")
+    error(form, 400, "unknown_graph")
 
 
 # --- read-only ---------------------------------------------------------------------------------
@@ -641,6 +642,24 @@ def test_sparqlwrapper_xml_select_posted(endpoint: str, method: str) -> None:
 
     uris = [node.firstChild.data for node in document.getElementsByTagName("uri")]  # type: ignore[union-attr]
     assert uris == [ORO + "W_BOX"]
+
+
+@pytest.mark.parametrize("method", ["GET", POST, POSTDIRECTLY])
+def test_sparqlwrapper_chooses_the_asserted_graph(endpoint: str, method: str) -> None:
+    """A standard client's default graph (``addDefaultGraph``: ``default-graph-uri``), sent
+    each way it can: the asserted facts alone hold W_BOX isOn TABLE, not the inferred isAt."""
+    wrapper = SPARQLWrapper(endpoint)
+    wrapper.setQuery(PREFIX + "SELECT ?p WHERE { oro:W_BOX ?p oro:TABLE }")
+    wrapper.setReturnFormat(JSON)
+    wrapper.addDefaultGraph("urn:oro:model/myself")
+    if method != "GET":
+        wrapper.setMethod(POST)
+        wrapper.setRequestMethod(method if method == POSTDIRECTLY else "urlencoded")
+
+    result = wrapper.queryAndConvert()
+
+    assert isinstance(result, dict)
+    assert [b["p"]["value"] for b in result["results"]["bindings"]] == [ORO + "isOn"]
 
 
 def test_sparqlwrapper_ask(endpoint: str) -> None:
