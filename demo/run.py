@@ -10,8 +10,11 @@ One process runs everything the system has, each part through its published inte
   listens to the events of each human's model all along;
 - the planner (:mod:`clients.planner`) over every agent's beliefs read from the server;
 - the executive (:mod:`clients.executive`), whose actions, the robot's and the humans', the
-  worker simulates (:class:`clients.worker.WorkerClient`), with the script's scripted moments
-  played between steps; each new plan it makes is printed with why.
+  worker simulates (:class:`clients.worker.WorkerClient`), each agent's stream on its own
+  thread; a script's scripted moment is played after its step, before the steps that follow it
+  in its stream or are linked to it (the executive's ``after_step``); each new plan it makes is
+  printed with why. The executive's callbacks are never called at the same time: the log's
+  lines do not mix, though two streams' lines may come in another order from run to run.
 
 Output is a readable log, step by step (:mod:`demo.report`); :func:`run_demo` also returns what
 happened (:class:`DemoResult`), which the end-to-end tests check.

@@ -1,16 +1,15 @@
-"""The executive: runs a shared plan's streams side by side, checks each action against the
-current models when its turn comes, and replans when the plan no longer fits.
+"""The executive: runs a shared plan's streams concurrently, a thread per agent, the causal
+links as their synchronisation (:mod:`clients.executive.streams`), checks each action against
+the current models when its turn comes, and replans when the plan no longer fits.
 
-The streams advance independently: an agent's next step is *ready* when the steps of other
-agents it is linked to (its ``after``) are done; among the ready steps, the one planned to start
-first goes (the plan's times order the interleaving, the causal links synchronise the streams).
-A communication linked to the listener's step before it is thus said just when he gets there.
-
-When its turn comes, against the models read then (:func:`clients.beliefs.read_beliefs`, never
-cached across steps):
+A step starts when its own stream reaches it and the other agents' steps it is linked to (its
+``after``) are done: the plan's times do not order the streams, so a communication linked to
+the listener's step before it is said just when he gets there, and two agents' steps that are
+not linked are in the effector's hands at the same time. Against the models read when its turn
+comes (:func:`clients.beliefs.read_beliefs`, never cached across steps):
 
 - first, the world: if an object the plan still has to handle is not where the robot believed
-  it when the plan was made (someone moved it meanwhile), the rest of the plan is **replanned**;
+  it when the plan was made (someone moved it meanwhile), the plan is **replanned**;
 - a communication (``inform`` / ``contradict``) whose effect already holds (the listener now
   believes the robot's position: he has seen it meanwhile, the paper's Fig. 6(b)) is
   **skipped**; otherwise the robot says it, which the :class:`Effector` turns into the
@@ -22,28 +21,31 @@ cached across steps):
   agent holds, the object on the table, within reach for a ``pick``) are checked, then the
   :class:`Effector` performs it; either failing **fails** the step.
 
-After a failure or a change of the world, the steps not done are marked ``replanned`` and a new
-plan is made from the current models, with what each agent holds (the executive keeps track of
-its picks and throws), by :func:`clients.planner.plan`; it runs the same way. After
-``max_replans`` new plans, or when no plan can be made, the executive gives up: the steps left
-are ``not_reached``, and the report says why. ``after_step`` is called after each step done or
-skipped (the demo plays the scenario's scripted moments there), ``on_replan`` with each new plan.
+After a failure or a change of the world, the other streams are stopped (they start no new
+step; one already in the effector's hands finishes), the steps not done are marked
+``replanned`` with why (``stopped: W_BOX moved: ...; replaced by plan 2``), and a new plan is
+made from the current models, with what each agent holds (the executive keeps track of its picks
+and throws), by :func:`clients.planner.plan`; it runs the same way. After ``max_replans`` new
+plans, or when no plan can be made, the executive gives up: the steps left are ``not_reached``,
+and the report says why.
+
+Callbacks: ``on_outcome`` with each outcome as it is recorded, ``after_step`` after each step
+done or skipped, in its stream's thread and before the steps linked to it may start (the demo
+plays the scenario's scripted moments there), ``on_replan`` with each new plan. They are never
+called at the same time, and must not wait for another stream's progress.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Protocol
 
-from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
-from clients.errors import BadRequest, Conflict, NoPlan
-from clients.executive.checks import moved, needed_communication, precondition
+from clients.beliefs import read_beliefs
+from clients.errors import NoPlan
 from clients.executive.outcomes import ExecutionReport, Replan, StepOutcome, StepStatus
+from clients.executive.streams import Effector, Ledger, PlanRun
 from clients.knowledge import KnowledgeClient
 from clients.planner import (
     DEFAULT_RULES,
-    Action,
     ActionKind,
     CleanTheTable,
     PlanStep,
@@ -57,35 +59,6 @@ __all__ = ["Effector", "Executive"]
 
 #: how many times the executive replans before it gives up
 MAX_REPLANS = 3
-
-
-class Effector(Protocol):
-    """What performs the actions: in scenario mode the geometry worker's simulation
-    (:class:`clients.worker.WorkerClient`), on a robot its controller. A refused action raises
-    :class:`~clients.errors.BadRequest` or :class:`~clients.errors.Conflict`."""
-
-    def act(self, agent: str, kind: str, obj: str, target: str | None = None, /) -> object: ...
-
-    def tell(self, agent: str, obj: str, /) -> object: ...
-
-
-@dataclass
-class _Run:
-    """One execution: what has happened, what each agent holds."""
-
-    record: Callable[[StepOutcome], StepOutcome]
-    holding: dict[str, str] = field(default_factory=dict)
-    attempt: int = 0
-
-
-class _Replan(Exception):
-    """The current plan cannot go on (``reason``): a failure, or the world changed; ``left``: its
-    steps not done."""
-
-    def __init__(self, reason: str, left: list[PlanStep]) -> None:
-        super().__init__(reason)
-        self.reason = reason
-        self.left = left
 
 
 class Executive:
@@ -113,86 +86,37 @@ class Executive:
     def run(self, shared: SharedPlan, task: CleanTheTable | None = None) -> ExecutionReport:
         """Execute ``shared``; ``task``: what a new plan is for (default: the plan's agents,
         the table and the trashbin of the robot's model)."""
-        outcomes: list[StepOutcome] = []
         replans: list[Replan] = []
-
-        def record(outcome: StepOutcome) -> StepOutcome:
-            outcomes.append(outcome)
-            if self.on_outcome is not None:
-                self.on_outcome(outcome)
-            return outcome
-
-        run = _Run(record)
+        ledger = Ledger(on_outcome=self.on_outcome, after_step=self.after_step)
         current = shared
         while True:
-            try:
-                self._execute(current, run)
-                return ExecutionReport(tuple(outcomes), tuple(replans))
-            except _Replan as stop:
-                reason, left = stop.reason, stop.left
+            stop = PlanRun(self.kb, self.effector, current, ledger).execute()
+            if stop is None:
+                return ExecutionReport(tuple(ledger.outcomes), tuple(replans))
             given_up = None
-            if run.attempt >= self.max_replans:
-                given_up = f"{reason} (after {run.attempt} new plans)"
+            if ledger.attempt >= self.max_replans:
+                given_up = f"{stop.reason} (after {ledger.attempt} new plans)"
             else:
                 try:
-                    current = self._replan(current, task, run)
+                    current = self._replan(current, task, ledger)
                 except NoPlan as error:
-                    given_up = f"{reason}; no new plan: {error.message}"
-            for step in left:
-                status, why = StepStatus.NOT_REACHED, ""
+                    given_up = f"{stop.reason}; no new plan: {error.message}"
+            for step in stop.left:
+                status, why = StepStatus.NOT_REACHED, f"stopped: {stop.reason}"
                 if given_up is None:
-                    status, why = StepStatus.REPLANNED, f"replaced by plan {run.attempt + 2}"
-                record(StepOutcome(step.index, step.action, status, why, run.attempt))
+                    status = StepStatus.REPLANNED
+                    why = f"{why}; replaced by plan {ledger.attempt + 2}"
+                ledger.record(StepOutcome(step.index, step.action, status, why, ledger.attempt))
             if given_up is not None:
-                return ExecutionReport(tuple(outcomes), tuple(replans), given_up)
-            run.attempt += 1
-            replans.append(Replan(reason, current))
+                return ExecutionReport(tuple(ledger.outcomes), tuple(replans), given_up)
+            ledger.attempt += 1
+            replans.append(Replan(stop.reason, current))
             if self.on_replan is not None:
-                self.on_replan(replans[-1])
+                with ledger.lock:
+                    self.on_replan(replans[-1])
 
-    # -- one plan -----------------------------------------------------------------------------
-
-    def _beliefs(self) -> BeliefSnapshot:
-        return read_beliefs(self.kb)
-
-    def _execute(self, shared: SharedPlan, run: _Run) -> None:
-        """Run ``shared``'s streams to their end; raises :class:`_Replan`."""
-        planned_over = self._beliefs()
-        streams = {agent: list(steps) for agent, steps in shared.streams.items()}
-        done: set[int] = set()
-        handled: set[str] = set()  # the objects this plan has picked: their moves are its own
-        while True:
-            ready = [
-                steps[0]
-                for steps in streams.values()
-                if steps and all(before in done for before in steps[0].after)
-            ]
-            if not ready:
-                assert not any(streams.values()), "the links point back: a step is ready"
-                return
-            step = min(ready, key=lambda s: (s.start, s.index))
-            now = self._beliefs()
-            # what is held moves with its holder: only the objects on the table are watched
-            left = {s.action.object for s in shared.steps if s.index not in done}
-            left -= handled | set(run.holding.values())
-            change = moved(planned_over, now, left)
-            if change is not None:
-                raise _Replan(change, [s for s in shared.steps if s.index not in done])
-            outcome = self._turn(step, now, run, shared)
-            if outcome.status is StepStatus.FAILED:
-                if outcome.index == step.index:
-                    done.add(step.index)
-                undone = [s for s in shared.steps if s.index not in done]
-                raise _Replan(f"{step.action} failed: {outcome.reason}", undone)
-            if step.action.kind is ActionKind.PICK:
-                handled.add(step.action.object)
-            done.add(step.index)
-            streams[step.agent].pop(0)
-            if self.after_step is not None:
-                self.after_step(step, outcome)
-
-    def _replan(self, shared: SharedPlan, task: CleanTheTable | None, run: _Run) -> SharedPlan:
-        beliefs = self._beliefs()
+    def _replan(self, shared: SharedPlan, task: CleanTheTable | None, ledger: Ledger) -> SharedPlan:
+        beliefs = read_beliefs(self.kb)
         if task is None:
             agents = list(dict.fromkeys([beliefs.robot, *shared.agents]))
             containers = {
@@ -204,64 +128,5 @@ class Executive:
             task = read_task(self.kb, task.agents, container=task.container, table=task.table)
         humans = [a for a in task.agents if a in beliefs.humans]
         return plan(
-            read_beliefs(self.kb, humans=humans), task, self.rules, holding=dict(run.holding)
+            read_beliefs(self.kb, humans=humans), task, self.rules, holding=dict(ledger.holding)
         )
-
-    # -- one step -----------------------------------------------------------------------------
-
-    def _turn(
-        self, step: PlanStep, now: BeliefSnapshot, run: _Run, shared: SharedPlan
-    ) -> StepOutcome:
-        action = step.action
-        if action.is_communication:
-            return run.record(self._communicate(step, now, run))
-        added = needed_communication(now, action)
-        if added is not None:
-            outcome = run.record(self._tell(None, added, StepStatus.ADDED, run.attempt))
-            if outcome.status is StepStatus.FAILED:
-                return outcome
-        container = next(
-            (s.action.target for s in shared.steps if s.action.kind is ActionKind.THROW), None
-        )
-        why_not = precondition(now, action, run.holding, container)
-        if why_not is not None:
-            return run.record(
-                StepOutcome(step.index, action, StepStatus.FAILED, why_not, run.attempt)
-            )
-        try:
-            self.effector.act(action.agent, str(action.kind), action.object, action.target)
-        except (BadRequest, Conflict) as refused:
-            return run.record(
-                StepOutcome(step.index, action, StepStatus.FAILED, refused.message, run.attempt)
-            )
-        if action.kind is ActionKind.PICK:
-            run.holding[action.agent] = action.object
-        elif action.kind is ActionKind.THROW:
-            run.holding.pop(action.agent, None)
-        return run.record(StepOutcome(step.index, action, StepStatus.EXECUTED, "", run.attempt))
-
-    def _communicate(self, step: PlanStep, now: BeliefSnapshot, run: _Run) -> StepOutcome:
-        action = step.action
-        addressee = action.addressee
-        assert addressee is not None, f"{action}: a communication names its addressee"
-        knowledge = now.knowledge(addressee, action.object)
-        if knowledge is Knowledge.SHARED:
-            reason = f"its effect already holds: {addressee} believes where {action.object} is"
-            return StepOutcome(step.index, action, StepStatus.SKIPPED, reason, run.attempt)
-        if knowledge is Knowledge.ROBOT_UNKNOWN:
-            reason = f"the robot does not know where {action.object} is any more"
-            return StepOutcome(step.index, action, StepStatus.FAILED, reason, run.attempt)
-        return self._tell(step.index, action, StepStatus.EXECUTED, run.attempt)
-
-    def _tell(
-        self, index: int | None, action: Action, status: StepStatus, attempt: int
-    ) -> StepOutcome:
-        addressee = action.addressee
-        assert addressee is not None
-        self.effector.tell(addressee, action.object)
-        after = read_beliefs(self.kb, humans=[addressee]).knowledge(addressee, action.object)
-        if after is not Knowledge.SHARED:
-            reason = f"told, but {addressee}'s model still says {after} about {action.object}"
-            return StepOutcome(index, action, StepStatus.FAILED, reason, attempt)
-        reason = f"{addressee} now believes the robot's position"
-        return StepOutcome(index, action, status, reason, attempt)

@@ -1,7 +1,10 @@
 """``oro demo`` end to end: each paper scenario over a real server on loopback (the demo starts
 its own), checking the story's facts per step, the dialogue, the plan action by action (agent,
 action, object, the streams' order and links), and what the executive executed, skipped and
-replanned; with and without belief management."""
+replanned; with and without belief management.
+
+The executive runs the streams concurrently: the order of two agents' outcomes is free, so the
+tests check each stream's outcomes in order (:func:`per_stream`) and the plan's links."""
 
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ from demo.script import demo_script
 from geometry.replay import KeyFacts
 
 EXECUTED, SKIPPED, REPLANNED = StepStatus.EXECUTED, StepStatus.SKIPPED, StepStatus.REPLANNED
+ROBOT, PATRICK, TRASH = "ROBOT", "PATRICK", "PINK_TRASHBIN"
 
 
 def run(name: str, beliefs: bool = True) -> tuple[DemoResult, list[str]]:
@@ -41,6 +45,21 @@ def actions(result: DemoResult) -> list[str]:
 def outcomes(result: DemoResult) -> list[tuple[str, StepStatus]]:
     assert result.report is not None
     return [(str(o.action), o.status) for o in result.report.outcomes]
+
+
+def per_stream(result: DemoResult, attempt: int = 0) -> dict[str, list[tuple[str, StepStatus]]]:
+    """Each agent's outcomes in one plan (0: the first), in the order they came."""
+    assert result.report is not None
+    out: dict[str, list[tuple[str, StepStatus]]] = {}
+    for o in result.report.outcomes:
+        if o.attempt == attempt:
+            out.setdefault(o.action.agent, []).append((str(o.action), o.status))
+    return out
+
+
+def executed(result: DemoResult) -> dict[str, list[tuple[str, StepStatus]]]:
+    """Each stream of the first plan, every step executed."""
+    return {a: [(s, EXECUTED) for s in steps] for a, steps in streams(result).items()}
 
 
 def streams(result: DemoResult) -> dict[str, list[str]]:
@@ -138,7 +157,9 @@ def test_fig4a_contradiction_first_patrick_on_the_white_box_the_robot_on_the_bla
         ],
     }
     assert links(result) == [("contradict(ROBOT, PATRICK, W_BOX)", "go_to(PATRICK, W_BOX)")]
-    assert outcomes(result) == [(a, EXECUTED) for a in actions(result)]
+    assert per_stream(result) == executed(result)
+    # the link held: the contradiction came before anything Patrick did
+    assert outcomes(result)[0] == ("contradict(ROBOT, PATRICK, W_BOX)", EXECUTED)
     assert where(result.end, "myself", "W_BOX") == {"isIn": {"PINK_TRASHBIN"}}
     assert where(result.end, "myself", "B_BOX") == {"isIn": {"PINK_TRASHBIN"}}
     assert result.end["PATRICK"] == result.end["myself"]
@@ -177,7 +198,8 @@ def test_fig4b_plan_informs_patrick_then_he_takes_the_black_box_the_robot_the_wh
         "PATRICK": ["pick(PATRICK, B_BOX)", "throw(PATRICK, B_BOX, PINK_TRASHBIN)"],
     }
     assert links(result) == [("inform(ROBOT, PATRICK, B_BOX)", "pick(PATRICK, B_BOX)")]
-    assert outcomes(result) == [(a, EXECUTED) for a in actions(result)]
+    assert per_stream(result) == executed(result)
+    assert outcomes(result)[0] == ("inform(ROBOT, PATRICK, B_BOX)", EXECUTED)
     assert result.report is not None and result.report.succeeded
 
 
@@ -212,36 +234,44 @@ def test_fig5_communication_is_skipped_once_patrick_has_seen_the_white_box(
     assert result.utterances == ()
 
 
-def test_a_box_moved_during_the_execution_is_replanned_for_and_said_why() -> None:
+def test_a_box_moved_during_the_execution_stops_the_streams_is_replanned_and_said_why() -> None:
     result, lines = run("moved-box")
     assert actions(result)[:3] == [
         "contradict(ROBOT, PATRICK, W_BOX)",
         "go_to(PATRICK, W_BOX)",
         "pick(ROBOT, B_BOX)",
     ]
-    assert outcomes(result)[:6] == [
-        ("contradict(ROBOT, PATRICK, W_BOX)", EXECUTED),
-        ("go_to(PATRICK, W_BOX)", EXECUTED),
-        ("pick(ROBOT, B_BOX)", EXECUTED),
-        ("pick(PATRICK, W_BOX)", REPLANNED),
-        ("throw(ROBOT, B_BOX, PINK_TRASHBIN)", REPLANNED),
-        ("throw(PATRICK, W_BOX, PINK_TRASHBIN)", REPLANNED),
-    ]
-    assert result.report is not None
-    (replan,) = result.report.replans
     reason = "W_BOX moved: it was next to PINK_TRASHBIN, on TABLE, it is next to GREY_BOX, on TABLE"
-    assert replan.reason == reason
-    # the robot throws the black box it holds; Patrick, who saw Bob, walks to the white one
-    assert [str(a) for a in replan.plan.actions] == [
-        "go_to(PATRICK, W_BOX)",
-        "throw(ROBOT, B_BOX, PINK_TRASHBIN)",
-        "pick(PATRICK, W_BOX)",
-        "throw(PATRICK, W_BOX, PINK_TRASHBIN)",
+    stopped = f"stopped: {reason}; replaced by plan 2"
+    assert result.report is not None
+    first = [o for o in result.report.outcomes if o.attempt == 0]
+    # Bob moved it once Patrick got there: Patrick's next step is not tried
+    assert per_stream(result)[PATRICK] == [
+        ("go_to(PATRICK, W_BOX)", EXECUTED),
+        ("pick(PATRICK, W_BOX)", REPLANNED),
+        (f"throw(PATRICK, W_BOX, {TRASH})", REPLANNED),
     ]
-    assert outcomes(result)[6:] == [(str(a), EXECUTED) for a in replan.plan.actions]
+    # the robot's stream, as far as it got with the black box, then stopped with why
+    robot = per_stream(result)[ROBOT]
+    assert robot[0] == ("contradict(ROBOT, PATRICK, W_BOX)", EXECUTED)
+    done = [a for a, status in robot if status is EXECUTED]
+    assert done == streams(result)[ROBOT][: len(done)]
+    assert all(status in (EXECUTED, REPLANNED) for _, status in robot)
+    assert {o.reason for o in first if o.status is REPLANNED} == {stopped}
+    (replan,) = result.report.replans
+    assert replan.reason == reason
+    # the new plan takes what is left from where things are: both boxes end in the trashbin
+    assert per_stream(result, attempt=1) == {
+        agent: [(str(step.action), EXECUTED) for step in steps]
+        for agent, steps in replan.plan.streams.items()
+    }
     assert f"    new plan: {reason}" in lines
     assert "succeeded, after 1 new plan" in lines
     assert where(result.end, "myself", "W_BOX") == {"isIn": {"PINK_TRASHBIN"}}
+    assert where(result.end, "myself", "B_BOX") == {"isIn": {"PINK_TRASHBIN"}}
+    # nothing was said proactively: after the contradiction he believes the robot's position,
+    # and he saw Bob move the box (never told where it was before the move)
+    assert result.utterances == ()
 
 
 def test_without_beliefs_fig1_has_no_contradiction_the_pick_fails_then_a_new_plan_works() -> None:

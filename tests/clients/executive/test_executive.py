@@ -1,11 +1,17 @@
 """The executive over the real app in-process (the embedded geometry worker on the paper's
-scenes simulates the actions, the robot's too): it runs the streams side by side, executes,
-skips a communication whose effect holds, adds one a diverged belief needs, and replans after a
-failed step or when someone moves a box during the execution."""
+scenes simulates the actions, the robot's too): it runs the streams concurrently, the causal
+links holding, executes, skips a communication whose effect holds, adds one a diverged belief
+needs, and replans after a failed step or when someone moves a box during the execution,
+stopping the other streams.
+
+Which stream gets where first is the threads' business: the tests check each stream's order and
+the links, and where they need one interleaving they hold an action in the body's hands
+(:class:`Body`) until something else has happened, never by waiting a while."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import threading
+from collections.abc import Callable, Iterator
 
 import pytest
 from fastapi.testclient import TestClient
@@ -24,6 +30,60 @@ from tests.api.conftest import AppTransport
 PATRICK = "PATRICK"
 ROBOT = "ROBOT"
 TRASH = "PINK_TRASHBIN"
+#: a failure guard only: what a body waits for comes as soon as the other thread gets there
+WAIT_S = 10.0
+
+
+class Body:
+    """The worker's simulation as the effector, recording when each action and each telling
+    starts and ends (``("start", "pick(ROBOT, B_BOX)")``, in the order they happened).
+
+    ``together``: actions each held in the body's hands until all of them are (a barrier: they
+    are all in flight at once, or the barrier breaks and the run fails); ``holds``: actions held
+    until their event is set."""
+
+    def __init__(
+        self,
+        worker: WorkerClient,
+        together: tuple[str, ...] = (),
+        holds: dict[str, threading.Event] | None = None,
+    ) -> None:
+        self.worker = worker
+        self.log: list[tuple[str, str]] = []
+        self._lock = threading.Lock()
+        self._together = set(together)
+        self._barrier = threading.Barrier(max(len(together), 1), timeout=WAIT_S)
+        self._holds = holds or {}
+
+    def note(self, what: str, name: str) -> None:
+        with self._lock:
+            self.log.append((what, name))
+
+    def at(self, what: str, name: str) -> int:
+        return self.log.index((what, name))
+
+    def _hold(self, name: str) -> None:
+        if name in self._together:
+            self._barrier.wait()
+        if name in self._holds:
+            assert self._holds[name].wait(WAIT_S), f"{name} held for ever"
+
+    def act(self, agent: str, kind: str, obj: str, target: str | None = None, /) -> object:
+        name = f"{kind}({agent}, {obj}{f', {target}' if target else ''})"
+        self.note("start", name)
+        self._hold(name)
+        try:
+            return self.worker.act(agent, kind, obj, target)
+        finally:
+            self.note("end", name)
+
+    def tell(self, agent: str, obj: str, /) -> object:
+        name = f"tell({agent}, {obj})"
+        self.note("start", name)
+        try:
+            return self.worker.tell(agent, obj)
+        finally:
+            self.note("end", name)
 
 
 class Scene:
@@ -66,21 +126,43 @@ def statuses(outcomes: tuple[StepOutcome, ...]) -> list[tuple[str, StepStatus]]:
     return [(str(o.action), o.status) for o in outcomes]
 
 
-def test_fig4a_runs_both_streams_the_robot_picks_and_throws_the_black_box(fig1: Scene) -> None:
+def per_stream(outcomes: tuple[StepOutcome, ...]) -> dict[str, list[tuple[str, StepStatus]]]:
+    """Each agent's outcomes, in the order they came (the order between streams is free)."""
+    out: dict[str, list[tuple[str, StepStatus]]] = {}
+    for o in outcomes:
+        out.setdefault(o.action.agent, []).append((str(o.action), o.status))
+    return out
+
+
+def test_fig4a_runs_both_streams_at_once_the_robot_picks_and_throws_the_black_box(
+    fig1: Scene,
+) -> None:
     assert fig1.holds(PATRICK, "W_BOX isNextTo GREY_BOX")
     shared = fig1.plan()
-    report = Executive(fig1.kb, fig1.worker).run(shared)
+    # Patrick's walk and the robot's pick are not linked: both are in the body's hands at once
+    # (each waits there for the other; run one after the other, the barrier would break)
+    body = Body(fig1.worker, together=("go_to(PATRICK, W_BOX)", "pick(ROBOT, B_BOX)"))
+    report = Executive(fig1.kb, body).run(shared)
     assert report.succeeded
     assert report.replans == ()
-    # the streams interleave by their planned times: the robot picks while Patrick walks
-    assert statuses(report.outcomes) == [
-        ("contradict(ROBOT, PATRICK, W_BOX)", StepStatus.EXECUTED),
-        ("go_to(PATRICK, W_BOX)", StepStatus.EXECUTED),
-        ("pick(ROBOT, B_BOX)", StepStatus.EXECUTED),
-        ("pick(PATRICK, W_BOX)", StepStatus.EXECUTED),
-        ("throw(ROBOT, B_BOX, PINK_TRASHBIN)", StepStatus.EXECUTED),
-        ("throw(PATRICK, W_BOX, PINK_TRASHBIN)", StepStatus.EXECUTED),
-    ]
+    assert per_stream(report.outcomes) == {
+        ROBOT: [
+            ("contradict(ROBOT, PATRICK, W_BOX)", StepStatus.EXECUTED),
+            ("pick(ROBOT, B_BOX)", StepStatus.EXECUTED),
+            (f"throw(ROBOT, B_BOX, {TRASH})", StepStatus.EXECUTED),
+        ],
+        PATRICK: [
+            ("go_to(PATRICK, W_BOX)", StepStatus.EXECUTED),
+            ("pick(PATRICK, W_BOX)", StepStatus.EXECUTED),
+            (f"throw(PATRICK, W_BOX, {TRASH})", StepStatus.EXECUTED),
+        ],
+    }
+    both = ("go_to(PATRICK, W_BOX)", "pick(ROBOT, B_BOX)")
+    assert max(body.at("start", a) for a in both) < min(body.at("end", a) for a in both)
+    # the link: Patrick starts, and picks the white box, only once the contradiction is said
+    said = body.at("end", "tell(PATRICK, W_BOX)")
+    assert said < body.at("start", "go_to(PATRICK, W_BOX)")
+    assert said < body.at("start", "pick(PATRICK, W_BOX)")
     # the robot's own actions went through the simulation, and came back as facts
     for model in ("myself", PATRICK):
         assert fig1.holds(model, f"W_BOX isIn {TRASH}")
@@ -132,37 +214,54 @@ def moving() -> Iterator[Scene]:
     yield from scene("moved-during-execution", "c_patrick_back")
 
 
-def test_a_box_moved_during_the_execution_brings_a_new_plan_and_says_why(moving: Scene) -> None:
+def test_a_box_moved_during_the_execution_stops_both_streams_and_brings_a_new_plan(
+    moving: Scene,
+) -> None:
     s = moving
     shared = s.plan()
     assert str(shared.steps[1].action) == "go_to(PATRICK, W_BOX)"
+    # Bob moves the white box once Patrick has walked to it, while the robot picks the black one
+    # (its pick held in the body's hands until then)
+    bob_moved = threading.Event()
+    body = Body(s.worker, holds={"pick(ROBOT, B_BOX)": bob_moved})
 
     def after_step(step: PlanStep, outcome: StepOutcome) -> None:
         if str(step.action) == "go_to(PATRICK, W_BOX)":
             s.worker.play("d_bob_moves_w_box")  # Bob puts it behind the grey box
+            bob_moved.set()
 
-    report = Executive(s.kb, s.worker, after_step=after_step).run(shared)
+    report = Executive(
+        s.kb, body, after_step=after_step, on_replan=lambda r: body.note("replan", r.reason)
+    ).run(shared)
 
     (replan,) = report.replans
-    assert replan.reason == (
-        "W_BOX moved: it was next to PINK_TRASHBIN, on TABLE, it is next to GREY_BOX, on TABLE"
-    )
-    assert statuses(report.outcomes)[:3] == [
+    reason = "W_BOX moved: it was next to PINK_TRASHBIN, on TABLE, it is next to GREY_BOX, on TABLE"
+    assert replan.reason == reason
+    assert statuses(report.outcomes)[:6] == [
         ("contradict(ROBOT, PATRICK, W_BOX)", StepStatus.EXECUTED),
         ("go_to(PATRICK, W_BOX)", StepStatus.EXECUTED),
-        ("pick(ROBOT, B_BOX)", StepStatus.REPLANNED),
+        # in flight when Bob moved the box: let finish; the robot holds the black box
+        ("pick(ROBOT, B_BOX)", StepStatus.EXECUTED),
+        # both streams stopped, with why
+        ("pick(PATRICK, W_BOX)", StepStatus.REPLANNED),
+        (f"throw(ROBOT, B_BOX, {TRASH})", StepStatus.REPLANNED),
+        (f"throw(PATRICK, W_BOX, {TRASH})", StepStatus.REPLANNED),
     ]
-    assert [o.status for o in report.outcomes[2:6]] == [StepStatus.REPLANNED] * 4
-    # the new plan: the robot now reaches the white box; Patrick walks to the black one
+    stopped = f"stopped: {reason}; replaced by plan 2"
+    assert {o.reason for o in report.outcomes[3:6]} == {stopped}
+    # the robot's stream did not go on to its throw: its first throw is the new plan's
+    assert body.at("replan", reason) < body.at("start", f"throw(ROBOT, B_BOX, {TRASH})")
+    # the new plan: the robot throws the black box it holds; Patrick, who saw Bob, walks to the
+    # white one
     assert {a: [str(x.action) for x in st] for a, st in replan.plan.streams.items()} == {
         PATRICK: [
-            "go_to(PATRICK, B_BOX)",
-            "pick(PATRICK, B_BOX)",
-            f"throw(PATRICK, B_BOX, {TRASH})",
+            "go_to(PATRICK, W_BOX)",
+            "pick(PATRICK, W_BOX)",
+            f"throw(PATRICK, W_BOX, {TRASH})",
         ],
-        ROBOT: ["pick(ROBOT, W_BOX)", f"throw(ROBOT, W_BOX, {TRASH})"],
+        ROBOT: [f"throw(ROBOT, B_BOX, {TRASH})"],
     }
-    assert [(o.attempt, o.status) for o in report.outcomes[6:]] == [(1, StepStatus.EXECUTED)] * 5
+    assert [(o.attempt, o.status) for o in report.outcomes[6:]] == [(1, StepStatus.EXECUTED)] * 4
     assert report.succeeded
     assert s.holds("myself", f"W_BOX isIn {TRASH}")
     assert s.holds("myself", f"B_BOX isIn {TRASH}")
@@ -188,6 +287,16 @@ def test_a_belief_the_plan_did_not_foresee_gets_its_communication(fig1: Scene) -
     assert report.succeeded
 
 
+def set_on_failure(event: threading.Event) -> Callable[[StepOutcome], None]:
+    """An ``on_outcome`` that sets ``event`` at the first failed step."""
+
+    def on_outcome(outcome: StepOutcome) -> None:
+        if outcome.status is StepStatus.FAILED:
+            event.set()
+
+    return on_outcome
+
+
 def test_without_belief_management_the_pick_fails_and_the_new_plan_succeeds() -> None:
     for s in scene("paper-fig1", "c_patrick_back", beliefs=False):
         # Algorithm 1: his model is the robot's, the plan has no communication
@@ -196,7 +305,10 @@ def test_without_belief_management_the_pick_fails_and_the_new_plan_succeeds() ->
         )
         shared = s.plan()
         assert not any(step.action.is_communication for step in shared.steps)
-        report = Executive(s.kb, s.worker).run(shared)
+        # the robot's pick of the black box held in its hands until Patrick's pick has failed
+        failed_once = threading.Event()
+        body = Body(s.worker, holds={"pick(ROBOT, B_BOX)": failed_once})
+        report = Executive(s.kb, body, on_outcome=set_on_failure(failed_once)).run(shared)
         # he walked to where he (really) believed it, behind the grey box: not within his reach
         failed = report.with_status(StepStatus.FAILED)
         assert [str(o.action) for o in failed] == ["pick(PATRICK, W_BOX)"]
