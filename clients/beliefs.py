@@ -15,8 +15,12 @@ An object's *location* in a model is what places it relative to what stays put: 
 ``isIn`` and ``isNextTo`` statements whose other end is not itself a movable object (``W_BOX
 isNextTo B_BOX`` says as much about the black box as about the white one, so it is left out).
 
-:func:`read_beliefs` reads one snapshot over HTTP (a few finds per model); everything else here is
-pure, so the planner, the dialogue and the executive reason over the same immutable value::
+:func:`read_beliefs` reads one snapshot over HTTP (a few finds per model), all of it at one
+revision of the server: the finds are not one request, so it reads the server's last revision
+before and after them and reads again when a change came in between (a frame that moved a box
+in every model at once is never seen half applied: the robot's model before it, Patrick's
+after). Everything else here is pure, so the planner, the dialogue and the executive reason over
+the same immutable value::
 
     with KnowledgeClient() as kb:
         beliefs = read_beliefs(kb)
@@ -32,7 +36,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from clients.errors import UnknownAgent, client_error
+from clients.errors import Conflict, UnknownAgent, client_error
 from clients.knowledge import MYSELF, KnowledgeClient
 
 __all__ = [
@@ -45,6 +49,9 @@ __all__ = [
 
 #: the predicates that place an object, in the order descriptions use them
 LOCATION_PREDICATES: tuple[str, ...] = ("isIn", "isOn", "isNextTo")
+
+#: how many times :func:`read_beliefs` reads before it gives up on the models ever standing still
+MAX_READS = 8
 
 #: an object's location in one model: (predicate, landmark) pairs
 Location = frozenset[tuple[str, str]]
@@ -158,10 +165,27 @@ def _locations(
 
 
 def read_beliefs(kb: KnowledgeClient, humans: Iterable[str] | None = None) -> BeliefSnapshot:
-    """Read every agent's beliefs from the server ``kb`` points at (any view of it).
+    """Read every agent's beliefs from the server ``kb`` points at (any view of it), as they
+    were at one revision.
 
     ``humans``: whose beliefs to read (default: every ``Human`` of the robot's model). Raises
-    :class:`~clients.errors.UnknownModel` for a human the server has no model of."""
+    :class:`~clients.errors.UnknownModel` for a human the server has no model of, and
+    :class:`~clients.errors.Conflict` when the server changed during each of
+    :data:`MAX_READS` reads."""
+    chosen = None if humans is None else tuple(humans)
+    for _ in range(MAX_READS):
+        revision = kb.health().revision
+        snapshot = _read_once(kb, chosen)
+        if kb.health().revision == revision:
+            return snapshot
+    raise client_error(
+        Conflict,
+        f"the models changed while their beliefs were read, {MAX_READS} times in a row",
+        reads=MAX_READS,
+    )
+
+
+def _read_once(kb: KnowledgeClient, humans: tuple[str, ...] | None) -> BeliefSnapshot:
     robot_kb = kb.model(MYSELF)
     robot = _robot_id(robot_kb)
     known_humans = _values(robot_kb, ["?h rdf:type Human"], "h")

@@ -5,14 +5,15 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+import httpx
 import pytest
 from fastapi.testclient import TestClient
 
 from api.app import create_app
 from api.settings import ServerSettings
 from clients import KnowledgeClient
-from clients.beliefs import BeliefSnapshot, Knowledge, read_beliefs
-from clients.errors import UnknownAgent
+from clients.beliefs import MAX_READS, BeliefSnapshot, Knowledge, read_beliefs
+from clients.errors import Conflict, UnknownAgent
 from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
@@ -85,3 +86,32 @@ def test_an_unknown_human_is_refused_by_name() -> None:
         pytest.raises(UnknownAgent, match="NOBODY"),
     ):
         read_beliefs(kb, humans=["NOBODY"])
+
+
+class ChangesAtEveryRead(httpx.BaseTransport):
+    """The app, where another client adds a fact before every read of Patrick's model: the
+    server never stands still while the beliefs are read."""
+
+    def __init__(self, http: TestClient) -> None:
+        self._app = AppTransport(http)
+        self._other = KnowledgeClient(transport=AppTransport(http))
+        self.changes = 0
+
+    def handle_request(self, request: httpx.Request) -> httpx.Response:
+        if request.url.path == "/models/PATRICK/find":
+            self.changes += 1
+            self._other.add([f"CHANGE_{self.changes} rdf:type Thing"])
+        return self._app.handle_request(request)
+
+
+def test_beliefs_read_while_the_server_keeps_changing_are_refused_not_half_read() -> None:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / "paper-fig1.yaml")
+    with TestClient(create_app(settings)) as http:
+        transport = ChangesAtEveryRead(http)
+        with (
+            KnowledgeClient(transport=transport) as kb,
+            pytest.raises(Conflict, match=f"changed while .* {MAX_READS} times in a row"),
+        ):
+            read_beliefs(kb, humans=["PATRICK"])
+        # it read again each time, and never more than it says
+        assert transport.changes == MAX_READS * 4

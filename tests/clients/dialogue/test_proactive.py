@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import itertools
 import queue
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
+import httpx
 import pytest
 
 from clients import KnowledgeClient
@@ -180,3 +181,51 @@ def test_a_human_the_robot_does_not_know_is_refused_at_start(kb: KnowledgeClient
     with pytest.raises(UnknownAgent, match="NOBODY"):
         helper.start()
     assert not helper.active
+
+
+# -- a move in the middle of the helper's read ---------------------------------------------------
+
+
+class MovesDuringARead(httpx.BaseTransport):
+    """HTTP into the live server; once :attr:`armed`, the first request on Patrick's model has
+    ``move`` happen first, so that a read of the robot's model, then Patrick's, straddles it."""
+
+    def __init__(self, move: Callable[[], None]) -> None:
+        self._inner = httpx.HTTPTransport()
+        self._move = move
+        self.armed = False
+        self.moved = False
+
+    def handle_request(self, request: httpx.Request) -> httpx.Response:
+        if self.armed and request.url.path.startswith(f"/models/{PATRICK}/"):
+            self.armed = False
+            self._move()
+            self.moved = True
+        return self._inner.handle_request(request)
+
+    def close(self) -> None:
+        self._inner.close()
+
+
+def test_a_move_during_the_read_never_has_him_told_the_place_before_it(
+    live_server: LiveServer, kb: KnowledgeClient
+) -> None:
+    """Bob moves the white box just as Patrick, who knows where it was, looks at it: the move
+    is one revision of both models (a frame), and the helper reading the robot's model before
+    it and Patrick's after it would see a false belief and tell him the place before the move."""
+    kb.add([*SCENE, "W_BOX isNextTo PINK_TRASHBIN"])
+    kb.model(PATRICK).add([*SCENE, "W_BOX isNextTo PINK_TRASHBIN"])
+    place = {"add": ["W_BOX isNextTo GREY_BOX"], "remove": ["W_BOX isNextTo PINK_TRASHBIN"]}
+
+    def bob_moves_it() -> None:
+        kb.revise_each({"myself": place, PATRICK: place})  # everyone watched him do it
+
+    transport = MovesDuringARead(bob_moves_it)
+    with KnowledgeClient(live_server.url, transport=transport) as helpers_kb:
+        heard = Heard(helpers_kb)
+        with ProactiveHelper(helpers_kb, [PATRICK], say=heard.say):
+            transport.armed = True
+            kb.model(PATRICK).add([LOOKS])
+            assert heard.since_last() == []
+    assert transport.moved
+    assert kb.model(PATRICK).check(["W_BOX isNextTo GREY_BOX"])
