@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import asyncio
 import queue
+import threading
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Self, TypeVar
 
@@ -103,6 +104,7 @@ class _SyncConnection(_Endpoint):
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
         self.http = http
         self.stream: EventStream | None = None
+        self._opening = threading.Lock()  # two threads subscribing at once open one socket
         #: the events of subscriptions made without a callback
         self.polled: queue.Queue[Event] = queue.Queue()
 
@@ -124,9 +126,10 @@ class _SyncConnection(_Endpoint):
 
     def open_events(self) -> EventStream:
         self.check_open()
-        if self.stream is None or self.stream.closed:
-            self.stream = EventStream(self.events_url(), self.headers, self.timeout)
-        return self.stream
+        with self._opening:
+            if self.stream is None or self.stream.closed:
+                self.stream = EventStream(self.events_url(), self.headers, self.timeout)
+            return self.stream
 
     def close(self) -> None:
         if self.closed:
@@ -232,6 +235,10 @@ class KnowledgeClient:
     your own (proxies, certificates, a shared pool) sends through it instead: requests then go
     to its ``base_url`` (unless ``base_url`` is given) and it is not closed with this client.
     Subscriptions need a real socket: they are opened at ``base_url`` (or the http client's).
+
+    A client and its views may be used from several threads at once (the executive's streams
+    do): a request holds no state of the client's but its pool's, which httpx shares between
+    threads, and the events socket is opened once.
     """
 
     def __init__(

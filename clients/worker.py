@@ -24,7 +24,9 @@ an action the worker cannot simulate is :class:`~clients.errors.ActionRefused` (
 :class:`~clients.errors.TransportError`, a route this worker does not have (``play`` on the
 stand-alone worker) :class:`~clients.errors.NotFound`.
 
-The client does not import the server's packages: it speaks HTTP only.
+The client does not import the server's packages: it speaks HTTP only. It may be called from
+several threads at once (the executive's streams act through one client): each call is one
+request, and the worker applies them one at a time, each action's frames together.
 """
 
 from __future__ import annotations
