@@ -26,10 +26,19 @@
 # Patrick reaches the black box from where he stands: in Fig. 4(b), once informed, he picks it
 # up, no walk between. No place next to the trashbin is both hidden from his eyes and within a
 # person's default reach (0.75 m from the body centre): the trashbin's shadow, as seen from him,
-# begins more than 1.1 m away, and W_b is 1.38 m from him. So his reach here is 1.45 m (he
-# leans across the table): he reaches W_b and W_a (1.06 m), which the robot reaches too, and the
-# planner shares the work as the paper's plan does (Patrick the black box, the robot the white).
-# (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line.)
+# begins more than 1.1 m away (the nearest hidden place next to it, 1.26 m), and W_b is 1.38 m
+# from him. So his reach here is 1.45 m (he leans across the table): he reaches W_b and W_a
+# (1.06 m), which the robot reaches too, and the planner shares the work as the paper's plan
+# does (Patrick the black box, the robot the white).
+# Moving Patrick instead does not do: with the table, the grey box and the trashbin where Fig. 1
+# has them (the paper's two scenes share the set-up), the places from which a hidden place next
+# to the trashbin is within the default reach are behind the table (beside the robot) or at its
+# east end (where Bob stands), close to the trashbin; from none of them is any place on the
+# table hidden by the grey box, where the white box must stay out of his sight (Fig. 2's "W_BOX
+# notVisibleBy PATRICK", the sight lines below). The lack of belief within his reach and the
+# white box hidden behind the grey box exclude each other at the default reach.
+# (Checked by tests/geometry/scenario/test_loader.py, sight line by sight line, and, for the
+# reach, by tests/geometry/scenario/test_fig2_reach.py over every standing place on a 5 cm grid.)
 name: paper-fig2
 description: >-
   Lack of belief: Patrick is away while Bob moves the black box behind the pink trashbin; back,
@@ -77,7 +86,7 @@ agents:
     head: {position: [0.0, 1.0, 1.2], look_at: [0.15, 0.0, 0.8]}
   - id: PATRICK
     class: Human
-    reach_m: 1.45                              # across the table: see the header
+    reach_m: 1.45                              # across the table: see the header (why not 0.75)
     body: {position: [-0.2, -0.85, 0.875], yaw_deg: 90}
     head: {position: [-0.2, -0.75, 1.6], look_at: [0.2, 0.05, 0.8]}
   - id: BOB
