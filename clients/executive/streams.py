@@ -18,13 +18,14 @@ never cached across steps):
 Stopping is cooperative: the first stream that fails or sees the world changed gives the reason;
 the other streams start no new step (a step already past its checks, in the effector's hands,
 is let finish and recorded as what it was), and every step not done is reported with that
-reason. The objects the plan's own picks take (from the moment the pick is asked for) and what
-its agents hold are not watched: their moves are the plan's own.
+reason. The objects the plan's own picks and throws move (from the moment the action is asked
+for) and what its agents hold are not watched: their moves are the plan's own.
 
-Thread safety: the outcomes, what each agent holds and the callbacks are shared by the threads
-behind one lock; the callbacks (``on_outcome``, ``after_step``) are never called at the same
-time, and ``after_step`` is called before the step counts as done, so the steps linked to it
-wait for it. The effector and the knowledge client are called from every thread without a lock.
+Thread safety: the outcomes and the callbacks are shared by the threads behind one lock, what
+each agent holds behind another; the callbacks (``on_outcome``, ``after_step``) are never called
+at the same time, and ``after_step`` is called before the step counts as done, so the steps
+linked to it wait for it. The effector and the knowledge client are called from every thread
+without a lock.
 """
 
 from __future__ import annotations
@@ -42,6 +43,10 @@ from clients.knowledge import KnowledgeClient
 from clients.planner import Action, ActionKind, PlanStep, SharedPlan
 
 __all__ = ["Effector", "Ledger", "PlanRun", "Stop"]
+
+#: the actions that move their object: from the moment one is asked for, its object's moves
+#: are the plan's own
+MOVES = frozenset({ActionKind.PICK, ActionKind.THROW})
 
 
 class Effector(Protocol):
@@ -65,8 +70,10 @@ class Ledger:
     outcomes: list[StepOutcome] = field(default_factory=list)
     holding: dict[str, str] = field(default_factory=dict)
     attempt: int = 0
-    #: guards everything above and serialises the callbacks (re-entrant: a callback may record)
+    #: guards the outcomes and serialises the callbacks (re-entrant: a callback may record)
     lock: threading.RLock = field(default_factory=threading.RLock)
+    #: guards ``holding`` (apart: a stream checks what is held while a callback runs)
+    holding_lock: threading.Lock = field(default_factory=threading.Lock)
 
     def record(self, outcome: StepOutcome) -> StepOutcome:
         with self.lock:
@@ -110,7 +117,7 @@ class PlanRun:
         self._planned_over: BeliefSnapshot | None = None
         self._state = threading.Condition()
         self._done: set[int] = set()  # finished: executed, skipped, or failed itself
-        self._handled: set[str] = set()  # the objects this plan's picks take
+        self._handled: set[str] = set()  # the objects this plan's picks and throws move
         self._reason: str | None = None
         self._error: BaseException | None = None
 
@@ -169,13 +176,13 @@ class PlanRun:
         with self._state:
             if self._reason is not None:
                 return False
-            with self.ledger.lock:
+            with self.ledger.holding_lock:
                 held = dict(self.ledger.holding)
             # what is held moves with its holder: only the objects on the table are watched
             left = {s.action.object for s in self.shared.steps if s.index not in self._done}
             assert self._planned_over is not None
             change = moved(self._planned_over, now, left - self._handled - set(held.values()))
-            if change is None and step.action.kind is ActionKind.PICK:
+            if change is None and step.action.kind in MOVES:
                 self._handled.add(step.action.object)
         if change is not None:
             self._stop(change)
@@ -215,14 +222,13 @@ class PlanRun:
             return ledger.record(
                 StepOutcome(step.index, action, StepStatus.FAILED, refused.message, ledger.attempt)
             )
-        with ledger.lock:
+        with ledger.holding_lock:
             if action.kind is ActionKind.PICK:
                 ledger.holding[action.agent] = action.object
             elif action.kind is ActionKind.THROW:
                 ledger.holding.pop(action.agent, None)
-            return ledger.record(
-                StepOutcome(step.index, action, StepStatus.EXECUTED, "", ledger.attempt)
-            )
+        done = StepOutcome(step.index, action, StepStatus.EXECUTED, "", ledger.attempt)
+        return ledger.record(done)
 
     def _communicate(self, step: PlanStep, now: BeliefSnapshot) -> StepOutcome:
         action, attempt = step.action, self.ledger.attempt

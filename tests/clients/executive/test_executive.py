@@ -54,10 +54,22 @@ class Body:
         self._together = set(together)
         self._barrier = threading.Barrier(max(len(together), 1), timeout=WAIT_S)
         self._holds = holds or {}
+        self._started: dict[str, threading.Event] = {}
+
+    def hold(self, name: str, until: threading.Event) -> None:
+        """Hold the action ``name`` in the body's hands until ``until`` is set."""
+        self._holds[name] = until
+
+    def started(self, name: str) -> threading.Event:
+        """Set once the action ``name`` is in the body's hands."""
+        with self._lock:
+            return self._started.setdefault(name, threading.Event())
 
     def note(self, what: str, name: str) -> None:
         with self._lock:
             self.log.append((what, name))
+        if what == "start":
+            self.started(name).set()
 
     def at(self, what: str, name: str) -> int:
         return self.log.index((what, name))
@@ -221,12 +233,13 @@ def test_a_box_moved_during_the_execution_stops_both_streams_and_brings_a_new_pl
     shared = s.plan()
     assert str(shared.steps[1].action) == "go_to(PATRICK, W_BOX)"
     # Bob moves the white box once Patrick has walked to it, while the robot picks the black one
-    # (its pick held in the body's hands until then)
+    # (its pick, past its checks, held in the body's hands until then)
     bob_moved = threading.Event()
     body = Body(s.worker, holds={"pick(ROBOT, B_BOX)": bob_moved})
 
     def after_step(step: PlanStep, outcome: StepOutcome) -> None:
         if str(step.action) == "go_to(PATRICK, W_BOX)":
+            assert body.started("pick(ROBOT, B_BOX)").wait(WAIT_S)
             s.worker.play("d_bob_moves_w_box")  # Bob puts it behind the grey box
             bob_moved.set()
 
@@ -305,9 +318,11 @@ def test_without_belief_management_the_pick_fails_and_the_new_plan_succeeds() ->
         )
         shared = s.plan()
         assert not any(step.action.is_communication for step in shared.steps)
-        # the robot's pick of the black box held in its hands until Patrick's pick has failed
+        # the robot's pick of the black box held in its hands until Patrick's pick has failed,
+        # Patrick's walk until the robot's pick is there
         failed_once = threading.Event()
         body = Body(s.worker, holds={"pick(ROBOT, B_BOX)": failed_once})
+        body.hold("go_to(PATRICK, W_BOX)", body.started("pick(ROBOT, B_BOX)"))
         report = Executive(s.kb, body, on_outcome=set_on_failure(failed_once)).run(shared)
         # he walked to where he (really) believed it, behind the grey box: not within his reach
         failed = report.with_status(StepStatus.FAILED)
