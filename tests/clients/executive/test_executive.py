@@ -368,3 +368,26 @@ def test_a_body_that_refuses_everything_is_given_up_on_after_the_new_plans(fig1:
     last = [o for o in report.outcomes if o.attempt == 2]
     assert {o.status for o in last} >= {StepStatus.FAILED, StepStatus.NOT_REACHED}
     assert "gave up:" in report.render()
+
+
+class JammedBody(Body):
+    """The worker's simulation, whose arm jams (an error no refusal) at the robot's pick."""
+
+    def act(self, agent: str, kind: str, obj: str, target: str | None = None, /) -> object:
+        if (agent, kind) == (ROBOT, "pick"):
+            raise RuntimeError("the robot's arm jammed")
+        return super().act(agent, kind, obj, target)
+
+
+def test_an_error_in_one_stream_is_raised_to_the_caller_once_every_stream_ended(
+    fig1: Scene,
+) -> None:
+    body = JammedBody(fig1.worker)
+    with pytest.raises(RuntimeError, match="arm jammed"):
+        Executive(fig1.kb, body).run(fig1.plan())
+    # no stream is left acting behind the caller's back
+    assert not [t for t in threading.enumerate() if t.name.startswith("oro-executive-")]
+    # and every action it was given has ended
+    started = sorted(name for what, name in body.log if what == "start")
+    assert started == sorted(name for what, name in body.log if what == "end")
+    assert "tell(PATRICK, W_BOX)" in started
