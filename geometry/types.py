@@ -64,7 +64,8 @@ class Entity:
     cls: str
     shape: Shape
     movable: bool
-    #: ``None`` for what is not a container; a closed container hides what is in it
+    #: ``None`` for what is not a container, else its state at the start (frames may open or
+    #: close it): an open container shows what is in it, a closed one hides it
     container: ContainerState | None = None
     #: further static statements about it, ORO syntax (``W_BOX hasColor "white"``)
     facts: tuple[str, ...] = ()
@@ -124,13 +125,15 @@ class Frame:
     the pose last perceived; one never perceived is unknown to the robot). ``agents``: the
     agents' states (an agent not listed keeps its last state). ``removed``: entities perception
     reports as gone from where they were, with no new pose (the robot no longer knows where they
-    are).
+    are). ``containers``: the containers perception reports opened or closed (one not listed
+    keeps its state: :mod:`geometry.scene.containers`).
     """
 
     time: float
     objects: Mapping[str, Pose] = field(default_factory=dict)
     agents: Mapping[str, AgentState] = field(default_factory=dict)
     removed: frozenset[str] = frozenset()
+    containers: Mapping[str, ContainerState] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,6 +144,9 @@ class World:
     #: entity id -> pose; an entity the robot does not know the position of is absent
     objects: Mapping[str, Pose]
     agents: Mapping[str, AgentState]
+    #: the containers' states frames reported; a container absent from it is in the state the
+    #: scene declares (:func:`geometry.scene.containers.states`)
+    containers: Mapping[str, ContainerState] = field(default_factory=dict)
 
 
 # -- beliefs (the paper's variables, per agent and per movable object) -------------------------

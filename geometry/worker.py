@@ -118,7 +118,7 @@ class Worker:
     def _prepare(self, world: World, previous_world: World | None) -> FrameContext:
         """The frame's placements into the ray caster (and the perception's batches reset);
         the frame's context."""
-        self._visibility.prepare(world.objects, self.scene, world.agents)
+        self._visibility.prepare(world.objects, self.scene, world.agents, world.containers)
         self._perception.new_frame()
         return FrameContext(
             self.scene,

@@ -25,14 +25,17 @@ A frame::
      "agents": {"PATRICK": {"body": {"position": [...], "orientation": [...]},
                             "head": {"position": [...], "orientation": [...]},
                             "present": true}},
-     "removed": ["B_BOX"]}
+     "removed": ["B_BOX"],
+     "containers": {"PINK_TRASHBIN": "closed"}}
 
 Units and axes are :mod:`geometry.types`'s (metres, right-handed, z up, quaternions
 ``[x, y, z, w]``, the gaze along the head's +x). What a frame leaves out is carried over, as in
 :class:`~geometry.types.Frame`: an entity not listed keeps its pose, an agent not listed its state;
 within an entry, an ``orientation`` left out keeps the last one (identity for an entity never
 placed; the body's for a head never given), an agent's ``body``, ``head`` or ``present`` left out
-keeps the last (an agent never seen needs its body and head; ``present`` defaults to true).
+keeps the last (an agent never seen needs its body and head; ``present`` defaults to true);
+a container not in ``containers`` keeps its state (``open`` or ``closed``: an open one shows what
+is in it, :mod:`geometry.scene.containers`).
 
 Errors are the server's ``{"error", "message", "detail"}``: a request of the wrong shape (a
 missing field, an unknown one, a string for a number) is 422 ``schema``, each problem naming its
@@ -63,7 +66,7 @@ import os
 import sys
 from collections.abc import AsyncIterator, Awaitable, Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any, Literal, TypeVar
 
 import uvicorn
 from fastapi import APIRouter, Depends, FastAPI, Request, WebSocket, WebSocketDisconnect
@@ -79,7 +82,16 @@ from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH, jso
 from geometry.exceptions import InvalidFrame
 from geometry.simulation.actions import ActionRequest, ActionSettings
 from geometry.simulation.scenario_mode import ActionIn, Simulation, retimed
-from geometry.types import IDENTITY, AgentState, FactChanges, Frame, Pose, Scene, World
+from geometry.types import (
+    IDENTITY,
+    AgentState,
+    ContainerState,
+    FactChanges,
+    Frame,
+    Pose,
+    Scene,
+    World,
+)
 from geometry.worker import FrameResult, Worker
 from serving import errors, responses
 from serving.auth import TokenGuard, token_matches, unauthorized, unauthorized_response
@@ -147,6 +159,7 @@ class FrameIn(_Strict):
     objects: dict[str, PoseIn] = Field(default_factory=dict)
     agents: dict[str, AgentIn] = Field(default_factory=dict)
     removed: list[str] = Field(default_factory=list)
+    containers: dict[str, Literal["open", "closed"]] = Field(default_factory=dict)
 
 
 class TellIn(_Strict):
@@ -228,6 +241,7 @@ def frame_json(frame: Frame) -> dict[str, Any]:
             for agent, s in frame.agents.items()
         },
         "removed": sorted(frame.removed),
+        "containers": {ident: state.value for ident, state in frame.containers.items()},
     }
 
 
@@ -265,7 +279,13 @@ def to_frame(data: FrameIn, world: World | None, scene: Scene) -> Frame:
         if present is None:
             present = True if previous is None else previous.present
         agents[ident] = AgentState(body_pose, head, present)
-    return Frame(time=data.time, objects=objects, agents=agents, removed=frozenset(data.removed))
+    return Frame(
+        time=data.time,
+        objects=objects,
+        agents=agents,
+        removed=frozenset(data.removed),
+        containers={ident: ContainerState(state) for ident, state in data.containers.items()},
+    )
 
 
 # --- the worker, on one thread -----------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""A scenario's story events, each one frame: ``AGENT leaves``, ``AGENT moves ENTITY to ...``.
+"""A scenario's story events, each one frame: ``AGENT leaves``, ``AGENT moves ENTITY to ...``,
+``AGENT opens BIN``.
 
 :class:`EventReader` turns one event of a step (the short form, a text, or the long form, a
 mapping with ``event:`` and the verb's fields) into the :class:`~geometry.types.Frame` it
@@ -15,11 +16,11 @@ import yaml
 from geometry.scenario.scene import SceneReader
 from geometry.scenario.yaml_nodes import IDENTIFIER, Fields, shown
 from geometry.transforms import look_at
-from geometry.types import IDENTITY, AgentState, Frame, Pose, Vec3, World
+from geometry.types import IDENTITY, AgentState, ContainerState, Frame, Pose, Vec3, World
 
 __all__ = ["EventReader"]
 
-_VERBS = "leaves, returns, moves, looks at, loses, waits"
+_VERBS = "leaves, returns, moves, looks at, opens, closes, loses, waits"
 #: the fields of an event's long form, besides ``event``, by verb
 _VERB_FIELDS = {"returns": ("body", "head"), "moves": ("to",)}
 
@@ -61,6 +62,8 @@ class EventReader:
             return self._move(event)
         if event.verb == "looks":
             return self._look(event)
+        if event.verb in ("opens", "closes"):
+            return self._open_or_close(event)
         if event.verb == "waits":
             if event.rest:
                 self.nodes.fail(event.node, event.field, "'waits' takes nothing after it")
@@ -83,7 +86,7 @@ class EventReader:
         if len(words) < 2:
             r.fail(text_node, text_field, f"expected 'AGENT verb ...', got {shown(text)}")
         agent_id, verb = words[0], words[1]
-        if verb not in ("leaves", "returns", "moves", "looks", "loses", "waits"):
+        if verb not in ("leaves", "returns", "moves", "looks", "opens", "closes", "loses", "waits"):
             r.fail(text_node, text_field, f"unknown verb {shown(verb)} (expected: {_VERBS})")
         if agent_id not in self.scene.agents:
             r.fail(text_node, text_field, self.scene.unknown(agent_id, agent=True))
@@ -140,6 +143,24 @@ class EventReader:
         return Frame(
             time=event.time, agents={event.agent: AgentState(state.body, head, state.present)}
         )
+
+    def _open_or_close(self, event: _Event) -> Frame:
+        """``opens CONTAINER`` / ``closes CONTAINER``: who does it must be present; the
+        container must be one, and not already in that state."""
+        r = self.nodes
+        ident = event.rest.strip()
+        if not IDENTIFIER.fullmatch(ident):
+            r.fail(event.node, event.field, f"expected 'AGENT {event.verb} CONTAINER'")
+        entity = self.scene.known_entity(ident, event.node, event.field)
+        if entity.container is None:
+            r.fail(event.node, event.field, f"{ident} is not a container")
+        if not event.state.present:
+            r.fail(event.node, event.field, f"{event.agent} is away: it cannot open or close it")
+        state = event.world.containers.get(ident, entity.container)
+        wanted = ContainerState.OPEN if event.verb == "opens" else ContainerState.CLOSED
+        if state is wanted:
+            r.fail(event.node, event.field, f"{ident} is already {wanted.value}")
+        return Frame(time=event.time, containers={ident: wanted})
 
     def _lose(self, event: _Event) -> Frame:
         """``ROBOT loses ENTITY``: perception reports it gone."""

@@ -70,6 +70,11 @@ A complete small example::
         events:
           - PATRICK looks at [0, 0, 0.8]     # a block list: [ ] inside [ ] is not YAML
           - ROBOT loses W_BOX
+      - name: lid
+        events:
+          - PATRICK closes BIN               # and PATRICK opens BIN
+      - name: raw_lid
+        frame: {containers: {BIN: open}}     # a raw frame may open or close containers too
 
 The parts:
 
@@ -96,12 +101,15 @@ The parts:
   ``AGENT leaves`` / ``AGENT returns`` (its presence; the long form of ``returns`` may give a new
   ``body`` and ``head``); ``AGENT moves ENTITY to [x, y, z]`` (or, long form, ``to:`` any pose:
   the orientation is kept unless given); ``AGENT looks at ENTITY`` / ``AGENT looks at [x, y,
-  z]`` (turns the head's gaze to the target, the head does not move); ``ROBOT loses ENTITY``
+  z]`` (turns the head's gaze to the target, the head does not move); ``AGENT opens CONTAINER``
+  / ``AGENT closes CONTAINER`` (who does it must be present; an open container shows what is
+  in it to whoever sees over its rim, a closed one hides it); ``ROBOT loses ENTITY``
   (perception reports it gone: the robot no longer knows where it is); ``AGENT waits`` (a frame
   where nothing changes: time passes). Who moves must be present, what is moved must be
   movable.
 - **a raw frame**: ``time`` (optional), ``objects`` (id: pose), ``agents`` (id: ``body``,
-  ``head``, ``present``, each optional: what is omitted is carried over), ``removed`` (ids).
+  ``head``, ``present``, each optional: what is omitted is carried over), ``removed`` (ids),
+  ``containers`` (id: ``open`` or ``closed``).
 
 Every frame is checked as the worker would check it (:func:`geometry.scene.frames.validate_frame`).
 

@@ -129,7 +129,7 @@ class SceneReader:
             else False
         )
         container = (
-            self._container(fields["container"][1], f"{field_name}.container")
+            self.container_state(fields["container"][1], f"{field_name}.container")
             if "container" in fields
             else None
         )
@@ -143,7 +143,8 @@ class SceneReader:
             pose = self.poses.pose(fields["pose"][1], f"{field_name}.pose", objects, ident)
             objects[ident] = pose
 
-    def _container(self, node: yaml.Node, field_name: str) -> ContainerState:
+    def container_state(self, node: yaml.Node, field_name: str) -> ContainerState:
+        """A container's state: ``open`` or ``closed``."""
         text = self.nodes.string(node, field_name)
         try:
             return ContainerState(text)

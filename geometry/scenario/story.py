@@ -18,7 +18,7 @@ from geometry.scenario.scene import SceneReader
 from geometry.scenario.yaml_nodes import Fields, shown, subfield
 from geometry.scene.frames import apply_frame
 from geometry.settings import GeometrySettings
-from geometry.types import IDENTITY, AgentState, Frame, Pose, Scene, World
+from geometry.types import IDENTITY, AgentState, ContainerState, Frame, Pose, Scene, World
 
 __all__ = ["Step", "StoryReader"]
 
@@ -145,14 +145,21 @@ class StoryReader:
 
     def _raw_frame(self, node: yaml.Node, field_name: str) -> Frame:
         fields = self.nodes.mapping(
-            node, field_name, optional=("time", "objects", "agents", "removed")
+            node, field_name, optional=("time", "objects", "agents", "removed", "containers")
         )
         time = self._frame_time(fields, field_name)
         known = dict(self.world.objects)
         objects = self._frame_objects(fields, field_name, known)
         agents = self._frame_agents(fields, field_name, known)
         removed = self._frame_removed(fields, field_name, objects)
-        return Frame(time=time, objects=objects, agents=agents, removed=frozenset(removed))
+        containers = self._frame_containers(fields, field_name)
+        return Frame(
+            time=time,
+            objects=objects,
+            agents=agents,
+            removed=frozenset(removed),
+            containers=containers,
+        )
 
     def _frame_time(self, fields: Fields, field_name: str) -> float:
         if "time" not in fields:
@@ -207,6 +214,21 @@ class StoryReader:
                 value_node,
             )
         return agents
+
+    def _frame_containers(self, fields: Fields, field_name: str) -> dict[str, ContainerState]:
+        """``containers``, id: ``open`` or ``closed``."""
+        containers: dict[str, ContainerState] = {}
+        if "containers" not in fields:
+            return containers
+        r = self.nodes
+        sub = f"{field_name}.containers"
+        for ident, (key_node, value_node) in r.mapping(fields["containers"][1], sub).items():
+            item = subfield(sub, ident)
+            entity = self.reader.known_entity(ident, key_node, item)
+            if entity.container is None:
+                r.fail(key_node, item, f"{ident} is not a container")
+            containers[ident] = self.reader.container_state(value_node, item)
+        return containers
 
     def _frame_removed(self, fields: Fields, field_name: str, objects: dict[str, Pose]) -> set[str]:
         removed: set[str] = set()

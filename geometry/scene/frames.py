@@ -3,12 +3,14 @@
 :func:`validate_frame` refuses a frame whole (:class:`~geometry.exceptions.InvalidFrame`, naming
 the entity and the field) when it names an id the scene does not have, gives an agent's state
 for an object or an object's pose for an agent, has a NaN or infinite coordinate or time, a
-quaternion whose norm is further from 1 than ``settings.quaternion_tolerance``, or a time before
-the previous frame's (an equal time is accepted: two reports of one instant).
+quaternion whose norm is further from 1 than ``settings.quaternion_tolerance``, a time before
+the previous frame's (an equal time is accepted: two reports of one instant), or reports opened
+or closed what is no container, or a state that is neither.
 
 :func:`apply_frame` validates, then builds the next :class:`~geometry.types.World`: perceived
 object poses replace the old ones, ``removed`` ids drop out (the robot no longer knows where
-they are), the agents listed get their new state, everything else is carried over. It is pure:
+they are), the agents listed get their new state, the containers listed theirs, everything else
+is carried over. It is pure:
 the previous world is never changed, so a refused frame leaves nothing changed.
 """
 
@@ -20,7 +22,7 @@ from collections.abc import Sequence
 from geometry.exceptions import InvalidFrame
 from geometry.settings import GeometrySettings
 from geometry.transforms import quaternion_norm
-from geometry.types import AgentState, Frame, Pose, Scene, World
+from geometry.types import AgentState, ContainerState, Frame, Pose, Scene, World
 
 __all__ = ["apply_frame", "validate_frame"]
 
@@ -162,6 +164,19 @@ def validate_frame(
         if entity_id in frame.objects:
             raise _fail(t, entity_id, where, "both perceived (in objects) and removed")
 
+    for entity_id, opened in frame.containers.items():
+        where = f"containers[{entity_id!r}]"
+        entity = entities.get(entity_id)
+        if entity is None or entity.container is None:
+            reason = (
+                "unknown entity"
+                if entity is None and entity_id not in scene.agents
+                else "is not a container: only a container opens or closes"
+            )
+            raise _fail(t, entity_id, where, reason)
+        if not isinstance(opened, ContainerState):
+            raise _fail(t, entity_id, where, f"expected open or closed, got {opened!r}")
+
 
 def _normalised_pose(pose: Pose) -> Pose:
     """``pose`` itself if its quaternion is of unit norm within ``_RENORMALISE_ABOVE``, else
@@ -195,4 +210,7 @@ def apply_frame(
             if body is state.body and head is state.head
             else AgentState(body, head, state.present)
         )
-    return World(time=float(frame.time), objects=objects, agents=agents)
+    containers = {} if world is None else world.containers
+    if frame.containers:
+        containers = {**containers, **frame.containers}
+    return World(time=float(frame.time), objects=objects, agents=agents, containers=containers)

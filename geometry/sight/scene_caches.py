@@ -1,7 +1,7 @@
 """What :class:`~geometry.sight.visibility.Visibility` keeps across the frames of one scene
 (:class:`SceneCaches`): each item's mesh and half size, the built ray-casting layers by their
-content, and the views' ray results. Made for a scene and dropped with it: a new scene starts
-from a new one.
+content, and the views' ray results. Made for a scene and its open containers, dropped with
+them: a new scene, or a container opened or closed, starts from a new one.
 
 The layers (:mod:`geometry.sight.layers`) are keyed by their content (``(id, pose)`` pairs), the
 views by agent and placements (:mod:`geometry.sight.cached_views`); nothing by an object's
@@ -15,12 +15,13 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry.scene.containers import sight_mesh
 from geometry.scene.meshes import MeshData, mesh_data
 from geometry.sight.cached_views import ViewRecall
 from geometry.sight.layers import Layer, LayerBuilder, LayerCache, LayerKey
 from geometry.sight.occlusion_cache import moved_between
 from geometry.sight.raycast import RayCaster
-from geometry.types import Pose, Scene
+from geometry.types import ContainerState, Pose, Scene
 
 FloatArray = NDArray[np.float64]
 
@@ -37,12 +38,20 @@ class SceneCaches:
     :param size: how many built layers of each kind (static, dynamic) are kept, the least
         recently used going first; four times as many single objects at hypothetical poses,
         eight times as many views
+    :param opened: the open containers (the others are closed): each container's mesh is the
+        one sight sees it as in its state (:func:`geometry.scene.containers.sight_mesh`)
     """
 
     def __init__(
-        self, scene: Scene, new_caster: Callable[[], RayCaster], samples: int, size: int
+        self,
+        scene: Scene,
+        new_caster: Callable[[], RayCaster],
+        samples: int,
+        size: int,
+        opened: frozenset[str] = frozenset(),
     ) -> None:
         self.scene = scene
+        self.opened = opened
         self._meshes: dict[str, MeshData] = {}
         self._halves: dict[str, FloatArray] = {}
         self._builder = LayerBuilder(new_caster, self.shape, self.half_size)
@@ -64,8 +73,12 @@ class SceneCaches:
         mesh = self._meshes.get(item)
         if mesh is not None:
             return mesh
-        if item in self.scene.entities:
-            mesh = mesh_data(self.scene.entities[item].shape, owner=item)
+        entity = self.scene.entities.get(item)
+        if entity is not None and entity.container is not None:
+            state = ContainerState.OPEN if item in self.opened else ContainerState.CLOSED
+            mesh = sight_mesh(entity.shape, state, owner=item)
+        elif entity is not None:
+            mesh = mesh_data(entity.shape, owner=item)
         elif item in self.scene.agents:
             mesh = mesh_data(self.scene.agents[item].shape, owner=item)
         else:

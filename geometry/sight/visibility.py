@@ -43,6 +43,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from geometry.scene.containers import open_ids
 from geometry.scene.meshes import MeshData, sample_count
 from geometry.settings import GeometrySettings
 from geometry.sight.frame import SightFrame
@@ -53,7 +54,7 @@ from geometry.sight.queries import SightQuery, TargetIds
 from geometry.sight.raycast import EmbreeRayCaster, RayCaster
 from geometry.sight.scene_caches import SceneCaches
 from geometry.sight.shares import Sight, cast_shares
-from geometry.types import AgentState, Pose, Scene
+from geometry.types import AgentState, ContainerState, Pose, Scene
 
 FloatArray = NDArray[np.float64]
 
@@ -123,14 +124,19 @@ class Visibility:
         placements: Mapping[str, Pose],
         scene: Scene,
         agents: Mapping[str, AgentState] | None = None,
+        containers: Mapping[str, ContainerState] | None = None,
     ) -> None:
         """Take a frame: the entities at ``placements`` (an entity absent from it is not in the
-        scene: its position is unknown) and the bodies of the present ``agents``. Last frame's
-        memos go; what holds for the scene stays (all of it goes with a new scene).
+        scene: its position is unknown), the bodies of the present ``agents``, and the
+        containers' states (``containers``: a world's, those not in it as the scene declares;
+        an open container's mesh has no top, :mod:`geometry.scene.containers`). Last frame's
+        memos go; what holds for the scene stays (all of it goes with a new scene, or when a
+        container opens or closes).
 
         :raises KeyError: a placement or an agent the scene does not know
         """
         _check(placements, scene)
+        opened = open_ids(scene, containers)
         bodies: dict[str, Pose] = {}
         present: dict[str, AgentState] = {}
         for agent_id, state in (agents or {}).items():
@@ -140,9 +146,9 @@ class Visibility:
                 bodies[agent_id] = state.body
                 present[agent_id] = state
         caches = self._caches
-        if caches is None or caches.scene is not scene:
+        if caches is None or caches.scene is not scene or caches.opened != opened:
             caches = self._caches = SceneCaches(
-                scene, self._new_caster, self._sight.samples, self._cache_size
+                scene, self._new_caster, self._sight.samples, self._cache_size, opened
             )
         held = {**placements, **bodies}
         #: whether this frame's views at the prepared placements use their caches (not when

@@ -460,7 +460,7 @@ def _throw(act: _Act) -> Outcome:
     container = act.entity(act.request.target, "target")
     if container.container is None:
         raise act.refuse("target", f"{container.id} is not a container")
-    if container.container is ContainerState.CLOSED:
+    if act.world.containers.get(container.id, container.container) is ContainerState.CLOSED:
         raise act.refuse("target", f"{container.id} is closed")
     where = act.world.objects.get(container.id)
     if where is None:

@@ -5,8 +5,10 @@ Each answer is derived by hand in the table above its story: where the robot's m
 agent's, or a chain's (``ANNE~SALLY``: what Anne believes Sally believes) puts the object
 (``isIn`` or ``isOn``), ``unknown`` (``hasKnownLocation false``: known not to be known) or
 ``None`` (no placement at all). Scenes: ``tests/geometry/stories``; in them a marble inside an
-open container is hidden to everyone, and an agent present notices every move (the paper's
-assumption, at every depth: two agents present together each notice the other notice).
+open container is hidden to everyone (nobody's eyes are high or near enough to see over the rim
+to its bottom: ``test_container_stories`` has one who does), and an agent present notices every
+move (the paper's assumption, at every depth: two agents present together each notice the other
+notice).
 """
 
 from __future__ import annotations

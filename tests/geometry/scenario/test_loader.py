@@ -186,8 +186,18 @@ def test_the_documented_example_loads(tmp_path: Path) -> None:
     example = textwrap.dedent(doc[start : doc.index("The parts:")])
     scenario = load_text(tmp_path, example)
     assert scenario.name == "lost-box"
-    assert [s.name for s in scenario.steps] == ["start", "patrick_away", "back", "raw", "gone"]
+    assert [s.name for s in scenario.steps] == [
+        "start",
+        "patrick_away",
+        "back",
+        "raw",
+        "gone",
+        "lid",
+        "raw_lid",
+    ]
     assert "W_BOX" not in scenario.worlds["gone"].objects
+    assert scenario.worlds["lid"].containers == {"BIN": ContainerState.CLOSED}
+    assert scenario.worlds["raw_lid"].containers == {"BIN": ContainerState.OPEN}
     assert set(scenario.scene.areas) == {"KITCHEN"}
 
 

@@ -1,5 +1,6 @@
 # Sally-Anne (Baron-Cohen, Leslie & Frith, 1985): first order, and second order in the chains.
-# The basket and the box are open containers: a marble inside one is hidden to everyone.
+# The basket and the box are open containers, too deep for anyone's eyes to reach the marble on
+# their bottom: a marble inside one is hidden to everyone.
 name: sally-anne
 description: Sally puts the marble in the basket and leaves; Anne moves it to the box.
 time_step: 1.0
