@@ -129,10 +129,12 @@ class KnowledgeBase:
             self._expire_due()
             return self._writer.create_models([name], self._clock.now())
 
-    def delete_model(self, name: str) -> None:
+    def delete_model(self, name: str) -> list[str]:
+        """Forget a model (not ``myself``); an agent's takes every chain naming the agent with
+        it (``PATRICK~BOB``, ``BOB~PATRICK``). The models forgotten, ``name``'s first."""
         with self._lock:
             self._expire_due()
-            self._writer.delete_model(name)
+            return self._writer.delete_model(name)
 
     @property
     def revision(self) -> int:

@@ -16,6 +16,7 @@ from typing import Final
 
 from pyoxigraph import Literal, NamedNode
 
+from contracts.chains import SEPARATOR, Chain
 from oro_server.changes import Plan, new_agents
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, InvalidModelName
@@ -227,20 +228,27 @@ class RevisionWriter:
             return Revision(self.revision, now, ())
         return self.commit([], now, None, False, created=fresh)
 
-    def delete_model(self, name: str) -> None:
+    def delete_model(self, name: str) -> list[str]:
+        """Forget a model, and with an agent's model every chain that names the agent (a
+        chain's model needs each of its agents' models: ``PATRICK`` takes ``PATRICK~BOB`` and
+        ``BOB~PATRICK`` with it), in one commit. The names forgotten, ``name``'s first."""
         model = self._registry.get(name)
         if model.name == MYSELF:
             raise InvalidArgument("the robot's own model cannot be deleted", model=name)
+        doomed = [model.name, *_chains_naming(model.name, self._registry.chains())]
         tx = Transaction()
-        for graph in (asserted_graph(model.name), inferred_graph(model.name)):
-            tx.drop_graph(graph)
-        tx.drop_graph(history_graph(model.name))
-        tx.remove_triples(META_GRAPH, [(_model_node(model.name), _MODEL_NAME, Literal(model.name))])
+        for each in doomed:
+            for graph in (asserted_graph(each), inferred_graph(each)):
+                tx.drop_graph(graph)
+            tx.drop_graph(history_graph(each))
+            tx.remove_triples(META_GRAPH, [(_model_node(each), _MODEL_NAME, Literal(each))])
         self._record_revision_number(tx)
         self._store.commit(tx)
-        self._registry.forget(model.name)
-        self._expiry.drop_model(model.name)
-        self._bus.model_deleted(model.name)
+        for each in doomed:
+            self._registry.forget(each)
+            self._expiry.drop_model(each)
+            self._bus.model_deleted(each)
+        return doomed
 
     def expire(self, now: float) -> Revision | None:
         due = self._expiry.pop_due(now)
@@ -456,3 +464,11 @@ def _replace_graph(
     if stored != wanted:
         tx.remove_triples(graph, stored - wanted)
         tx.add_triples(graph, wanted - stored)
+
+
+def _chains_naming(model: str, chains: dict[str, Chain]) -> list[str]:
+    """The chains' models (two agents or more) that name the agent whose model is ``model``
+    (none when ``model`` is itself a chain's: no other chain needs it)."""
+    if SEPARATOR in model:
+        return []
+    return [name for name, chain in chains.items() if len(chain) > 1 and model in chain]

@@ -471,9 +471,10 @@ async def clear(session: Session, args: Arguments) -> Result:
     """KnowledgeCore's reset: every model but the robot's goes, the robot's keeps only what a
     new model holds, and every ORO connection's subscriptions go (REST's stay)."""
     kb = session.services.kb
+    gone: set[str] = set()
     for model in kb.models():
-        if model != MYSELF:
-            kb.delete_model(model)
+        if model != MYSELF and model not in gone:
+            gone.update(kb.delete_model(model))  # an agent's takes its chains with it
     seed = set(seed_facts(MYSELF, kb.settings.robot_id))
     asserted = [t for t in kb.facts(model=MYSELF, inferred=False) if t not in seed]
     if asserted:

@@ -44,7 +44,7 @@ async def create_model(model: str, kb: KB, response: Response) -> ModelCreated:
 
 @router.delete(
     "/models/{model}",
-    summary="Forget an agent's model (not the robot's own)",
+    summary="Forget an agent's model (not the robot's own), and every chain naming the agent",
     responses=errors(
         (400, "`myself` (the robot's own model), or not a model name"),
         404,
