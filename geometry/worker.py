@@ -19,7 +19,7 @@ from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, replace
 
 from contracts.chains import Chain, model_id
-from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact
+from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact, is_fact
 from geometry.announcements import announce
 from geometry.beliefs import (
     AgentView,
@@ -237,7 +237,9 @@ class Worker:
         """Inform or contradict: the agent now believes the robot's position of ``obj``, and so
         does every chain of the announcement's group (:func:`~geometry.announcements.announce`:
         who heard it, unless it is ``private``, and what each believes the others believe).
-        The facts of the chains told that are present are computed again and pushed."""
+        The facts of the chains told that are present are computed again and pushed; a chain
+        told while away (the listener away) gets its facts about ``obj`` computed again from
+        its new belief, the rest of its model kept as it was when it left."""
         if self.world is None:
             raise GeometryError("nothing perceived yet: there is no position to tell")
         world = within_the_robots_area(self.world, self.scene)
@@ -254,18 +256,39 @@ class Worker:
         views = {
             chain: belief_view(chain[-1], told.state.of(chain, self.scene), world)
             for chain in told.told
-            if told.state.of(chain, self.scene).present
         }
+        away = {model_id(c) for c in told.told if not told.state.of(c, self.scene).present}
         changes: dict[str, FactChanges] = {}
         if views:
             facts = self._facts_of_views(views, self._prepare(world, None))
-            after = {model: done.facts for model, done in facts.items()}
+            after = {
+                model: (
+                    _about(obj, done.facts, self.facts.get(model, frozenset()))
+                    if model in away
+                    else done.facts
+                )
+                for model, done in facts.items()
+            }
             changes = _diff_shared(self.facts, after)
             self.sink.push(changes)  # raises if the sink fails: nothing below is committed then
             self.facts.update(after)
-            self._looks.update({model: done.looks for model, done in facts.items()})
+            self._looks.update(
+                {model: done.looks for model, done in facts.items() if model not in away}
+            )
         self.chains = told.state
         return FrameResult(world.time, changes)
+
+
+def _about(
+    obj: str, computed: frozenset[ModelFact], held: frozenset[ModelFact]
+) -> frozenset[ModelFact]:
+    """``held`` with its computed facts naming ``obj`` (as subject or object) replaced by
+    those of ``computed``: what an absent chain's model holds once it is told of ``obj``."""
+
+    def names(fact: ModelFact) -> bool:
+        return is_fact(fact) and obj in (fact[0], fact[2])
+
+    return frozenset(f for f in held if not names(f)) | {f for f in computed if names(f)}
 
 
 def _geometric(fact: Fact, subjects: Collection[str]) -> bool:
