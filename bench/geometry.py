@@ -70,6 +70,8 @@ from geometry.worker import Worker
 # Targets, in seconds (the main row: 10 agents, 200 objects, 20 pieces of furniture).
 P50_TARGET: Final = 10e-3
 P99_TARGET: Final = 33e-3
+#: the nested rows where nobody's beliefs differ: depth 2's p50 over depth 1's, at most
+NESTED_RATIO_TARGET: Final = 1.2
 
 #: perception's rate: frames per second
 RATE_HZ: Final = 30.0
@@ -111,6 +113,9 @@ class Case:
     #: how many agents deep the chains of beliefs go (``GeometrySettings.belief_depth``; 1:
     #: Algorithm 2's agents alone, as every row but the ``nested beliefs`` ones)
     depth: int = 1
+    #: every this many frames a trashbin is closed, or opened again, in turn (``None``:
+    #: never): sight's caches are made for the open containers, and start afresh
+    toggles_every: int | None = None
 
     @property
     def checked(self) -> bool:
@@ -139,6 +144,8 @@ CASES: Final = (
     Case("nested beliefs, paper's size, distinct", 3, 5, 3, comings_and_goings=True, depth=2),
     Case("nested beliefs, 5 x 50", 5, 50, 5, depth=1),
     Case("nested beliefs, 5 x 50", 5, 50, 5, depth=2),
+    # open containers: a trashbin closed or opened again every second
+    Case("target size, a bin closed or opened each second", 10, 200, 20, toggles_every=30),
 )
 
 
@@ -348,6 +355,7 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
     leaving = humans[::3] if case.comings_and_goings else []
     walkers = _walkers(list(bench.objects), case.moving)
     period = AWAY_FRAMES  # away, then as many frames present
+    toggled = _toggles(bench.scene, case.toggles_every)
     frames: list[Frame] = []
     for f in range(count):
         t = f / RATE_HZ
@@ -393,8 +401,25 @@ def make_frames(bench: Bench, case: Case, count: int, rng: random.Random) -> lis
                 phase = (f + leaving.index(agent) * period // max(1, len(leaving))) % (2 * period)
                 present = f < period // 2 or phase < period
             agents[agent] = AgentState(state.body, Pose(eye, look_at(eye, target)), present)
-        frames.append(Frame(time=t, objects=objects, agents=agents))
+        frames.append(Frame(time=t, objects=objects, agents=agents, containers=toggled(f)))
     return frames
+
+
+def _toggles(scene: Scene, every: int | None) -> Callable[[int], dict[str, ContainerState]]:
+    """Frame number -> the containers it closes or opens: every ``every`` frames (never for
+    ``None``) one of the scene's containers, in turn, each closed then opened again."""
+    bins = sorted(i for i, e in scene.entities.items() if e.container is not None)
+    states = {i: scene.entities[i].container for i in bins}
+
+    def toggled(f: int) -> dict[str, ContainerState]:
+        if not every or not bins or f == 0 or f % every:
+            return {}
+        which = bins[(f // every - 1) // 2 % len(bins)]
+        closed = states[which] is ContainerState.CLOSED
+        now = states[which] = ContainerState.OPEN if closed else ContainerState.CLOSED
+        return {which: now}
+
+    return toggled
 
 
 def _walkers(objects: Sequence[str], moving: int | None) -> frozenset[str]:
@@ -427,12 +452,51 @@ class Row:
     triangles: int
     #: the chains (models) the worker writes, the robot's included
     chains: int = 0
+    #: the frame times of its twin (:func:`twin_of`), a second worker taking each frame beside
+    #: it (a drift of the machine falls on both); ``None``: the row has none
+    twin: Summary | None = None
 
     def status(self) -> str:
         if not self.case.checked:
             return "—"
         ok = self.summary.p50 <= P50_TARGET and self.summary.p99 <= P99_TARGET
         return "ok" if ok else "MISSED"
+
+
+def nested_targets(rows: Sequence[Row]) -> dict[int, tuple[str, str]]:
+    """The rows measured against a twin, and the nested ones, by row index: their targets and
+    status. A deeper row where nobody's beliefs differ against depth 1 (its p50 over its
+    depth-1 twin's, else over the depth-1 row of the same name: the target at depth 2, the
+    ratio alone deeper); the distinct row at depth 2 against the 30 Hz budget (p99); the row
+    closing and opening bins, its p50 and p99 over its twin's, which has none (no target)."""
+    firsts = {r.case.name: r for r in rows if r.case.depth == 1}
+    out: dict[int, tuple[str, str]] = {}
+    for k, r in enumerate(rows):
+        c = r.case
+        if c.toggles_every and r.twin is not None and r.twin.p50 > 0 and r.twin.p99 > 0:
+            p50, p99 = r.summary.p50 / r.twin.p50, r.summary.p99 / r.twin.p99
+            out[k] = ("—", f"p50 {p50:.2f}×, p99 {p99:.2f}× none")
+            continue
+        if c.depth < 2:
+            continue
+        if c.comings_and_goings:
+            if c.depth == 2:
+                ok = r.summary.p99 <= P99_TARGET
+                out[k] = (f"p99 ≤ {P99_TARGET * 1e3:g} ms", "ok" if ok else "MISSED")
+            continue
+        base = None if r.twin is None else r.twin.p50
+        if base is None and c.name in firsts:
+            base = firsts[c.name].summary.p50
+        if not base:
+            continue
+        ratio = r.summary.p50 / base
+        if c.depth == 2:
+            ok = ratio <= NESTED_RATIO_TARGET
+            verdict = "ok" if ok else "MISSED"
+            out[k] = (f"p50 ≤ {NESTED_RATIO_TARGET:g}× depth 1", f"{verdict} ({ratio:.2f}×)")
+        else:
+            out[k] = ("—", f"{ratio:.2f}× depth 1")
+    return out
 
 
 @contextmanager
@@ -459,33 +523,85 @@ def bench_case(case: Case, cfg: Config, progress: Callable[[str], None]) -> Row:
         bench = make_scene(case, Path(tmp), rng)
         frames = make_frames(bench, case, cfg.warmup + frames_n + 1, rng)
         sink = MemorySink()
-        worker = Worker(bench.scene, sink, settings=GeometrySettings(belief_depth=case.depth))
-        worker.chains = everyone_knows_chains(bench.scene, case.depth)
+        sides = [(_worker(bench.scene, sink, case.depth), frames)]
+        twin = twin_of(case)
+        if twin is not None:  # the same frames, without what the row adds
+            plain = [replace(frame, containers={}) for frame in frames]
+            sides.append((_worker(bench.scene, MemorySink(), twin.depth), plain))
         progress(
             f"{case.name}: {case.agents} agents, {case.objects} objects, {case.furniture} "
             f"furniture, depth {case.depth}, {frames_n} frames"
+            + ("" if twin is None else ", beside a twin")
         )
-        worker.process(frames[0])  # the first frame: every fact is new
+        for side, its_frames in sides:
+            side.process(its_frames[0])  # the first frame: every fact is new
+        worker = sides[0][0]
         churn_before = _churn(sink)
         views: list[int] = []
-
-        def process(i: int) -> None:
-            worker.process(frames[i + 1])
 
         def count_views(i: int) -> None:
             views.append(_views(worker))
 
-        samples, _ = time_steps([process, count_views], samples=frames_n, warmup=cfg.warmup)
+        samples = _timed(sides, count_views, frames_n, cfg.warmup)
         churn = (_churn(sink) - churn_before) / (cfg.warmup + frames_n)
         return Row(
             case,
-            Summary.of(samples),
+            Summary.of(samples[0]),
             facts=len(worker.facts.get("myself", frozenset())),
             views=max(views[cfg.warmup :]),
             churn=churn,
             triangles=bench.furniture_triangles,
             chains=len(worker.models),
+            twin=Summary.of(samples[1]) if twin is not None else None,
         )
+
+
+def twin_of(case: Case) -> Case | None:
+    """What a row is measured against, frame by frame beside it: a deeper row where nobody's
+    beliefs differ against depth 1; the row closing and opening bins against the same frames
+    with none; ``None`` for the others."""
+    if case.toggles_every:
+        return replace(case, toggles_every=None)
+    if case.depth > 1 and not case.comings_and_goings:
+        return replace(case, depth=1)
+    return None
+
+
+def _timed(
+    sides: Sequence[tuple[Worker, Sequence[Frame]]],
+    after: Callable[[int], None],
+    samples: int,
+    warmup: int,
+) -> list[list[float]]:
+    """Each side's frame times, its worker taking its frames; with two sides, they take each
+    frame in turn, who goes first alternating (what one warms for the other, process-wide
+    caches, falls on both alike). ``after(i)`` runs after each frame, untimed for the row."""
+
+    def side(i: int, turn: int) -> tuple[Worker, Sequence[Frame]] | None:
+        order = sides if i % 2 == 0 else sides[::-1]
+        return order[turn] if turn < len(order) else None
+
+    def step(turn: int) -> Callable[[int], None]:
+        def run(i: int) -> None:
+            taken = side(i, turn)
+            if taken is not None:
+                taken[0].process(taken[1][i + 1])
+
+        return run
+
+    firsts, seconds, _ = time_steps([step(0), step(1), after], samples=samples, warmup=warmup)
+    # the k-th timed frame is frame warmup + k: on the odd ones the sides went in reverse
+    odd = [len(sides) > 1 and (warmup + k) % 2 == 1 for k in range(samples)]
+    mine = [b if o else a for a, b, o in zip(firsts, seconds, odd, strict=True)]
+    theirs = [a if o else b for a, b, o in zip(firsts, seconds, odd, strict=True)]
+    return [mine, theirs]
+
+
+def _worker(scene: Scene, sink: MemorySink, depth: int) -> Worker:
+    """A worker with chains ``depth`` agents deep, every one of them knowing the room."""
+    worker = Worker(scene, sink, settings=GeometrySettings(belief_depth=depth))
+    worker.chains = everyone_knows_chains(scene, depth)
+    return worker
 
 
 def _views(worker: Worker) -> int:
@@ -549,8 +665,18 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         ],
         align="lrrrrrrrrrrrrll",
     )
-    for r in rows:
+    nested = nested_targets(rows)
+    for k, r in enumerate(rows):
         s, c = r.summary, r.case
+        target, status = nested.get(
+            k,
+            (
+                f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms"
+                if c.checked
+                else "—",
+                r.status(),
+            ),
+        )
         table.add_row(
             c.name,
             c.agents,
@@ -565,8 +691,8 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
             c.depth,
             r.chains,
             f"{r.churn:,.0f}",
-            f"p50 ≤ {P50_TARGET * 1e3:g} ms, p99 ≤ {P99_TARGET * 1e3:g} ms" if c.checked else "—",
-            r.status(),
+            target,
+            status,
         )
     mode = "quick" if cfg.quick else "full"
     lines = [
@@ -589,7 +715,14 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         "  the robot's beliefs share its facts); facts/model: the robot's; changes/frame: facts",
         "  added + removed, summed over the models. depth: how many agents deep the chains",
         "  of beliefs go (PATRICK~BOB: 2); chains: the models written (the robot's included);",
-        "  at depth 1 (every row but the nested ones) Algorithm 2's agents alone.",
+        "  at depth 1 (every row but the nested ones) Algorithm 2's agents alone. The nested",
+        f"  rows' targets: where nobody's beliefs differ, depth 2's p50 ≤ {NESTED_RATIO_TARGET:g}×",
+        "  depth 1's, a depth-1 twin of the worker taking each frame beside it (deeper:",
+        "  the ratio alone); with one distinct belief a frame, depth 2's p99 ≤ "
+        f"{P99_TARGET * 1e3:g} ms.",
+        "  a bin closed or opened: every second one of the trashbins (open meshes, so what is",
+        "  in them shows) is closed, or opened again: sight's caches start afresh then; its",
+        "  status: its p50 and p99 over a twin's taking the same frames beside it, with none.",
         f"  distinct beliefs: a third of the humans leave in turn for {AWAY_FRAMES} frames and",
         "  come back, holding distinct beliefs about what someone moved meanwhile out of their",
         f"  sight ({MOVED_PER_FRAME} object a frame, 10-30 cm; the random walk is perception's",
