@@ -126,7 +126,14 @@ class Simulation:
             )
             world = worker.world
             if world is not None:
-                shadow.process(Frame(time=world.time, objects=world.objects, agents=world.agents))
+                shadow.process(
+                    Frame(
+                        time=world.time,
+                        objects=world.objects,
+                        agents=world.agents,
+                        containers=world.containers,
+                    )
+                )
         return cls(settings or ActionSettings(), shadow, Actors(), shape_bounds(worker.scene))
 
     def beliefs(self, worker: Worker) -> BeliefState:
