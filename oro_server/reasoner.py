@@ -20,7 +20,16 @@ beyond the shared one (``Cup rdfs:subClassOf Object`` from a chain, a domain inh
 super-property...), held as the model's inferences. Asserted axioms so reason exactly as a loaded
 ontology's do, in the T-box and in the A-box. Adding or removing one recompiles the model's T-box
 and re-closes the model (schema changes are rare): what the last support of an inference was,
-axiom or fact, its removal withdraws the inference.
+axiom or fact, its removal withdraws the inference. Schema axioms include the parts of class
+expressions and n-ary axioms (``owl:onProperty``, ``owl:intersectionOf``, ``rdf:first`` /
+``rdf:rest`` list cells, ``owl:hasKey``...: :func:`~oro_server.tbox.is_schema_triple`), so a
+restriction or a chain told a triple at a time reasons once it is whole, and goes with any of
+its triples.
+
+Some A-box facts follow from the T-box alone (cls-oo: the members of a ``oneOf`` are instances of
+it): every model holds them and what they entail, from its creation, as inferences no change of
+facts withdraws (only a change of the T-box does); the first :meth:`Reasoner.apply` reports them
+among the inferences it adds.
 """
 
 from __future__ import annotations
@@ -71,14 +80,17 @@ class _Base:
         self._asserted: set[Triple] = set()
         self._facts = TripleIndex()
         self._local_schema: set[Triple] = set()
-        # the schema triples the model's own T-box entails beyond the shared one
-        self._schema_inferred: frozenset[Triple] = frozenset()
+        # the schema triples the model's own T-box entails beyond the shared one, and the A-box
+        # facts its T-box alone entails: held whatever the facts (see the module's docstring)
+        self._protected: frozenset[Triple] = frozenset()
         initial = list(asserted)
-        if initial:
-            self._asserted.update(initial)
-            self._local_schema = {t for t in initial if is_schema_triple(t)}
-            self._recompile()
+        self._asserted.update(initial)
+        self._local_schema = {t for t in initial if is_schema_triple(t)}
+        self._recompile()
+        if initial or self._protected:
             self._reclose()
+        # inferences held from the start, not yet reported by a change
+        self._unreported = frozenset() if initial else self._protected
 
     @property
     def tbox(self) -> CompiledTBox:
@@ -100,18 +112,37 @@ class _Base:
 
     # -- helpers ---------------------------------------------------------------------------
 
+    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+        asserted, inferred = self._apply(add, remove)
+        if not self._unreported:
+            return asserted, inferred
+        unreported, self._unreported = self._unreported, frozenset()
+        return asserted, Delta(
+            inferred.added | {t for t in unreported if self.is_inferred(t)},
+            inferred.removed - unreported,
+        )
+
+    def _apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+        raise NotImplementedError
+
     def _recompile(self) -> None:
         if self._local_schema:
             self._tbox = CompiledTBox.compile(self._shared_tbox.axioms | self._local_schema)
         else:
             self._tbox = self._shared_tbox
-        self._schema_inferred = self._tbox.entailed_beyond(self._shared_tbox)
+        protected = set(self._tbox.entailed_beyond(self._shared_tbox))
+        if self._tbox.seeds:
+            seeded = TripleIndex()
+            queue = [t for t in self._tbox.seeds if seeded.add(t)]
+            self._saturate(seeded, queue)
+            protected.update(seeded)
+        self._protected = frozenset(protected)
 
     def _reclose(self) -> None:
         """Recompute the closure from the asserted facts and the model's schema inferences."""
         facts = TripleIndex()
         queue: list[Triple] = []
-        for t in itertools.chain(self._asserted, self._schema_inferred):
+        for t in itertools.chain(self._asserted, self._protected):
             if facts.add(t):
                 queue.append(t)
         self._saturate(facts, queue)
@@ -169,7 +200,8 @@ class _Base:
         now_held = (asserted.added | inferred.added) - (asserted.removed | inferred.removed)
         held_before = (asserted.removed | inferred.removed) - (asserted.added | inferred.added)
         for t in now_held:
-            self._facts.remove(t)
+            if t not in self._protected:
+                self._facts.remove(t)
         for t in held_before:
             self._facts.add(t)
 
@@ -177,13 +209,13 @@ class _Base:
 class IncrementalReasoner(_Base):
     """Semi-naive insertion and delete-and-rederive removal over a compiled T-box."""
 
-    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+    def _apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
         if self._schema_change(add, remove):
             return self._full_apply(add, remove)
         facts = self._facts
         asserted = self._asserted
         tbox = self._tbox
-        schema = self._schema_inferred  # held by the T-box: no A-box change withdraws them
+        schema = self._protected  # held by the T-box: no A-box change withdraws them
         # For every triple whose closure membership changes: was it in the closure before?
         log: dict[Triple, bool] = {}
         add_set = set(add)
@@ -251,5 +283,5 @@ class IncrementalReasoner(_Base):
 class RecomputingReasoner(_Base):
     """Re-closes the whole model from its asserted facts at every change."""
 
-    def apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
+    def _apply(self, add: Collection[Triple], remove: Collection[Triple]) -> tuple[Delta, Delta]:
         return self._full_apply(add, remove)

@@ -1,29 +1,45 @@
-"""The OWL 2 RL A-box rules, each a single step, over a compiled T-box and a triple index.
+"""The OWL 2 RL/RDF rules, each a single step, over a compiled T-box and a triple index.
 
 Two directions of the same rule set:
 
 - :func:`consequences` — what one triple yields together with the facts already in the index
   (forward; used to insert, and to over-delete in delete-and-rederive);
 - :func:`derivable` — whether a triple follows in one step from the facts in the index (backward;
-  used to re-derive what over-deletion removed).
+  used to re-derive what over-deletion removed);
 
-Rules (names from the OWL 2 RL profile): cax-sco, cax-eqc (through the closed class table),
-prp-spo1, prp-eqp, prp-inv1/2, prp-symp, prp-dom, prp-rng, prp-trp, prp-fp, prp-ifp, eq-sym,
-eq-trans, eq-rep-s, eq-rep-p, eq-rep-o. Inconsistency rules (cax-dw, cls-nothing2, prp-fp on
-literals, prp-pdw, eq-diff1) are checked by :func:`inconsistencies`.
+and :func:`inconsistencies`, which runs the checkers of :mod:`oro_server.consistency`.
 
-No rule produces a triple whose subject is a literal, nor a reflexive ``x owl:sameAs x``.
+:data:`RULES` names every rule of the profile's tables this project applies, once, with where it
+lives: ``abox`` (this module's two directions), ``class`` (:mod:`oro_server.class_rules`),
+``chain-key`` (:mod:`oro_server.property_rules`), ``tbox`` (the compiled T-box's closed tables
+and entailed axioms, :mod:`oro_server.tbox`), ``seed`` (A-box facts of the T-box alone, held by
+every model), ``check`` (an inconsistency, :mod:`oro_server.consistency`). Each has a contract
+test of its own (``tests/oro_server/test_owl_rules.py`` and the reasoner and run-time T-box
+suites). The datatype rules (``dt-*``) are not here.
+
+Not materialised, on purpose: eq-ref (``x owl:sameAs x`` for every term of every triple) would
+add one triple per term and tell nothing; no rule here produces a reflexive ``sameAs``, and
+``find`` / ``check`` / SPARQL match ``x owl:sameAs x`` only where it was asserted. eq-ref is
+listed as ``none``. No rule produces a triple whose subject is a literal.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
+from typing import Final
 
 from pyoxigraph import Literal
 
-from oro_server.datatypes import same_value
+from oro_server.class_rules import class_consequences, class_derivable, class_identifies
+from oro_server.consistency import CHECKERS, Checker
 from oro_server.index import TripleIndex
-from oro_server.namespaces import V, short_name
+from oro_server.namespaces import V
+from oro_server.property_rules import (
+    chain_consequences,
+    chain_derivable,
+    key_consequences,
+    key_identifies,
+)
 from oro_server.tbox import CompiledTBox
 from oro_server.types import Inconsistency, Term, Triple
 
@@ -31,15 +47,104 @@ _TYPE = V.type
 _SAME = V.sameAs
 _NONE: frozenset[Term] = frozenset()
 
+#: Every rule of the OWL 2 RL/RDF tables applied here, and where (see the module's docstring).
+RULES: Final[Mapping[str, str]] = {
+    # equality
+    "eq-ref": "none",
+    "eq-sym": "abox",
+    "eq-trans": "abox",
+    "eq-rep-s": "abox",
+    "eq-rep-p": "abox",
+    "eq-rep-o": "abox",
+    "eq-diff1": "check",
+    "eq-diff2": "check",
+    "eq-diff3": "check",
+    # properties
+    "prp-dom": "abox",
+    "prp-rng": "abox",
+    "prp-fp": "abox",
+    "prp-ifp": "abox",
+    "prp-irp": "check",
+    "prp-symp": "abox",
+    "prp-asyp": "check",
+    "prp-trp": "abox",
+    "prp-spo1": "abox",
+    "prp-spo2": "chain-key",
+    "prp-eqp1": "abox",
+    "prp-eqp2": "abox",
+    "prp-pdw": "check",
+    "prp-adp": "check",
+    "prp-inv1": "abox",
+    "prp-inv2": "abox",
+    "prp-key": "chain-key",
+    "prp-npa1": "check",
+    "prp-npa2": "check",
+    # classes
+    "cls-thing": "tbox",
+    "cls-nothing1": "tbox",
+    "cls-nothing2": "check",
+    "cls-int1": "class",
+    "cls-int2": "tbox",
+    "cls-uni": "tbox",
+    "cls-com": "check",
+    "cls-svf1": "class",
+    "cls-svf2": "class",
+    "cls-avf": "class",
+    "cls-hv1": "class",
+    "cls-hv2": "class",
+    "cls-maxc1": "check",
+    "cls-maxc2": "class",
+    "cls-maxqc1": "check",
+    "cls-maxqc2": "check",
+    "cls-maxqc3": "class",
+    "cls-maxqc4": "class",
+    "cls-oo": "seed",
+    # class axioms
+    "cax-sco": "abox",
+    "cax-eqc1": "abox",
+    "cax-eqc2": "abox",
+    "cax-dw": "check",
+    "cax-adc": "check",
+    # schema
+    "scm-cls": "tbox",
+    "scm-sco": "tbox",
+    "scm-eqc1": "tbox",
+    "scm-eqc2": "tbox",
+    "scm-op": "tbox",
+    "scm-dp": "tbox",
+    "scm-spo": "tbox",
+    "scm-eqp1": "tbox",
+    "scm-eqp2": "tbox",
+    "scm-dom1": "tbox",
+    "scm-dom2": "tbox",
+    "scm-rng1": "tbox",
+    "scm-rng2": "tbox",
+    "scm-hv": "tbox",
+    "scm-svf1": "tbox",
+    "scm-svf2": "tbox",
+    "scm-avf1": "tbox",
+    "scm-avf2": "tbox",
+    "scm-int": "tbox",
+    "scm-uni": "tbox",
+}
+
 
 def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[Triple]:
     """Every triple one rule derives from ``t`` and the facts (which may or may not hold ``t``)."""
     s, p, o = t
     o_is_resource = not isinstance(o, Literal)
+    ex = tbox.expressions
     if p == _TYPE:
         for d in tbox.superclasses.get(o, _NONE):
             yield (s, _TYPE, d)
+        if o in ex.class_triggers:
+            yield from class_consequences(t, facts, ex)
+            yield from key_consequences(t, facts, ex)
     else:
+        if p in ex.property_triggers:
+            yield from class_consequences(t, facts, ex)
+            yield from chain_consequences(t, facts, ex)
+            yield from key_consequences(t, facts, ex)
         for q in tbox.superproperties.get(p, _NONE):
             yield (s, q, o)
         for c in tbox.domains.get(p, _NONE):
@@ -102,10 +207,13 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
     if p == _SAME and s == o:
         return False  # no rule produces a reflexive sameAs (see the module's docstring)
     objects = facts.objects
+    ex = tbox.expressions
     if p == _TYPE:
         for c in objects(s, _TYPE):
             if c != o and o in tbox.superclasses.get(c, _NONE):
                 return True
+        if o in ex.derived_classes and class_derivable(t, facts, ex):
+            return True
         for prop in tbox.domain_of.get(o, _NONE):
             if facts.has_subject_with(s, prop):
                 return True
@@ -116,6 +224,10 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
         for sub in tbox.subproperties.get(p, _NONE):
             if sub != p and o in objects(s, sub):
                 return True
+        if p in ex.hv_by_prop and class_derivable(t, facts, ex):
+            return True
+        if p in ex.chains_of and chain_derivable(t, facts, ex):
+            return True
         if not isinstance(o, Literal):
             for q in tbox.inverses.get(p, _NONE):
                 if s in objects(o, q):
@@ -143,6 +255,10 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
             for y in objects(s, prop):
                 if o in facts.subjects(prop, y):
                     return True
+        if ex.max_rules and class_identifies(s, o, facts, ex):
+            return True
+        if ex.keys and key_identifies(s, o, facts, ex):
+            return True
     # eq-rep-s, eq-rep-o, eq-rep-p
     for s2 in facts.subjects(_SAME, s):
         if s2 != s and o in objects(s2, p):
@@ -155,9 +271,13 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
 
 
 def inconsistencies(
-    facts: TripleIndex, tbox: CompiledTBox, among: Iterable[Triple] | None = None
+    facts: TripleIndex,
+    tbox: CompiledTBox,
+    among: Iterable[Triple] | None = None,
+    checkers: tuple[Checker, ...] = CHECKERS,
 ) -> list[Inconsistency]:
-    """OWL 2 RL inconsistencies, all of them or only those involving the given facts."""
+    """OWL 2 RL inconsistencies, all of them or only those involving the given facts; each names
+    its rule and the triples that clash."""
     found: dict[tuple[str, frozenset[Triple]], Inconsistency] = {}
 
     def report(rule: str, message: str, *triples: Triple) -> None:
@@ -167,47 +287,6 @@ def inconsistencies(
 
     candidates = facts if among is None else [t for t in among if t in facts]
     for t in candidates:
-        s, p, o = t
-        if p == _TYPE:
-            if o == V.Nothing:
-                report("cls-nothing2", f"{short_name(s)} is an instance of owl:Nothing", t)
-            for other in tbox.disjoint.get(o, _NONE):
-                if other in facts.objects(s, _TYPE):
-                    report(
-                        "cax-dw",
-                        f"{short_name(s)} is both a {short_name(o)} and a {short_name(other)},"
-                        " which are disjoint",
-                        t,
-                        (s, _TYPE, other),
-                    )
-        if p in tbox.functional and isinstance(o, Literal):
-            for o2 in facts.objects(s, p):
-                if isinstance(o2, Literal) and not same_value(o, o2):  # dt-eq: one value
-                    report(
-                        "prp-fp",
-                        f"{short_name(p)} is functional but {short_name(s)} has two values:"
-                        f" {short_name(o)} and {short_name(o2)}",
-                        t,
-                        (s, p, o2),
-                    )
-        for q in tbox.disjoint_properties.get(p, _NONE):
-            if o in facts.objects(s, q):
-                report(
-                    "prp-pdw",
-                    f"{short_name(p)} and {short_name(q)} are disjoint but both link"
-                    f" {short_name(s)} to {short_name(o)}",
-                    t,
-                    (s, q, o),
-                )
-        if p in (_SAME, V.differentFrom) and (
-            o in facts.objects(s, V.differentFrom if p == _SAME else _SAME)
-        ):
-            other_p = V.differentFrom if p == _SAME else _SAME
-            report(
-                "eq-diff1",
-                f"{short_name(s)} is said to be both the same as and different from"
-                f" {short_name(o)}",
-                t,
-                (s, other_p, o),
-            )
+        for check in checkers:
+            check(t, facts, tbox, report)
     return list(found.values())

@@ -7,9 +7,20 @@ gets its own compiled copy, built from the shared axioms plus its local ones; th
 that copy entails beyond the shared ones (:meth:`CompiledTBox.entailed_beyond`) are that model's
 inferences, and nothing of them reaches another model.
 
-The tables are closed under the OWL 2 RL schema rules (scm-sco, scm-spo, scm-eqc, scm-eqp, scm-dom,
-scm-rng), so the A-box rules need a single look-up per triple, and the same closure serves
-whether an axiom came with the ontology or was asserted into a model.
+The tables are closed under the OWL 2 RL schema rules (scm-sco, scm-spo, scm-eqc1, scm-eqp1,
+scm-dom1/2, scm-rng1/2, scm-int, scm-uni, scm-svf1/2, scm-avf1/2, scm-hv, and scm-cls's
+``c rdfs:subClassOf owl:Thing``), so the A-box rules need a single look-up per triple, and the
+same closure serves whether an axiom came with the ontology or was asserted into a model. The
+class expressions and n-ary axioms (restrictions, lists, chains, keys...) are compiled by
+:mod:`oro_server.owl_axioms` into :attr:`CompiledTBox.expressions`.
+
+The entailed axioms (:attr:`CompiledTBox.entailed`) add what the tables do not hold: scm-eqc2 and
+scm-eqp2 (mutual subclasses and subproperties are equivalent), the reflexive triples of scm-cls,
+scm-op and scm-dp (``c rdfs:subClassOf c``, ``c owl:equivalentClass c``, ``p
+rdfs:subPropertyOf p``, ``p owl:equivalentProperty p`` for each declared class and property),
+``owl:Nothing rdfs:subClassOf c`` (scm-cls: kept out of the class table, where it would type an
+instance of ``owl:Nothing``, already inconsistent, with every class), and the axiomatic
+``owl:Thing`` / ``owl:Nothing rdf:type owl:Class`` (cls-thing, cls-nothing1).
 """
 
 from __future__ import annotations
@@ -19,6 +30,12 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
 from oro_server.namespaces import V
+from oro_server.owl_axioms import (
+    EXPRESSION_PREDICATES,
+    EXPRESSION_TYPES,
+    Expressions,
+    compile_expressions,
+)
 from oro_server.types import Term, Triple
 
 #: Predicates whose triples are schema axioms: adding one recompiles the T-box.
@@ -34,6 +51,7 @@ SCHEMA_PREDICATES = frozenset(
         V.disjointWith,
         V.propertyDisjointWith,
     }
+    | EXPRESSION_PREDICATES
 )
 #: ``P rdf:type X`` with one of these classes changes how P is reasoned with.
 PROPERTY_CHARACTERISTICS = frozenset(
@@ -44,12 +62,15 @@ PROPERTY_CHARACTERISTICS = frozenset(
         V.InverseFunctionalProperty,
     }
 )
+#: ``X rdf:type`` one of these declares a class or a property (scm-cls, scm-op, scm-dp).
+DECLARATIONS = frozenset({V.OwlClass, V.ObjectProperty, V.DatatypeProperty})
+_SCHEMA_TYPES = PROPERTY_CHARACTERISTICS | EXPRESSION_TYPES | DECLARATIONS
 
 
 def is_schema_triple(t: Triple) -> bool:
     """Whether the triple is a T-box axiom the reasoner compiles."""
     p = t[1]
-    return p in SCHEMA_PREDICATES or (p == V.type and t[2] in PROPERTY_CHARACTERISTICS)
+    return p in SCHEMA_PREDICATES or (p == V.type and t[2] in _SCHEMA_TYPES)
 
 
 _Table = Mapping[Term, frozenset[Term]]
@@ -107,8 +128,16 @@ class CompiledTBox:
     disjoint: _Table
     #: property -> the properties it is disjoint with
     disjoint_properties: _Table
+    #: class expressions, chains, keys and n-ary axioms (:mod:`oro_server.owl_axioms`)
+    expressions: Expressions
     #: the schema triples the closed tables entail beyond the axioms (see :meth:`entailed_axioms`)
     entailed: frozenset[Triple]
+
+    @property
+    def seeds(self) -> frozenset[Triple]:
+        """A-box facts the T-box alone entails, held by every model (cls-oo's ``y rdf:type C``
+        for each ``C owl:oneOf (... y ...)``)."""
+        return self.expressions.one_of
 
     @classmethod
     def compile(cls, axioms: Iterable[Triple]) -> CompiledTBox:  # noqa: PLR0915 one table each
@@ -121,6 +150,9 @@ class CompiledTBox:
         disjoint: dict[Term, set[Term]] = defaultdict(set)
         disjoint_props: dict[Term, set[Term]] = defaultdict(set)
         characteristics: dict[Term, set[Term]] = defaultdict(set)
+        expressions = compile_expressions(kept)
+        for a, b in expressions.subclass_edges:  # scm-int, scm-uni
+            sub_class[a].add(b)
         for s, p, o in kept:
             if p == V.subClassOf:
                 sub_class[s].add(o)
@@ -145,10 +177,31 @@ class CompiledTBox:
             elif p == V.propertyDisjointWith:
                 disjoint_props[s].add(o)
                 disjoint_props[o].add(s)
-            else:
+            elif p == V.type:
                 characteristics[o].add(s)
-        superclasses = _closure(sub_class)
+                if o == V.OwlClass and s != V.Thing:
+                    sub_class[s].add(V.Thing)  # scm-cls
         superproperties = _closure(sub_prop)
+        superclasses = _closure(sub_class)
+
+        def is_subproperty(x: Term, y: Term) -> bool:
+            return x == y or y in superproperties.get(x, ())
+
+        while True:  # scm-svf1/2, scm-avf1/2, scm-hv, until no new subsumption
+            closed = superclasses
+            new = {
+                (a, b)
+                for a, b in expressions.restriction_subsumptions(
+                    lambda x, y, closed=closed: x == y or y in closed.get(x, ()),  # type: ignore[misc]
+                    is_subproperty,
+                )
+                if b not in sub_class.get(a, ())
+            }
+            if not new:
+                break
+            for a, b in new:
+                sub_class[a].add(b)
+            superclasses = _closure(sub_class)
         subclasses = _invert(superclasses)
 
         def expand_classes(classes: Iterable[Term]) -> set[Term]:
@@ -197,13 +250,25 @@ class CompiledTBox:
             inverse_functional=frozenset(characteristics.get(V.InverseFunctionalProperty, ())),
             disjoint={k: frozenset(v) for k, v in disjoint_closed.items()},
             disjoint_properties={k: frozenset(v) for k, v in disjoint_props.items()},
+            expressions=expressions,
             entailed=frozenset(),
         )
-        return replace(tables, entailed=frozenset(tables._entail()))
+        return replace(
+            tables,
+            entailed=frozenset(
+                tables._entail(
+                    characteristics.get(V.OwlClass, set()),
+                    characteristics.get(V.ObjectProperty, set())
+                    | characteristics.get(V.DatatypeProperty, set()),
+                )
+            ),
+        )
 
     def entailed_axioms(self) -> set[Triple]:
-        """The schema triples the closed tables entail beyond the asserted axioms (scm-sco,
-        scm-spo, scm-eqc1, scm-eqp1, scm-dom1/2, scm-rng1/2, and ``inverseOf`` both ways)."""
+        """The schema triples the T-box entails beyond the asserted axioms (scm-sco, scm-spo,
+        scm-eqc1/2, scm-eqp1/2, scm-dom1/2, scm-rng1/2, scm-int, scm-uni, scm-svf1/2,
+        scm-avf1/2, scm-hv, scm-cls, scm-op, scm-dp, cls-thing, cls-nothing1, and
+        ``inverseOf`` both ways)."""
         return set(self.entailed)
 
     def entailed_beyond(self, shared: CompiledTBox) -> frozenset[Triple]:
@@ -213,12 +278,34 @@ class CompiledTBox:
             return frozenset()
         return self.entailed - shared.entailed - shared.axioms
 
-    def _entail(self) -> set[Triple]:
-        out: set[Triple] = set()
+    def _entail(self, declared: Iterable[Term], properties: Iterable[Term]) -> set[Triple]:
+        out: set[Triple] = {
+            (V.Thing, V.type, V.OwlClass),  # cls-thing
+            (V.Nothing, V.type, V.OwlClass),  # cls-nothing1
+        }
+        for c in declared:  # scm-cls
+            out.update(
+                (
+                    (c, V.subClassOf, c),
+                    (c, V.equivalentClass, c),
+                    (c, V.subClassOf, V.Thing),
+                    (V.Nothing, V.subClassOf, c),
+                )
+            )
+        for p in properties:  # scm-op, scm-dp
+            out.update(((p, V.subPropertyOf, p), (p, V.equivalentProperty, p)))
         for c, sups in self.superclasses.items():
-            out.update((c, V.subClassOf, d) for d in sups if d != c)
+            for d in sups:
+                if d != c:
+                    out.add((c, V.subClassOf, d))
+                    if c in self.superclasses.get(d, ()):
+                        out.add((c, V.equivalentClass, d))  # scm-eqc2
         for p, sups in self.superproperties.items():
-            out.update((p, V.subPropertyOf, q) for q in sups if q != p)
+            for q in sups:
+                if q != p:
+                    out.add((p, V.subPropertyOf, q))
+                    if p in self.superproperties.get(q, ()):
+                        out.add((p, V.equivalentProperty, q))  # scm-eqp2
         for p, invs in self.inverses.items():
             out.update((p, V.inverseOf, q) for q in invs)
         for p, classes in self.domains.items():

@@ -1,0 +1,132 @@
+"""The OWL 2 RL rules of class expressions, forward and backward, over :mod:`oro_server.owl_axioms`.
+
+cls-int1 (``x`` in every class of an intersection is in the intersection), cls-svf1/svf2
+(``someValuesFrom``, ``owl:Thing`` as the filler), cls-avf (``allValuesFrom``), cls-hv1/hv2
+(``hasValue``), cls-maxc2, cls-maxqc3/maxqc4 (a max (qualified) cardinality of 1 identifies two
+values). cls-int2 and cls-uni are the class table's (scm-int, scm-uni, then cax-sco); cls-oo's
+facts are the T-box's seeds (:attr:`~oro_server.tbox.CompiledTBox.seeds`); the inconsistency
+rules (cls-com, cls-maxc1, cls-maxqc1/2) are :mod:`oro_server.consistency`'s.
+
+:func:`class_consequences` and :func:`class_derivable` are called by
+:mod:`oro_server.rules` only for triples whose class or property is a trigger of the T-box's
+expressions. A literal value never gets a type: ``someValuesFrom`` a datatype matches a literal
+whose datatype is that datatype.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from pyoxigraph import Literal
+
+from oro_server.index import TripleIndex
+from oro_server.namespaces import V
+from oro_server.owl_axioms import Expressions, MaxRule
+from oro_server.types import Term, Triple
+
+_TYPE = V.type
+_SAME = V.sameAs
+_THING = V.Thing
+
+
+def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
+    """Whether ``y`` is a ``cls`` in the facts (a literal: whether ``cls`` is its datatype)."""
+    if isinstance(y, Literal):
+        return y.datatype == cls
+    return cls in facts.objects(y, _TYPE)
+
+
+def qualifies(facts: TripleIndex, y: Term, rule: MaxRule) -> bool:
+    """Whether ``y`` counts towards a max (qualified) cardinality restriction."""
+    on_class = rule[3]
+    return on_class is None or on_class == _THING or has_type(facts, y, on_class)
+
+
+def _identify(a: Term, b: Term) -> Iterator[Triple]:
+    if a != b and not isinstance(a, Literal) and not isinstance(b, Literal):
+        yield (a, _SAME, b)
+        yield (b, _SAME, a)
+
+
+def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
+    """What the class-expression rules derive from ``t`` and the facts."""
+    s, p, o = t
+    if p == _TYPE:
+        types = facts.objects(s, _TYPE)
+        for cls in ex.intersections_with.get(o, ()):  # cls-int1
+            for members in ex.intersections[cls]:
+                if o in members and all(m == o or m in types for m in members):
+                    yield (s, _TYPE, cls)
+        for cls, prop in ex.svf_by_filler.get(o, ()):  # cls-svf1, s as the value
+            for x in facts.subjects(prop, s):
+                yield (x, _TYPE, cls)
+        for prop, filler in ex.avf_of.get(o, ()):  # cls-avf, s as the restricted one
+            for y in facts.objects(s, prop):
+                if not isinstance(y, Literal):
+                    yield (y, _TYPE, filler)
+        for prop, value in ex.hv_of.get(o, ()):  # cls-hv1
+            yield (s, prop, value)
+        for rule in ex.max_by_class.get(o, ()):  # cls-maxc2, cls-maxqc3/4, s restricted
+            if rule[2] == 1:
+                values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
+                for i, a in enumerate(values):
+                    for b in values[i + 1 :]:
+                        yield from _identify(a, b)
+        for rule in ex.max_by_on_class.get(o, ()):  # cls-maxqc3, s as a qualified value
+            if rule[2] == 1:
+                for x in facts.subjects(rule[1], s):
+                    if rule[0] in facts.objects(x, _TYPE):
+                        for y in facts.objects(x, rule[1]):
+                            if y != s and qualifies(facts, y, rule):
+                                yield from _identify(s, y)
+        return
+    for cls, filler in ex.svf_by_prop.get(p, ()):  # cls-svf1, cls-svf2
+        if filler == _THING or has_type(facts, o, filler):
+            yield (s, _TYPE, cls)
+    if not isinstance(o, Literal):
+        for cls, filler in ex.avf_by_prop.get(p, ()):  # cls-avf
+            if cls in facts.objects(s, _TYPE):
+                yield (o, _TYPE, filler)
+    for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv2
+        if value == o:
+            yield (s, _TYPE, cls)
+    for rule in ex.max_by_prop.get(p, ()):  # cls-maxc2, cls-maxqc3/4, o as a value
+        if rule[2] == 1 and rule[0] in facts.objects(s, _TYPE) and qualifies(facts, o, rule):
+            for y in facts.objects(s, p):
+                if y != o and qualifies(facts, y, rule):
+                    yield from _identify(o, y)
+
+
+def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
+    """Whether a class-expression rule derives ``t`` in one step from the facts."""
+    s, p, o = t
+    if p == _TYPE:
+        types = facts.objects(s, _TYPE)
+        for members in ex.intersections.get(o, ()):  # cls-int1
+            if o not in members and all(m in types for m in members):
+                return True
+        for prop, filler in ex.svf_of.get(o, ()):  # cls-svf1, cls-svf2
+            for y in facts.objects(s, prop):
+                if filler == _THING or has_type(facts, y, filler):
+                    return True
+        for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf
+            for x in facts.subjects(prop, s):
+                if cls in facts.objects(x, _TYPE):
+                    return True
+        # cls-hv2
+        return any(value in facts.objects(s, prop) for prop, value in ex.hv_of.get(o, ()))
+    for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
+        if value == o and cls in facts.objects(s, _TYPE):
+            return True
+    return False
+
+
+def class_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:
+    """cls-maxc2, cls-maxqc3/4: some ``x`` of a restriction with at most one value has both."""
+    for rule in ex.max_rules:
+        if rule[2] != 1 or not (qualifies(facts, a, rule) and qualifies(facts, b, rule)):
+            continue
+        for x in facts.subjects(rule[1], a):
+            if b in facts.objects(x, rule[1]) and rule[0] in facts.objects(x, _TYPE):
+                return True
+    return False

@@ -1,0 +1,105 @@
+"""prp-spo2 (property chains, any length) and prp-key (keys), forward and backward.
+
+- prp-spo2: ``p owl:propertyChainAxiom (p1 ... pn)`` and ``x0 p1 x1 ... pn xn`` give
+  ``x0 p xn``. A triple of any link extends to the left and to the right through the facts, so
+  the chain completes whichever link comes last.
+- prp-key: ``C owl:hasKey (p1 ... pn)``, ``x`` and ``y`` both ``C``s and sharing a value of every
+  ``pi`` give ``x owl:sameAs y`` (values may be literals; the individuals are resources).
+
+Called by :mod:`oro_server.rules` only for the properties and classes that have a chain or a
+key (:attr:`~oro_server.owl_axioms.Expressions.property_triggers`, ``class_triggers``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from pyoxigraph import Literal
+
+from oro_server.index import TripleIndex
+from oro_server.namespaces import V
+from oro_server.owl_axioms import Expressions
+from oro_server.types import Term, Triple
+
+_TYPE = V.type
+_SAME = V.sameAs
+
+
+def _walk(
+    start: set[Term], links: tuple[Term, ...], facts: TripleIndex, *, forward: bool
+) -> set[Term]:
+    frontier = start
+    for link in links:
+        step: set[Term] = set()
+        for node in frontier:
+            if forward:
+                if not isinstance(node, Literal):
+                    step.update(facts.objects(node, link))
+            else:
+                step.update(facts.subjects(link, node))
+        if not step:
+            return step
+        frontier = step
+    return frontier
+
+
+def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
+    """prp-spo2 with ``t`` as one link of a chain."""
+    s, p, o = t
+    for prop, chain, k in ex.chains_by_member.get(p, ()):
+        lefts = _walk({s}, chain[:k][::-1], facts, forward=False)
+        if not lefts:
+            continue
+        rights = _walk({o}, chain[k + 1 :], facts, forward=True)
+        for left in lefts:
+            for right in rights:
+                yield (left, prop, right)
+
+
+def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
+    """Whether some chain of ``t``'s property links its subject to its object."""
+    s, p, o = t
+    return any(o in _walk({s}, chain, facts, forward=True) for chain in ex.chains_of.get(p, ()))
+
+
+def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex) -> bool:
+    for prop in props:
+        mine = facts.objects(x, prop)
+        theirs = facts.objects(y, prop)
+        if not mine or not theirs or mine.isdisjoint(theirs):
+            return False
+    return True
+
+
+def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -> Iterator[Triple]:
+    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``."""
+    first = props[0]
+    candidates: set[Term] = set()
+    for value in facts.objects(x, first):
+        candidates.update(facts.subjects(first, value))
+    for y in candidates:
+        if y != x and cls in facts.objects(y, _TYPE) and _shares_values(x, y, props, facts):
+            yield (x, _SAME, y)
+            yield (y, _SAME, x)
+
+
+def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
+    """prp-key with ``t`` as the type of one individual, or as one of its key values."""
+    s, p, o = t
+    if p == _TYPE:
+        for props in ex.keys_by_class.get(o, ()):
+            yield from _same_key(s, o, props, facts)
+        return
+    for cls, props in ex.keys_by_prop.get(p, ()):
+        if cls in facts.objects(s, _TYPE):
+            yield from _same_key(s, cls, props, facts)
+
+
+def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:
+    """Whether a key makes ``a`` and ``b`` the same."""
+    types_a = facts.objects(a, _TYPE)
+    types_b = facts.objects(b, _TYPE)
+    return any(
+        cls in types_a and cls in types_b and _shares_values(a, b, props, facts)
+        for cls, props in ex.keys
+    )
