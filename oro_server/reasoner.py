@@ -226,8 +226,9 @@ class IncrementalReasoner(_Base):
         if gone:
             asserted.difference_update(gone)
             # 1. over-delete: everything derivable from what goes, using the old closure
-            doomed: set[Triple] = set(gone)
-            queue = list(gone)
+            # what the T-box alone entails stays, and so does what it supports
+            doomed = {t for t in gone if t not in schema}
+            queue = list(doomed)
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):

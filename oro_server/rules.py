@@ -13,7 +13,10 @@ and :func:`inconsistencies`, which runs the checkers of :mod:`oro_server.consist
 lives: ``abox`` (this module's two directions), ``class`` (:mod:`oro_server.class_rules`),
 ``chain-key`` (:mod:`oro_server.property_rules`), ``tbox`` (the compiled T-box's closed tables
 and entailed axioms, :mod:`oro_server.tbox`), ``seed`` (A-box facts of the T-box alone, held by
-every model), ``check`` (an inconsistency, :mod:`oro_server.consistency`). Each has a contract
+every model), ``check`` (an inconsistency, :mod:`oro_server.consistency`), ``trivial`` (reflexive
+schema triples of every declared property: listed by
+:meth:`~oro_server.tbox.CompiledTBox.trivial_axioms`, not materialised, as scm-cls's reflexive
+part is not). Each has a contract
 test of its own (``tests/oro_server/test_owl_rules.py`` and the reasoner and run-time T-box
 suites). The datatype rules (``dt-*``) are not here.
 
@@ -110,8 +113,8 @@ RULES: Final[Mapping[str, str]] = {
     "scm-sco": "tbox",
     "scm-eqc1": "tbox",
     "scm-eqc2": "tbox",
-    "scm-op": "tbox",
-    "scm-dp": "tbox",
+    "scm-op": "trivial",
+    "scm-dp": "trivial",
     "scm-spo": "tbox",
     "scm-eqp1": "tbox",
     "scm-eqp2": "tbox",

@@ -15,12 +15,14 @@ class expressions and n-ary axioms (restrictions, lists, chains, keys...) are co
 :mod:`oro_server.owl_axioms` into :attr:`CompiledTBox.expressions`.
 
 The entailed axioms (:attr:`CompiledTBox.entailed`) add what the tables do not hold: scm-eqc2 and
-scm-eqp2 (mutual subclasses and subproperties are equivalent), the reflexive triples of scm-cls,
-scm-op and scm-dp (``c rdfs:subClassOf c``, ``c owl:equivalentClass c``, ``p
-rdfs:subPropertyOf p``, ``p owl:equivalentProperty p`` for each declared class and property),
-``owl:Nothing rdfs:subClassOf c`` (scm-cls: kept out of the class table, where it would type an
-instance of ``owl:Nothing``, already inconsistent, with every class), and the axiomatic
-``owl:Thing`` / ``owl:Nothing rdf:type owl:Class`` (cls-thing, cls-nothing1).
+scm-eqp2 (mutual subclasses and subproperties are equivalent) and the axiomatic ``owl:Thing`` /
+``owl:Nothing rdf:type owl:Class`` (cls-thing, cls-nothing1). Not materialised, on purpose, like
+eq-ref: the triples that hold of every declared class and property alike, scm-cls's
+``c rdfs:subClassOf c``, ``c owl:equivalentClass c``, ``owl:Nothing rdfs:subClassOf c`` and
+scm-op / scm-dp's ``p rdfs:subPropertyOf p``, ``p owl:equivalentProperty p``. They tell nothing
+about one class, and would answer ``?c rdfs:subClassOf Container`` with ``Container`` and
+``owl:Nothing`` beside its subclasses; :meth:`CompiledTBox.trivial_axioms` lists them, and a
+query matches them only where they were asserted.
 """
 
 from __future__ import annotations
@@ -132,6 +134,9 @@ class CompiledTBox:
     expressions: Expressions
     #: the schema triples the closed tables entail beyond the axioms (see :meth:`entailed_axioms`)
     entailed: frozenset[Triple]
+    #: the classes declared ``owl:Class``, and the object and datatype properties declared
+    declared_classes: frozenset[Term] = frozenset()
+    declared_properties: frozenset[Term] = frozenset()
 
     @property
     def seeds(self) -> frozenset[Triple]:
@@ -255,20 +260,19 @@ class CompiledTBox:
         )
         return replace(
             tables,
-            entailed=frozenset(
-                tables._entail(
-                    characteristics.get(V.OwlClass, set()),
-                    characteristics.get(V.ObjectProperty, set())
-                    | characteristics.get(V.DatatypeProperty, set()),
-                )
+            entailed=frozenset(tables._entail()),
+            declared_classes=frozenset(characteristics.get(V.OwlClass, ())),
+            declared_properties=frozenset(
+                characteristics.get(V.ObjectProperty, set())
+                | characteristics.get(V.DatatypeProperty, set())
             ),
         )
 
     def entailed_axioms(self) -> set[Triple]:
         """The schema triples the T-box entails beyond the asserted axioms (scm-sco, scm-spo,
         scm-eqc1/2, scm-eqp1/2, scm-dom1/2, scm-rng1/2, scm-int, scm-uni, scm-svf1/2,
-        scm-avf1/2, scm-hv, scm-cls, scm-op, scm-dp, cls-thing, cls-nothing1, and
-        ``inverseOf`` both ways)."""
+        scm-avf1/2, scm-hv, scm-cls's ``c rdfs:subClassOf owl:Thing``, cls-thing,
+        cls-nothing1, and ``inverseOf`` both ways)."""
         return set(self.entailed)
 
     def entailed_beyond(self, shared: CompiledTBox) -> frozenset[Triple]:
@@ -278,22 +282,23 @@ class CompiledTBox:
             return frozenset()
         return self.entailed - shared.entailed - shared.axioms
 
-    def _entail(self, declared: Iterable[Term], properties: Iterable[Term]) -> set[Triple]:
+    def trivial_axioms(self) -> set[Triple]:
+        """The reflexive triples of scm-cls, scm-op and scm-dp, and ``owl:Nothing
+        rdfs:subClassOf c``: entailed, not materialised (see the module's docstring)."""
+        out: set[Triple] = set()
+        for c in self.declared_classes:
+            out.update(
+                ((c, V.subClassOf, c), (c, V.equivalentClass, c), (V.Nothing, V.subClassOf, c))
+            )
+        for p in self.declared_properties:
+            out.update(((p, V.subPropertyOf, p), (p, V.equivalentProperty, p)))
+        return out
+
+    def _entail(self) -> set[Triple]:
         out: set[Triple] = {
             (V.Thing, V.type, V.OwlClass),  # cls-thing
             (V.Nothing, V.type, V.OwlClass),  # cls-nothing1
         }
-        for c in declared:  # scm-cls
-            out.update(
-                (
-                    (c, V.subClassOf, c),
-                    (c, V.equivalentClass, c),
-                    (c, V.subClassOf, V.Thing),
-                    (V.Nothing, V.subClassOf, c),
-                )
-            )
-        for p in properties:  # scm-op, scm-dp
-            out.update(((p, V.subPropertyOf, p), (p, V.equivalentProperty, p)))
         for c, sups in self.superclasses.items():
             for d in sups:
                 if d != c:
