@@ -65,9 +65,7 @@ DEFINITIONS = """<?xml version="1.0"?>
 
 
 @pytest.fixture(params=["incremental", "recomputing"])
-def kb(
-    request: pytest.FixtureRequest, clock: FakeClock, tmp_path: Path
-) -> Iterator[KnowledgeBase]:
+def kb(request: pytest.FixtureRequest, clock: FakeClock, tmp_path: Path) -> Iterator[KnowledgeBase]:
     """The common-sense ontology and the definitions, loaded, on each reasoner."""
     path = tmp_path / "definitions.owl"
     path.write_text(DEFINITIONS)
