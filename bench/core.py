@@ -21,7 +21,13 @@ Rows:
 4. remove ``X_i isOn TABLE_0`` (its inference ``X_i isAt TABLE_0`` must go), ~1k;
 5. create_model of a new agent, a new name each time;
 6. the 5-fact change at each size: (a) the reasoner alone (``IncrementalReasoner.apply``),
-   (b) the whole revision (parse, plan, reasoner, store write, history);
+   (b) the whole revision (parse, plan, reasoner, store write, history), (c) the reasoner
+   alone again, in the same run, with an ontology that uses the whole OWL 2 RL profile
+   (:data:`PROFILE_AXIOMS` beside the common-sense ontology: an intersection with a
+   ``someValuesFrom``, ``someValuesFrom owl:Thing``, ``hasValue``, ``allValuesFrom``, a max
+   cardinality, a union, a ``oneOf``, a property chain, a key, asymmetric and irreflexive
+   properties, all of them firing on the scene's facts); its target is twice 6a's p50 at
+   the same size;
 7. the same change as a full owlrl closure (T-box + asserted facts in an rdflib graph), not run
    above 10k unless ``--owlrl-100k``; its ratio to row 6a.
 """
@@ -40,6 +46,7 @@ from pathlib import Path
 from typing import Final, TextIO
 
 import owlrl
+import pyoxigraph
 import rdflib
 
 from bench._table import Summary, Table, format_duration, machine_line, time_steps
@@ -70,6 +77,26 @@ TABLES: Final = 20
 CONTAINERS: Final = 5
 _CLASSES: Final = ("Chair", "Shelf", "Furniture", "PhysicalObject")  # none is a Container
 _COLOURS: Final = ("red", "green", "blue", "black", "white")
+
+#: Row 6c's axioms, beside the common-sense ontology: every family of the profile, on the
+#: scene's vocabulary, so that each fires on the scene and on the 5-fact change.
+PROFILE_AXIOMS: Final = """
+@prefix : <http://kb.openrobots.org#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+:BoxOnTable owl:equivalentClass [ owl:intersectionOf ( :Box
+    [ owl:onProperty :isOn ; owl:someValuesFrom :Table ] ) ] .
+:Neighbour owl:equivalentClass [ owl:onProperty :isNextTo ; owl:someValuesFrom owl:Thing ] .
+:RedThing owl:equivalentClass [ owl:onProperty :hasColor ; owl:hasValue "red" ] .
+:Box rdfs:subClassOf [ owl:onProperty :isOn ; owl:allValuesFrom :Support ] ,
+    [ owl:onProperty :isOn ; owl:maxCardinality "1"^^xsd:nonNegativeInteger ] .
+:Seat owl:unionOf ( :Chair :Shelf ) .
+:Posture owl:oneOf ( :sitting :standing ) .
+:isNextToSomethingOn owl:propertyChainAxiom ( :isNextTo :isOn ) .
+:PhysicalObject owl:hasKey ( :hasColor :isNextTo ) .
+:isIn a owl:AsymmetricProperty , owl:IrreflexiveProperty .
+"""
 
 
 # --- configuration ---------------------------------------------------------------------------
@@ -349,46 +376,71 @@ def _bench_kb(  # noqa: PLR0915 one block per row
 # --- rows 6a and 7: the reasoner alone, and owlrl ------------------------------------------------
 
 
+def profile_tbox() -> CompiledTBox:
+    """The common-sense ontology and :data:`PROFILE_AXIOMS`, compiled (row 6c)."""
+    extra = [
+        (q.subject, q.predicate, q.object)
+        for q in pyoxigraph.parse(input=PROFILE_AXIOMS.encode(), format=pyoxigraph.RdfFormat.TURTLE)
+    ]
+    return CompiledTBox.compile([*load_ontology([]).triples, *extra])
+
+
+def _time_change(
+    cfg: Config, tbox: CompiledTBox, asserted: list[Triple], objects: int, what: str
+) -> tuple[int, Summary, set[Triple]]:
+    """The 5-fact change and its removal on the reasoner alone: the model's triples, the
+    timings, and what the last change inferred."""
+    reasoner = IncrementalReasoner(tbox, asserted)
+    triples = len(reasoner.facts)
+    n = cfg.reasoner_warmup + cfg.reasoner_pairs
+    changes = [parse_statements(change(i, objects)) for i in range(n + 1)]
+
+    def add(i: int) -> None:
+        reasoner.apply(changes[i], ())
+
+    def remove(i: int) -> None:
+        reasoner.apply((), changes[i])
+
+    added, removed = time_steps(
+        [add, remove], samples=cfg.reasoner_pairs, warmup=cfg.reasoner_warmup
+    )
+    _, inferred = reasoner.apply(changes[n], ())
+    _check(bool(inferred.added), f"the 5-fact change has inferences ({what})")
+    reasoner.apply((), changes[n])
+    _check(len(reasoner.facts) == triples, f"the change leaves the closure as it was ({what})")
+    return triples, Summary.of(added + removed), set(inferred.added)
+
+
 def bench_reasoners(
     cfg: Config, tbox: CompiledTBox, sizer: Sizer, progress: Callable[[str], None]
 ) -> list[Row]:
     rows: list[Row] = []
     ontology = [_to_rdflib(t) for t in load_ontology([]).triples]
+    profile = profile_tbox()
     for size in cfg.sizes:
         objects = sizer.objects(size)
         asserted = parse_statements(scene(objects))
-        reasoner = IncrementalReasoner(tbox, asserted)
-        triples = len(reasoner.facts)
-        n = cfg.reasoner_warmup + cfg.reasoner_pairs
-        changes = [parse_statements(change(i, objects)) for i in range(n + 1)]
-
-        def add(i: int, r: IncrementalReasoner = reasoner, c: list[list[Triple]] = changes) -> None:
-            r.apply(c[i], ())
-
-        def remove(
-            i: int, r: IncrementalReasoner = reasoner, c: list[list[Triple]] = changes
-        ) -> None:
-            r.apply((), c[i])
-
-        progress(f"reasoner: row 6a at {size:,}")
-        added, removed = time_steps(
-            [add, remove], samples=cfg.reasoner_pairs, warmup=cfg.reasoner_warmup
-        )
-        _, inferred = reasoner.apply(changes[n], ())
-        _check(bool(inferred.added), "the 5-fact change has inferences")
-        reasoner.apply((), changes[n])
-        _check(len(reasoner.facts) == triples, "6a leaves the closure as it was")
+        progress(f"reasoner: rows 6a and 6c at {size:,}")
+        triples, incremental, _ = _time_change(cfg, tbox, asserted, objects, "6a")
         target = CHANGE_TARGET if size == CHANGE_TARGET_SIZE else None
-        incremental = Summary.of(added + removed)
+        rows.append(
+            Row("6a", "5-fact change: reasoner alone", "—", size, triples, incremental, target)
+        )
+        profile_triples, whole, inferred = _time_change(cfg, profile, asserted, objects, "6c")
+        _check(
+            any(t[2] == _BOX_ON_TABLE for t in inferred)
+            and any(t[1] == _CHAINED for t in inferred),
+            "the whole profile's rules fire on the 5-fact change (6c)",
+        )
         rows.append(
             Row(
-                "6a",
-                "5-fact change: reasoner alone",
+                "6c",
+                "5-fact change: reasoner alone, whole profile",
                 "—",
                 size,
-                triples,
-                incremental,
-                target,
+                profile_triples,
+                whole,
+                2 * incremental.p50,
             )
         )
 
@@ -398,6 +450,7 @@ def bench_reasoners(
             rows.append(Row("7", operation, "—", size, triples, None, note=skipped))
             continue
         progress(f"owlrl: row 7 at {size:,} ({cfg.owlrl_samples} closure(s))")
+        changes = [parse_statements(change(i, objects)) for i in range(cfg.owlrl_samples)]
         closures = _owlrl_closures(
             ontology, [_to_rdflib(t) for t in asserted], changes, cfg.owlrl_samples
         )
@@ -406,6 +459,10 @@ def bench_reasoners(
             Row("7", operation, "—", size, triples, summary, ratio=summary.p50 / incremental.p50)
         )
     return rows
+
+
+_BOX_ON_TABLE: Final = pyoxigraph.NamedNode("http://kb.openrobots.org#BoxOnTable")
+_CHAINED: Final = pyoxigraph.NamedNode("http://kb.openrobots.org#isNextToSomethingOn")
 
 
 def _owlrl_skipped(size: int, cfg: Config) -> str:
@@ -485,7 +542,7 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float) -> str:
             format_duration(None if s is None else s.p50),
             format_duration(None if s is None else s.p99),
             format_duration(None if s is None else s.mean),
-            "—" if r.target is None else f"≤ {r.target * 1e3:g} ms",
+            "—" if r.target is None else f"≤ {r.target * 1e3:.3g} ms",
             r.status,
             "" if r.ratio is None else f"×{r.ratio:,.0f}",
         )
@@ -505,6 +562,8 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float) -> str:
         "      (rows 1, 4, 6b, in several models).",
         "  6a/6b/7: the 5-fact add and its removal, pooled as samples;",
         "      6b = parse + plan + reasoner + store write + history.",
+        "  6c: 6a with the whole-profile ontology (bench.core.PROFILE_AXIOMS), same run;",
+        "      target = 2 × p50(6a) at the same size.",
         "  7: owlrl.DeductiveClosure(OWLRL_Semantics).expand; the rdflib graph is built outside",
         "      the timing; no warm-up; owlrl/incr = p50(7) / p50(6a).",
     ]

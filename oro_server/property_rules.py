@@ -72,15 +72,28 @@ def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex
 
 
 def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -> Iterator[Triple]:
-    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``."""
-    first = props[0]
-    candidates: set[Term] = set()
-    for value in facts.objects(x, first):
-        candidates.update(facts.subjects(first, value))
-    for y in candidates:
-        if y != x and cls in facts.objects(y, _TYPE) and _shares_values(x, y, props, facts):
-            yield (x, _SAME, y)
-            yield (y, _SAME, x)
+    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``. The
+    candidates come from the key property whose values ``x`` shares with the fewest others."""
+    best: list[set[Term] | frozenset[Term]] | None = None
+    best_size = 0
+    for prop in props:
+        values = facts.objects(x, prop)
+        if not values:
+            return
+        holders = [facts.subjects(prop, v) for v in values]
+        size = sum(len(h) for h in holders)
+        if best is None or size < best_size:
+            best, best_size = holders, size
+    assert best is not None  # a key has one property at least
+    seen: set[Term] = {x}
+    for holders in best:
+        for y in holders:
+            if y in seen:
+                continue
+            seen.add(y)
+            if cls in facts.objects(y, _TYPE) and _shares_values(x, y, props, facts):
+                yield (x, _SAME, y)
+                yield (y, _SAME, x)
 
 
 def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:

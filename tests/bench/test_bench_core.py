@@ -37,10 +37,12 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
     for column in ("p50", "p99", "mean", "target", "status", "owlrl/incr"):
         assert column in header
     rows = _rows(report)
-    assert set(rows) == {"1", "2a", "2b", "3", "4", "5", "6a", "6b", "7"}
+    assert set(rows) == {"1", "2a", "2b", "3", "4", "5", "6a", "6b", "6c", "7"}
     for number in ("1", "2a", "2b", "3", "4", "5"):
         assert [r[2] for r in rows[number]] == ["memory", "disk"]
     assert len(rows["6a"]) == 2  # 1k and 10k
+    assert len(rows["6c"]) == 2  # beside 6a, the whole-profile ontology
+    assert all(cells[9] in {"ok", "MISSED"} for cells in rows["6c"])
     assert len(rows["6b"]) == 4  # 1k and 10k, both stores
     for cells in [*rows["2a"], *rows["2b"], *rows["5"]]:
         assert cells[9] in {"ok", "MISSED"}
