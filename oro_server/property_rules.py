@@ -80,10 +80,10 @@ def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -
         values = facts.objects(x, prop)
         if not values:
             return
-        holders = [facts.subjects(prop, v) for v in values]
-        size = sum(len(h) for h in holders)
+        found = [facts.subjects(prop, v) for v in values]
+        size = sum(len(h) for h in found)
         if best is None or size < best_size:
-            best, best_size = holders, size
+            best, best_size = found, size
     assert best is not None  # a key has one property at least
     seen: set[Term] = {x}
     for holders in best:

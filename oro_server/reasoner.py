@@ -228,6 +228,9 @@ class IncrementalReasoner(_Base):
             # 1. over-delete: everything derivable from what goes, using the old closure
             # what the T-box alone entails stays, and so does what it supports
             doomed = {t for t in gone if t not in schema}
+            for t in gone:
+                if t in schema:
+                    log[t] = True  # held before, and still: now as an inference
             queue = list(doomed)
             while queue:
                 t = queue.pop()
