@@ -42,6 +42,23 @@ def qualifies(facts: TripleIndex, y: Term, rule: MaxRule) -> bool:
     return on_class is None or on_class == _THING or has_type(facts, y, on_class)
 
 
+def holders_of_type(facts: TripleIndex, prop: Term, value: Term, cls: Term) -> Iterator[Term]:
+    """Every ``x`` with ``x prop value`` that is a ``cls``, read from the smaller side: the
+    value's holders, or the class's instances (a table holds many things, few of them boxes)."""
+    by_value = facts.subjects(prop, value)
+    if not by_value:
+        return
+    members = facts.subjects(_TYPE, cls)
+    if len(by_value) <= len(members):
+        for x in by_value:
+            if cls in facts.objects(x, _TYPE):
+                yield x
+    else:
+        for x in members:
+            if value in facts.objects(x, prop):
+                yield x
+
+
 def _identify(a: Term, b: Term) -> Iterator[Triple]:
     if a != b and not isinstance(a, Literal) and not isinstance(b, Literal):
         yield (a, _SAME, b)
@@ -74,11 +91,10 @@ def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
                         yield from _identify(a, b)
         for rule in ex.max_by_on_class.get(o, ()):  # cls-maxqc3, s as a qualified value
             if rule[2] == 1:
-                for x in facts.subjects(rule[1], s):
-                    if rule[0] in facts.objects(x, _TYPE):
-                        for y in facts.objects(x, rule[1]):
-                            if y != s and qualifies(facts, y, rule):
-                                yield from _identify(s, y)
+                for x in holders_of_type(facts, rule[1], s, rule[0]):
+                    for y in facts.objects(x, rule[1]):
+                        if y != s and qualifies(facts, y, rule):
+                            yield from _identify(s, y)
         return
     for cls, filler in ex.svf_by_prop.get(p, ()):  # cls-svf1, cls-svf2
         if filler == _THING or has_type(facts, o, filler):
@@ -110,9 +126,8 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
                 if filler == _THING or has_type(facts, y, filler):
                     return True
         for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf
-            for x in facts.subjects(prop, s):
-                if cls in facts.objects(x, _TYPE):
-                    return True
+            for _ in holders_of_type(facts, prop, s, cls):
+                return True
         # cls-hv2
         return any(value in facts.objects(s, prop) for prop, value in ex.hv_of.get(o, ()))
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
@@ -126,7 +141,7 @@ def class_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> b
     for rule in ex.max_rules:
         if rule[2] != 1 or not (qualifies(facts, a, rule) and qualifies(facts, b, rule)):
             continue
-        for x in facts.subjects(rule[1], a):
-            if b in facts.objects(x, rule[1]) and rule[0] in facts.objects(x, _TYPE):
+        for x in holders_of_type(facts, rule[1], a, rule[0]):
+            if b in facts.objects(x, rule[1]):
                 return True
     return False

@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 from pyoxigraph import Literal
 
-from oro_server.class_rules import qualifies
+from oro_server.class_rules import holders_of_type, qualifies
 from oro_server.datatypes import same_value
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V, short_name
@@ -95,9 +95,8 @@ def check_cardinality(t: Triple, facts: TripleIndex, tbox: CompiledTBox, report:
                 _check_values(s, y, rule, facts, report)
         for rule in ex.max_by_on_class.get(o, ()):
             if rule[2] == 0:
-                for x in facts.subjects(rule[1], s):
-                    if rule[0] in facts.objects(x, _TYPE):
-                        _max_clash(x, s, rule, facts, report)
+                for x in holders_of_type(facts, rule[1], s, rule[0]):
+                    _max_clash(x, s, rule, facts, report)
         return
     for rule in ex.max_by_prop.get(p, ()):
         if rule[0] in facts.objects(s, _TYPE):

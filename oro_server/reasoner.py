@@ -108,6 +108,13 @@ class _Base:
         return t in self._facts and t not in self._asserted
 
     def inconsistencies(self, among: Iterable[Triple] | None = None) -> list[Inconsistency]:
+        """The model's inconsistencies, or those a change's facts take part in. A schema axiom
+        among them takes part in every clash it makes, whichever facts clash: then every fact
+        is checked."""
+        if among is not None:
+            among = list(among)
+            if any(is_schema_triple(t) for t in among):
+                among = None
         return inconsistencies(self._facts, self._tbox, among)
 
     # -- helpers ---------------------------------------------------------------------------

@@ -583,6 +583,14 @@ def test_an_intersection_list_told_a_cell_at_a_time(told: Build) -> None:
     assert (X, V.type, C) not in r.facts
 
 
+def test_a_told_axiom_that_makes_old_facts_clash_is_found_among_its_change(told: Build) -> None:
+    r = told(":A rdfs:subClassOf :D .")
+    add(r, (X, V.type, A), (X, V.type, B))
+    added = add(r, *ttl("[] a owl:AllDisjointClasses ; owl:members (:A :B) ."))
+    assert clashes(r, "cax-adc", added)
+    assert r.inconsistencies(added)
+
+
 # --- one place names every rule; each has its test ---------------------------------------------
 
 #: rules whose contract test is in another module (module, test function)
