@@ -198,3 +198,22 @@ def test_a_told_tbox_reasons_as_the_same_tbox_loaded_and_goes_with_it(
     bare = IncrementalReasoner(CompiledTBox.compile([]))
     bare.apply(facts, [])
     assert set(told.facts) == set(bare.facts)
+
+
+def test_owlrl_s_prp_key_identifies_instances_whose_last_key_value_differs() -> None:
+    """The owlrl bug the comparison works around (module docstring), and the profile's reading."""
+    key_head, key_cells = _list([PROPS[0]])
+    tbox = [(CLASSES[0], W.hasKey, key_head), *key_cells]
+    a, b = PEOPLE[:2]
+    facts = [
+        (a, V.type, CLASSES[0]),
+        (b, V.type, CLASSES[0]),
+        (a, PROPS[0], PEOPLE[2]),
+        (b, PROPS[0], PEOPLE[3]),
+    ]
+    assert (a, V.sameAs, b) in owlrl_closure([*tbox, *facts])
+    reasoner = IncrementalReasoner(CompiledTBox.compile(tbox))
+    reasoner.apply(facts, [])
+    assert (a, V.sameAs, b) not in reasoner.facts
+    reasoner.apply([(b, PROPS[0], PEOPLE[2])], [])
+    assert (a, V.sameAs, b) in reasoner.facts
