@@ -16,14 +16,14 @@ and entailed axioms, :mod:`oro_server.tbox`), ``seed`` (A-box facts of the T-box
 every model), ``check`` (an inconsistency, :mod:`oro_server.consistency`), ``trivial`` (reflexive
 schema triples of every declared property: listed by
 :meth:`~oro_server.tbox.CompiledTBox.trivial_axioms`, not materialised, as scm-cls's reflexive
-part is not). Each has a contract
-test of its own (``tests/oro_server/test_owl_rules.py`` and the reasoner and run-time T-box
-suites). The datatype rules (``dt-*``) are not here.
+part is not), ``none`` (eq-ref, below). Each has a contract test of its own
+(``tests/oro_server/test_owl_rules.py``, and the reasoner and run-time T-box suites it names).
+The datatype rules (``dt-*``) are not here.
 
 Not materialised, on purpose: eq-ref (``x owl:sameAs x`` for every term of every triple) would
 add one triple per term and tell nothing; no rule here produces a reflexive ``sameAs``, and
-``find`` / ``check`` / SPARQL match ``x owl:sameAs x`` only where it was asserted. eq-ref is
-listed as ``none``. No rule produces a triple whose subject is a literal.
+``find`` / ``check`` / SPARQL match ``x owl:sameAs x`` only where it was asserted. No rule
+produces a triple whose subject is a literal.
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ RULES: Final[Mapping[str, str]] = {
     "eq-diff2": "check",
     "eq-diff3": "check",
     # properties
+    "prp-ap": "tbox",
     "prp-dom": "abox",
     "prp-rng": "abox",
     "prp-fp": "abox",

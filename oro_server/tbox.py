@@ -14,15 +14,18 @@ same closure serves whether an axiom came with the ontology or was asserted into
 class expressions and n-ary axioms (restrictions, lists, chains, keys...) are compiled by
 :mod:`oro_server.owl_axioms` into :attr:`CompiledTBox.expressions`.
 
-The entailed axioms (:attr:`CompiledTBox.entailed`) add what the tables do not hold: scm-eqc2 and
-scm-eqp2 (mutual subclasses and subproperties are equivalent) and the axiomatic ``owl:Thing`` /
-``owl:Nothing rdf:type owl:Class`` (cls-thing, cls-nothing1). Not materialised, on purpose, like
-eq-ref: the triples that hold of every declared class and property alike, scm-cls's
-``c rdfs:subClassOf c``, ``c owl:equivalentClass c``, ``owl:Nothing rdfs:subClassOf c`` and
-scm-op / scm-dp's ``p rdfs:subPropertyOf p``, ``p owl:equivalentProperty p``. They tell nothing
-about one class, and would answer ``?c rdfs:subClassOf Container`` with ``Container`` and
-``owl:Nothing`` beside its subclasses; :meth:`CompiledTBox.trivial_axioms` lists them, and a
-query matches them only where they were asserted.
+The entailed axioms (:attr:`CompiledTBox.entailed`) add what the tables do not hold: scm-eqc2
+and scm-eqp2 (mutual subclasses and subproperties are equivalent), the axiomatic ``owl:Thing`` /
+``owl:Nothing rdf:type owl:Class`` (cls-thing, cls-nothing1), and ``rdf:type
+owl:AnnotationProperty`` for the profile's nine annotation properties (prp-ap).
+
+Not materialised, on purpose, like eq-ref: what holds of every declared class and property
+alike, scm-cls's ``c rdfs:subClassOf c``, ``c owl:equivalentClass c`` and ``owl:Nothing
+rdfs:subClassOf c``, and scm-op / scm-dp's ``p rdfs:subPropertyOf p`` and ``p
+owl:equivalentProperty p``. They tell nothing about one class, and would answer ``?c
+rdfs:subClassOf Container`` with ``Container`` and ``owl:Nothing`` beside its subclasses;
+:meth:`CompiledTBox.trivial_axioms` lists them, and a query matches them only where they were
+asserted.
 """
 
 from __future__ import annotations
@@ -31,7 +34,9 @@ from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 
-from oro_server.namespaces import V
+from pyoxigraph import NamedNode
+
+from oro_server.namespaces import OWL, RDFS, V
 from oro_server.owl_axioms import (
     EXPRESSION_PREDICATES,
     EXPRESSION_TYPES,
@@ -67,6 +72,23 @@ PROPERTY_CHARACTERISTICS = frozenset(
 #: ``X rdf:type`` one of these declares a class or a property (scm-cls, scm-op, scm-dp).
 DECLARATIONS = frozenset({V.OwlClass, V.ObjectProperty, V.DatatypeProperty})
 _SCHEMA_TYPES = PROPERTY_CHARACTERISTICS | EXPRESSION_TYPES | DECLARATIONS
+
+
+#: The profile's annotation properties (prp-ap: each ``rdf:type owl:AnnotationProperty``).
+ANNOTATION_PROPERTIES = frozenset(
+    NamedNode(ns + name)
+    for ns, name in (
+        (RDFS, "label"),
+        (RDFS, "comment"),
+        (RDFS, "seeAlso"),
+        (RDFS, "isDefinedBy"),
+        (OWL, "deprecated"),
+        (OWL, "versionInfo"),
+        (OWL, "priorVersion"),
+        (OWL, "backwardCompatibleWith"),
+        (OWL, "incompatibleWith"),
+    )
+)
 
 
 def is_schema_triple(t: Triple) -> bool:
@@ -272,7 +294,7 @@ class CompiledTBox:
         """The schema triples the T-box entails beyond the asserted axioms (scm-sco, scm-spo,
         scm-eqc1/2, scm-eqp1/2, scm-dom1/2, scm-rng1/2, scm-int, scm-uni, scm-svf1/2,
         scm-avf1/2, scm-hv, scm-cls's ``c rdfs:subClassOf owl:Thing``, cls-thing,
-        cls-nothing1, and ``inverseOf`` both ways)."""
+        cls-nothing1, prp-ap, and ``inverseOf`` both ways)."""
         return set(self.entailed)
 
     def entailed_beyond(self, shared: CompiledTBox) -> frozenset[Triple]:
@@ -299,6 +321,7 @@ class CompiledTBox:
             (V.Thing, V.type, V.OwlClass),  # cls-thing
             (V.Nothing, V.type, V.OwlClass),  # cls-nothing1
         }
+        out.update((p, V.type, V.AnnotationProperty) for p in ANNOTATION_PROPERTIES)  # prp-ap
         for c, sups in self.superclasses.items():
             for d in sups:
                 if d != c:

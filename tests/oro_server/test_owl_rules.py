@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from pyoxigraph import BlankNode, Literal, NamedNode
 
-from oro_server.namespaces import XSD, V, oro
+from oro_server.namespaces import OWL, RDFS, XSD, V, oro
 from oro_server.reasoner import Reasoner
 from oro_server.rules import RULES
 from oro_server.types import Triple
@@ -267,6 +267,15 @@ def test_cls_thing_and_cls_nothing1_are_axiomatic(build: Build) -> None:
     r = build(":A rdfs:subClassOf :B .")
     assert entails(r, (V.Thing, V.type, V.OwlClass))
     assert entails(r, (V.Nothing, V.type, V.OwlClass))
+
+
+def test_prp_ap_the_annotation_properties_are_axiomatic(build: Build) -> None:
+    r = build(":A rdfs:subClassOf :B .")
+    for name in ("label", "comment", "seeAlso", "isDefinedBy"):
+        assert entails(r, (NamedNode(RDFS + name), V.type, V.AnnotationProperty))
+    for name in ("deprecated", "versionInfo", "priorVersion", "backwardCompatibleWith"):
+        assert entails(r, (NamedNode(OWL + name), V.type, V.AnnotationProperty))
+    assert entails(r, (NamedNode(OWL + "incompatibleWith"), V.type, V.AnnotationProperty))
 
 
 def test_cls_nothing2_an_instance_of_nothing_clashes(build: Build) -> None:
