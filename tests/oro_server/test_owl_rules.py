@@ -256,6 +256,15 @@ def test_cls_oo_the_first_change_reports_the_enumerations_instances(build: Build
     assert (Y, V.type, C) not in inferred.added
 
 
+def test_cls_oo_a_reverted_change_keeps_the_enumerations_instances(build: Build) -> None:
+    r = build(":C owl:oneOf (:y) . :C rdfs:subClassOf :D .")
+    before = set(r.facts)
+    r.revert(*r.apply([(Y, V.type, C), (Y, P, Z)], []))
+    assert set(r.facts) == before
+    r.revert(*r.apply([], [(Y, V.type, C)]))
+    assert set(r.facts) == before
+
+
 def test_cls_oo_withdrawn_with_the_enumeration(told: Build) -> None:
     r = told(":C owl:oneOf (:y :y2) .")
     oo = next(t for t in r.asserted if t[1] == NamedNode(V.OwlClass.value[:-5] + "oneOf"))

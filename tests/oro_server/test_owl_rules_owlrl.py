@@ -200,6 +200,26 @@ def test_a_told_tbox_reasons_as_the_same_tbox_loaded_and_goes_with_it(
     assert set(told.facts) == set(bare.facts)
 
 
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(ontology(keys=True), st.data())
+def test_axioms_and_facts_told_and_retracted_together_leave_a_fresh_closure(
+    tbox: list[Triple], data: st.DataObject
+) -> None:
+    """Whatever the order axioms and facts come and go in, the closure is the one a new model
+    makes of what is asserted at the end (a removed axiom leaves nothing it entailed)."""
+    pool = st.sampled_from(tbox) | fact
+    for factory in (IncrementalReasoner, RecomputingReasoner):
+        reasoner = factory(CompiledTBox.compile([]))
+        for _ in range(data.draw(st.integers(1, 6))):
+            held = sorted(reasoner.asserted, key=str)
+            if held and not data.draw(st.booleans()):  # retract some of what is asserted
+                reasoner.apply([], data.draw(st.lists(st.sampled_from(held), max_size=4)))
+            else:
+                reasoner.apply(data.draw(st.lists(pool, min_size=1, max_size=5)), [])
+        fresh = IncrementalReasoner(CompiledTBox.compile([]), reasoner.asserted)
+        assert set(reasoner.facts) == set(fresh.facts)
+
+
 def test_owlrl_s_prp_key_identifies_instances_whose_last_key_value_differs() -> None:
     """The owlrl bug the comparison works around (module docstring), and the profile's reading."""
     key_head, key_cells = _list([PROPS[0]])
