@@ -162,10 +162,9 @@ class _Base:
         while queue:
             t = queue.pop()
             for c in consequences(t, facts, tbox):
-                if c not in facts:
+                if facts.add(c):  # new to the closure
                     if log is not None and c not in log:
                         log[c] = False
-                    facts.add(c)
                     queue.append(c)
 
     def _schema_change(self, add: Collection[Triple], remove: Collection[Triple]) -> bool:
