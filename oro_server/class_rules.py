@@ -9,8 +9,10 @@ rules (cls-com, cls-maxc1, cls-maxqc1/2) are :mod:`oro_server.consistency`'s.
 
 :func:`class_consequences` and :func:`class_derivable` are called by
 :mod:`oro_server.rules` only for triples whose class or property is a trigger of the T-box's
-expressions. A literal value never gets a type: ``someValuesFrom`` a datatype matches a literal
-whose datatype is that datatype.
+expressions. A literal value never gets a type (its types are not stored:
+:mod:`oro_server.datatypes`): ``someValuesFrom`` or ``onClass`` a datatype matches a literal
+whose value is in that datatype's value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
+a ``hasValue`` literal matches any literal of the same value (dt-eq).
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from collections.abc import Iterator
 
 from pyoxigraph import Literal
 
+from oro_server.datatypes import has_type as literal_has_type
+from oro_server.datatypes import same_value
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
 from oro_server.owl_axioms import Expressions, MaxRule
@@ -30,10 +34,17 @@ _THING = V.Thing
 
 
 def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
-    """Whether ``y`` is a ``cls`` in the facts (a literal: whether ``cls`` is its datatype)."""
+    """Whether ``y`` is a ``cls`` in the facts (a literal: whether its value is of ``cls``)."""
     if isinstance(y, Literal):
-        return y.datatype == cls
+        return literal_has_type(y, cls.value) if not isinstance(cls, Literal) else False
     return cls in facts.objects(y, _TYPE)
+
+
+def same_term(a: Term, b: Term) -> bool:
+    """Whether two terms are one: the same resource, or two literals of one value (dt-eq)."""
+    if a == b:
+        return True
+    return isinstance(a, Literal) and isinstance(b, Literal) and same_value(a, b)
 
 
 def qualifies(facts: TripleIndex, y: Term, rule: MaxRule) -> bool:
@@ -104,7 +115,7 @@ def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
             if cls in facts.objects(s, _TYPE):
                 yield (o, _TYPE, filler)
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv2
-        if value == o:
+        if same_term(value, o):
             yield (s, _TYPE, cls)
     for rule in ex.max_by_prop.get(p, ()):  # cls-maxc2, cls-maxqc3/4, o as a value
         if rule[2] == 1 and rule[0] in facts.objects(s, _TYPE) and qualifies(facts, o, rule):
@@ -129,7 +140,14 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
             for _ in holders_of_type(facts, prop, s, cls):
                 return True
         # cls-hv2
-        return any(value in facts.objects(s, prop) for prop, value in ex.hv_of.get(o, ()))
+        return any(
+            value in facts.objects(s, prop)
+            or (
+                isinstance(value, Literal)
+                and any(same_term(value, v) for v in facts.objects(s, prop))
+            )
+            for prop, value in ex.hv_of.get(o, ())
+        )
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
         if value == o and cls in facts.objects(s, _TYPE):
             return True

@@ -113,7 +113,11 @@ def _check_values(x: Term, y: Term, rule: MaxRule, facts: TripleIndex, report: R
         return
     cls, prop, _, on_class = rule
     for other in facts.objects(x, prop):
-        if other != y and isinstance(other, Literal) and qualifies(facts, other, rule):
+        if (
+            isinstance(other, Literal)
+            and not same_value(y, other)
+            and qualifies(facts, other, rule)
+        ):
             report(
                 "cls-maxc2" if on_class is None else "cls-maxqc4",
                 f"{short_name(x)} is a {short_name(cls)}, which allows one {short_name(prop)}"

@@ -117,6 +117,28 @@ def test_cls_svf1_a_literal_of_the_datatype_is_a_value(build: Build) -> None:
     assert (X, V.type, oro("R")) in r.facts
 
 
+def test_cls_svf1_a_literal_of_a_derived_type_is_a_value_of_its_base(build: Build) -> None:
+    r = build(":R owl:equivalentClass [ owl:onProperty :p ; owl:someValuesFrom xsd:integer ] .")
+    add(r, (X, P, Literal("7", datatype=NamedNode(XSD + "byte"))))
+    assert (X, V.type, oro("R")) in r.facts
+
+
+def test_cls_hv2_a_literal_of_the_same_value_gives_the_restriction(build: Build) -> None:
+    r = build(':R owl:equivalentClass [ owl:onProperty :p ; owl:hasValue "1"^^xsd:integer ] .')
+    one = Literal("1.0", datatype=NamedNode(XSD + "decimal"))
+    add(r, (X, P, one))
+    assert (X, V.type, oro("R")) in r.facts
+    remove(r, (X, P, one))
+    assert (X, V.type, oro("R")) not in r.facts
+
+
+def test_cls_maxc2_two_literals_of_one_value_do_not_clash(build: Build) -> None:
+    r = build(_MAX1)
+    add(r, (X, V.type, oro("R")), (X, P, Literal(1)))
+    added = add(r, (X, P, Literal("01", datatype=NamedNode(XSD + "integer"))))
+    assert not clashes(r, "cls-maxc2", added)
+
+
 def test_cls_svf2_any_value_makes_a_restriction_on_thing(build: Build) -> None:
     r = build(":R owl:equivalentClass [ owl:onProperty :p ; owl:someValuesFrom owl:Thing ] .")
     add(r, (X, P, Y))
