@@ -14,7 +14,8 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
 3. the same scene while a writer sends fact updates to PATRICK's model over HTTP at a target
    rate (each one revision: one fact added, the one added 20 writes before removed): the rate
    it reached, and the page's frames a second meanwhile. "lag": from the last write's answer
-   to its fact shown in the panel (the page is behind by that much when the writes stop);
+   to the panel drawn at its revision (its rows and its count: the page is behind by that much
+   when the writes stop);
    "kept up": the revisions socket stayed open (a reader that falls behind is closed).
 
 Progress goes to stderr, the table to stdout, with the machine's line and a speed reference.
@@ -131,6 +132,10 @@ ORBIT_JS = """() => {
 }"""
 
 
+#: whether the facts panel is drawn at revision ``arg`` or later
+PANEL_AT_JS = "(at) => Number(document.getElementById('fact-list').dataset.revision) >= at"
+
+
 #: the page's frame counter, the time, and the size of the canvas's drawing buffer
 COUNTER_JS = """() => {
   const { frames, renderer } = window.oroViewer.stage;
@@ -154,7 +159,7 @@ def frames_per_second(page: Page, window_s: float) -> tuple[float, str]:
 class Writes:
     sent: int = 0
     seconds: float = 0.0
-    last_fact: str = ""
+    last_revision: int = 0
     last_answered: float = 0.0
 
 
@@ -177,9 +182,9 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
             {"Content-Type": "application/json"},
         )
         answer = connection.getresponse()
-        answer.read()
+        revision = json.loads(answer.read())["revision"]
         assert answer.status == 200, answer.status
-        writes.last_fact, writes.last_answered = fact, time.perf_counter()
+        writes.last_revision, writes.last_answered = revision, time.perf_counter()
         i += 1
     writes.sent, writes.seconds = i, time.perf_counter() - start
     connection.close()
@@ -254,7 +259,7 @@ def main() -> None:
         writer.start()
         fps, drawn = frames_per_second(page, window)
         writer.join()
-        page.wait_for_selector(f'#fact-list li:text-is("{writes.last_fact}")', timeout=WAIT_MS)
+        page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
         lag = time.perf_counter() - writes.last_answered
         kept_up = page.get_attribute("body", "data-status") == "ready"
         rate = writes.sent / writes.seconds

@@ -137,6 +137,7 @@ def test_the_timeline_shows_an_earlier_step_and_live_returns(
     open_view(page, fig1, "PATRICK")
     page.wait_for_selector("#beliefs li[data-object=W_BOX]", timeout=WAIT_MS)
 
+    page.fill("#filter", "W_BOX isNextTo")  # (the panel holds only the rows that fit)
     page.focus("#time")
     page.keyboard.press("Home")  # the first frame: everyone sees the white box where it starts
     page.wait_for_selector("body[data-time-mode=past][data-status=ready]", timeout=WAIT_MS)
@@ -155,6 +156,7 @@ def test_a_fact_written_over_rest_appears_in_the_panel_and_goes(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:
     open_view(page, fig1, "PATRICK")
+    page.fill("#filter", "MUG")  # (the panel holds only the rows that fit)
     write = httpx.post(
         f"{fig1.url}/models/PATRICK/statements", json={"add": ["MUG isOn TABLE"]}, timeout=10
     )
@@ -181,6 +183,31 @@ def test_the_filter_keeps_the_matching_facts(page: Page, browsing: Browsing, fig
     shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
     assert shown == ["W_BOX isNextTo GREY_BOX"]  # his false belief; the robot's differs
     assert "differs" in (page.get_attribute("#fact-list li", "class") or "").split()
+    browsing.check_clean()
+
+
+def test_thousands_of_facts_are_listed_by_the_rows_that_fit(page: Page, browsing: Browsing) -> None:
+    with serving() as server:
+        added = [f"THING_{i:04d} isOn TABLE" for i in range(3000)]
+        write = httpx.post(
+            f"{server.url}/models/myself/statements", json={"add": added}, timeout=30
+        )
+        assert write.status_code == 200, write.text
+        state = httpx.get(f"{server.url}/models/myself/state", timeout=30).json()
+        facts = sorted(state["asserted"] + state["inferred"])
+        open_view(page, server, "myself")
+        count = page.text_content("#fact-count") or ""
+        rows = page.locator("#fact-list li").count()
+        page.eval_on_selector("#fact-scroll", "el => { el.scrollTop = el.scrollHeight; }")
+        last = page.wait_for_selector(f'#fact-list li:text-is("{facts[-1]}")', timeout=WAIT_MS)
+        shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
+        browsing.snapshot(page)
+
+    assert len(facts) > 6000  # each THING is on the table and, inferred, at it
+    assert count == f"{len(facts)} of {len(facts)} facts"
+    assert 0 < rows < 100  # the rows that fit, not thousands
+    assert last is not None and last.is_visible()
+    assert shown == facts[-len(shown) :]  # the end of the list, in order
     browsing.check_clean()
 
 
@@ -219,6 +246,7 @@ def test_a_lost_connection_is_said_and_the_page_reconnects(page: Page, browsing:
     with serving(port=port) as again:
         page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
         page.wait_for_selector("#messages [data-topic=connection]", state="detached")
+        page.fill("#filter", "CUP")
         httpx.post(f"{again.url}/models/myself/statements", json={"add": ["CUP isOn TABLE"]})
         page.wait_for_selector('#fact-list li:text-is("CUP isOn TABLE")', timeout=WAIT_MS)
         browsing.snapshot(page)

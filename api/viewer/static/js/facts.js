@@ -1,45 +1,100 @@
 // A model's facts kept live (its state, then each revision on top), and the panel that lists
-// them: filterable, the inferred ones marked, those the robot's model lacks highlighted. The
-// list is rendered at most once an animation frame, by moving only the items that changed.
+// them: filterable, the inferred ones marked, those the robot's model lacks highlighted.
+//
+// The panel is a window over the sorted facts: only the rows that fit its height (and a few
+// more) are in the page, each of one fixed height, so a model of thousands of facts costs a
+// few dozen rows; the sorted order is patched by each revision's changes, not sorted again.
+// It renders at most once an animation frame however many revisions came in it.
 
-/** One model's facts: statement -> "asserted" | "inferred". */
+const ROW_PX = 16; // a row's height: style.css's `#fact-list li` has the same
+const OVERSCAN = 8; // rows above and below the window, so that a small scroll shows no gap
+// past this share of the facts changed at once, sorting them again is the cheaper
+const RESORT_SHARE = 0.125;
+
+/** The index of the first of `sorted` not below `value` (binary search). */
+function lowerBound(sorted, value) {
+  let lo = 0;
+  let hi = sorted.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >>> 1;
+    if (sorted[mid] < value) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo;
+}
+
+/** One model's facts: statement -> "asserted" | "inferred", and their sorted order. */
 export class ModelFacts {
   constructor(state) {
     this.revision = state.revision;
     this.facts = new Map();
     for (const s of state.asserted) this.facts.set(s, "asserted");
     for (const s of state.inferred) this.facts.set(s, "inferred");
+    this.order = null; // the statements sorted, once asked (sorted())
+    this.came = new Set(); // since the order was last patched
+    this.went = new Set();
   }
 
   /** Apply one revision's changes to this model (those at or before its state are skipped). */
   apply(revision, change) {
     if (revision <= this.revision) return false;
     this.revision = revision;
-    for (const s of change.removed) if (this.facts.get(s) === "asserted") this.facts.delete(s);
-    for (const s of change.inferred_removed) {
-      if (this.facts.get(s) === "inferred") this.facts.delete(s);
-    }
-    for (const s of change.inferred_added) if (!this.facts.has(s)) this.facts.set(s, "inferred");
-    for (const s of change.added) this.facts.set(s, "asserted");
+    for (const s of change.removed) if (this.facts.get(s) === "asserted") this.drop(s);
+    for (const s of change.inferred_removed) if (this.facts.get(s) === "inferred") this.drop(s);
+    for (const s of change.inferred_added) if (!this.facts.has(s)) this.put(s, "inferred");
+    for (const s of change.added) this.put(s, "asserted");
     return true;
+  }
+
+  put(statement, how) {
+    if (!this.facts.has(statement)) {
+      if (!this.went.delete(statement)) this.came.add(statement);
+    }
+    this.facts.set(statement, how);
+  }
+
+  drop(statement) {
+    this.facts.delete(statement);
+    if (!this.came.delete(statement)) this.went.add(statement);
   }
 
   has(statement) {
     return this.facts.has(statement);
   }
+
+  /** The statements in sorted order (the array is the model's own: do not change it). */
+  sorted() {
+    const changed = this.came.size + this.went.size;
+    if (this.order === null || changed > this.facts.size * RESORT_SHARE) {
+      this.order = [...this.facts.keys()].sort();
+    } else if (changed) {
+      for (const s of this.went) this.order.splice(lowerBound(this.order, s), 1);
+      for (const s of this.came) this.order.splice(lowerBound(this.order, s), 0, s);
+    }
+    this.came.clear();
+    this.went.clear();
+    return this.order;
+  }
 }
 
-/** The panel: the shown model's facts, compared with the robot's (none when it is the robot). */
+/** The panel: the shown model's facts, compared with the robot's (none when it is the robot).
+ * `list` is the rows' <ul>, inside `scroller`, the element that scrolls. */
 export class FactsPanel {
-  constructor(list, filter, count) {
+  constructor(list, scroller, filter, count) {
     this.list = list;
+    this.scroller = scroller;
     this.filter = filter;
     this.count = count;
     this.shown = null;
     this.robot = null;
     this.pending = false;
-    this.items = new Map(); // statement -> its <li> in the list
-    filter.addEventListener("input", () => this.render());
+    this.height = scroller.clientHeight;
+    filter.addEventListener("input", () => this.changed());
+    scroller.addEventListener("scroll", () => this.changed(), { passive: true });
+    new ResizeObserver(() => {
+      this.height = scroller.clientHeight;
+      this.changed();
+    }).observe(scroller);
   }
 
   show(shown, robot) {
@@ -48,7 +103,7 @@ export class FactsPanel {
     this.render();
   }
 
-  /** Render at the next animation frame (many revisions in a frame render once). */
+  /** Render at the next animation frame (many changes in a frame render once). */
   changed() {
     if (this.pending) return;
     this.pending = true;
@@ -61,43 +116,41 @@ export class FactsPanel {
   render() {
     if (!this.shown) {
       this.list.replaceChildren();
-      this.items.clear();
+      this.list.style.height = "0";
       this.count.textContent = "";
+      delete this.list.dataset.revision;
       return;
     }
     const needle = this.filter.value.trim().toLowerCase();
-    const statements = [...this.shown.facts.keys()].sort();
+    const statements = this.shown.sorted();
     const wanted = needle
       ? statements.filter((statement) => statement.toLowerCase().includes(needle))
       : statements;
-    this.reconcile(wanted);
+    const first = Math.max(Math.floor(this.scroller.scrollTop / ROW_PX) - OVERSCAN, 0);
+    const end = Math.min(first + Math.ceil(this.height / ROW_PX) + 2 * OVERSCAN, wanted.length);
+    this.list.style.height = `${wanted.length * ROW_PX}px`;
+    this.list.style.paddingTop = `${first * ROW_PX}px`;
+    this.rows(wanted, first, Math.max(end, first));
     this.count.textContent = `${wanted.length} of ${statements.length} facts`;
+    this.list.dataset.revision = String(this.shown.revision);
   }
 
-  /** Make the list show `wanted` (sorted statements) in order, keeping the items already
-   * there: only the facts that came or went touch the page. */
-  reconcile(wanted) {
-    const keep = new Set(wanted);
-    for (const [statement, li] of this.items) {
-      if (!keep.has(statement)) {
-        li.remove();
-        this.items.delete(statement);
+  /** Make the list's rows show `wanted[first..end)`, reusing the rows there: a row's text
+   * and class are written only when they change. */
+  rows(wanted, first, end) {
+    const rows = this.list.children;
+    const needed = end - first;
+    while (rows.length > needed) rows[rows.length - 1].remove();
+    while (rows.length < needed) this.list.appendChild(document.createElement("li"));
+    for (let i = 0; i < needed; i += 1) {
+      const statement = wanted[first + i];
+      const row = rows[i];
+      if (row.textContent !== statement) {
+        row.textContent = statement;
+        row.title = statement;
       }
-    }
-    let next = this.list.firstChild;
-    for (const statement of wanted) {
-      let li = this.items.get(statement);
-      if (!li) {
-        li = document.createElement("li");
-        li.textContent = statement;
-        this.items.set(statement, li);
-      }
-      li.className = this.classOf(statement);
-      if (li === next) {
-        next = next.nextSibling;
-      } else {
-        this.list.insertBefore(li, next);
-      }
+      const name = this.classOf(statement);
+      if (row.className !== name) row.className = name;
     }
   }
 

@@ -13,6 +13,7 @@ const ROBOT = "myself";
 const select = document.getElementById("model");
 const panel = new FactsPanel(
   document.getElementById("fact-list"),
+  document.getElementById("fact-scroll"),
   document.getElementById("filter"),
   document.getElementById("fact-count"),
 );

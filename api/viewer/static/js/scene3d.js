@@ -26,6 +26,9 @@ function label(text, height, kind) {
   return object;
 }
 const GAZE_LENGTH_M = 2.0;
+// beyond this many movable objects their labels are left out (they would cover one another,
+// and each costs the page a moved element a frame): the furniture and the agents keep theirs
+const LABELLED_MOVABLE_MAX = 40;
 
 /**
  * The entities of one shape drawn together, in two draw calls whatever their number: an
@@ -92,6 +95,8 @@ export class Scene3D {
     this.root = new THREE.Group();
     stage.scene.add(this.root);
     this.batches = new Map(); // shape key -> Batch
+    const movable = scene.entities.filter((entity) => entity.movable).length;
+    this.labelMovable = movable <= LABELLED_MOVABLE_MAX;
     for (const entity of scene.entities) this.addEntity(entity);
     for (const batch of this.batches.values()) batch.build();
     this.eyes = new THREE.SphereGeometry(0.08, 16, 12);
@@ -116,7 +121,9 @@ export class Scene3D {
     };
     batch.slots.push(slot);
     const height = entity.shape.box ? entity.shape.box[2] : 0.2;
-    slot.add(label(entity.id, height / 2 + 0.05, "entity"));
+    if (!entity.movable || this.labelMovable) {
+      slot.add(label(entity.id, height / 2 + 0.05, "entity"));
+    }
     this.root.add(slot);
     this.entities.set(entity.id, slot);
   }
