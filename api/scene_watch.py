@@ -15,8 +15,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Final
 
+from contracts.chains import Chain
 from geometry.belief_trail import BeliefTrail, unknown_pairs
-from geometry.types import BeliefState, Pose, Scene, World
+from geometry.types import AgentBeliefs, BeliefState, Pose, Scene, World
 from geometry.worker import Worker
 
 #: how many frames' moments a watch keeps (the oldest go first)
@@ -26,16 +27,18 @@ MOMENTS_KEPT: Final = 1000
 @dataclass(frozen=True, slots=True)
 class Moment:
     """The worker's state after one frame: when it was applied (epoch seconds, the clock the
-    models' history uses), the frames applied so far, the world and every agent's beliefs, and
-    for each (agent, object) he does not know the position of, where he last believed it."""
+    models' history uses), the frames applied so far, the world, every agent's beliefs and every
+    deeper chain's (``ChainBeliefs.deeper``), and for each (believer, object) whose position the
+    believer does not know, where it last believed it (believers as chains:
+    :func:`geometry.belief_trail.believers`)."""
 
     time: float
     frames: int
     scene: Scene
-    models: Mapping[str, str]
     world: World
     beliefs: BeliefState
-    unknown_last: Mapping[tuple[str, str], Pose]
+    deeper: Mapping[Chain, AgentBeliefs]
+    unknown_last: Mapping[tuple[Chain, str], Pose]
 
 
 class SceneWatch:
@@ -54,7 +57,7 @@ class SceneWatch:
             self._worker = worker
         if worker.world is None:
             return
-        self.trail.observe(worker.beliefs, worker.world, worker.scene)
+        self.trail.observe(worker.beliefs, worker.world, worker.scene, worker.chains.deeper)
         self._frames += 1
         self._moments.append(self.now(worker))
 
@@ -64,8 +67,9 @@ class SceneWatch:
         world = worker.world
         assert world is not None
         scene = worker.scene
-        unknown: dict[tuple[str, str], Pose] = {}
-        for pair in unknown_pairs(worker.beliefs, world, scene):
+        deeper = worker.chains.deeper
+        unknown: dict[tuple[Chain, str], Pose] = {}
+        for pair in unknown_pairs(worker.beliefs, world, scene, deeper):
             last = trail.last(*pair)
             if last is not None:
                 unknown[pair] = last
@@ -73,9 +77,9 @@ class SceneWatch:
             time=self._clock(),
             frames=self._frames,
             scene=scene,
-            models={agent: worker.model_of(agent) for agent in scene.agents},
             world=world,
             beliefs=worker.beliefs,
+            deeper=deeper,
             unknown_last=unknown,
         )
 

@@ -5,7 +5,9 @@ each agent believes each object is (mounted under ``/geometry`` with a scenario,
     GET /geometry/scene   the scene's shapes: furniture and objects (boxes, or meshes as
                           vertices and faces), the agents with their fields of view, the areas
     GET /geometry/world   the last frame's world: every pose the robot perceives, each
-                          agent's body and head, and per model each movable object's belief;
+                          agent's body and head, and per model each movable object's belief
+                          (the robot's, each agent's, each chain's: ``PATRICK~BOB``, what the
+                          robot believes Patrick believes Bob believes; ``?models=`` some);
                           ``?time=t``: the world after the last frame applied at or before t
                           (epoch seconds, the clock of the models' history: with
                           ``/models/{model}/state?time=t``, the scene and the facts as they were)
@@ -28,11 +30,13 @@ from starlette.requests import HTTPConnection
 
 from api.responses import errors
 from api.scene_watch import Moment, SceneWatch
-from geometry.belief_trail import BeliefKind, believed
+from contracts.chains import model_id
+from geometry.belief_trail import BeliefKind, believed_by, believers, movable_objects
 from geometry.scene.meshes import mesh_data
 from geometry.types import BoxShape, Pose, Shape
 from geometry.worker import Worker
 from oro_server.exceptions import InvalidArgument
+from oro_server.models import check_model_name
 from worker.live import LiveWorker
 
 __all__ = ["scene_router", "world_out"]
@@ -118,7 +122,7 @@ class WorldOut(BaseModel):
     #: every entity the robot locates, at its perceived pose
     objects: dict[str, PoseOut]
     agents: dict[str, AgentStateOut]
-    #: per model, each movable object's belief
+    #: per model (the robot's, each agent's, each chain's), each movable object's belief
     beliefs: dict[str, dict[str, BeliefOut]]
 
 
@@ -188,25 +192,29 @@ def scene_out(worker: Worker, scenario: str) -> SceneOut:
     )
 
 
-def world_out(moment: Moment | None) -> WorldOut:
-    """A moment of the worker as the route answers it (``None``: before the first frame)."""
+def world_out(moment: Moment | None, models: frozenset[str] | None = None) -> WorldOut:
+    """A moment of the worker as the route answers it (``None``: before the first frame), with
+    the beliefs of ``models`` (``None``: every believer's)."""
     if moment is None:
         return WorldOut(time=None, frames=0, objects={}, agents={}, beliefs={})
     world, scene = moment.world, moment.scene
-    movable = [eid for eid, e in scene.entities.items() if e.movable]
+    movable = movable_objects(scene)
     beliefs: dict[str, dict[str, BeliefOut]] = {}
-    for agent in scene.agents:
+    for chain, held in believers(moment.beliefs, scene, moment.deeper):
+        model = model_id(chain)
+        if models is not None and model not in models:
+            continue
         per_object = {}
         for obj in movable:
-            belief = believed(moment.beliefs, world, scene, agent, obj)
-            last = belief.pose if belief.pose is not None else moment.unknown_last.get((agent, obj))
+            belief = believed_by(chain, held, world, obj)
+            last = belief.pose if belief.pose is not None else moment.unknown_last.get((chain, obj))
             per_object[obj] = BeliefOut(
                 kind=belief.kind,
                 position=None if belief.pose is None else list(belief.pose.position),
                 orientation=None if belief.pose is None else list(belief.pose.orientation),
                 last_position=None if last is None else list(last.position),
             )
-        beliefs[moment.models[agent]] = per_object
+        beliefs[model] = per_object
     return WorldOut(
         time=world.time,
         applied_at=moment.time,
@@ -218,6 +226,12 @@ def world_out(moment: Moment | None) -> WorldOut:
         },
         beliefs=beliefs,
     )
+
+
+def _models_asked(given: str | None) -> frozenset[str] | None:
+    if given is None or given == "":
+        return None
+    return frozenset(check_model_name(name.strip()) for name in given.split(","))
 
 
 def scene_router(
@@ -253,11 +267,20 @@ def scene_router(
             float | None,
             Query(allow_inf_nan=False, description="epoch seconds (default: the last frame)"),
         ] = None,
+        models: Annotated[
+            str | None,
+            Query(
+                description="the models whose beliefs to give, comma-separated (`PATRICK,"
+                "PATRICK~BOB`; default: every one's); a model with no beliefs in the scene is"
+                " left out"
+            ),
+        ] = None,
     ) -> WorldOut:
         live, watch, _ = embedded(request)
+        asked = _models_asked(models)
         if time is None:
             return await live.run(
-                lambda worker: world_out(None if worker.world is None else watch.now(worker))
+                lambda worker: world_out(None if worker.world is None else watch.now(worker), asked)
             )
         at = time
         moment = await live.run(lambda _: watch.at(at))
@@ -269,7 +292,7 @@ def scene_router(
                 field="time",
                 oldest=kept[0].time if kept else None,
             )
-        return world_out(moment)
+        return world_out(moment, asked)
 
     @routes.get(
         "/timeline",

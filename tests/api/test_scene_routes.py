@@ -77,6 +77,28 @@ def test_after_fig1_patrick_believes_the_white_box_behind_the_grey_box(fig1: Tes
     assert world["agents"]["PATRICK"]["present"]
 
 
+def test_after_fig1_the_chains_have_their_beliefs_too(fig1: TestClient) -> None:
+    models = ok(fig1.get("/models"))["models"]
+    world = ok(fig1.get("/geometry/world"))
+
+    chains = [m for m in models if "~" in m]
+    assert "PATRICK~BOB" in chains
+    assert set(world["beliefs"]) == set(models)  # the robot, each agent, each chain
+    # the robot believes Patrick believes Bob believes the white box where Patrick does
+    patrick_bob = world["beliefs"]["PATRICK~BOB"]["W_BOX"]
+    assert patrick_bob["kind"] == "distinct"
+    assert close(patrick_bob["position"], W_A)
+
+
+def test_the_world_gives_the_beliefs_of_the_models_asked(fig1: TestClient) -> None:
+    world = ok(fig1.get("/geometry/world", params={"models": "PATRICK~BOB,myself,NOBODY"}))
+
+    assert set(world["beliefs"]) == {"PATRICK~BOB", "myself"}  # NOBODY believes nothing here
+    assert world["objects"]["W_BOX"]  # the poses all the same
+    bad = fig1.get("/geometry/world", params={"models": "PATRICK,no spaces"})
+    assert error(bad, 400, "invalid_model_name")["message"].startswith("'no spaces'")
+
+
 def test_after_fig2_patrick_lacks_a_belief_last_held_where_he_left_it(fig2: TestClient) -> None:
     belief = ok(fig2.get("/geometry/world"))["beliefs"]["PATRICK"]["B_BOX"]
 

@@ -3,7 +3,14 @@ one believed (what a lack of belief is drawn at)."""
 
 from __future__ import annotations
 
-from geometry.belief_trail import BeliefKind, BeliefTrail, believed, unknown_pairs
+from geometry.belief_trail import (
+    BeliefKind,
+    BeliefTrail,
+    believed,
+    believed_by,
+    believers,
+    unknown_pairs,
+)
 from geometry.types import (
     AgentBeliefs,
     AgentSpec,
@@ -60,10 +67,10 @@ def test_the_trail_keeps_the_last_pose_believed_once_it_is_unknown() -> None:
     trail.observe(state(ObjectBelief(position_known=True, distinct_position=THERE)), world(), SCENE)
     trail.observe(state(ObjectBelief(position_known=False)), world(), SCENE)
 
-    assert trail.last("PATRICK", "W_BOX") == THERE
-    assert trail.last("ROBOT", "W_BOX") == HERE
+    assert trail.last(("PATRICK",), "W_BOX") == THERE
+    assert trail.last((), "W_BOX") == HERE  # the robot's
     trail.clear()
-    assert trail.last("PATRICK", "W_BOX") is None
+    assert trail.last(("PATRICK",), "W_BOX") is None
 
 
 CASES = [
@@ -84,9 +91,30 @@ def test_the_trail_and_the_unknown_pairs_follow_believed_in_every_case() -> None
             trail.observe(current, here, SCENE)
             for agent in SCENE.agents:
                 expected = believed(current, here, SCENE, agent, "W_BOX")
-                assert trail.last(agent, "W_BOX") == expected.pose, (belief, located, agent)
+                chain = () if agent == SCENE.robot else (agent,)
+                assert trail.last(chain, "W_BOX") == expected.pose, (belief, located, agent)
             assert list(unknown_pairs(current, here, SCENE)) == [
-                (agent, "W_BOX")
+                (() if agent == SCENE.robot else (agent,), "W_BOX")
                 for agent in SCENE.agents
                 if believed(current, here, SCENE, agent, "W_BOX").kind is BeliefKind.UNKNOWN
             ], (belief, located)
+
+
+def test_a_chain_s_belief_is_read_and_trailed_as_an_agent_s() -> None:
+    first = state(ObjectBelief(position_known=True))  # Patrick shares the robot's belief
+    chain = ("PATRICK", "BOB")
+    # the robot believes Patrick believes Bob believes the box elsewhere, then does not know
+    before = {chain: AgentBeliefs(True, {"W_BOX": ObjectBelief(True, THERE)})}
+    after = {chain: AgentBeliefs(True, {"W_BOX": ObjectBelief(False)})}
+    trail = BeliefTrail()
+    trail.observe(first, world(), SCENE, before)
+    trail.observe(first, world(), SCENE, after)
+
+    assert [c for c, _ in believers(first, SCENE, after)] == [(), ("PATRICK",), chain]
+    distinct = believed_by(chain, before[chain], world(), "W_BOX")
+    assert (distinct.kind, distinct.pose) == (BeliefKind.DISTINCT, THERE)
+    assert believed_by(chain, after[chain], world(), "W_BOX").kind is BeliefKind.UNKNOWN
+    assert believed_by((), None, world(), "W_BOX").kind is BeliefKind.PERCEIVED
+    assert trail.last(chain, "W_BOX") == THERE  # where it was last believed
+    assert trail.last(("PATRICK",), "W_BOX") == HERE
+    assert list(unknown_pairs(first, world(), SCENE, after)) == [(chain, "W_BOX")]

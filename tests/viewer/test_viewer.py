@@ -120,6 +120,25 @@ def test_after_fig2_patrick_s_view_shows_the_lack_of_belief(
     browsing.check_clean()
 
 
+def test_a_chain_s_view_shows_what_it_believes(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    open_view(page, fig1, "PATRICK~BOB")
+    page.wait_for_selector("#beliefs li[data-object=W_BOX][data-kind=distinct]", timeout=WAIT_MS)
+    drawn = marks(page)
+    now = world(fig1)
+
+    # the robot believes Patrick believes Bob believes the white box where Patrick does
+    believed = now["beliefs"]["PATRICK~BOB"]["W_BOX"]["position"]
+    assert drawn["belief:W_BOX"]["position"] == pytest.approx(believed, abs=1e-5)
+    assert believed == pytest.approx(now["beliefs"]["PATRICK"]["W_BOX"]["position"], abs=1e-5)
+    line = drawn["belief-line:W_BOX"]["points"]
+    assert line[3:] == pytest.approx(now["objects"]["W_BOX"]["position"], abs=1e-5)
+    option = page.text_content("#model option[value='PATRICK~BOB']") or ""
+    assert "what PATRICK believes BOB believes" in option
+    browsing.check_clean()
+
+
 def test_switching_the_selector_switches_the_view(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:

@@ -53,12 +53,25 @@ function status(text) {
   document.body.dataset.status = text;
 }
 
+/** A model's name in the selector: a chain says whose beliefs it holds. */
+function describeModel(name) {
+  if (name === ROBOT) return `${ROBOT} (the robot)`;
+  const chain = name.split("~");
+  if (chain.length < 2) return name;
+  return `${name} (what ${chain.join(" believes ")} believes)`;
+}
+
+/** The world's query for the beliefs the page draws: the selected model's and the robot's. */
+function worldQuery() {
+  return `models=${[...new Set([state.model, ROBOT])].map(encodeURIComponent).join(",")}`;
+}
+
 async function loadModels() {
   const { models } = await getJSON("models");
   const options = models.map((name) => {
     const option = document.createElement("option");
     option.value = name;
-    option.textContent = name === ROBOT ? `${ROBOT} (the robot)` : name;
+    option.textContent = describeModel(name);
     return option;
   });
   select.replaceChildren(...options);
@@ -105,7 +118,7 @@ async function refreshWorld() {
   try {
     while (worldWanted) {
       worldWanted = false;
-      state.world = await getJSON("geometry/world");
+      state.world = await getJSON(`geometry/world?${worldQuery()}`);
       await state.timeline.load();
       drawWorld();
     }
@@ -157,7 +170,7 @@ async function showTime(frame) {
       if (!state.facts.has(model)) continue; // no such model now: none then either
       facts.set(model, new ModelFacts(await getJSON(`models/${model}/state?time=${time}`)));
     }
-    const world = await getJSON(`geometry/world?time=${time}`);
+    const world = await getJSON(`geometry/world?time=${time}&${worldQuery()}`);
     if (state.timeline.picked !== frame) return; // another was picked meanwhile
     state.past = { frame, world, facts };
   }
@@ -226,8 +239,7 @@ select.addEventListener("change", () => {
   clear("model");
   status("loading");
   if (state.timeline?.picked) state.timeline.live();
-  drawWorld();
-  watch();
+  watch(); // (its world has the new model's beliefs: drawn when it comes)
 });
 
 async function start() {

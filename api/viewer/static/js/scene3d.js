@@ -192,7 +192,8 @@ export class Scene3D {
     const parts = (name, filter = () => true) => shown.filter(filter)
       .map((group) => [group.userData[name], name === "cone" ? FOV_COLOUR
         : name === "gaze" ? GAZE_COLOUR : group.userData.colour]);
-    const selected = (group) => group.userData.spec.model === model;
+    // a chain's (PATRICK~BOB) is its last agent's: whose beliefs it holds, as the robot has it
+    const selected = (group) => group.userData.spec.model === model.split("~").at(-1);
     this.drawn.bodies.update(bake(parts("body")));
     this.drawn.eyes.update(bake(parts("eyes")));
     this.drawn.cones.update(bake(parts("cone", (group) => !selected(group))));
