@@ -3,6 +3,7 @@ one believed (what a lack of belief is drawn at)."""
 
 from __future__ import annotations
 
+from contracts.chains import Chain
 from geometry.belief_trail import (
     BeliefKind,
     BeliefTrail,
@@ -102,7 +103,7 @@ def test_the_trail_and_the_unknown_pairs_follow_believed_in_every_case() -> None
 
 def test_a_chain_s_belief_is_read_and_trailed_as_an_agent_s() -> None:
     first = state(ObjectBelief(position_known=True))  # Patrick shares the robot's belief
-    chain = ("PATRICK", "BOB")
+    chain: Chain = ("PATRICK", "BOB")
     # the robot believes Patrick believes Bob believes the box elsewhere, then does not know
     before = {chain: AgentBeliefs(True, {"W_BOX": ObjectBelief(True, THERE)})}
     after = {chain: AgentBeliefs(True, {"W_BOX": ObjectBelief(False)})}
