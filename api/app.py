@@ -9,10 +9,11 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from collections.abc import AsyncIterator
+from typing import Any
 
 from fastapi import FastAPI
 
-from api import docs, viewer
+from api import activity, docs, viewer
 from api.auth import require_token
 from api.expiry import ExpiryTimer
 from api.hot_paths import HotPaths
@@ -31,7 +32,7 @@ from serving import errors
 from serving.auth import TokenGuard
 from serving.body_limit import BodyLimit
 from serving.head import HeadAsGet
-from serving.responses import describe_json_bodies
+from serving.responses import Responses, describe_json_bodies
 
 
 def create_app(
@@ -104,7 +105,7 @@ def create_app(
     for router in ROUTERS:
         describe_json_bodies(router.routes)  # the body limit's 415
         app.include_router(router, dependencies=guard, responses=described)
-    _sockets_and_viewer(app)
+    _sockets_and_viewer(app, guard, described)
     if settings.scenario is not None:  # the embedded geometry worker's live frames
         from api.geometry import router as geometry_router  # noqa: PLC0415 - only with a scene
 
@@ -114,12 +115,14 @@ def create_app(
     return app
 
 
-def _sockets_and_viewer(app: FastAPI) -> None:
-    """The websockets (``/events``, ``/revisions``: each checks the token itself) and the
-    viewer's static page at ``/viewer`` (open: it asks for the token)."""
+def _sockets_and_viewer(app: FastAPI, guard: list[Any], described: Responses) -> None:
+    """The websockets (``/events``, ``/revisions``: each checks the token itself), the
+    viewer's static page at ``/viewer`` (open: it asks for the token), and the activity log
+    (:mod:`api.activity`: what the robot's programs say and do, which the viewer shows)."""
     app.include_router(events_router)
     app.include_router(revisions_router)
     viewer.install(app)
+    activity.install(app, guard, described)
 
 
 @contextlib.asynccontextmanager

@@ -284,6 +284,7 @@ GOOD_BODIES: dict[str, object] = {
     "/geometry/actions": {"agent": "PATRICK", "action": "go_to", "object": "W_BOX"},
     "/geometry/play": {"step": "a_all_present"},
     "/geometry/replay": {"until": "a_all_present"},
+    "/activity": {"entries": [{"kind": "said", "who": "BOB", "text": "Where is it?"}]},
 }
 
 
