@@ -1,4 +1,6 @@
-"""``oro demo [SCRIPT] [--no-beliefs]``: a paper scenario end to end (see :mod:`demo.run`).
+"""``oro demo [SCRIPT] [--no-beliefs] [--keep-serving]``: a paper scenario end to end (see
+:mod:`demo.run`). Its output starts with the link to the viewer on the demo's own server, which
+stops with the demo unless ``--keep-serving`` (then it serves until Ctrl-C).
 
 ``SCRIPT`` is a shipped demo script's name (``paper-fig1``, ``paper-fig2``, ``paper-fig5``,
 ``moved-box``, or just ``fig1``...; default ``paper-fig1``) or a script file
@@ -11,7 +13,9 @@ README's tour.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import threading
 
 from clients import OroClientError
 from demo.script import DemoScriptError, demo_script, shipped_scripts
@@ -37,6 +41,12 @@ def register_demo(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> N
         action="store_true",
         help="Algorithm 1: every present human is assumed to know everything",
     )
+    parser.add_argument(
+        "--keep-serving",
+        action="store_true",
+        help="keep the demo's server up at the end, for its viewer (the link it prints), until"
+        " Ctrl-C",
+    )
     parser.set_defaults(handler=run)
 
 
@@ -49,7 +59,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"oro demo: {error.message}", file=sys.stderr)
         return 2
     try:
-        result = run_demo(script, beliefs=not args.no_beliefs)
+        result = run_demo(
+            script,
+            beliefs=not args.no_beliefs,
+            on_served=_serve_until_interrupted if args.keep_serving else None,
+        )
     except DemoScriptError as error:
         print(f"oro demo: {error.message}", file=sys.stderr)
         return 2
@@ -58,3 +72,9 @@ def run(args: argparse.Namespace) -> int:
         return 1
     done = result.report is not None and result.report.succeeded
     return 0 if done else 3
+
+
+def _serve_until_interrupted(url: str) -> None:
+    print(f"\noro demo: still serving: the viewer at {url}/viewer/ (Ctrl-C to stop)", flush=True)
+    with contextlib.suppress(KeyboardInterrupt):
+        threading.Event().wait()

@@ -11,6 +11,7 @@ import textwrap
 from collections.abc import Callable, Mapping
 
 from clients import MYSELF
+from clients.activity import ActivityEntry
 from clients.dialogue import Reply, Utterance
 from clients.executive import Replan, StepOutcome
 from clients.planner import SharedPlan
@@ -32,11 +33,23 @@ def _facts(facts: KeyFacts) -> str:
 
 
 class Report:
+    """The log, printed by ``out``; with :meth:`publish_to`, its dialogue, plans, steps and
+    story also go to the server's activity log (``POST /activity``), where a viewer shows
+    them."""
+
     def __init__(self, out: Callable[[str], None]) -> None:
         self._out = out
+        self._publish: Callable[[ActivityEntry], object] | None = None
+
+    def publish_to(self, publish: Callable[[ActivityEntry], object]) -> None:
+        self._publish = publish
 
     def line(self, text: str) -> None:
         self._out(text)
+
+    def entry(self, kind: str, text: str, who: str | None = None, to: str | None = None) -> None:
+        if self._publish is not None:
+            self._publish(ActivityEntry(kind, text, who=who, to=to))
 
     def title(self, script: DemoScript, scenario: Scenario, beliefs: bool) -> None:
         algorithm = (
@@ -67,32 +80,40 @@ class Report:
                 label = " " * width
 
     def step(self, name: str, description: str, models: Models) -> None:
+        self.entry("story", f"{name}: {' '.join(description.split())}")
         self.line(f"-- {name}")
         for text in textwrap.wrap(description, 92):
             self.line(f"   {text}")
         self.models(models)
 
-    def utterance(self, said: Utterance) -> None:
-        self.line(f"{_INDENT}ROBOT (to {said.to}, unasked): {said.text}")
+    def utterance(self, said: Utterance, robot: str) -> None:
+        self.entry("said", said.text, who=robot, to=said.to)
+        self.line(f"{_INDENT}{robot} (to {said.to}, unasked): {said.text}")
 
     def exchange(self, speaker: str, text: str, robot: str, reply: Reply) -> None:
+        self.entry("said", text, who=speaker, to=robot)
+        self.entry("said", reply.text, who=robot, to=speaker)
         self.line(f"{_INDENT}{speaker}: {text}")
         self.line(f"{_INDENT}{robot}: {reply.text}")
 
     def plan(self, shared: SharedPlan) -> None:
+        self.entry("plan", shared.render())
         for text in shared.render().splitlines():
             self.line(f"{_INDENT}{text}")
 
     def replan(self, replan: Replan) -> None:
         """A new plan, and why."""
+        self.entry("plan", f"new plan: {replan.reason}\n{replan.plan.render()}")
         self.line(f"{_INDENT}new plan: {replan.reason}")
         for text in replan.plan.render().splitlines():
             self.line(f"{_INDENT}  {text}")
 
     def moment(self, name: str, description: str) -> None:
+        self.entry("story", f"{name}: {' '.join(description.split())}")
         self.line(f"{_INDENT}(meanwhile, the scenario's step {name}: {description.strip()})")
 
     def outcome(self, outcome: StepOutcome) -> None:
+        self.entry("step", str(outcome).strip(), who=outcome.action.agent)
         self.line(f"{_INDENT}{outcome}")
 
     def changes(self, before: Models, after: Models) -> None:

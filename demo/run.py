@@ -13,8 +13,11 @@ One process runs everything the system has, each part through its published inte
   worker simulates (:class:`clients.worker.WorkerClient`), with the script's scripted moments
   played between steps; each new plan it makes is printed with why.
 
-Output is a readable log, step by step (:mod:`demo.report`); :func:`run_demo` also returns what
-happened (:class:`DemoResult`), which the end-to-end tests check.
+Output is a readable log, step by step (:mod:`demo.report`), which starts with the link to the
+viewer on the demo's server; the dialogue, the plans, the executed steps and the story's steps
+also go to the server's activity log (``POST /activity``), which the viewer shows beside the
+scene. :func:`run_demo` also returns what happened (:class:`DemoResult`), which the end-to-end
+tests check.
 
 Events are asynchronous: so that what the proactive help says shows up next to the step that
 caused it, the demo keeps a model of its own, ``demo``, where it ticks once per step; the tick's
@@ -32,6 +35,7 @@ from api.app import create_app
 from api.background import BackgroundServer
 from api.settings import ServerSettings
 from clients import MYSELF, KnowledgeClient
+from clients.activity import ActivityClient
 from clients.beliefs import read_beliefs
 from clients.dialogue import Dialogue, ProactiveHelper, Reply, Utterance
 from clients.errors import NoPlan
@@ -165,7 +169,7 @@ class _Demo:
             except queue.Empty:
                 return
             self.utterances.append(utterance)
-            self.report.utterance(utterance)
+            self.report.utterance(utterance, self.scenario.scene.robot)
 
     # -- the parts -----------------------------------------------------------------------------
 
@@ -260,9 +264,12 @@ def run_demo(
     *,
     beliefs: bool = True,
     out: Callable[[str], None] = print,
+    on_served: Callable[[str], None] | None = None,
 ) -> DemoResult:
     """Run ``script`` end to end; ``beliefs=False``: Algorithm 1 (everyone present is assumed to
-    know everything), to see what goes wrong without belief management."""
+    know everything), to see what goes wrong without belief management. The log's first lines
+    give the viewer's link (``/viewer/`` on the demo's server); ``on_served(url)`` runs at the
+    end, while the server still serves (``oro demo --keep-serving``: until Ctrl-C)."""
     demo = _Demo(script, out)
     # the demo's own server, on a free port: no ORO socket (an `oro serve` may hold 6969)
     settings = ServerSettings(
@@ -273,7 +280,11 @@ def run_demo(
         BackgroundServer(create_app(settings)) as server,
         KnowledgeClient(server.url) as kb,
         WorkerClient(f"{server.url}/geometry") as worker,
+        ActivityClient(server.url) as activity,
     ):
+        after = "" if on_served else "; `oro demo --keep-serving` keeps it up after"
+        demo.report.line(f"viewer: {server.url}/viewer/ (while the demo runs{after})")
+        demo.report.publish_to(activity.post)
         ticks = _Ticks(kb)
         steps = demo.steps
         # the server's start-up played the whole story: back to its first step, so that the
@@ -295,6 +306,8 @@ def run_demo(
         demo.report.section("end")
         demo.report.models(end)
         ticks.close()
+        if on_served is not None:
+            on_served(server.url)
     return DemoResult(
         script=script,
         beliefs=beliefs,
