@@ -75,23 +75,31 @@ def serving(*flags: str, port: int | None = None) -> Iterator[Server]:
     """A server started with ``flags`` (``--scenario paper-fig1``) on ``port`` (default: a
     free one), once it says it listens."""
     port = _free_port() if port is None else port
+    command = ["serve", "--memory", "--host", "127.0.0.1", "--port", str(port), "--oro-port", "0"]
+    with _running([*command, *flags], "oro: API docs: ") as (process, lines):
+        yield Server(f"http://127.0.0.1:{port}", process, lines)
+
+
+#: what ``oro demo --keep-serving`` says once it has run, before the viewer's link
+DEMO_SERVING = "oro demo: still serving: the viewer at "
+
+
+@contextlib.contextmanager
+def demo_serving(script: str) -> Iterator[Server]:
+    """``oro demo SCRIPT --keep-serving``, once it has run and says it still serves (its url:
+    the demo's server's); stopped as Ctrl-C would (SIGINT) unless the test did."""
+    with _running(["demo", script, "--keep-serving"], DEMO_SERVING) as (process, lines):
+        link = lines[-1].removeprefix(DEMO_SERVING).split()[0]
+        yield Server(link.removesuffix("/viewer/"), process, lines)
+
+
+@contextlib.contextmanager
+def _running(arguments: list[str], ready: str) -> Iterator[tuple[subprocess.Popen[str], list[str]]]:
+    """``oro ARGUMENTS`` (without the ``ORO_*`` variables of this environment), once a line of
+    its output starts with ``ready``; its lines up to that one."""
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
-    command = [
-        sys.executable,
-        "-m",
-        "oro_server.cli",
-        "serve",
-        "--memory",
-        "--host",
-        "127.0.0.1",
-        "--port",
-        str(port),
-        "--oro-port",
-        "0",
-        *flags,
-    ]
     process = subprocess.Popen(
-        command,
+        [sys.executable, "-m", "oro_server.cli", *arguments],
         cwd=ROOT,
         env=env,
         stdout=subprocess.PIPE,
@@ -108,19 +116,18 @@ def serving(*flags: str, port: int | None = None) -> Iterator[Server]:
 
     threading.Thread(target=read, daemon=True).start()
     lines: list[str] = []
-    server = Server(f"http://127.0.0.1:{port}", process, lines)
     try:
-        while not (lines and lines[-1].startswith("oro: API docs: ")):
+        while not (lines and lines[-1].startswith(ready)):
             try:
                 line = output.get(timeout=START_TIMEOUT_S)
             except queue.Empty:
-                pytest.fail("oro serve did not start in time:\n" + "\n".join(lines))
+                pytest.fail(f"oro {arguments[0]} did not start in time:\n" + "\n".join(lines))
             if line is None:
-                pytest.fail("oro serve stopped:\n" + "\n".join(lines))
+                pytest.fail(f"oro {arguments[0]} stopped:\n" + "\n".join(lines))
             lines.append(line)
-        yield server
+        yield process, lines
     finally:
-        server.stop()
+        Server("", process, lines).stop()
 
 
 @dataclass

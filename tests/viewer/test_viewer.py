@@ -7,6 +7,7 @@ a console error fails the test; each test leaves a screenshot (``test-artefacts/
 from __future__ import annotations
 
 import math
+import signal
 from collections.abc import Iterator
 from typing import Any
 
@@ -14,7 +15,7 @@ import httpx
 import pytest
 from playwright.sync_api import Page
 
-from tests.viewer.browser import WAIT_MS, Browsing, Server, serving
+from tests.viewer.browser import WAIT_MS, Browsing, Server, demo_serving, serving
 
 SCENARIOS = ["paper-fig1", "paper-fig2", "paper-fig5"]
 #: what the server logs in the console for each request refused without the token
@@ -227,6 +228,33 @@ def test_thousands_of_facts_are_listed_by_the_rows_that_fit(page: Page, browsing
     assert 0 < rows < 100  # the rows that fit, not thousands
     assert last is not None and last.is_visible()
     assert shown == facts[-len(shown) :]  # the end of the list, in order
+    browsing.check_clean()
+
+
+def test_the_demo_s_dialogue_plan_and_steps_are_shown_beside_its_scene(
+    page: Page, browsing: Browsing
+) -> None:
+    with demo_serving("paper-fig1") as demo:
+        link = f"viewer: {demo.url}/viewer/ (while the demo runs)"
+        open_view(page, demo, "PATRICK")
+        page.wait_for_selector("#activity-list li[data-kind=step]", timeout=WAIT_MS)
+        logged = httpx.get(f"{demo.url}/activity", timeout=10).json()["entries"]
+        shown = page.eval_on_selector_all(
+            "#activity-list li",
+            "els => els.map(e => [e.dataset.kind, e.querySelector('.text').textContent])",
+        )
+        said = page.eval_on_selector_all(
+            "#activity-list li[data-kind=said]", "els => els.map(e => e.textContent)"
+        )
+        browsing.snapshot(page)
+        demo.process.send_signal(signal.SIGINT)  # Ctrl-C
+        code = demo.process.wait(timeout=30)
+
+    assert link in demo.lines  # its output links to the viewer
+    assert shown == [[entry["kind"], entry["text"]] for entry in logged]
+    assert {"said", "plan", "step", "story"} <= {kind for kind, _ in shown}
+    assert "PATRICK → ROBOT: Where is the white box?" in said
+    assert code == 0  # Ctrl-C ends the serving, and the run succeeded
     browsing.check_clean()
 
 

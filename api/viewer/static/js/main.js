@@ -1,6 +1,7 @@
 // The page: the model selector, the 3D view of the geometry worker's scene in the selected
 // model's view, and that model's facts, all kept live over `WS /revisions`.
 
+import { ActivityPanel } from "./activity.js";
 import { ApiError, getJSON } from "./api.js";
 import { follow } from "./feed.js";
 import { FactsPanel, ModelFacts } from "./facts.js";
@@ -16,6 +17,11 @@ const panel = new FactsPanel(
   document.getElementById("fact-scroll"),
   document.getElementById("filter"),
   document.getElementById("fact-count"),
+);
+
+const activity = new ActivityPanel(
+  document.getElementById("activity"),
+  document.getElementById("activity-list"),
 );
 
 const state = {
@@ -203,6 +209,7 @@ function watch() {
     async open() {
       connection("live", "live");
       clear("connection");
+      activity.start(); // (once the token, if any, is known)
       await loadFacts(models);
       await refreshWorld();
       status("ready");
