@@ -228,10 +228,13 @@ def free_port() -> int:
 
 @contextlib.contextmanager
 def running_server(
-    log_dir: Path, settings: dict[str, str] | None = None, name: str = "server"
+    log_dir: Path,
+    settings: dict[str, str] | None = None,
+    name: str = "server",
+    start_timeout_s: float = START_TIMEOUT_S,
 ) -> Iterator[Server]:
-    """``oro serve --memory`` on a free loopback port (with some ``ORO_*`` settings), healthy;
-    stopped (then killed) after."""
+    """``oro serve --memory`` on a free loopback port (with some ``ORO_*`` settings), healthy
+    within ``start_timeout_s``; stopped (then killed) after."""
     port = free_port()
     env = {key: value for key, value in os.environ.items() if not key.startswith("ORO_")}
     env["ORO_ORO_PORT"] = "0"  # no ORO socket unless asked (6969 may be taken)
@@ -242,7 +245,7 @@ def running_server(
     command += ["--host", HOST, "--port", str(port)]
     process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=log, stderr=log)
     try:
-        _wait_healthy(process, port, log_path)
+        _wait_healthy(process, port, log_path, start_timeout_s)
         yield Server(HOST, port, process.pid)
     finally:
         if process.poll() is None:
@@ -255,8 +258,10 @@ def running_server(
         log.close()
 
 
-def _wait_healthy(process: subprocess.Popen[bytes], port: int, log_path: Path) -> None:
-    deadline = time.monotonic() + START_TIMEOUT_S
+def _wait_healthy(
+    process: subprocess.Popen[bytes], port: int, log_path: Path, timeout_s: float = START_TIMEOUT_S
+) -> None:
+    deadline = time.monotonic() + timeout_s
     last = "no attempt"
     with httpx.Client(base_url=f"http://{HOST}:{port}", timeout=0.25, trust_env=False) as client:
         while time.monotonic() < deadline:
@@ -269,7 +274,7 @@ def _wait_healthy(process: subprocess.Popen[bytes], port: int, log_path: Path) -
                 last = repr(error)
             with contextlib.suppress(subprocess.TimeoutExpired):
                 process.wait(timeout=0.02)  # paces the polls; the server should not exit
-    raise RuntimeError(f"oro serve not healthy in {START_TIMEOUT_S:g} s ({last})")
+    raise RuntimeError(f"oro serve not healthy in {timeout_s:g} s ({last})")
 
 
 class Http:

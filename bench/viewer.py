@@ -47,6 +47,8 @@ TARGET_FPS = 30.0
 TARGET_UPDATES_S = 300.0
 #: the longest wait on the page (a deadline)
 WAIT_MS = 60_000
+#: the longest a server may take to start (the big scene's replay, on a loaded machine)
+SERVER_START_S = 120.0
 #: WebGL in software, as the viewer's tests run it (tests/viewer/conftest.py); the page's
 #: frames composited in software too: compositing them in SwiftShader's emulated GPU costs
 #: more than drawing them (``--gpu-compositing`` measures that)
@@ -192,11 +194,12 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
 
 def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Server:
     """The big scene's server, kept by ``stack``; tried three times (on a loaded machine its
-    start can outlast :func:`running_server`'s deadline)."""
+    start can outlast :data:`SERVER_START_S`)."""
     for attempt in range(3):
         settings = {"ORO_SCENARIO": str(scene)}
         try:
-            return stack.enter_context(running_server(logs, settings, f"big-{attempt}"))
+            server = running_server(logs, settings, f"big-{attempt}", SERVER_START_S)
+            return stack.enter_context(server)
         except RuntimeError as error:
             progress(f"the big scene's server did not start ({error}): trying again")
     sys.exit("bench.viewer: the big scene's server did not start in three tries")
@@ -236,7 +239,8 @@ def main() -> None:
         big = start_big_server(stack, logs, scene)
 
         progress("paper-fig1")
-        with running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1") as server:
+        fig1 = running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1", SERVER_START_S)
+        with fig1 as server:
             open_view(page, server.url)
             fps, drawn = frames_per_second(page, window)
         table.add_row(

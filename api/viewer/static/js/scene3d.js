@@ -1,7 +1,7 @@
 // The scene of the geometry worker in 3D: its entities and agents (body, eyes, field of view
 // as a cone, gaze as a ray), and, in one model's view, its objects where that model believes
-// them, with the paper's marks for a false belief and a lack of belief (markers.js). Lambert
-// shading (diffuse only): in software WebGL a physically based material costs twice the frame.
+// them, with the paper's marks for a false belief and a lack of belief (markers.js). Surfaces
+// are diffuse, lit per vertex (shading.js): in software WebGL the cost goes with the pixels.
 
 import * as THREE from "three";
 import { CSS2DObject } from "../vendor/three/CSS2DRenderer.js";
@@ -9,6 +9,7 @@ import * as colours from "./colours.js";
 import { fieldOfView, gazeRay, place, shapeGeometry } from "./shapes.js";
 import { BeliefMarks } from "./markers.js";
 import { Baked, bake } from "./merge.js";
+import { litMaterial } from "./shading.js";
 
 const FOV_LENGTH_M = 0.3;
 const FOV_OPACITY = 0.05;
@@ -48,7 +49,7 @@ class Batch {
   /** Make the meshes, once every entity of the batch is known. */
   build() {
     this.mesh = new THREE.InstancedMesh(
-      this.geometry, new THREE.MeshLambertMaterial({ color: 0xffffff }), this.capacity,
+      this.geometry, litMaterial(), this.capacity,
     );
     this.mesh.count = 0;
     this.mesh.frustumCulled = false; // its bounds are those of the first instance only
@@ -174,10 +175,8 @@ export class Scene3D {
       vertexColors: true, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false,
     });
     return {
-      bodies: surface(new THREE.MeshLambertMaterial({
-        vertexColors: true, transparent: true, opacity: 0.3, depthWrite: false,
-      })),
-      eyes: surface(new THREE.MeshLambertMaterial({ vertexColors: true })),
+      bodies: surface(litMaterial({ vertexColors: true, opacity: 0.3 })),
+      eyes: surface(litMaterial({ vertexColors: true })),
       cones: surface(translucent(FOV_OPACITY)),
       selectedCones: surface(translucent(SELECTED_FOV_OPACITY)),
       gazes: new Baked(new THREE.LineSegments(
