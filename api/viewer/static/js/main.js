@@ -1,5 +1,6 @@
 // The page: the model selector, the 3D view of the geometry worker's scene in the selected
-// model's view, and that model's facts, all kept live over `WS /revisions`.
+// model's view, and that model's facts, all kept live over `WS /revisions`; under them, what
+// the robot's programs say and do (`WS /activity`).
 
 import { ActivityPanel } from "./activity.js";
 import { ApiError, getJSON } from "./api.js";
@@ -26,6 +27,7 @@ const activity = new ActivityPanel(
 
 const state = {
   model: new URLSearchParams(window.location.search).get("model") ?? ROBOT,
+  models: [], // the server's, as last listed
   facts: new Map(), // model -> ModelFacts
   scene: null, // Scene3D, when the server runs a geometry worker
   world: null,
@@ -67,13 +69,17 @@ function describeModel(name) {
   return `${name} (what ${chain.join(" believes ")} believes)`;
 }
 
-/** The world's query for the beliefs the page draws: the selected model's and the robot's. */
+/** The world's query for the beliefs the page draws: the selected model's (if the server has
+ * it) and the robot's. */
 function worldQuery() {
-  return `models=${[...new Set([state.model, ROBOT])].map(encodeURIComponent).join(",")}`;
+  const models = new Set([ROBOT]);
+  if (state.models.includes(state.model)) models.add(state.model);
+  return `models=${[...models].map(encodeURIComponent).join(",")}`;
 }
 
 async function loadModels() {
   const { models } = await getJSON("models");
+  state.models = models;
   const options = models.map((name) => {
     const option = document.createElement("option");
     option.value = name;

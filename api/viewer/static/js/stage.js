@@ -3,8 +3,9 @@
 // animation frame after something changed (`request()`: the scene, the camera, the size),
 // never while nothing did. `frames` counts the frames drawn (the bench reads it). With a
 // software WebGL (SwiftShader, llvmpipe), whose cost is per pixel, a view that keeps changing
-// (a frame drawn within MOVING_MS of the one before) is drawn at half the resolution, and drawn
-// again at the full one once it stands still for MOVING_MS.
+// (a change asked for within MOVING_MS of the last frame drawn, however long frames take) is
+// drawn at half the resolution, and drawn again at the full one once it stands still for
+// MOVING_MS.
 
 import * as THREE from "three";
 import { CSS2DRenderer } from "../vendor/three/CSS2DRenderer.js";
@@ -28,7 +29,9 @@ export class Stage {
     this.renderer.setPixelRatio(window.devicePixelRatio);
     this.rendererName = rendererName(this.renderer);
     this.software = /swiftshader|llvmpipe|software/i.test(this.rendererName);
-    this.lastDraw = -Infinity;
+    this.lastDrawn = -Infinity; // when the last frame was drawn
+    this.changedAt = -Infinity; // when the first change since then was asked for
+    this.settling = false; // the next frame is the still one, at full resolution
     this.settle = null;
     container.appendChild(this.renderer.domElement);
     this.labels = new CSS2DRenderer();
@@ -70,6 +73,7 @@ export class Stage {
   request() {
     if (this.pending) return;
     this.pending = true;
+    this.changedAt = performance.now();
     window.requestAnimationFrame(() => {
       this.pending = false;
       this.draw();
@@ -77,17 +81,21 @@ export class Stage {
   }
 
   draw() {
-    const now = performance.now();
-    const moving = this.software && now - this.lastDraw < MOVING_MS;
-    this.lastDraw = now;
+    const moving = this.software && !this.settling && this.changedAt - this.lastDrawn < MOVING_MS;
+    this.settling = false;
     const ratio = window.devicePixelRatio * (moving ? MOVING_PIXEL_RATIO : 1);
     if (this.renderer.getPixelRatio() !== ratio) this.renderer.setPixelRatio(ratio);
     if (moving) {
       window.clearTimeout(this.settle);
-      this.settle = window.setTimeout(() => this.request(), MOVING_MS);
+      this.settle = window.setTimeout(() => {
+        if (this.pending) return; // still changing: that frame moves on, and waits again
+        this.settling = true;
+        this.request();
+      }, MOVING_MS);
     }
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
     this.frames += 1;
+    this.lastDrawn = performance.now();
   }
 }
