@@ -6,20 +6,30 @@ import * as THREE from "three";
 /**
  * One geometry of `parts` (`[object, colour]`: an object with a geometry, placed by its world
  * matrix), with a colour per vertex. Lines stay segments (`THREE.Line` parts become pairs).
+ * Surfaces whose geometries all have an index keep one (their vertices shared, as in the
+ * parts: fewer vertices to transform).
  */
 export function bake(parts, lines = false) {
+  const indexed = !lines && parts.every(([object]) => object.geometry.index);
   const positions = [];
   const normals = [];
   const colours = [];
+  const indices = [];
   const point = new THREE.Vector3();
   const normal = new THREE.Vector3();
   const normalMatrix = new THREE.Matrix3();
   for (const [object, colour] of parts) {
     object.updateWorldMatrix(true, false);
     normalMatrix.getNormalMatrix(object.matrixWorld);
-    const geometry = object.geometry.index ? object.geometry.toNonIndexed() : object.geometry;
+    const geometry = object.geometry.index && !indexed
+      ? object.geometry.toNonIndexed() : object.geometry;
     const position = geometry.getAttribute("position");
     const normalAttribute = geometry.getAttribute("normal");
+    if (indexed) {
+      const base = positions.length / 3;
+      const index = geometry.index;
+      for (let i = 0; i < index.count; i += 1) indices.push(base + index.getX(i));
+    }
     const order = lines ? segments(position.count) : [...Array(position.count).keys()];
     for (const i of order) {
       point.fromBufferAttribute(position, i).applyMatrix4(object.matrixWorld);
@@ -38,6 +48,7 @@ export function bake(parts, lines = false) {
   if (normals.length === positions.length) {
     baked.setAttribute("normal", new THREE.Float32BufferAttribute(normals, 3));
   }
+  if (indexed) baked.setIndex(indices);
   return baked;
 }
 

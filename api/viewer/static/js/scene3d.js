@@ -32,8 +32,9 @@ const GAZE_LENGTH_M = 2.0;
 const LABELLED_MOVABLE_MAX = 40;
 
 /**
- * The entities of one shape drawn together, in two draw calls whatever their number: an
- * instanced mesh (each shown entity an instance, in its colour) and one set of edges.
+ * The entities of one shape drawn together, in two draw calls whatever their number: their
+ * surfaces baked into one geometry where they stand, each in its colour, and their edges.
+ * (Not an instanced mesh: a software WebGL sets up each instance as a draw of its own.)
  */
 class Batch {
   constructor(geometry, parent) {
@@ -43,16 +44,20 @@ class Batch {
     this.capacity = 0;
     this.mesh = null;
     this.edges = null;
+    this.surface = geometry.index ? geometry.toNonIndexed() : geometry;
     this.outline = new THREE.EdgesGeometry(geometry).getAttribute("position");
   }
 
   /** Make the meshes, once every entity of the batch is known. */
   build() {
-    this.mesh = new THREE.InstancedMesh(
-      this.geometry, litMaterial(), this.capacity,
-    );
-    this.mesh.count = 0;
-    this.mesh.frustumCulled = false; // its bounds are those of the first instance only
+    const vertices = this.surface.getAttribute("position").count * this.capacity;
+    const surfaces = new THREE.BufferGeometry();
+    for (const name of ["position", "normal", "color"]) {
+      surfaces.setAttribute(name, new THREE.BufferAttribute(new Float32Array(vertices * 3), 3));
+    }
+    surfaces.setDrawRange(0, 0);
+    this.mesh = new THREE.Mesh(surfaces, litMaterial({ vertexColors: true }));
+    this.mesh.frustumCulled = false; // (its bounds would be those of its first state)
     const points = new Float32Array(this.outline.count * 3 * this.capacity);
     const edges = new THREE.BufferGeometry();
     edges.setAttribute("position", new THREE.BufferAttribute(points, 3));
@@ -65,13 +70,28 @@ class Batch {
   /** Draw the shown entities where they stand now, in their colours. */
   update() {
     const point = new THREE.Vector3();
+    const normalMatrix = new THREE.Matrix3();
+    const shape = this.surface.getAttribute("position");
+    const shapeNormals = this.surface.getAttribute("normal");
+    const surfaces = this.mesh.geometry;
+    const positions = surfaces.getAttribute("position");
+    const normals = surfaces.getAttribute("normal");
+    const colours = surfaces.getAttribute("color");
     const points = this.edges.geometry.getAttribute("position");
     let shown = 0;
     for (const slot of this.slots) {
       if (!slot.visible) continue;
       slot.updateMatrix();
-      this.mesh.setMatrixAt(shown, slot.matrix);
-      this.mesh.setColorAt(shown, slot.userData.colour);
+      normalMatrix.getNormalMatrix(slot.matrix);
+      const { colour } = slot.userData;
+      const first = shown * shape.count;
+      for (let i = 0; i < shape.count; i += 1) {
+        point.fromBufferAttribute(shape, i).applyMatrix4(slot.matrix);
+        positions.setXYZ(first + i, point.x, point.y, point.z);
+        point.fromBufferAttribute(shapeNormals, i).applyMatrix3(normalMatrix).normalize();
+        normals.setXYZ(first + i, point.x, point.y, point.z);
+        colours.setXYZ(first + i, colour.r, colour.g, colour.b);
+      }
       const offset = shown * this.outline.count;
       for (let i = 0; i < this.outline.count; i += 1) {
         point.fromBufferAttribute(this.outline, i).applyMatrix4(slot.matrix);
@@ -79,10 +99,8 @@ class Batch {
       }
       shown += 1;
     }
-    this.mesh.count = shown;
-    this.mesh.instanceMatrix.needsUpdate = true;
-    if (this.mesh.instanceColor) this.mesh.instanceColor.needsUpdate = true;
-    points.needsUpdate = true;
+    for (const attribute of [positions, normals, colours, points]) attribute.needsUpdate = true;
+    surfaces.setDrawRange(0, shown * shape.count);
     this.edges.geometry.setDrawRange(0, shown * this.outline.count);
   }
 }
@@ -171,8 +189,11 @@ export class Scene3D {
   /** The drawables of every agent's parts, each one draw call (baked in drawAgents). */
   agentDrawables() {
     const surface = (material) => new Baked(new THREE.Mesh(new THREE.BufferGeometry(), material), this.root);
+    // both faces in one pass (three.js draws a translucent double-sided surface twice, back
+    // faces first: for a faint cone the order shows not, the second pass's cost would)
     const translucent = (opacity) => new THREE.MeshBasicMaterial({
       vertexColors: true, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false,
+      forceSinglePass: true,
     });
     return {
       bodies: surface(litMaterial({ vertexColors: true, opacity: 0.3 })),
