@@ -151,6 +151,44 @@ def test_switching_the_selector_switches_the_view(
     browsing.check_clean()
 
 
+#: turns the camera a little at every animation frame while ``window.turning`` (a drag would)
+TURN_JS = """() => {
+  const { camera, controls } = window.oroViewer.stage;
+  const offset = camera.position.clone().sub(controls.target);
+  window.turning = true;
+  const turn = () => {
+    if (!window.turning) return;
+    offset.applyAxisAngle(camera.up, 0.01);
+    camera.position.copy(controls.target).add(offset);
+    controls.update();
+    window.requestAnimationFrame(turn);
+  };
+  window.requestAnimationFrame(turn);
+}"""
+#: the canvas's drawing buffer as wide as it is on the page
+SHARP_JS = (
+    "() => { const c = oroViewer.stage.renderer.domElement; return c.width === c.clientWidth; }"
+)
+
+
+def test_a_turning_view_is_drawn_coarser_then_sharp_once_still(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    open_view(page, fig1, "PATRICK")
+    assert page.evaluate("window.oroViewer.stage.software")  # (SwiftShader: the tests' WebGL)
+    page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
+
+    page.evaluate(TURN_JS)
+    page.wait_for_function(f"() => !({SHARP_JS})()", timeout=WAIT_MS)  # half the pixels
+    coarse = page.evaluate("() => window.oroViewer.stage.renderer.domElement.width")
+    page.evaluate("window.turning = false")
+    page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
+
+    width = page.evaluate("() => window.oroViewer.stage.renderer.domElement.clientWidth")
+    assert coarse == width // 2
+    browsing.check_clean()
+
+
 def test_the_timeline_shows_an_earlier_step_and_live_returns(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:
