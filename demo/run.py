@@ -16,8 +16,11 @@ One process runs everything the system has, each part through its published inte
   printed with why. The executive's callbacks are never called at the same time: the log's
   lines do not mix, though two streams' lines may come in another order from run to run.
 
-Output is a readable log, step by step (:mod:`demo.report`); :func:`run_demo` also returns what
-happened (:class:`DemoResult`), which the end-to-end tests check.
+Output is a readable log, step by step (:mod:`demo.report`), which starts with the link to the
+viewer on the demo's server; the dialogue, the plans, the executed steps and the story's steps
+also go to the server's activity log (``POST /activity``), which the viewer shows beside the
+scene. :func:`run_demo` also returns what happened (:class:`DemoResult`), which the end-to-end
+tests check.
 
 Events are asynchronous: so that what the proactive help says shows up next to the step that
 caused it, the demo keeps a model of its own, ``demo``, where it ticks once per step; the tick's
@@ -35,6 +38,7 @@ from api.app import create_app
 from api.background import BackgroundServer
 from api.settings import ServerSettings
 from clients import MYSELF, KnowledgeClient
+from clients.activity import ActivityClient
 from clients.beliefs import read_beliefs
 from clients.dialogue import Dialogue, ProactiveHelper, Reply, Utterance
 from clients.errors import NoPlan
@@ -168,7 +172,7 @@ class _Demo:
             except queue.Empty:
                 return
             self.utterances.append(utterance)
-            self.report.utterance(utterance)
+            self.report.utterance(utterance, self.scenario.scene.robot)
 
     # -- the parts -----------------------------------------------------------------------------
 
@@ -263,9 +267,12 @@ def run_demo(
     *,
     beliefs: bool = True,
     out: Callable[[str], None] = print,
+    on_served: Callable[[str], None] | None = None,
 ) -> DemoResult:
     """Run ``script`` end to end; ``beliefs=False``: Algorithm 1 (everyone present is assumed to
-    know everything), to see what goes wrong without belief management."""
+    know everything), to see what goes wrong without belief management. The log's first lines
+    give the viewer's link (``/viewer/`` on the demo's server); ``on_served(url)`` runs at the
+    end, while the server still serves (``oro demo --keep-serving``: until Ctrl-C)."""
     demo = _Demo(script, out)
     # the demo's own server, on a free port: no ORO socket (an `oro serve` may hold 6969)
     settings = ServerSettings(
@@ -276,7 +283,11 @@ def run_demo(
         BackgroundServer(create_app(settings)) as server,
         KnowledgeClient(server.url) as kb,
         WorkerClient(f"{server.url}/geometry") as worker,
+        ActivityClient(server.url) as activity,
     ):
+        after = "" if on_served else "; `oro demo --keep-serving` keeps it up after"
+        demo.report.line(f"viewer: {server.url}/viewer/ (while the demo runs{after})")
+        demo.report.publish_to(activity.post)
         ticks = _Ticks(kb)
         steps = demo.steps
         # the server's start-up played the whole story: back to its first step, so that the
@@ -298,6 +309,8 @@ def run_demo(
         demo.report.section("end")
         demo.report.models(end)
         ticks.close()
+        if on_served is not None:
+            on_served(server.url)
     return DemoResult(
         script=script,
         beliefs=beliefs,

@@ -7,6 +7,7 @@ a console error fails the test; each test leaves a screenshot (``test-artefacts/
 from __future__ import annotations
 
 import math
+import signal
 from collections.abc import Iterator
 from typing import Any
 
@@ -14,7 +15,7 @@ import httpx
 import pytest
 from playwright.sync_api import Page
 
-from tests.viewer.browser import WAIT_MS, Browsing, Server, serving
+from tests.viewer.browser import WAIT_MS, Browsing, Server, demo_serving, serving
 
 SCENARIOS = ["paper-fig1", "paper-fig2", "paper-fig5"]
 #: what the server logs in the console for each request refused without the token
@@ -120,6 +121,25 @@ def test_after_fig2_patrick_s_view_shows_the_lack_of_belief(
     browsing.check_clean()
 
 
+def test_a_chain_s_view_shows_what_it_believes(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    open_view(page, fig1, "PATRICK~BOB")
+    page.wait_for_selector("#beliefs li[data-object=W_BOX][data-kind=distinct]", timeout=WAIT_MS)
+    drawn = marks(page)
+    now = world(fig1)
+
+    # the robot believes Patrick believes Bob believes the white box where Patrick does
+    believed = now["beliefs"]["PATRICK~BOB"]["W_BOX"]["position"]
+    assert drawn["belief:W_BOX"]["position"] == pytest.approx(believed, abs=1e-5)
+    assert believed == pytest.approx(now["beliefs"]["PATRICK"]["W_BOX"]["position"], abs=1e-5)
+    line = drawn["belief-line:W_BOX"]["points"]
+    assert line[3:] == pytest.approx(now["objects"]["W_BOX"]["position"], abs=1e-5)
+    option = page.text_content("#model option[value='PATRICK~BOB']") or ""
+    assert "what PATRICK believes BOB believes" in option
+    browsing.check_clean()
+
+
 def test_switching_the_selector_switches_the_view(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:
@@ -131,12 +151,51 @@ def test_switching_the_selector_switches_the_view(
     browsing.check_clean()
 
 
+#: turns the camera a little at every animation frame while ``window.turning`` (a drag would)
+TURN_JS = """() => {
+  const { camera, controls } = window.oroViewer.stage;
+  const offset = camera.position.clone().sub(controls.target);
+  window.turning = true;
+  const turn = () => {
+    if (!window.turning) return;
+    offset.applyAxisAngle(camera.up, 0.01);
+    camera.position.copy(controls.target).add(offset);
+    controls.update();
+    window.requestAnimationFrame(turn);
+  };
+  window.requestAnimationFrame(turn);
+}"""
+#: the canvas's drawing buffer as wide as it is on the page
+SHARP_JS = (
+    "() => { const c = oroViewer.stage.renderer.domElement; return c.width === c.clientWidth; }"
+)
+
+
+def test_a_turning_view_is_drawn_coarser_then_sharp_once_still(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    open_view(page, fig1, "PATRICK")
+    assert page.evaluate("window.oroViewer.stage.software")  # (SwiftShader: the tests' WebGL)
+    page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
+
+    page.evaluate(TURN_JS)
+    page.wait_for_function(f"() => !({SHARP_JS})()", timeout=WAIT_MS)  # half the pixels
+    coarse = page.evaluate("() => window.oroViewer.stage.renderer.domElement.width")
+    page.evaluate("window.turning = false")
+    page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
+
+    width = page.evaluate("() => window.oroViewer.stage.renderer.domElement.clientWidth")
+    assert coarse == width // 2
+    browsing.check_clean()
+
+
 def test_the_timeline_shows_an_earlier_step_and_live_returns(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:
     open_view(page, fig1, "PATRICK")
     page.wait_for_selector("#beliefs li[data-object=W_BOX]", timeout=WAIT_MS)
 
+    page.fill("#filter", "W_BOX isNextTo")  # (the panel holds only the rows that fit)
     page.focus("#time")
     page.keyboard.press("Home")  # the first frame: everyone sees the white box where it starts
     page.wait_for_selector("body[data-time-mode=past][data-status=ready]", timeout=WAIT_MS)
@@ -155,6 +214,7 @@ def test_a_fact_written_over_rest_appears_in_the_panel_and_goes(
     page: Page, browsing: Browsing, fig1: Server
 ) -> None:
     open_view(page, fig1, "PATRICK")
+    page.fill("#filter", "MUG")  # (the panel holds only the rows that fit)
     write = httpx.post(
         f"{fig1.url}/models/PATRICK/statements", json={"add": ["MUG isOn TABLE"]}, timeout=10
     )
@@ -181,6 +241,58 @@ def test_the_filter_keeps_the_matching_facts(page: Page, browsing: Browsing, fig
     shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
     assert shown == ["W_BOX isNextTo GREY_BOX"]  # his false belief; the robot's differs
     assert "differs" in (page.get_attribute("#fact-list li", "class") or "").split()
+    browsing.check_clean()
+
+
+def test_thousands_of_facts_are_listed_by_the_rows_that_fit(page: Page, browsing: Browsing) -> None:
+    with serving() as server:
+        added = [f"THING_{i:04d} isOn TABLE" for i in range(3000)]
+        write = httpx.post(
+            f"{server.url}/models/myself/statements", json={"add": added}, timeout=30
+        )
+        assert write.status_code == 200, write.text
+        state = httpx.get(f"{server.url}/models/myself/state", timeout=30).json()
+        facts = sorted(state["asserted"] + state["inferred"])
+        open_view(page, server, "myself")
+        count = page.text_content("#fact-count") or ""
+        rows = page.locator("#fact-list li").count()
+        page.eval_on_selector("#fact-scroll", "el => { el.scrollTop = el.scrollHeight; }")
+        last = page.wait_for_selector(f'#fact-list li:text-is("{facts[-1]}")', timeout=WAIT_MS)
+        shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
+        browsing.snapshot(page)
+
+    assert len(facts) > 6000  # each THING is on the table and, inferred, at it
+    assert count == f"{len(facts)} of {len(facts)} facts"
+    assert 0 < rows < 100  # the rows that fit, not thousands
+    assert last is not None and last.is_visible()
+    assert shown == facts[-len(shown) :]  # the end of the list, in order
+    browsing.check_clean()
+
+
+def test_the_demo_s_dialogue_plan_and_steps_are_shown_beside_its_scene(
+    page: Page, browsing: Browsing
+) -> None:
+    with demo_serving("paper-fig1") as demo:
+        link = f"viewer: {demo.url}/viewer/ (while the demo runs)"
+        open_view(page, demo, "PATRICK")
+        page.wait_for_selector("#activity-list li[data-kind=step]", timeout=WAIT_MS)
+        logged = httpx.get(f"{demo.url}/activity", timeout=10).json()["entries"]
+        shown = page.eval_on_selector_all(
+            "#activity-list li",
+            "els => els.map(e => [e.dataset.kind, e.querySelector('.text').textContent])",
+        )
+        said = page.eval_on_selector_all(
+            "#activity-list li[data-kind=said]", "els => els.map(e => e.textContent)"
+        )
+        browsing.snapshot(page)
+        demo.process.send_signal(signal.SIGINT)  # Ctrl-C
+        code = demo.process.wait(timeout=30)
+
+    assert link in demo.lines  # its output links to the viewer
+    assert shown == [[entry["kind"], entry["text"]] for entry in logged]
+    assert {"said", "plan", "step", "story"} <= {kind for kind, _ in shown}
+    assert "PATRICK → ROBOT: Where is the white box?" in said
+    assert code == 0  # Ctrl-C ends the serving, and the run succeeded
     browsing.check_clean()
 
 
@@ -219,6 +331,7 @@ def test_a_lost_connection_is_said_and_the_page_reconnects(page: Page, browsing:
     with serving(port=port) as again:
         page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
         page.wait_for_selector("#messages [data-topic=connection]", state="detached")
+        page.fill("#filter", "CUP")
         httpx.post(f"{again.url}/models/myself/statements", json={"add": ["CUP isOn TABLE"]})
         page.wait_for_selector('#fact-list li:text-is("CUP isOn TABLE")', timeout=WAIT_MS)
         browsing.snapshot(page)

@@ -1,6 +1,8 @@
 // The page: the model selector, the 3D view of the geometry worker's scene in the selected
-// model's view, and that model's facts, all kept live over `WS /revisions`.
+// model's view, and that model's facts, all kept live over `WS /revisions`; under them, what
+// the robot's programs say and do (`WS /activity`).
 
+import { ActivityPanel } from "./activity.js";
 import { ApiError, getJSON } from "./api.js";
 import { follow } from "./feed.js";
 import { FactsPanel, ModelFacts } from "./facts.js";
@@ -13,12 +15,19 @@ const ROBOT = "myself";
 const select = document.getElementById("model");
 const panel = new FactsPanel(
   document.getElementById("fact-list"),
+  document.getElementById("fact-scroll"),
   document.getElementById("filter"),
   document.getElementById("fact-count"),
 );
 
+const activity = new ActivityPanel(
+  document.getElementById("activity"),
+  document.getElementById("activity-list"),
+);
+
 const state = {
   model: new URLSearchParams(window.location.search).get("model") ?? ROBOT,
+  models: [], // the server's, as last listed
   facts: new Map(), // model -> ModelFacts
   scene: null, // Scene3D, when the server runs a geometry worker
   world: null,
@@ -52,12 +61,29 @@ function status(text) {
   document.body.dataset.status = text;
 }
 
+/** A model's name in the selector: a chain says whose beliefs it holds. */
+function describeModel(name) {
+  if (name === ROBOT) return `${ROBOT} (the robot)`;
+  const chain = name.split("~");
+  if (chain.length < 2) return name;
+  return `${name} (what ${chain.join(" believes ")} believes)`;
+}
+
+/** The world's query for the beliefs the page draws: the selected model's (if the server has
+ * it) and the robot's. */
+function worldQuery() {
+  const models = new Set([ROBOT]);
+  if (state.models.includes(state.model)) models.add(state.model);
+  return `models=${[...models].map(encodeURIComponent).join(",")}`;
+}
+
 async function loadModels() {
   const { models } = await getJSON("models");
+  state.models = models;
   const options = models.map((name) => {
     const option = document.createElement("option");
     option.value = name;
-    option.textContent = name === ROBOT ? `${ROBOT} (the robot)` : name;
+    option.textContent = describeModel(name);
     return option;
   });
   select.replaceChildren(...options);
@@ -104,7 +130,7 @@ async function refreshWorld() {
   try {
     while (worldWanted) {
       worldWanted = false;
-      state.world = await getJSON("geometry/world");
+      state.world = await getJSON(`geometry/world?${worldQuery()}`);
       await state.timeline.load();
       drawWorld();
     }
@@ -156,7 +182,7 @@ async function showTime(frame) {
       if (!state.facts.has(model)) continue; // no such model now: none then either
       facts.set(model, new ModelFacts(await getJSON(`models/${model}/state?time=${time}`)));
     }
-    const world = await getJSON(`geometry/world?time=${time}`);
+    const world = await getJSON(`geometry/world?time=${time}&${worldQuery()}`);
     if (state.timeline.picked !== frame) return; // another was picked meanwhile
     state.past = { frame, world, facts };
   }
@@ -189,6 +215,7 @@ function watch() {
     async open() {
       connection("live", "live");
       clear("connection");
+      activity.start(); // (once the token, if any, is known)
       await loadFacts(models);
       await refreshWorld();
       status("ready");
@@ -225,8 +252,7 @@ select.addEventListener("change", () => {
   clear("model");
   status("loading");
   if (state.timeline?.picked) state.timeline.live();
-  drawWorld();
-  watch();
+  watch(); // (its world has the new model's beliefs: drawn when it comes)
 });
 
 async function start() {

@@ -1,7 +1,7 @@
 // The scene of the geometry worker in 3D: its entities and agents (body, eyes, field of view
 // as a cone, gaze as a ray), and, in one model's view, its objects where that model believes
-// them, with the paper's marks for a false belief and a lack of belief (markers.js). Lambert
-// shading (diffuse only): in software WebGL a physically based material costs twice the frame.
+// them, with the paper's marks for a false belief and a lack of belief (markers.js). Surfaces
+// are diffuse, lit per vertex (shading.js): in software WebGL the cost goes with the pixels.
 
 import * as THREE from "three";
 import { CSS2DObject } from "../vendor/three/CSS2DRenderer.js";
@@ -9,6 +9,7 @@ import * as colours from "./colours.js";
 import { fieldOfView, gazeRay, place, shapeGeometry } from "./shapes.js";
 import { BeliefMarks } from "./markers.js";
 import { Baked, bake } from "./merge.js";
+import { litMaterial } from "./shading.js";
 
 const FOV_LENGTH_M = 0.3;
 const FOV_OPACITY = 0.05;
@@ -26,10 +27,14 @@ function label(text, height, kind) {
   return object;
 }
 const GAZE_LENGTH_M = 2.0;
+// beyond this many movable objects their labels are left out (they would cover one another,
+// and each costs the page a moved element a frame): the furniture and the agents keep theirs
+const LABELLED_MOVABLE_MAX = 40;
 
 /**
- * The entities of one shape drawn together, in two draw calls whatever their number: an
- * instanced mesh (each shown entity an instance, in its colour) and one set of edges.
+ * The entities of one shape drawn together, in two draw calls whatever their number: their
+ * surfaces baked into one geometry where they stand, each in its colour, and their edges.
+ * (Not an instanced mesh: a software WebGL sets up each instance as a draw of its own.)
  */
 class Batch {
   constructor(geometry, parent) {
@@ -39,16 +44,20 @@ class Batch {
     this.capacity = 0;
     this.mesh = null;
     this.edges = null;
+    this.surface = geometry.index ? geometry.toNonIndexed() : geometry;
     this.outline = new THREE.EdgesGeometry(geometry).getAttribute("position");
   }
 
   /** Make the meshes, once every entity of the batch is known. */
   build() {
-    this.mesh = new THREE.InstancedMesh(
-      this.geometry, new THREE.MeshLambertMaterial({ color: 0xffffff }), this.capacity,
-    );
-    this.mesh.count = 0;
-    this.mesh.frustumCulled = false; // its bounds are those of the first instance only
+    const vertices = this.surface.getAttribute("position").count * this.capacity;
+    const surfaces = new THREE.BufferGeometry();
+    for (const name of ["position", "normal", "color"]) {
+      surfaces.setAttribute(name, new THREE.BufferAttribute(new Float32Array(vertices * 3), 3));
+    }
+    surfaces.setDrawRange(0, 0);
+    this.mesh = new THREE.Mesh(surfaces, litMaterial({ vertexColors: true }));
+    this.mesh.frustumCulled = false; // (its bounds would be those of its first state)
     const points = new Float32Array(this.outline.count * 3 * this.capacity);
     const edges = new THREE.BufferGeometry();
     edges.setAttribute("position", new THREE.BufferAttribute(points, 3));
@@ -61,13 +70,28 @@ class Batch {
   /** Draw the shown entities where they stand now, in their colours. */
   update() {
     const point = new THREE.Vector3();
+    const normalMatrix = new THREE.Matrix3();
+    const shape = this.surface.getAttribute("position");
+    const shapeNormals = this.surface.getAttribute("normal");
+    const surfaces = this.mesh.geometry;
+    const positions = surfaces.getAttribute("position");
+    const normals = surfaces.getAttribute("normal");
+    const colours = surfaces.getAttribute("color");
     const points = this.edges.geometry.getAttribute("position");
     let shown = 0;
     for (const slot of this.slots) {
       if (!slot.visible) continue;
       slot.updateMatrix();
-      this.mesh.setMatrixAt(shown, slot.matrix);
-      this.mesh.setColorAt(shown, slot.userData.colour);
+      normalMatrix.getNormalMatrix(slot.matrix);
+      const { colour } = slot.userData;
+      const first = shown * shape.count;
+      for (let i = 0; i < shape.count; i += 1) {
+        point.fromBufferAttribute(shape, i).applyMatrix4(slot.matrix);
+        positions.setXYZ(first + i, point.x, point.y, point.z);
+        point.fromBufferAttribute(shapeNormals, i).applyMatrix3(normalMatrix).normalize();
+        normals.setXYZ(first + i, point.x, point.y, point.z);
+        colours.setXYZ(first + i, colour.r, colour.g, colour.b);
+      }
       const offset = shown * this.outline.count;
       for (let i = 0; i < this.outline.count; i += 1) {
         point.fromBufferAttribute(this.outline, i).applyMatrix4(slot.matrix);
@@ -75,10 +99,8 @@ class Batch {
       }
       shown += 1;
     }
-    this.mesh.count = shown;
-    this.mesh.instanceMatrix.needsUpdate = true;
-    if (this.mesh.instanceColor) this.mesh.instanceColor.needsUpdate = true;
-    points.needsUpdate = true;
+    for (const attribute of [positions, normals, colours, points]) attribute.needsUpdate = true;
+    surfaces.setDrawRange(0, shown * shape.count);
     this.edges.geometry.setDrawRange(0, shown * this.outline.count);
   }
 }
@@ -92,6 +114,8 @@ export class Scene3D {
     this.root = new THREE.Group();
     stage.scene.add(this.root);
     this.batches = new Map(); // shape key -> Batch
+    const movable = scene.entities.filter((entity) => entity.movable).length;
+    this.labelMovable = movable <= LABELLED_MOVABLE_MAX;
     for (const entity of scene.entities) this.addEntity(entity);
     for (const batch of this.batches.values()) batch.build();
     this.eyes = new THREE.SphereGeometry(0.08, 16, 12);
@@ -116,7 +140,9 @@ export class Scene3D {
     };
     batch.slots.push(slot);
     const height = entity.shape.box ? entity.shape.box[2] : 0.2;
-    slot.add(label(entity.id, height / 2 + 0.05, "entity"));
+    if (!entity.movable || this.labelMovable) {
+      slot.add(label(entity.id, height / 2 + 0.05, "entity"));
+    }
     this.root.add(slot);
     this.entities.set(entity.id, slot);
   }
@@ -163,14 +189,15 @@ export class Scene3D {
   /** The drawables of every agent's parts, each one draw call (baked in drawAgents). */
   agentDrawables() {
     const surface = (material) => new Baked(new THREE.Mesh(new THREE.BufferGeometry(), material), this.root);
+    // both faces in one pass (three.js draws a translucent double-sided surface twice, back
+    // faces first: for a faint cone the order shows not, the second pass's cost would)
     const translucent = (opacity) => new THREE.MeshBasicMaterial({
       vertexColors: true, transparent: true, opacity, side: THREE.DoubleSide, depthWrite: false,
+      forceSinglePass: true,
     });
     return {
-      bodies: surface(new THREE.MeshLambertMaterial({
-        vertexColors: true, transparent: true, opacity: 0.3, depthWrite: false,
-      })),
-      eyes: surface(new THREE.MeshLambertMaterial({ vertexColors: true })),
+      bodies: surface(litMaterial({ vertexColors: true, opacity: 0.3 })),
+      eyes: surface(litMaterial({ vertexColors: true })),
       cones: surface(translucent(FOV_OPACITY)),
       selectedCones: surface(translucent(SELECTED_FOV_OPACITY)),
       gazes: new Baked(new THREE.LineSegments(
@@ -185,7 +212,8 @@ export class Scene3D {
     const parts = (name, filter = () => true) => shown.filter(filter)
       .map((group) => [group.userData[name], name === "cone" ? FOV_COLOUR
         : name === "gaze" ? GAZE_COLOUR : group.userData.colour]);
-    const selected = (group) => group.userData.spec.model === model;
+    // a chain's (PATRICK~BOB) is its last agent's: whose beliefs it holds, as the robot has it
+    const selected = (group) => group.userData.spec.model === model.split("~").at(-1);
     this.drawn.bodies.update(bake(parts("body")));
     this.drawn.eyes.update(bake(parts("eyes")));
     this.drawn.cones.update(bake(parts("cone", (group) => !selected(group))));
