@@ -23,15 +23,17 @@ frames, from the same seed). For each row:
 - a perception client opens the live websocket ``/geometry/frames`` and sends the warm-up frames
   one at a time, each after the last one's answer; then the timed frames paced at 30 Hz (frame
   ``i`` sent at ``start + i / 30`` s, whether or not the last one was answered: the server
-  queues them on the socket, as it would a perception system's), the answers read as they come;
+  reads them as they come, and those that wait for the busy worker are applied as one, the
+  older ones answered as coalesced: :mod:`worker.frame_queue`), the answers read as they come;
 - the geometry worker alone then takes the same frames, into a
   :class:`~geometry.sinks.MemorySink`, in the same process (the server stopped).
 
 The columns:
 
 - *geometry alone*: :meth:`Worker.process` into a MemorySink, p50 / p99;
-- *end-to-end*: frame sent -> its answer received on the frames socket, p50 / p99 (a frame
-  that waits behind the one before counts its wait);
+- *end-to-end*: frame sent -> its answer received on the frames socket, p50 / p99, over every
+  frame (a frame that waits behind the one before counts its wait; a coalesced one, the wait
+  until the frame it went into is answered);
 - *KB p50 (share)*: the time the embedded worker's sink
   (:class:`~api.geometry_sink.KnowledgeBaseSink`: the revision of every model with its
   inferences, the subscriptions matched and their events handed to the loop) took per frame,
@@ -41,11 +43,13 @@ The columns:
 - *events*: frame sent -> that model's subscriber's event for the frame (the next event, in
   the model's order, that brings one of the facts the frame added to it), p50 / p99 over every
   (frame, model) that gained a fact;
-- *queued*: the frames not answered before the next one was due (1/30 s after being sent);
-  nothing is dropped (the socket keeps every frame);
+- *queued / coalesced*: the frames not answered before the next one was due (1/30 s after being
+  sent); and of them, those the server shed, answered as coalesced into a newer one (their
+  poses are applied with it; the world between them is never computed);
 - *server CPU/frame*: the CPU time of the server's process (``time.process_time``: every
   thread, the event loop's, the geometry worker's, the store's), from just before the first
-  timed frame is sent until its last answer and events are in, over the frames. The clients
+  timed frame is sent until its last answer and events are in, over the frames the worker
+  applied (the timed frames less the coalesced ones). The clients
   (the perception client and the subscribers, on one asyncio loop) run in a process of their
   own (``multiprocessing``, spawned), which tells the server's when it starts and ends, so
   their CPU time is not counted and they do not share the server's GIL; pinned with
@@ -53,6 +57,9 @@ The columns:
 
 Python's collector runs with ``oro serve``'s thresholds (``ServerSettings.gc_thresholds``,
 after a freeze), for the server and the worker alone alike.
+
+A row whose run fails (the frames socket or a subscriber's events socket closed, the clients'
+process failed) is reported, with why, in its status column; the other rows go on.
 """
 
 from __future__ import annotations
@@ -100,6 +107,7 @@ from bench.geometry import (
     one_core,
 )
 from bench.paired_geometry import reference
+from clients.errors import OroClientError
 from clients.knowledge import AsyncKnowledgeClient
 from clients.types import Event
 from contracts.enums import Trigger
@@ -307,10 +315,15 @@ class Result:
     #: (frame, model) pairs that gained a fact and got no event in time
     events_missing: int
     queued: int
+    #: timed frames answered as coalesced into a newer one (shed: never applied on their own)
+    coalesced: int
+    #: the server's CPU time over the frames the worker applied (timed less coalesced)
     server_cpu_per_frame: float
-    #: mean facts added + removed per timed frame, over every model
+    #: mean facts added + removed per applied timed frame, over every model
     changes: float
     models: int
+    #: model -> why its subscriber's socket closed during the run (its events stopped)
+    subscribers_closed: dict[str, str] = field(default_factory=dict)
 
     @property
     def events_summary(self) -> Summary | None:
@@ -336,10 +349,29 @@ class Result:
         return missed
 
     def status(self) -> str:
+        closed = ""
+        if self.subscribers_closed:
+            model, why = next(iter(self.subscribers_closed.items()))
+            closed = (
+                f"subscriber closed ({len(self.subscribers_closed)} of {self.models}; "
+                f"{model}: {why})"
+            )
         if self.row.goal is Goal.NONE:
-            return "—"
+            return closed or "—"
         missed = self.misses()
-        return "ok" if not missed else "MISSED: " + ", ".join(missed)
+        verdict = "ok" if not missed else "MISSED: " + ", ".join(missed)
+        return f"{verdict}; {closed}" if closed else verdict
+
+
+@dataclass(slots=True)
+class Failed:
+    """A row whose run failed: the frames socket closed, or the clients' process failed."""
+
+    row: Row
+    why: str
+
+    def status(self) -> str:
+        return f"FAILED: {self.why}"
 
 
 def target_text(goal: Goal) -> str:
@@ -380,6 +412,14 @@ class _Received:
     """What the subscribers received: per model, (arrival time, the facts the event brings)."""
 
     events: dict[str, list[tuple[float, frozenset[str]]]] = field(default_factory=dict)
+    #: model -> why its subscriber's events socket closed during the run
+    closed: dict[str, str] = field(default_factory=dict)
+
+    def on_close(self, model: str) -> Callable[[OroClientError], None]:
+        def closed(error: OroClientError) -> None:
+            self.closed.setdefault(model, f"{error.kind}: {error}")
+
+        return closed
 
     def callback(self, model: str) -> Callable[[Event], None]:
         kept = self.events.setdefault(model, [])
@@ -417,6 +457,10 @@ def _event_delays(
     return delays, missing
 
 
+def _coalesced(answer: Mapping[str, Any]) -> bool:
+    return answer.get("coalesced_into") is not None
+
+
 def _changes(answer: Mapping[str, Any]) -> int:
     return sum(len(c["added"]) + len(c["removed"]) for c in answer["changes"].values())
 
@@ -445,10 +489,14 @@ async def _through_server(
     clients = [AsyncKnowledgeClient(url, model=model, timeout=30.0) for model in models]
     try:
         for client, model in zip(clients, models, strict=True):
-            await client.subscribe([PATTERN], received.callback(model), trigger=Trigger.NEW_MATCHES)
+            await client.subscribe(
+                [PATTERN],
+                received.callback(model),
+                trigger=Trigger.NEW_MATCHES,
+                on_close=received.on_close(model),
+            )
         socket_url = url.replace("http://", "ws://", 1) + "/geometry/frames"
-        # no keepalive pings: behind a backlog of frames the server reads a ping late
-        connect = websockets.asyncio.client.connect(socket_url, max_size=None, ping_interval=None)
+        connect = websockets.asyncio.client.connect(socket_url, max_size=None)
         async with connect as frames:
             for k in range(warmup):
                 await frames.send(texts[k])
@@ -489,9 +537,10 @@ async def _through_server(
 async def _wait_for_events(
     sent: Sequence[float], answers: Sequence[Mapping[str, Any]], received: _Received
 ) -> None:
-    """Until every (frame, model) that gained facts has its event, or :data:`EVENTS_WAIT_S`."""
+    """Until every (frame, model) that gained facts has its event, or :data:`EVENTS_WAIT_S`
+    (or a subscriber's socket closed: its events will not come)."""
     deadline = time.perf_counter() + EVENTS_WAIT_S
-    while time.perf_counter() < deadline:
+    while time.perf_counter() < deadline and not received.closed:
         _, missing = _event_delays(sent, answers, received)
         if not missing:
             return
@@ -511,6 +560,10 @@ def _clients(
         conn.send(("failed", f"{type(error).__name__}: {error}"))
         raise
     conn.send(("done", run))
+
+
+class RunFailed(RuntimeError):
+    """The clients' run failed (a socket closed, a frame refused): why, for the row's status."""
 
 
 class _ServerSide:
@@ -537,7 +590,7 @@ class _ServerSide:
                     return run
                 case ("failed", str(why)):
                     process.join()
-                    raise RuntimeError(f"the clients failed: {why}")
+                    raise RunFailed(why)
                 case _:
                     raise RuntimeError(f"the clients' process sent {message!r:.200}")
 
@@ -608,7 +661,7 @@ def _geometry_alone(
     return Summary.of(time_steps([process], samples=len(timed), pause_gc=False)[0])
 
 
-def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
+def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result | Failed:
     rng = random.Random(cfg.seed)
     case = row.case
     with tempfile.TemporaryDirectory(prefix="oro-bench-pipeline-") as tmp:
@@ -652,6 +705,9 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
                 clients.start()
                 try:
                     run = side.follow(ours, clients)
+                except RunFailed as failure:
+                    progress(f"{row.name}: failed: {failure}")
+                    return Failed(row, str(failure))
                 finally:
                     if clients.is_alive():
                         clients.kill()
@@ -667,6 +723,8 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
     delays, missing = _event_delays(run.sent, run.answers, run.received)
     period = 1.0 / RATE_HZ
     queued = sum(1 for s, a in zip(run.sent, run.answered, strict=True) if a - s > period)
+    coalesced = sum(map(_coalesced, run.answers))
+    applied = [a for a in run.answers if not _coalesced(a)]
     return Result(
         row=row,
         frames=len(e2e),
@@ -677,13 +735,15 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result:
         events=delays,
         events_missing=missing,
         queued=queued,
-        server_cpu_per_frame=side.cpu / len(e2e),
-        changes=sum(map(_changes, run.answers)) / len(run.answers),
+        coalesced=coalesced,
+        server_cpu_per_frame=side.cpu / len(applied),
+        changes=sum(map(_changes, applied)) / len(applied),
         models=len(models),
+        subscribers_closed=dict(run.received.closed),
     )
 
 
-def run(cfg: Config, progress: Callable[[str], None]) -> list[Result]:
+def run(cfg: Config, progress: Callable[[str], None]) -> list[Result | Failed]:
     return [bench_row(row, cfg, progress) for row in cfg.rows]
 
 
@@ -699,7 +759,7 @@ COLUMNS: Final = (
     "end-to-end p50 / p99",
     "KB p50 (share)",
     "events p50 / p99",
-    "queued",
+    "queued / coalesced",
     "server CPU/frame",
     "target",
     "status",
@@ -712,10 +772,16 @@ def _pair(summary: Summary | None) -> str:
     return f"{format_duration(summary.p50)} / {format_duration(summary.p99)}"
 
 
-def render(results: Sequence[Result], cfg: Config, elapsed: float, pinned: str) -> str:
+def render(results: Sequence[Result | Failed], cfg: Config, elapsed: float, pinned: str) -> str:
     table = Table(COLUMNS, align="lrrrrrrrrrrll")
     for r in results:
         c = r.row.case
+        if isinstance(r, Failed):
+            dashes = ["—"] * (len(COLUMNS) - 5)
+            table.add_row(
+                r.row.name, c.agents, c.objects, *dashes, target_text(r.row.goal), r.status()
+            )
+            continue
         events = _pair(r.events_summary)
         if r.events_missing:
             events += f" ({r.events_missing} missing)"
@@ -729,7 +795,7 @@ def render(results: Sequence[Result], cfg: Config, elapsed: float, pinned: str) 
             _pair(r.end_to_end),
             f"{format_duration(r.kb.p50)} ({r.kb_share:.0%})",
             events,
-            f"{r.queued}/{r.frames}",
+            f"{r.queued} / {r.coalesced} of {r.frames}",
             format_duration(r.server_cpu_per_frame),
             target_text(r.row.goal),
             r.status(),
@@ -753,10 +819,12 @@ def render(results: Sequence[Result], cfg: Config, elapsed: float, pinned: str) 
         "  (end-to-end less the wait behind earlier frames); events = frame sent -> that model's",
         f"  subscriber's event for it ({PATTERN!r}, new_matches; one socket per model), every",
         f"  (frame, model) that gained a fact; queued = answered more than 1/{RATE_HZ:g} s after",
-        "  being sent (none is dropped); server CPU = the server process's CPU time (the clients",
-        "  run in another process) from the first timed frame to its last event, over the",
-        f"  frames. Warm-up frames ({cfg.warmup}) go one at a time, untimed. 'durable': the store",
-        "  in a temporary data directory; 'memory': the in-memory store.",
+        "  being sent; coalesced = shed by the server, folded into a newer frame that came while",
+        "  the worker was busy (their poses applied with it); server CPU = the server process's",
+        "  CPU time (the clients run in another process) from the first timed frame to its last",
+        "  event, over the frames applied (timed less coalesced); changes/frame, over them too.",
+        f"  Warm-up frames ({cfg.warmup}) go one at a time, untimed. 'durable': the store in a",
+        "  temporary data directory; 'memory': the in-memory store.",
     ]
     return "\n".join(lines)
 

@@ -4,14 +4,16 @@
 
     POST /frames   one frame (JSON, below)   -> {"time": t, "changes": {model: {"added": [...],
                                                                             "removed": [...]}}}
-    WS   /frames   frames as JSON text messages, each answered with its changes, or with an
-                   error; the socket stays open after a bad frame
+    WS   /frames   frames as JSON text messages, each answered, in order, with its changes,
+                   as coalesced, or with an error; the socket stays open after a bad frame
     POST /tell     {"agent": "PATRICK", "object": "W_BOX", "private": false}: inform /
                    contradict (the agent now believes the robot's position of the object, and
                    who is within hearing, unless ``private``, believes it and that he does:
                    :mod:`geometry.announcements`); answered like a frame
     GET  /state    {"time": the last frame's time (null before the first), "frames": how many
-                   were applied, "present": the agents present}
+                   times the worker applied frames, "coalesced": how many frames were folded
+                   into a later one, "waiting": how many wait for the worker, "present": the
+                   agents present}
     POST /actions  {"agent": "PATRICK", "action": "go_to" | "pick" | "throw", "object": "W_BOX",
                    "target": null | a container}: scenario mode, the action simulated as
                    perception would report it (:mod:`geometry.simulation.scenario_mode`); answered
@@ -46,6 +48,14 @@ is 400 ``json_too_deep`` (:func:`contracts.limits.json_too_deep`), before it is 
 the worker is left exactly as it was. On the websocket the same bodies come back as messages.
 An error body echoing what was sent can always be encoded (a lone surrogate, JSON's
 ``"\\ud800"``, comes back escaped: :func:`contracts.error_body.body`).
+
+When frames come faster than the worker takes them, the worker takes every frame waiting at
+once and applies them as one (:mod:`worker.frame_queue`): the newest is answered with the
+changes of them all, each older one, in its turn, with ``{"time": its time, "changes": {},
+"coalesced_into": the newest's time}``; a frame refused among them still gets its own error.
+The websocket reads its messages as they come (its keepalive pings are answered whatever the
+backlog); a client that leaves more than :data:`MAX_WAITING_FRAMES` frames unanswered (it does not
+read its answers) is no longer read from until it does.
 
 The worker is not thread-safe and its calls are CPU work: :class:`LiveWorker` runs every call on
 one thread of its own, in the order they came, off the event loop. Beside the worker it keeps
@@ -98,6 +108,7 @@ from serving.auth import TokenGuard, token_matches, unauthorized, unauthorized_r
 from serving.body_limit import BodyLimit
 from serving.head import HeadAsGet
 from serving.http_protocol import HttpProtocol
+from worker.frame_queue import Coalesced, FrameQueue, Outcome, fold
 
 __all__ = [
     "ActionIn",
@@ -122,6 +133,8 @@ MAX_BODY_BYTES = DEFAULT_MAX_BODY_BYTES
 MAX_MESSAGE_BYTES = 1024 * 1024
 #: the deepest a request body or websocket message may nest, levels
 MAX_JSON_DEPTH = DEFAULT_MAX_JSON_DEPTH
+#: the most frames one websocket may have sent and not had answered before it is no longer read
+MAX_WAITING_FRAMES = 64
 
 
 # --- the wire's shapes -------------------------------------------------------------------------
@@ -179,20 +192,31 @@ class ChangesOut(BaseModel):
 
 class FrameOut(BaseModel):
     """What a frame (or a tell) changed: per model, the facts gained and lost (only the models
-    that changed; none when nothing did)."""
+    that changed; none when nothing did). A frame folded into a later one (it came while the
+    worker was busy, and so did a newer one) has no changes of its own: ``coalesced_into`` is
+    the time of the frame whose answer carries them."""
 
     time: float
     changes: dict[str, ChangesOut]
+    coalesced_into: float | None = None
 
 
 class StateOut(BaseModel):
     time: float | None
+    #: how many times the worker applied frames (a batch folded into one counts once)
     frames: int
+    #: frames folded into a later one since the start (:mod:`worker.frame_queue`)
+    coalesced: int = 0
+    #: frames received and not yet taken by the worker
+    waiting: int = 0
     present: list[str]
 
 
-def frame_out(result: FrameResult) -> dict[str, Any]:
-    """A :class:`FrameResult` as :class:`FrameOut`'s JSON (facts sorted)."""
+def frame_out(result: Outcome) -> dict[str, Any]:
+    """A :class:`FrameResult` as :class:`FrameOut`'s JSON (facts sorted); a
+    :class:`~worker.frame_queue.Coalesced` frame with no changes and the frame it went into."""
+    if isinstance(result, Coalesced):
+        return {"time": result.time, "changes": {}, "coalesced_into": result.into}
     return {
         "time": result.time,
         "changes": {model: _changes(c) for model, c in sorted(result.changes.items())},
@@ -306,11 +330,19 @@ class LiveWorker:
         #: (what a viewer of the beliefs follows); they must be quick and must not raise
         self.observers: list[Callable[[Worker], None]] = []
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="oro-geometry")
+        self._frames: FrameQueue[FrameIn] = FrameQueue(self._pool, self._apply_batch)
+
+    @property
+    def coalesced(self) -> int:
+        """Frames folded into a later one since this wrapper was made."""
+        return self._frames.coalesced
 
     async def run(self, call: Callable[[Worker], T]) -> T:
         """``call(worker)`` on the worker's thread, after every call submitted before it."""
         loop = asyncio.get_running_loop()
-        return await loop.run_in_executor(self._pool, lambda: call(self.worker))
+        future = loop.run_in_executor(self._pool, lambda: call(self.worker))
+        self._frames.cut()
+        return await future
 
     def apply(self, frame: Frame) -> FrameResult:
         """One frame into the worker, then the simulation (on the worker's thread)."""
@@ -321,8 +353,47 @@ class LiveWorker:
             observer(self.worker)
         return result
 
-    async def process(self, data: FrameIn) -> FrameResult:
-        return await self.run(lambda worker: self.apply(to_frame(data, worker.world, worker.scene)))
+    def submit(self, data: FrameIn) -> asyncio.Future[Outcome]:
+        """Queue a frame (on the event loop, in the order frames are to be applied); its outcome
+        once the worker took it (:mod:`worker.frame_queue`): its changes, coalesced, or the
+        error refusing it."""
+        return self._frames.put(data)
+
+    async def process(self, data: FrameIn) -> Outcome:
+        return await self.submit(data)
+
+    def _apply_batch(self, batch: Sequence[FrameIn]) -> list[Outcome | Exception]:
+        """The frames waiting, on the worker's thread: one applied as it is, several folded
+        into one (:func:`~worker.frame_queue.fold`)."""
+        worker = self.worker
+        if len(batch) == 1:
+            try:
+                return [self.apply(to_frame(batch[0], worker.world, worker.scene))]
+            except Exception as error:  # noqa: BLE001 -- the frame's answer
+                return [error]
+        folded = fold(
+            batch,
+            worker.world,
+            worker.scene,
+            worker.settings,
+            lambda data, world: to_frame(data, world, worker.scene),
+        )
+        outcomes: list[Outcome | Exception | None] = [
+            folded.refused.get(i) for i in range(len(batch))
+        ]
+        if folded.frame is not None:
+            try:
+                result = self.apply(folded.frame)
+            except Exception as error:  # noqa: BLE001 -- the answer of every frame it holds
+                for i in folded.held:
+                    outcomes[i] = error
+            else:
+                *older, newest = folded.held
+                for i in older:
+                    outcomes[i] = Coalesced(batch[i].time, result.time)
+                outcomes[newest] = result
+        assert all(o is not None for o in outcomes)
+        return [o for o in outcomes if o is not None]
 
     async def tell(self, agent: str, obj: str, *, private: bool = False) -> FrameResult:
         def told(worker: Worker) -> FrameResult:
@@ -359,16 +430,18 @@ class LiveWorker:
         return await self.run(play)
 
     async def state(self) -> StateOut:
-        def read(worker: Worker) -> StateOut:
-            world = worker.world
-            present = (
-                [] if world is None else sorted(a for a, s in world.agents.items() if s.present)
-            )
-            return StateOut(
-                time=None if world is None else world.time, frames=self.frames, present=present
-            )
-
-        return await self.run(read)
+        """The last frame's time, the frames applied and coalesced, those waiting, who is
+        present: answered at once, on the event loop (not behind the frames waiting), as of the
+        last frame the worker finished (one being applied meanwhile may be counted already)."""
+        world = self.worker.world
+        present = [] if world is None else sorted(a for a, s in world.agents.items() if s.present)
+        return StateOut(
+            time=None if world is None else world.time,
+            frames=self.frames,
+            coalesced=self.coalesced,
+            waiting=self._frames.waiting,
+            present=present,
+        )
 
     def replace(self, worker: Worker, frames: int = 0) -> None:
         """Use ``worker`` from now on, with a new simulation (nobody holds anything; see
@@ -435,12 +508,15 @@ def live_router(
     authorize: Callable[[WebSocket], bool] | None = None,
     max_message_bytes: int = MAX_MESSAGE_BYTES,
     max_json_depth: int = MAX_JSON_DEPTH,
+    max_waiting_frames: int = MAX_WAITING_FRAMES,
 ) -> APIRouter:
     """The live endpoints, over the worker ``get(request)`` returns (it may raise
     :class:`~contracts.errors.OroError`, e.g. 503 while there is none). ``dependencies``: of the
     HTTP routes (a token check); ``authorize``: whether a websocket may connect;
     ``max_message_bytes``, ``max_json_depth``: what a websocket message may be (the HTTP
-    bodies' limits are the app's :class:`~serving.body_limit.BodyLimit`)."""
+    bodies' limits are the app's :class:`~serving.body_limit.BodyLimit`);
+    ``max_waiting_frames``: the messages a websocket may have unanswered before it is no longer
+    read from (the module docstring)."""
     router = APIRouter(tags=["geometry"])
     guard = list(dependencies)
 
@@ -495,22 +571,67 @@ def live_router(
             await websocket.send_denial_response(errors.response_of(error))
             return
         await websocket.accept()
-        with contextlib.suppress(WebSocketDisconnect):
+        # every message is read as it comes and queued for the worker; its answer waits here,
+        # in order, for the writer (the module docstring)
+        answers: asyncio.Queue[Awaitable[dict[str, Any]]] = asyncio.Queue(max_waiting_frames)
+        writer = asyncio.create_task(_write_answers(websocket, answers))
+        try:
             while True:
                 message = await websocket.receive()
                 if message["type"] == "websocket.disconnect":
                     break
                 text = message.get("text")
+                answer: Awaitable[dict[str, Any]]
                 if text is None:
-                    reply = body("invalid_argument", "send JSON in text messages, not binary", {})
+                    refused = body("invalid_argument", "send JSON in text messages, not binary", {})
+                    answer = _ready(refused)
                 else:
-                    reply = await _answer(live, text, max_message_bytes, max_json_depth)
-                await websocket.send_json(reply)
+                    answer = _answer(live, text, max_message_bytes, max_json_depth)
+                if not await _queued(answer, answers, writer):
+                    break  # the writer stopped: the client went away
+        finally:
+            writer.cancel()
+            with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect):
+                await writer
 
     return router
 
 
-async def _changes_of(call: Awaitable[FrameResult]) -> JSONResponse:
+async def _queued(
+    answer: Awaitable[dict[str, Any]],
+    answers: asyncio.Queue[Awaitable[dict[str, Any]]],
+    writer: asyncio.Task[None],
+) -> bool:
+    """``answer`` queued for the writer, once there is room (``False``: the writer stopped)."""
+    if writer.done():
+        return False
+    if not answers.full():
+        answers.put_nowait(answer)
+        return True
+    putting = asyncio.ensure_future(answers.put(answer))
+    await asyncio.wait({putting, writer}, return_when=asyncio.FIRST_COMPLETED)
+    if putting.done():
+        return True
+    putting.cancel()
+    return False
+
+
+async def _write_answers(
+    websocket: WebSocket, answers: asyncio.Queue[Awaitable[dict[str, Any]]]
+) -> None:
+    """Send each message's answer as it comes, in the order the messages came."""
+    while True:
+        answer = await answers.get()
+        await websocket.send_json(await answer)
+
+
+def _ready(reply: dict[str, Any]) -> asyncio.Future[dict[str, Any]]:
+    done: asyncio.Future[dict[str, Any]] = asyncio.get_running_loop().create_future()
+    done.set_result(reply)
+    return done
+
+
+async def _changes_of(call: Awaitable[Outcome]) -> JSONResponse:
     """An HTTP answer: what a frame, a tell or an action changed (the sink's failure, the
     knowledge server's error, mapped)."""
     try:
@@ -520,21 +641,30 @@ async def _changes_of(call: Awaitable[FrameResult]) -> JSONResponse:
     return JSONResponse(frame_out(result))
 
 
-async def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> dict[str, Any]:
-    """One websocket message: a frame's changes, or an error body (a message over the size
-    limit, nested deeper than ``max_depth``, not JSON, of the wrong shape, or refused)."""
+def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> Awaitable[dict[str, Any]]:
+    """One websocket message, read and queued for the worker now (on the loop, so frames are
+    queued in the order they came); its answer to await: the frame's changes, coalesced, or an
+    error body (a message over the size limit, nested deeper than ``max_depth``, not JSON, of
+    the wrong shape, or refused)."""
     if len(text.encode("utf-8", "surrogatepass")) > limit:
-        return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
+        refused = body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
+        return _ready(refused)
     too_deep = json_too_deep(text, max_depth)
     if too_deep is not None:
-        return body_of(too_deep)
+        return _ready(body_of(too_deep))
     try:
         data = FrameIn.model_validate(json.loads(text))
-        return frame_out(await live.process(data))
     except json.JSONDecodeError as error:
-        return body("parse_error", f"not JSON: {error}", {"column": error.colno})
+        return _ready(body("parse_error", f"not JSON: {error}", {"column": error.colno}))
     except ValidationError as error:
-        return schema_body(error.errors(include_url=False))
+        return _ready(schema_body(error.errors(include_url=False)))
+    return asyncio.ensure_future(_outcome(live.submit(data)))
+
+
+async def _outcome(outcome: Awaitable[Outcome]) -> dict[str, Any]:
+    """A queued frame's answer: its changes (or coalesced), or the error refusing it."""
+    try:
+        return frame_out(await outcome)
     except OroError as error:
         return body_of(error)
     except OroClientError as error:

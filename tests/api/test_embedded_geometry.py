@@ -53,6 +53,8 @@ def test_after_start_up_every_agent_of_the_scenario_has_a_model(client: TestClie
     assert client.get("/geometry/state").json() == {
         "time": 7.0,
         "frames": 8,
+        "coalesced": 0,
+        "waiting": 0,
         "present": ["BOB", "PATRICK", "ROBOT"],
     }
 
@@ -305,6 +307,8 @@ def test_a_step_played_now_follows_the_last_frame(client: TestClient) -> None:
     assert client.get("/geometry/state").json() == {
         "time": 6.0,
         "frames": 2 + 2 + 3,
+        "coalesced": 0,
+        "waiting": 0,
         "present": ["BOB", "ROBOT"],
     }
     # back where the story has him come back (not where he walked to): his false belief

@@ -8,6 +8,7 @@ import random
 from pathlib import Path
 
 from bench import pipeline
+from bench._table import Summary
 from bench.geometry import MAIN, make_frames, make_scene
 
 SMALLEST = pipeline.Config.quick_config(frames=6, warmup=2, rows=pipeline.ROWS[:1])
@@ -29,11 +30,50 @@ def test_the_smallest_run_prints_every_row_and_column_with_events_for_the_frames
     assert [r[0] for r in rows] == [row.name for row in SMALLEST.rows]
     assert all(len(r) == len(pipeline.COLUMNS) and all(r) for r in rows)
     (result,) = results
+    assert isinstance(result, pipeline.Result)
     assert result.frames == SMALLEST.frames
     # every frame that gave a model a fact brought that model's subscriber its event
     assert result.events and result.events_missing == 0
     assert result.changes > 0 and result.server_cpu_per_frame > 0
     assert rows[0][-2] == "e2e p99 ≤ 8 ms" and rows[0][-1] in {"ok", "MISSED: e2e"}
+    # every frame is answered: applied, or coalesced into a newer one
+    assert 0 <= result.coalesced < result.frames and not result.subscribers_closed
+
+
+def _row_cells(report: str, name: str) -> list[str]:
+    return next(_cells(line) for line in report.splitlines() if line.startswith(f"| {name} "))
+
+
+def test_a_row_whose_run_failed_or_whose_subscriber_closed_is_reported_not_raised() -> None:
+    paper, target = pipeline.ROWS[0], pipeline.ROWS[1]
+    summary = Summary.of([0.001, 0.002])
+    closed = pipeline.Result(
+        row=paper,
+        frames=2,
+        geometry=summary,
+        end_to_end=summary,
+        kb=summary,
+        kb_share=0.5,
+        events=[0.001],
+        events_missing=1,
+        queued=1,
+        coalesced=1,
+        server_cpu_per_frame=0.002,
+        changes=3.0,
+        models=3,
+        subscribers_closed={"BOB": "connection_closed: keepalive ping timeout"},
+    )
+    failed = pipeline.Failed(target, "ConnectionClosedError: keepalive ping timeout")
+    report = pipeline.render([closed, failed], SMALLEST, elapsed=1.0, pinned="not pinned")
+    closed_cells = _row_cells(report, paper.name)
+    assert closed_cells[9] == "1 / 1 of 2"
+    assert closed_cells[-1] == (
+        "ok; subscriber closed (1 of 3; BOB: connection_closed: keepalive ping timeout)"
+    )
+    failed_cells = _row_cells(report, target.name)
+    assert len(failed_cells) == len(pipeline.COLUMNS)
+    assert failed_cells[-1] == "FAILED: ConnectionClosedError: keepalive ping timeout"
+    assert failed_cells[5:11] == ["—"] * 6
 
 
 def test_the_bench_scene_written_as_a_scenario_loads_as_the_same_scene(tmp_path: Path) -> None:

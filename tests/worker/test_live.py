@@ -123,7 +123,13 @@ def test_what_a_frame_leaves_out_is_carried_over(live: Live) -> None:
     assert not patrick.present
     assert patrick.body == FIG1.worlds["a_all_present"].agents["PATRICK"].body
     state = live.client.get("/state").json()
-    assert state == {"time": 1.0, "frames": 2, "present": ["BOB", "ROBOT"]}
+    assert state == {
+        "time": 1.0,
+        "frames": 2,
+        "coalesced": 0,
+        "waiting": 0,
+        "present": ["BOB", "ROBOT"],
+    }
 
 
 def test_the_worker_runs_on_its_own_thread(live: Live) -> None:
