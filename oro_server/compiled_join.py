@@ -42,7 +42,7 @@ from pyoxigraph import Variable
 
 from oro_server.exceptions import QueryTimeout
 from oro_server.index import TripleIndex
-from oro_server.types import Pattern, Term
+from oro_server.types import Pattern, Term, Triple
 
 #: The most loops one compiled join nests (a pattern whose positions are all known is a test,
 #: not a loop).
@@ -54,9 +54,16 @@ _TICK_MASK: Final = 63
 #: Candidate triples the streaming join examines between two looks at the clock.
 _STREAM_TICK_MASK: Final = 255
 
-#: A compiled join's body: (views, constants, names, given values, clock check) -> its answer.
+#: A compiled join's body: (views, constants, names, given values or the seed triples, clock
+#: check) -> its answer.
 _Body = Callable[
-    [Sequence[TripleIndex], Sequence[Term], Sequence[str], Sequence[Term], Callable[[], None]],
+    [
+        Sequence[TripleIndex],
+        Sequence[Term],
+        Sequence[str],
+        Sequence[Term] | Iterable[Triple],
+        Callable[[], None],
+    ],
     object,
 ]
 
@@ -120,6 +127,15 @@ class CompiledJoin:
         assert isinstance(result, list)
         return result
 
+    def seeded(
+        self, views: Sequence[TripleIndex], budget: Budget, seeds: Iterable[Triple]
+    ) -> list[dict[str, Term]]:
+        """The distinct solutions, projected on :attr:`names`, whose seed pattern (see
+        :func:`compile_seeded`) is one of ``seeds`` held by ``views``."""
+        result = self.body(views, self.constants, self.names, seeds, _clock(budget))
+        assert isinstance(result, list)
+        return result
+
     def exists(
         self, views: Sequence[TripleIndex], budget: Budget, given: Sequence[Term] = ()
     ) -> bool:
@@ -151,6 +167,51 @@ def compile_join(
     out), or with ``exists`` (or no variable to project on) whether there is one, the variables
     in ``given`` bound beforehand. ``None`` for a join that needs more than :data:`MAX_LOOPS`
     loops (or :data:`MAX_BLOCKS` blocks)."""
+    shape, constants, numbers = _shape_of(patterns)
+    names = tuple(name for name in dict.fromkeys(variables) if name in numbers)
+    given_in = tuple(name for name in dict.fromkeys(given) if name in numbers)
+    gives_rows = bool(names) and not exists
+    body = _compiled(
+        shape,
+        views,
+        tuple(numbers[name] for name in names),
+        tuple(numbers[name] for name in given_in),
+        len(numbers),
+        not gives_rows,
+    )
+    if body is None:
+        return None
+    return CompiledJoin(body, constants, names, given_in, gives_rows)
+
+
+@functools.lru_cache(maxsize=4096)
+def compile_seeded(
+    patterns: tuple[Pattern, ...], variables: tuple[str, ...], views: int, seed: int
+) -> CompiledJoin | None:
+    """The solutions that use one of some triples at pattern ``seed``, as a function
+    (:meth:`CompiledJoin.seeded`): one more loop, over the triples, outside the join.
+
+    Each triple that fits pattern ``seed`` (its constants, a variable written twice the same)
+    and that ``views`` hold binds that pattern's variables; the other patterns are joined after
+    it in the order :func:`next_pattern` picks with those bound. The solutions are projected on
+    ``variables``, distinct, in the order first found: what the streaming join gives for each
+    triple in turn, unified with the pattern (:func:`oro_server.matching.solutions_using`, for
+    one pattern). ``None`` past :data:`MAX_LOOPS` (or :data:`MAX_BLOCKS`)."""
+    shape, constants, numbers = _shape_of(patterns)
+    if not 0 <= seed < len(shape):
+        raise ValueError(f"no pattern {seed} among {len(shape)}")
+    names = tuple(name for name in dict.fromkeys(variables) if name in numbers)
+    selected = tuple(numbers[name] for name in names)
+    body = _compiled(shape, views, selected, (), len(numbers), False, seed)
+    if body is None:
+        return None
+    return CompiledJoin(body, constants, names, (), True)
+
+
+def _shape_of(
+    patterns: Sequence[Pattern],
+) -> tuple[_Shape, tuple[Term, ...], dict[str, int]]:
+    """The patterns' shape, their constants in the order written, the variables' numbers."""
     constants: list[Term] = []
     numbers: dict[str, int] = {}  # variable name -> its number, in the order first written
     shape: list[_PatternShape] = []
@@ -163,20 +224,7 @@ def compile_join(
                 positions.append((False, len(constants)))
                 constants.append(part)
         shape.append((positions[0], positions[1], positions[2]))
-    names = tuple(name for name in dict.fromkeys(variables) if name in numbers)
-    given_in = tuple(name for name in dict.fromkeys(given) if name in numbers)
-    gives_rows = bool(names) and not exists
-    body = _compiled(
-        tuple(shape),
-        views,
-        tuple(numbers[name] for name in names),
-        tuple(numbers[name] for name in given_in),
-        len(numbers),
-        not gives_rows,
-    )
-    if body is None:
-        return None
-    return CompiledJoin(body, tuple(constants), names, given_in, gives_rows)
+    return tuple(shape), tuple(constants), numbers
 
 
 # -- the code generator -------------------------------------------------------------------------
@@ -200,8 +248,9 @@ def _compiled(
     given: tuple[int, ...],
     variables: int,
     exists: bool,
+    seed: int | None = None,
 ) -> _Body | None:
-    source = _source(shape, views, selected, given, variables, exists)
+    source = _source(shape, views, selected, given, variables, exists, seed)
     if source is None:
         return None
     namespace: dict[str, object] = dict(_HELPERS)
@@ -216,20 +265,20 @@ def _source(
     given: tuple[int, ...],
     variables: int,
     exists: bool,
+    seed: int | None = None,
 ) -> str | None:
-    """The text of the join function (``None`` past :data:`MAX_LOOPS` or :data:`MAX_BLOCKS`)."""
-    order: list[_PatternShape] = []
-    bound, remaining = set(given), list(shape)
-    while remaining:
-        pattern = remaining.pop(
-            next_pattern(sum(is_var and i not in bound for is_var, i in p) for p in remaining)
-        )
-        order.append(pattern)
-        bound.update(i for is_var, i in pattern if is_var)
-    wanted = set() if exists else set(selected)
+    """The text of the join function (``None`` past :data:`MAX_LOOPS` or :data:`MAX_BLOCKS`);
+    with ``seed``, over the triples ``given`` at that pattern (:func:`compile_seeded`)."""
+    order = _order(shape, given, seed)
     code = _Code(views)
     bound = set(given)
-    distinct = False  # whether a loop binds a variable the rows leave out
+    if seed is not None:
+        code.seed_loop(order[0])
+        bound.update(i for is_var, i in order[0] if is_var)
+    wanted = set() if exists else set(selected)
+    # whether a loop binds a variable the rows leave out (or the seed loop is there: two seed
+    # triples may give the same row)
+    distinct = seed is not None
     for step, pattern in enumerate(order):
         later = {i for p in order[step + 1 :] for is_var, i in p if is_var}
         new = {i for is_var, i in pattern if is_var and i not in bound}
@@ -242,10 +291,12 @@ def _source(
     constants = [f"c{i}" for pattern in shape for is_var, i in pattern if not is_var]
     if constants:
         head.append(f"({', '.join(constants)},) = constants")
-    if not exists:
+    if not exists and selected:
         head.append(f"({', '.join(f'n{j}' for j in range(len(selected)))},) = names")
     if given:
         head.append(f"({', '.join(f'v{i}' for i in given)},) = given")
+    if seed is not None:
+        head.append("seeds = given")
     for k in range(views):
         head.append(f"spo{k}, pos{k}, osp{k} = views[{k}].spo, views[{k}].pos, views[{k}].osp")
     head += code.hoisted
@@ -258,6 +309,7 @@ def _source(
         if distinct:
             head += ["seen = set()", "add = seen.add"]
             key = f"v{selected[0]}" if len(selected) == 1 else f"({', '.join(_v(selected))},)"
+            key = key if selected else "()"
             code(f"key = {key}")
             code("if key not in seen:")
             code(f"    add(key); append({row})")
@@ -267,6 +319,23 @@ def _source(
     head.append("n = 0")
     lines = [f"    {line}" for line in head] + code.lines + [f"    {line}" for line in tail]
     return "def join(views, constants, names, given, check):\n" + "\n".join(lines) + "\n"
+
+
+def _order(shape: _Shape, given: tuple[int, ...], seed: int | None) -> list[_PatternShape]:
+    """The order the patterns are joined in: :func:`next_pattern`'s, ``given`` bound first;
+    with a ``seed``, that pattern first, its variables then bound."""
+    order: list[_PatternShape] = []
+    bound, remaining = set(given), list(shape)
+    if seed is not None:
+        order.append(remaining.pop(seed))
+        bound.update(i for is_var, i in order[0] if is_var)
+    while remaining:
+        pattern = remaining.pop(
+            next_pattern(sum(is_var and i not in bound for is_var, i in p) for p in remaining)
+        )
+        order.append(pattern)
+        bound.update(i for is_var, i in pattern if is_var)
+    return order
 
 
 def _v(numbers: Iterable[int]) -> list[str]:
@@ -303,6 +372,25 @@ class _Code:
 
     def __call__(self, text: str) -> None:
         self.lines.append("    " * self.depth + text)
+
+    def seed_loop(self, pattern: _PatternShape) -> None:
+        """Write the loop over the seed triples: each that fits ``pattern`` (its constants, a
+        variable written twice the same) binds the pattern's variables."""
+        first: dict[int, int] = {}
+        self("for u0, u1, u2 in seeds:")
+        self.depth += 1
+        for q, (is_var, i) in enumerate(pattern):
+            if not is_var:
+                self(f"if u{q} != c{i}: continue")
+            elif i in first:
+                self(f"if u{q} != u{first[i]}: continue")
+            else:
+                first[i] = q
+        for i, q in first.items():
+            self(f"v{i} = u{q}")
+        self("n += 1")
+        self(f"if not n & {_TICK_MASK}: check()")
+        self.loops += 1
 
     def step(self, pattern: _PatternShape, bound: set[int], *, probe: bool) -> bool:
         """Write one pattern: a loop binding its new variables, or a test when it has none or

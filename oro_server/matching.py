@@ -17,7 +17,9 @@ compile, the streaming join here: both give the same list.
 The event bus keeps its subscriptions' solutions up to date incrementally with
 :func:`solutions_using` (the solutions that use one of some triples: a change's added or
 removed ones) and :func:`holds_with` (is a stored solution still true), through
-:class:`ModelMatcher`.
+:class:`ModelMatcher`; over triple indexes they are compiled too
+(:func:`~oro_server.compiled_join.compile_seeded`: the triples are one more loop, outside the
+join), with the same answers in the same order as the streaming join here.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 
 from pyoxigraph import Variable
 
-from oro_server.compiled_join import Budget, compile_join, next_pattern
+from oro_server.compiled_join import Budget, compile_join, compile_seeded, next_pattern
 from oro_server.facts import FactView
 from oro_server.grammar import pattern_variables
 from oro_server.index import TripleIndex, UnionFacts
@@ -137,22 +139,17 @@ def solutions_using(
     """The distinct solutions (projected as by :func:`solutions`) that use at least one of
     ``triples``: each triple that is in ``facts`` unified with each pattern it fits, the other
     patterns joined against ``facts``. Its cost follows ``triples``, not the solutions."""
-    by_predicate: dict[Term, list[Triple]] | None = None
+    views = _indexes(facts)
+    if views is not None:
+        compiled = _using_compiled(views, tuple(patterns), tuple(variables), triples)
+        if compiled is not None:
+            return compiled
     seen: set[tuple[Term | None, ...]] = set()
     rows: list[dict[str, Term]] = []
     budget = Budget(None)
     pattern_list = list(patterns)
-    for i, pattern in enumerate(pattern_list):
-        predicate = pattern[1]
-        candidates: Collection[Triple]
-        if isinstance(predicate, Variable):
-            candidates = triples
-        else:
-            if by_predicate is None:
-                by_predicate = {}
-                for triple in triples:
-                    by_predicate.setdefault(triple[1], []).append(triple)
-            candidates = by_predicate.get(predicate, ())
+    for i, candidates in _seeds(pattern_list, triples):
+        pattern = pattern_list[i]
         rest = pattern_list[:i] + pattern_list[i + 1 :]
         for triple in candidates:
             seed = _unify(pattern, triple)
@@ -164,6 +161,55 @@ def solutions_using(
                     continue
                 seen.add(key)
                 rows.append({v: binding[v] for v in variables if v in binding})
+    return rows
+
+
+def _seeds(
+    patterns: Sequence[Pattern], triples: Collection[Triple]
+) -> Iterator[tuple[int, Collection[Triple]]]:
+    """Each pattern's index, and the triples that may fit it: those with its predicate, when it
+    is a constant (in ``triples``' order)."""
+    by_predicate: dict[Term, list[Triple]] | None = None
+    for i, pattern in enumerate(patterns):
+        predicate = pattern[1]
+        if isinstance(predicate, Variable):
+            yield i, triples
+            continue
+        if by_predicate is None:
+            by_predicate = {}
+            for triple in triples:
+                by_predicate.setdefault(triple[1], []).append(triple)
+        yield i, by_predicate.get(predicate, ())
+
+
+def _using_compiled(
+    views: Sequence[TripleIndex],
+    patterns: tuple[Pattern, ...],
+    variables: tuple[str, ...],
+    triples: Collection[Triple],
+) -> list[dict[str, Term]] | None:
+    """:func:`solutions_using` over triple indexes, each pattern's seeds joined by a compiled
+    function; ``None`` when one of them does not compile."""
+    rows: list[dict[str, Term]] = []
+    seen: set[tuple[Term, ...]] | None = None
+    budget = Budget(None)
+    for i, candidates in _seeds(patterns, triples):
+        if not candidates:
+            continue
+        compiled = compile_seeded(patterns, variables, len(views), i)
+        if compiled is None:
+            return None
+        found = compiled.seeded(views, budget, candidates)
+        if not rows:  # the first pattern's rows are distinct already
+            rows = found
+            continue
+        if seen is None:
+            seen = {tuple(row.values()) for row in rows}
+        for row in found:
+            key = tuple(row.values())
+            if key not in seen:
+                seen.add(key)
+                rows.append(row)
     return rows
 
 
@@ -207,10 +253,25 @@ class WithTriples:
 
 class ModelMatcher:
     """The event bus's :class:`~oro_server.events.Matcher` over each model's facts (``view``
-    gives them, as they are now), projecting the ``*`` out as a find does."""
+    gives them, as they are now), projecting the ``*`` out as a find does.
+
+    :meth:`lost_candidates` reads the removed triples through an index of them, made once for
+    the triples and kept while the same ones come again: every subscription of every model a
+    revision removed them from (a frame removes the same facts from many models)."""
 
     def __init__(self, view: Callable[[str], FactView]) -> None:
         self._view = view
+        self._removed: tuple[frozenset[Triple], TripleIndex] | None = None
+
+    def _removed_index(self, removed: Collection[Triple]) -> TripleIndex:
+        """The removed triples, indexed (the last ones asked for are kept)."""
+        kept = self._removed
+        if kept is not None and (kept[0] is removed or kept[0] == removed):
+            return kept[1]
+        triples = removed if isinstance(removed, frozenset) else frozenset(removed)
+        index = TripleIndex(triples)
+        self._removed = (triples, index)
+        return index
 
     def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
         return list(solutions(self._view(model), patterns, pattern_variables(patterns)))
@@ -224,8 +285,17 @@ class ModelMatcher:
     def lost_candidates(
         self, model: str, patterns: Sequence[Pattern], removed: Collection[Triple]
     ) -> list[Binding]:
-        before = WithTriples(self._view(model), removed)
-        return list(solutions_using(before, patterns, pattern_variables(patterns), removed))
+        facts = self._view(model)
+        variables = pattern_variables(patterns)
+        views = _indexes(facts)
+        if views is not None:
+            # after the model's views, a removed triple they still hold is skipped, as
+            # :class:`WithTriples` leaves it out
+            before = (*views, self._removed_index(removed))
+            compiled = _using_compiled(before, tuple(patterns), tuple(variables), removed)
+            if compiled is not None:
+                return list(compiled)
+        return list(solutions_using(WithTriples(facts, removed), patterns, variables, removed))
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
         return holds_with(self._view(model), patterns, binding)

@@ -16,7 +16,16 @@ from oro_server.index import TripleIndex, UnionFacts
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import RDF, XSD, oro
 from oro_server.settings import CoreSettings
-from oro_server.types import BlankNode, Literal, NamedNode, Pattern, Term, Triple, Variable
+from oro_server.types import (
+    Binding,
+    BlankNode,
+    Literal,
+    NamedNode,
+    Pattern,
+    Term,
+    Triple,
+    Variable,
+)
 
 A, B, C = oro("A"), oro("B"), oro("C")
 P, Q, TYPE = oro("p"), oro("q"), NamedNode(RDF + "type")
@@ -105,6 +114,82 @@ def test_holds_with_a_binding_equals_the_streaming_join(
     assert matching.holds_with(facts, patterns, binding) is matching.holds_with(
         Opaque(facts), patterns, binding
     )
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    st.sets(triple, max_size=14),
+    st.sets(triple, max_size=6),
+    st.lists(pattern, min_size=1, max_size=4),
+    names,
+    st.lists(triple, max_size=6),
+    st.booleans(),
+)
+def test_the_solutions_using_some_triples_equal_the_streaming_joins(
+    model: set[Triple],
+    tbox: set[Triple],
+    patterns: list[Pattern],
+    variables: list[str],
+    others: list[Triple],
+    union: bool,
+) -> None:
+    """What the event bus asks after a change: the same rows, in the same order, compiled."""
+    facts = _views(model, tbox | set(list(model)[:2]), union)
+    # some triples the facts hold, some not, one twice
+    triples = list(dict.fromkeys([*list(model)[:4], *others, *list(model)[:1]]))
+    compiled = matching.solutions_using(facts, patterns, variables, triples)
+    streamed = matching.solutions_using(Opaque(facts), patterns, variables, triples)
+    assert compiled == streamed
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.sets(triple, max_size=14),
+    st.lists(pattern, min_size=1, max_size=3),
+    st.sets(triple, min_size=1, max_size=6),
+    st.booleans(),
+)
+def test_the_lost_candidates_equal_the_streaming_joins(
+    model: set[Triple], patterns: list[Pattern], removed: set[Triple], union: bool
+) -> None:
+    """Over the facts plus the removed triples (some of which the facts hold again): the same
+    candidates (the bus checks each; their order is not promised), the removed triples' index
+    kept for the next model that lost the same."""
+    facts = _views(model, set(), union)
+    gone = frozenset(removed)
+    compiled = matching.ModelMatcher(lambda _: facts)
+    streamed = matching.ModelMatcher(lambda _: Opaque(facts))
+
+    def keys(rows: list[Binding]) -> list[frozenset[tuple[str, Term]]]:
+        return [frozenset(row.items()) for row in rows]
+
+    expected = keys(streamed.lost_candidates("m", patterns, gone))
+    first = keys(compiled.lost_candidates("m", patterns, gone))
+    again = keys(compiled.lost_candidates("other", patterns, frozenset(removed)))
+    assert sorted(first, key=str) == sorted(expected, key=str) and len(set(first)) == len(first)
+    assert again == first
+
+
+X = Variable("x")
+#: (patterns, the seed triples, the rows): a triple that does not fit the pattern binds nothing,
+#: even where a triple that would fit is held (``A p A`` for ``?x p ?x`` seeded with ``A p B``)
+SEEDED_CASES = [
+    ([(X, P, X)], [(A, P, B)], []),
+    ([(X, P, X)], [(A, P, B), (A, P, A)], [{"x": A}]),
+    ([(X, P, B)], [(A, P, A)], []),
+    ([(X, P, B)], [(A, P, B), (C, P, B)], [{"x": A}]),  # C p B is not held
+    ([(X, P, X), (X, Q, Variable("y"))], [(A, P, A), (A, Q, C)], [{"x": A, "y": C}]),
+]
+
+
+@pytest.mark.parametrize(("patterns", "seeds", "rows"), SEEDED_CASES)
+def test_a_seed_triple_binds_only_where_it_fits_the_pattern(
+    patterns: list[Pattern], seeds: list[Triple], rows: list[dict[str, Term]]
+) -> None:
+    facts = TripleIndex([(A, P, A), (A, P, B), (A, Q, C)])
+    variables = ["x", "y"]
+    assert matching.solutions_using(facts, patterns, variables, seeds) == rows
+    assert matching.solutions_using(Opaque(facts), patterns, variables, seeds) == rows
 
 
 def _chain(length: int) -> tuple[list[Pattern], set[Triple]]:
