@@ -11,8 +11,20 @@ from oro_server.types import Term, Triple
 JSONValue = str | int | float | bool
 
 
+#: how many terms' wire values :func:`value` remembers before it starts again
+_VALUES_KEPT = 65_536
+_VALUES: dict[Term, JSONValue] = {}
+
+
 def value(term: Term) -> JSONValue:
-    return python_value(term)
+    """``term`` on the wire (:func:`~oro_server.namespaces.python_value`), remembered: every
+    model's events after a frame bring the same terms."""
+    found = _VALUES.get(term)
+    if found is None:
+        if len(_VALUES) >= _VALUES_KEPT:
+            _VALUES.clear()
+        found = _VALUES[term] = python_value(term)
+    return found
 
 
 def statement(triple: Triple) -> str:

@@ -653,12 +653,24 @@ def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> Awaitabl
     if too_deep is not None:
         return _ready(body_of(too_deep))
     try:
-        data = FrameIn.model_validate(json.loads(text))
+        data = _frame_in(text)
     except json.JSONDecodeError as error:
         return _ready(body("parse_error", f"not JSON: {error}", {"column": error.colno}))
     except ValidationError as error:
         return _ready(schema_body(error.errors(include_url=False)))
     return asyncio.ensure_future(_outcome(live.submit(data)))
+
+
+def _frame_in(text: str) -> FrameIn:
+    """The frame a message holds: parsed and validated in one pass (pydantic's JSON parser);
+    a message it refuses is read again the plain way (``json.loads``, then the model), whose
+    errors are the ones answered (:class:`json.JSONDecodeError`, or
+    :class:`~pydantic.ValidationError`): a lone surrogate, which the fast parser refuses, is
+    then read as Python's ``json`` reads it."""
+    try:
+        return FrameIn.model_validate_json(text)
+    except ValidationError:
+        return FrameIn.model_validate(json.loads(text))
 
 
 async def _outcome(outcome: Awaitable[Outcome]) -> dict[str, Any]:
