@@ -34,7 +34,10 @@ Resources, all in :class:`~api.settings.ServerSettings`:
   socket's queue: the client that sends requests faster than it reads is the one held back.)
 
 A closed socket drops its subscriptions. The core calls subscribers on the committing thread;
-the hub hands each event to the socket's queue on the event loop, thread-safely.
+the hub writes each event's JSON text there (the text of its bindings once for the events of a
+revision that share them: every model a frame changed the same way) and hands it to the
+socket's queue on the event loop, thread-safely; a failure writing it closes the socket with
+1011, as a failure sending it does.
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ from contracts.limits import json_too_deep
 from oro_server.events import Event
 from oro_server.exceptions import InvalidArgument
 from oro_server.kb import KnowledgeBase
+from oro_server.types import Binding
 from serving.auth import unauthorized_response
 
 router = APIRouter()
@@ -76,6 +80,13 @@ class CloseCode(IntEnum):
     POLICY_VIOLATION = 1008
     #: the server failed while writing to the socket
     INTERNAL_ERROR = 1011
+
+
+class EventMessage(dict[str, Any]):
+    """An event as it is queued for its socket: the message, and its JSON text (written once,
+    where the event is handed over, on the committing thread)."""
+
+    text: str = ""
 
 
 class EventSocket:
@@ -168,6 +179,32 @@ class EventHub:
         #: the live subscriptions over every socket (changed on the loop only)
         self.count = 0
         self._closed = False
+        self._wire: tuple[tuple[Binding, ...], list[dict[str, Any]], str] | None = None
+
+    def _message(self, event: Event) -> EventMessage:
+        """The event's message and its text (on the committing thread)."""
+        bindings, text = self._wire_bindings(event.bindings)
+        message = EventMessage(
+            event=event.subscription,
+            model=event.model,
+            revision=event.revision,
+            trigger=event.trigger.value,
+            bindings=bindings,
+        )
+        head = encode({k: v for k, v in message.items() if k != "bindings"})
+        message.text = f'{head[:-1]},"bindings":{text}}}'
+        return message
+
+    def _wire_bindings(self, bindings: tuple[Binding, ...]) -> tuple[list[dict[str, Any]], str]:
+        """An event's bindings on the wire, and as JSON text; the last ones are kept (a
+        revision's events share their bindings over the models: :class:`EventBus`)."""
+        kept = self._wire
+        if kept is not None and kept[0] is bindings:
+            return kept[1], kept[2]
+        wire = [terms.binding(b) for b in bindings]
+        text = encode(wire)
+        self._wire = (bindings, wire, text)
+        return wire, text
 
     def socket(self) -> EventSocket:
         return EventSocket(self)
@@ -198,15 +235,16 @@ class EventHub:
             ) from None
 
         def deliver(event: Event) -> None:
-            message = {
-                "event": event.subscription,
-                "model": event.model,
-                "revision": event.revision,
-                "trigger": event.trigger.value,
-                "bindings": [terms.binding(b) for b in event.bindings],
-            }
-            if not self._closed:
-                self.loop.call_soon_threadsafe(socket.put_event, message, one_shot)
+            if self._closed:
+                return
+            try:
+                message = self._message(event)
+            except Exception:  # noqa: BLE001 -- the server failed on this socket: it is told
+                _log.exception("writing an event for an events socket failed")
+                reason = "the server failed to write to this socket"
+                self.loop.call_soon_threadsafe(socket.close, CloseCode.INTERNAL_ERROR, reason)
+                return
+            self.loop.call_soon_threadsafe(socket.put_event, message, one_shot)
 
         subscription = self.kb.subscribe(
             patterns, deliver, models=models, trigger=trigger, one_shot=one_shot
@@ -279,7 +317,8 @@ async def events(websocket: WebSocket) -> None:
 async def _send_messages(websocket: WebSocket, queue: asyncio.Queue[dict[str, Any]]) -> None:
     while True:
         message = await queue.get()
-        await websocket.send_text(encode(message))
+        text = message.text if isinstance(message, EventMessage) else encode(message)
+        await websocket.send_text(text)
 
 
 def _handle(hub: EventHub, text: str, socket: EventSocket) -> dict[str, Any]:
@@ -351,7 +390,7 @@ def lone_surrogate_at(value: Any, path: str = "") -> str | None:
     return None
 
 
-def encode(message: dict[str, Any]) -> str:
+def encode(message: dict[str, Any] | list[Any]) -> str:
     """``message`` as JSON text that is valid UTF-8: a lone surrogate in it (echoed input) is
     written as its escape's six characters, ``\\ud800`` (:func:`contracts.error_body.wire_safe`)."""
     text = json.dumps(message, ensure_ascii=False, separators=_COMPACT)

@@ -113,7 +113,8 @@ Evaluate = Matcher | EvaluateFn
 
 @dataclass(frozen=True)
 class Event:
-    """One firing of a subscription, in one model, after one revision."""
+    """One firing of a subscription, in one model, after one revision. The events of one
+    revision that bring the same solutions share their ``bindings`` tuple (read-only)."""
 
     subscription: str
     model: str
@@ -354,6 +355,10 @@ class EventBus:
         #: the subscriptions with changes still pending (a delivery in progress)
         self._pending: dict[str, _Subscription] = {}
         self._sort_keys = _SortKeys()
+        #: the bindings tuples given out during the last revision, by what they hold: every
+        #: model of a frame gains the same facts, and its events share one tuple (a binding is
+        #: a read-only mapping)
+        self._shared: dict[frozenset[_Key], tuple[Binding, ...]] = {}
 
     def subscribe(
         self,
@@ -458,6 +463,7 @@ class EventBus:
         """
         if not self._subscriptions:
             return []  # nobody to tell: nothing to compute
+        self._shared = {}
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
         matcher = _matcher(evaluate)
         subscriptions = self._candidates(revision, touched)
@@ -592,9 +598,19 @@ class EventBus:
             subscription=sub.id,
             model=model,
             revision=revision,
-            bindings=tuple(dict(key) for key in sorted(keys, key=self._sort_keys.of)),
+            bindings=self._bindings(keys),
             trigger=sub.trigger,
         )
+
+    def _bindings(self, keys: Iterable[_Key]) -> tuple[Binding, ...]:
+        """The bindings of ``keys`` in the events' order (the same tuple for the same keys
+        within a revision)."""
+        held = frozenset(keys)
+        found = self._shared.get(held)
+        if found is None:
+            ordered = sorted(held, key=self._sort_keys.of)
+            found = self._shared[held] = tuple(dict(key) for key in ordered)
+        return found
 
     def _deliver(self, sub: _Subscription, event: Event) -> None:
         if sub.one_shot:
