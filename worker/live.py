@@ -337,12 +337,13 @@ class LiveWorker:
         """Frames folded into a later one since this wrapper was made."""
         return self._frames.coalesced
 
-    async def run(self, call: Callable[[Worker], T]) -> T:
-        """``call(worker)`` on the worker's thread, after every call submitted before it."""
+    def run(self, call: Callable[[Worker], T]) -> asyncio.Future[T]:
+        """``call(worker)`` on the worker's thread, after every call and frame submitted before
+        this one (on the event loop; submitted now: await the answer)."""
         loop = asyncio.get_running_loop()
         future = loop.run_in_executor(self._pool, lambda: call(self.worker))
         self._frames.cut()
-        return await future
+        return future
 
     def apply(self, frame: Frame) -> FrameResult:
         """One frame into the worker, then the simulation (on the worker's thread)."""

@@ -205,3 +205,29 @@ def test_over_a_real_socket_the_pong_comes_while_frames_back_up_and_each_is_answ
     assert any("coalesced_into" in a for a in answers)
     assert worker.world is not None
     assert worker.world.objects["W_BOX"].position == (0.69, -0.25, 0.81)
+
+
+def test_a_call_queued_between_frames_is_never_reached_past() -> None:
+    sink = GatedSink()
+    worker = Worker(SCENE, sink)
+    live = LiveWorker(worker)
+
+    async def scenario() -> list[Any]:
+        await live.submit(FrameIn.model_validate(FIRST))
+        sink.hold = True
+        busy = live.submit(FrameIn.model_validate(_moved(0.5, "W_BOX", 0.55)))
+        await asyncio.to_thread(sink.entered.wait, 30)
+        before = [live.submit(FrameIn.model_validate(_moved(t, "W_BOX", 0.5))) for t in (1, 2)]
+        # what the worker has seen when the call runs: the frames queued before it, no later
+        seen = asyncio.ensure_future(live.run(lambda w: None if w.world is None else w.world.time))
+        after = live.submit(FrameIn.model_validate(_moved(3.0, "W_BOX", 0.6)))
+        sink.gate.set()
+        return [await busy, *[await f for f in before], await seen, await after]
+
+    try:
+        _busy, first, second, seen, after = asyncio.run(scenario())
+    finally:
+        live.close()
+    assert first == Coalesced(1.0, 2.0) and second.time == 2.0
+    assert seen == 2.0
+    assert not isinstance(after, Coalesced) and after.time == 3.0
