@@ -89,14 +89,15 @@ def fold(
     checked against the world the ones before lead to (:func:`~geometry.scene.frames.apply_frame`,
     which refuses what the worker refuses); one frame for those accepted.
 
-    The frame lists every entity and agent any of them listed, as they are in the world after
-    the last, and removes what any of them removed that is not back by then:
+    The frame lists every entity, agent and container any of them listed, as they are in the
+    world after the last, and removes what any of them removed that is not back by then:
     ``apply_frame(world, frame)`` is that world. Raises nothing but what ``decode`` raises
     besides :class:`InvalidFrame`."""
     held: list[int] = []
     refused: dict[int, InvalidFrame] = {}
     objects: dict[str, None] = {}
     agents: dict[str, None] = {}
+    containers: dict[str, None] = {}
     removed: set[str] = set()
     current = world
     for i, item in enumerate(items):
@@ -109,6 +110,7 @@ def fold(
         held.append(i)
         objects.update(dict.fromkeys(frame.objects))
         agents.update(dict.fromkeys(frame.agents))
+        containers.update(dict.fromkeys(frame.containers))
         removed.update(frame.removed)
     if current is None or not held:
         return Folded(None, (), refused)
@@ -118,6 +120,7 @@ def fold(
         objects={ident: placed[ident] for ident in objects if ident in placed},
         agents={ident: current.agents[ident] for ident in agents},
         removed=frozenset(ident for ident in removed if ident not in placed),
+        containers={ident: current.containers[ident] for ident in containers},
     )
     return Folded(folded, tuple(held), refused)
 

@@ -60,6 +60,14 @@ _agents = st.dictionaries(
 )
 
 
+#: the scene's one container, opened or closed; the table is none (refused)
+_containers = st.dictionaries(
+    st.sampled_from(["PINK_TRASHBIN", "PINK_TRASHBIN", "TABLE"]),
+    st.sampled_from(["open", "closed"]),
+    max_size=1,
+)
+
+
 @st.composite
 def _frames(draw: st.DrawFn) -> list[FrameIn]:
     """Partial frames (what each leaves out carried over), times mostly going forward."""
@@ -69,7 +77,14 @@ def _frames(draw: st.DrawFn) -> list[FrameIn]:
         time += draw(st.sampled_from([0.5, 1.0, 0.0, -2.0]))  # -2: goes back, refused
         objects = draw(st.dictionaries(_object_ids, _poses, max_size=3))
         removed = draw(st.lists(st.sampled_from(["W_BOX", "B_BOX"]), max_size=1, unique=True))
-        frame = {"time": time, "objects": objects, "agents": draw(_agents), "removed": removed}
+        containers = draw(_containers)
+        frame = {
+            "time": time,
+            "objects": objects,
+            "agents": draw(_agents),
+            "removed": removed,
+            "containers": containers,
+        }
         frames.append(FrameIn.model_validate(frame))
     return frames
 
