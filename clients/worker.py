@@ -78,10 +78,13 @@ class ModelChanges:
 @dataclass(frozen=True, slots=True)
 class FrameChanges:
     """What a frame (or a tell, an action, a step played) changed: the time of its (last)
-    frame and, per model that changed, its :class:`ModelChanges`."""
+    frame and, per model that changed, its :class:`ModelChanges`. A frame the worker folded into a
+    newer one (it arrived while the worker was busy) has no changes of its own:
+    ``coalesced_into`` is the time of the frame whose answer carries them."""
 
     time: float
     changes: Mapping[str, ModelChanges] = field(default_factory=lambda: _EMPTY)
+    coalesced_into: float | None = None
 
     def __bool__(self) -> bool:
         """Whether any model changed."""
@@ -125,7 +128,11 @@ def _frame_changes(doc: dict[str, object], where: str) -> FrameChanges:
         changes[str(model)] = ModelChanges(
             key_strings(change, "added", inner), key_strings(change, "removed", inner)
         )
-    return FrameChanges(key_number(doc, "time", where), MappingProxyType(changes))
+    return FrameChanges(
+        key_number(doc, "time", where),
+        MappingProxyType(changes),
+        key_opt_number(doc, "coalesced_into", where) if "coalesced_into" in doc else None,
+    )
 
 
 def _worker_state(doc: dict[str, object], where: str) -> WorkerState:

@@ -205,6 +205,20 @@ def test_an_answer_of_another_shape_is_a_protocol_error() -> None:
         worker.tell("PATRICK", "W_BOX")
 
 
+def test_a_folded_frame_says_which_frame_carries_its_changes() -> None:
+    def folded(request: httpx.Request) -> httpx.Response:
+        return httpx.Response(200, json={"time": 1.0, "changes": {}, "coalesced_into": 1.5})
+
+    with WorkerClient(transport=httpx.MockTransport(folded)) as worker:
+        answer = worker.frame({"time": 1.0, "objects": {}, "agents": {}})
+    assert answer == FrameChanges(time=1.0, coalesced_into=1.5)
+    assert not answer
+
+
+def test_a_frame_applied_on_its_own_is_not_folded(standalone: WorkerClient) -> None:
+    assert standalone.frame(FIRST).coalesced_into is None
+
+
 def test_a_closed_client_sends_nothing(standalone: WorkerClient) -> None:
     standalone.close()
     with pytest.raises(TransportError, match="closed"):
