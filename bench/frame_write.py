@@ -1,7 +1,9 @@
 """The knowledge base's write path alone: a story's frames, already computed, pushed into it.
 
-Run ``python -m bench.frame_write [--frames N] [--store durable|memory] [--case NAME]``
-(pinned: ``taskset -c 1 python -m bench.frame_write``). It runs the geometry worker over one
+Run ``python -m bench.frame_write [--frames N] [--store durable|memory] [--case NAME]
+[--depth N]`` (pinned: ``taskset -c 1 python -m bench.frame_write``; ``--depth``: how many agents
+deep the chains of beliefs go, 1 by default: one model per agent, as the issue's targets are
+set). It runs the geometry worker over one
 of :mod:`bench.geometry`'s stories into a :class:`~geometry.sinks.MemorySink` first (not timed),
 then replays the pushes it recorded into a fresh knowledge base through the embedded worker's
 sink (:class:`~api.geometry_sink.KnowledgeBaseSink`), with a subscriber per model on
@@ -15,6 +17,7 @@ frame (every thread's: the store's too), which a busy machine disturbs less.
 as digests of their sorted N-Triples lines), the events in delivery order, and at the end every
 model's history and every graph of the store, reopened (gzip JSON); ``--check FILE`` runs the
 same and compares: ``differing 0`` when everything is the same. Exit status 1 when it differs.
+``--profile FILE`` profiles the timed pushes (cProfile, pstats).
 To dump an earlier version's, run this file from that tree, whose code it then imports:
 ``cd OTHER && PYTHONPATH=OTHER python -c "import runpy, sys; sys.argv[1:] = ['--dump', 'F'];
 runpy.run_path('THIS/bench/frame_write.py', run_name='__main__')"``.
@@ -23,6 +26,7 @@ runpy.run_path('THIS/bench/frame_write.py', run_name='__main__')"``.
 from __future__ import annotations
 
 import argparse
+import cProfile
 import gc
 import gzip
 import hashlib
@@ -40,8 +44,9 @@ from api import terms
 from api.geometry_sink import KnowledgeBaseSink
 from api.settings import ServerSettings
 from bench._table import Summary, Table, format_duration, machine_line
-from bench.geometry import CASES, MAIN, everyone_knows, make_frames, make_scene
+from bench.geometry import CASES, MAIN, everyone_knows_chains, make_frames, make_scene
 from bench.paired_geometry import reference
+from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.types import FactChanges
 from geometry.worker import Worker
@@ -67,16 +72,19 @@ def _entry_lines(entries: Sequence[Entry]) -> list[str]:
     return [f"{e.revision} {e.kind.value} {e.expires_at} {_lines([e.triple])[0]}" for e in entries]
 
 
-def record_pushes(case_name: str, frames: int, seed: int) -> list[dict[str, FactChanges]]:
-    """The worker's pushes over the story's first frame and ``frames`` more."""
+def record_pushes(
+    case_name: str, frames: int, seed: int, depth: int = 1
+) -> list[dict[str, FactChanges]]:
+    """The worker's pushes over the story's first frame and ``frames`` more, its chains of
+    beliefs ``depth`` agents deep (1: one model per agent)."""
     case = next(c for c in (MAIN, *CASES) if c.name == case_name)
     rng = random.Random(seed)
     with tempfile.TemporaryDirectory(prefix="oro-bench-frame-write-") as tmp:
         bench = make_scene(case, Path(tmp), rng)
         story = make_frames(bench, case, frames + 1, rng)
         sink = MemorySink()
-        worker = Worker(bench.scene, sink)
-        worker.beliefs = everyone_knows(bench.scene)
+        worker = Worker(bench.scene, sink, settings=GeometrySettings(belief_depth=depth))
+        worker.chains = everyone_knows_chains(bench.scene, depth)
         for frame in story:
             before = len(sink.pushes)
             worker.process(frame)
@@ -154,7 +162,7 @@ def render(
     table = Table(columns, "lrrrrrrrr")
     cpu_summary = Summary.of(cpu)
     table.add_row(
-        f"{args.case}, {args.store}",
+        f"{args.case}, depth {args.depth}, {args.store}",
         str(len(times)),
         f"{sum(changes) / len(changes):.0f}",
         format_duration(frame.p50),
@@ -168,7 +176,7 @@ def render(
 
 
 def _settings(args: argparse.Namespace, data_dir: Path | None) -> CoreSettings:
-    settings = CoreSettings(data_dir=data_dir)
+    settings = CoreSettings(data_dir=data_dir, belief_depth=args.depth)
     if args.flush_every is not None:
         settings = replace(settings, store_flush_every_commits=args.flush_every)
     if args.flush_every_quads is not None:
@@ -176,58 +184,85 @@ def _settings(args: argparse.Namespace, data_dir: Path | None) -> CoreSettings:
     return settings
 
 
+class Timings:
+    """Each timed push's wall and CPU time and fact changes; the profile of them, if asked."""
+
+    def __init__(self, profile: bool) -> None:
+        self.times: list[float] = []
+        self.cpu: list[float] = []
+        self.changes: list[int] = []
+        self.profile = cProfile.Profile() if profile else None
+
+
+def _frame_record(kb: KnowledgeBase, events: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    return {
+        "state": state_of(kb),
+        "events": _digest([json.dumps(e, sort_keys=True) for e in events]) + f":{len(events)}",
+        "order": [[e["model"], e["revision"]] for e in events],
+    }
+
+
+def replay(
+    kb: KnowledgeBase,
+    pushes: Sequence[dict[str, FactChanges]],
+    timings: Timings,
+    checking: bool,
+) -> list[dict[str, Any]]:
+    """Push every frame after the first (already pushed) into ``kb``, timing those after the
+    warm-up; what every frame did when ``checking``."""
+    sink = KnowledgeBaseSink(kb)
+    recorder = Recorder()
+    sink.push(pushes[0])
+    for model in kb.models():
+        kb.subscribe([PATTERN], recorder.deliver, models=model)
+    print("first push done, subscribed", file=sys.stderr, flush=True)
+    # the collector as `oro serve` runs it
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(*ServerSettings().gc_thresholds)
+    frames: list[dict[str, Any]] = []
+    profile = timings.profile
+    for i, push in enumerate(pushes[1:]):
+        before = len(recorder.messages)
+        timed = i >= WARMUP
+        if profile is not None and timed:
+            profile.enable()
+        start, cpu_start = time.perf_counter(), time.process_time()
+        sink.push(push)
+        elapsed = time.perf_counter() - start
+        cpu = time.process_time() - cpu_start
+        if profile is not None:
+            profile.disable()
+        if timed:
+            timings.times.append(elapsed)
+            timings.cpu.append(cpu)
+            timings.changes.append(sum(len(c.added) + len(c.removed) for c in push.values()))
+        if checking:
+            frames.append(_frame_record(kb, recorder.messages[before:]))
+    return frames
+
+
 def run(args: argparse.Namespace, out: TextIO) -> int:
-    progress = sys.stderr
     t0 = time.perf_counter()
-    pushes = record_pushes(args.case, WARMUP + args.frames, args.seed)
-    print(f"{len(pushes)} pushes recorded in {time.perf_counter() - t0:.1f} s", file=progress)
+    pushes = record_pushes(args.case, WARMUP + args.frames, args.seed, args.depth)
+    print(f"{len(pushes)} pushes recorded in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     checking = args.dump is not None or args.check is not None
+    timings = Timings(args.profile is not None)
     with tempfile.TemporaryDirectory(prefix="oro-bench-frame-write-kb-") as tmp:
         data_dir = Path(tmp) / "kb" if args.store == "durable" else None
-        settings = _settings(args, data_dir)
-        kb = KnowledgeBase(settings)
-        sink = KnowledgeBaseSink(kb)
-        recorder = Recorder()
-        sink.push(pushes[0])
-        for model in kb.models():
-            kb.subscribe([PATTERN], recorder.deliver, models=model)
-        print("first push done, subscribed", file=progress, flush=True)
-        # the collector as `oro serve` runs it
-        gc.collect()
-        gc.freeze()
-        gc.set_threshold(*ServerSettings().gc_thresholds)
-        frames: list[dict[str, Any]] = []
-        times: list[float] = []
-        cpu: list[float] = []
-        changes: list[int] = []
-        for i, push in enumerate(pushes[1:]):
-            before = len(recorder.messages)
-            start, cpu_start = time.perf_counter(), time.process_time()
-            sink.push(push)
-            elapsed = time.perf_counter() - start
-            if i >= WARMUP:
-                times.append(elapsed)
-                cpu.append(time.process_time() - cpu_start)
-                changes.append(sum(len(c.added) + len(c.removed) for c in push.values()))
-            if checking:
-                events = recorder.messages[before:]
-                frames.append(
-                    {
-                        "state": state_of(kb),
-                        "events": _digest([json.dumps(e, sort_keys=True) for e in events])
-                        + f":{len(events)}",
-                        "order": [[e["model"], e["revision"]] for e in events],
-                    }
-                )
-        record: dict[str, Any] = {"frames": frames}
+        kb = KnowledgeBase(_settings(args, data_dir))
+        record: dict[str, Any] = {"frames": replay(kb, pushes, timings, checking)}
         if checking:
             record["final"] = final_state(kb, data_dir)
         kb.close()
         if checking and data_dir is not None:
-            with KnowledgeBase(CoreSettings(data_dir=data_dir)) as again:
+            with KnowledgeBase(_settings(args, data_dir)) as again:
                 record["reopened"] = state_of(again)
                 record["reopened_final"] = final_state(again, data_dir)
-    render(args, times, cpu, changes, out)
+    render(args, timings.times, timings.cpu, timings.changes, out)
+    if timings.profile is not None:
+        timings.profile.dump_stats(args.profile)
+        print(f"profile of the timed pushes written to {args.profile} (pstats)", file=out)
     if args.dump is not None:
         with gzip.open(args.dump, "wt", encoding="utf-8") as f:
             json.dump(record, f)
@@ -268,10 +303,16 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     parser.add_argument("--case", default=MAIN.name, help="one of bench.geometry's stories")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument(
+        "--depth", type=int, default=1, help="how many agents deep the chains of beliefs go"
+    )
+    parser.add_argument(
         "--flush-every", type=int, help="the store's flush_every_commits (default: the setting's)"
     )
     parser.add_argument(
         "--flush-every-quads", type=int, help="the store's flush_every_quads (0: none)"
+    )
+    parser.add_argument(
+        "--profile", type=Path, help="profile the timed pushes (cProfile) into FILE (pstats)"
     )
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--dump", type=Path, help="write what every frame did to FILE")

@@ -41,7 +41,19 @@ from typing import Protocol
 from oro_server.index import TripleIndex
 from oro_server.rules import consequences, derivable, inconsistencies
 from oro_server.tbox import CompiledTBox, is_schema_triple
-from oro_server.types import Delta, Inconsistency, Triple
+from oro_server.types import Delta, Inconsistency, Term, Triple
+
+_MASK = (1 << 64) - 1
+
+
+def digest_of(triples: Iterable[Triple]) -> int:
+    """An order-free digest of a set of triples (the sum of their hashes, on 64 bits): what
+    :attr:`IncrementalReasoner.asserted_digest` keeps."""
+    return sum(map(hash, triples)) & _MASK
+
+
+def _moved(digest: int, added: Iterable[Triple], removed: Iterable[Triple]) -> int:
+    return (digest + sum(map(hash, added)) - sum(map(hash, removed))) & _MASK
 
 
 class Reasoner(Protocol):
@@ -85,6 +97,7 @@ class _Base:
         self._protected: frozenset[Triple] = frozenset()
         initial = list(asserted)
         self._asserted.update(initial)
+        self._digest = digest_of(self._asserted)
         self._local_schema = {t for t in initial if is_schema_triple(t)}
         self._recompile()
         if initial or self._protected:
@@ -104,8 +117,55 @@ class _Base:
     def asserted(self) -> Set[Triple]:
         return self._asserted
 
+    @property
+    def settled(self) -> bool:
+        """Whether every inference held from the start has been reported by a change (the
+        first :meth:`apply` reports them): only then are this reasoner's deltas for a change
+        those of another in the same state."""
+        return not self._unreported
+
+    @property
+    def asserted_digest(self) -> int:
+        """:func:`digest_of` the asserted facts, kept up to date as they change: two reasoners
+        whose asserted facts are equal have equal digests (equal digests only hint at it)."""
+        return self._digest
+
     def is_inferred(self, t: Triple) -> bool:
         return t in self._facts and t not in self._asserted
+
+    def absorb(self, asserted: Delta, inferred: Delta) -> None:
+        """Apply a change worked out elsewhere, as :meth:`apply` would have made and returned
+        it (the inverse of :meth:`revert`): the caller vouches that these are this reasoner's
+        deltas for that change (:mod:`oro_server.shared_reasoning` derives them from a
+        reasoner whose state mirrors this one's). No rule runs."""
+        self._asserted.difference_update(asserted.removed)
+        self._asserted.update(asserted.added)
+        self._digest = _moved(self._digest, asserted.added, asserted.removed)
+        facts = self._facts
+        gone = asserted.removed | inferred.removed
+        come = asserted.added | inferred.added
+        for t in gone:
+            if t not in come:
+                facts.remove(t)
+        for t in come:
+            if t not in gone:
+                facts.add(t)
+
+    def without(self, dropped: Triple, term: Term) -> _Base | None:
+        """A reasoner of the same kind, over the same T-box, holding these asserted facts but
+        ``dropped``, with the closure of those: this one's facts that do not mention ``term``.
+        That is that closure when ``dropped`` is ``term owl:sameAs X`` and nothing else here
+        mentions ``term`` but what it entails (see :mod:`oro_server.shared_reasoning`, which
+        checks that before calling). ``None`` when this reasoner holds schema axioms of its own
+        (its T-box is not the shared one)."""
+        if self._local_schema or self._unreported or dropped not in self._asserted:
+            return None
+        other = type(self)(self._shared_tbox)
+        other._asserted = {t for t in self._asserted if t != dropped}
+        other._digest = _moved(self._digest, (), (dropped,))
+        other._facts = TripleIndex(t for t in self._facts if term not in t)
+        other._unreported = frozenset()  # this one reported them: so would its members
+        return other
 
     def inconsistencies(self, among: Iterable[Triple] | None = None) -> list[Inconsistency]:
         """The model's inconsistencies, or those a change's facts take part in. A schema axiom
@@ -179,6 +239,7 @@ class _Base:
         before_inferred = {t for t in self._facts if t not in self._asserted}
         self._asserted.difference_update(remove)
         self._asserted.update(add)
+        self._digest = digest_of(self._asserted)
         self._local_schema = {t for t in self._asserted if is_schema_triple(t)}
         self._recompile()
         self._reclose()
@@ -198,6 +259,7 @@ class _Base:
         schema = any(is_schema_triple(t) for t in asserted.added | asserted.removed)
         self._asserted.difference_update(asserted.added)
         self._asserted.update(asserted.removed)
+        self._digest = _moved(self._digest, asserted.removed, asserted.added)
         if schema:
             self._local_schema = {t for t in self._asserted if is_schema_triple(t)}
             self._recompile()
@@ -263,6 +325,7 @@ class IncrementalReasoner(_Base):
                     queue.append(t)
             self._saturate(facts, queue, log)
 
+        self._digest = _moved(self._digest, added_asserted, removed_asserted)
         return self._deltas(log, set(added_asserted), removed_asserted)
 
     def _deltas(

@@ -45,6 +45,7 @@ from oro_server.oxigraph_store import OxigraphStore
 from oro_server.queries import Query, run_find
 from oro_server.reasoner import IncrementalReasoner
 from oro_server.settings import CoreSettings
+from oro_server.shared_reasoning import SharedReasoning
 from oro_server.store import (
     META_GRAPH,
     TBOX_GRAPH,
@@ -92,6 +93,8 @@ class RevisionWriter:
         self._expiry = expiry
         self._evaluate = evaluate
         self._settings = settings
+        #: the reasoning shared by models given the same change (one pass per family)
+        self._sharing = SharedReasoning(registry.robot_id)
         self.revision = 0
         self._last_time = 0.0
         #: called after every committed revision, after the event bus
@@ -177,9 +180,7 @@ class RevisionWriter:
         applied: list[tuple[Model, Delta, Delta]] = []
         new_models: list[Model] = list(created)
         try:
-            for model, plan in plans:
-                asserted, inferred = model.reasoner.apply(plan.add, plan.remove)
-                applied.append((model, asserted, inferred))
+            self._sharing.apply(plans, applied)
             for model in new_models:
                 asserted, inferred = model.reasoner.apply(
                     seed_facts(model.name, self._registry.robot_id), []
@@ -197,6 +198,7 @@ class RevisionWriter:
                 self._transaction(applied, renewed, new_models, number, now, expires_at, lines)
             )
         except BaseException:
+            self._sharing.rollback()
             for model, asserted, inferred in reversed(applied):
                 if model not in new_models:
                     model.reasoner.revert(asserted, inferred)
@@ -247,6 +249,7 @@ class RevisionWriter:
         self._store.commit(tx)
         for each in doomed:
             self._registry.forget(each)
+            self._sharing.forget(each)
             self._expiry.drop_model(each)
             self._bus.model_deleted(each)
         return doomed

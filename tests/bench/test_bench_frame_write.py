@@ -16,7 +16,7 @@ def test_a_run_checked_against_its_own_dump_differs_nowhere(tmp_path: Path) -> N
     dump = tmp_path / "facts.json.gz"
     out = io.StringIO()
     assert main([*SMALL, "--dump", str(dump)], out) == 0
-    assert "the paper's size, durable" in out.getvalue()
+    assert "the paper's size, depth 1, durable" in out.getvalue()
     checked = io.StringIO()
     assert main([*SMALL, "--check", str(dump)], checked) == 0
     assert "differing 0" in checked.getvalue()
