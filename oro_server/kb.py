@@ -43,6 +43,8 @@ from oro_server.queries import build_query, model_graphs, run_ask, run_find
 from oro_server.reasoner import IncrementalReasoner, Reasoner
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
+from oro_server.shared_matching import SharedMatcher
+from oro_server.shared_reasoning import SharedReasoning
 from oro_server.sparql import Dataset, QueryForm, SparqlResult, check_query, syntax_error
 from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
 from oro_server.tbox import CompiledTBox
@@ -93,7 +95,10 @@ class KnowledgeBase:
         self._tbox_facts = TripleIndex(ontology.triples | self.tbox.entailed_axioms())
         self._lock = threading.RLock()
         self._bus = EventBus()
-        self._matcher = matching.ModelMatcher(self._model_facts)
+        sharing = SharedReasoning(self.settings.robot_id)
+        self._matcher = SharedMatcher(
+            matching.ModelMatcher(self._model_facts), sharing, self._tbox_facts
+        )
         self._expiry = ExpiryQueue()
         self._registry = ModelRegistry(
             self.settings.robot_id,
@@ -109,6 +114,7 @@ class KnowledgeBase:
             self.settings,
             # an in-memory store of its own is never read back: the timelines stay in memory only
             store_history=store is not None or self.settings.data_dir is not None,
+            sharing=sharing,
         )
         self._writer.load(ontology.triples, self.tbox, self._clock.now())
 

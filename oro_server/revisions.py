@@ -83,9 +83,11 @@ class RevisionWriter:
         settings: CoreSettings,
         *,
         store_history: bool = True,
+        sharing: SharedReasoning | None = None,
     ) -> None:
         """``store_history=False`` keeps the timelines in memory only (for a store that is never
-        read back): the history graphs are then neither written nor rewritten."""
+        read back): the history graphs are then neither written nor rewritten. ``sharing``: the
+        families of models that reason once for all (one of its own if not given)."""
         self._store = store
         self._store_history = store_history
         self._registry = registry
@@ -94,7 +96,7 @@ class RevisionWriter:
         self._evaluate = evaluate
         self._settings = settings
         #: the reasoning shared by models given the same change (one pass per family)
-        self._sharing = SharedReasoning(registry.robot_id)
+        self._sharing = sharing if sharing is not None else SharedReasoning(registry.robot_id)
         self.revision = 0
         self._last_time = 0.0
         #: called after every committed revision, after the event bus

@@ -26,9 +26,10 @@ That holds while, and a model is a member only while:
 - the T-box says nothing about ``owl:sameAs`` itself (no domain, range, super-property...).
 
 A revision that gives some members another change (or none) splits the family: the largest
-group of members with one change stays, the others leave and reason on their own from the state
-they hold; a family of fewer than two dissolves. Models whose states and changes are equal
-again form a family again (or join one) at the revision that gives them their change.
+group of members given one change (or given none) stays, the others leave and reason on their
+own from the state they hold; a family of fewer than two dissolves. Models whose states and
+changes are equal again form a family again (or join one) at the revision that gives them their
+change.
 """
 
 from __future__ import annotations
@@ -52,6 +53,8 @@ _Applied = tuple[Model, Delta, Delta]
 
 @dataclass(slots=True, eq=False)
 class _Family:
+    #: a number no other family of the knowledge base has had
+    number: int
     base: _Base
     #: model name -> its agent (the seed's object), in the order they joined
     members: dict[str, Term] = field(default_factory=dict)
@@ -66,10 +69,23 @@ class SharedReasoning:
         self._family_of: dict[str, _Family] = {}
         #: the bases the revision in progress changed, to revert if it fails
         self._undo: list[tuple[_Base, Delta, Delta]] = []
+        self._formed = 0
+        #: changes at every :meth:`apply`, :meth:`rollback` and :meth:`forget`: what the
+        #: families and their bases are is the same while it is
+        self.generation = 0
 
     def families(self) -> list[list[str]]:
         """The members of each family (for tests and benches)."""
         return [list(f.members) for f in self._families]
+
+    def member(self, name: str) -> tuple[int, _Base, Term] | None:
+        """The family of a model that is in one (its number and base) and the model's agent;
+        ``None`` for a model on its own. Between revisions, a member holds its base's facts
+        with ``myself`` written for its agent (see the module docstring)."""
+        family = self._family_of.get(name)
+        if family is None:
+            return None
+        return family.number, family.base, family.members[name]
 
     def apply(self, plans: Sequence[tuple[Model, Plan]], applied: list[_Applied]) -> None:
         """Apply each plan to its model's reasoner, appending ``(model, asserted, inferred)``
@@ -77,8 +93,9 @@ class SharedReasoning:
         caller reverts with each reasoner's ``revert`` if the revision fails, after
         :meth:`rollback`)."""
         self._undo.clear()
+        self.generation += 1
         shared: dict[str, tuple[Delta, Delta]] = {}
-        if len(plans) > 1:
+        if len(plans) > 1 or self._family_of:  # one plan may still split a family
             self._share(plans, shared)
         for model, plan in plans:
             found = shared.get(model.name)
@@ -93,12 +110,14 @@ class SharedReasoning:
 
     def rollback(self) -> None:
         """Undo what the last :meth:`apply` did to the bases (the revision failed)."""
+        self.generation += 1
         for base, asserted, inferred in reversed(self._undo):
             base.revert(asserted, inferred)
         self._undo.clear()
 
     def forget(self, name: str) -> None:
         """A model is deleted: it leaves its family."""
+        self.generation += 1
         family = self._family_of.get(name)
         if family is not None:
             self._leave(family, name)
@@ -145,21 +164,17 @@ class SharedReasoning:
             self._advance(family, key, shared)
 
     def _split(self, family: _Family, keys: dict[str, _Key]) -> _Key | None:
-        """Keep the members given the family's largest change; the change, or ``None`` when no
-        member has one (the family then stays as it is)."""
-        groups: dict[_Key, list[str]] = {}
+        """Keep the largest group of members given one change (or given none); the others
+        leave. The change the family is given, or ``None`` when it is given none."""
+        groups: dict[_Key | None, list[str]] = {}
         for name in family.members:
-            key = keys.get(name)
-            if key is not None:
-                groups.setdefault(key, []).append(name)
-        if not groups:
-            return None
+            groups.setdefault(keys.get(name), []).append(name)
         key = max(groups, key=lambda k: len(groups[k]))  # ties: the first seen
         staying = set(groups[key])
         for name in list(family.members):
             if name not in staying:
                 self._leave(family, name)
-        if len(family.members) < 2 or not _shareable(key):
+        if len(family.members) < 2 or (key is not None and not _shareable(key)):
             self._dissolve(family)
             return None
         return key
@@ -200,7 +215,8 @@ class SharedReasoning:
         base = reasoner.without(seed, _MYSELF)
         if base is None or _same_as_touches(base, seed[2]):
             return None
-        family = _Family(base)
+        self._formed += 1
+        family = _Family(self._formed, base)
         self._families.append(family)
         for model in group:
             if self._fits(model, base):
@@ -224,7 +240,7 @@ class SharedReasoning:
             if _same_as_touches(base, agent):
                 self._leave(family, name)  # it reasons on its own, from the state it holds
                 continue
-            more, fewer = _copies(come, agent), _copies(gone, agent)
+            more, fewer = copies(come, agent), copies(gone, agent)
             if more or fewer:
                 shared[name] = (
                     asserted,
@@ -283,7 +299,7 @@ def _sameas_free(tbox: CompiledTBox) -> bool:
     return not any(_SAME in table for table in tables)
 
 
-def _copies(triples: Iterable[Triple], agent: Term) -> frozenset[Triple]:
+def copies(triples: Iterable[Triple], agent: Term) -> frozenset[Triple]:
     """The triples that write ``myself`` for ``agent`` in one or more of the places it holds
     in one of ``triples`` (not the triples themselves)."""
     found: set[Triple] = set()

@@ -1,4 +1,5 @@
-"""Reasoning shared by models given the same change gives each model what reasoning alone would.
+"""Reasoning and event matching shared by models given the same change give each model what
+reasoning alone would.
 
 Every test runs the same revisions through two knowledge bases: one as it runs (models given one
 change share a reasoning pass), and one whose reasoners cannot be shared (each wrapped, so each
@@ -27,6 +28,13 @@ from tests.oro_server.reasoning_fixtures import TBOX
 
 MODELS = ("myself", "BOB", "PATRICK")
 AGENTS = ["PATRICK rdf:type Human", "BOB rdf:type Human"]
+#: what every model is watched for: everything, joins through an agent, an agent named
+SUBSCRIPTIONS = (
+    ["?s ?p ?o"],
+    ["?x isNextTo ?y", "?y rdf:type ?c"],
+    ["?x isOn ?y", "?x ?p ?z"],
+    ["?x ?p BOB"],
+)
 
 
 class OnItsOwn:
@@ -72,7 +80,8 @@ class Twins:
             kb.add(AGENTS)  # makes Bob's and Patrick's models; they know it too
             kb.revise_each({m: Edit(add=AGENTS) for m in MODELS[1:]})
             for model in MODELS:
-                kb.subscribe(["?s ?p ?o"], seen.append, models=model)
+                for patterns in SUBSCRIPTIONS:
+                    kb.subscribe(patterns, seen.append, models=model)
 
     def close(self) -> None:
         self.shared.close()
@@ -166,6 +175,15 @@ def test_models_that_diverge_then_reconverge_stay_right_and_share_again(twins: T
     )
     twins.revise(_all("CUP isPartOf TABLE"))
     assert twins.families() == [set(MODELS)]
+
+
+def test_a_change_to_one_member_alone_takes_it_out_of_its_family(twins: Twins) -> None:
+    twins.revise(_all("CUP isOn TABLE"))
+    twins.revise({"PATRICK": Edit(add=["CUP isNextTo BOB"])})
+    assert twins.families() == [{"myself", "BOB"}]
+    twins.revise({"myself": Edit(add=["BOOK isOn CUP"]), "BOB": Edit(add=["BOOK isOn CUP"])})
+    twins.revise(_all("PEN isOn BOOK"))
+    assert twins.families() == [{"myself", "BOB"}]
 
 
 def test_a_schema_axiom_asserted_in_one_model_is_reasoned_there_only(twins: Twins) -> None:
