@@ -46,7 +46,7 @@ from oro_server.settings import CoreSettings
 from oro_server.shared_matching import SharedMatcher
 from oro_server.shared_reasoning import SharedReasoning
 from oro_server.sparql import Dataset, QueryForm, SparqlResult, check_query, syntax_error
-from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
+from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store, WorksInBackground
 from oro_server.tbox import CompiledTBox
 from oro_server.triple_edits import TripleEdit, triples_of
 from oro_server.types import (
@@ -86,6 +86,7 @@ class KnowledgeBase:
                 self.settings.data_dir,
                 flush_every_commits=self.settings.store_flush_every_commits,
                 flush_every_quads=self.settings.store_flush_every_quads,
+                flush_in_background=self.settings.store_flush_in_background,
             )
         )
         ontology = load_ontology(
@@ -354,9 +355,14 @@ class KnowledgeBase:
         """While held, no other thread is inside a call of this knowledge base, so none is in
         the middle of a write or a read of the store: what forking a process that reads the
         store needs (the calls :meth:`prepare_sparql`, :meth:`prepare_find` and
-        :meth:`prepare_check` return are such reads)."""
+        :meth:`prepare_check` return are such reads); nor is the store working in the
+        background (a flush of its write buffers)."""
         with self._lock:
-            yield
+            if isinstance(self._store, WorksInBackground):
+                with self._store.idle():
+                    yield
+            else:
+                yield
 
     def about(self, term: str, *, model: str = MYSELF) -> list[Triple]:
         with self._lock:

@@ -32,7 +32,9 @@ frame makes each write slower as they fill).
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Final, cast
@@ -75,11 +77,15 @@ class OxigraphStore:
         *,
         flush_every_commits: int | None = None,
         flush_every_quads: int | None = None,
+        flush_in_background: bool = False,
     ) -> None:
         """The store at ``path`` (in memory for ``None``); on disk, its write buffers are flushed
         after every ``flush_every_commits`` commits, or as soon as the commits since the last
         flush have written ``flush_every_quads`` quads (added and removed), whichever comes
-        first (``None`` for both: when RocksDB decides)."""
+        first (``None`` for both: when RocksDB decides). With ``flush_in_background`` that
+        flush runs on a thread of its own, so the commit that makes it due returns without
+        waiting for it (the commit is already in the write-ahead log); :meth:`idle` waits for
+        it and holds the next back."""
         for name, value in (
             ("flush_every_commits", flush_every_commits),
             ("flush_every_quads", flush_every_quads),
@@ -91,6 +97,10 @@ class OxigraphStore:
         self._flush_every_quads = flush_every_quads if path is not None else None
         self._commits_since_flush = 0
         self._quads_since_flush = 0
+        self._flush_in_background = flush_in_background
+        #: held while a background flush runs, and by :meth:`idle`
+        self._flushing = threading.Lock()
+        self._flusher: threading.Thread | None = None
         try:
             if path is not None:
                 # the embedded default lives under the user's data directory, which a fresh
@@ -148,12 +158,33 @@ class OxigraphStore:
         )
         if not (commits_due or quads_due):
             return
+        if self._flush_in_background:
+            if self._flusher is not None and self._flusher.is_alive():
+                return  # the one running covers these; the next commit asks again
+            self._flusher = threading.Thread(
+                target=self._flush, args=(store,), name="oro-store-flush", daemon=True
+            )
+            self._commits_since_flush = 0
+            self._quads_since_flush = 0
+            self._flusher.start()
+            return
         self._commits_since_flush = 0
         self._quads_since_flush = 0
-        try:
-            store.flush()
-        except OSError as e:
-            _log.warning("cannot flush the store at %s: %s", self.path, e)
+        self._flush(store)
+
+    def _flush(self, store: pyoxigraph.Store) -> None:
+        with self._flushing:
+            try:
+                store.flush()
+            except OSError as e:
+                _log.warning("cannot flush the store at %s: %s", self.path, e)
+
+    @contextlib.contextmanager
+    def idle(self) -> Iterator[None]:
+        """While held, no background flush runs (one running is waited for): the store does
+        nothing its caller did not ask for (what forking a process that reads it needs)."""
+        with self._flushing:
+            yield
 
     def _extend(self, store: pyoxigraph.Store, tx: Transaction) -> None:
         """Commit a transaction that only adds: one ``extend``, all or nothing (its triples were
@@ -302,6 +333,9 @@ class OxigraphStore:
     # --- lifecycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
+        flusher = self._flusher
+        if flusher is not None:
+            flusher.join()
         store, self._store = self._store, None
         if store is not None and self.path is not None:
             try:

@@ -79,6 +79,9 @@ class CoreSettings:
     #: keep every version of a key, so statements that come and go at each frame make each
     #: write slower until they are flushed; ``None``: by commits only.
     store_flush_every_quads: int | None = 10_000
+    #: ... on a thread of its own: the commit that makes a flush due does not wait for it (it
+    #: is durable already, in the write-ahead log); ``False``: within that commit.
+    store_flush_in_background: bool = True
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
     #: How large a user query may be (see :class:`QueryLimits`).

@@ -25,8 +25,9 @@ from __future__ import annotations
 import enum
 import functools
 from collections.abc import Iterable, Iterator, Mapping, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
-from typing import Final, Protocol
+from typing import Final, Protocol, runtime_checkable
 from urllib.parse import quote, unquote
 
 from pyoxigraph import BlankNode, Literal, NamedNode
@@ -221,6 +222,16 @@ class Store(Protocol):
         ...
 
 
+@runtime_checkable
+class WorksInBackground(Protocol):
+    """A store that does work of its own between commits (a flush of its write buffers)."""
+
+    def idle(self) -> AbstractContextManager[None]:
+        """While held, the store does no work in the background (a flush running is waited
+        for first): what forking a process that reads the store needs."""
+        ...
+
+
 # --- helpers shared by the implementations -------------------------------------------------
 
 
@@ -281,6 +292,7 @@ __all__ = [
     "QueryResult",
     "Store",
     "Transaction",
+    "WorksInBackground",
     "asserted_graph",
     "canonical_literal",
     "check_transaction",
