@@ -8,10 +8,11 @@ their agent ``A`` wherever it can be, and ``myself owl:sameAs A`` both ways; the
 the base's so written. So, for patterns that do not name ``myself`` and that cannot join a
 ``owl:sameAs`` triple (one pattern, or no pattern whose predicate is ``owl:sameAs`` or a
 variable), a member's solutions are the base's with ``myself`` written for ``A`` in the values
-of any of the variables bound to ``A``. :class:`SharedMatcher` evaluates the base once per
-revision, patterns and change, and writes each member's solutions from it; anything else (full
-evaluations, ``holds``, models in no family, a change not so written, a T-box naming the agent)
-goes to the matcher it wraps.
+of any of the variables bound to ``A``, and a binding holds in a member when, ``myself`` read as
+``A``, it holds in the base (or, for one pattern, matches ``myself owl:sameAs A`` or its
+converse). :class:`SharedMatcher` evaluates the base once per revision, patterns and change (or
+binding), and answers each member from it; anything else (full evaluations, models in no
+family, a change not so written, a T-box naming the agent) goes to the matcher it wraps.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ class SharedMatcher:
         self._bases: dict[int, FactView] = {}
         self._base_matcher = ModelMatcher(self._base_view)
         self._memo: _Memo = {}
+        self._held: dict[tuple[int, tuple[Pattern, ...], frozenset[tuple[str, Term]]], bool] = {}
         self._generation = -1
         self._shapes: dict[tuple[Pattern, ...], bool] = {}
 
@@ -52,7 +54,10 @@ class SharedMatcher:
         return self._inner.solutions(model, patterns)
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
-        return self._inner.holds(model, patterns, binding)
+        found = self._shared_holds(model, patterns, binding)
+        if found is None:
+            return self._inner.holds(model, patterns, binding)
+        return found
 
     def new_solutions(
         self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
@@ -90,11 +95,7 @@ class SharedMatcher:
         written = copies(plain, agent)
         if len(plain) + len(written) != len(triples) or not all(t in triples for t in written):
             return None  # not the base's change written for this member
-        generation = self._sharing.generation
-        if generation != self._generation:
-            self._memo.clear()
-            self._bases.clear()
-            self._generation = generation
+        self._fresh()
         key = (kind, number, shape, plain)
         rows = self._memo.get(key)
         if rows is None:
@@ -105,6 +106,39 @@ class SharedMatcher:
                 rows = self._base_matcher.lost_candidates(str(number), shape, plain)
             self._memo[key] = rows
         return _written_for(rows, agent)
+
+    def _shared_holds(
+        self, model: str, patterns: Sequence[Pattern], binding: Binding
+    ) -> bool | None:
+        """Whether the patterns hold in a member, from its base, or ``None`` when that cannot
+        be told so: with ``myself`` read as its agent, they hold in the base, or (one pattern)
+        the member's ``myself owl:sameAs A`` or its converse matches them."""
+        member = self._sharing.member(model)
+        if member is None:
+            return None
+        number, base, agent = member
+        shape = tuple(patterns)
+        if not self._fits(shape) or self._names(agent):
+            return None
+        if len(shape) == 1 and _matches_same_as(shape[0], binding, agent):
+            return True
+        plain = {name: agent if value == _MYSELF else value for name, value in binding.items()}
+        self._fresh()
+        key = (number, shape, frozenset(plain.items()))
+        held = self._held.get(key)
+        if held is None:
+            self._bases[number] = UnionFacts(base.facts, self._tbox)
+            held = self._held[key] = self._base_matcher.holds(str(number), shape, plain)
+        return held
+
+    def _fresh(self) -> None:
+        """Forget what was worked out before the last revision."""
+        generation = self._sharing.generation
+        if generation != self._generation:
+            self._memo.clear()
+            self._held.clear()
+            self._bases.clear()
+            self._generation = generation
 
     def _fits(self, shape: tuple[Pattern, ...]) -> bool:
         """Whether a member's solutions of these patterns are its base's so written."""
@@ -123,6 +157,22 @@ class SharedMatcher:
         return any(
             term in tbox.spo or term in tbox.pos or term in tbox.osp for term in (agent, _MYSELF)
         )
+
+
+def _matches_same_as(pattern: Pattern, binding: Binding, agent: Term) -> bool:
+    """Whether ``myself owl:sameAs agent`` or its converse matches the pattern, given the
+    binding (its other variables free)."""
+    for triple in ((_MYSELF, _SAME, agent), (agent, _SAME, _MYSELF)):
+        bound = dict(binding)
+        for part, term in zip(pattern, triple, strict=True):
+            if isinstance(part, Variable):
+                if bound.setdefault(part.value, term) != term:
+                    break
+            elif part != term:
+                break
+        else:
+            return True
+    return False
 
 
 def _written_for(rows: list[Binding], agent: Term) -> list[Binding]:

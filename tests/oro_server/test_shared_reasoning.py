@@ -209,6 +209,16 @@ def test_one_model_with_an_extra_subscription_gets_its_events(twins: Twins) -> N
     assert len(twins.events["shared"]) > len(MODELS)
 
 
+def test_a_solution_with_another_support_left_still_holds_for_myself(twins: Twins) -> None:
+    # in Patrick's model, `myself` is next to something as long as Patrick is
+    twins.subscribe(["?x isNextTo *"], "PATRICK")
+    twins.revise(_all("PATRICK isNextTo CUP", "PATRICK isNextTo BOOK"))
+    twins.revise(_all(remove=["PATRICK isNextTo CUP"]))
+    assert twins.families() == [set(MODELS)]
+    # nothing new for ?x (myself and PATRICK still held): the same events as reasoned alone
+    twins.revise(_all("PATRICK isNextTo PEN"))
+
+
 def test_an_agent_made_the_same_as_something_leaves_the_family(twins: Twins) -> None:
     twins.revise(_all("CUP isOn TABLE"))
     twins.revise(_all("THE_MAN owl:sameAs BOB", "THE_MAN isNextTo CUP"))
