@@ -60,9 +60,15 @@ _DOUBLE: Final = NamedNode(XSD + "double")
 class Lines(dict[Triple, str]):
     """Statements and their N-Triples lines, each written once: one revision changes the same
     statements in many models (every agent's model sees the same scene), and both its history
-    encoding and the timelines' order need the lines."""
+    encoding and the timelines' order need the lines. A set of statements given again (the
+    same change in many models) is also sorted and written out once."""
 
-    __slots__ = ()
+    __slots__ = ("_documents", "_ordered")
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._ordered: dict[frozenset[Triple], list[Triple]] = {}
+        self._documents: dict[frozenset[Triple], str] = {}
 
     def line(self, triple: Triple) -> str:
         """The line of ``triple`` (``<s> <p> <o> .``), written at the first call."""
@@ -70,6 +76,23 @@ class Lines(dict[Triple, str]):
         if text is None:
             text = self[triple] = _line(triple)
         return text
+
+    def ordered(self, triples: Iterable[Triple]) -> list[Triple]:
+        """The distinct statements, sorted by their lines (the list is shared: do not change
+        it)."""
+        key = triples if isinstance(triples, frozenset) else frozenset(triples)
+        found = self._ordered.get(key)
+        if found is None:
+            found = self._ordered[key] = sorted(key, key=self.line)
+        return found
+
+    def document(self, triples: Iterable[Triple]) -> str:
+        """The statements' lines, sorted, one a line (no final newline)."""
+        key = triples if isinstance(triples, frozenset) else frozenset(triples)
+        found = self._documents.get(key)
+        if found is None:
+            found = self._documents[key] = "\n".join(self.line(t) for t in self.ordered(key))
+        return found
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,11 +178,12 @@ class Timeline:
             )
         self._last_revision = revision
         self._last_time = time
-        line = _line if lines is None else lines.line
-        for triple in sorted(set(removed), key=line):
+        if lines is None:
+            lines = Lines()
+        for triple in lines.ordered(removed):
             self._append(Entry(revision, time, ChangeKind.REMOVED, triple, None))
             self._current.pop(triple, None)
-        for triple in sorted(set(added), key=line):
+        for triple in lines.ordered(added):
             self._append(Entry(revision, time, ChangeKind.ADDED, triple, expires_at))
             self._current[triple] = expires_at
 
@@ -313,14 +337,15 @@ def encode_revision(
     ``lines`` as for :meth:`Timeline.record`."""
     _check_time(time, "time")
     node = revision_node(revision)
-    line = _line if lines is None else lines.line
-    added_lines = sorted({line(t) for t in added})
-    removed_lines = sorted({line(t) for t in removed})
+    if lines is None:
+        lines = Lines()
+    added_lines = lines.document(added)
+    removed_lines = lines.document(removed)
     triples: list[Triple] = [(node, _TIME, _double(time))]
     if added_lines:
-        triples.append((node, _ADDS, Literal("\n".join(added_lines))))
+        triples.append((node, _ADDS, Literal(added_lines)))
     if removed_lines:
-        triples.append((node, _REMOVES, Literal("\n".join(removed_lines))))
+        triples.append((node, _REMOVES, Literal(removed_lines)))
     if expires_at is not None:
         _check_time(expires_at, "expires_at")
         # the expiry is the added statements': a revision that only removes has none

@@ -213,7 +213,12 @@ class RevisionWriter:
             again = renewed.get(model.name, frozenset())
             if asserted or again:
                 model.timeline.record(
-                    number, now, asserted.added | again, asserted.removed, expires_at, lines=lines
+                    number,
+                    now,
+                    asserted.added | again if again else asserted.added,
+                    asserted.removed,
+                    expires_at,
+                    lines=lines,
                 )
         self._schedule(plans, expires_at)
         self._prune_history(now)
@@ -398,7 +403,7 @@ class RevisionWriter:
             tx.add_triples(inferred_graph(model.name), inferred.added)
             again = renewed.get(model.name, frozenset())
             if (asserted or again) and self._store_history:
-                added = asserted.added | again
+                added = asserted.added | again if again else asserted.added
                 tx.add_triples(
                     history_graph(model.name),
                     encode_revision(number, now, added, asserted.removed, expires_at, lines=lines),
