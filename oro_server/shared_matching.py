@@ -162,6 +162,12 @@ class SharedMatcher:
 def _matches_same_as(pattern: Pattern, binding: Binding, agent: Term) -> bool:
     """Whether ``myself owl:sameAs agent`` or its converse matches the pattern, given the
     binding (its other variables free)."""
+    predicate = pattern[1]
+    if isinstance(predicate, Variable):
+        if binding.get(predicate.value, _SAME) != _SAME:
+            return False
+    elif predicate != _SAME:
+        return False
     for triple in ((_MYSELF, _SAME, agent), (agent, _SAME, _MYSELF)):
         bound = dict(binding)
         for part, term in zip(pattern, triple, strict=True):

@@ -18,12 +18,14 @@ from hypothesis import strategies as st
 
 from oro_server.clock import FakeClock
 from oro_server.events import Event
+from oro_server.grammar import parse_patterns
 from oro_server.index import TripleIndex
 from oro_server.kb import KnowledgeBase
+from oro_server.namespaces import V, oro
 from oro_server.reasoner import IncrementalReasoner
 from oro_server.settings import CoreSettings
 from oro_server.tbox import CompiledTBox
-from oro_server.types import Delta, Edit, Inconsistency, Revision, Triple
+from oro_server.types import Delta, Edit, Inconsistency, Revision, Term, Triple
 from tests.oro_server.reasoning_fixtures import TBOX
 
 MODELS = ("myself", "BOB", "PATRICK")
@@ -217,6 +219,36 @@ def test_a_solution_with_another_support_left_still_holds_for_myself(twins: Twin
     assert twins.families() == [set(MODELS)]
     # nothing new for ?x (myself and PATRICK still held): the same events as reasoned alone
     twins.revise(_all("PATRICK isNextTo PEN"))
+
+
+def test_a_member_answers_whether_a_binding_holds_as_reasoning_alone(twins: Twins) -> None:
+    twins.revise(_all("CUP isNextTo PATRICK", "BOB isOn TABLE"))
+    assert twins.families() == [set(MODELS)]
+    me, same, cup, near = oro("myself"), V.sameAs, oro("CUP"), oro("isNextTo")
+    patterns = [
+        parse_patterns(["?s ?p ?o"]),
+        parse_patterns(["?s owl:sameAs ?o"]),
+        parse_patterns(["?s isNextTo ?o", "?o rdf:type ?c"]),
+    ]
+    bindings: list[dict[str, Term]] = [
+        {"s": me, "p": same, "o": oro("PATRICK")},
+        {"s": oro("PATRICK"), "p": same, "o": me},
+        {"s": me, "p": same, "o": oro("BOB")},
+        {"s": me, "o": oro("PATRICK")},
+        {"s": cup, "p": near, "o": me},
+        {"s": me, "p": near, "o": cup},
+        {"s": me},
+        {"o": me},
+    ]
+    for model in MODELS:
+        for shape in patterns:
+            for binding in bindings:
+                held = twins.shared._matcher.holds(model, shape, binding)
+                assert held == twins.alone._matcher.holds(model, shape, binding), (
+                    model,
+                    shape,
+                    binding,
+                )
 
 
 def test_an_agent_made_the_same_as_something_leaves_the_family(twins: Twins) -> None:
