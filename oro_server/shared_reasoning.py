@@ -23,7 +23,8 @@ That holds while, and a model is a member only while:
 - the base never mentions ``myself`` (a change that does is not shared), holds no schema axiom
   (a change asserting or retracting one is not shared: its T-box is the ontology's), and holds
   no ``owl:sameAs`` naming the member's agent;
-- the T-box says nothing about ``owl:sameAs`` itself (no domain, range, super-property...).
+- the T-box says nothing about ``owl:sameAs`` itself (no domain, range, super-property...)
+  and does not name ``myself``.
 
 A revision that gives some members another change (or none) splits the family: the largest
 group of members given one change (or given none) stays, the others leave and reason on their
@@ -208,7 +209,7 @@ class SharedReasoning:
         reasoner = first.reasoner
         assert isinstance(reasoner, _Base)
         seed = self._seed(first.name)
-        if not _sameas_free(reasoner.tbox):
+        if not _sameas_free(reasoner.tbox) or any(_MYSELF in t for t in reasoner.tbox.axioms):
             return None
         if any(_MYSELF in t for t in reasoner.asserted if t != seed):
             return None

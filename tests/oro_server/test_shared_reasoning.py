@@ -123,11 +123,39 @@ def _event(event: Event) -> tuple[str, int, list[dict[str, str]]]:
     return event.model, event.revision, bindings
 
 
-@pytest.fixture
-def ontology(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The reasoner tests' T-box (every rule), as a file for the knowledge base to load."""
-    path = tmp_path_factory.mktemp("tbox") / "tbox.nt"
-    path.write_text("".join(f"{s} {p} {o} .\n" for s, p, o in TBOX))
+#: class expressions that name the agents, keys, cardinalities (the OWL 2 RL class rules);
+#: every class named, so that both knowledge bases' facts name the same ones
+EXPRESSIONS = """
+@prefix : <http://kb.openrobots.org#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdf: <http://www.w3.org/1999/02/22-rdf-syntax-ns#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+:OwnedByBob a owl:Restriction ; owl:onProperty :hasOwner ; owl:hasValue :BOB .
+:BobsThing owl:equivalentClass :OwnedByBob .
+:NextToAHuman a owl:Restriction ; owl:onProperty :isNextTo ; owl:someValuesFrom :Human .
+:NearAHuman owl:equivalentClass :NextToAHuman .
+:OnOneThing a owl:Restriction ; owl:onProperty :isOn ; owl:maxCardinality 1 .
+:Solo rdfs:subClassOf :OnOneThing .
+:Box owl:hasKey ( :hasId ) .
+:PatrickOrA owl:oneOf ( :PATRICK :A ) .
+:Pair owl:equivalentClass :PatrickOrA .
+:BoxNearAHuman owl:intersectionOf ( :Box :NearAHuman ) .
+:Both owl:equivalentClass :BoxNearAHuman .
+"""
+
+
+@pytest.fixture(params=["rules", "expressions"])
+def ontology(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The reasoner tests' T-box (every property rule), and one with class expressions, as a
+    file for the knowledge base to load."""
+    folder = tmp_path_factory.mktemp("tbox")
+    rules = "".join(f"{s} {p} {o} .\n" for s, p, o in TBOX)
+    if request.param == "rules":
+        path = folder / "tbox.nt"
+        path.write_text(rules)
+        return path
+    path = folder / "tbox.ttl"
+    path.write_text(rules + EXPRESSIONS)
     return path
 
 
@@ -282,6 +310,7 @@ def test_a_failed_revision_leaves_every_model_as_it_was(twins: Twins) -> None:
 
 
 _INDIVIDUALS = ["A", "B", "C", "BOB", "PATRICK", "ROBOT"]
+_CLASSES = ["Box", "Human", "Table", "Solo", "Pair", "BobsThing"]
 _PROPERTIES = ["isOn", "isIn", "isUnder", "isNextTo", "isPartOf", "hasOwner", "hasId"]
 _statement = st.one_of(
     st.builds(
@@ -293,7 +322,7 @@ _statement = st.one_of(
     st.builds(
         "{} rdf:type {}".format,
         st.sampled_from(_INDIVIDUALS),
-        st.sampled_from(["Box", "Human", "Table"]),
+        st.sampled_from(_CLASSES),
     ),
     st.builds(
         "{} owl:sameAs {}".format, st.sampled_from(_INDIVIDUALS), st.sampled_from(_INDIVIDUALS)
