@@ -43,8 +43,10 @@ from oro_server.queries import build_query, model_graphs, run_ask, run_find
 from oro_server.reasoner import IncrementalReasoner, Reasoner
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
+from oro_server.shared_matching import SharedMatcher
+from oro_server.shared_reasoning import SharedReasoning
 from oro_server.sparql import Dataset, QueryForm, SparqlResult, check_query, syntax_error
-from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store
+from oro_server.store import TBOX_GRAPH, TBOX_INFERRED_GRAPH, Store, WorksInBackground
 from oro_server.tbox import CompiledTBox
 from oro_server.triple_edits import TripleEdit, triples_of
 from oro_server.types import (
@@ -84,6 +86,7 @@ class KnowledgeBase:
                 self.settings.data_dir,
                 flush_every_commits=self.settings.store_flush_every_commits,
                 flush_every_quads=self.settings.store_flush_every_quads,
+                flush_in_background=self.settings.store_flush_in_background,
             )
         )
         ontology = load_ontology(
@@ -93,7 +96,10 @@ class KnowledgeBase:
         self._tbox_facts = TripleIndex(ontology.triples | self.tbox.entailed_axioms())
         self._lock = threading.RLock()
         self._bus = EventBus()
-        self._matcher = matching.ModelMatcher(self._model_facts)
+        sharing = SharedReasoning(self.settings.robot_id)
+        self._matcher = SharedMatcher(
+            matching.ModelMatcher(self._model_facts), sharing, self._tbox_facts
+        )
         self._expiry = ExpiryQueue()
         self._registry = ModelRegistry(
             self.settings.robot_id,
@@ -109,6 +115,7 @@ class KnowledgeBase:
             self.settings,
             # an in-memory store of its own is never read back: the timelines stay in memory only
             store_history=store is not None or self.settings.data_dir is not None,
+            sharing=sharing,
         )
         self._writer.load(ontology.triples, self.tbox, self._clock.now())
 
@@ -348,9 +355,14 @@ class KnowledgeBase:
         """While held, no other thread is inside a call of this knowledge base, so none is in
         the middle of a write or a read of the store: what forking a process that reads the
         store needs (the calls :meth:`prepare_sparql`, :meth:`prepare_find` and
-        :meth:`prepare_check` return are such reads)."""
+        :meth:`prepare_check` return are such reads); nor is the store working in the
+        background (a flush of its write buffers)."""
         with self._lock:
-            yield
+            if isinstance(self._store, WorksInBackground):
+                with self._store.idle():
+                    yield
+            else:
+                yield
 
     def about(self, term: str, *, model: str = MYSELF) -> list[Triple]:
         with self._lock:

@@ -45,6 +45,7 @@ from oro_server.oxigraph_store import OxigraphStore
 from oro_server.queries import Query, run_find
 from oro_server.reasoner import IncrementalReasoner
 from oro_server.settings import CoreSettings
+from oro_server.shared_reasoning import SharedReasoning
 from oro_server.store import (
     META_GRAPH,
     TBOX_GRAPH,
@@ -82,9 +83,11 @@ class RevisionWriter:
         settings: CoreSettings,
         *,
         store_history: bool = True,
+        sharing: SharedReasoning | None = None,
     ) -> None:
         """``store_history=False`` keeps the timelines in memory only (for a store that is never
-        read back): the history graphs are then neither written nor rewritten."""
+        read back): the history graphs are then neither written nor rewritten. ``sharing``: the
+        families of models that reason once for all (one of its own if not given)."""
         self._store = store
         self._store_history = store_history
         self._registry = registry
@@ -92,6 +95,8 @@ class RevisionWriter:
         self._expiry = expiry
         self._evaluate = evaluate
         self._settings = settings
+        #: the reasoning shared by models given the same change (one pass per family)
+        self._sharing = sharing if sharing is not None else SharedReasoning(registry.robot_id)
         self.revision = 0
         self._last_time = 0.0
         #: called after every committed revision, after the event bus
@@ -177,9 +182,7 @@ class RevisionWriter:
         applied: list[tuple[Model, Delta, Delta]] = []
         new_models: list[Model] = list(created)
         try:
-            for model, plan in plans:
-                asserted, inferred = model.reasoner.apply(plan.add, plan.remove)
-                applied.append((model, asserted, inferred))
+            self._sharing.apply(plans, applied)
             for model in new_models:
                 asserted, inferred = model.reasoner.apply(
                     seed_facts(model.name, self._registry.robot_id), []
@@ -197,6 +200,7 @@ class RevisionWriter:
                 self._transaction(applied, renewed, new_models, number, now, expires_at, lines)
             )
         except BaseException:
+            self._sharing.rollback()
             for model, asserted, inferred in reversed(applied):
                 if model not in new_models:
                     model.reasoner.revert(asserted, inferred)
@@ -209,7 +213,12 @@ class RevisionWriter:
             again = renewed.get(model.name, frozenset())
             if asserted or again:
                 model.timeline.record(
-                    number, now, asserted.added | again, asserted.removed, expires_at, lines=lines
+                    number,
+                    now,
+                    asserted.added | again if again else asserted.added,
+                    asserted.removed,
+                    expires_at,
+                    lines=lines,
                 )
         self._schedule(plans, expires_at)
         self._prune_history(now)
@@ -247,6 +256,7 @@ class RevisionWriter:
         self._store.commit(tx)
         for each in doomed:
             self._registry.forget(each)
+            self._sharing.forget(each)
             self._expiry.drop_model(each)
             self._bus.model_deleted(each)
         return doomed
@@ -393,7 +403,7 @@ class RevisionWriter:
             tx.add_triples(inferred_graph(model.name), inferred.added)
             again = renewed.get(model.name, frozenset())
             if (asserted or again) and self._store_history:
-                added = asserted.added | again
+                added = asserted.added | again if again else asserted.added
                 tx.add_triples(
                     history_graph(model.name),
                     encode_revision(number, now, added, asserted.removed, expires_at, lines=lines),
