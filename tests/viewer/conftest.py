@@ -20,7 +20,9 @@ CHROMIUM_ARGS = [
 ]
 
 
-@pytest.fixture(scope="session")
+#: The browser lives for this package only: while Playwright's sync API is open it keeps an event
+#: loop running on the main thread, and tests elsewhere call ``asyncio.run``.
+@pytest.fixture(scope="package")
 def browser() -> Iterator[Browser]:
     path = chromium_path()
     if path is None:
