@@ -113,8 +113,9 @@ class Expressions:
     intersections_with: Mapping[Term, tuple[Term, ...]]
     #: class -> its complements, both directions (cls-com)
     complements: Mapping[Term, frozenset[Term]]
-    #: ``someValuesFrom``: property -> (restriction, filler); filler -> (restriction, property);
-    #: restriction -> (property, filler)
+    #: ``someValuesFrom``: property -> (restriction, filler); filler -> (restriction, property),
+    #: ``owl:Thing`` left out (cls-svf2 types the holder of any value); restriction ->
+    #: (property, filler)
     svf_by_prop: Mapping[Term, _Pairs]
     svf_by_filler: Mapping[Term, _Pairs]
     svf_of: Mapping[Term, _Pairs]
@@ -259,7 +260,8 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
             prop = o
             if (filler := one(s, W.someValuesFrom)) is not None:
                 svf_by_prop[prop].append((s, filler))
-                svf_by_filler[filler].append((s, prop))
+                if filler != V.Thing:  # cls-svf2 needs no type of the value: nothing to join
+                    svf_by_filler[filler].append((s, prop))
                 svf_of[s].append((prop, filler))
             if (filler := one(s, W.allValuesFrom)) is not None:
                 avf_of[s].append((prop, filler))

@@ -71,15 +71,28 @@ def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex
     return True
 
 
-def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -> Iterator[Triple]:
-    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``. The
-    candidates come from the key property whose values ``x`` shares with the fewest others."""
+def _same_key(
+    x: Term,
+    cls: Term,
+    props: tuple[Term, ...],
+    facts: TripleIndex,
+    through: tuple[Term, Term] | None = None,
+) -> Iterator[Triple]:
+    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``; with
+    ``through`` (a key property and one value of ``x``'s), only those that share that value.
+    The candidates come from the smallest set every such ``y`` is in: the holders of
+    ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
     best: list[set[Term] | frozenset[Term]] | None = None
     best_size = 0
+    if through is not None:
+        holders = facts.subjects(*through)
+        best, best_size = [holders], len(holders)
     for prop in props:
         values = facts.objects(x, prop)
         if not values:
             return
+        if best is not None and best_size <= len(values):
+            continue  # at least one holder per value: no smaller than the best so far
         found = [facts.subjects(prop, v) for v in values]
         size = sum(len(h) for h in found)
         if best is None or size < best_size:
@@ -97,7 +110,8 @@ def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -
 
 
 def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-key with ``t`` as the type of one individual, or as one of its key values."""
+    """prp-key with ``t`` as the type of one individual, or as one of its key values (then the
+    other individual shares that very value: a derivation without ``t`` needs no ``t``)."""
     s, p, o = t
     if p == _TYPE:
         for props in ex.keys_by_class.get(o, ()):
@@ -105,7 +119,7 @@ def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator
         return
     for cls, props in ex.keys_by_prop.get(p, ()):
         if cls in facts.objects(s, _TYPE):
-            yield from _same_key(s, cls, props, facts)
+            yield from _same_key(s, cls, props, facts, (p, o))
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:

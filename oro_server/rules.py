@@ -210,6 +210,10 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
     s, p, o = t
     if p == _SAME and s == o:
         return False  # no rule produces a reflexive sameAs (see the module's docstring)
+    if s not in facts.spo and s not in facts.osp:
+        # every rule's premises name its conclusion's subject, as a subject or an object: a
+        # term the facts no longer mention (an individual whose facts all went) gets nothing
+        return False
     objects = facts.objects
     ex = tbox.expressions
     if p == _TYPE:
