@@ -139,7 +139,7 @@ def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[
     o_is_resource = not isinstance(o, Literal)
     ex = tbox.expressions
     if p == _TYPE:
-        for d in tbox.superclasses.get(o, _NONE):
+        for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
             yield (s, _TYPE, d)
         if o in ex.class_triggers:
             yield from class_consequences(t, facts, ex)

@@ -116,6 +116,25 @@ def _closure(direct: Mapping[Term, set[Term]]) -> dict[Term, frozenset[Term]]:
     return closed
 
 
+def _reduce(closed: Mapping[Term, frozenset[Term]]) -> dict[Term, frozenset[Term]]:
+    """The steps of a closed relation that no path through a term strictly between implies:
+    ``d`` stays above ``c`` unless some ``e`` is strictly above ``c`` and strictly below ``d``.
+    Following these steps from ``c`` reaches every term above it (terms equivalent to ``c``
+    stay steps of it)."""
+    reduced: dict[Term, frozenset[Term]] = {}
+    for c, above in closed.items():
+        implied: set[Term] = {c}  # not a step above itself, even through a cycle
+        for e in above:
+            over_e = closed.get(e, frozenset())
+            if c in over_e:
+                continue  # e is equivalent to c: not strictly above it
+            for d in over_e:
+                if d != e and e not in closed.get(d, ()):
+                    implied.add(d)
+        reduced[c] = above - implied
+    return reduced
+
+
 def _invert(table: Mapping[Term, frozenset[Term]]) -> dict[Term, frozenset[Term]]:
     inverse: dict[Term, set[Term]] = defaultdict(set)
     for key, values in table.items():
@@ -131,6 +150,9 @@ class CompiledTBox:
     superclasses: _Table
     #: class -> its strict subclasses
     subclasses: _Table
+    #: class -> the superclasses no other superclass of it is below (cax-sco a step at a time:
+    #: the same closure as :attr:`superclasses`, without deriving a type once per path to it)
+    direct_superclasses: _Table
     #: property -> its strict superproperties (equivalent properties included)
     superproperties: _Table
     subproperties: _Table
@@ -264,6 +286,7 @@ class CompiledTBox:
             axioms=kept,
             superclasses=superclasses,
             subclasses=subclasses,
+            direct_superclasses=_reduce(superclasses),
             superproperties=superproperties,
             subproperties=_invert(superproperties),
             inverses={k: frozenset(v) for k, v in inverses.items()},
