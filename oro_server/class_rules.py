@@ -80,8 +80,8 @@ def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
     """What the class-expression rules derive from ``t`` and the facts."""
     s, p, o = t
     if p == _TYPE:
-        types = facts.objects(s, _TYPE)
         for cls in ex.intersections_with.get(o, ()):  # cls-int1
+            types = facts.objects(s, _TYPE)
             for members in ex.intersections[cls]:
                 if o in members and all(m == o or m in types for m in members):
                     yield (s, _TYPE, cls)

@@ -127,6 +127,8 @@ class Expressions:
     #: ``hasValue``: restriction -> (property, value); property -> (restriction, value)
     hv_of: Mapping[Term, _Pairs]
     hv_by_prop: Mapping[Term, _Pairs]
+    #: every ``hasValue`` value (the only objects cls-hv1 takes from the T-box)
+    hv_values: frozenset[Term]
     #: max (qualified) cardinality 0 or 1, by restriction, by property, by qualifying class
     max_rules: tuple[MaxRule, ...]
     max_by_class: Mapping[Term, tuple[MaxRule, ...]]
@@ -368,6 +370,7 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         avf_by_filler=_freeze(avf_by_filler),
         hv_of=_freeze(hv_of),
         hv_by_prop=_freeze(hv_by_prop),
+        hv_values=frozenset(v for pairs in hv_of.values() for _, v in pairs),
         max_rules=tuple(dict.fromkeys(max_rules)),
         max_by_class={k: tuple(dict.fromkeys(v)) for k, v in max_by_class.items()},
         max_by_prop={k: tuple(dict.fromkeys(v)) for k, v in max_by_prop.items()},

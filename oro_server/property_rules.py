@@ -23,12 +23,20 @@ from oro_server.types import Term, Triple
 
 _TYPE = V.type
 _SAME = V.sameAs
+_EMPTY: frozenset[Term] = frozenset()
 
 
 def _walk(
     start: set[Term], links: tuple[Term, ...], facts: TripleIndex, *, forward: bool
-) -> set[Term]:
-    frontier = start
+) -> set[Term] | frozenset[Term]:
+    if not links:
+        return start
+    if len(start) == 1 and len(links) == 1:  # one step from one node: the index's own set
+        (node,) = start
+        if not forward:
+            return facts.subjects(links[0], node)
+        return _EMPTY if isinstance(node, Literal) else facts.objects(node, links[0])
+    frontier: set[Term] | frozenset[Term] = start
     for link in links:
         step: set[Term] = set()
         for node in frontier:
@@ -47,12 +55,13 @@ def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
     """prp-spo2 with ``t`` as one link of a chain."""
     s, p, o = t
     for prop, chain, k in ex.chains_by_member.get(p, ()):
-        lefts = _walk({s}, chain[:k][::-1], facts, forward=False)
+        lefts = _walk({s}, chain[:k][::-1], facts, forward=False) if k else (s,)
         if not lefts:
             continue
-        rights = _walk({o}, chain[k + 1 :], facts, forward=True)
-        for left in lefts:
-            for right in rights:
+        rights = _walk({o}, chain[k + 1 :], facts, forward=True) if k + 1 < len(chain) else (o,)
+        # the walks may return the index's own sets: read them before anything is added
+        for left in tuple(lefts):
+            for right in tuple(rights):
                 yield (left, prop, right)
 
 
@@ -82,15 +91,15 @@ def _same_key(
     ``through`` (a key property and one value of ``x``'s), only those that share that value.
     The candidates come from the smallest set every such ``y`` is in: the holders of
     ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
+    values_of = [facts.objects(x, prop) for prop in props]
+    if not all(values_of):
+        return  # x lacks a value of the key
     best: list[set[Term] | frozenset[Term]] | None = None
     best_size = 0
     if through is not None:
         holders = facts.subjects(*through)
         best, best_size = [holders], len(holders)
-    for prop in props:
-        values = facts.objects(x, prop)
-        if not values:
-            return
+    for prop, values in zip(props, values_of, strict=True):
         if best is not None and best_size <= len(values):
             continue  # at least one holder per value: no smaller than the best so far
         found = [facts.subjects(prop, v) for v in values]

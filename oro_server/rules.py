@@ -210,12 +210,15 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
     s, p, o = t
     if p == _SAME and s == o:
         return False  # no rule produces a reflexive sameAs (see the module's docstring)
+    ex = tbox.expressions
     if s not in facts.spo and s not in facts.osp:
         # every rule's premises name its conclusion's subject, as a subject or an object: a
         # term the facts no longer mention (an individual whose facts all went) gets nothing
         return False
+    if p != _TYPE and o not in facts.osp and o not in facts.spo and o not in ex.hv_values:
+        # and its object, unless a hasValue restriction names it (cls-hv1)
+        return False
     objects = facts.objects
-    ex = tbox.expressions
     if p == _TYPE:
         for c in objects(s, _TYPE):
             if c != o and o in tbox.superclasses.get(c, _NONE):
