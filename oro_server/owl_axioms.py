@@ -157,6 +157,9 @@ class Expressions:
     class_triggers: frozenset[Term]
     #: properties whose triples fire a rule of this module's tables
     property_triggers: frozenset[Term]
+    #: of those, the ones a class-expression rule (not a chain or a key) fires on
+    class_rule_classes: frozenset[Term]
+    class_rule_properties: frozenset[Term]
     #: classes a class-expression rule types individuals with (cls-int1, svf, avf, hv2)
     derived_classes: frozenset[Term]
     #: subclass edges the expressions state: scm-int (C ⊑ Ci) and scm-uni (Ci ⊑ C)
@@ -341,23 +344,17 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
             for m in members:
                 intersections_with[m].add(cls)
 
-    class_triggers = (
+    class_rule_classes = (
         set(intersections_with)
         | set(svf_by_filler)
         | set(avf_of)
         | set(hv_of)
         | set(max_by_class)
         | set(max_by_on_class)
-        | set(keys_by_class)
     )
-    property_triggers = (
-        set(svf_by_prop)
-        | set(avf_by_prop)
-        | set(hv_by_prop)
-        | set(max_by_prop)
-        | set(chains_by_member)
-        | set(keys_by_prop)
-    )
+    class_rule_properties = set(svf_by_prop) | set(avf_by_prop) | set(hv_by_prop) | set(max_by_prop)
+    class_triggers = class_rule_classes | set(keys_by_class)
+    property_triggers = class_rule_properties | set(chains_by_member) | set(keys_by_prop)
     return Expressions(
         intersections={k: tuple(dict.fromkeys(v)) for k, v in intersections.items()},
         intersections_with={k: tuple(sorted(v, key=str)) for k, v in intersections_with.items()},
@@ -389,6 +386,8 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         irreflexive=frozenset(irreflexive),
         class_triggers=frozenset(class_triggers),
         property_triggers=frozenset(property_triggers),
+        class_rule_classes=frozenset(class_rule_classes),
+        class_rule_properties=frozenset(class_rule_properties),
         derived_classes=frozenset(
             set(intersections) | set(svf_of) | set(avf_by_filler) | set(hv_of)
         ),

@@ -126,6 +126,9 @@ def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator
         for props in ex.keys_by_class.get(o, ()):
             yield from _same_key(s, o, props, facts)
         return
+    holders = facts.subjects(p, o)
+    if not holders or (len(holders) == 1 and s in holders):
+        return  # no one else holds that value
     for cls, props in ex.keys_by_prop.get(p, ()):
         if cls in facts.objects(s, _TYPE):
             yield from _same_key(s, cls, props, facts, (p, o))

@@ -133,7 +133,9 @@ RULES: Final[Mapping[str, str]] = {
 }
 
 
-def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[Triple]:
+def consequences(  # noqa: PLR0915 one block per rule, in one pass
+    t: Triple, facts: TripleIndex, tbox: CompiledTBox
+) -> Iterator[Triple]:
     """Every triple one rule derives from ``t`` and the facts (which may or may not hold ``t``)."""
     s, p, o = t
     o_is_resource = not isinstance(o, Literal)
@@ -142,13 +144,18 @@ def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[
         for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
             yield (s, _TYPE, d)
         if o in ex.class_triggers:
-            yield from class_consequences(t, facts, ex)
-            yield from key_consequences(t, facts, ex)
+            if o in ex.class_rule_classes:
+                yield from class_consequences(t, facts, ex)
+            if o in ex.keys_by_class:
+                yield from key_consequences(t, facts, ex)
     else:
         if p in ex.property_triggers:
-            yield from class_consequences(t, facts, ex)
-            yield from chain_consequences(t, facts, ex)
-            yield from key_consequences(t, facts, ex)
+            if p in ex.class_rule_properties:
+                yield from class_consequences(t, facts, ex)
+            if p in ex.chains_by_member:
+                yield from chain_consequences(t, facts, ex)
+            if p in ex.keys_by_prop:
+                yield from key_consequences(t, facts, ex)
         for q in tbox.superproperties.get(p, _NONE):
             yield (s, q, o)
         for c in tbox.domains.get(p, _NONE):
