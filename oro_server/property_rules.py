@@ -68,7 +68,13 @@ def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
 def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether some chain of ``t``'s property links its subject to its object."""
     s, p, o = t
-    return any(o in _walk({s}, chain, facts, forward=True) for chain in ex.chains_of.get(p, ()))
+    for chain in ex.chains_of.get(p, ()):
+        # walk to the last link's subjects, then look for o among their values
+        before_last = _walk({s}, chain[:-1], facts, forward=True)
+        last = chain[-1]
+        if any(o in facts.objects(z, last) for z in before_last if not isinstance(z, Literal)):
+            return True
+    return False
 
 
 def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex) -> bool:

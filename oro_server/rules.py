@@ -227,9 +227,13 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
         return False
     objects = facts.objects
     if p == _TYPE:
-        for c in objects(s, _TYPE):
-            if c != o and o in tbox.superclasses.get(c, _NONE):
+        types = objects(s, _TYPE)
+        below = tbox.subclasses.get(o, _NONE)
+        if len(below) < len(types):  # cax-sco, from the smaller side
+            if any(c != o and c in types for c in below):
                 return True
+        elif any(c != o and o in tbox.superclasses.get(c, _NONE) for c in types):
+            return True
         if o in ex.derived_classes and class_derivable(t, facts, ex):
             return True
         for prop in tbox.domain_of.get(o, _NONE):
