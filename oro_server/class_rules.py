@@ -17,7 +17,7 @@ a ``hasValue`` literal matches any literal of the same value (dt-eq).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Set
 
 from pyoxigraph import Literal
 
@@ -151,6 +151,18 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
         if value == o and cls in facts.objects(s, _TYPE):
             return True
+    return False
+
+
+def asserted_svf(t: Triple, facts: TripleIndex, asserted: Set[Triple], ex: Expressions) -> bool:
+    """Whether ``t`` (a type triple) follows by cls-svf1/svf2 from asserted facts alone: a
+    value of the restriction's property asserted, and asserted of the filler (or any value,
+    for ``owl:Thing``). Such a type stays whatever inferences go."""
+    s, _, o = t
+    for prop, filler in ex.svf_of.get(o, ()):
+        for y in facts.objects(s, prop):
+            if (s, prop, y) in asserted and (filler == _THING or (y, _TYPE, filler) in asserted):
+                return True
     return False
 
 

@@ -38,10 +38,14 @@ import itertools
 from collections.abc import Collection, Iterable, Set
 from typing import Protocol
 
+from oro_server.class_rules import asserted_svf
 from oro_server.index import TripleIndex
+from oro_server.namespaces import V
 from oro_server.rules import consequences, derivable, inconsistencies
 from oro_server.tbox import CompiledTBox, is_schema_triple
 from oro_server.types import Delta, Inconsistency, Triple
+
+_TYPE = V.type
 
 
 class Reasoner(Protocol):
@@ -238,10 +242,20 @@ class IncrementalReasoner(_Base):
                 if t in schema:
                     log[t] = True  # held before, and still: now as an inference
             queue = list(doomed)
+            # a someValuesFrom type that asserted facts alone give stays: not over-deleted, so
+            # neither are its consequences (a neighbour's type, when a new neighbour goes)
+            svf = tbox.expressions.svf_of
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
                     if c not in doomed and c in facts and c not in asserted and c not in schema:
+                        if (
+                            svf
+                            and c[1] == _TYPE
+                            and c[2] in svf
+                            and asserted_svf(c, facts, asserted, tbox.expressions)
+                        ):
+                            continue
                         doomed.add(c)
                         queue.append(c)
             for t in doomed:

@@ -147,6 +147,33 @@ def test_cls_svf2_any_value_makes_a_restriction_on_thing(build: Build) -> None:
     assert (X, V.type, oro("R")) not in r.facts
 
 
+def test_cls_svf_a_type_stays_while_an_asserted_value_gives_it(build: Build) -> None:
+    r = build(
+        ":N owl:equivalentClass [ owl:onProperty :p ; owl:someValuesFrom owl:Thing ] ."
+        ":p a owl:SymmetricProperty ."
+    )
+    add(r, (X, P, Y), (Z, P, X))  # x's values: y told, z inferred (p is symmetric)
+    remove(r, (Z, P, X))
+    assert (X, P, Z) not in r.facts
+    assert (X, V.type, oro("N")) in r.facts
+    assert (Y, V.type, oro("N")) in r.facts
+    remove(r, (X, P, Y))
+    assert (X, V.type, oro("N")) not in r.facts
+
+
+def test_cls_svf1_a_told_value_of_an_inferred_type_goes_with_the_type(build: Build) -> None:
+    r = build(
+        ":R owl:equivalentClass [ owl:onProperty :p ; owl:someValuesFrom :D ] ."
+        ":A rdfs:subClassOf :D ."
+    )
+    add(r, (X, P, Y), (Y, V.type, A))
+    assert (X, V.type, oro("R")) in r.facts
+    remove(r, (Y, V.type, A))
+    assert (X, V.type, oro("R")) not in r.facts
+    add(r, (Y, V.type, D))
+    assert (X, V.type, oro("R")) in r.facts
+
+
 def test_cls_avf_every_value_gets_the_class(build: Build) -> None:
     r = build(":R owl:equivalentClass [ owl:onProperty :p ; owl:allValuesFrom :D ] .")
     add(r, (X, P, Y), (X, P, Literal(1)))
