@@ -136,7 +136,10 @@ RULES: Final[Mapping[str, str]] = {
 def consequences(  # noqa: PLR0915 one block per rule, in one pass
     t: Triple, facts: TripleIndex, tbox: CompiledTBox
 ) -> Iterator[Triple]:
-    """Every triple one rule derives from ``t`` and the facts (which may or may not hold ``t``)."""
+    """Every triple one rule derives with ``t`` as a premise and the facts as the others (which
+    may or may not hold ``t``). cax-sco goes a step of the class hierarchy at a time (the
+    types further up follow from the step's: the closure is the same, and no type is derived
+    once per path to it)."""
     s, p, o = t
     o_is_resource = not isinstance(o, Literal)
     ex = tbox.expressions
