@@ -113,8 +113,9 @@ class Expressions:
     intersections_with: Mapping[Term, tuple[Term, ...]]
     #: class -> its complements, both directions (cls-com)
     complements: Mapping[Term, frozenset[Term]]
-    #: ``someValuesFrom``: property -> (restriction, filler); filler -> (restriction, property);
-    #: restriction -> (property, filler)
+    #: ``someValuesFrom``: property -> (restriction, filler); filler -> (restriction, property),
+    #: ``owl:Thing`` left out (cls-svf2 types the holder of any value); restriction ->
+    #: (property, filler)
     svf_by_prop: Mapping[Term, _Pairs]
     svf_by_filler: Mapping[Term, _Pairs]
     svf_of: Mapping[Term, _Pairs]
@@ -126,6 +127,8 @@ class Expressions:
     #: ``hasValue``: restriction -> (property, value); property -> (restriction, value)
     hv_of: Mapping[Term, _Pairs]
     hv_by_prop: Mapping[Term, _Pairs]
+    #: every ``hasValue`` value (the only objects cls-hv1 takes from the T-box)
+    hv_values: frozenset[Term]
     #: max (qualified) cardinality 0 or 1, by restriction, by property, by qualifying class
     max_rules: tuple[MaxRule, ...]
     max_by_class: Mapping[Term, tuple[MaxRule, ...]]
@@ -154,6 +157,9 @@ class Expressions:
     class_triggers: frozenset[Term]
     #: properties whose triples fire a rule of this module's tables
     property_triggers: frozenset[Term]
+    #: of those, the ones a class-expression rule (not a chain or a key) fires on
+    class_rule_classes: frozenset[Term]
+    class_rule_properties: frozenset[Term]
     #: classes a class-expression rule types individuals with (cls-int1, svf, avf, hv2)
     derived_classes: frozenset[Term]
     #: subclass edges the expressions state: scm-int (C ⊑ Ci) and scm-uni (Ci ⊑ C)
@@ -259,7 +265,8 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
             prop = o
             if (filler := one(s, W.someValuesFrom)) is not None:
                 svf_by_prop[prop].append((s, filler))
-                svf_by_filler[filler].append((s, prop))
+                if filler != V.Thing:  # cls-svf2 needs no type of the value: nothing to join
+                    svf_by_filler[filler].append((s, prop))
                 svf_of[s].append((prop, filler))
             if (filler := one(s, W.allValuesFrom)) is not None:
                 avf_of[s].append((prop, filler))
@@ -337,23 +344,17 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
             for m in members:
                 intersections_with[m].add(cls)
 
-    class_triggers = (
+    class_rule_classes = (
         set(intersections_with)
         | set(svf_by_filler)
         | set(avf_of)
         | set(hv_of)
         | set(max_by_class)
         | set(max_by_on_class)
-        | set(keys_by_class)
     )
-    property_triggers = (
-        set(svf_by_prop)
-        | set(avf_by_prop)
-        | set(hv_by_prop)
-        | set(max_by_prop)
-        | set(chains_by_member)
-        | set(keys_by_prop)
-    )
+    class_rule_properties = set(svf_by_prop) | set(avf_by_prop) | set(hv_by_prop) | set(max_by_prop)
+    class_triggers = class_rule_classes | set(keys_by_class)
+    property_triggers = class_rule_properties | set(chains_by_member) | set(keys_by_prop)
     return Expressions(
         intersections={k: tuple(dict.fromkeys(v)) for k, v in intersections.items()},
         intersections_with={k: tuple(sorted(v, key=str)) for k, v in intersections_with.items()},
@@ -366,6 +367,7 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         avf_by_filler=_freeze(avf_by_filler),
         hv_of=_freeze(hv_of),
         hv_by_prop=_freeze(hv_by_prop),
+        hv_values=frozenset(v for pairs in hv_of.values() for _, v in pairs),
         max_rules=tuple(dict.fromkeys(max_rules)),
         max_by_class={k: tuple(dict.fromkeys(v)) for k, v in max_by_class.items()},
         max_by_prop={k: tuple(dict.fromkeys(v)) for k, v in max_by_prop.items()},
@@ -384,6 +386,8 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         irreflexive=frozenset(irreflexive),
         class_triggers=frozenset(class_triggers),
         property_triggers=frozenset(property_triggers),
+        class_rule_classes=frozenset(class_rule_classes),
+        class_rule_properties=frozenset(class_rule_properties),
         derived_classes=frozenset(
             set(intersections) | set(svf_of) | set(avf_by_filler) | set(hv_of)
         ),

@@ -23,12 +23,20 @@ from oro_server.types import Term, Triple
 
 _TYPE = V.type
 _SAME = V.sameAs
+_EMPTY: frozenset[Term] = frozenset()
 
 
 def _walk(
     start: set[Term], links: tuple[Term, ...], facts: TripleIndex, *, forward: bool
-) -> set[Term]:
-    frontier = start
+) -> set[Term] | frozenset[Term]:
+    if not links:
+        return start
+    if len(start) == 1 and len(links) == 1:  # one step from one node: the index's own set
+        (node,) = start
+        if not forward:
+            return facts.subjects(links[0], node)
+        return _EMPTY if isinstance(node, Literal) else facts.objects(node, links[0])
+    frontier: set[Term] | frozenset[Term] = start
     for link in links:
         step: set[Term] = set()
         for node in frontier:
@@ -47,19 +55,26 @@ def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterat
     """prp-spo2 with ``t`` as one link of a chain."""
     s, p, o = t
     for prop, chain, k in ex.chains_by_member.get(p, ()):
-        lefts = _walk({s}, chain[:k][::-1], facts, forward=False)
+        lefts = _walk({s}, chain[:k][::-1], facts, forward=False) if k else (s,)
         if not lefts:
             continue
-        rights = _walk({o}, chain[k + 1 :], facts, forward=True)
-        for left in lefts:
-            for right in rights:
+        rights = _walk({o}, chain[k + 1 :], facts, forward=True) if k + 1 < len(chain) else (o,)
+        # the walks may return the index's own sets: read them before anything is added
+        for left in tuple(lefts):
+            for right in tuple(rights):
                 yield (left, prop, right)
 
 
 def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether some chain of ``t``'s property links its subject to its object."""
     s, p, o = t
-    return any(o in _walk({s}, chain, facts, forward=True) for chain in ex.chains_of.get(p, ()))
+    for chain in ex.chains_of.get(p, ()):
+        # walk to the last link's subjects, then look for o among their values
+        before_last = _walk({s}, chain[:-1], facts, forward=True)
+        last = chain[-1]
+        if any(o in facts.objects(z, last) for z in before_last if not isinstance(z, Literal)):
+            return True
+    return False
 
 
 def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex) -> bool:
@@ -71,15 +86,28 @@ def _shares_values(x: Term, y: Term, props: tuple[Term, ...], facts: TripleIndex
     return True
 
 
-def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -> Iterator[Triple]:
-    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``. The
-    candidates come from the key property whose values ``x`` shares with the fewest others."""
+def _same_key(
+    x: Term,
+    cls: Term,
+    props: tuple[Term, ...],
+    facts: TripleIndex,
+    through: tuple[Term, Term] | None = None,
+) -> Iterator[Triple]:
+    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``; with
+    ``through`` (a key property and one value of ``x``'s), only those that share that value.
+    The candidates come from the smallest set every such ``y`` is in: the holders of
+    ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
+    values_of = [facts.objects(x, prop) for prop in props]
+    if not all(values_of):
+        return  # x lacks a value of the key
     best: list[set[Term] | frozenset[Term]] | None = None
     best_size = 0
-    for prop in props:
-        values = facts.objects(x, prop)
-        if not values:
-            return
+    if through is not None:
+        holders = facts.subjects(*through)
+        best, best_size = [holders], len(holders)
+    for prop, values in zip(props, values_of, strict=True):
+        if best is not None and best_size <= len(values):
+            continue  # at least one holder per value: no smaller than the best so far
         found = [facts.subjects(prop, v) for v in values]
         size = sum(len(h) for h in found)
         if best is None or size < best_size:
@@ -97,15 +125,19 @@ def _same_key(x: Term, cls: Term, props: tuple[Term, ...], facts: TripleIndex) -
 
 
 def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-key with ``t`` as the type of one individual, or as one of its key values."""
+    """prp-key with ``t`` as the type of one individual, or as one of its key values (then the
+    other individual shares that very value: a derivation without ``t`` needs no ``t``)."""
     s, p, o = t
     if p == _TYPE:
         for props in ex.keys_by_class.get(o, ()):
             yield from _same_key(s, o, props, facts)
         return
+    holders = facts.subjects(p, o)
+    if not holders or (len(holders) == 1 and s in holders):
+        return  # no one else holds that value
     for cls, props in ex.keys_by_prop.get(p, ()):
         if cls in facts.objects(s, _TYPE):
-            yield from _same_key(s, cls, props, facts)
+            yield from _same_key(s, cls, props, facts, (p, o))
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:

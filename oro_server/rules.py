@@ -133,22 +133,32 @@ RULES: Final[Mapping[str, str]] = {
 }
 
 
-def consequences(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> Iterator[Triple]:
-    """Every triple one rule derives from ``t`` and the facts (which may or may not hold ``t``)."""
+def consequences(  # noqa: PLR0915 one block per rule, in one pass
+    t: Triple, facts: TripleIndex, tbox: CompiledTBox
+) -> Iterator[Triple]:
+    """Every triple one rule derives with ``t`` as a premise and the facts as the others (which
+    may or may not hold ``t``). cax-sco goes a step of the class hierarchy at a time (the
+    types further up follow from the step's: the closure is the same, and no type is derived
+    once per path to it)."""
     s, p, o = t
     o_is_resource = not isinstance(o, Literal)
     ex = tbox.expressions
     if p == _TYPE:
-        for d in tbox.superclasses.get(o, _NONE):
+        for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
             yield (s, _TYPE, d)
         if o in ex.class_triggers:
-            yield from class_consequences(t, facts, ex)
-            yield from key_consequences(t, facts, ex)
+            if o in ex.class_rule_classes:
+                yield from class_consequences(t, facts, ex)
+            if o in ex.keys_by_class:
+                yield from key_consequences(t, facts, ex)
     else:
         if p in ex.property_triggers:
-            yield from class_consequences(t, facts, ex)
-            yield from chain_consequences(t, facts, ex)
-            yield from key_consequences(t, facts, ex)
+            if p in ex.class_rule_properties:
+                yield from class_consequences(t, facts, ex)
+            if p in ex.chains_by_member:
+                yield from chain_consequences(t, facts, ex)
+            if p in ex.keys_by_prop:
+                yield from key_consequences(t, facts, ex)
         for q in tbox.superproperties.get(p, _NONE):
             yield (s, q, o)
         for c in tbox.domains.get(p, _NONE):
@@ -210,12 +220,23 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
     s, p, o = t
     if p == _SAME and s == o:
         return False  # no rule produces a reflexive sameAs (see the module's docstring)
-    objects = facts.objects
     ex = tbox.expressions
+    if s not in facts.spo and s not in facts.osp:
+        # every rule's premises name its conclusion's subject, as a subject or an object: a
+        # term the facts no longer mention (an individual whose facts all went) gets nothing
+        return False
+    if p != _TYPE and o not in facts.osp and o not in facts.spo and o not in ex.hv_values:
+        # and its object, unless a hasValue restriction names it (cls-hv1)
+        return False
+    objects = facts.objects
     if p == _TYPE:
-        for c in objects(s, _TYPE):
-            if c != o and o in tbox.superclasses.get(c, _NONE):
+        types = objects(s, _TYPE)
+        below = tbox.subclasses.get(o, _NONE)
+        if len(below) < len(types):  # cax-sco, from the smaller side
+            if any(c != o and c in types for c in below):
                 return True
+        elif any(c != o and o in tbox.superclasses.get(c, _NONE) for c in types):
+            return True
         if o in ex.derived_classes and class_derivable(t, facts, ex):
             return True
         for prop in tbox.domain_of.get(o, _NONE):
