@@ -50,29 +50,39 @@ class SceneWatch:
         self._worker: Worker | None = None
         self._frames = 0
         self._moments: deque[Moment] = deque(maxlen=kept)
+        #: the state the trail last observed (what :meth:`now` can take its snapshot for)
+        self._observed: tuple[object, ...] = ()
 
     def observe(self, worker: Worker) -> None:
         if worker is not self._worker:
             self.trail.clear()
             self._worker = worker
+            self._observed = ()
         if worker.world is None:
             return
         self.trail.observe(worker.beliefs, worker.world, worker.scene, worker.chains.deeper)
+        self._observed = _state_of(worker)
         self._frames += 1
         self._moments.append(self.now(worker))
 
     def now(self, worker: Worker) -> Moment:
-        """The worker's state now (on the worker's thread)."""
-        trail = self.trail if worker is self._worker else BeliefTrail()
+        """The worker's state now (on the worker's thread). The state the trail last observed
+        costs what changed in it; another (the worker's beliefs set since) every pair."""
         world = worker.world
         assert world is not None
         scene = worker.scene
         deeper = worker.chains.deeper
-        unknown: dict[tuple[Chain, str], Pose] = {}
-        for pair in unknown_pairs(worker.beliefs, world, scene, deeper):
-            last = trail.last(*pair)
-            if last is not None:
-                unknown[pair] = last
+        unknown: Mapping[tuple[Chain, str], Pose]
+        if worker is self._worker and _same_state(_state_of(worker), self._observed):
+            unknown = self.trail.unknown_last()
+        else:
+            trail = self.trail if worker is self._worker else BeliefTrail()
+            walked: dict[tuple[Chain, str], Pose] = {}
+            for pair in unknown_pairs(worker.beliefs, world, scene, deeper):
+                last = trail.last(*pair)
+                if last is not None:
+                    walked[pair] = last
+            unknown = walked
         return Moment(
             time=self._clock(),
             frames=self._frames,
@@ -91,3 +101,12 @@ class SceneWatch:
         moments = list(self._moments)
         index = bisect.bisect_right([m.time for m in moments], when)
         return moments[index - 1] if index else None
+
+
+def _state_of(worker: Worker) -> tuple[object, ...]:
+    """What a moment is made of (the worker replaces them, never changes them)."""
+    return (worker.world, worker.beliefs, worker.chains.deeper, worker.scene)
+
+
+def _same_state(a: tuple[object, ...], b: tuple[object, ...]) -> bool:
+    return len(a) == len(b) and all(x is y for x, y in zip(a, b, strict=True))
