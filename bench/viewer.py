@@ -18,6 +18,12 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
    when the writes stop);
    "kept up": the revisions socket stayed open (a reader that falls behind is closed).
 
+``--against DIR``: another version of the page's static files (``api/viewer/static`` of another
+checkout: ``--against /work/main/api/viewer/static``), served to the browser in place of this
+one's for its rows (the same server, the same API; the document, ``index.html``, stays the
+server's). Each row is measured for both pages in
+turn, ``--rounds`` times (the machine's drift falls on both), the page of ``DIR`` first.
+
 Progress goes to stderr, the table to stdout, with the machine's line and a speed reference.
 """
 
@@ -27,6 +33,7 @@ import argparse
 import contextlib
 import http.client
 import json
+import mimetypes
 import os
 import shutil
 import subprocess
@@ -37,7 +44,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Page, Route, sync_playwright
 
 from bench._table import Table, machine_line
 from bench.paired_geometry import reference
@@ -112,6 +119,29 @@ def progress(text: str) -> None:
     print(f"bench.viewer: {text}", file=sys.stderr, flush=True)
 
 
+def serve_static(page: Page, directory: Path | None) -> None:
+    """Serve the page's files (``/viewer/...``: its scripts, styles and vendored modules; the
+    document stays the server's) from ``directory`` instead of the server's (``None``: the
+    server's)."""
+    page.unroute("**/viewer/**")
+    if directory is None:
+        return
+
+    def fulfil(route: Route) -> None:
+        if route.request.resource_type == "document":  # (a page served by a route is no
+            route.continue_()  # longer the server's: the browser blocks its websockets)
+            return
+        path = route.request.url.split("/viewer/", 1)[1].split("?", 1)[0] or "index.html"
+        file = directory / path
+        if not file.is_file():
+            route.fulfill(status=404, body=f"not in {directory}: {path}")
+            return
+        kind = mimetypes.guess_type(file.name)[0] or "application/octet-stream"
+        route.fulfill(status=200, body=file.read_bytes(), content_type=kind)
+
+    page.route("**/viewer/**", fulfil)
+
+
 def open_view(page: Page, url: str) -> None:
     page.goto(f"{url}/viewer/?model=PATRICK")
     page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
@@ -165,8 +195,9 @@ class Writes:
     last_answered: float = 0.0
 
 
-def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
-    """``rate`` revisions a second to PATRICK for ``seconds`` (paced by the clock)."""
+def write_facts(url: str, rate: float, seconds: float, writes: Writes, tag: str = "") -> None:
+    """``rate`` revisions a second to PATRICK for ``seconds`` (paced by the clock); ``tag``
+    names this run's facts apart from another's."""
     host, port = url.removeprefix("http://").split(":")
     connection = http.client.HTTPConnection(host, int(port), timeout=10)
     start = time.perf_counter()
@@ -175,8 +206,8 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
         due = start + i / rate
         if now < due:
             time.sleep(due - now)
-        fact = f"NOTE_{i} isOn TABLE"
-        body = {"add": [fact], "remove": [f"NOTE_{i - 20} isOn TABLE"] if i >= 20 else []}
+        fact = f"NOTE{tag}_{i} isOn TABLE"
+        body = {"add": [fact], "remove": [f"NOTE{tag}_{i - 20} isOn TABLE"] if i >= 20 else []}
         connection.request(
             "POST",
             "/models/PATRICK/statements",
@@ -192,6 +223,23 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes) -> None:
     connection.close()
 
 
+def under_updates(
+    page: Page, url: str, window: float, tag: str
+) -> tuple[float, str, float, float, bool]:
+    """The page's frames a second and pixels while :data:`TARGET_UPDATES_S` fact updates a
+    second are written (``tag``: :func:`write_facts`'), the rate reached, the panel's lag
+    (seconds) and whether the page kept up."""
+    writes = Writes()
+    writer = threading.Thread(target=write_facts, args=(url, TARGET_UPDATES_S, window, writes, tag))
+    writer.start()
+    fps, drawn = frames_per_second(page, window)
+    writer.join()
+    page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
+    lag = time.perf_counter() - writes.last_answered
+    kept_up = page.get_attribute("body", "data-status") == "ready"
+    return fps, drawn, writes.sent / writes.seconds, lag, kept_up
+
+
 def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Server:
     """The big scene's server, kept by ``stack``; tried three times (on a loaded machine its
     start can outlast :data:`SERVER_START_S`)."""
@@ -205,7 +253,7 @@ def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Se
     sys.exit("bench.viewer: the big scene's server did not start in three tries")
 
 
-def main() -> None:
+def parse_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="shorter windows")
     parser.add_argument(
@@ -213,14 +261,29 @@ def main() -> None:
         action="store_true",
         help="composite the page's frames in SwiftShader (Chromium's default) instead",
     )
+    parser.add_argument(
+        "--against",
+        type=Path,
+        metavar="DIR",
+        help="another version of api/viewer/static, measured in turn with this one",
+    )
+    parser.add_argument("--rounds", type=int, default=1, help="turns of each page per row")
     args = parser.parse_args()
+    if args.against is not None and not (args.against / "index.html").is_file():
+        sys.exit(f"bench.viewer: --against {args.against}: no index.html there")
+    return args
+
+
+def main() -> None:
+    args = parse_args()
     flags = [f for f in CHROMIUM_ARGS if not (args.gpu_compositing and "compositing" in f)]
     window = 2.0 if args.quick else 5.0
     path = chromium_path()
     if path is None:
         sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
     table = Table(
-        ["scene", "load", "fps", "drawn at", "target", "met", "lag", "kept up"], "llrrrlrl"
+        ["scene", "load", "page", "fps", "drawn at", "target", "met", "lag", "kept up"],
+        "lllrrrlrl",
     )
     with (
         tempfile.TemporaryDirectory() as tmp,
@@ -238,40 +301,38 @@ def main() -> None:
         # the big scene's server starts first, while no page draws (its start takes a while)
         big = start_big_server(stack, logs, scene)
 
+        pages: list[tuple[str, Path | None]] = [("this", None)]
+        if args.against is not None:
+            pages.insert(0, ("against", args.against))
+        turns = [(r, name, where) for r in range(args.rounds) for name, where in pages]
+
+        def row(scene_name: str, load: str, name: str, fps: float, drawn: str, *rest: str) -> None:
+            met = "yes" if fps >= TARGET_FPS else "no"
+            table.add_row(
+                scene_name, load, name, f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}", met, *rest
+            )
+
         progress("paper-fig1")
         fig1 = running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1", SERVER_START_S)
         with fig1 as server:
-            open_view(page, server.url)
-            fps, drawn = frames_per_second(page, window)
-        table.add_row(
-            "paper-fig1 (5 entities, 3 agents)", "idle", f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}",
-            "yes" if fps >= TARGET_FPS else "no", "", "",
-        )  # fmt: skip
+            for _, name, where in turns:
+                serve_static(page, where)
+                open_view(page, server.url)
+                fps, drawn = frames_per_second(page, window)
+                row("paper-fig1 (5 entities, 3 agents)", "idle", name, fps, drawn, "", "")
 
-        progress("200 objects, 10 agents")
-        open_view(page, big.url)
-        fps, drawn = frames_per_second(page, window)
-        table.add_row(
-            "200 objects, 10 agents", "idle", f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}",
-            "yes" if fps >= TARGET_FPS else "no", "", "",
-        )  # fmt: skip
-        progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second")
-        writes = Writes()
-        writer = threading.Thread(
-            target=write_facts, args=(big.url, TARGET_UPDATES_S, window, writes)
-        )
-        writer.start()
-        fps, drawn = frames_per_second(page, window)
-        writer.join()
-        page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
-        lag = time.perf_counter() - writes.last_answered
-        kept_up = page.get_attribute("body", "data-status") == "ready"
-        rate = writes.sent / writes.seconds
-        table.add_row(
-            "200 objects, 10 agents", f"{rate:.0f} updates/s", f"{fps:.1f}", drawn,
-            f"≥ {TARGET_FPS:.0f}", "yes" if fps >= TARGET_FPS else "no",
-            f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
-        )  # fmt: skip
+        for turn, name, where in turns:
+            progress(f"200 objects, 10 agents: {name}")
+            serve_static(page, where)
+            open_view(page, big.url)
+            fps, drawn = frames_per_second(page, window)
+            row("200 objects, 10 agents", "idle", name, fps, drawn, "", "")
+            progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second: {name}")
+            fps, drawn, rate, lag, kept_up = under_updates(page, big.url, window, f"{turn}{name}")
+            row(
+                "200 objects, 10 agents", f"{rate:.0f} updates/s", name, fps, drawn,
+                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
+            )  # fmt: skip
         browser.close()
     print(machine_line(["playwright"]) + f", {browser_version(path)}")
     print(reference())

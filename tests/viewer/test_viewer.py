@@ -151,6 +151,37 @@ def test_switching_the_selector_switches_the_view(
     browsing.check_clean()
 
 
+#: what the agents' fields of view draw: the agents shown, the translucent cone's vertices (the
+#: selected model's agent's), and the vertices of the lines (each other agent's cone outline,
+#: and every gaze)
+FIELDS_JS = """() => {
+  const { drawn, agents } = window.oroViewer.state.scene;
+  const count = (object) => object.geometry.getAttribute("position")?.count ?? 0;
+  return {
+    shown: [...agents.values()].filter((group) => group.visible).length,
+    cone: count(drawn.selectedCones.object),
+    translucent: drawn.selectedCones.object.material.transparent,
+    lines: count(drawn.lines.object),
+  };
+}"""
+#: a cone's outline: 16 segments around its rim and 8 from its apex, two ends each
+OUTLINE_VERTICES = (16 + 8) * 2
+
+
+def test_the_selected_agent_s_field_of_view_is_a_cone_the_others_outlines(
+    page: Page, browsing: Browsing, fig1: Server
+) -> None:
+    for model in ["PATRICK", "myself"]:
+        open_view(page, fig1, model)
+        fields = page.evaluate(FIELDS_JS)
+        shown = fields["shown"]
+        assert shown >= 2, fields
+        assert fields["cone"] > 0 and fields["translucent"], (model, fields)
+        gazes = shown * 2
+        assert fields["lines"] == (shown - 1) * OUTLINE_VERTICES + gazes, (model, fields)
+    browsing.check_clean()
+
+
 #: turns the camera a little at every animation frame while ``window.turning`` (a drag would)
 TURN_JS = """() => {
   const { camera, controls } = window.oroViewer.stage;

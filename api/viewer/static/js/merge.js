@@ -1,5 +1,6 @@
 // Many small parts drawn as one: the parts' geometries, placed where the parts stand and
 // coloured each its own, baked into one geometry (one draw call however many parts).
+// Lines: a `THREE.Line` part is a strip, a `THREE.LineSegments` part its segments.
 
 import * as THREE from "three";
 
@@ -30,7 +31,8 @@ export function bake(parts, lines = false) {
       const index = geometry.index;
       for (let i = 0; i < index.count; i += 1) indices.push(base + index.getX(i));
     }
-    const order = lines ? segments(position.count) : [...Array(position.count).keys()];
+    const strip = lines && !object.isLineSegments;
+    const order = strip ? segments(position.count) : [...Array(position.count).keys()];
     for (const i of order) {
       point.fromBufferAttribute(position, i).applyMatrix4(object.matrixWorld);
       positions.push(point.x, point.y, point.z);

@@ -6,13 +6,12 @@
 import * as THREE from "three";
 import { CSS2DObject } from "../vendor/three/CSS2DRenderer.js";
 import * as colours from "./colours.js";
-import { fieldOfView, gazeRay, place, shapeGeometry } from "./shapes.js";
+import { fieldOfView, fieldOfViewOutline, gazeRay, place, shapeGeometry } from "./shapes.js";
 import { BeliefMarks } from "./markers.js";
 import { Baked, bake } from "./merge.js";
 import { litMaterial } from "./shading.js";
 
 const FOV_LENGTH_M = 0.3;
-const FOV_OPACITY = 0.05;
 const SELECTED_FOV_OPACITY = 0.12;
 const FOV_COLOUR = new THREE.Color(0xf2b13d);
 const GAZE_COLOUR = new THREE.Color(0xd9453b);
@@ -33,7 +32,9 @@ const LABELLED_MOVABLE_MAX = 40;
 
 /**
  * The entities of one shape drawn together, in two draw calls whatever their number: their
- * surfaces baked into one geometry where they stand, each in its colour, and their edges.
+ * surfaces baked into one geometry where they stand, each in its colour, and their edges; both
+ * indexed, each vertex transformed once (a software WebGL's cost goes with the vertices and
+ * the primitives as much as with the pixels).
  * (Not an instanced mesh: a software WebGL sets up each instance as a draw of its own.)
  */
 class Batch {
@@ -44,8 +45,11 @@ class Batch {
     this.capacity = 0;
     this.mesh = null;
     this.edges = null;
-    this.surface = geometry.index ? geometry.toNonIndexed() : geometry;
-    this.outline = new THREE.EdgesGeometry(geometry).getAttribute("position");
+    // indexed, as the shape is (a box's corners shared by its faces' triangles: fewer vertices
+    // to transform and light)
+    this.surface = geometry;
+    // the edges indexed, each corner once (a box's 8, not its 12 edges' 24 ends)
+    [this.outline, this.outlineIndex] = corners(new THREE.EdgesGeometry(geometry));
   }
 
   /** Make the meshes, once every entity of the batch is known. */
@@ -55,12 +59,18 @@ class Batch {
     for (const name of ["position", "normal", "color"]) {
       surfaces.setAttribute(name, new THREE.BufferAttribute(new Float32Array(vertices * 3), 3));
     }
+    const index = this.surface.index;
+    if (index) {
+      const stride = this.surface.getAttribute("position").count;
+      surfaces.setIndex(new THREE.BufferAttribute(repeated(index.array, stride, this.capacity), 1));
+    }
     surfaces.setDrawRange(0, 0);
     this.mesh = new THREE.Mesh(surfaces, litMaterial({ vertexColors: true }));
     this.mesh.frustumCulled = false; // (its bounds would be those of its first state)
     const points = new Float32Array(this.outline.count * 3 * this.capacity);
     const edges = new THREE.BufferGeometry();
     edges.setAttribute("position", new THREE.BufferAttribute(points, 3));
+    edges.setIndex(new THREE.BufferAttribute(repeated(this.outlineIndex, this.outline.count, this.capacity), 1));
     edges.setDrawRange(0, 0);
     this.edges = new THREE.LineSegments(edges, new THREE.LineBasicMaterial({ color: 0x555555 }));
     this.edges.frustumCulled = false;
@@ -100,9 +110,36 @@ class Batch {
       shown += 1;
     }
     for (const attribute of [positions, normals, colours, points]) attribute.needsUpdate = true;
-    surfaces.setDrawRange(0, shown * shape.count);
-    this.edges.geometry.setDrawRange(0, shown * this.outline.count);
+    const index = this.surface.index;
+    surfaces.setDrawRange(0, shown * (index ? index.count : shape.count));
+    this.edges.geometry.setDrawRange(0, shown * this.outlineIndex.length);
   }
+}
+
+/** `index` (of a geometry of `stride` vertices) for `copies` copies of it, one after another. */
+function repeated(index, stride, copies) {
+  const all = new Uint32Array(index.length * copies);
+  for (let k = 0; k < copies; k += 1) {
+    for (let i = 0; i < index.length; i += 1) all[k * index.length + i] = k * stride + index[i];
+  }
+  return all;
+}
+
+/** A non-indexed geometry's points, each once, and the index drawing it with them. */
+function corners(geometry) {
+  const position = geometry.getAttribute("position");
+  const seen = new Map();
+  const points = [];
+  const index = [];
+  for (let i = 0; i < position.count; i += 1) {
+    const key = `${position.getX(i)},${position.getY(i)},${position.getZ(i)}`;
+    if (!seen.has(key)) {
+      seen.set(key, points.length / 3);
+      points.push(position.getX(i), position.getY(i), position.getZ(i));
+    }
+    index.push(seen.get(key));
+  }
+  return [new THREE.Float32BufferAttribute(points, 3), index];
 }
 
 export class Scene3D {
@@ -118,7 +155,8 @@ export class Scene3D {
     this.labelMovable = movable <= LABELLED_MOVABLE_MAX;
     for (const entity of scene.entities) this.addEntity(entity);
     for (const batch of this.batches.values()) batch.build();
-    this.eyes = new THREE.SphereGeometry(0.08, 16, 12);
+    // (80 faces, round at the size they are seen at: a software WebGL sets up each face)
+    this.eyes = new THREE.IcosahedronGeometry(0.08, 1);
     this.gaze = gazeRay(GAZE_LENGTH_M);
     for (const agent of scene.agents) this.addAgent(agent);
     this.drawn = this.agentDrawables();
@@ -176,17 +214,26 @@ export class Scene3D {
     const cone = part(
       fieldOfView(agent.fov_deg, agent.vertical_fov_deg, FOV_LENGTH_M), `fov:${agent.id}`,
     );
+    const outline = new THREE.LineSegments(
+      fieldOfViewOutline(agent.fov_deg, agent.vertical_fov_deg, FOV_LENGTH_M),
+    );
+    outline.visible = false;
+    outline.name = `fov-outline:${agent.id}`;
     const gaze = part(this.gaze, `gaze:${agent.id}`);
-    head.add(eyes, cone, gaze, label(agent.id, 0.18, "agent"));
+    head.add(eyes, cone, outline, gaze, label(agent.id, 0.18, "agent"));
     group.add(body, head);
     const colour = new THREE.Color(agent.model === "myself" ? colours.ROBOT : colours.HUMAN);
-    group.userData = { body, head, eyes, cone, gaze, colour, spec: agent };
+    group.userData = { body, head, eyes, cone, outline, gaze, colour, spec: agent };
     group.visible = false;
     this.root.add(group);
     this.agents.set(agent.id, group);
   }
 
-  /** The drawables of every agent's parts, each one draw call (baked in drawAgents). */
+  /**
+   * The drawables of every agent's parts, each one draw call (baked in drawAgents): the
+   * selected model's field of view is a translucent cone, the others' its outline, drawn with
+   * the gazes (a translucent surface costs a software WebGL each pixel it covers, blended).
+   */
   agentDrawables() {
     const surface = (material) => new Baked(new THREE.Mesh(new THREE.BufferGeometry(), material), this.root);
     // both faces in one pass (three.js draws a translucent double-sided surface twice, back
@@ -198,9 +245,8 @@ export class Scene3D {
     return {
       bodies: surface(litMaterial({ vertexColors: true, opacity: 0.3 })),
       eyes: surface(litMaterial({ vertexColors: true })),
-      cones: surface(translucent(FOV_OPACITY)),
       selectedCones: surface(translucent(SELECTED_FOV_OPACITY)),
-      gazes: new Baked(new THREE.LineSegments(
+      lines: new Baked(new THREE.LineSegments(
         new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ vertexColors: true }),
       ), this.root),
     };
@@ -210,15 +256,15 @@ export class Scene3D {
   drawAgents(model) {
     const shown = [...this.agents.values()].filter((group) => group.visible);
     const parts = (name, filter = () => true) => shown.filter(filter)
-      .map((group) => [group.userData[name], name === "cone" ? FOV_COLOUR
+      .map((group) => [group.userData[name], name === "cone" || name === "outline" ? FOV_COLOUR
         : name === "gaze" ? GAZE_COLOUR : group.userData.colour]);
     // a chain's (PATRICK~BOB) is its last agent's: whose beliefs it holds, as the robot has it
     const selected = (group) => group.userData.spec.model === model.split("~").at(-1);
     this.drawn.bodies.update(bake(parts("body")));
     this.drawn.eyes.update(bake(parts("eyes")));
-    this.drawn.cones.update(bake(parts("cone", (group) => !selected(group))));
     this.drawn.selectedCones.update(bake(parts("cone", selected)));
-    this.drawn.gazes.update(bake(parts("gaze"), true));
+    const outlines = parts("outline", (group) => !selected(group));
+    this.drawn.lines.update(bake([...outlines, ...parts("gaze")], true));
   }
 
   addArea(area) {
