@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bench.viewer import big_scene
+import pytest
+
+from bench.viewer import big_scene, parse_args
 from geometry.scenario.loader import load_scenario
 
 
@@ -19,3 +21,12 @@ def test_the_big_scene_has_200_movable_objects_and_10_agents(tmp_path: Path) -> 
     assert len(scenario.scene.agents) == 10
     assert scenario.scene.robot == "ROBOT"
     assert "PATRICK" in scenario.scene.agents
+
+
+def test_another_page_to_measure_against_must_be_a_page(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr("sys.argv", ["bench.viewer", "--against", str(tmp_path)])
+
+    with pytest.raises(SystemExit, match=f"--against {tmp_path}: no index.html there"):
+        parse_args()
