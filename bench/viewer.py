@@ -16,7 +16,9 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
    it reached, and the page's frames a second meanwhile. "lag": from the last write's answer
    to the panel drawn at its revision (its rows and its count: the page is behind by that much
    when the writes stop);
-   "kept up": the revisions socket stayed open (a reader that falls behind is closed).
+   "kept up": the revisions socket stayed open (a reader that falls behind is closed);
+   "server": the share of a core the server took meanwhile (pinned with the bench, it takes
+   it from the browser: ``--server-core N`` moves the big scene's server to core N).
 
 ``--against DIR``: another version of the page's static files (``api/viewer/static`` of another
 checkout: ``--against /work/main/api/viewer/static``), served to the browser in place of this
@@ -224,20 +226,35 @@ def write_facts(url: str, rate: float, seconds: float, writes: Writes, tag: str 
 
 
 def under_updates(
-    page: Page, url: str, window: float, tag: str
-) -> tuple[float, str, float, float, bool]:
+    page: Page, server: Server, window: float, tag: str
+) -> tuple[float, str, float, float, bool, str]:
     """The page's frames a second and pixels while :data:`TARGET_UPDATES_S` fact updates a
     second are written (``tag``: :func:`write_facts`'), the rate reached, the panel's lag
-    (seconds) and whether the page kept up."""
+    (seconds), whether the page kept up, and the share of a core the server took meanwhile."""
     writes = Writes()
-    writer = threading.Thread(target=write_facts, args=(url, TARGET_UPDATES_S, window, writes, tag))
+    writer = threading.Thread(
+        target=write_facts, args=(server.url, TARGET_UPDATES_S, window, writes, tag)
+    )
+    cpu_before = server.cpu_seconds()
+    start = time.perf_counter()
     writer.start()
     fps, drawn = frames_per_second(page, window)
     writer.join()
+    cpu_after = server.cpu_seconds()
+    took = time.perf_counter() - start
+    share = ""
+    if cpu_before is not None and cpu_after is not None:
+        share = f"{(cpu_after - cpu_before) / took:.0%}"
     page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
     lag = time.perf_counter() - writes.last_answered
     kept_up = page.get_attribute("body", "data-status") == "ready"
-    return fps, drawn, writes.sent / writes.seconds, lag, kept_up
+    return fps, drawn, writes.sent / writes.seconds, lag, kept_up, share
+
+
+def move_server(server: Server, core: int) -> None:
+    """Run every thread of ``server``'s process on ``core`` (Linux)."""
+    for task in Path(f"/proc/{server.pid}/task").iterdir():
+        os.sched_setaffinity(int(task.name), {core})
 
 
 def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Server:
@@ -268,6 +285,12 @@ def parse_args() -> argparse.Namespace:
         help="another version of api/viewer/static, measured in turn with this one",
     )
     parser.add_argument("--rounds", type=int, default=1, help="turns of each page per row")
+    parser.add_argument(
+        "--server-core",
+        type=int,
+        metavar="N",
+        help="run the big scene's server on core N (default: where the bench runs)",
+    )
     args = parser.parse_args()
     if args.against is not None and not (args.against / "index.html").is_file():
         sys.exit(f"bench.viewer: --against {args.against}: no index.html there")
@@ -282,8 +305,8 @@ def main() -> None:
     if path is None:
         sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
     table = Table(
-        ["scene", "load", "page", "fps", "drawn at", "target", "met", "lag", "kept up"],
-        "lllrrrlrl",
+        ["scene", "load", "page", "fps", "drawn at", "target", "met", "lag", "kept up", "server"],
+        "lllrrrlrlr",
     )
     with (
         tempfile.TemporaryDirectory() as tmp,
@@ -300,6 +323,8 @@ def main() -> None:
         scene.write_text(big_scene(200, 9))
         # the big scene's server starts first, while no page draws (its start takes a while)
         big = start_big_server(stack, logs, scene)
+        if args.server_core is not None:
+            move_server(big, args.server_core)
 
         pages: list[tuple[str, Path | None]] = [("this", None)]
         if args.against is not None:
@@ -319,19 +344,21 @@ def main() -> None:
                 serve_static(page, where)
                 open_view(page, server.url)
                 fps, drawn = frames_per_second(page, window)
-                row("paper-fig1 (5 entities, 3 agents)", "idle", name, fps, drawn, "", "")
+                row("paper-fig1 (5 entities, 3 agents)", "idle", name, fps, drawn, "", "", "")
 
         for turn, name, where in turns:
             progress(f"200 objects, 10 agents: {name}")
             serve_static(page, where)
             open_view(page, big.url)
             fps, drawn = frames_per_second(page, window)
-            row("200 objects, 10 agents", "idle", name, fps, drawn, "", "")
+            row("200 objects, 10 agents", "idle", name, fps, drawn, "", "", "")
             progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second: {name}")
-            fps, drawn, rate, lag, kept_up = under_updates(page, big.url, window, f"{turn}{name}")
+            fps, drawn, rate, lag, kept_up, share = under_updates(
+                page, big, window, f"{turn}{name}"
+            )
             row(
                 "200 objects, 10 agents", f"{rate:.0f} updates/s", name, fps, drawn,
-                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no",
+                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no", share,
             )  # fmt: skip
         browser.close()
     print(machine_line(["playwright"]) + f", {browser_version(path)}")
