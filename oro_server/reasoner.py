@@ -57,6 +57,7 @@ def digest_of(triples: Iterable[Triple]) -> int:
 def _moved(digest: int, added: Iterable[Triple], removed: Iterable[Triple]) -> int:
     return (digest + sum(map(hash, added)) - sum(map(hash, removed))) & _MASK
 
+
 _TYPE = V.type
 
 
