@@ -24,19 +24,18 @@ every route needs it (the websocket as ``/revisions`` does: :func:`api.auth.webs
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import enum
-import json
 import time
 from collections import deque
 from collections.abc import Sequence
 from typing import Annotated, Any, Final
 
-from fastapi import APIRouter, FastAPI, Query, Request, WebSocket, WebSocketDisconnect
+from fastapi import APIRouter, FastAPI, Query, Request, WebSocket
 from pydantic import BaseModel, ConfigDict, Field
 
 from api.auth import accepted_subprotocol, websocket_allowed
 from api.responses import errors
+from api.send_queue import SendQueue
 from api.settings import ServerSettings
 from contracts.error_body import body
 from serving.auth import unauthorized_response
@@ -50,7 +49,6 @@ KEPT: Final = 1000
 MOST_PER_POST: Final = 100
 #: the longest text of an entry, characters
 LONGEST_TEXT: Final = 4000
-POLICY_VIOLATION: Final = 1008
 
 
 class ActivityKind(enum.StrEnum):
@@ -106,7 +104,7 @@ class ActivityLog:
     def __init__(self, kept: int = KEPT) -> None:
         self._entries: deque[Entry] = deque(maxlen=kept)
         self.last = 0
-        self._readers: set[_Reader] = set()
+        self._readers: set[SendQueue] = set()
 
     def append(self, entries: Sequence[EntryIn]) -> list[Entry]:
         """Append ``entries`` in order, numbered; every reader gets them."""
@@ -125,32 +123,11 @@ class ActivityLog:
         """The entries kept numbered above ``number``."""
         return [entry for entry in self._entries if entry.number > number]
 
-    def follow(self, reader: _Reader) -> None:
+    def follow(self, reader: SendQueue) -> None:
         self._readers.add(reader)
 
-    def forget(self, reader: _Reader) -> None:
+    def forget(self, reader: SendQueue) -> None:
         self._readers.discard(reader)
-
-
-#: what a reader's queue holds, in place of a message, once it fell behind
-_OVERFLOW: dict[str, Any] = {}
-
-
-class _Reader:
-    """One socket's queue of messages, at most ``limit`` waiting."""
-
-    def __init__(self, limit: int) -> None:
-        self.limit = limit
-        self.queue: asyncio.Queue[dict[str, Any]] = asyncio.Queue()
-        self.overflowed = False
-
-    def put(self, message: dict[str, Any]) -> None:
-        if self.overflowed:
-            return
-        if self.queue.qsize() >= self.limit:
-            self.overflowed = True
-            message = _OVERFLOW
-        self.queue.put_nowait(message)
 
 
 def _log(app: Any) -> ActivityLog:
@@ -196,10 +173,10 @@ async def activity_socket(websocket: WebSocket) -> None:
     log = _log(websocket.app)
     settings: ServerSettings = websocket.app.state.settings
     await websocket.accept(subprotocol=accepted_subprotocol(websocket))
-    reader = _Reader(settings.max_ws_queued_messages)
+    reader = SendQueue(settings.max_ws_queued_messages)
     reader.put(EntriesOut(entries=log.after(0), last=log.last).model_dump(mode="json"))
     log.follow(reader)
-    sender = asyncio.create_task(_send(websocket, reader))
+    sender = asyncio.create_task(reader.drain(websocket))
     try:
         while True:
             received = await websocket.receive()
@@ -210,16 +187,6 @@ async def activity_socket(websocket: WebSocket) -> None:
         log.forget(reader)
         sender.cancel()
         await asyncio.wait({sender})
-
-
-async def _send(websocket: WebSocket, reader: _Reader) -> None:
-    with contextlib.suppress(WebSocketDisconnect, RuntimeError):
-        while True:
-            message = await reader.queue.get()
-            if message is _OVERFLOW:
-                await websocket.close(POLICY_VIOLATION, f"send queue over {reader.limit} messages")
-                return
-            await websocket.send_text(json.dumps(message, ensure_ascii=False))
 
 
 def install(app: FastAPI, dependencies: Sequence[Any], responses: Responses) -> None:

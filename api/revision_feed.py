@@ -24,14 +24,13 @@ can connect again and start from ``/state``. With a token, the handshake needs i
 from __future__ import annotations
 
 import asyncio
-import contextlib
-import json
 from typing import Any
 
-from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from fastapi import APIRouter, WebSocket
 
 from api import terms
 from api.auth import accepted_subprotocol, websocket_allowed
+from api.send_queue import POLICY_VIOLATION, SendQueue
 from api.settings import ServerSettings
 from contracts.error_body import body
 from contracts.errors import OroError
@@ -41,8 +40,6 @@ from oro_server.types import Revision
 from serving.auth import unauthorized_response
 
 router = APIRouter()
-
-POLICY_VIOLATION = 1008
 
 
 def revision_message(revision: Revision, models: frozenset[str] | None) -> dict[str, Any] | None:
@@ -79,22 +76,15 @@ def _models_asked(websocket: WebSocket) -> frozenset[str] | None:
     return frozenset(names)
 
 
-#: what the loop queues, in place of a message, when a reader fell behind
-_OVERFLOW: dict[str, Any] = {}
-
-
-class _Reader:
+class _Reader(SendQueue):
     """One socket's queue, fed from committing threads through the loop."""
 
     def __init__(
         self, loop: asyncio.AbstractEventLoop, models: frozenset[str] | None, limit: int
     ) -> None:
+        super().__init__(limit)
         self.loop = loop
         self.models = models
-        self.limit = limit
-        #: unbounded, but fed only while it holds fewer than ``limit`` messages
-        self.queue: asyncio.Queue[dict[str, Any]] = asyncio.Queue()
-        self.overflowed = False
 
     def on_revision(self, revision: Revision) -> None:
         """On the committing thread: hand the revision to the loop (nothing else here)."""
@@ -104,12 +94,8 @@ class _Reader:
         if self.overflowed:
             return
         message = revision_message(revision, self.models)
-        if message is None:
-            return
-        if self.queue.qsize() >= self.limit:
-            self.overflowed = True
-            message = _OVERFLOW
-        self.queue.put_nowait(message)
+        if message is not None:
+            self.put(message)
 
 
 @router.websocket("/revisions")
@@ -127,7 +113,8 @@ async def revisions(websocket: WebSocket) -> None:
         return
     reader = _Reader(asyncio.get_running_loop(), models, settings.max_ws_queued_messages)
     kb.add_revision_listener(reader.on_revision)
-    sender = asyncio.create_task(_send(websocket, reader, kb.revision))
+    reader.put({"revision": kb.revision})
+    sender = asyncio.create_task(reader.drain(websocket))
     try:
         while True:
             received = await websocket.receive()
@@ -141,14 +128,3 @@ async def revisions(websocket: WebSocket) -> None:
         kb.remove_revision_listener(reader.on_revision)
         sender.cancel()
         await asyncio.wait({sender})
-
-
-async def _send(websocket: WebSocket, reader: _Reader, revision: int) -> None:
-    with contextlib.suppress(WebSocketDisconnect, RuntimeError):
-        await websocket.send_text(json.dumps({"revision": revision}))
-        while True:
-            message = await reader.queue.get()
-            if message is _OVERFLOW:
-                await websocket.close(POLICY_VIOLATION, f"send queue over {reader.limit} messages")
-                return
-            await websocket.send_text(json.dumps(message, ensure_ascii=False))

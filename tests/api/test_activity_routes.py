@@ -7,8 +7,8 @@ from typing import Any
 
 from fastapi.testclient import TestClient
 
-from api.activity import _OVERFLOW, _Reader
 from api.app import create_app
+from api.send_queue import OVERFLOW, SendQueue
 from api.settings import ServerSettings
 from tests.api.rest import error, ok
 
@@ -74,11 +74,11 @@ def test_with_a_token_every_route_needs_it() -> None:
 
 
 def test_a_reader_that_falls_behind_gets_the_close_after_its_queue() -> None:
-    reader = _Reader(limit=2)
+    reader = SendQueue(limit=2)
     for n in range(4):
         reader.put({"last": n})
 
     queued = [reader.queue.get_nowait() for _ in range(reader.queue.qsize())]
     assert queued[:2] == [{"last": 0}, {"last": 1}]
-    assert queued[2] is _OVERFLOW  # the sender closes with 1008 there; nothing after it
+    assert queued[2] is OVERFLOW  # the sender closes with 1008 there; nothing after it
     assert len(queued) == 3

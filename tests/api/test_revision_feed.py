@@ -8,7 +8,8 @@ import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
-from api.revision_feed import _OVERFLOW, _Reader
+from api.revision_feed import _Reader
+from api.send_queue import OVERFLOW
 from oro_server.kb import KnowledgeBase
 from oro_server.types import Revision
 from tests.api.rest import add, change
@@ -89,5 +90,5 @@ def test_a_reader_that_falls_behind_gets_the_close_after_its_queue(
 
     queued = [reader.queue.get_nowait() for _ in range(reader.queue.qsize())]
     assert [m["revision"] for m in queued[:2]] == [r.number for r in revisions[:2]]
-    assert queued[2] is _OVERFLOW  # the sender closes with 1008 there; nothing after it
+    assert queued[2] is OVERFLOW  # the sender closes with 1008 there; nothing after it
     assert len(queued) == 3
