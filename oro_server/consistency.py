@@ -3,9 +3,8 @@
 A :data:`Checker` is called with a triple of the closure, the closure and the T-box, and reports
 every clash that triple takes part in, in any of the rule's premises, through ``report(rule,
 message, *triples)`` (the triples that clash, the one checked among them). :data:`CHECKERS` is
-the tuple :func:`oro_server.rules.inconsistencies` runs; another family of rules (the datatype
-rules) joins by adding its checker to the tuple it is given (``inconsistencies(...,
-checkers=CHECKERS + (check_datatypes,))``) or to :data:`CHECKERS` itself.
+the tuple :func:`oro_server.rules.inconsistencies` runs. The datatype rules are not checkers:
+:func:`oro_server.datatypes.datatype_inconsistencies` checks them.
 
 Rules: cax-dw, cax-adc, cls-nothing2, cls-com, cls-maxc1, cls-maxqc1, cls-maxqc2, prp-fp and
 cls-maxc2 / cls-maxqc4 on two literals (generalised RDF would identify them: two distinct

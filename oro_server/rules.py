@@ -34,7 +34,7 @@ from typing import Final
 from pyoxigraph import Literal
 
 from oro_server.class_rules import class_consequences, class_derivable, class_identifies
-from oro_server.consistency import CHECKERS, Checker
+from oro_server.consistency import CHECKERS
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
 from oro_server.property_rules import (
@@ -299,7 +299,6 @@ def inconsistencies(
     facts: TripleIndex,
     tbox: CompiledTBox,
     among: Iterable[Triple] | None = None,
-    checkers: tuple[Checker, ...] = CHECKERS,
 ) -> list[Inconsistency]:
     """OWL 2 RL inconsistencies, all of them or only those involving the given facts; each names
     its rule and the triples that clash."""
@@ -312,6 +311,6 @@ def inconsistencies(
 
     candidates = facts if among is None else [t for t in among if t in facts]
     for t in candidates:
-        for check in checkers:
+        for check in CHECKERS:
             check(t, facts, tbox, report)
     return list(found.values())
