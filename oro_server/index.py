@@ -108,6 +108,10 @@ class TripleIndex:
             return _EMPTY
         return inner.get(o, _EMPTY)
 
+    def mentions(self, term: Term) -> bool:
+        """Whether some triple holds ``term``, at any place."""
+        return term in self.spo or term in self.pos or term in self.osp
+
     def has_subject_with(self, s: Term, p: Term) -> bool:
         inner = self.spo.get(s)
         return inner is not None and p in inner

@@ -153,10 +153,7 @@ class SharedMatcher:
 
     def _names(self, agent: Term) -> bool:
         """Whether the T-box (every view's) names the agent, or ``myself``."""
-        tbox = self._tbox
-        return any(
-            term in tbox.spo or term in tbox.pos or term in tbox.osp for term in (agent, _MYSELF)
-        )
+        return self._tbox.mentions(agent) or self._tbox.mentions(_MYSELF)
 
 
 def _matches_same_as(pattern: Pattern, binding: Binding, agent: Term) -> bool:

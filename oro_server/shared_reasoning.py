@@ -232,7 +232,7 @@ class SharedReasoning:
         base = family.base
         asserted, inferred = base.apply(add, remove)
         self._undo.append((base, asserted, inferred))
-        if _mentions_myself(base):  # only a T-box naming it could: nothing is shared then
+        if base.facts.mentions(_MYSELF):  # only a T-box naming it could: nothing is shared then
             self._dissolve(family)
             return
         come = (asserted.added | inferred.added) - (asserted.removed | inferred.removed)
@@ -277,11 +277,6 @@ def _shareable(key: _Key) -> bool:
 def _same_as_touches(base: _Base, agent: Term) -> bool:
     facts = base.facts
     return bool(facts.objects(agent, _SAME)) or bool(facts.subjects(_SAME, agent))
-
-
-def _mentions_myself(base: _Base) -> bool:
-    facts = base.facts
-    return _MYSELF in facts.spo or _MYSELF in facts.pos or _MYSELF in facts.osp
 
 
 def _sameas_free(tbox: CompiledTBox) -> bool:
