@@ -54,7 +54,9 @@ def digest_of(triples: Iterable[Triple]) -> int:
     return sum(map(hash, triples)) & _MASK
 
 
-def _moved(digest: int, added: Iterable[Triple], removed: Iterable[Triple]) -> int:
+def moved_digest(digest: int, added: Iterable[Triple], removed: Iterable[Triple]) -> int:
+    """``digest`` (:func:`digest_of` some triples) once ``added`` join them and ``removed``
+    leave them."""
     return (digest + sum(map(hash, added)) - sum(map(hash, removed))) & _MASK
 
 
@@ -145,7 +147,7 @@ class _Base:
         reasoner whose state mirrors this one's). No rule runs."""
         self._asserted.difference_update(asserted.removed)
         self._asserted.update(asserted.added)
-        self._digest = _moved(self._digest, asserted.added, asserted.removed)
+        self._digest = moved_digest(self._digest, asserted.added, asserted.removed)
         facts = self._facts
         gone = asserted.removed | inferred.removed
         come = asserted.added | inferred.added
@@ -167,7 +169,7 @@ class _Base:
             return None
         other = type(self)(self._shared_tbox)
         other._asserted = {t for t in self._asserted if t != dropped}
-        other._digest = _moved(self._digest, (), (dropped,))
+        other._digest = moved_digest(self._digest, (), (dropped,))
         other._facts = TripleIndex(t for t in self._facts if term not in t)
         other._unreported = frozenset()  # this one reported them: so would its members
         return other
@@ -264,7 +266,7 @@ class _Base:
         schema = any(is_schema_triple(t) for t in asserted.added | asserted.removed)
         self._asserted.difference_update(asserted.added)
         self._asserted.update(asserted.removed)
-        self._digest = _moved(self._digest, asserted.removed, asserted.added)
+        self._digest = moved_digest(self._digest, asserted.removed, asserted.added)
         if schema:
             self._local_schema = {t for t in self._asserted if is_schema_triple(t)}
             self._recompile()
@@ -340,7 +342,7 @@ class IncrementalReasoner(_Base):
                     queue.append(t)
             self._saturate(facts, queue, log)
 
-        self._digest = _moved(self._digest, added_asserted, removed_asserted)
+        self._digest = moved_digest(self._digest, added_asserted, removed_asserted)
         return self._deltas(log, set(added_asserted), removed_asserted)
 
     def _deltas(

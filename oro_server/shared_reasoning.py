@@ -42,7 +42,7 @@ from itertools import product
 from oro_server.changes import Plan
 from oro_server.models import Model, seed_facts
 from oro_server.namespaces import V
-from oro_server.reasoner import _Base
+from oro_server.reasoner import _Base, moved_digest
 from oro_server.tbox import CompiledTBox, is_schema_triple
 from oro_server.types import Delta, Term, Triple
 
@@ -148,7 +148,7 @@ class SharedReasoning:
             if not isinstance(model.reasoner, _Base):
                 continue
             seed = self._seed(name)
-            digest = (model.reasoner.asserted_digest - hash(seed)) & ((1 << 64) - 1)
+            digest = moved_digest(model.reasoner.asserted_digest, (), (seed,))
             solo.setdefault((key, digest), []).append(model)
         for family, key in going:
             for model in solo.pop((key, family.base.asserted_digest), []):
