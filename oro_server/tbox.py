@@ -233,17 +233,16 @@ class CompiledTBox:
         superproperties = _closure(sub_prop)
         superclasses = _closure(sub_class)
 
+        def is_subclass(x: Term, y: Term) -> bool:  # over the hierarchy closed so far
+            return x == y or y in superclasses.get(x, ())
+
         def is_subproperty(x: Term, y: Term) -> bool:
             return x == y or y in superproperties.get(x, ())
 
         while True:  # scm-svf1/2, scm-avf1/2, scm-hv, until no new subsumption
-            closed = superclasses
             new = {
                 (a, b)
-                for a, b in expressions.restriction_subsumptions(
-                    lambda x, y, closed=closed: x == y or y in closed.get(x, ()),  # type: ignore[misc]
-                    is_subproperty,
-                )
+                for a, b in expressions.restriction_subsumptions(is_subclass, is_subproperty)
                 if b not in sub_class.get(a, ())
             }
             if not new:
