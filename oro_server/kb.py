@@ -28,7 +28,6 @@ from contracts.errors import OroError
 from oro_server import categorisation, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
-from oro_server.datatypes import datatype_inconsistencies
 from oro_server.events import Callback, EventBus
 from oro_server.exceptions import InvalidArgument
 from oro_server.grammar import parse_patterns, parse_statements, parse_term
@@ -40,7 +39,7 @@ from oro_server.namespaces import DEFAULT_PREFIXES
 from oro_server.ontology import load_ontology
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.queries import build_query, model_graphs, run_ask, run_find
-from oro_server.reasoner import IncrementalReasoner, Reasoner
+from oro_server.reasoner import IncrementalReasoner, Reasoner, every_inconsistency
 from oro_server.revisions import RevisionWriter
 from oro_server.settings import CoreSettings
 from oro_server.shared_matching import SharedMatcher
@@ -420,8 +419,7 @@ class KnowledgeBase:
         rules' (:mod:`oro_server.datatypes`) included."""
         with self._lock:
             self._expire_due()
-            r = self._registry.get(model).reasoner
-            return r.inconsistencies() + datatype_inconsistencies(r.facts, r.tbox)
+            return every_inconsistency(self._registry.get(model).reasoner)
 
     def facts(self, *, model: str = MYSELF, inferred: bool = True) -> list[Triple]:
         """The model's A-box: asserted facts, and the inferred ones unless told otherwise."""

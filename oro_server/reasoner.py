@@ -39,6 +39,7 @@ from collections.abc import Collection, Iterable, Set
 from typing import Protocol
 
 from oro_server.class_rules import asserted_svf
+from oro_server.datatypes import datatype_inconsistencies
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
 from oro_server.rules import consequences, derivable, inconsistencies
@@ -88,6 +89,16 @@ class Reasoner(Protocol):
         ...
 
     def inconsistencies(self, among: Iterable[Triple] | None = None) -> list[Inconsistency]: ...
+
+
+def every_inconsistency(
+    reasoner: Reasoner, among: Collection[Triple] | None = None
+) -> list[Inconsistency]:
+    """The reasoner's inconsistencies (all, or those ``among`` takes part in) and the datatype
+    rules' (:func:`~oro_server.datatypes.datatype_inconsistencies`) over its facts: what makes
+    a model inconsistent, for a check and for a change alike."""
+    found = reasoner.inconsistencies(among)
+    return found + datatype_inconsistencies(reasoner.facts, reasoner.tbox, among)
 
 
 class _Base:

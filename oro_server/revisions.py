@@ -18,7 +18,6 @@ from pyoxigraph import Literal, NamedNode
 
 from contracts.chains import SEPARATOR, Chain
 from oro_server.changes import Plan, new_agents
-from oro_server.datatypes import datatype_inconsistencies
 from oro_server.events import Evaluate, EventBus
 from oro_server.exceptions import InconsistentChange, InvalidArgument, InvalidModelName
 from oro_server.history import (
@@ -43,7 +42,7 @@ from oro_server.models import (
 from oro_server.namespaces import XSD, short_name
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.queries import Query, run_find
-from oro_server.reasoner import IncrementalReasoner
+from oro_server.reasoner import IncrementalReasoner, every_inconsistency
 from oro_server.settings import CoreSettings
 from oro_server.shared_reasoning import SharedReasoning
 from oro_server.store import (
@@ -366,10 +365,7 @@ class RevisionWriter:
     def _refuse_inconsistencies(self, applied: list[tuple[Model, Delta, Delta]]) -> None:
         for model, asserted, inferred in applied:
             added = asserted.added | inferred.added
-            r = model.reasoner
-            problems = r.inconsistencies(among=added) + datatype_inconsistencies(
-                r.facts, r.tbox, added
-            )
+            problems = every_inconsistency(model.reasoner, added)
             if problems:
                 named = [[" ".join(short_name(x) for x in t) for t in p.triples] for p in problems]
                 raise InconsistentChange(
