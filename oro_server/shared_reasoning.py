@@ -42,7 +42,7 @@ from itertools import product
 from oro_server.changes import Plan
 from oro_server.models import Model, seed_facts
 from oro_server.namespaces import V
-from oro_server.reasoner import _Base
+from oro_server.reasoner import _Base, moved_digest
 from oro_server.tbox import CompiledTBox, is_schema_triple
 from oro_server.types import Delta, Term, Triple
 
@@ -148,7 +148,7 @@ class SharedReasoning:
             if not isinstance(model.reasoner, _Base):
                 continue
             seed = self._seed(name)
-            digest = (model.reasoner.asserted_digest - hash(seed)) & ((1 << 64) - 1)
+            digest = moved_digest(model.reasoner.asserted_digest, (), (seed,))
             solo.setdefault((key, digest), []).append(model)
         for family, key in going:
             for model in solo.pop((key, family.base.asserted_digest), []):
@@ -232,7 +232,7 @@ class SharedReasoning:
         base = family.base
         asserted, inferred = base.apply(add, remove)
         self._undo.append((base, asserted, inferred))
-        if _mentions_myself(base):  # only a T-box naming it could: nothing is shared then
+        if base.facts.mentions(_MYSELF):  # only a T-box naming it could: nothing is shared then
             self._dissolve(family)
             return
         come = (asserted.added | inferred.added) - (asserted.removed | inferred.removed)
@@ -277,11 +277,6 @@ def _shareable(key: _Key) -> bool:
 def _same_as_touches(base: _Base, agent: Term) -> bool:
     facts = base.facts
     return bool(facts.objects(agent, _SAME)) or bool(facts.subjects(_SAME, agent))
-
-
-def _mentions_myself(base: _Base) -> bool:
-    facts = base.facts
-    return _MYSELF in facts.spo or _MYSELF in facts.pos or _MYSELF in facts.osp
 
 
 def _sameas_free(tbox: CompiledTBox) -> bool:
