@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from api.scene_watch import SceneWatch
+from bench._table import Summary
 from bench.geometry import MAIN, Case, _worker, make_frames, make_scene, one_core
 from bench.paired_geometry import reference
 from contracts.chains import Chain
@@ -121,9 +122,8 @@ def bench_case(case: Case, frames: int, seed: int) -> Row:
 
 
 def _ms(samples: Sequence[float]) -> str:
-    ordered = sorted(samples)
-    p99 = ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))]
-    return f"{statistics.fmean(samples) * 1e3:.2f} / {p99 * 1e3:.2f}"
+    summary = Summary.of(samples)
+    return f"{summary.mean * 1e3:.2f} / {summary.p99 * 1e3:.2f}"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
