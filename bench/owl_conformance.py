@@ -11,17 +11,8 @@ same triples in an rdflib graph, closed with ``OWLRL_Semantics``: an entailment 
 closure, an inconsistency must leave an error message. ``--cases`` also prints each case's
 outcome.
 
-Why not the W3C OWL 2 test cases: no copy was reachable in a form this bench can take in.
-No package on the registries this machine reaches was found to bundle them (the PyPI list in
-the environment's package lists has none by name; the installed owlrl 7.6.2 ships no test
-data). The search tool's index holds a verbatim copy of the W3C export (``approved/all.rdf``,
-2,100,744 bytes, 355 approved cases, redistributed in a public repository under the W3C
-Document License) and pages of the RDF-Based Semantics suite (about 300 OWL 2 RL cases), but
-only through a reader of 16,000 characters a call, which cannot bring megabytes into this
-tree; nothing else beyond the package registries is reached. And the RL cases alone, were
-they brought in, would be a partial run, on which W3C allows no performance claim. The cases
-here are ours, labelled so, and so are their figures: they say which rules run, not how the
-W3C suite would score.
+The cases are this project's own, labelled so, not the W3C OWL 2 test suite, and so are their
+figures: they say which rules run, not how the W3C suite would score.
 """
 
 from __future__ import annotations
