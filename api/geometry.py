@@ -242,6 +242,7 @@ def router(settings: ServerSettings, dependencies: Sequence[Any] = ()) -> APIRou
         authorize=websocket_allowed,
         max_message_bytes=settings.max_ws_message_bytes,
         max_json_depth=settings.max_json_depth,
+        max_waiting_frames=settings.max_ws_waiting_frames,
     )
 
     @routes.post(

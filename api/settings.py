@@ -9,7 +9,11 @@ from pydantic_settings import BaseSettings, SettingsConfigDict
 
 from api.query_process import ProcessLimits
 from contracts.chains import DEFAULT_DEPTH
-from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH
+from contracts.limits import (
+    DEFAULT_MAX_BODY_BYTES,
+    DEFAULT_MAX_JSON_DEPTH,
+    DEFAULT_MAX_WAITING_FRAMES,
+)
 from oro_server.settings import CoreSettings, QueryLimits, default_data_dir
 
 _LIMITS = QueryLimits()
@@ -82,6 +86,9 @@ class ServerSettings(BaseSettings):
     #: the most messages (events and replies) waiting to be written to one events socket; an
     #: event that finds them all taken closes that socket (1008, ``send queue over N messages``)
     max_ws_queued_messages: int = Field(1_000, ge=1)
+    #: the most frames one ``/geometry/frames`` socket may have sent and not had answered; past
+    #: them the socket is no longer read from until its answers are read (``worker.live``)
+    max_ws_waiting_frames: int = Field(DEFAULT_MAX_WAITING_FRAMES, ge=1)
     #: a scenario (a file, or a shipped one's name): its story is replayed into the models at
     #: start-up by an embedded geometry worker, which takes live frames under ``/geometry``
     scenario: Path | None = None

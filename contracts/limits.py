@@ -26,6 +26,10 @@ DEFAULT_MAX_JSON_DEPTH: Final = 64
 #: The largest request body a server takes by default, bytes: the knowledge server's default
 #: (``ServerSettings.max_body_bytes``) and the stand-alone geometry worker's.
 DEFAULT_MAX_BODY_BYTES: Final = 4 * 1024 * 1024
+#: The most frames one geometry frames websocket may have sent and not had answered before it is
+#: no longer read from: the knowledge server's default (``ServerSettings.max_ws_waiting_frames``)
+#: and the stand-alone geometry worker's.
+DEFAULT_MAX_WAITING_FRAMES: Final = 64
 #: The longest request URL (path and query) a server takes, bytes: httptools' own limit, past
 #: which the HTTP layer answers 414 (``serving.http_protocol``).
 MAX_URL_BYTES: Final = 65_535

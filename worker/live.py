@@ -88,7 +88,12 @@ from clients import OroClientError
 from contracts.error_body import body, body_of, schema_body
 from contracts.errors import BadGateway, OroError
 from contracts.facts import fact_text
-from contracts.limits import DEFAULT_MAX_BODY_BYTES, DEFAULT_MAX_JSON_DEPTH, json_too_deep
+from contracts.limits import (
+    DEFAULT_MAX_BODY_BYTES,
+    DEFAULT_MAX_JSON_DEPTH,
+    DEFAULT_MAX_WAITING_FRAMES,
+    json_too_deep,
+)
 from geometry.exceptions import InvalidFrame
 from geometry.simulation.actions import ActionRequest, ActionSettings
 from geometry.simulation.scenario_mode import ActionIn, Simulation, retimed
@@ -134,7 +139,7 @@ MAX_MESSAGE_BYTES = 1024 * 1024
 #: the deepest a request body or websocket message may nest, levels
 MAX_JSON_DEPTH = DEFAULT_MAX_JSON_DEPTH
 #: the most frames one websocket may have sent and not had answered before it is no longer read
-MAX_WAITING_FRAMES = 64
+MAX_WAITING_FRAMES = DEFAULT_MAX_WAITING_FRAMES
 
 
 # --- the wire's shapes -------------------------------------------------------------------------
@@ -694,6 +699,7 @@ def create_live_app(
     max_body_bytes: int = MAX_BODY_BYTES,
     max_message_bytes: int = MAX_MESSAGE_BYTES,
     max_json_depth: int = MAX_JSON_DEPTH,
+    max_waiting_frames: int = MAX_WAITING_FRAMES,
 ) -> FastAPI:
     """The live endpoints at the root, over ``worker``, plus ``GET /health``. With a ``token``,
     every request and the websocket need ``Authorization: Bearer <token>``, checked first, as
@@ -737,6 +743,7 @@ def create_live_app(
         authorize=token_ok,
         max_message_bytes=max_message_bytes,
         max_json_depth=max_json_depth,
+        max_waiting_frames=max_waiting_frames,
     )
     responses.describe_json_bodies(router.routes)  # the body limit's 415
     app.include_router(router, responses=responses.app_wide(bool(token)))
