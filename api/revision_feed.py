@@ -35,7 +35,6 @@ from api.settings import ServerSettings
 from contracts.error_body import body
 from contracts.errors import OroError
 from oro_server.kb import KnowledgeBase
-from oro_server.models import check_model_name
 from oro_server.types import Revision
 from serving.auth import unauthorized_response
 
@@ -64,16 +63,6 @@ def revision_message(revision: Revision, models: frozenset[str] | None) -> dict[
         "created_models": created,
         "changes": changes,
     }
-
-
-def _models_asked(websocket: WebSocket) -> frozenset[str] | None:
-    given = websocket.query_params.get("models")
-    if given is None or given == "":
-        return None
-    names = [name.strip() for name in given.split(",")]
-    for name in names:
-        check_model_name(name)
-    return frozenset(names)
 
 
 class _Reader(SendQueue):
@@ -107,7 +96,7 @@ async def revisions(websocket: WebSocket) -> None:
     settings: ServerSettings = websocket.app.state.settings
     await websocket.accept(subprotocol=accepted_subprotocol(websocket))
     try:
-        models = _models_asked(websocket)
+        models = terms.models_asked(websocket.query_params.get("models"))
     except OroError as error:
         await websocket.close(POLICY_VIOLATION, error.message[:120])
         return

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
+from oro_server.models import check_model_name
 from oro_server.namespaces import python_value, short_name
 from oro_server.types import Term, Triple
 
@@ -38,3 +39,14 @@ def statements(triples: Iterable[Triple]) -> list[str]:
 
 def binding(row: Mapping[str, Term]) -> dict[str, JSONValue]:
     return {name: value(term) for name, term in row.items()}
+
+
+def models_asked(given: str | None) -> frozenset[str] | None:
+    """A ``?models=`` parameter, model names joined by commas (blanks around each dropped), as
+    a set; ``None`` for none given or an empty one (every model).
+
+    :raises InvalidModelName: a name that is not a model's
+    """
+    if given is None or given == "":
+        return None
+    return frozenset(check_model_name(name.strip()) for name in given.split(","))

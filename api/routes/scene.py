@@ -28,6 +28,7 @@ from fastapi import APIRouter, Query
 from pydantic import BaseModel, ConfigDict
 from starlette.requests import HTTPConnection
 
+from api import terms
 from api.responses import errors
 from api.scene_watch import Moment, SceneWatch
 from contracts.chains import model_id
@@ -36,7 +37,6 @@ from geometry.scene.meshes import mesh_data
 from geometry.types import BoxShape, Pose, Shape
 from geometry.worker import Worker
 from oro_server.exceptions import InvalidArgument
-from oro_server.models import check_model_name
 from worker.live import LiveWorker
 
 __all__ = ["scene_router", "world_out"]
@@ -228,12 +228,6 @@ def world_out(moment: Moment | None, models: frozenset[str] | None = None) -> Wo
     )
 
 
-def _models_asked(given: str | None) -> frozenset[str] | None:
-    if given is None or given == "":
-        return None
-    return frozenset(check_model_name(name.strip()) for name in given.split(","))
-
-
 def scene_router(
     embedded: Callable[[HTTPConnection], tuple[LiveWorker, SceneWatch, str]],
     dependencies: Sequence[Any] = (),
@@ -277,7 +271,7 @@ def scene_router(
         ] = None,
     ) -> WorldOut:
         live, watch, _ = embedded(request)
-        asked = _models_asked(models)
+        asked = terms.models_asked(models)
         if time is None:
             return await live.run(
                 lambda worker: world_out(None if worker.world is None else watch.now(worker), asked)
