@@ -6,10 +6,10 @@ two agents deep.
 
 Each row's story is run once through a real :class:`~geometry.worker.Worker` (its own time is
 not counted); then each frame's state is folded in two ways, in turn frame by frame: "every
-pair" walks every (believer, object) pair of the frame as the watch did before it folded what
-changed (:func:`walk_every_pair`), "what changed" is the watch itself. Both must give the same
-lacks of belief, or the bench stops. The table gives the mean and the 99th percentile per
-frame, with the machine's speed reference line.
+pair" walks every (believer, object) pair of the frame, the baseline a watch that reads every
+belief each frame costs (:func:`walk_every_pair`), "what changed" is the watch itself. Both must
+give the same lacks of belief, or the bench stops. The table gives the mean and the 99th
+percentile per frame, with the machine's speed reference line.
 """
 
 from __future__ import annotations
