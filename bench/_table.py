@@ -26,6 +26,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import metadata
 
+import numpy as np
+
 __all__ = [
     "Summary",
     "Table",
@@ -33,6 +35,7 @@ __all__ = [
     "gc_paused",
     "machine_line",
     "percentile",
+    "reference",
     "time_calls",
     "time_steps",
 ]
@@ -144,6 +147,26 @@ def time_calls(
 ) -> list[float]:
     """Time ``call(i)`` for ``i`` in ``range(warmup + samples)``; the warm-up calls are dropped."""
     return time_steps([call], samples=samples, warmup=warmup, pause_gc=pause_gc)[0]
+
+
+def reference() -> str:
+    """The machine's speed now, one line: a fixed pure-Python loop and a fixed numpy product,
+    so tables from different machines (or moments) can be compared."""
+    start = time.perf_counter()
+    total = 0
+    for i in range(2_000_000):
+        total += i
+    python_ms = (time.perf_counter() - start) * 1e3
+    m = np.random.default_rng(0).random((300, 300))
+    start = time.perf_counter()
+    for _ in range(20):
+        m = m @ m
+        m /= m.max()
+    numpy_ms = (time.perf_counter() - start) * 1e3
+    return (
+        f"reference: 2M Python additions {python_ms:.0f} ms, "
+        f"20 numpy 300x300 products {numpy_ms:.0f} ms"
+    )
 
 
 def machine_line(packages: Sequence[str] = ()) -> str:

@@ -49,7 +49,7 @@ import owlrl
 import pyoxigraph
 import rdflib
 
-from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from oro_server.grammar import parse_statements
 from oro_server.kb import KnowledgeBase
 from oro_server.ontology import load_ontology, term_to_rdflib
@@ -551,6 +551,7 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float) -> str:
         f"oro-shoes core benchmark ({mode} run, stores: {', '.join(cfg.stores)}, "
         f"sizes: {', '.join(f'{s:,}' for s in cfg.sizes)}; took {elapsed:.0f} s)",
         machine_line(["pyoxigraph", "rdflib", "owlrl"]),
+        reference(),
         f"caveat: wall-clock timings on a shared {os.cpu_count() or '?'}-core machine are "
         "noisy; compare medians across runs, not single numbers. status: ok when p50 ≤ target. "
         "GC paused in timed loops.",

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, TextIO
 
-from bench._table import Table, machine_line
+from bench._table import Table, machine_line, reference
 from bench.geometry import MAIN, Case, everyone_knows, make_frames, make_scene
 
 # --- the geometry side: every import of it, here ---------------------------------------------
@@ -520,6 +520,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     mode = "quick" if quick else "full"
     print(f"oro-shoes facts equivalence ({mode} run, belief depth {args.depth})", file=out)
     print(machine_line(["numpy", "trimesh", "embreex"]), file=out)
+    print(reference(), file=out)
     before: list[Story] | None = None
     if args.command == "check":
         try:

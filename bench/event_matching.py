@@ -22,8 +22,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Final, TextIO
 
-from bench._table import Summary, Table, format_duration, machine_line, time_steps
-from bench.paired_geometry import reference
+from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from oro_server.facts import FactView
 from oro_server.grammar import parse_patterns
 from oro_server.index import TripleIndex, UnionFacts

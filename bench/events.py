@@ -34,7 +34,7 @@ import httpx
 import websockets.sync.client
 
 from api.settings import ServerSettings
-from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from oro_server.events import Event
 from oro_server.kb import KnowledgeBase
 from oro_server.settings import CoreSettings
@@ -183,6 +183,7 @@ def render(rows: Sequence[Row], cfg: Config, title: str = IN_PROCESS) -> str:
         [
             title,
             machine_line(["pyoxigraph", "uvicorn", "websockets"]),
+            reference(),
             "caveat: timings on a shared machine are noisy; compare rows of one run",
             f"samples per row: {cfg.samples} (after {cfg.warmup} warm-up)",
             table.render(),

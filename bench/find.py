@@ -36,8 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final, TextIO
 
-from bench._table import Summary, Table, format_duration, machine_line
-from bench.paired_geometry import reference
+from bench._table import Summary, Table, format_duration, machine_line, reference
 
 HERE: Final = Path(__file__).resolve().parent.parent
 #: The target: a find's time over its rows, at the median.

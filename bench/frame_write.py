@@ -43,9 +43,8 @@ from typing import Any, Final, TextIO
 from api import terms
 from api.geometry_sink import KnowledgeBaseSink
 from api.settings import ServerSettings
-from bench._table import Summary, Table, format_duration, machine_line
+from bench._table import Summary, Table, format_duration, machine_line, reference
 from bench.geometry import CASES, MAIN, everyone_knows_chains, make_frames, make_scene
-from bench.paired_geometry import reference
 from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.types import FactChanges

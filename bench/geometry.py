@@ -44,7 +44,7 @@ from typing import Final, TextIO
 
 import trimesh
 
-from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from contracts.chains import chain_of
 from geometry.nested_beliefs import ChainBeliefs, chains_of
 from geometry.settings import GeometrySettings
@@ -699,6 +699,7 @@ def render(rows: Sequence[Row], cfg: Config, elapsed: float, pinned: str) -> str
         f"oro-shoes geometry benchmark ({mode} run, {RATE_HZ:g} frames/s story; "
         f"took {elapsed:.0f} s; {pinned})",
         machine_line(["numpy", "trimesh", "embreex"]),
+        reference(),
         f"caveat: wall-clock timings on a shared {os.cpu_count() or '?'}-core machine are "
         "noisy; compare medians across runs, not single numbers. status: ok when p50 and p99 "
         "both meet the target. GC paused in timed loops.",

@@ -29,7 +29,7 @@ import owlrl
 import rdflib
 from pyoxigraph import Literal
 
-from bench._table import Table, machine_line
+from bench._table import Table, machine_line, reference
 from bench.owl_rl_cases import CASES, Case
 from contracts.errors import OroError
 from oro_server.exceptions import IllTypedLiteral
@@ -188,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     kb.close()
 
     print(machine_line(["owlrl", "rdflib", "pyoxigraph"]))
+    print(reference())
     print(f"cases: this project's own ({len(CASES)}, bench/owl_rl_cases.py), not a W3C suite")
     by_family: dict[str, list[tuple[bool, bool, bool]]] = defaultdict(list)
     by_kind: dict[str, list[tuple[bool, bool, bool]]] = defaultdict(list)

@@ -22,15 +22,12 @@ import os
 import statistics
 import subprocess
 import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Final, TextIO
 
-import numpy as np
-
-from bench._table import Table, machine_line
+from bench._table import Table, machine_line, reference
 
 HERE: Final = Path(__file__).resolve().parent.parent
 
@@ -127,25 +124,6 @@ def compare(other: Path, story: str, per: int, rounds: int) -> Pair:
         a.close()
         b.close()
     return Pair(story, times[a], times[b])
-
-
-def reference() -> str:
-    """The machine's speed now: a fixed pure-Python loop and a fixed numpy product."""
-    start = time.perf_counter()
-    total = 0
-    for i in range(2_000_000):
-        total += i
-    python_ms = (time.perf_counter() - start) * 1e3
-    m = np.random.default_rng(0).random((300, 300))
-    start = time.perf_counter()
-    for _ in range(20):
-        m = m @ m
-        m /= m.max()
-    numpy_ms = (time.perf_counter() - start) * 1e3
-    return (
-        f"reference: 2M Python additions {python_ms:.0f} ms, "
-        f"20 numpy 300x300 products {numpy_ms:.0f} ms"
-    )
 
 
 def render(pairs: Sequence[Pair], other: Path, per: int, rounds: int) -> str:

@@ -94,7 +94,7 @@ from api.background import START_TIMEOUT_S, ServerDidNotStart
 from api.cli import uvicorn_config
 from api.geometry import EmbeddedGeometry
 from api.settings import ServerSettings
-from bench._table import Summary, Table, format_duration, machine_line, time_steps
+from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from bench.geometry import (
     CASES,
     MAIN,
@@ -106,7 +106,6 @@ from bench.geometry import (
     make_scene,
     one_core,
 )
-from bench.paired_geometry import reference
 from clients.errors import OroClientError
 from clients.knowledge import AsyncKnowledgeClient
 from clients.types import Event

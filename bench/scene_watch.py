@@ -25,9 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from api.scene_watch import SceneWatch
-from bench._table import Summary
+from bench._table import Summary, reference
 from bench.geometry import MAIN, Case, _worker, make_frames, make_scene, one_core
-from bench.paired_geometry import reference
 from contracts.chains import Chain
 from geometry.belief_trail import believers, movable_objects, unknown_pairs
 from geometry.nested_beliefs import ChainBeliefs

@@ -60,7 +60,15 @@ import httpx
 import websockets.exceptions
 import websockets.sync.client
 
-from bench._table import Summary, Table, format_duration, gc_paused, machine_line, time_calls
+from bench._table import (
+    Summary,
+    Table,
+    format_duration,
+    gc_paused,
+    machine_line,
+    reference,
+    time_calls,
+)
 from bench.core import CONTAINERS, scene
 
 ROOT: Final = Path(__file__).resolve().parents[1]
@@ -820,6 +828,7 @@ def render(rows: Sequence[Row], sizes: dict[str, int], cfg: Config, elapsed: flo
         f"oro-shoes server benchmark ({mode} run; oro serve --memory on loopback; seeded: "
         f"{seeded}; took {elapsed:.0f} s)",
         machine_line(["pyoxigraph", "fastapi", "uvicorn", "httpx", "websockets"]),
+        reference(),
         f"caveat: the load generator (this process) shares the {cores} cores with the server; "
         "every latency includes the client's own cost (row 0). Wall-clock timings are noisy; "
         "compare medians across runs. status: ok when the named percentile meets the target.",

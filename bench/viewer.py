@@ -48,8 +48,7 @@ from pathlib import Path
 
 from playwright.sync_api import Page, Route, sync_playwright
 
-from bench._table import Table, machine_line
-from bench.paired_geometry import reference
+from bench._table import Table, machine_line, reference
 from bench.server import Server, running_server
 
 TARGET_FPS = 30.0

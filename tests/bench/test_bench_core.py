@@ -32,7 +32,8 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
     report = out.getvalue()
     lines = report.splitlines()
     assert lines[1].startswith("machine: ") and "pyoxigraph" in lines[1]
-    assert lines[2].startswith("caveat: ") and "noisy" in lines[2]
+    assert lines[2].startswith("reference: 2M Python additions ")  # the machine's speed
+    assert lines[3].startswith("caveat: ") and "noisy" in lines[3]
     header = next(line for line in lines if line.startswith("| # "))
     for column in ("p50", "p99", "mean", "target", "status", "owlrl/incr"):
         assert column in header

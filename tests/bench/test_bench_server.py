@@ -42,7 +42,8 @@ def test_quick_run_prints_one_table_with_every_row() -> None:
     lines = done.stdout.splitlines()
     assert lines[0].startswith("oro-shoes server benchmark (quick run")
     assert lines[1].startswith("machine: ") and "CPUs" in lines[1]
-    assert lines[2].startswith("caveat: ") and "shares the" in lines[2]
+    assert lines[2].startswith("reference: 2M Python additions ")  # the machine's speed
+    assert lines[3].startswith("caveat: ") and "shares the" in lines[3]
     assert sum(line.startswith("| # ") for line in lines) == 1  # one table
     header = next(line for line in lines if line.startswith("| # "))
     columns = ("p50", "p99", "rounds/s", "server CPU", "client CPU", "CPU after cut", "target")
