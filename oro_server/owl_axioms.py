@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
-from typing import Final
+from typing import Final, TypeVar
 
 from pyoxigraph import Literal, NamedNode
 
@@ -206,7 +206,11 @@ def _cardinality(term: Term) -> int | None:
         return None
 
 
-def _freeze(table: Mapping[Term, list[tuple[Term, Term]]]) -> dict[Term, _Pairs]:
+_V = TypeVar("_V")
+
+
+def _freeze(table: Mapping[Term, Iterable[_V]]) -> dict[Term, tuple[_V, ...]]:
+    """Each entry's values as a tuple, in first-seen order, without repeats."""
     return {k: tuple(dict.fromkeys(v)) for k, v in table.items()}
 
 
@@ -356,7 +360,7 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
     class_triggers = class_rule_classes | set(keys_by_class)
     property_triggers = class_rule_properties | set(chains_by_member) | set(keys_by_prop)
     return Expressions(
-        intersections={k: tuple(dict.fromkeys(v)) for k, v in intersections.items()},
+        intersections=_freeze(intersections),
         intersections_with={k: tuple(sorted(v, key=str)) for k, v in intersections_with.items()},
         complements={k: frozenset(v) for k, v in complements.items()},
         svf_by_prop=_freeze(svf_by_prop),
@@ -369,15 +373,15 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         hv_by_prop=_freeze(hv_by_prop),
         hv_values=frozenset(v for pairs in hv_of.values() for _, v in pairs),
         max_rules=tuple(dict.fromkeys(max_rules)),
-        max_by_class={k: tuple(dict.fromkeys(v)) for k, v in max_by_class.items()},
-        max_by_prop={k: tuple(dict.fromkeys(v)) for k, v in max_by_prop.items()},
-        max_by_on_class={k: tuple(dict.fromkeys(v)) for k, v in max_by_on_class.items()},
+        max_by_class=_freeze(max_by_class),
+        max_by_prop=_freeze(max_by_prop),
+        max_by_on_class=_freeze(max_by_on_class),
         one_of=frozenset(one_of),
-        chains_of={k: tuple(dict.fromkeys(v)) for k, v in chains_of.items()},
-        chains_by_member={k: tuple(dict.fromkeys(v)) for k, v in chains_by_member.items()},
+        chains_of=_freeze(chains_of),
+        chains_by_member=_freeze(chains_by_member),
         keys=tuple(dict.fromkeys(keys)),
-        keys_by_class={k: tuple(dict.fromkeys(v)) for k, v in keys_by_class.items()},
-        keys_by_prop={k: tuple(dict.fromkeys(v)) for k, v in keys_by_prop.items()},
+        keys_by_class=_freeze(keys_by_class),
+        keys_by_prop=_freeze(keys_by_prop),
         all_disjoint_classes={k: frozenset(v) for k, v in all_disjoint_classes.items()},
         all_disjoint_properties={k: frozenset(v) for k, v in all_disjoint_properties.items()},
         different={k: dict(v) for k, v in different.items()},
