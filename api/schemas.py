@@ -256,3 +256,28 @@ class History(_Response):
 class HistoryFindResult(_Response):
     time: float
     results: list[Binding]
+
+
+# --- several finds at one revision (``POST /finds``) --------------------------------------------
+
+#: The most finds one ``POST /finds`` may hold.
+MAX_FINDS: Final = 256
+
+
+class FindItem(FindRequest):
+    """One find of a batch: a find's body, and the model it asks."""
+
+    model: str = Field(description="the model asked (`myself`, `PATRICK`, `PATRICK~BOB`)")
+
+
+class FindsRequest(_Request):
+    """Several finds, over any models, answered together at one revision."""
+
+    finds: Annotated[list[FindItem], Field(min_length=1, max_length=MAX_FINDS)]
+
+
+class FindsResult(_Response):
+    #: the revision every answer is at: the server's last, with nothing written in between
+    revision: int
+    #: each find's answer, in the order asked: what its ``/models/{model}/find`` answers
+    results: list[FindResult]

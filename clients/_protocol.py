@@ -24,6 +24,7 @@ from clients._parsing import (
     boolean,
     get,
     integer,
+    items,
     json_body,
     json_object,
     member,
@@ -53,6 +54,8 @@ from clients.types import (
     Difference,
     Discrimination,
     Event,
+    Find,
+    Found,
     Health,
     HistoryEntry,
     LookupResult,
@@ -281,6 +284,31 @@ def find(
         one_key("results", bindings),
         body=_find_body(patterns, vars, filters),
     )
+
+
+def find_each(model: str, finds: Iterable[Find]) -> Call[Found]:
+    """Several finds, each in its model (``model``: that of a find that names none), answered
+    at one revision (``POST /finds``)."""
+    body = [
+        {"model": f.model or model, **_find_body(f.patterns, f.vars, f.filters or None)}
+        for f in finds
+    ]
+
+    def parse(doc: dict[str, object], where: str) -> Found:
+        return _parse_found(doc, where, len(body))
+
+    return _call("POST", "/finds", parse, body={"finds": body})
+
+
+def _parse_found(doc: dict[str, object], where: str, asked: int) -> Found:
+    answers = items(get(doc, "results", where), f"{where}.results")
+    if len(answers) != asked:
+        raise bad(where, f"{len(answers)} answers to {asked} finds")
+    results = []
+    for i, answer in enumerate(answers):
+        at = f"{where}.results[{i}]"
+        results.append(bindings(get(obj(answer, at), "results", at), f"{at}.results"))
+    return Found(integer(get(doc, "revision", where), f"{where}.revision"), tuple(results))
 
 
 def check(model: str, stmts: Statements) -> Call[bool]:

@@ -15,12 +15,11 @@ An object's *location* in a model is what places it relative to what stays put: 
 ``isIn`` and ``isNextTo`` statements whose other end is not itself a movable object (``W_BOX
 isNextTo B_BOX`` says as much about the black box as about the white one, so it is left out).
 
-:func:`read_beliefs` reads one snapshot over HTTP (a few finds per model), all of it at one
-revision of the server: the finds are not one request, so it reads the server's last revision
-before and after them and reads again when a change came in between (a frame that moved a box
-in every model at once is never seen half applied: the robot's model before it, Patrick's
-after). Everything else here is pure, so the planner, the dialogue and the executive reason over
-the same immutable value::
+:func:`read_beliefs` reads one snapshot over HTTP: a few finds per model, all in one request
+(``POST /finds``) that the server answers at one revision, nothing written in between (a frame
+that moved a box in every model at once is never seen half applied: the robot's model before
+it, Patrick's after). Everything else here is pure, so the planner, the dialogue and the
+executive reason over the same immutable value::
 
     with KnowledgeClient() as kb:
         beliefs = read_beliefs(kb)
@@ -36,8 +35,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from clients.errors import Conflict, UnknownAgent, client_error
+from clients.errors import BadRequest, Conflict, UnknownAgent, UnknownModel, client_error
 from clients.knowledge import MYSELF, KnowledgeClient
+from clients.types import Binding, Find, Found, Value
+from contracts.chains import SEPARATOR
 
 __all__ = [
     "LOCATION_PREDICATES",
@@ -50,7 +51,8 @@ __all__ = [
 #: the predicates that place an object, in the order descriptions use them
 LOCATION_PREDICATES: tuple[str, ...] = ("isIn", "isOn", "isNextTo")
 
-#: how many times :func:`read_beliefs` reads before it gives up on the models ever standing still
+#: how many times :func:`read_beliefs` (every human's) reads before it gives up on the agents
+#: ever standing still between listing the models and reading them
 MAX_READS = 8
 
 #: an object's location in one model: (predicate, landmark) pairs
@@ -134,83 +136,139 @@ def _freeze(
     return MappingProxyType({a: MappingProxyType(dict(per)) for a, per in locations.items()})
 
 
-def _values(kb: KnowledgeClient, patterns: Sequence[str], var: str) -> list[str]:
-    return sorted({str(b[var]) for b in kb.find(patterns, vars=[var])})
+def _values(rows: Iterable[Mapping[str, Value]], var: str) -> list[str]:
+    return sorted({str(b[var]) for b in rows})
 
 
-def _robot_id(kb: KnowledgeClient) -> str:
-    robots = [r for r in _values(kb, ["?r rdf:type Robot"], "r") if r != MYSELF]
-    if not robots:
-        raise client_error(
-            UnknownAgent, "the robot's model says of no one that it is a Robot", agent=None
-        )
-    return robots[0]
+#: what the batch asks the robot's model first, each once: the robot's id, the humans, the
+#: movable objects, who reaches what (at these indexes of :class:`~clients.types.Found`)
+_ROBOT, _HUMANS, _OBJECTS, _REACHABLE = range(4)
+_ROBOT_FINDS: tuple[Find, ...] = (
+    Find(["?r rdf:type Robot"], vars=["r"], model=MYSELF),
+    Find(["?h rdf:type Human"], vars=["h"], model=MYSELF),
+    Find(["?o rdf:type MovableObject"], vars=["o"], model=MYSELF),
+    Find(["?o isReachableBy ?a", "?o rdf:type MovableObject"], vars=["o", "a"], model=MYSELF),
+)
+
+
+def _location_finds(model: str) -> list[Find]:
+    """What places the movable objects in ``model``: one find per location predicate, then
+    the objects it knows it does not know the place of."""
+    placed = [
+        Find([f"?o {predicate} ?l", "?o rdf:type MovableObject"], vars=["o", "l"], model=model)
+        for predicate in LOCATION_PREDICATES
+    ]
+    return [*placed, Find(["?o hasKnownLocation false"], vars=["o"], model=model)]
+
+
+def _finds(models: Sequence[str]) -> list[Find]:
+    """The whole read: the robot's model's finds, then each model's locations (the robot's
+    first, then ``models``'s, in order)."""
+    return [*_ROBOT_FINDS, *(f for m in (MYSELF, *models) for f in _location_finds(m))]
 
 
 def _locations(
-    kb: KnowledgeClient, objects: frozenset[str]
+    answers: Sequence[list[Binding]], objects: frozenset[str]
 ) -> tuple[dict[str, Location], frozenset[str]]:
+    """One model's locations and unknowns, from its :func:`_location_finds` answers."""
     per: dict[str, set[tuple[str, str]]] = {}
-    for predicate in LOCATION_PREDICATES:
-        for b in kb.find([f"?o {predicate} ?l", "?o rdf:type MovableObject"], vars=["o", "l"]):
+    for predicate, rows in zip(LOCATION_PREDICATES, answers, strict=False):
+        for b in rows:
             obj, landmark = str(b["o"]), str(b["l"])
             if obj in objects and landmark not in objects:
                 per.setdefault(obj, set()).add((predicate, landmark))
-    unknown = frozenset(
-        str(b["o"])
-        for b in kb.find(["?o hasKnownLocation false"], vars=["o"])
-        if str(b["o"]) in objects
-    )
+    unknown = frozenset(str(b["o"]) for b in answers[-1] if str(b["o"]) in objects)
     return {obj: frozenset(loc) for obj, loc in per.items()}, unknown
 
 
 def read_beliefs(kb: KnowledgeClient, humans: Iterable[str] | None = None) -> BeliefSnapshot:
     """Read every agent's beliefs from the server ``kb`` points at (any view of it), as they
-    were at one revision.
+    were at one revision: every find in one request (``POST /finds``), answered at one
+    revision of the server, nothing written in between.
 
     ``humans``: whose beliefs to read (default: every ``Human`` of the robot's model). Raises
-    :class:`~clients.errors.UnknownModel` for a human the server has no model of, and
-    :class:`~clients.errors.Conflict` when the server changed during each of
-    :data:`MAX_READS` reads."""
-    chosen = None if humans is None else tuple(humans)
+    :class:`~clients.errors.UnknownAgent` for one that is no human of the robot's model (or has
+    no model on the server).
+
+    With ``humans`` given, that is the one request. Without, the humans are those the answer
+    itself names, and each human's model must be in the request: so the models are listed
+    first, and the read is made again only when the request missed a human, or named a model
+    gone, because an agent appeared or a model was deleted between the list and the read;
+    :class:`~clients.errors.Conflict` after :data:`MAX_READS` such reads in a row."""
+    if humans is not None:
+        return _read_humans(kb, tuple(humans))
     for _ in range(MAX_READS):
-        revision = kb.health().revision
-        snapshot = _read_once(kb, chosen)
-        if kb.health().revision == revision:
-            return snapshot
+        agents = tuple(m for m in kb.models() if m != MYSELF and SEPARATOR not in m)
+        try:
+            found = kb.find_each(_finds(agents))
+        except UnknownModel:
+            continue  # a model listed went before the read: list them again
+        known = _values(found.results[_HUMANS], "h")
+        if set(known) <= set(agents):
+            return _snapshot(found, agents, tuple(known))
     raise client_error(
         Conflict,
-        f"the models changed while their beliefs were read, {MAX_READS} times in a row",
+        f"the agents changed between listing the models and reading their beliefs, "
+        f"{MAX_READS} times in a row",
         reads=MAX_READS,
     )
 
 
-def _read_once(kb: KnowledgeClient, humans: tuple[str, ...] | None) -> BeliefSnapshot:
-    robot_kb = kb.model(MYSELF)
-    robot = _robot_id(robot_kb)
-    known_humans = _values(robot_kb, ["?h rdf:type Human"], "h")
-    chosen = tuple(known_humans if humans is None else humans)
-    for human in chosen:
-        if human not in known_humans:
-            raise client_error(
-                UnknownAgent,
-                f"{human} is not a human the robot knows of "
-                f"(humans: {', '.join(known_humans) or 'none'})",
-                agent=human,
-            )
-    objects = frozenset(_values(robot_kb, ["?o rdf:type MovableObject"], "o"))
+def _read_humans(kb: KnowledgeClient, humans: tuple[str, ...]) -> BeliefSnapshot:
+    try:
+        found = kb.find_each(_finds(humans))
+    except (UnknownModel, BadRequest) as error:
+        index = error.detail.get("find") if isinstance(error.detail, Mapping) else None
+        first = len(_ROBOT_FINDS) + len(_location_finds(MYSELF))
+        if not isinstance(index, int) or index < first:
+            raise
+        # a human with no model, or no model name: no human the robot knows of
+        human = humans[(index - first) // len(_location_finds(MYSELF))]
+        rows = kb.model(MYSELF).find(["?h rdf:type Human"], vars=["h"])
+        raise _unknown_human(human, _values(rows, "h")) from error
+    known = _values(found.results[_HUMANS], "h")
+    for human in humans:
+        if human not in known:
+            raise _unknown_human(human, known)
+    return _snapshot(found, humans, humans)
+
+
+def _unknown_human(human: str, known: Sequence[str]) -> UnknownAgent:
+    return client_error(
+        UnknownAgent,
+        f"{human} is not a human the robot knows of (humans: {', '.join(known) or 'none'})",
+        agent=human,
+    )
+
+
+def _snapshot(found: Found, models: Sequence[str], humans: tuple[str, ...]) -> BeliefSnapshot:
+    """The snapshot of the humans ``humans`` (each in ``models``), from the answers to
+    :func:`_finds` of ``models``."""
+    results = found.results
+    robots = [r for r in _values(results[_ROBOT], "r") if r != MYSELF]
+    if not robots:
+        raise client_error(
+            UnknownAgent, "the robot's model says of no one that it is a Robot", agent=None
+        )
+    robot = robots[0]
+    objects = frozenset(_values(results[_OBJECTS], "o"))
+    size = len(_location_finds(MYSELF))
+    first = len(_ROBOT_FINDS)
     locations: dict[str, Mapping[str, Location]] = {}
     unknown: dict[str, frozenset[str]] = {}
-    for agent in (robot, *chosen):
-        view = robot_kb if agent == robot else kb.model(agent)
-        locations[agent], unknown[agent] = _locations(view, objects)
-    reachable: dict[str, set[str]] = {agent: set() for agent in (robot, *chosen)}
-    for b in robot_kb.find(["?o isReachableBy ?a", "?o rdf:type MovableObject"], vars=["o", "a"]):
+    for position, model in enumerate((MYSELF, *models)):
+        agent = robot if model == MYSELF else model
+        if agent != robot and agent not in humans:
+            continue
+        start = first + position * size
+        locations[agent], unknown[agent] = _locations(results[start : start + size], objects)
+    reachable: dict[str, set[str]] = {agent: set() for agent in (robot, *humans)}
+    for b in results[_REACHABLE]:
         if str(b["a"]) in reachable:
             reachable[str(b["a"])].add(str(b["o"]))
     return BeliefSnapshot(
         robot=robot,
-        humans=chosen,
+        humans=humans,
         objects=tuple(sorted(objects)),
         locations=_freeze(locations),
         unknown=MappingProxyType(unknown),

@@ -45,6 +45,8 @@ from clients.types import (
     Difference,
     Discrimination,
     Event,
+    Find,
+    Found,
     Health,
     HistoryEntry,
     LookupResult,
@@ -370,6 +372,13 @@ class KnowledgeClient:
         ``filters`` are SPARQL FILTER constraints (``"?x != :W_BOX"``)."""
         return self._conn.send(P.find(self._model, patterns, vars, filters))
 
+    def find_each(self, finds: Iterable[Find]) -> Found:
+        """Several finds, each in its model (a :class:`~clients.types.Find` naming none: this
+        view's), answered in one request at one revision: nothing written between them.
+        ``Found.results[i]`` is the i-th find's solutions, as :meth:`find` gives them. One bad
+        find answers nothing: its error names it (``body.finds.3.model``)."""
+        return self._conn.send(P.find_each(self._model, finds))
+
     def __getitem__(self, key: Key) -> list[Binding] | list[Value]:
         """``kb[key]``: a find, or a lookup by id or label, as pykb's (see the class)."""
         question = S.query(key)
@@ -649,6 +658,10 @@ class AsyncKnowledgeClient:
     ) -> list[Binding]:
         """See :meth:`KnowledgeClient.find`."""
         return await self._conn.send(P.find(self._model, patterns, vars, filters))
+
+    async def find_each(self, finds: Iterable[Find]) -> Found:
+        """See :meth:`KnowledgeClient.find_each`."""
+        return await self._conn.send(P.find_each(self._model, finds))
 
     async def check(self, statements: Statements) -> bool:
         return await self._conn.send(P.check(self._model, statements))

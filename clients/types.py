@@ -14,7 +14,7 @@ Every result record is a frozen dataclass; its collections are tuples and read-o
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TypeAlias, Union
 
@@ -165,3 +165,26 @@ __all__ = [
     "Similarity",
     "Value",
 ]
+
+
+@dataclass(frozen=True, slots=True)
+class Find:
+    """One find of :meth:`~clients.KnowledgeClient.find_each`: its patterns (one string, or
+    several), the variables to answer (``None``: every named one), SPARQL FILTER constraints,
+    and the model it asks (``None``: the client view's own)."""
+
+    patterns: str | Sequence[str]
+    vars: Sequence[str] | None = None
+    filters: str | Sequence[str] = ()
+    model: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Found:
+    """What :meth:`~clients.KnowledgeClient.find_each` answers: every find's solutions, in
+    the order asked, all at one revision of the server (``POST /finds``)."""
+
+    #: the revision every answer is at: the server's last when it answered
+    revision: int
+    #: each find's solutions, as :meth:`~clients.KnowledgeClient.find` gives them
+    results: tuple[list[Binding], ...]

@@ -25,11 +25,12 @@ from typing import Final, TypeVar
 
 from contracts.enums import LookupKind, Memory, Trigger
 from contracts.errors import OroError
-from oro_server import categorisation, lookup, matching
+from oro_server import categorisation, find_batch, lookup, matching
 from oro_server.changes import Plan, plan_change
 from oro_server.clock import Clock, SystemClock
 from oro_server.events import Callback, EventBus
 from oro_server.exceptions import InvalidArgument
+from oro_server.find_batch import Answers, Find
 from oro_server.grammar import parse_patterns, parse_statements, parse_term
 from oro_server.history import Entry
 from oro_server.index import TripleIndex, UnionFacts
@@ -348,6 +349,62 @@ class KnowledgeBase:
                 return lambda: answer
             name = m.name
         return functools.partial(run_ask, self._store, name, query)
+
+    def find_each(
+        self, finds: Sequence[Find], *, budget_s: float | None = None, where: str = "finds"
+    ) -> Answers:
+        """Every find's solutions, each in its own model, all at one revision: the last
+        committed, read with them under the lock every write commits under, so none commits
+        between them (:mod:`oro_server.find_batch`). A find without filters is answered in
+        memory (``budget_s``: each one's, as for :meth:`find`); one with filters by the store's
+        engine, under the lock too. Nothing is answered unless everything is: the first bad
+        find raises its error named at its place (``finds.3.model``; ``where``: the prefix)."""
+        queries = find_batch.queries(finds, self.settings, where)
+        with self._lock:
+            self._expire_due()
+            models = self._batch_models(finds, where)
+            results: list[list[dict[str, Term]]] = []
+            for m, query in zip(models, queries, strict=True):
+                if query.filters:
+                    results.append(run_find(self._store, m.name, query))
+                else:
+                    view = self._view(m)
+                    found = matching.solutions(
+                        view, query.patterns, query.variables, budget_s=budget_s
+                    )
+                    results.append(found)
+            return Answers(self._writer.revision, tuple(results))
+
+    def prepare_find_each(
+        self, finds: Sequence[Find], *, where: str = "finds"
+    ) -> Callable[[], Answers]:
+        """A batch for the store's engine, as :meth:`prepare_find` is a find: validated, its
+        models resolved now. The call returned takes the lock and reads the revision and the
+        store: run in a process forked while :meth:`quiescent` (the forking thread's lock is
+        its own there), everything is the fork's revision; a model gone since is 404 then."""
+        queries = find_batch.queries(finds, self.settings, where)
+        with self._lock:
+            self._expire_due()
+            self._batch_models(finds, where)
+
+        def answer() -> Answers:
+            with self._lock:
+                models = self._batch_models(finds, where)
+                results = tuple(
+                    run_find(self._store, m.name, q) for m, q in zip(models, queries, strict=True)
+                )
+                return Answers(self._writer.revision, results)
+
+        return answer
+
+    def _batch_models(self, finds: Sequence[Find], where: str) -> list[Model]:
+        models: list[Model] = []
+        for index, find in enumerate(finds):
+            try:
+                models.append(self._registry.get(find.model))
+            except OroError as error:
+                raise find_batch.named(error, where, index, "model") from None
+        return models
 
     @contextlib.contextmanager
     def quiescent(self) -> Iterator[None]:

@@ -11,6 +11,7 @@ from fastapi import APIRouter
 
 from api.lean import LeanRoute
 from api.routes import (
+    finds,
     graph,
     history,
     knowledge,
@@ -29,6 +30,7 @@ ROUTERS: list[APIRouter] = [
     models.router,
     statements.router,
     queries.router,
+    finds.router,
     knowledge.router,
     history.router,
     model_state.router,

@@ -3,7 +3,7 @@ geometry worker fills (the embedded worker on the paper's scenarios, in-process)
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import httpx
 import pytest
@@ -88,30 +88,109 @@ def test_an_unknown_human_is_refused_by_name() -> None:
         read_beliefs(kb, humans=["NOBODY"])
 
 
-class ChangesAtEveryRead(httpx.BaseTransport):
-    """The app, where another client adds a fact before every read of Patrick's model: the
-    server never stands still while the beliefs are read."""
+def test_a_name_that_is_a_model_but_no_human_is_refused_with_the_humans() -> None:
+    settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / "paper-fig1.yaml")
+    with (
+        TestClient(create_app(settings)) as http,
+        KnowledgeClient(transport=AppTransport(http)) as kb,
+        pytest.raises(UnknownAgent, match=r"BOB~PATRICK is not a human .*humans: BOB, PATRICK"),
+    ):
+        read_beliefs(kb, humans=["BOB~PATRICK"])
 
-    def __init__(self, http: TestClient) -> None:
+
+def move_white_box(kb: KnowledgeClient, spot: str) -> None:
+    """Bob puts the white box on ``spot`` in front of everyone: one revision of the robot's
+    and Patrick's models, as a frame is."""
+    place = {
+        "remove": ["W_BOX isNextTo *", "* isNextTo W_BOX", "W_BOX isOn *", "W_BOX isIn *"],
+        "add": [f"W_BOX isOn {spot}"],
+    }
+    kb.revise_each({"myself": place, "PATRICK": place})
+
+
+class MovesBeforeEveryRequest(httpx.BaseTransport):
+    """The app, where another client moves the white box (in every model at once) before every
+    request of the reader, and ``also`` happens before each ``POST /finds``: the server never
+    stands still between two of the reader's requests."""
+
+    def __init__(self, http: TestClient, also: Callable[[KnowledgeClient], None] | None = None):
         self._app = AppTransport(http)
-        self._other = KnowledgeClient(transport=AppTransport(http))
-        self.changes = 0
+        self.other = KnowledgeClient(transport=AppTransport(http))
+        self._also = also
+        #: the reader's requests, ``METHOD path``
+        self.requests: list[str] = []
 
     def handle_request(self, request: httpx.Request) -> httpx.Response:
-        if request.url.path == "/models/PATRICK/find":
-            self.changes += 1
-            self._other.add([f"CHANGE_{self.changes} rdf:type Thing"])
+        self.requests.append(f"{request.method} {request.url.path}")
+        move_white_box(self.other, f"SPOT_{len(self.requests)}")
+        if self._also is not None and request.url.path == "/finds":
+            self._also(self.other)
         return self._app.handle_request(request)
 
 
-def test_beliefs_read_while_the_server_keeps_changing_are_refused_not_half_read() -> None:
+@pytest.fixture
+def fig1_http() -> Iterator[TestClient]:
     settings = ServerSettings(memory=True, scenario=SCENARIOS_DIR / "paper-fig1.yaml")
     with TestClient(create_app(settings)) as http:
-        transport = ChangesAtEveryRead(http)
-        with (
-            KnowledgeClient(transport=transport) as kb,
-            pytest.raises(Conflict, match=f"changed while .* {MAX_READS} times in a row"),
-        ):
-            read_beliefs(kb, humans=["PATRICK"])
-        # it read again each time, and never more than it says
-        assert transport.changes == MAX_READS * 4
+        yield http
+
+
+def test_beliefs_read_while_the_box_keeps_moving_are_one_revision_s(
+    fig1_http: TestClient,
+) -> None:
+    """Finds one by one would see the robot's model before a move and Patrick's after it (a
+    false belief that never was), or never stand still; the one request sees one revision."""
+    transport = MovesBeforeEveryRequest(fig1_http)
+    with KnowledgeClient(transport=transport) as kb:
+        beliefs = read_beliefs(kb, humans=["PATRICK"])
+
+    assert transport.requests == ["POST /finds"]
+    assert beliefs.location("W_BOX") == {("isOn", "SPOT_1")}
+    assert beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
+
+
+def test_every_human_s_beliefs_are_read_in_one_request_after_the_models(
+    fig1_http: TestClient,
+) -> None:
+    transport = MovesBeforeEveryRequest(fig1_http)
+    with KnowledgeClient(transport=transport) as kb:
+        beliefs = read_beliefs(kb)
+
+    assert transport.requests == ["GET /models", "POST /finds"]
+    assert beliefs.humans == ("BOB", "PATRICK")
+    assert beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
+    assert beliefs.location("W_BOX") == {("isOn", "SPOT_2")}
+
+
+def test_a_human_who_appears_after_the_models_were_listed_is_read_again(
+    fig1_http: TestClient,
+) -> None:
+    arrived: list[str] = []
+
+    def someone_arrives_once(other: KnowledgeClient) -> None:
+        if not arrived:
+            arrived.append("ALICE")
+            other.add(["ALICE rdf:type Human", "ALICE isNextTo TABLE"])
+
+    transport = MovesBeforeEveryRequest(fig1_http, someone_arrives_once)
+    with KnowledgeClient(transport=transport) as kb:
+        beliefs = read_beliefs(kb)
+
+    assert transport.requests == ["GET /models", "POST /finds"] * 2
+    assert beliefs.humans == ("ALICE", "BOB", "PATRICK")
+    assert beliefs.knowledge("ALICE", "W_BOX") is Knowledge.UNKNOWN
+    assert beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
+
+
+def test_humans_who_keep_appearing_are_refused_not_half_read(fig1_http: TestClient) -> None:
+    def someone_arrives(other: KnowledgeClient) -> None:
+        other.add([f"HUMAN_{other.health().revision} rdf:type Human"])
+
+    transport = MovesBeforeEveryRequest(fig1_http, someone_arrives)
+    with (
+        KnowledgeClient(transport=transport) as kb,
+        pytest.raises(Conflict, match=f"agents changed .* {MAX_READS} times in a row"),
+    ):
+        read_beliefs(kb)
+    # it read again each time, and never more than it says
+    assert transport.requests == ["GET /models", "POST /finds"] * MAX_READS

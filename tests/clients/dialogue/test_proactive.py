@@ -187,8 +187,8 @@ def test_a_human_the_robot_does_not_know_is_refused_at_start(kb: KnowledgeClient
 
 
 class MovesDuringARead(httpx.BaseTransport):
-    """HTTP into the live server; once :attr:`armed`, the first request on Patrick's model has
-    ``move`` happen first, so that a read of the robot's model, then Patrick's, straddles it."""
+    """HTTP into the live server; once :attr:`armed`, the helper's next read (``POST /finds``,
+    the robot's model and Patrick's at once) has ``move`` happen just before it."""
 
     def __init__(self, move: Callable[[], None]) -> None:
         self._inner = httpx.HTTPTransport()
@@ -197,7 +197,7 @@ class MovesDuringARead(httpx.BaseTransport):
         self.moved = False
 
     def handle_request(self, request: httpx.Request) -> httpx.Response:
-        if self.armed and request.url.path.startswith(f"/models/{PATRICK}/"):
+        if self.armed and request.url.path == "/finds" and PATRICK.encode() in request.read():
             self.armed = False
             self._move()
             self.moved = True
