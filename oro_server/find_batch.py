@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from contracts.errors import OroError
-from oro_server.exceptions import InvalidArgument
+from oro_server.exceptions import FilterError, InvalidArgument
 from oro_server.grammar import parse_patterns
 from oro_server.queries import Query, build_query
 from oro_server.settings import CoreSettings
@@ -70,7 +70,8 @@ def queries(finds: Sequence[Find], settings: CoreSettings, where: str) -> list[Q
             patterns = parse_patterns(find.patterns, max_chars=settings.max_statement_chars)
             parsed.append(build_query(patterns, find.vars, find.filters, settings.query_limits))
         except OroError as error:
-            raise named(error, where, index, "patterns") from None
+            field = "filters" if isinstance(error, FilterError) else "patterns"
+            raise named(error, where, index, field) from None
     return parsed
 
 

@@ -32,6 +32,7 @@ Operation = tuple[str, str, dict[str, Any]]
 
 #: the routes that run under the query time limit (503 past it)
 TIMED = {
+    ("post", "/finds"),
     ("post", "/models/{model}/find"),
     ("post", "/models/{model}/check"),
     ("post", "/models/{model}/history/find"),
