@@ -15,6 +15,8 @@ from clients import (
     ChangeKind,
     Consistency,
     Difference,
+    Find,
+    Found,
     Health,
     Inconsistent,
     KnowledgeClient,
@@ -83,6 +85,20 @@ async def test_add_find_check_remove(kb: AsyncKnowledgeClient, server_kb: Knowle
     await kb.remove(["W_BOX isOn *"])
 
     assert await kb.check("W_BOX isAt TABLE") is False
+
+
+async def test_find_each_answers_every_model_at_one_revision(
+    scene: AsyncKnowledgeClient, server_kb: KnowledgeBase
+) -> None:
+    server_kb.add(["W_BOX isOn SHELF"], models="PATRICK")
+
+    found = await scene.find_each(
+        [Find("?x isOn TABLE", filters=["?x != :W_BOX"]), Find("W_BOX isOn ?y", model="PATRICK")]
+    )
+
+    assert found == Found(server_kb.revision, ([{"x": "B_BOX"}], [{"y": "SHELF"}]))
+    with pytest.raises(UnknownModel, match=r"body\.finds\.0\.model"):
+        await scene.find_each([Find("?x isOn TABLE", model="NOBODY")])
 
 
 async def test_revise_and_update(kb: AsyncKnowledgeClient, server_kb: KnowledgeBase) -> None:

@@ -19,6 +19,8 @@ from clients import (
     Consistency,
     Difference,
     Discrimination,
+    Find,
+    Found,
     Health,
     HistoryEntry,
     Inconsistent,
@@ -225,6 +227,28 @@ def test_find_with_vars_and_filters(scene: KnowledgeClient) -> None:
         {"x": "W_BOX", "c": "white"},
     ]
     assert scene.find("?x isOn TABLE", filters=["?x != :W_BOX"]) == [{"x": "B_BOX"}]
+
+
+def test_find_each_answers_every_model_at_the_server_s_revision(
+    scene: KnowledgeClient, server_kb: KnowledgeBase
+) -> None:
+    server_kb.add(["W_BOX isOn SHELF"], models="PATRICK")
+    patrick = scene.model("PATRICK")
+
+    found = patrick.find_each(
+        [Find("W_BOX isOn ?y"), Find(["?x isOn TABLE"], filters=["?x != :W_BOX"], model="myself")]
+    )
+
+    assert found == Found(server_kb.revision, ([{"y": "SHELF"}], [{"x": "B_BOX"}]))
+
+
+def test_find_each_with_a_bad_find_raises_its_error_naming_it(scene: KnowledgeClient) -> None:
+    with pytest.raises(UnknownModel, match=r"body\.finds\.1\.model: no model named 'NOBODY'") as e:
+        scene.find_each([Find("?x isOn TABLE"), Find("?x isOn TABLE", model="NOBODY")])
+    assert e.value.detail["find"] == 1
+    with pytest.raises(ParseError) as bad:
+        scene.find_each([Find("?x isOn")])
+    assert bad.value.detail["field"] == "body.finds.0.patterns"
 
 
 def test_find_returns_literals_as_json_values(kb: KnowledgeClient) -> None:

@@ -25,7 +25,7 @@ from clients.errors import (
     UnknownModel,
     error_for,
 )
-from clients.types import Change, Event, HistoryEntry, LookupResult, Revision
+from clients.types import Change, Event, Find, Found, HistoryEntry, LookupResult, Revision
 from contracts.enums import ChangeKind, LookupKind, Memory, Trigger
 
 
@@ -107,6 +107,28 @@ def test_find_strips_question_marks_from_vars_and_keeps_values_typed() -> None:
         {"x": "B_BOX", "c": "black"},
         {"x": "ONE", "c": 1},
     ]
+
+
+def test_find_each_names_each_find_s_model_and_reads_the_answers_in_order() -> None:
+    call = P.find_each(
+        "PATRICK",
+        [Find("?x isOn ?y", vars=["?x"]), Find(["?x a Box"], filters=["?x != :W"], model="myself")],
+    )
+    assert (call.method, call.path) == ("POST", "/finds")
+    assert call.json == {
+        "finds": [
+            {"model": "PATRICK", "patterns": ["?x isOn ?y"], "vars": ["x"]},
+            {"model": "myself", "patterns": ["?x a Box"], "filters": ["?x != :W"]},
+        ]
+    }
+    body = {"revision": 7, "results": [{"results": [{"x": "W"}]}, {"results": []}]}
+    assert P.finish(call, answer(call, body=body)) == Found(7, ([{"x": "W"}], []))
+
+
+def test_find_each_refuses_an_answer_of_another_length() -> None:
+    call = P.find_each("myself", [Find("?x isOn ?y"), Find("?x a Box")])
+    with pytest.raises(ProtocolError, match="1 answers to 2 finds"):
+        P.finish(call, answer(call, body={"revision": 7, "results": [{"results": []}]}))
 
 
 def test_terms_in_paths_are_percent_encoded() -> None:
