@@ -4,10 +4,15 @@ literals (``true``, ``42``, ``"white"``)."""
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING
 
+from contracts.errors import OroError
 from oro_server.models import check_model_name
 from oro_server.namespaces import python_value, short_name
 from oro_server.types import Term, Triple
+
+if TYPE_CHECKING:
+    from oro_server.kb import KnowledgeBase
 
 JSONValue = str | int | float | bool
 
@@ -50,3 +55,20 @@ def models_asked(given: str | None) -> frozenset[str] | None:
     if given is None or given == "":
         return None
     return frozenset(check_model_name(name.strip()) for name in given.split(","))
+
+
+def models_known(given: str | None, kb: KnowledgeBase) -> frozenset[str] | None:
+    """:func:`models_asked`, each a model ``kb`` has; else the first that is not, in the order
+    given, raises what a model's own route answers for it (404 ``unknown_model``; 400
+    ``invalid_model_name`` for no model name, or a chain the server allows no model for), its
+    ``detail["field"]`` the parameter, ``models``."""
+    asked = models_asked(given)
+    if given is None or asked is None:
+        return None
+    for name in given.split(","):
+        try:
+            kb.model_name(name.strip())
+        except OroError as error:
+            error.detail = {**error.detail, "field": "models"}
+            raise
+    return asked

@@ -154,6 +154,13 @@ class KnowledgeBase:
         with self._lock:
             return name in self._registry
 
+    def model_name(self, name: str) -> str:
+        """The name of the model ``name`` names (``myself`` for the robot's id); if there is
+        none, the error a read of it raises: :class:`UnknownModel`, or
+        :class:`InvalidModelName` for no model name or a chain the settings do not allow."""
+        with self._lock:
+            return self._registry.get(name).name
+
     # -- changes -------------------------------------------------------------------------------
 
     def revise(

@@ -237,7 +237,10 @@ def scene_router(
     routes = APIRouter(tags=["geometry"], dependencies=list(dependencies))
     unavailable = errors((503, "the geometry worker is not running"))
     with_time = errors(
-        (400, "no frame kept at or before `time`"), 422, (503, "the geometry worker is not running")
+        (400, "no frame kept at or before `time`, or a name in `models` no model can have"),
+        (404, "a model in `models` that the server has not"),
+        422,
+        (503, "the geometry worker is not running"),
     )
 
     @routes.get(
@@ -265,13 +268,14 @@ def scene_router(
             str | None,
             Query(
                 description="the models whose beliefs to give, comma-separated (`PATRICK,"
-                "PATRICK~BOB`; default: every one's); a model with no beliefs in the scene is"
-                " left out"
+                "PATRICK~BOB`; default: every one's), each a model of the server (else 404, or"
+                " 400, as on the model's own routes); one with no beliefs in the scene is left"
+                " out"
             ),
         ] = None,
     ) -> WorldOut:
         live, watch, _ = embedded(request)
-        asked = terms.models_asked(models)
+        asked = terms.models_known(models, request.app.state.kb)
         if time is None:
             return await live.run(
                 lambda worker: world_out(None if worker.world is None else watch.now(worker), asked)

@@ -91,12 +91,48 @@ def test_after_fig1_the_chains_have_their_beliefs_too(fig1: TestClient) -> None:
 
 
 def test_the_world_gives_the_beliefs_of_the_models_asked(fig1: TestClient) -> None:
-    world = ok(fig1.get("/geometry/world", params={"models": "PATRICK~BOB,myself,NOBODY"}))
+    world = ok(fig1.get("/geometry/world", params={"models": "PATRICK~BOB,myself"}))
 
-    assert set(world["beliefs"]) == {"PATRICK~BOB", "myself"}  # NOBODY believes nothing here
+    assert set(world["beliefs"]) == {"PATRICK~BOB", "myself"}
     assert world["objects"]["W_BOX"]  # the poses all the same
     bad = fig1.get("/geometry/world", params={"models": "PATRICK,no spaces"})
     assert error(bad, 400, "invalid_model_name")["message"].startswith("'no spaces'")
+
+
+def test_a_model_the_server_has_not_is_404_as_on_its_own_routes(fig1: TestClient) -> None:
+    asked = fig1.get("/geometry/world", params={"models": "PATRICK, NOBODY,myself"})
+    own = fig1.get("/models/NOBODY/facts")
+
+    body = error(asked, 404, "unknown_model")
+    assert body["message"] == error(own, 404, "unknown_model")["message"]
+    assert body["detail"] == {"model": "NOBODY", "field": "models"}
+    assert fig1.get("/geometry/world", params={"models": "NOBODY", "time": 0}).status_code == 404
+
+
+@pytest.mark.parametrize(
+    ("models", "status", "kind"),
+    [
+        ("PATRICK~PATRICK", 400, "invalid_model_name"),  # no chain: twice in a row
+        ("ROBOT~PATRICK", 400, "invalid_model_name"),  # no chain starts with the robot
+        ("PATRICK~NOBODY", 404, "unknown_model"),  # an agent with no model
+    ],
+)
+def test_a_chain_the_server_allows_no_model_for_is_answered_as_its_own_routes(
+    fig1: TestClient, models: str, status: int, kind: str
+) -> None:
+    asked = error(fig1.get("/geometry/world", params={"models": models}), status, kind)
+    own = error(fig1.get(f"/models/{models}/facts"), status, kind)
+
+    assert asked["message"] == own["message"]
+    assert asked["detail"] == {**own["detail"], "field": "models"}
+
+
+def test_a_model_with_no_beliefs_in_the_scene_is_left_out(fig1: TestClient) -> None:
+    ok(fig1.put("/models/ALICE"), 201)
+
+    world = ok(fig1.get("/geometry/world", params={"models": "ALICE,PATRICK"}))
+
+    assert set(world["beliefs"]) == {"PATRICK"}
 
 
 def test_after_fig2_patrick_lacks_a_belief_last_held_where_he_left_it(fig2: TestClient) -> None:
