@@ -13,17 +13,18 @@ find before any is answered, each error naming the find's place in the batch
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from contracts.errors import OroError
-from oro_server.exceptions import FilterError, InvalidArgument
+from oro_server.exceptions import FilterError, InvalidArgument, QueryTimeout
 from oro_server.grammar import parse_patterns
 from oro_server.queries import Query, build_query
 from oro_server.settings import CoreSettings
 from oro_server.types import Term
 
-__all__ = ["Answers", "Find", "named", "queries"]
+__all__ = ["Answers", "Deadline", "Find", "named", "queries"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +46,29 @@ class Answers:
 
     revision: int
     results: tuple[list[dict[str, Term]], ...]
+
+
+class Deadline:
+    """A batch's time budget (``budget_s``; ``None``: no limit), shared by its finds."""
+
+    __slots__ = ("budget_s", "deadline")
+
+    def __init__(self, budget_s: float | None) -> None:
+        self.budget_s = budget_s
+        self.deadline = None if budget_s is None else time.perf_counter() + budget_s
+
+    def left(self) -> float | None:
+        """The seconds left for the next find (``None``: no limit); :class:`QueryTimeout`
+        when none are."""
+        if self.deadline is None:
+            return None
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            raise QueryTimeout(
+                f"the batch's in-memory evaluation took more than {self.budget_s:g} s",
+                budget_s=self.budget_s,
+            )
+        return left
 
 
 def named(error: OroError, where: str, index: int, field: str) -> OroError:

@@ -363,23 +363,25 @@ class KnowledgeBase:
         """Every find's solutions, each in its own model, all at one revision: the last
         committed, read with them under the lock every write commits under, so none commits
         between them (:mod:`oro_server.find_batch`). A find without filters is answered in
-        memory (``budget_s``: each one's, as for :meth:`find`); one with filters by the store's
-        engine, under the lock too. Nothing is answered unless everything is: the first bad
-        find raises its error named at its place (``finds.3.model``; ``where``: the prefix)."""
+        memory (``budget_s``: the whole batch's, :class:`QueryTimeout` past it, as for
+        :meth:`find`); one with filters by the store's engine, under the lock too. Nothing is
+        answered unless everything is: the first bad find raises its error named at its place
+        (``finds.3.model``; ``where``: the prefix)."""
         queries = find_batch.queries(finds, self.settings, where)
         with self._lock:
             self._expire_due()
             models = self._batch_models(finds, where)
+            budget = find_batch.Deadline(budget_s)
             results: list[list[dict[str, Term]]] = []
             for m, query in zip(models, queries, strict=True):
                 if query.filters:
                     results.append(run_find(self._store, m.name, query))
                 else:
                     view = self._view(m)
-                    found = matching.solutions(
-                        view, query.patterns, query.variables, budget_s=budget_s
+                    left = budget.left()
+                    results.append(
+                        matching.solutions(view, query.patterns, query.variables, budget_s=left)
                     )
-                    results.append(found)
             return Answers(self._writer.revision, tuple(results))
 
     def prepare_find_each(

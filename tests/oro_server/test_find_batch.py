@@ -13,6 +13,7 @@ from oro_server.exceptions import (
     InvalidArgument,
     InvalidModelName,
     ParseError,
+    QueryTimeout,
     UnknownModel,
 )
 from oro_server.find_batch import Answers, Find
@@ -76,6 +77,14 @@ def test_what_expired_is_retracted_first_and_counted_in_the_revision(
     answers = kb.find_each([Find("myself", ["CUP isOn ?y"])])
 
     assert answers == Answers(before + 1, ([],))
+
+
+def test_the_budget_is_the_whole_batch_s(kb: KnowledgeBase) -> None:
+    finds = [Find("myself", ["?x isOn ?y"]), Find("PATRICK", ["?x isOn ?y"])]
+
+    assert len(kb.find_each(finds, budget_s=60.0).results) == 2
+    with pytest.raises(QueryTimeout, match="the batch's in-memory evaluation"):
+        kb.find_each(finds, budget_s=1e-9)
 
 
 def test_the_prepared_batch_reads_when_it_is_called(kb: KnowledgeBase) -> None:
