@@ -187,31 +187,47 @@ def read_beliefs(kb: KnowledgeClient, humans: Iterable[str] | None = None) -> Be
     revision of the server, nothing written in between.
 
     ``humans``: whose beliefs to read (default: every ``Human`` of the robot's model). Raises
-    :class:`~clients.errors.UnknownAgent` for one that is no human of the robot's model (or has
-    no model on the server).
+    :class:`~clients.errors.UnknownAgent` for a given one that is no human of the robot's
+    model (or has no model on the server), and :class:`~clients.errors.UnknownModel` for a
+    human of the robot's model that has no model on the server.
 
     With ``humans`` given, that is the one request. Without, the humans are those the answer
     itself names, and each human's model must be in the request: so the models are listed
-    first, and the read is made again only when the request missed a human, or named a model
-    gone, because an agent appeared or a model was deleted between the list and the read;
+    first, and the read is made again only when the answer names a human the request did not
+    read (then with that human's model too) or a model listed is gone (then listed again),
+    because an agent appeared or a model was deleted between two requests;
     :class:`~clients.errors.Conflict` after :data:`MAX_READS` such reads in a row."""
     if humans is not None:
         return _read_humans(kb, tuple(humans))
+    listed = _agents(kb)
+    named: tuple[str, ...] = ()  # humans an answer named that the listed models missed
     for _ in range(MAX_READS):
-        agents = tuple(m for m in kb.models() if m != MYSELF and SEPARATOR not in m)
+        agents = (*listed, *named)
+        finds = _finds(agents)
         try:
-            found = kb.find_each(_finds(agents))
-        except UnknownModel:
-            continue  # a model listed went before the read: list them again
+            found = kb.find_each(finds)
+        except UnknownModel as error:
+            index = error.detail.get("find") if isinstance(error.detail, Mapping) else None
+            if isinstance(index, int) and finds[index].model in named:
+                raise  # a human an answer named, with no model on the server
+            listed, named = _agents(kb), ()  # a model listed went before the read
+            continue
         known = _values(found.results[_HUMANS], "h")
-        if set(known) <= set(agents):
+        missing = tuple(h for h in known if h not in agents)
+        if not missing:
             return _snapshot(found, agents, tuple(known))
+        named = (*named, *missing)  # humans since the list: read them too
     raise client_error(
         Conflict,
         f"the agents changed between listing the models and reading their beliefs, "
         f"{MAX_READS} times in a row",
         reads=MAX_READS,
     )
+
+
+def _agents(kb: KnowledgeClient) -> tuple[str, ...]:
+    """The models of single agents (no chain), but the robot's."""
+    return tuple(m for m in kb.models() if m != MYSELF and SEPARATOR not in m)
 
 
 def _read_humans(kb: KnowledgeClient, humans: tuple[str, ...]) -> BeliefSnapshot:

@@ -13,7 +13,7 @@ from api.app import create_app
 from api.settings import ServerSettings
 from clients import KnowledgeClient
 from clients.beliefs import MAX_READS, BeliefSnapshot, Knowledge, read_beliefs
-from clients.errors import Conflict, UnknownAgent
+from clients.errors import Conflict, UnknownAgent, UnknownModel
 from geometry.scenario.loader import SCENARIOS_DIR
 from tests.api.conftest import AppTransport
 
@@ -176,7 +176,7 @@ def test_a_human_who_appears_after_the_models_were_listed_is_read_again(
     with KnowledgeClient(transport=transport) as kb:
         beliefs = read_beliefs(kb)
 
-    assert transport.requests == ["GET /models", "POST /finds"] * 2
+    assert transport.requests == ["GET /models", "POST /finds", "POST /finds"]
     assert beliefs.humans == ("ALICE", "BOB", "PATRICK")
     assert beliefs.knowledge("ALICE", "W_BOX") is Knowledge.UNKNOWN
     assert beliefs.knowledge("PATRICK", "W_BOX") is Knowledge.SHARED
@@ -193,4 +193,28 @@ def test_humans_who_keep_appearing_are_refused_not_half_read(fig1_http: TestClie
     ):
         read_beliefs(kb)
     # it read again each time, and never more than it says
-    assert transport.requests == ["GET /models", "POST /finds"] * MAX_READS
+    assert transport.requests == ["GET /models", *["POST /finds"] * MAX_READS]
+
+
+def test_a_model_listed_then_gone_is_listed_again(fig1_http: TestClient) -> None:
+    def the_visitor_s_model_goes_once(other: KnowledgeClient) -> None:
+        if "VISITOR" in other.models():
+            other.delete_model("VISITOR")
+
+    transport = MovesBeforeEveryRequest(fig1_http, the_visitor_s_model_goes_once)
+    with KnowledgeClient(transport=transport) as kb:
+        transport.other.create_model("VISITOR")  # an agent's model, no human's
+        beliefs = read_beliefs(kb)
+
+    assert transport.requests == ["GET /models", "POST /finds"] * 2
+    assert beliefs.humans == ("BOB", "PATRICK")
+
+
+def test_a_human_with_no_model_is_an_unknown_model(fig1_http: TestClient) -> None:
+    """Bob is still a human of the robot's model once his model is gone: his beliefs cannot be
+    read, and reading again would not change that."""
+    with KnowledgeClient(transport=AppTransport(fig1_http)) as kb:
+        kb.delete_model("BOB")
+        assert "BOB rdf:type Human" in kb
+        with pytest.raises(UnknownModel, match="BOB"):
+            read_beliefs(kb)
