@@ -6,9 +6,10 @@ robot's model before it and Patrick's after. :meth:`~oro_server.kb.KnowledgeBase
 answers a batch of :class:`Find` under the knowledge base's lock, which every write commits
 under, so all of it is one revision's, and says which (:class:`Answers`).
 
-This module holds what the batch needs outside the lock: its values, and the parsing of every
-find before any is answered, each error naming the find's place in the batch
-(``finds.3.patterns``: the fourth find's patterns) in its ``detail["field"]`` and its message.
+This module holds what the batch needs besides the lock: its values, its time budget
+(:class:`Deadline`), and the parsing of every find before any is answered, each error naming
+the find's place in the batch (``finds.3.patterns``: the fourth find's patterns) in its
+``detail["field"]`` and its message.
 """
 
 from __future__ import annotations

@@ -6,12 +6,12 @@ two of them. Here every answer is the same revision's, the server's last, nothin
 between (:meth:`~oro_server.kb.KnowledgeBase.find_each`), and the answer says which.
 
 Each find is answered as ``POST /models/{model}/find`` answers it: in memory when it is quick;
-a batch with filters, or one whose finds together take longer than the inline budget (one find's
-budget: the event loop is held no longer than by one find), is answered whole by a query
-process, forked at one revision, cut at the query time limit (503). Nothing is
-answered unless everything is: a find that does not fit the schema is a 422, one whose patterns
-do not parse a 400, one whose model is not there a 404 (not a model name: a 400), each naming
-the find's place (``body.finds.3.model``).
+a batch with filters, or one whose finds together take longer than the inline budget (one
+find's: the event loop is held no longer than by one find), is answered whole by a query
+process, forked at one revision, cut at the query time limit (503). Nothing is answered unless
+everything is: a find that does not fit the schema is a 422, one whose patterns do not parse a
+400, one whose model is not there a 404 (not a model name: a 400), each naming the find's place
+(``body.finds.3.model``).
 """
 
 from __future__ import annotations
