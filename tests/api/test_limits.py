@@ -276,6 +276,7 @@ GOOD_BODIES: dict[str, object] = {
     "/models/myself/statements": {"add": ["W_BOX isOn TABLE"]},
     "/revisions": {"changes": {"myself": {"add": ["W_BOX isOn TABLE"]}}},
     "/models/myself/find": {"patterns": ["?x isOn ?y"]},
+    "/finds": {"finds": [{"model": "myself", "patterns": ["?x isOn ?y"]}]},
     "/models/myself/check": {"statements": ["W_BOX isOn TABLE"]},
     "/models/myself/discriminate": {"candidates": ["W_BOX"]},
     "/models/myself/history/find": {"time": 0, "patterns": ["?x isOn ?y"]},
