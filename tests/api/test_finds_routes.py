@@ -218,6 +218,12 @@ class FairLock:
         self._lock.release()
 
 
+#: the finds answered in memory however long the frame takes to be let in (past the inline
+#: budget the batch would go to a query process, forked once the frame has committed)
+PATIENT = ServerSettings(memory=True, inline_query_budget_s=600.0)
+
+
+@pytest.mark.parametrize("server_settings", [PATIENT], ids=["patient"])
 def test_a_write_during_the_finds_commits_after_them_not_between(
     scene: TestClient,
     server_kb: KnowledgeBase,
