@@ -38,6 +38,7 @@ from api.responses import errors
 from api.send_queue import SendQueue
 from api.settings import ServerSettings
 from contracts.error_body import body
+from contracts.limits import ACTIVITY_ENTRIES_PER_POST, ACTIVITY_TEXT_CHARS
 from serving.auth import unauthorized_response
 from serving.responses import Responses, describe_json_bodies
 
@@ -46,9 +47,9 @@ __all__ = ["KEPT", "ActivityKind", "ActivityLog", "install"]
 #: how many entries the log keeps (the oldest go first)
 KEPT: Final = 1000
 #: the most entries one post may hold
-MOST_PER_POST: Final = 100
+MOST_PER_POST: Final = ACTIVITY_ENTRIES_PER_POST
 #: the longest text of an entry, characters
-LONGEST_TEXT: Final = 4000
+LONGEST_TEXT: Final = ACTIVITY_TEXT_CHARS
 
 
 class ActivityKind(enum.StrEnum):

@@ -10,6 +10,10 @@ server's ``/viewer`` page) shows it::
         log.post(ActivityEntry("said", "Where is the white box?", who="BOB", to="ROBOT"))
         log.read()        # [LoggedEntry(number=1, time=..., kind="said", ...)]
 
+A text longer than the server takes for one entry (:data:`~contracts.limits.ACTIVITY_TEXT_CHARS`)
+is posted as several entries of the same kind, cut between lines where it can be, and more
+entries than one post may hold go in several posts, in order.
+
 Errors are the client's one tree (:mod:`clients.errors`): a refused entry is
 :class:`~clients.errors.BadRequest` naming the field, a wrong token
 :class:`~clients.errors.Unauthorized`, a server that cannot be reached
@@ -18,7 +22,8 @@ Errors are the client's one tree (:mod:`clients.errors`): a refused entry is
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass, replace
 from types import TracebackType
 from typing import Any, Self
 
@@ -27,6 +32,7 @@ import httpx
 from clients import _protocol as P
 from clients._parsing import bad, json_object
 from clients.errors import TransportError
+from contracts.limits import ACTIVITY_ENTRIES_PER_POST, ACTIVITY_TEXT_CHARS
 
 __all__ = ["ActivityClient", "ActivityEntry", "LoggedEntry"]
 
@@ -54,6 +60,31 @@ class LoggedEntry:
     text: str
     who: str | None
     to: str | None
+
+
+def text_pieces(text: str, longest: int = ACTIVITY_TEXT_CHARS) -> list[str]:
+    """``text`` cut into pieces of at most ``longest`` characters that join back into it: cut
+    after a line's end where one falls within the piece, else at ``longest``."""
+    pieces: list[str] = []
+    start = 0
+    while len(text) - start > longest:
+        end = text.rfind("\n", start, start + longest) + 1
+        if end <= start:
+            end = start + longest
+        pieces.append(text[start:end])
+        start = end
+    pieces.append(text[start:])
+    return pieces
+
+
+def _postable(entries: tuple[ActivityEntry, ...]) -> Iterator[ActivityEntry]:
+    for entry in entries:
+        for piece in text_pieces(entry.text):
+            yield replace(entry, text=piece)
+
+
+def _fields(entry: ActivityEntry) -> dict[str, str]:
+    return {k: v for k, v in asdict(entry).items() if v is not None}
 
 
 def _logged(raw: Any, where: str) -> LoggedEntry:
@@ -94,9 +125,15 @@ class ActivityClient:
         self._closed = False
 
     def post(self, *entries: ActivityEntry) -> list[LoggedEntry]:
-        """Append ``entries`` (in order, at most 100); returns them as the server keeps them."""
-        body = {"entries": [{k: v for k, v in asdict(e).items() if v is not None} for e in entries]}
-        return self._send("POST", {}, body)
+        """Append ``entries``, in order; returns them as the server keeps them (a long text's
+        entry as its pieces)."""
+        postable = list(_postable(entries))
+        logged: list[LoggedEntry] = []
+        for first in range(0, len(postable), ACTIVITY_ENTRIES_PER_POST):
+            batch = postable[first : first + ACTIVITY_ENTRIES_PER_POST]
+            body = {"entries": [_fields(entry) for entry in batch]}
+            logged += self._send("POST", {}, body)
+        return logged
 
     def read(self, after: int = 0) -> list[LoggedEntry]:
         """The entries kept numbered above ``after`` (default: all kept), oldest first."""

@@ -33,6 +33,12 @@ DEFAULT_MAX_WAITING_FRAMES: Final = 64
 #: The longest request URL (path and query) a server takes, bytes: httptools' own limit, past
 #: which the HTTP layer answers 414 (``serving.http_protocol``).
 MAX_URL_BYTES: Final = 65_535
+#: The longest text of one activity log entry (``POST /activity``), characters: the server
+#: refuses a longer one, and :class:`clients.activity.ActivityClient` posts a longer text as
+#: several entries.
+ACTIVITY_TEXT_CHARS: Final = 4000
+#: The most entries one ``POST /activity`` may hold.
+ACTIVITY_ENTRIES_PER_POST: Final = 100
 
 # openers as +1, closers as -1 (signed bytes), quotes kept (to cut strings out), all else dropped
 _OPEN, _CLOSE = b"\x01", b"\xff"
