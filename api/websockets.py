@@ -35,9 +35,11 @@ Resources, all in :class:`~api.settings.ServerSettings`:
 
 A closed socket drops its subscriptions. The core calls subscribers on the committing thread;
 the hub writes each event's JSON text there (the text of its bindings once for the events of a
-revision that share them: every model a frame changed the same way) and hands it to the
-socket's queue on the event loop, thread-safely; a failure writing it closes the socket with
-1011, as a failure sending it does.
+revision that share them: every model a frame changed the same way) and hands the revision's
+events, every socket's, to the event loop in one thread-safe call once the core has delivered
+them all (:meth:`EventHub.hand_off`, a revision listener: one wake-up of the loop per revision,
+not one per event), where each goes to its socket's queue in the order the core delivered them;
+a failure writing one closes its socket with 1011, as a failure sending it does.
 """
 
 from __future__ import annotations
@@ -47,7 +49,9 @@ import contextlib
 import json
 import logging
 import re
+from collections.abc import Callable
 from enum import IntEnum
+from functools import partial
 from typing import Any
 
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
@@ -62,7 +66,7 @@ from contracts.limits import json_too_deep
 from oro_server.events import Event
 from oro_server.exceptions import InvalidArgument
 from oro_server.kb import KnowledgeBase
-from oro_server.types import Binding
+from oro_server.types import Binding, Revision
 from serving.auth import unauthorized_response
 
 router = APIRouter()
@@ -180,6 +184,18 @@ class EventHub:
         self.count = 0
         self._closed = False
         self._wire: tuple[tuple[Binding, ...], list[dict[str, Any]], str] | None = None
+        #: what the revision being delivered brings for the loop, in delivery order (on the
+        #: committing thread, under the core's lock: commits come one at a time)
+        self._outbox: list[Callable[[], None]] = []
+        kb.add_revision_listener(self.hand_off)
+
+    def hand_off(self, revision: Revision) -> None:
+        """The revision's events, delivered by the core just before, to the loop in one call
+        (a revision listener: on the committing thread, after the core's delivery)."""
+        if not self._outbox:
+            return
+        outbox, self._outbox = self._outbox, []
+        self.loop.call_soon_threadsafe(_run_all, outbox)
 
     def _message(self, event: Event) -> EventMessage:
         """The event's message and its text (on the committing thread)."""
@@ -242,9 +258,9 @@ class EventHub:
             except Exception:  # noqa: BLE001 -- the server failed on this socket: it is told
                 _log.exception("writing an event for an events socket failed")
                 reason = "the server failed to write to this socket"
-                self.loop.call_soon_threadsafe(socket.close, CloseCode.INTERNAL_ERROR, reason)
+                self._outbox.append(partial(socket.close, CloseCode.INTERNAL_ERROR, reason))
                 return
-            self.loop.call_soon_threadsafe(socket.put_event, message, one_shot)
+            self._outbox.append(partial(socket.put_event, message, one_shot))
 
         subscription = self.kb.subscribe(
             patterns, deliver, models=models, trigger=trigger, one_shot=one_shot
@@ -276,6 +292,12 @@ class EventHub:
 
     def close(self) -> None:
         self._closed = True
+        self.kb.remove_revision_listener(self.hand_off)
+
+
+def _run_all(calls: list[Callable[[], None]]) -> None:
+    for call in calls:
+        call()
 
 
 @router.websocket("/events")

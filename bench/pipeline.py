@@ -834,8 +834,31 @@ def parse_args(argv: Sequence[str] | None) -> Config:
         description="The whole loop: 30 Hz frames into a server, models revised, events out.",
     )
     parser.add_argument("--quick", action="store_true", help="a few frames a row")
+    parser.add_argument(
+        "--rows",
+        metavar="N[,N...]",
+        type=_row_numbers,
+        help=f"only these rows, by number (1-{len(ROWS)}, in the table's order: "
+        + "; ".join(f"{i} {row.name}" for i, row in enumerate(ROWS, 1))
+        + ")",
+    )
     args = parser.parse_args(argv)
-    return Config.quick_config() if args.quick else Config()
+    cfg = Config.quick_config() if args.quick else Config()
+    if args.rows is not None:
+        cfg = replace(cfg, rows=tuple(ROWS[i - 1] for i in args.rows))
+    return cfg
+
+
+def _row_numbers(value: str) -> tuple[int, ...]:
+    """``--rows``' value: row numbers, comma-separated, each in 1..len(ROWS)."""
+    try:
+        numbers = tuple(int(part) for part in value.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r}: row numbers, comma-separated") from None
+    wrong = [n for n in numbers if not 1 <= n <= len(ROWS)]
+    if wrong:
+        raise argparse.ArgumentTypeError(f"no row {wrong[0]} (rows 1-{len(ROWS)})")
+    return numbers
 
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:

@@ -10,12 +10,13 @@ from __future__ import annotations
 import asyncio
 import base64
 import contextlib
+import contextvars
 import json
 import os
 import socket
 import threading
-from collections.abc import Iterator
-from typing import Any
+from collections.abc import Callable, Iterator
+from typing import Any, TypeVarTuple
 
 import httpx
 import pytest
@@ -713,6 +714,54 @@ def test_an_event_on_its_way_when_unsubscribing_is_not_sent(
 
         assert [socket.queue.get_nowait()["event"]] == [kept]
         assert socket.queue.empty()
+    finally:
+        hub.close()
+        loop.close()
+
+
+Ts = TypeVarTuple("Ts")
+
+
+class _CountingLoop(asyncio.SelectorEventLoop):
+    """A loop that counts the calls handed to it from other threads."""
+
+    handed = 0
+
+    def call_soon_threadsafe(
+        self,
+        callback: Callable[[*Ts], object],
+        *args: *Ts,
+        context: contextvars.Context | None = None,
+    ) -> asyncio.Handle:
+        self.handed += 1
+        return super().call_soon_threadsafe(callback, *args, context=context)
+
+
+def test_a_revisions_events_reach_the_loop_in_one_call_and_in_order(
+    server_kb: KnowledgeBase, server_settings: ServerSettings
+) -> None:
+    loop = _CountingLoop()
+    try:
+        hub = EventHub(server_kb, loop, server_settings)
+        sockets = [hub.socket() for _ in range(3)]
+        subscriptions = [
+            hub.subscribe({"patterns": ["?x rdf:type Box"]}, socket)[0] for socket in sockets
+        ]
+        before = loop.handed
+
+        revision = server_kb.add(["W_BOX rdf:type Box"])
+
+        assert loop.handed == before + 1  # three events, one wake-up of the loop
+        loop.call_soon(loop.stop)
+        loop.run_forever()
+        got = [socket.queue.get_nowait() for socket in sockets]
+        assert [(m["event"], m["revision"]) for m in got] == [
+            (s, revision.number) for s in subscriptions
+        ]
+        assert all(socket.queue.empty() for socket in sockets)
+
+        server_kb.add(["W_BOX isOn TABLE"])  # no event: nothing handed over
+        assert loop.handed == before + 1
     finally:
         hub.close()
         loop.close()

@@ -7,6 +7,8 @@ from __future__ import annotations
 import random
 from pathlib import Path
 
+import pytest
+
 from bench import pipeline
 from bench._table import Summary
 from bench.geometry import MAIN, make_frames, make_scene
@@ -83,3 +85,16 @@ def test_the_bench_scene_written_as_a_scenario_loads_as_the_same_scene(tmp_path:
     scenario = pipeline.scenario_of(bench, first, tmp_path)  # raises when it differs
     assert scenario.scene == bench.scene
     assert len(scenario.scene.entities) == MAIN.objects + MAIN.furniture
+
+
+def test_rows_chooses_the_rows_by_number_and_refuses_one_that_is_not_there(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    cfg = pipeline.parse_args(["--quick", "--rows", "1,3"])
+
+    assert cfg.quick
+    assert cfg.rows == (pipeline.ROWS[0], pipeline.ROWS[2])
+    assert pipeline.parse_args([]).rows == pipeline.ROWS
+    with pytest.raises(SystemExit):
+        pipeline.parse_args(["--rows", "9"])
+    assert f"no row 9 (rows 1-{len(pipeline.ROWS)})" in capsys.readouterr().err
