@@ -180,9 +180,15 @@ class Worker:
         }
         return dict(self._taken_over)
 
-    def process(self, frame: Frame) -> FrameResult:
-        """One perception frame in, the fact changes out (and pushed)."""
-        perceived = apply_frame(self.world, frame, self.scene, self.settings)
+    def process(self, frame: Frame, *, perceived: World | None = None) -> FrameResult:
+        """One perception frame in, the fact changes out (and pushed).
+
+        ``perceived``: the world the frame leads to, ``apply_frame(self.world, frame, ...)``
+        (:func:`~geometry.scene.frames.apply_frame`), when the caller built it already (frames
+        folded into one, each checked in turn on the way); it is taken as
+        it is, not checked again. ``None``: the frame is checked and applied here."""
+        if perceived is None:
+            perceived = apply_frame(self.world, frame, self.scene, self.settings)
         world = within_the_robots_area(perceived, self.scene)
         context = self._prepare(world, self.world)
         update = update_chains(

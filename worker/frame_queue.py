@@ -11,8 +11,8 @@ never made to wait behind one another. The policy:
   turn against the world the ones before it lead to (what it leaves out carried over from them),
   exactly as if each had been applied; a frame refused gets its own error and changes nothing;
   the others become one frame, the newest's time, that leads the worker to the same world. The
-  worker then runs once: sight, relations, beliefs and the knowledge base's revision are done
-  for that world alone;
+  worker then runs once, on the world the fold built (not built again): sight, relations,
+  beliefs and the knowledge base's revision are done for that world alone;
 - the newest frame of the batch is answered with the changes of the whole batch; each older one
   is answered, in its turn, as *coalesced* (:class:`Coalesced`: its time, and the time of the
   frame whose answer carries its changes). Nothing a frame says is lost: its poses and states are
@@ -76,6 +76,9 @@ class Folded:
     held: tuple[int, ...]
     #: index -> why that frame was refused
     refused: dict[int, InvalidFrame]
+    #: the world after every frame held: what ``apply_frame(world before, frame)`` gives
+    #: (``None`` with ``frame``)
+    world: World | None = None
 
 
 def fold(
@@ -122,7 +125,7 @@ def fold(
         removed=frozenset(ident for ident in removed if ident not in placed),
         containers={ident: current.containers[ident] for ident in containers},
     )
-    return Folded(folded, tuple(held), refused)
+    return Folded(folded, tuple(held), refused, current)
 
 
 class _Batch(Generic[T]):

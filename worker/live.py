@@ -350,9 +350,11 @@ class LiveWorker:
         self._frames.cut()
         return future
 
-    def apply(self, frame: Frame) -> FrameResult:
-        """One frame into the worker, then the simulation (on the worker's thread)."""
-        result = self.worker.process(frame)
+    def apply(self, frame: Frame, perceived: World | None = None) -> FrameResult:
+        """One frame into the worker, then the simulation (on the worker's thread);
+        ``perceived``: the world the frame leads to, when the caller built it already
+        (:meth:`Worker.process`)."""
+        result = self.worker.process(frame, perceived=perceived)
         self.frames += 1
         self.simulation.observe(self.worker, frame)
         for observer in self.observers:
@@ -389,7 +391,7 @@ class LiveWorker:
         ]
         if folded.frame is not None:
             try:
-                result = self.apply(folded.frame)
+                result = self.apply(folded.frame, folded.world)
             except Exception as error:  # noqa: BLE001 -- the answer of every frame it holds
                 for i in folded.held:
                     outcomes[i] = error

@@ -21,6 +21,7 @@ from contracts.facts import GEOMETRY_PREDICATES, Fact, ModelFact, Predicate, Sce
 from geometry.exceptions import GeometryError, InvalidFrame
 from geometry.relations.perspective import static_facts
 from geometry.scenario.loader import SCENARIOS_DIR, Scenario, load_scenario
+from geometry.scene.frames import apply_frame
 from geometry.sinks import MemorySink
 from geometry.types import AgentState, FactChanges, Frame, Pose
 from geometry.worker import MYSELF, Worker
@@ -153,6 +154,20 @@ def test_a_move_sends_only_what_changed(story: Scenario) -> None:
     assert "W_BOX isVisibleBy PATRICK" in texts(robot.removed)  # behind the grey box, from Patrick
     assert "W_BOX isOn TABLE" not in texts(robot.removed)  # still on the table: not sent again
     assert sink.models[MYSELF] == set(worker.facts[MYSELF])
+
+
+def test_a_frame_given_with_the_world_it_leads_to_is_processed_as_it_alone_would_be(
+    story: Scenario,
+) -> None:
+    frames = [
+        f for name in ("start", "hidden_while_patrick_watches") for f in story.step(name).frames
+    ]
+    alone, given = Worker(story.scene, MemorySink()), Worker(story.scene, MemorySink())
+    for frame in frames:
+        world = apply_frame(given.world, frame, story.scene, given.settings)
+        assert given.process(frame, perceived=world) == alone.process(frame)
+        assert given.world is world and world == alone.world  # taken as given, not built again
+    assert snapshot(given) == snapshot(alone)
 
 
 # -- furniture stands on furniture --------------------------------------------------------------

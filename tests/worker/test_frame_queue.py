@@ -113,9 +113,11 @@ def test_folded_frames_lead_to_the_world_each_in_turn_leads_to(frames: list[Fram
     assert folded.held == tuple(i for i in range(len(frames)) if i not in refused)
     if folded.frame is None:
         assert len(refused) == len(frames)
+        assert folded.world is None
         return
     assert folded.frame.time == frames[folded.held[-1]].time
     assert apply_frame(START, folded.frame, SCENE, SETTINGS) == world
+    assert folded.world == world  # what the worker takes as the folded frame's world
 
 
 def test_a_refused_frame_among_folded_ones_keeps_its_own_error() -> None:
