@@ -49,8 +49,8 @@ The columns:
 - *server CPU/frame*: the CPU time of the server's process (``time.process_time``: every
   thread, the event loop's, the geometry worker's, the store's), from just before the first
   timed frame is sent until its last answer and events are in, over the frames the worker
-  applied (the timed frames less the coalesced ones). The clients
-  (the perception client and the subscribers, on one asyncio loop) run in a process of their
+  applied (the timed frames less the coalesced ones). The clients (the perception client and
+  the subscribers, on one uvloop loop) run in a process of their
   own (``multiprocessing``, spawned), which tells the server's when it starts and ends, so
   their CPU time is not counted and they do not share the server's GIL; pinned with
   ``taskset``, both processes share the core.
@@ -86,6 +86,7 @@ from pathlib import Path
 from typing import Any, Final, TextIO
 
 import uvicorn
+import uvloop
 import websockets.asyncio.client
 import yaml
 
@@ -550,11 +551,14 @@ def _clients(
     conn: Connection, url: str, models: Sequence[str], texts: Sequence[str], warmup: int
 ) -> None:
     """The clients' process: :func:`_through_server`, its marks and its result sent on
-    ``conn`` as ``("start",)``, ``("end",)``, then ``("done", run)`` or ``("failed", why)``."""
+    ``conn`` as ``("start",)``, ``("end",)``, then ``("done", run)`` or ``("failed", why)``.
+    The clients' loop is uvloop, as the server's: they share its core, so their own cost is
+    kept low (it counts in the end-to-end and events columns, not in the server's CPU)."""
     try:
-        run = asyncio.run(
-            _through_server(url, models, texts, warmup, lambda what: conn.send((what,)))
-        )
+        with asyncio.Runner(loop_factory=uvloop.new_event_loop) as runner:
+            run = runner.run(
+                _through_server(url, models, texts, warmup, lambda what: conn.send((what,)))
+            )
     except BaseException as error:
         conn.send(("failed", f"{type(error).__name__}: {error}"))
         raise
