@@ -147,6 +147,12 @@ def _settle(future: asyncio.Future[Outcome], outcome: Outcome | BaseException) -
         future.set_result(outcome)
 
 
+def _settle_all(settled: list[tuple[asyncio.Future[Outcome], Outcome | BaseException]]) -> None:
+    """A batch's outcomes, in the order its frames came (on the loop: one hand-off a batch)."""
+    for future, outcome in settled:
+        _settle(future, outcome)
+
+
 class FrameQueue(Generic[T]):
     """The frames waiting for one worker thread (``pool``: one thread; see the module docstring).
 
@@ -223,6 +229,8 @@ class FrameQueue(Generic[T]):
         except Exception as error:  # noqa: BLE001 -- every frame of the batch is told
             outcomes = [error] * len(items)
         self.coalesced += sum(isinstance(o, Coalesced) for o in outcomes)
-        for (_, future), outcome in zip(items, outcomes, strict=True):
-            with contextlib.suppress(RuntimeError):  # the loop has closed: nobody is waiting
-                loop.call_soon_threadsafe(_settle, future, outcome)
+        settled: list[tuple[asyncio.Future[Outcome], Outcome | BaseException]] = [
+            (future, outcome) for (_, future), outcome in zip(items, outcomes, strict=True)
+        ]
+        with contextlib.suppress(RuntimeError):  # the loop has closed: nobody is waiting
+            loop.call_soon_threadsafe(_settle_all, settled)
