@@ -1,6 +1,7 @@
 """The whole loop at perception rate: frames in over the websocket, every model revised, events out.
 
-Run ``python -m bench.pipeline [--quick]`` (pinned: ``taskset -c 1 python -m bench.pipeline``).
+Run ``python -m bench.pipeline [--quick] [--rows N[,N...]]`` (pinned: ``taskset -c 1 python -m
+bench.pipeline``; ``--rows 1``: the paper's size alone, the rows numbered as in :data:`ROWS`).
 It prints one table: per row, the frame time of the geometry worker alone, the end-to-end frame
 time through a real server, the knowledge base's share of it, the delay from a frame to its
 events, the frames that queued, and the server's CPU time per frame, beside the targets of
