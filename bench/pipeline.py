@@ -1,6 +1,7 @@
 """The whole loop at perception rate: frames in over the websocket, every model revised, events out.
 
-Run ``python -m bench.pipeline [--quick]`` (pinned: ``taskset -c 1 python -m bench.pipeline``).
+Run ``python -m bench.pipeline [--quick] [--rows N[,N...]]`` (pinned: ``taskset -c 1 python -m
+bench.pipeline``; ``--rows 1``: the paper's size alone, the rows numbered as in :data:`ROWS`).
 It prints one table: per row, the frame time of the geometry worker alone, the end-to-end frame
 time through a real server, the knowledge base's share of it, the delay from a frame to its
 events, the frames that queued, and the server's CPU time per frame, beside the targets of
@@ -49,8 +50,8 @@ The columns:
 - *server CPU/frame*: the CPU time of the server's process (``time.process_time``: every
   thread, the event loop's, the geometry worker's, the store's), from just before the first
   timed frame is sent until its last answer and events are in, over the frames the worker
-  applied (the timed frames less the coalesced ones). The clients
-  (the perception client and the subscribers, on one asyncio loop) run in a process of their
+  applied (the timed frames less the coalesced ones). The clients (the perception client and
+  the subscribers, on one uvloop loop) run in a process of their
   own (``multiprocessing``, spawned), which tells the server's when it starts and ends, so
   their CPU time is not counted and they do not share the server's GIL; pinned with
   ``taskset``, both processes share the core.
@@ -86,6 +87,7 @@ from pathlib import Path
 from typing import Any, Final, TextIO
 
 import uvicorn
+import uvloop
 import websockets.asyncio.client
 import yaml
 
@@ -550,11 +552,14 @@ def _clients(
     conn: Connection, url: str, models: Sequence[str], texts: Sequence[str], warmup: int
 ) -> None:
     """The clients' process: :func:`_through_server`, its marks and its result sent on
-    ``conn`` as ``("start",)``, ``("end",)``, then ``("done", run)`` or ``("failed", why)``."""
+    ``conn`` as ``("start",)``, ``("end",)``, then ``("done", run)`` or ``("failed", why)``.
+    The clients' loop is uvloop, as the server's: they share its core, so their own cost is
+    kept low (it counts in the end-to-end and events columns, not in the server's CPU)."""
     try:
-        run = asyncio.run(
-            _through_server(url, models, texts, warmup, lambda what: conn.send((what,)))
-        )
+        with asyncio.Runner(loop_factory=uvloop.new_event_loop) as runner:
+            run = runner.run(
+                _through_server(url, models, texts, warmup, lambda what: conn.send((what,)))
+            )
     except BaseException as error:
         conn.send(("failed", f"{type(error).__name__}: {error}"))
         raise
@@ -834,8 +839,31 @@ def parse_args(argv: Sequence[str] | None) -> Config:
         description="The whole loop: 30 Hz frames into a server, models revised, events out.",
     )
     parser.add_argument("--quick", action="store_true", help="a few frames a row")
+    parser.add_argument(
+        "--rows",
+        metavar="N[,N...]",
+        type=_row_numbers,
+        help=f"only these rows, by number (1-{len(ROWS)}, in the table's order: "
+        + "; ".join(f"{i} {row.name}" for i, row in enumerate(ROWS, 1))
+        + ")",
+    )
     args = parser.parse_args(argv)
-    return Config.quick_config() if args.quick else Config()
+    cfg = Config.quick_config() if args.quick else Config()
+    if args.rows is not None:
+        cfg = replace(cfg, rows=tuple(ROWS[i - 1] for i in args.rows))
+    return cfg
+
+
+def _row_numbers(value: str) -> tuple[int, ...]:
+    """``--rows``' value: row numbers, comma-separated, each in 1..len(ROWS)."""
+    try:
+        numbers = tuple(int(part) for part in value.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r}: row numbers, comma-separated") from None
+    wrong = [n for n in numbers if not 1 <= n <= len(ROWS)]
+    if wrong:
+        raise argparse.ArgumentTypeError(f"no row {wrong[0]} (rows 1-{len(ROWS)})")
+    return numbers
 
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
