@@ -245,6 +245,7 @@ def uvicorn_config(app: FastAPI, settings: ServerSettings) -> uvicorn.Config:
         http=HttpProtocol,  # httptools, its own refusals in JSON
         ws="websockets-sansio",
         ws_max_size=2 * settings.max_ws_message_bytes,
+        ws_per_message_deflate=settings.ws_compression,
         log_level="warning",
         access_log=False,
     )

@@ -3,7 +3,8 @@
 After every revision (whichever thread made it) the timer is re-armed for the earliest deadline;
 when it fires, the knowledge base retracts what is due, which is itself a revision that re-arms it.
 A revision made on the loop's own thread (every request's) re-arms it there and then; one made on
-another thread hands the re-arming to the loop.
+another thread (the geometry worker's frames) hands the re-arming to the loop only when it moved
+the earliest deadline, so a frame that gives nothing a lifespan does not wake the loop for it.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ class ExpiryTimer:
         self._kb = kb
         self._loop = loop
         self._handle: asyncio.TimerHandle | None = None
+        #: the deadline the timer is armed for (``None``: none), as of the last re-arming
+        self._armed_for: float | None = None
         self._closed = False
         self._loop_thread = threading.get_ident()  # made on the loop, by the app's lifespan
         kb.add_revision_listener(self._on_revision)
@@ -31,7 +34,7 @@ class ExpiryTimer:
             return
         if threading.get_ident() == self._loop_thread:
             self._arm()  # no hand-off (and no wake-up of the loop) needed
-        else:
+        elif self._kb.next_expiry() != self._armed_for:
             self._loop.call_soon_threadsafe(self._arm)
 
     def _arm(self) -> None:
@@ -39,6 +42,7 @@ class ExpiryTimer:
             self._handle.cancel()
             self._handle = None
         deadline = self._kb.next_expiry()
+        self._armed_for = deadline
         if deadline is None or self._closed:
             return
         delay = max(0.0, deadline - time.time())

@@ -89,6 +89,10 @@ class ServerSettings(BaseSettings):
     #: the most frames one ``/geometry/frames`` socket may have sent and not had answered; past
     #: them the socket is no longer read from until its answers are read (``worker.live``)
     max_ws_waiting_frames: int = Field(DEFAULT_MAX_WAITING_FRAMES, ge=1)
+    #: whether websocket messages are compressed (permessage-deflate) for a client that asks;
+    #: off: a frame, its answer and its events are small, and on a robot's loopback or LAN
+    #: compressing them costs more CPU per frame than it saves on the wire
+    ws_compression: bool = False
     #: a scenario (a file, or a shipped one's name): its story is replayed into the models at
     #: start-up by an embedded geometry worker, which takes live frames under ``/geometry``
     scenario: Path | None = None

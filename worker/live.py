@@ -785,6 +785,7 @@ def serve_live(
         http=HttpProtocol,  # httptools, its own refusals in JSON (414 past the URL limit)
         ws="websockets-sansio",
         ws_max_size=2 * MAX_MESSAGE_BYTES,
+        ws_per_message_deflate=False,  # frames are small: compressing costs more than it saves
         log_level="warning",
     )
     uvicorn.Server(config).run()

@@ -694,6 +694,30 @@ def test_with_the_cli_config_a_message_over_twice_the_limit_closes_the_socket(
     assert scene._bus.subscriptions() == []
 
 
+def test_with_the_cli_config_a_client_asking_for_compression_gets_none(
+    cli_server: LiveServer, scene: KnowledgeBase
+) -> None:
+    # the websockets client asks for permessage-deflate by default
+    with connect(ws_url(cli_server), open_timeout=5) as ws:
+        assert ws.request is not None
+        assert "permessage-deflate" in ws.request.headers["Sec-WebSocket-Extensions"]
+        assert ws.protocol.extensions == []
+        real_subscribe(ws, AT_TABLE)
+
+
+class TestCompressionOn:
+    @pytest.fixture
+    def server_settings(self) -> ServerSettings:
+        return ServerSettings(memory=True, ws_compression=True)
+
+    def test_with_ws_compression_a_client_asking_for_it_gets_it(
+        self, cli_server: LiveServer, scene: KnowledgeBase
+    ) -> None:
+        with connect(ws_url(cli_server), open_timeout=5) as ws:
+            assert [e.name for e in ws.protocol.extensions] == ["permessage-deflate"]
+            real_subscribe(ws, AT_TABLE)
+
+
 def test_an_event_on_its_way_when_unsubscribing_is_not_sent(
     server_kb: KnowledgeBase, server_settings: ServerSettings
 ) -> None:
