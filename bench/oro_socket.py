@@ -45,7 +45,7 @@ from tempfile import TemporaryDirectory
 from typing import Any, Final, Protocol
 
 from bench._table import Summary, Table, format_duration, gc_paused, machine_line, time_calls
-from bench.server import free_port, running_server
+from bench.server import HOST, Server, free_port, running_server
 from clients import KnowledgeClient
 
 BOXES: Final = 100
@@ -89,6 +89,7 @@ while True:
 class Client(Protocol):
     """One connection of one path: the workload's calls, by row."""
 
+    def add(self, statements: list[str]) -> object: ...
     def robot_add(self, name: str) -> object: ...
     def find(self) -> object: ...
     def agent_add(self, name: str) -> object: ...
@@ -125,8 +126,11 @@ class RawSocket:
             raise RuntimeError(raw.decode())
         return json.loads(value) if value.strip() else None
 
+    def add(self, statements: list[str]) -> object:
+        return self.call("update", statements)
+
     def robot_add(self, name: str) -> object:
-        return self.call("update", _two(name))
+        return self.add(_two(name))
 
     def find(self) -> object:
         return self.call("find", FIND)
@@ -147,8 +151,11 @@ class Pykb:
     def __init__(self, port: int) -> None:
         self.kb = importlib.import_module("kb").KB(host="127.0.0.1", port=port)
 
+    def add(self, statements: list[str]) -> object:
+        return self.kb.update(statements)
+
     def robot_add(self, name: str) -> object:
-        return self.kb.update(_two(name))
+        return self.add(_two(name))
 
     def find(self) -> object:
         return self.kb.find(FIND)
@@ -170,8 +177,11 @@ class Rest:
         self.kb = KnowledgeClient(url)
         self.patrick = self.kb.model("PATRICK")
 
+    def add(self, statements: list[str]) -> object:
+        return self.kb.update(statements)
+
     def robot_add(self, name: str) -> object:
-        return self.kb.update(_two(name))
+        return self.add(_two(name))
 
     def find(self) -> object:
         return self.kb.find(FIND)
@@ -202,7 +212,7 @@ class Result:
 
 
 @contextlib.contextmanager
-def knowledge_core(log_dir: Path) -> Iterator[int]:
+def knowledge_core(log_dir: Path) -> Iterator[Server]:
     """KnowledgeCore on a free loopback port; :class:`LookupError` saying why it cannot start."""
     if importlib.util.find_spec("knowledge_core") is None:
         raise LookupError("KnowledgeCore is not installed (the bench extra, Python <= 3.11)")
@@ -216,7 +226,7 @@ def knowledge_core(log_dir: Path) -> Iterator[int]:
             log.flush()
             tail = (log_dir / "knowledge_core.log").read_text(errors="replace")[-500:]
             raise LookupError(f"KnowledgeCore did not start: {tail}")
-        yield port
+        yield Server(HOST, port, process.pid)
     finally:
         process.kill()
         process.wait(timeout=10)
@@ -270,11 +280,39 @@ def _calls(client: Client, prefix: str) -> dict[str, Callable[[int], object]]:
     }
 
 
-def _mixed(path: Route, rounds: int, warmup: int) -> Result:
-    """``CLIENTS`` threads at once, each on its own connection, each doing ``rounds`` rounds."""
+#: one round of one client: its connection and a fresh name for what it adds
+Round = Callable[[Client, str], object]
+
+
+def robot_round(client: Client, name: str) -> object:
+    """This bench's round: a robot add (two new statements), then the find (100 rows)."""
+    client.robot_add(name)
+    return client.find()
+
+
+@dataclass(frozen=True)
+class Mixed:
+    """What the 10-clients row measured: rounds per second and each round's latency, and the
+    CPU time the load generator (this process) spent in it."""
+
+    result: Result
+    #: this process's CPU time over the timed rounds, in seconds
+    client_cpu_s: float
+
+
+def mixed(
+    path: Route,
+    rounds: int,
+    warmup: int,
+    one_round: Round = robot_round,
+    warm: Round | None = None,
+) -> Mixed:
+    """``CLIENTS`` threads at once, each on its own connection, each doing ``warmup`` rounds of
+    ``warm`` (``one_round`` unless given), then, all together, ``rounds`` timed rounds."""
     start = threading.Barrier(CLIENTS + 1)
     latencies: list[list[float]] = [[] for _ in range(CLIENTS)]
     failures: list[BaseException] = []
+    warm_round = one_round if warm is None else warm
 
     # connected one after another, as robots connect at start-up (KnowledgeCore's listen
     # backlog of 5 refuses a storm: the ORO socket's tests cover that one)
@@ -284,13 +322,11 @@ def _mixed(path: Route, rounds: int, warmup: int) -> Result:
         client = clients[k]
         try:
             for i in range(warmup):
-                client.robot_add(f"{path.prefix}w{k}_{i}")
-                client.find()
+                warm_round(client, f"{path.prefix}w{k}_{i}")
             start.wait(THREAD_TIMEOUT_S)
             for i in range(rounds):
                 began = time.perf_counter_ns()
-                client.robot_add(f"{path.prefix}m{k}_{i}")
-                client.find()
+                one_round(client, f"{path.prefix}m{k}_{i}")
                 latencies[k].append((time.perf_counter_ns() - began) / 1e9)
         except BaseException as error:  # noqa: BLE001 - handed to the main thread, which raises
             failures.append(error)
@@ -304,16 +340,16 @@ def _mixed(path: Route, rounds: int, warmup: int) -> Result:
     with gc_paused():
         with contextlib.suppress(threading.BrokenBarrierError):
             start.wait(THREAD_TIMEOUT_S)
-        began = time.perf_counter()
+        began, cpu_began = time.perf_counter(), time.process_time()
         for thread in threads:
             thread.join(THREAD_TIMEOUT_S)
-        elapsed = time.perf_counter() - began
+        elapsed, cpu = time.perf_counter() - began, time.process_time() - cpu_began
     if failures:
         raise RuntimeError(f"{path.name}: a client failed: {failures[0]!r}") from failures[0]
     samples = [d for mine in latencies for d in mine]
     if len(samples) != CLIENTS * rounds:
         raise RuntimeError(f"{path.name}: {len(samples)} rounds of {CLIENTS * rounds} timed")
-    return Result(Summary.of(samples), len(samples) / elapsed)
+    return Mixed(Result(Summary.of(samples), len(samples) / elapsed), cpu)
 
 
 def _reference_s() -> float:
@@ -346,7 +382,7 @@ def run(samples: int, warmup: int, rounds: int) -> str:
         _seed(oro_port)
         paths = _paths(server.url, oro_port, skipped)
         try:
-            kc_port = stack.enter_context(knowledge_core(logs))
+            kc_port = stack.enter_context(knowledge_core(logs)).port
         except LookupError as why:
             skipped.append(f"{KNOWLEDGE_CORE}: {why}")
         else:
@@ -364,7 +400,7 @@ def run(samples: int, warmup: int, rounds: int) -> str:
                 found = _one_client_row(group, row, samples, warmup)
                 results.update(((row, p.name), r) for p, r in zip(group, found, strict=True))
         for path in paths:
-            results[(MIXED, path.name)] = _mixed(path, rounds, warmup=max(1, rounds // 10))
+            results[(MIXED, path.name)] = mixed(path, rounds, warmup=max(1, rounds // 10)).result
     return render(results, [p.name for p in paths], skipped, samples, warmup, rounds)
 
 
