@@ -94,20 +94,36 @@ class Projection:
         return found
 
 
+#: how many one-column rows' texts :func:`rows_json` remembers, per key, before it starts again
+_ROW_TEXTS_KEPT = 1 << 16
+#: the key -> (the term -> the text of the row ``{key: term}``)
+_ROW_TEXTS: dict[str, dict[Term, str]] = {}
+
+
 def rows_json(shape: Projection, bindings: Iterable[Mapping[str, Term]]) -> str | None:
-    """The JSON text of ``shape.rows(bindings)``, as a reply writes it, built at once from the
-    terms' memoised JSON (a one-column find, the common one); ``None`` for several columns."""
+    """The JSON text of ``shape.rows(bindings)``, as a reply writes it, built at once from each
+    row's memoised text (a one-column find, the common one: the same terms come back find
+    after find, so a row costs a lookup); ``None`` for several columns."""
     if len(shape.columns) != 1:
         return None
     ((variable, key),) = shape.columns
-    head = "{" + _JSON.encode(key) + ": "
+    texts = _ROW_TEXTS.get(key)
+    if texts is None or len(texts) >= _ROW_TEXTS_KEPT:
+        texts = _ROW_TEXTS[key] = {}
+    known = texts.get
     parts: list[str] = []
+    append = parts.append
     for binding in bindings:
         term = binding.get(variable)
-        if term is None:
-            parts.append("{}")
-        elif not isinstance(term, BlankNode):
-            parts.append(head + value_json(term) + "}")
+        text = known(term)  # type: ignore[arg-type]  # None (unbound) is never a key
+        if text is None:
+            if term is None:
+                text = "{}"
+            elif isinstance(term, BlankNode):
+                continue  # left out, as KnowledgeCore leaves them out
+            else:
+                text = texts[term] = "{" + _JSON.encode(key) + ": " + value_json(term) + "}"
+        append(text)
     return "[" + ", ".join(parts) + "]"
 
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from api import terms
 from api.deps import Core
-from api.lean import LeanRoute, json_response
+from api.lean import LeanRoute
 from api.responses import errors
+from api.results_json import results_json
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
 from oro_server.exceptions import QueryTimeout
 from oro_server.types import Term
@@ -63,7 +63,7 @@ async def find(model: str, request: FindRequest, core: Core) -> Response:
 
 def _found(rows: list[dict[str, Term]]) -> Response:
     # the response model's shape, sent as is: no second validation on this hot path
-    return json_response({"results": [terms.binding(row) for row in rows]})
+    return Response(results_json(rows), media_type="application/json")
 
 
 def _may_have_variables(statements: list[str]) -> bool:
