@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable, Mapping
-from typing import TypeVar
+from itertools import chain
+from typing import TypeVar, cast
 
 import httpx
 
@@ -154,8 +155,20 @@ def binding(value: object, where: str) -> Binding:
     return {name: term(v, f"{where}.{name}") for name, v in obj(value, where).items()}
 
 
+#: the types a term's JSON value reads as (``json`` gives these exact types)
+_TERM_TYPES = frozenset({str, int, float, bool})
+
+
 def bindings(value: object, where: str) -> list[Binding]:
-    return [binding(v, f"{where}[{i}]") for i, v in enumerate(items(value, where))]
+    """Results of a query: a list of objects variable -> term. When every one is (the answer
+    as the server writes it), the answer's own objects, checked in one pass over the values
+    (a find's hundreds of rows); otherwise read one by one, the first wrong one named."""
+    rows = items(value, where)
+    if set(map(type, rows)) <= {dict}:
+        values = chain.from_iterable(map(dict.values, cast(list[dict[str, object]], rows)))
+        if set(map(type, values)) <= _TERM_TYPES:
+            return cast(list[Binding], rows)
+    return [binding(v, f"{where}[{i}]") for i, v in enumerate(rows)]
 
 
 def per_resource(value: object, where: str) -> dict[str, tuple[Value, ...]]:

@@ -151,6 +151,8 @@ def test_lookup_kinds_are_enums() -> None:
         ({"results": {}}, "expected a list"),
         ({"results": [{"x": None}]}, r"results\[0\]\.x"),
         ({"results": [{"x": [1]}]}, "expected a term"),
+        ({"results": [{"x": "A"}, {"x": "B"}, {"x": "C", "y": {}}]}, r"results\[2\]\.y"),
+        ({"results": [{"x": "A"}, 5]}, r"results\[1\]\): expected an object"),
     ],
 )
 def test_an_answer_off_the_protocol_is_a_protocol_error(body: Any, where: str) -> None:
