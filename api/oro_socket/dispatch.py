@@ -42,11 +42,9 @@ async def answer(session: Session, frame: framing.Frame) -> bytes | Closing:
             f"unknown method {frame.method!r} (names are case-sensitive): methods() lists"
             " KnowledgeCore's with their arguments, listMethods() every one served"
         )
-    signature = method.signature.text()
-    try:
+    try:  # the signature's text is written only into an error (the method's, once resolved)
         positional, keywords = method.decode(method.signature, frame.lines)
         method = method.resolve(positional, keywords)
-        signature = method.signature.text()
         arguments = method.signature.bind(positional, keywords)
         result = await method.handler(session, arguments)
         if isinstance(result, Closing):
@@ -55,7 +53,7 @@ async def answer(session: Session, frame: framing.Frame) -> bytes | Closing:
     except ArgumentError as error:
         return error_reply(error.message)
     except OroError as error:  # the core's, and the query processes' (cut, busy, crashed)
-        return error_reply(f"{signature}: {error.message}")
+        return error_reply(f"{method.signature.text()}: {error.message}")
     except (TypeError, ValueError) as error:  # a value JSON cannot hold
         _log.exception("ORO socket: %s failed", frame.method)
-        return error_reply(f"{signature}: the server failed on this call ({error})")
+        return error_reply(f"{method.signature.text()}: the server failed on this call ({error})")
