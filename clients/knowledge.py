@@ -25,6 +25,7 @@ import httpx
 
 from clients import _protocol as P
 from clients import _sugar as S
+from clients._http11 import KeepAliveTransport
 from clients._protocol import ALL, DEFAULT_URL, MYSELF, Call, Models, Statements
 from clients._sugar import Key
 from clients.errors import TransportError
@@ -99,8 +100,10 @@ class _SyncConnection(_Endpoint):
             raise ValueError("give a transport or an http client, not both")
         self.owned = http is None
         if http is None:
-            http = httpx.Client(transport=transport, timeout=timeout)
             base_url = base_url or DEFAULT_URL
+            if transport is None and base_url.startswith("http://"):
+                transport = KeepAliveTransport()  # httpx's own costs more CPU a request
+            http = httpx.Client(transport=transport, timeout=timeout)
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
         self.http = http
         self.stream: EventStream | None = None
