@@ -135,18 +135,23 @@ class FrameReader:
         return f"request too large: a line over the {self.max_line_bytes} byte limit (discarded)"
 
     def _frame(self, raw: bytes) -> Frame:
-        method = _first_line_method(raw[:256])
+        # the method's name is read for a bad frame only (its error names it)
         if len(raw) > self.max_request_bytes:
-            return BadFrame(FrameProblem.TOO_LARGE, self._too_large(), method)
-        if any(len(line) > self.max_line_bytes for line in raw.split(b"\n")):
-            return BadFrame(FrameProblem.LINE_TOO_LONG, self._line_too_long(), method)
+            return BadFrame(
+                FrameProblem.TOO_LARGE, self._too_large(), _first_line_method(raw[:256])
+            )
+        limit = self.max_line_bytes
+        if len(raw) > limit and any(len(line) > limit for line in raw.split(b"\n")):
+            return BadFrame(
+                FrameProblem.LINE_TOO_LONG, self._line_too_long(), _first_line_method(raw[:256])
+            )
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as error:
             return BadFrame(
                 FrameProblem.NOT_TEXT,
                 f"request is not UTF-8 text (byte {error.start} of the request)",
-                method,
+                _first_line_method(raw[:256]),
             )
         lines = [line.strip() for line in text.strip().split("\n")]
         if not lines[0]:
