@@ -15,11 +15,11 @@ our REST client, and pykb against KnowledgeCore; one that cannot start is left o
 oro-server 0.8.2 (Java) cannot run here: its figures are the issue's (98.2 and 83.4 rounds/s,
 measured beside KnowledgeCore's 7.0 and 6.4 on this machine class), quoted, not measured.
 
-It prints the machine, a speed reference, then per run and path: rounds per second, a round's
-p50 and p99, the server's CPU time per round (ours: ``/proc``) and the load generator's (this
-process's, every client thread), the ratios to KnowledgeCore in the same run and to the quoted
-oro-server figure, and the status against the issue's targets (≥ 10× oro-server, ≥ 30×
-KnowledgeCore in the same run).
+It prints the machine, a speed reference before and after the runs, then per run and path:
+rounds per second, a round's p50 and p99, the server's CPU time per round (``/proc``) and the
+load generator's (this process's, every client thread), the ratios to KnowledgeCore in the same
+run and to the quoted oro-server figure, and the status against the issue's targets (≥ 10×
+oro-server, ≥ 30× KnowledgeCore in the same run).
 """
 
 from __future__ import annotations
@@ -171,6 +171,7 @@ def run(rounds: int, runs: int, server_cpus: frozenset[int] | None = None) -> st
     if not with_kc:
         skipped.append(f"{KNOWLEDGE_CORE}: pykb is not installed")
     done: list[list[Run]] = []
+    before = reference()
     with TemporaryDirectory() as directory:
         logs = Path(directory)
         for number in range(1, runs + 1):
@@ -186,7 +187,7 @@ def run(rounds: int, runs: int, server_cpus: frozenset[int] | None = None) -> st
                     skipped.append(f"{KNOWLEDGE_CORE}: {why}")
                     with_kc = False
             done.append(this)
-    return render(done, skipped, rounds, server_cpus)
+    return render(done, skipped, rounds, server_cpus, before)
 
 
 def status(rate: float, kc_rate: float | None) -> str:
@@ -218,7 +219,10 @@ def render(
     skipped: Sequence[str],
     rounds: int,
     server_cpus: frozenset[int] | None = None,
+    before: str | None = None,
 ) -> str:
+    """The table; ``before`` is the speed reference taken before the runs (the machine's load
+    may change during them: the other one is taken now)."""
     columns = [
         "run",
         "path",
@@ -252,7 +256,8 @@ def render(
             )
     lines = [
         machine_line(["pyoxigraph", "fastapi", "uvicorn", "pykb", "KnowledgeCore"]),
-        reference(),
+        *([] if before is None else [f"before the runs, {before}"]),
+        f"after the runs, {reference()}" if before is not None else reference(),
         f"{CLIENTS} clients × {rounds} rounds at once, each round an update of 2 statements"
         f" (a new Box) and the find {FIND[0]!r}: {SEEDED + 1} rows at the first round,"
         f" {SEEDED + CLIENTS * rounds} after the last (checked); a fresh server per path and run",

@@ -35,7 +35,8 @@ def test_the_smallest_run_prints_a_row_per_path_each_on_its_own_server() -> None
     # the find's rows were checked: 100 seeded boxes, one more per round of each client
     assert "101 rows at the first round, 110 after the last (checked)" in report
     assert report.splitlines()[0].startswith("machine: ")
-    assert report.splitlines()[1].startswith("reference: 2M Python additions")
+    assert report.splitlines()[1].startswith("before the runs, reference: 2M Python additions")
+    assert report.splitlines()[2].startswith("after the runs, reference: 2M Python additions")
     ours = [row for row in rows if row[1] != KNOWLEDGE_CORE]
     assert all(row[9] == "met" or row[9].startswith("MISSED: ") for row in ours)
 
