@@ -7,7 +7,8 @@ by name on an object.
 
 Every handler runs on the server's event loop, on the same knowledge base as REST: a write is
 one atomic revision of the core, its events (over both protocols) delivered before its reply.
-A find or an exist is answered in memory within ``inline_query_budget_s``; past it, and for
+A find or an exist is answered in memory within ``inline_query_budget_s`` (a find whose budget
+went to waiting for a CPU is tried once more: :mod:`api.inline_budget`); past it, and for
 SPARQL, the query runs in its own process with the server's query time limit, as over REST.
 """
 
@@ -20,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from api import terms
+from api.inline_budget import within_budget
 from api.oro_socket import events, framing, results, targets
 from api.oro_socket.arguments import (
     ArgumentError,
@@ -204,12 +206,11 @@ async def find_rows(
     services = session.services
     kb = services.kb
     if inline and not filters:
+        budget_s = services.settings.inline_query_budget_s
         try:
-            found = kb.find(
-                patterns,
-                vars=shape.variables,
-                model=model,
-                budget_s=services.settings.inline_query_budget_s,
+            found = within_budget(
+                lambda: kb.find(patterns, vars=shape.variables, model=model, budget_s=budget_s),
+                budget_s,
             )
             return shape.rows(found)
         except QueryTimeout:
@@ -234,12 +235,11 @@ async def find(session: Session, args: Arguments) -> Result:
         return patterns if await _every(session, patterns, models) else []
     shape = results.projection(_selected(args, variables))
     if len(models) == 1 and len(shape.columns) == 1:  # the common find: its JSON at once
+        budget_s = session.services.settings.inline_query_budget_s
         try:
-            found = kb.find(
-                patterns,
-                vars=shape.variables,
-                model=models[0],
-                budget_s=session.services.settings.inline_query_budget_s,
+            found = within_budget(
+                lambda: kb.find(patterns, vars=shape.variables, model=models[0], budget_s=budget_s),
+                budget_s,
             )
         except QueryTimeout:
             return await find_rows(session, patterns, shape, models[0], inline=False)

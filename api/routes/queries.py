@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 
 from api.deps import Core
+from api.inline_budget import within_budget
 from api.lean import LeanRoute
 from api.responses import errors
 from api.results_json import results_json
@@ -45,11 +46,12 @@ async def find(model: str, request: FindRequest, core: Core) -> Response:
     kb, settings = core.kb, core.settings
     if not request.filters:
         try:
-            rows = kb.find(
-                request.patterns,
-                vars=request.vars,
-                model=model,
-                budget_s=settings.inline_query_budget_s,
+            budget_s = settings.inline_query_budget_s
+            rows = within_budget(
+                lambda: kb.find(
+                    request.patterns, vars=request.vars, model=model, budget_s=budget_s
+                ),
+                budget_s,
             )
             return _found(rows)
         except QueryTimeout:
