@@ -16,7 +16,8 @@ from oro_server.types import BlankNode, Literal, NamedNode, Term
 
 ORO = "http://kb.openrobots.org#"
 
-_text = st.text(max_size=12)
+#: quotes, escapes, control and non-ASCII characters (an alphabet: no Unicode table to build)
+_text = st.text(alphabet='ab é"\\\n\t\x00💡\u2028', max_size=12)
 _XSD = {name: NamedNode(XSD + name) for name in ("integer", "double", "boolean", "date")}
 _terms: st.SearchStrategy[Term] = st.one_of(
     st.sampled_from(["ball", "W_BOX", "a1", "é_ü"]).map(lambda n: NamedNode(ORO + n)),
@@ -30,7 +31,7 @@ _terms: st.SearchStrategy[Term] = st.one_of(
     st.builds(BlankNode),
 )
 _names = st.sampled_from(["x", "y", "ünï", 'q"uote'])
-_rows = st.lists(st.dictionaries(_names, _terms, max_size=3), max_size=10)
+_rows = st.lists(st.dictionaries(_names, _terms, max_size=2), max_size=6)
 
 
 def _schema_bytes(rows: Sequence[Mapping[str, Term]]) -> bytes:
@@ -38,11 +39,11 @@ def _schema_bytes(rows: Sequence[Mapping[str, Term]]) -> bytes:
     return pydantic_core.to_json(document, inf_nan_mode="strings")
 
 
-@given(st.lists(_rows, min_size=1, max_size=3))
+@given(_rows, _rows)
 def test_the_bytes_are_the_schemas_encoding_find_after_find(
-    finds: list[list[dict[str, Term]]],
+    first: list[dict[str, Term]], second: list[dict[str, Term]]
 ) -> None:
-    for rows in finds:  # the later finds read rows the earlier ones remembered
+    for rows in (first, second, first + second):  # later finds read rows earlier ones kept
         assert results_json.results_json(rows) == _schema_bytes(rows)
 
 

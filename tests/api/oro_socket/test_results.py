@@ -13,7 +13,8 @@ from oro_server.types import BlankNode, Literal, NamedNode, Term
 
 ORO = "http://kb.openrobots.org#"
 
-_text = st.text(max_size=12)
+#: quotes, escapes, control and non-ASCII characters (an alphabet: no Unicode table to build)
+_text = st.text(alphabet='ab é"\\\n\t\x00💡\u2028#', max_size=12)
 _XSD = {name: NamedNode(XSD + name) for name in ("integer", "double", "boolean", "date")}
 _terms: st.SearchStrategy[Term] = st.one_of(
     st.sampled_from(["ball", "W_BOX", "a1", "x_y"]).map(lambda n: NamedNode(ORO + n)),
