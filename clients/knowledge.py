@@ -18,6 +18,7 @@ from __future__ import annotations
 import asyncio
 import queue
 import threading
+import urllib.request
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Self, TypeVar
 
@@ -89,6 +90,19 @@ class _Endpoint:
             raise TransportError("closed", f"this client of {self.base_url} is closed", {})
 
 
+def _direct_http(base_url: str) -> bool:
+    """Whether ``base_url`` is ``http://`` reached directly: no proxy of the environment
+    (``HTTP_PROXY``, ``ALL_PROXY``, unless ``NO_PROXY`` names the host) applies to it, so the
+    kept-alive ``http.client`` transport may carry it; otherwise httpx's own does, proxy and
+    all."""
+    if not base_url.startswith("http://"):
+        return False
+    proxies = urllib.request.getproxies_environment()
+    if not (proxies.get("http") or proxies.get("all")):
+        return True
+    return bool(urllib.request.proxy_bypass(httpx.URL(base_url).host))
+
+
 class _SyncConnection(_Endpoint):
     def __init__(
         self,
@@ -103,7 +117,7 @@ class _SyncConnection(_Endpoint):
         self.owned = http is None
         if http is None:
             base_url = base_url or DEFAULT_URL
-            if transport is None and base_url.startswith("http://"):
+            if transport is None and _direct_http(base_url):
                 transport = KeepAliveTransport()  # httpx's own costs more CPU a request
             http = httpx.Client(transport=transport, timeout=timeout)
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)

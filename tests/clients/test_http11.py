@@ -140,3 +140,27 @@ def test_a_closed_transport_keeps_no_connection(server: _Server) -> None:
     client.post("/b", json=2)  # still answered, on a new connection, not kept after
     assert server.connections == 2
     assert not any(transport._idle.values())
+
+
+def test_a_proxy_in_the_environment_is_honoured_through_httpx(
+    server: _Server, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # the loopback server stands for the proxy: it sees the request with the target's full URL
+    monkeypatch.setenv("HTTP_PROXY", server.url)
+    monkeypatch.delenv("NO_PROXY", raising=False)
+    monkeypatch.delenv("no_proxy", raising=False)
+    with KnowledgeClient("http://192.0.2.7:6970", timeout=5) as kb:
+        assert not isinstance(kb._conn.http._transport, KeepAliveTransport)
+        assert kb._conn.http.post("http://192.0.2.7:6970/probe", json=1).status_code == 200
+    assert [path for path, _, _ in server.seen] == ["http://192.0.2.7:6970/probe"]
+
+
+def test_a_host_no_proxy_names_is_reached_directly(
+    server: _Server, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("HTTP_PROXY", "http://192.0.2.7:3128")
+    monkeypatch.setenv("NO_PROXY", "127.0.0.1")
+    with KnowledgeClient(server.url, timeout=5) as kb:
+        assert isinstance(kb._conn.http._transport, KeepAliveTransport)
+        assert kb._conn.http.post(f"{server.url}/direct", json=1).status_code == 200
+    assert [path for path, _, _ in server.seen] == ["/direct"]
