@@ -7,11 +7,13 @@ values). cls-int2 and cls-uni are the class table's (scm-int, scm-uni, then cax-
 facts are the T-box's seeds (:attr:`~oro_server.tbox.CompiledTBox.seeds`); the inconsistency
 rules (cls-com, cls-maxc1, cls-maxqc1/2) are :mod:`oro_server.consistency`'s.
 
-:func:`class_consequences` and :func:`class_derivable` are called by
-:mod:`oro_server.rules` only for triples whose class or property is a trigger of the T-box's
-expressions. A literal value never gets a type (its types are not stored:
-:mod:`oro_server.datatypes`): ``someValuesFrom`` or ``onClass`` a datatype matches a literal
-whose value is in that datatype's value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
+:func:`class_consequences` (a type triple) and :func:`value_consequences` (a property triple)
+are called by :mod:`oro_server.rules` with the record of what the triple's class or property
+fires (:attr:`~oro_server.owl_axioms.Expressions.by_class`, ``by_property``), and
+:func:`class_derivable` only for triples whose class or property a rule here derives. A literal
+value never gets a type (its types are not stored: :mod:`oro_server.datatypes`):
+``someValuesFrom`` or ``onClass`` a datatype matches a literal whose value is in that datatype's
+value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
 a ``hasValue`` literal matches any literal of the same value (dt-eq).
 """
 
@@ -25,7 +27,7 @@ from oro_server.datatypes import has_type as literal_has_type
 from oro_server.datatypes import same_value
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
-from oro_server.owl_axioms import Expressions, MaxRule
+from oro_server.owl_axioms import ClassRules, Expressions, MaxRule, PropertyRules
 from oro_server.types import Term, Triple
 
 _TYPE = V.type
@@ -76,52 +78,63 @@ def _identify(a: Term, b: Term) -> Iterator[Triple]:
         yield (b, _SAME, a)
 
 
-def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """What the class-expression rules derive from ``t`` and the facts."""
+def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules) -> Iterator[Triple]:
+    """What the class-expression rules derive from the type triple ``t`` and the facts, its
+    class's :class:`~oro_server.owl_axioms.ClassRules` given."""
+    s = t[0]
+    if rules.intersections:  # cls-int1
+        types = facts.objects(s, _TYPE)
+        for cls, others in rules.intersections:
+            for m in others:
+                if m not in types:
+                    break
+            else:
+                yield (s, _TYPE, cls)
+    for cls, prop in rules.svf_values:  # cls-svf1, s as the value
+        for x in facts.subjects(prop, s):
+            yield (x, _TYPE, cls)
+    for prop, filler in rules.avf:  # cls-avf, s as the restricted one
+        for y in facts.objects(s, prop):
+            if not isinstance(y, Literal):
+                yield (y, _TYPE, filler)
+    for prop, value in rules.hv:  # cls-hv1
+        yield (s, prop, value)
+    for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
+        values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
+        for i, a in enumerate(values):
+            for b in values[i + 1 :]:
+                yield from _identify(a, b)
+    for rule in rules.max_qualified:  # cls-maxqc3, s as a qualified value
+        for x in holders_of_type(facts, rule[1], s, rule[0]):
+            for y in facts.objects(x, rule[1]):
+                if y != s and qualifies(facts, y, rule):
+                    yield from _identify(s, y)
+
+
+def value_consequences(t: Triple, facts: TripleIndex, rules: PropertyRules) -> Iterator[Triple]:
+    """What the class-expression rules derive from the property triple ``t`` and the facts, its
+    property's :class:`~oro_server.owl_axioms.PropertyRules` given."""
     s, p, o = t
-    if p == _TYPE:
-        for cls in ex.intersections_with.get(o, ()):  # cls-int1
-            types = facts.objects(s, _TYPE)
-            for members in ex.intersections[cls]:
-                if o in members and all(m == o or m in types for m in members):
-                    yield (s, _TYPE, cls)
-        for cls, prop in ex.svf_by_filler.get(o, ()):  # cls-svf1, s as the value
-            for x in facts.subjects(prop, s):
-                yield (x, _TYPE, cls)
-        for prop, filler in ex.avf_of.get(o, ()):  # cls-avf, s as the restricted one
-            for y in facts.objects(s, prop):
-                if not isinstance(y, Literal):
-                    yield (y, _TYPE, filler)
-        for prop, value in ex.hv_of.get(o, ()):  # cls-hv1
-            yield (s, prop, value)
-        for rule in ex.max_by_class.get(o, ()):  # cls-maxc2, cls-maxqc3/4, s restricted
-            if rule[2] == 1:
-                values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
-                for i, a in enumerate(values):
-                    for b in values[i + 1 :]:
-                        yield from _identify(a, b)
-        for rule in ex.max_by_on_class.get(o, ()):  # cls-maxqc3, s as a qualified value
-            if rule[2] == 1:
-                for x in holders_of_type(facts, rule[1], s, rule[0]):
-                    for y in facts.objects(x, rule[1]):
-                        if y != s and qualifies(facts, y, rule):
-                            yield from _identify(s, y)
-        return
-    for cls, filler in ex.svf_by_prop.get(p, ()):  # cls-svf1, cls-svf2
-        if filler == _THING or has_type(facts, o, filler):
+    for cls in rules.svf_any:  # cls-svf2
+        yield (s, _TYPE, cls)
+    for cls, filler in rules.svf:  # cls-svf1
+        if has_type(facts, o, filler):
             yield (s, _TYPE, cls)
-    if not isinstance(o, Literal):
-        for cls, filler in ex.avf_by_prop.get(p, ()):  # cls-avf
-            if cls in facts.objects(s, _TYPE):
+    if rules.avf and not isinstance(o, Literal):  # cls-avf
+        types = facts.objects(s, _TYPE)
+        for cls, filler in rules.avf:
+            if cls in types:
                 yield (o, _TYPE, filler)
-    for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv2
+    for cls, value in rules.hv:  # cls-hv2
         if same_term(value, o):
             yield (s, _TYPE, cls)
-    for rule in ex.max_by_prop.get(p, ()):  # cls-maxc2, cls-maxqc3/4, o as a value
-        if rule[2] == 1 and rule[0] in facts.objects(s, _TYPE) and qualifies(facts, o, rule):
-            for y in facts.objects(s, p):
-                if y != o and qualifies(facts, y, rule):
-                    yield from _identify(o, y)
+    if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
+        types = facts.objects(s, _TYPE)
+        for rule in rules.max_one:
+            if rule[0] in types and qualifies(facts, o, rule):
+                for y in facts.objects(s, p):
+                    if y != o and qualifies(facts, y, rule):
+                        yield from _identify(o, y)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:

@@ -9,9 +9,11 @@ irreflexive properties. Their operands are RDF lists (:mod:`oro_server.rdf_lists
 whose list is not whole (still being told, or malformed) is left out until it is.
 
 Every table is keyed the way the rules look it up (by class for a type triple, by property for
-a property triple), and :attr:`Expressions.class_triggers` / :attr:`Expressions.property_triggers`
-say in one set look-up whether a triple fires any of these rules at all: a T-box without them
-costs the ordinary triple nothing.
+a property triple). What one triple fires forward is one record: :attr:`Expressions.by_class`
+(a :class:`ClassRules` for ``x rdf:type C``) and :attr:`Expressions.by_property` (a
+:class:`PropertyRules` for ``x P y``), each holding only the rules that term fires, already
+filtered and sliced for it; one dictionary look-up says whether a triple fires any of these
+rules at all, and a T-box without them costs the ordinary triple nothing more.
 """
 
 from __future__ import annotations
@@ -103,26 +105,66 @@ _Pairs = tuple[tuple[Term, Term], ...]
 MaxRule = tuple[Term, Term, int, Term | None]
 
 
+#: (chain property, the links before the term's place, last first, the links after it)
+ChainPlace = tuple[Term, tuple[Term, ...], tuple[Term, ...]]
+
+
+@dataclass(frozen=True, slots=True)
+class ClassRules:
+    """The rules a type triple ``x rdf:type C`` fires forward, for one class ``C``."""
+
+    #: (intersection, its members but ``C``) of each intersection ``C`` is a member of (cls-int1)
+    intersections: tuple[tuple[Term, tuple[Term, ...]], ...]
+    #: (restriction, property) of each ``someValuesFrom C`` (cls-svf1, ``x`` as the value)
+    svf_values: _Pairs
+    #: (property, filler) of ``C``'s ``allValuesFrom`` (cls-avf, ``x`` restricted)
+    avf: _Pairs
+    #: (property, value) of ``C``'s ``hasValue`` (cls-hv1)
+    hv: _Pairs
+    #: ``C``'s max (qualified) cardinality 1 (cls-maxc2, cls-maxqc3/4, ``x`` restricted)
+    max_restricted: tuple[MaxRule, ...]
+    #: the max qualified cardinality 1 restrictions ``onClass C`` (cls-maxqc3, ``x`` a value)
+    max_qualified: tuple[MaxRule, ...]
+    #: ``C``'s keys (prp-key)
+    keys: tuple[tuple[Term, ...], ...]
+    #: whether a class-expression rule (not a key) fires
+    class_rules: bool
+
+
+@dataclass(frozen=True, slots=True)
+class PropertyRules:
+    """The rules a triple ``x P y`` fires forward, for one property ``P``."""
+
+    #: the restrictions ``someValuesFrom owl:Thing`` on ``P`` (cls-svf2: any value)
+    svf_any: tuple[Term, ...]
+    #: (restriction, filler) of the other ``someValuesFrom`` on ``P`` (cls-svf1)
+    svf: _Pairs
+    #: (restriction, filler) of the ``allValuesFrom`` on ``P`` (cls-avf)
+    avf: _Pairs
+    #: (restriction, value) of the ``hasValue`` on ``P`` (cls-hv2)
+    hv: _Pairs
+    #: the max (qualified) cardinality 1 restrictions on ``P`` (cls-maxc2, cls-maxqc3/4)
+    max_one: tuple[MaxRule, ...]
+    #: each place of ``P`` in a chain (prp-spo2)
+    chains: tuple[ChainPlace, ...]
+    #: (class, properties) of each key ``P`` is one property of (prp-key)
+    keys: tuple[tuple[Term, tuple[Term, ...]], ...]
+    #: whether a class-expression rule (not a chain or a key) fires
+    class_rules: bool
+
+
 @dataclass(frozen=True, slots=True)
 class Expressions:
     """The compiled class expressions and n-ary axioms of one T-box."""
 
     #: class -> the member lists of its ``intersectionOf`` definitions (cls-int1)
     intersections: Mapping[Term, tuple[tuple[Term, ...], ...]]
-    #: member class -> the intersection classes it is a member of
-    intersections_with: Mapping[Term, tuple[Term, ...]]
     #: class -> its complements, both directions (cls-com)
     complements: Mapping[Term, frozenset[Term]]
-    #: ``someValuesFrom``: property -> (restriction, filler); filler -> (restriction, property),
-    #: ``owl:Thing`` left out (cls-svf2 types the holder of any value); restriction ->
-    #: (property, filler)
-    svf_by_prop: Mapping[Term, _Pairs]
-    svf_by_filler: Mapping[Term, _Pairs]
+    #: ``someValuesFrom``: restriction -> (property, filler)
     svf_of: Mapping[Term, _Pairs]
-    #: ``allValuesFrom``: restriction -> (property, filler); property -> (restriction, filler);
-    #: filler -> (restriction, property)
+    #: ``allValuesFrom``: restriction -> (property, filler); filler -> (restriction, property)
     avf_of: Mapping[Term, _Pairs]
-    avf_by_prop: Mapping[Term, _Pairs]
     avf_by_filler: Mapping[Term, _Pairs]
     #: ``hasValue``: restriction -> (property, value); property -> (restriction, value)
     hv_of: Mapping[Term, _Pairs]
@@ -136,13 +178,10 @@ class Expressions:
     max_by_on_class: Mapping[Term, tuple[MaxRule, ...]]
     #: ``y rdf:type C`` for each ``C owl:oneOf (... y ...)`` (cls-oo)
     one_of: frozenset[Triple]
-    #: property -> its chains (prp-spo2); chain member -> (property, chain, position)
+    #: property -> its chains (prp-spo2)
     chains_of: Mapping[Term, tuple[tuple[Term, ...], ...]]
-    chains_by_member: Mapping[Term, tuple[tuple[Term, tuple[Term, ...], int], ...]]
-    #: keys (prp-key): every (class, properties); by class; by property
+    #: keys (prp-key): every (class, properties)
     keys: tuple[tuple[Term, tuple[Term, ...]], ...]
-    keys_by_class: Mapping[Term, tuple[tuple[Term, ...], ...]]
-    keys_by_prop: Mapping[Term, tuple[tuple[Term, tuple[Term, ...]], ...]]
     #: class -> the classes an ``AllDisjointClasses`` makes it disjoint with (cax-adc)
     all_disjoint_classes: Mapping[Term, frozenset[Term]]
     #: property -> the properties an ``AllDisjointProperties`` makes it disjoint with (prp-adp)
@@ -153,13 +192,9 @@ class Expressions:
     negative: Mapping[tuple[Term, Term], Mapping[Term, Term]]
     asymmetric: frozenset[Term]
     irreflexive: frozenset[Term]
-    #: classes whose type triples fire a rule of this module's tables
-    class_triggers: frozenset[Term]
-    #: properties whose triples fire a rule of this module's tables
-    property_triggers: frozenset[Term]
-    #: of those, the ones a class-expression rule (not a chain or a key) fires on
-    class_rule_classes: frozenset[Term]
-    class_rule_properties: frozenset[Term]
+    #: class -> what its type triples fire forward; property -> what its triples fire forward
+    by_class: Mapping[Term, ClassRules]
+    by_property: Mapping[Term, PropertyRules]
     #: classes a class-expression rule types individuals with (cls-int1, svf, avf, hv2)
     derived_classes: frozenset[Term]
     #: subclass edges the expressions state: scm-int (C ⊑ Ci) and scm-uni (Ci ⊑ C)
@@ -229,11 +264,8 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
     intersections: dict[Term, list[tuple[Term, ...]]] = defaultdict(list)
     edges: set[tuple[Term, Term]] = set()
     complements: dict[Term, set[Term]] = defaultdict(set)
-    svf_by_prop: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
-    svf_by_filler: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     svf_of: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     avf_of: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
-    avf_by_prop: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     avf_by_filler: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     hv_of: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     hv_by_prop: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
@@ -268,13 +300,9 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         elif p == W.onProperty:
             prop = o
             if (filler := one(s, W.someValuesFrom)) is not None:
-                svf_by_prop[prop].append((s, filler))
-                if filler != V.Thing:  # cls-svf2 needs no type of the value: nothing to join
-                    svf_by_filler[filler].append((s, prop))
                 svf_of[s].append((prop, filler))
             if (filler := one(s, W.allValuesFrom)) is not None:
                 avf_of[s].append((prop, filler))
-                avf_by_prop[prop].append((s, filler))
                 avf_by_filler[filler].append((s, prop))
             if (value := one(s, W.hasValue)) is not None:
                 hv_of[s].append((prop, value))
@@ -331,43 +359,22 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         if max_rule[3] is not None and max_rule[3] != V.Thing:
             max_by_on_class[max_rule[3]].append(max_rule)
     chains_of: dict[Term, list[tuple[Term, ...]]] = defaultdict(list)
-    chains_by_member: dict[Term, list[tuple[Term, tuple[Term, ...], int]]] = defaultdict(list)
     for prop, chain in chains:
         chains_of[prop].append(chain)
-        for k, member in enumerate(chain):
-            chains_by_member[member].append((prop, chain, k))
-    keys_by_class: dict[Term, list[tuple[Term, ...]]] = defaultdict(list)
-    keys_by_prop: dict[Term, list[tuple[Term, tuple[Term, ...]]]] = defaultdict(list)
-    for cls, props in keys:
-        keys_by_class[cls].append(props)
-        for prop in dict.fromkeys(props):
-            keys_by_prop[prop].append((cls, props))
-    intersections_with: dict[Term, set[Term]] = defaultdict(set)
-    for cls, member_lists in intersections.items():
-        for members in member_lists:
-            for m in members:
-                intersections_with[m].add(cls)
-
-    class_rule_classes = (
-        set(intersections_with)
-        | set(svf_by_filler)
-        | set(avf_of)
-        | set(hv_of)
-        | set(max_by_class)
-        | set(max_by_on_class)
+    by_class, by_property = _forward_rules(
+        _freeze(intersections),
+        _freeze(svf_of),
+        _freeze(avf_of),
+        _freeze(hv_of),
+        tuple(dict.fromkeys(max_rules)),
+        tuple(dict.fromkeys(chains)),
+        tuple(dict.fromkeys(keys)),
     )
-    class_rule_properties = set(svf_by_prop) | set(avf_by_prop) | set(hv_by_prop) | set(max_by_prop)
-    class_triggers = class_rule_classes | set(keys_by_class)
-    property_triggers = class_rule_properties | set(chains_by_member) | set(keys_by_prop)
     return Expressions(
         intersections=_freeze(intersections),
-        intersections_with={k: tuple(sorted(v, key=str)) for k, v in intersections_with.items()},
         complements={k: frozenset(v) for k, v in complements.items()},
-        svf_by_prop=_freeze(svf_by_prop),
-        svf_by_filler=_freeze(svf_by_filler),
         svf_of=_freeze(svf_of),
         avf_of=_freeze(avf_of),
-        avf_by_prop=_freeze(avf_by_prop),
         avf_by_filler=_freeze(avf_by_filler),
         hv_of=_freeze(hv_of),
         hv_by_prop=_freeze(hv_by_prop),
@@ -378,22 +385,96 @@ def compile_expressions(axioms: Iterable[Triple]) -> Expressions:  # noqa: PLR09
         max_by_on_class=_freeze(max_by_on_class),
         one_of=frozenset(one_of),
         chains_of=_freeze(chains_of),
-        chains_by_member=_freeze(chains_by_member),
         keys=tuple(dict.fromkeys(keys)),
-        keys_by_class=_freeze(keys_by_class),
-        keys_by_prop=_freeze(keys_by_prop),
         all_disjoint_classes={k: frozenset(v) for k, v in all_disjoint_classes.items()},
         all_disjoint_properties={k: frozenset(v) for k, v in all_disjoint_properties.items()},
         different={k: dict(v) for k, v in different.items()},
         negative={k: dict(v) for k, v in negative.items()},
         asymmetric=frozenset(asymmetric),
         irreflexive=frozenset(irreflexive),
-        class_triggers=frozenset(class_triggers),
-        property_triggers=frozenset(property_triggers),
-        class_rule_classes=frozenset(class_rule_classes),
-        class_rule_properties=frozenset(class_rule_properties),
+        by_class=by_class,
+        by_property=by_property,
         derived_classes=frozenset(
             set(intersections) | set(svf_of) | set(avf_by_filler) | set(hv_of)
         ),
         subclass_edges=frozenset(edges),
     )
+
+
+def _forward_rules(
+    intersections: Mapping[Term, tuple[tuple[Term, ...], ...]],
+    svf_of: Mapping[Term, _Pairs],
+    avf_of: Mapping[Term, _Pairs],
+    hv_of: Mapping[Term, _Pairs],
+    max_rules: tuple[MaxRule, ...],
+    chains: tuple[tuple[Term, tuple[Term, ...]], ...],
+    keys: tuple[tuple[Term, tuple[Term, ...]], ...],
+) -> tuple[dict[Term, ClassRules], dict[Term, PropertyRules]]:
+    """One record per class and per property of what its triples fire forward."""
+    c_int: dict[Term, list[tuple[Term, tuple[Term, ...]]]] = defaultdict(list)
+    c_svf: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    c_avf: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    c_hv: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    c_max: dict[Term, list[MaxRule]] = defaultdict(list)
+    c_maxq: dict[Term, list[MaxRule]] = defaultdict(list)
+    c_keys: dict[Term, list[tuple[Term, ...]]] = defaultdict(list)
+    p_any: dict[Term, list[Term]] = defaultdict(list)
+    p_svf: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    p_avf: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    p_hv: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    p_max: dict[Term, list[MaxRule]] = defaultdict(list)
+    p_chains: dict[Term, list[ChainPlace]] = defaultdict(list)
+    p_keys: dict[Term, list[tuple[Term, tuple[Term, ...]]]] = defaultdict(list)
+    for cls, member_lists in intersections.items():
+        for members in member_lists:
+            unique = tuple(dict.fromkeys(members))
+            for m in unique:
+                c_int[m].append((cls, tuple(x for x in unique if x != m)))
+    for cls, pairs in svf_of.items():
+        for prop, filler in pairs:
+            if filler == V.Thing:  # cls-svf2 needs no type of the value: nothing to join
+                p_any[prop].append(cls)
+            else:
+                p_svf[prop].append((cls, filler))
+                c_svf[filler].append((cls, prop))
+    for cls, pairs in avf_of.items():
+        for prop, filler in pairs:
+            c_avf[cls].append((prop, filler))
+            p_avf[prop].append((cls, filler))
+    for cls, pairs in hv_of.items():
+        for prop, value in pairs:
+            c_hv[cls].append((prop, value))
+            p_hv[prop].append((cls, value))
+    for rule in max_rules:
+        if rule[2] != 1:
+            continue  # a max of 0 fires no rule forward: a check (cls-maxc1, cls-maxqc1/2)
+        p_max[rule[1]].append(rule)
+        c_max[rule[0]].append(rule)
+        if rule[3] is not None and rule[3] != V.Thing:
+            c_maxq[rule[3]].append(rule)
+    for prop, chain in chains:
+        for k, member in enumerate(chain):
+            p_chains[member].append((prop, chain[:k][::-1], chain[k + 1 :]))
+    for cls, props in keys:
+        c_keys[cls].append(props)
+        for prop in dict.fromkeys(props):
+            p_keys[prop].append((cls, props))
+
+    def get(table: Mapping[Term, list[_V]], key: Term) -> tuple[_V, ...]:
+        return tuple(dict.fromkeys(table.get(key, ())))
+
+    classes: dict[Term, ClassRules] = {}
+    for c in {*c_int, *c_svf, *c_avf, *c_hv, *c_max, *c_maxq, *c_keys}:
+        class_tables = (get(c_int, c), get(c_svf, c), get(c_avf, c), get(c_hv, c))
+        max_tables = (get(c_max, c), get(c_maxq, c))
+        classes[c] = ClassRules(
+            *class_tables, *max_tables, get(c_keys, c), any((*class_tables, *max_tables))
+        )
+    properties: dict[Term, PropertyRules] = {}
+    for p in {*p_any, *p_svf, *p_avf, *p_hv, *p_max, *p_chains, *p_keys}:
+        prop_tables = (get(p_any, p), get(p_svf, p), get(p_avf, p), get(p_hv, p))
+        max_one = get(p_max, p)
+        properties[p] = PropertyRules(
+            *prop_tables, max_one, get(p_chains, p), get(p_keys, p), any((*prop_tables, max_one))
+        )
+    return classes, properties

@@ -6,19 +6,19 @@
 - prp-key: ``C owl:hasKey (p1 ... pn)``, ``x`` and ``y`` both ``C``s and sharing a value of every
   ``pi`` give ``x owl:sameAs y`` (values may be literals; the individuals are resources).
 
-Called by :mod:`oro_server.rules` only for the properties and classes that have a chain or a
-key (:attr:`~oro_server.owl_axioms.Expressions.property_triggers`, ``class_triggers``).
+Called by :mod:`oro_server.rules` with the chains and keys of the triple's property or class
+(:class:`~oro_server.owl_axioms.PropertyRules`, :class:`~oro_server.owl_axioms.ClassRules`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 
 from pyoxigraph import Literal
 
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
-from oro_server.owl_axioms import Expressions
+from oro_server.owl_axioms import ChainPlace, Expressions
 from oro_server.types import Term, Triple
 
 _TYPE = V.type
@@ -51,14 +51,26 @@ def _walk(
     return frontier
 
 
-def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-spo2 with ``t`` as one link of a chain."""
-    s, p, o = t
-    for prop, chain, k in ex.chains_by_member.get(p, ()):
-        lefts = _walk({s}, chain[:k][::-1], facts, forward=False) if k else (s,)
+def chain_consequences(
+    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...]
+) -> Iterator[Triple]:
+    """prp-spo2 with ``t`` as one link of a chain, at each of its property's ``places``."""
+    s, _, o = t
+    for prop, before, after in places:
+        if not before:
+            lefts: Collection[Term] = (s,)
+        elif len(before) == 1:
+            lefts = facts.subjects(before[0], s)
+        else:
+            lefts = _walk({s}, before, facts, forward=False)
         if not lefts:
             continue
-        rights = _walk({o}, chain[k + 1 :], facts, forward=True) if k + 1 < len(chain) else (o,)
+        if not after:
+            rights: Collection[Term] = (o,)
+        elif len(after) == 1:
+            rights = _EMPTY if isinstance(o, Literal) else facts.objects(o, after[0])
+        else:
+            rights = _walk({o}, after, facts, forward=True)
         # the walks may return the index's own sets: read them before anything is added
         for left in tuple(lefts):
             for right in tuple(rights):
@@ -97,9 +109,15 @@ def _same_key(
     ``through`` (a key property and one value of ``x``'s), only those that share that value.
     The candidates come from the smallest set every such ``y`` is in: the holders of
     ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
-    values_of = [facts.objects(x, prop) for prop in props]
-    if not all(values_of):
-        return  # x lacks a value of the key
+    mine = facts.spo.get(x)
+    if mine is None:
+        return
+    values_of: list[set[Term] | frozenset[Term]] = []
+    for prop in props:
+        held = mine.get(prop)
+        if not held:
+            return  # x lacks a value of the key
+        values_of.append(held)
     best: list[set[Term] | frozenset[Term]] | None = None
     best_size = 0
     if through is not None:
@@ -124,20 +142,29 @@ def _same_key(
                 yield (y, _SAME, x)
 
 
-def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-key with ``t`` as the type of one individual, or as one of its key values (then the
-    other individual shares that very value: a derivation without ``t`` needs no ``t``)."""
+def key_consequences(
+    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, tuple[Term, ...]], ...]
+) -> Iterator[Triple]:
+    """prp-key with ``t`` as one of its subject's key values, for the ``keys`` (class,
+    properties) its property is one property of (then the other individual shares that very
+    value: a derivation without ``t`` needs no ``t``)."""
     s, p, o = t
-    if p == _TYPE:
-        for props in ex.keys_by_class.get(o, ()):
-            yield from _same_key(s, o, props, facts)
-        return
     holders = facts.subjects(p, o)
     if not holders or (len(holders) == 1 and s in holders):
         return  # no one else holds that value
-    for cls, props in ex.keys_by_prop.get(p, ()):
-        if cls in facts.objects(s, _TYPE):
+    types = facts.objects(s, _TYPE)
+    for cls, props in keys:
+        if cls in types:
             yield from _same_key(s, cls, props, facts, (p, o))
+
+
+def type_key_consequences(
+    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...]
+) -> Iterator[Triple]:
+    """prp-key with ``t`` as the type of one individual, for its class's ``keys``."""
+    s, _, o = t
+    for props in keys:
+        yield from _same_key(s, o, props, facts)
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:

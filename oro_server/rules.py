@@ -33,7 +33,12 @@ from typing import Final
 
 from pyoxigraph import Literal
 
-from oro_server.class_rules import class_consequences, class_derivable, class_identifies
+from oro_server.class_rules import (
+    class_consequences,
+    class_derivable,
+    class_identifies,
+    value_consequences,
+)
 from oro_server.consistency import CHECKERS
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
@@ -42,6 +47,7 @@ from oro_server.property_rules import (
     chain_derivable,
     key_consequences,
     key_identifies,
+    type_key_consequences,
 )
 from oro_server.tbox import CompiledTBox
 from oro_server.types import Inconsistency, Term, Triple
@@ -146,19 +152,21 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
     if p == _TYPE:
         for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
             yield (s, _TYPE, d)
-        if o in ex.class_triggers:
-            if o in ex.class_rule_classes:
-                yield from class_consequences(t, facts, ex)
-            if o in ex.keys_by_class:
-                yield from key_consequences(t, facts, ex)
+        class_rules = ex.by_class.get(o)
+        if class_rules is not None:
+            if class_rules.class_rules:
+                yield from class_consequences(t, facts, class_rules)
+            if class_rules.keys:
+                yield from type_key_consequences(t, facts, class_rules.keys)
     else:
-        if p in ex.property_triggers:
-            if p in ex.class_rule_properties:
-                yield from class_consequences(t, facts, ex)
-            if p in ex.chains_by_member:
-                yield from chain_consequences(t, facts, ex)
-            if p in ex.keys_by_prop:
-                yield from key_consequences(t, facts, ex)
+        rules = ex.by_property.get(p)
+        if rules is not None:
+            if rules.class_rules:
+                yield from value_consequences(t, facts, rules)
+            if rules.chains:
+                yield from chain_consequences(t, facts, rules.chains)
+            if rules.keys:
+                yield from key_consequences(t, facts, rules.keys)
         for q in tbox.superproperties.get(p, _NONE):
             yield (s, q, o)
         for c in tbox.domains.get(p, _NONE):
