@@ -33,6 +33,7 @@ from oro_server.types import Term, Triple
 _TYPE = V.type
 _SAME = V.sameAs
 _THING = V.Thing
+_NONE: frozenset[Term] = frozenset()
 
 
 def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
@@ -72,15 +73,15 @@ def holders_of_type(facts: TripleIndex, prop: Term, value: Term, cls: Term) -> I
                 yield x
 
 
-def _identify(a: Term, b: Term) -> Iterator[Triple]:
+def _identify(a: Term, b: Term, out: list[Triple]) -> None:
     if a != b and not isinstance(a, Literal) and not isinstance(b, Literal):
-        yield (a, _SAME, b)
-        yield (b, _SAME, a)
+        out.append((a, _SAME, b))
+        out.append((b, _SAME, a))
 
 
-def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules) -> Iterator[Triple]:
-    """What the class-expression rules derive from the type triple ``t`` and the facts, its
-    class's :class:`~oro_server.owl_axioms.ClassRules` given."""
+def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: list[Triple]) -> None:
+    """Append to ``out`` what the class-expression rules derive from the type triple ``t`` and
+    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given."""
     s = t[0]
     if rules.intersections:  # cls-int1
         types = facts.objects(s, _TYPE)
@@ -89,52 +90,53 @@ def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules) -> Iter
                 if m not in types:
                     break
             else:
-                yield (s, _TYPE, cls)
+                out.append((s, _TYPE, cls))
     for cls, prop in rules.svf_values:  # cls-svf1, s as the value
         for x in facts.subjects(prop, s):
-            yield (x, _TYPE, cls)
+            out.append((x, _TYPE, cls))
     for prop, filler in rules.avf:  # cls-avf, s as the restricted one
         for y in facts.objects(s, prop):
             if not isinstance(y, Literal):
-                yield (y, _TYPE, filler)
+                out.append((y, _TYPE, filler))
     for prop, value in rules.hv:  # cls-hv1
-        yield (s, prop, value)
+        out.append((s, prop, value))
     for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
         values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
         for i, a in enumerate(values):
             for b in values[i + 1 :]:
-                yield from _identify(a, b)
+                _identify(a, b, out)
     for rule in rules.max_qualified:  # cls-maxqc3, s as a qualified value
         for x in holders_of_type(facts, rule[1], s, rule[0]):
             for y in facts.objects(x, rule[1]):
                 if y != s and qualifies(facts, y, rule):
-                    yield from _identify(s, y)
+                    _identify(s, y, out)
 
 
-def value_consequences(t: Triple, facts: TripleIndex, rules: PropertyRules) -> Iterator[Triple]:
-    """What the class-expression rules derive from the property triple ``t`` and the facts, its
-    property's :class:`~oro_server.owl_axioms.PropertyRules` given."""
+def value_consequences(
+    t: Triple, facts: TripleIndex, rules: PropertyRules, out: list[Triple]
+) -> None:
+    """Append to ``out`` what the class-expression rules derive from the property triple ``t``
+    and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given."""
     s, p, o = t
     for cls in rules.svf_any:  # cls-svf2
-        yield (s, _TYPE, cls)
+        out.append((s, _TYPE, cls))
     for cls, filler in rules.svf:  # cls-svf1
         if has_type(facts, o, filler):
-            yield (s, _TYPE, cls)
+            out.append((s, _TYPE, cls))
+    types = facts.objects(s, _TYPE) if rules.avf or rules.max_one else _NONE
     if rules.avf and not isinstance(o, Literal):  # cls-avf
-        types = facts.objects(s, _TYPE)
         for cls, filler in rules.avf:
             if cls in types:
-                yield (o, _TYPE, filler)
+                out.append((o, _TYPE, filler))
     for cls, value in rules.hv:  # cls-hv2
         if same_term(value, o):
-            yield (s, _TYPE, cls)
+            out.append((s, _TYPE, cls))
     if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
-        types = facts.objects(s, _TYPE)
         for rule in rules.max_one:
             if rule[0] in types and qualifies(facts, o, rule):
                 for y in facts.objects(s, p):
                     if y != o and qualifies(facts, y, rule):
-                        yield from _identify(o, y)
+                        _identify(o, y, out)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
@@ -149,8 +151,8 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
             for y in facts.objects(s, prop):
                 if filler == _THING or has_type(facts, y, filler):
                     return True
-        for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf
-            for _ in holders_of_type(facts, prop, s, cls):
+        for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf: a cls holds s as a prop value
+            if not facts.subjects(prop, s).isdisjoint(facts.subjects(_TYPE, cls)):
                 return True
         # cls-hv2
         return any(

@@ -12,7 +12,7 @@ Called by :mod:`oro_server.rules` with the chains and keys of the triple's prope
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterator
+from collections.abc import Collection
 
 from pyoxigraph import Literal
 
@@ -24,6 +24,7 @@ from oro_server.types import Term, Triple
 _TYPE = V.type
 _SAME = V.sameAs
 _EMPTY: frozenset[Term] = frozenset()
+_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def _walk(
@@ -52,9 +53,10 @@ def _walk(
 
 
 def chain_consequences(
-    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...]
-) -> Iterator[Triple]:
-    """prp-spo2 with ``t`` as one link of a chain, at each of its property's ``places``."""
+    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...], out: list[Triple]
+) -> None:
+    """Append to ``out`` what prp-spo2 derives with ``t`` as one link of a chain, at each of its
+    property's ``places``."""
     s, _, o = t
     for prop, before, after in places:
         if not before:
@@ -71,20 +73,18 @@ def chain_consequences(
             rights = _EMPTY if isinstance(o, Literal) else facts.objects(o, after[0])
         else:
             rights = _walk({o}, after, facts, forward=True)
-        # the walks may return the index's own sets: read them before anything is added
-        for left in tuple(lefts):
-            for right in tuple(rights):
-                yield (left, prop, right)
+        for left in lefts:
+            for right in rights:
+                out.append((left, prop, right))
 
 
 def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether some chain of ``t``'s property links its subject to its object."""
     s, p, o = t
     for chain in ex.chains_of.get(p, ()):
-        # walk to the last link's subjects, then look for o among their values
+        # walk to the last link's subjects, and look for one of them among o's holders
         before_last = _walk({s}, chain[:-1], facts, forward=True)
-        last = chain[-1]
-        if any(o in facts.objects(z, last) for z in before_last if not isinstance(z, Literal)):
+        if before_last and not facts.subjects(chain[-1], o).isdisjoint(before_last):
             return True
     return False
 
@@ -103,9 +103,11 @@ def _same_key(
     cls: Term,
     props: tuple[Term, ...],
     facts: TripleIndex,
+    out: list[Triple],
     through: tuple[Term, Term] | None = None,
-) -> Iterator[Triple]:
-    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``; with
+) -> None:
+    """Append ``x owl:sameAs y`` and back to ``out`` for every ``y`` that is a ``cls`` and
+    shares ``x``'s values of the key ``props``; with
     ``through`` (a key property and one value of ``x``'s), only those that share that value.
     The candidates come from the smallest set every such ``y`` is in: the holders of
     ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
@@ -138,33 +140,43 @@ def _same_key(
                 continue
             seen.add(y)
             if cls in facts.objects(y, _TYPE) and _shares_values(x, y, props, facts):
-                yield (x, _SAME, y)
-                yield (y, _SAME, x)
+                out.append((x, _SAME, y))
+                out.append((y, _SAME, x))
 
 
 def key_consequences(
-    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, tuple[Term, ...]], ...]
-) -> Iterator[Triple]:
-    """prp-key with ``t`` as one of its subject's key values, for the ``keys`` (class,
-    properties) its property is one property of (then the other individual shares that very
-    value: a derivation without ``t`` needs no ``t``)."""
+    t: Triple,
+    facts: TripleIndex,
+    keys: tuple[tuple[Term, tuple[Term, ...]], ...],
+    out: list[Triple],
+) -> None:
+    """Append to ``out`` what prp-key derives with ``t`` as one of its subject's key values,
+    for the ``keys`` (class, properties) its property is one property of (then the other
+    individual shares that very value: a derivation without ``t`` needs no ``t``)."""
     s, p, o = t
-    holders = facts.subjects(p, o)
-    if not holders or (len(holders) == 1 and s in holders):
-        return  # no one else holds that value
-    types = facts.objects(s, _TYPE)
+    mine = facts.spo.get(s, _NO_VALUES)
+    holders: set[Term] | frozenset[Term] | None = None
     for cls, props in keys:
-        if cls in types:
-            yield from _same_key(s, cls, props, facts, (p, o))
+        for prop in props:
+            if prop not in mine:
+                break  # s lacks a value of the key
+        else:
+            if holders is None:
+                holders = facts.subjects(p, o)
+                if not holders or (len(holders) == 1 and s in holders):
+                    return  # no one else holds that value
+            if cls in facts.objects(s, _TYPE):
+                _same_key(s, cls, props, facts, out, (p, o))
 
 
 def type_key_consequences(
-    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...]
-) -> Iterator[Triple]:
-    """prp-key with ``t`` as the type of one individual, for its class's ``keys``."""
+    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...], out: list[Triple]
+) -> None:
+    """Append to ``out`` what prp-key derives with ``t`` as the type of one individual, for its
+    class's ``keys``."""
     s, _, o = t
     for props in keys:
-        yield from _same_key(s, o, props, facts)
+        _same_key(s, o, props, facts, out)
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:

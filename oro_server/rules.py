@@ -154,19 +154,23 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
             yield (s, _TYPE, d)
         class_rules = ex.by_class.get(o)
         if class_rules is not None:
+            found: list[Triple] = []
             if class_rules.class_rules:
-                yield from class_consequences(t, facts, class_rules)
+                class_consequences(t, facts, class_rules, found)
             if class_rules.keys:
-                yield from type_key_consequences(t, facts, class_rules.keys)
+                type_key_consequences(t, facts, class_rules.keys, found)
+            yield from found
     else:
         rules = ex.by_property.get(p)
         if rules is not None:
+            found = []
             if rules.class_rules:
-                yield from value_consequences(t, facts, rules)
+                value_consequences(t, facts, rules, found)
             if rules.chains:
-                yield from chain_consequences(t, facts, rules.chains)
+                chain_consequences(t, facts, rules.chains, found)
             if rules.keys:
-                yield from key_consequences(t, facts, rules.keys)
+                key_consequences(t, facts, rules.keys, found)
+            yield from found
         for q in tbox.superproperties.get(p, _NONE):
             yield (s, q, o)
         for c in tbox.domains.get(p, _NONE):
@@ -292,6 +296,8 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
             return True
         if ex.keys and key_identifies(s, o, facts, ex):
             return True
+    if _SAME not in facts.pos:
+        return False  # eq-rep-s, eq-rep-o and eq-rep-p need an equality among the facts
     # eq-rep-s, eq-rep-o, eq-rep-p
     for s2 in facts.subjects(_SAME, s):
         if s2 != s and o in objects(s2, p):
