@@ -101,7 +101,10 @@ def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: li
     for prop, value in rules.hv:  # cls-hv1
         out.append((s, prop, value))
     for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
-        values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
+        held = facts.objects(s, rule[1])
+        if len(held) < 2:
+            continue  # one value or none: nothing to identify
+        values = [y for y in held if qualifies(facts, y, rule)]
         for i, a in enumerate(values):
             for b in values[i + 1 :]:
                 _identify(a, b, out)
@@ -132,11 +135,13 @@ def value_consequences(
         if same_term(value, o):
             out.append((s, _TYPE, cls))
     if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
-        for rule in rules.max_one:
-            if rule[0] in types and qualifies(facts, o, rule):
-                for y in facts.objects(s, p):
-                    if y != o and qualifies(facts, y, rule):
-                        _identify(o, y, out)
+        held = facts.objects(s, p)
+        if len(held) > 1 or (held and o not in held):  # a value besides o
+            for rule in rules.max_one:
+                if rule[0] in types and qualifies(facts, o, rule):
+                    for y in held:
+                        if y != o and qualifies(facts, y, rule):
+                            _identify(o, y, out)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:

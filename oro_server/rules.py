@@ -245,7 +245,7 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
         types = objects(s, _TYPE)
         below = tbox.subclasses.get(o, _NONE)
         if len(below) < len(types):  # cax-sco, from the smaller side
-            if any(c != o and c in types for c in below):
+            if below and any(c != o and c in types for c in below):
                 return True
         elif any(c != o and o in tbox.superclasses.get(c, _NONE) for c in types):
             return True
