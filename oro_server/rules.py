@@ -296,17 +296,19 @@ def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
             return True
         if ex.keys and key_identifies(s, o, facts, ex):
             return True
-    if _SAME not in facts.pos:
-        return False  # eq-rep-s, eq-rep-o and eq-rep-p need an equality among the facts
-    # eq-rep-s, eq-rep-o, eq-rep-p
-    for s2 in facts.subjects(_SAME, s):
+    # eq-rep-s, eq-rep-o, eq-rep-p: the terms the same as s, o or p (by holder of the equality)
+    same = facts.pos.get(_SAME)
+    if same is None:
+        return False  # no equality among the facts
+    for s2 in same.get(s, _NONE):
         if s2 != s and o in objects(s2, p):
             return True
     if not isinstance(o, Literal):
-        for o2 in facts.subjects(_SAME, o):
+        for o2 in same.get(o, _NONE):
             if o2 != o and o2 in objects(s, p):
                 return True
-    return any(p2 != p and o in objects(s, p2) for p2 in facts.subjects(_SAME, p))
+    same_p = same.get(p)
+    return same_p is not None and any(p2 != p and o in objects(s, p2) for p2 in same_p)
 
 
 def inconsistencies(

@@ -119,19 +119,23 @@ def _closure(direct: Mapping[Term, set[Term]]) -> dict[Term, frozenset[Term]]:
 def _reduce(closed: Mapping[Term, frozenset[Term]]) -> dict[Term, frozenset[Term]]:
     """The steps of a closed relation that no path through a term strictly between implies:
     ``d`` stays above ``c`` unless some ``e`` is strictly above ``c`` and strictly below ``d``.
-    Following these steps from ``c`` reaches every term above it (terms equivalent to ``c``
-    stay steps of it)."""
+    Following these steps from ``c`` reaches every term above it. Terms equivalent to each
+    other step through one of them (the first by name): the others' only step is to it, and it
+    steps to them and to the terms above them all, so no term above them is a step of each."""
     reduced: dict[Term, frozenset[Term]] = {}
     for c, above in closed.items():
         implied: set[Term] = {c}  # not a step above itself, even through a cycle
+        equivalents: list[Term] = []
         for e in above:
             over_e = closed.get(e, frozenset())
             if c in over_e:
-                continue  # e is equivalent to c: not strictly above it
+                equivalents.append(e)  # not strictly above c
+                continue
             for d in over_e:
                 if d != e and e not in closed.get(d, ()):
                     implied.add(d)
-        reduced[c] = above - implied
+        first = min(equivalents, key=str) if equivalents else c
+        reduced[c] = frozenset({first}) if str(first) < str(c) else above - implied
     return reduced
 
 
