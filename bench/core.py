@@ -26,8 +26,14 @@ Rows:
    (:data:`PROFILE_AXIOMS` beside the common-sense ontology: an intersection with a
    ``someValuesFrom``, ``someValuesFrom owl:Thing``, ``hasValue``, ``allValuesFrom``, a max
    cardinality, a union, a ``oneOf``, a property chain, a key, asymmetric and irreflexive
-   properties, all of them firing on the scene's facts); its target is twice 6a's p50 at
-   the same size;
+   properties); its target is twice 6a's p50 at the same size. The change derives by the
+   intersection (``BoxOnTable``), both ``someValuesFrom`` (``Neighbour``), the
+   ``allValuesFrom`` (``Support``) and the chain; the scene, by the ``hasValue``
+   (``RedThing``), the union (``Seat``), the ``oneOf`` (``Posture``) and, at 10k and up, the
+   key (the scene's last objects share a colour and a neighbour with its first ones); the
+   run checks each of these. The change's triples also go through the max cardinality (one
+   ``isOn`` value: nothing to identify) and the key (no colour: no one to identify);
+   asymmetry and irreflexivity are consistency checks, which ``apply`` does not run;
 7. the same change as a full owlrl closure (T-box + asserted facts in an rdflib graph), not run
    above 10k unless ``--owlrl-100k``; its ratio to row 6a.
 """
@@ -385,11 +391,21 @@ def profile_tbox() -> CompiledTBox:
     return CompiledTBox.compile([*load_ontology([]).triples, *extra])
 
 
+#: a check of the reasoner with one more change applied, given that change and its inferences
+Probe = Callable[[IncrementalReasoner, Sequence[Triple], set[Triple]], None]
+
+
 def _time_change(
-    cfg: Config, tbox: CompiledTBox, asserted: list[Triple], objects: int, what: str
+    cfg: Config,
+    tbox: CompiledTBox,
+    asserted: list[Triple],
+    objects: int,
+    what: str,
+    probe: Probe | None = None,
 ) -> tuple[int, Summary, set[Triple]]:
     """The 5-fact change and its removal on the reasoner alone: the model's triples, the
-    timings, and what the last change inferred."""
+    timings, and what the last change inferred (``probe`` checks the reasoner with that change
+    applied)."""
     reasoner = IncrementalReasoner(tbox, asserted)
     triples = len(reasoner.facts)
     n = cfg.reasoner_warmup + cfg.reasoner_pairs
@@ -406,6 +422,8 @@ def _time_change(
     )
     _, inferred = reasoner.apply(changes[n], ())
     _check(bool(inferred.added), f"the 5-fact change has inferences ({what})")
+    if probe is not None:
+        probe(reasoner, changes[n], set(inferred.added))
     reasoner.apply((), changes[n])
     _check(len(reasoner.facts) == triples, f"the change leaves the closure as it was ({what})")
     return triples, Summary.of(added + removed), set(inferred.added)
@@ -426,11 +444,8 @@ def bench_reasoners(
         rows.append(
             Row("6a", "5-fact change: reasoner alone", "—", size, triples, incremental, target)
         )
-        profile_triples, whole, inferred = _time_change(cfg, profile, asserted, objects, "6c")
-        _check(
-            any(t[2] == _BOX_ON_TABLE for t in inferred)
-            and any(t[1] == _CHAINED for t in inferred),
-            "the whole profile's rules fire on the 5-fact change (6c)",
+        profile_triples, whole, _ = _time_change(
+            cfg, profile, asserted, objects, "6c", profile_probe(size)
         )
         rows.append(
             Row(
@@ -461,8 +476,48 @@ def bench_reasoners(
     return rows
 
 
-_BOX_ON_TABLE: Final = pyoxigraph.NamedNode("http://kb.openrobots.org#BoxOnTable")
-_CHAINED: Final = pyoxigraph.NamedNode("http://kb.openrobots.org#isNextToSomethingOn")
+_KB: Final = "http://kb.openrobots.org#"
+#: classes the profile's rules type the 5-fact change's new terms with (cls-int1, cls-svf2)
+_CHANGE_CLASSES: Final = tuple(
+    pyoxigraph.NamedNode(_KB + name) for name in ("BoxOnTable", "Neighbour")
+)
+#: what cls-avf types the change's table with (new unless a box was on it already)
+_SUPPORT: Final = pyoxigraph.NamedNode(_KB + "Support")
+_IS_ON: Final = pyoxigraph.NamedNode(_KB + "isOn")
+#: classes the profile's rules type the scene's terms with (cls-hv2, scm-uni, cls-oo)
+_SCENE_CLASSES: Final = tuple(
+    pyoxigraph.NamedNode(_KB + name) for name in ("RedThing", "Seat", "Posture")
+)
+_CHAINED: Final = pyoxigraph.NamedNode(_KB + "isNextToSomethingOn")
+_TYPE: Final = pyoxigraph.NamedNode("http://www.w3.org/1999/02/22-rdf-syntax-ns#type")
+_SAME_AS: Final = pyoxigraph.NamedNode("http://www.w3.org/2002/07/owl#sameAs")
+#: from this size the scene's wrap-around gives two objects one key (prp-key)
+_KEY_SIZE: Final = 10_000
+
+
+def profile_probe(size: int) -> Probe:
+    """The check that row 6c, at ``size``, exercises what the module's docstring says."""
+
+    def probe(
+        reasoner: IncrementalReasoner, applied: Sequence[Triple], inferred: set[Triple]
+    ) -> None:
+        facts = reasoner.facts
+        typed = {t[2] for t in inferred if t[1] == _TYPE}
+        for cls in _CHANGE_CLASSES:
+            _check(cls in typed, f"the 5-fact change is typed {cls.value} (6c)")
+        tables = [t[2] for t in applied if t[1] == _IS_ON]
+        _check(
+            bool(tables) and all((table, _TYPE, _SUPPORT) in facts for table in tables),
+            "the 5-fact change's table is a Support (6c)",
+        )
+        _check(any(t[1] == _CHAINED for t in inferred), "the 5-fact change completes a chain (6c)")
+        for cls in _SCENE_CLASSES:
+            _check(bool(facts.subjects(_TYPE, cls)), f"the scene has a {cls.value} (6c)")
+        if size >= _KEY_SIZE:
+            identified = next(iter(facts.match(None, _SAME_AS, None)), None)
+            _check(identified is not None, "the key identifies objects (6c)")
+
+    return probe
 
 
 def _owlrl_skipped(size: int, cfg: Config) -> str:

@@ -11,6 +11,9 @@ import pytest
 
 from bench import core
 from bench._table import Summary, Table, format_duration, machine_line, percentile, time_steps
+from oro_server.grammar import parse_statements
+from oro_server.ontology import load_ontology
+from oro_server.tbox import CompiledTBox
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -84,6 +87,18 @@ def test_the_scene_has_exactly_five_containers() -> None:
     facts = core.scene(50)
     assert sum(f.endswith("rdf:type Box") for f in facts) == core.CONTAINERS
     assert len(core.change(3, 50)) == 5
+
+
+def test_row_6c_exercises_the_profile_s_rules_and_6a_s_ontology_does_not() -> None:
+    tbox = CompiledTBox.compile(load_ontology([]).triples)
+    objects = core.Sizer(tbox).objects(10_000)
+    asserted = parse_statements(core.scene(objects))
+    cfg = core.Config.quick_config(reasoner_pairs=2, reasoner_warmup=1)
+    probe = core.profile_probe(10_000)
+    # every family the module's docstring names fires, or the run stops
+    core._time_change(cfg, core.profile_tbox(), asserted, objects, "6c", probe)
+    with pytest.raises(RuntimeError, match="BoxOnTable"):
+        core._time_change(cfg, tbox, asserted, objects, "6a", probe)
 
 
 # --- the shared helpers ------------------------------------------------------------------------
