@@ -10,7 +10,9 @@ rules (cls-com, cls-maxc1, cls-maxqc1/2) are :mod:`oro_server.consistency`'s.
 :func:`class_consequences` (a type triple) and :func:`value_consequences` (a property triple)
 are called by :mod:`oro_server.rules` with the record of what the triple's class or property
 fires (:attr:`~oro_server.owl_axioms.Expressions.by_class`, ``by_property``), and
-:func:`class_derivable` only for triples whose class or property a rule here derives. A literal
+:func:`class_derivable` only for triples whose class or property a rule here derives; cls-svf2
+forward reads no other fact, and :func:`oro_server.rules.consequences` takes its types from the
+record itself (:attr:`~oro_server.owl_axioms.PropertyRules.svf_any`). A literal
 value never gets a type (its types are not stored: :mod:`oro_server.datatypes`):
 ``someValuesFrom`` or ``onClass`` a datatype matches a literal whose value is in that datatype's
 value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
@@ -119,10 +121,9 @@ def value_consequences(
     t: Triple, facts: TripleIndex, rules: PropertyRules, out: list[Triple]
 ) -> None:
     """Append to ``out`` what the class-expression rules derive from the property triple ``t``
-    and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given."""
+    and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given (but
+    cls-svf2's types: see the module's docstring)."""
     s, p, o = t
-    for cls in rules.svf_any:  # cls-svf2
-        out.append((s, _TYPE, cls))
     for cls, filler in rules.svf:  # cls-svf1
         if has_type(facts, o, filler):
             out.append((s, _TYPE, cls))

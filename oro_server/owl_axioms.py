@@ -149,7 +149,8 @@ class PropertyRules:
     chains: tuple[ChainPlace, ...]
     #: (class, properties) of each key ``P`` is one property of (prp-key)
     keys: tuple[tuple[Term, tuple[Term, ...]], ...]
-    #: whether a class-expression rule (not a chain or a key) fires
+    #: whether a class-expression rule that reads other facts fires (not cls-svf2, a chain or
+    #: a key)
     class_rules: bool
 
 
@@ -472,9 +473,8 @@ def _forward_rules(
         )
     properties: dict[Term, PropertyRules] = {}
     for p in {*p_any, *p_svf, *p_avf, *p_hv, *p_max, *p_chains, *p_keys}:
-        prop_tables = (get(p_any, p), get(p_svf, p), get(p_avf, p), get(p_hv, p))
-        max_one = get(p_max, p)
+        prop_tables = (get(p_svf, p), get(p_avf, p), get(p_hv, p), get(p_max, p))
         properties[p] = PropertyRules(
-            *prop_tables, max_one, get(p_chains, p), get(p_keys, p), any((*prop_tables, max_one))
+            get(p_any, p), *prop_tables, get(p_chains, p), get(p_keys, p), any(prop_tables)
         )
     return classes, properties

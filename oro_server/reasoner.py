@@ -321,17 +321,17 @@ class IncrementalReasoner(_Base):
             # a someValuesFrom type that asserted facts alone give stays: not over-deleted, so
             # neither are its consequences (a neighbour's type, when a new neighbour goes)
             svf = tbox.expressions.svf_of
+            kept: set[Triple] = set()  # such types found so far (asserted facts stay meanwhile)
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
                     if c not in doomed and c in facts and c not in asserted and c not in schema:
-                        if (
-                            svf
-                            and c[1] == _TYPE
-                            and c[2] in svf
-                            and asserted_svf(c, facts, asserted, tbox.expressions)
-                        ):
-                            continue
+                        if svf and c[1] == _TYPE and c[2] in svf:
+                            if c in kept:
+                                continue
+                            if asserted_svf(c, facts, asserted, tbox.expressions):
+                                kept.add(c)
+                                continue
                         doomed.add(c)
                         queue.append(c)
             for t in doomed:

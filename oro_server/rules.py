@@ -163,6 +163,8 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
     else:
         rules = ex.by_property.get(p)
         if rules is not None:
+            for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
+                yield (s, _TYPE, c)
             found = []
             if rules.class_rules:
                 value_consequences(t, facts, rules, found)
