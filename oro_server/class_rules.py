@@ -149,8 +149,8 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether a class-expression rule derives ``t`` in one step from the facts."""
     s, p, o = t
     if p == _TYPE:
-        types = facts.objects(s, _TYPE)
         for members in ex.intersections.get(o, ()):  # cls-int1
+            types = facts.objects(s, _TYPE)
             if o not in members and all(m in types for m in members):
                 return True
         for prop, filler in ex.svf_of.get(o, ()):  # cls-svf1, cls-svf2
@@ -180,8 +180,11 @@ def asserted_svf(t: Triple, facts: TripleIndex, asserted: Set[Triple], ex: Expre
     value of the restriction's property asserted, and asserted of the filler (or any value,
     for ``owl:Thing``). Such a type stays whatever inferences go."""
     s, _, o = t
+    held = facts.spo.get(s)
+    if held is None:
+        return False
     for prop, filler in ex.svf_of.get(o, ()):
-        for y in facts.objects(s, prop):
+        for y in held.get(prop, _NONE):
             if (s, prop, y) in asserted and (filler == _THING or (y, _TYPE, filler) in asserted):
                 return True
     return False
