@@ -28,7 +28,7 @@ produces a triple whose subject is a literal.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Mapping
 from typing import Final
 
 from pyoxigraph import Literal
@@ -141,92 +141,91 @@ RULES: Final[Mapping[str, str]] = {
 
 def consequences(  # noqa: PLR0915 one block per rule, in one pass
     t: Triple, facts: TripleIndex, tbox: CompiledTBox
-) -> Iterator[Triple]:
+) -> list[Triple]:
     """Every triple one rule derives with ``t`` as a premise and the facts as the others (which
-    may or may not hold ``t``). cax-sco goes a step of the class hierarchy at a time (the
-    types further up follow from the step's: the closure is the same, and no type is derived
-    once per path to it)."""
+    may or may not hold ``t``), all read before the caller adds any. cax-sco goes a step of the
+    class hierarchy at a time (the types further up follow from the step's: the closure is the
+    same, and no type is derived once per path to it)."""
     s, p, o = t
+    out: list[Triple] = []
+    emit = out.append
     o_is_resource = not isinstance(o, Literal)
     ex = tbox.expressions
     if p == _TYPE:
         for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
-            yield (s, _TYPE, d)
+            emit((s, _TYPE, d))
         class_rules = ex.by_class.get(o)
         if class_rules is not None:
-            found: list[Triple] = []
             if class_rules.class_rules:
-                class_consequences(t, facts, class_rules, found)
+                class_consequences(t, facts, class_rules, out)
             if class_rules.keys:
-                type_key_consequences(t, facts, class_rules.keys, found)
-            yield from found
+                type_key_consequences(t, facts, class_rules.keys, out)
     else:
         rules = ex.by_property.get(p)
         if rules is not None:
             for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
-                yield (s, _TYPE, c)
-            found = []
+                emit((s, _TYPE, c))
             if rules.class_rules:
-                value_consequences(t, facts, rules, found)
+                value_consequences(t, facts, rules, out)
             if rules.chains:
-                chain_consequences(t, facts, rules.chains, found)
+                chain_consequences(t, facts, rules.chains, out)
             if rules.keys:
-                key_consequences(t, facts, rules.keys, found)
-            yield from found
+                key_consequences(t, facts, rules.keys, out)
         for q in tbox.superproperties.get(p, _NONE):
-            yield (s, q, o)
+            emit((s, q, o))
         for c in tbox.domains.get(p, _NONE):
-            yield (s, _TYPE, c)
+            emit((s, _TYPE, c))
         if o_is_resource:
             for q in tbox.inverses.get(p, _NONE):
-                yield (o, q, s)
+                emit((o, q, s))
             if p in tbox.symmetric:
-                yield (o, p, s)
+                emit((o, p, s))
             for c in tbox.ranges.get(p, _NONE):
-                yield (o, _TYPE, c)
+                emit((o, _TYPE, c))
         if p in tbox.transitive:
             for z in facts.objects(o, p):
-                yield (s, p, z)
+                emit((s, p, z))
             for x in facts.subjects(p, s):
-                yield (x, p, o)
+                emit((x, p, o))
         if p in tbox.functional:
             for o2 in facts.objects(s, p):
                 if o2 != o and o_is_resource and not isinstance(o2, Literal):
-                    yield (o, _SAME, o2)
-                    yield (o2, _SAME, o)
+                    emit((o, _SAME, o2))
+                    emit((o2, _SAME, o))
         if p in tbox.inverse_functional:
             for s2 in facts.subjects(p, o):
                 if s2 != s:
-                    yield (s, _SAME, s2)
-                    yield (s2, _SAME, s)
+                    emit((s, _SAME, s2))
+                    emit((s2, _SAME, s))
     if p == _SAME:
         if s != o:
-            yield (o, _SAME, s)
+            emit((o, _SAME, s))
         for z in facts.objects(o, _SAME):
             if z != s:
-                yield (s, _SAME, z)
+                emit((s, _SAME, z))
         for x in facts.subjects(_SAME, s):
             if x != o:
-                yield (x, _SAME, o)
+                emit((x, _SAME, o))
         # eq-rep-s / eq-rep-o / eq-rep-p with this equality as the premise
-        for p2, o2 in list(facts.with_subject(s)):
+        for p2, o2 in facts.with_subject(s):
             if not (p2 == _SAME and o2 == o):
-                yield (o, p2, o2)
-        for s2, p2 in list(facts.with_object(s)):
+                emit((o, p2, o2))
+        for s2, p2 in facts.with_object(s):
             if not (p2 == _SAME and s2 == o):
-                yield (s2, p2, o)
-        for s2, o2 in list(facts.with_predicate(s)):
-            yield (s2, o, o2)
+                emit((s2, p2, o))
+        for s2, o2 in facts.with_predicate(s):
+            emit((s2, o, o2))
     # eq-rep-s / eq-rep-o / eq-rep-p with this triple as the premise that gets rewritten
     for s2 in facts.objects(s, _SAME):
         if not (p == _SAME and o == s2):
-            yield (s2, p, o)
+            emit((s2, p, o))
     if o_is_resource:
         for o2 in facts.objects(o, _SAME):
             if not (p == _SAME and s == o2):
-                yield (s, p, o2)
+                emit((s, p, o2))
     for p2 in facts.objects(p, _SAME):
-        yield (s, p2, o)
+        emit((s, p2, o))
+    return out
 
 
 def derivable(t: Triple, facts: TripleIndex, tbox: CompiledTBox) -> bool:
