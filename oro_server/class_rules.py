@@ -160,15 +160,13 @@ def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
         for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf: a cls holds s as a prop value
             if not facts.subjects(prop, s).isdisjoint(facts.subjects(_TYPE, cls)):
                 return True
-        # cls-hv2
-        return any(
-            value in facts.objects(s, prop)
-            or (
-                isinstance(value, Literal)
-                and any(same_term(value, v) for v in facts.objects(s, prop))
-            )
-            for prop, value in ex.hv_of.get(o, ())
-        )
+        for prop, value in ex.hv_of.get(o, ()):  # cls-hv2
+            values = facts.objects(s, prop)
+            if value in values or (
+                isinstance(value, Literal) and any(same_term(value, v) for v in values)
+            ):
+                return True
+        return False
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
         if value == o and cls in facts.objects(s, _TYPE):
             return True

@@ -83,7 +83,10 @@ def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     s, p, o = t
     for chain in ex.chains_of.get(p, ()):
         # walk to the last link's subjects, and look for one of them among o's holders
-        before_last = _walk({s}, chain[:-1], facts, forward=True)
+        if len(chain) == 2:  # the common case: one step, the index's own set
+            before_last = facts.objects(s, chain[0])
+        else:
+            before_last = _walk({s}, chain[:-1], facts, forward=True)
         if before_last and not facts.subjects(chain[-1], o).isdisjoint(before_last):
             return True
     return False
