@@ -7,11 +7,15 @@ values). cls-int2 and cls-uni are the class table's (scm-int, scm-uni, then cax-
 facts are the T-box's seeds (:attr:`~oro_server.tbox.CompiledTBox.seeds`); the inconsistency
 rules (cls-com, cls-maxc1, cls-maxqc1/2) are :mod:`oro_server.consistency`'s.
 
-:func:`class_consequences` and :func:`class_derivable` are called by
-:mod:`oro_server.rules` only for triples whose class or property is a trigger of the T-box's
-expressions. A literal value never gets a type (its types are not stored:
-:mod:`oro_server.datatypes`): ``someValuesFrom`` or ``onClass`` a datatype matches a literal
-whose value is in that datatype's value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
+:func:`class_consequences` (a type triple) and :func:`value_consequences` (a property triple)
+are called by :mod:`oro_server.rules` with the record of what the triple's class or property
+fires (:attr:`~oro_server.owl_axioms.Expressions.by_class`, ``by_property``), and
+:func:`class_derivable` only for triples whose class or property a rule here derives; cls-svf2
+forward reads no other fact, and :func:`oro_server.rules.consequences` takes its types from the
+record itself (:attr:`~oro_server.owl_axioms.PropertyRules.svf_any`). A literal
+value never gets a type (its types are not stored: :mod:`oro_server.datatypes`):
+``someValuesFrom`` or ``onClass`` a datatype matches a literal whose value is in that datatype's
+value space (``"1.0"^^xsd:decimal`` is an ``xsd:integer``), and
 a ``hasValue`` literal matches any literal of the same value (dt-eq).
 """
 
@@ -25,12 +29,13 @@ from oro_server.datatypes import has_type as literal_has_type
 from oro_server.datatypes import same_value
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
-from oro_server.owl_axioms import Expressions, MaxRule
+from oro_server.owl_axioms import ClassRules, Expressions, MaxRule, PropertyRules
 from oro_server.types import Term, Triple
 
 _TYPE = V.type
 _SAME = V.sameAs
 _THING = V.Thing
+_NONE: frozenset[Term] = frozenset()
 
 
 def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
@@ -70,84 +75,98 @@ def holders_of_type(facts: TripleIndex, prop: Term, value: Term, cls: Term) -> I
                 yield x
 
 
-def _identify(a: Term, b: Term) -> Iterator[Triple]:
+def _identify(a: Term, b: Term, out: list[Triple]) -> None:
     if a != b and not isinstance(a, Literal) and not isinstance(b, Literal):
-        yield (a, _SAME, b)
-        yield (b, _SAME, a)
+        out.append((a, _SAME, b))
+        out.append((b, _SAME, a))
 
 
-def class_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """What the class-expression rules derive from ``t`` and the facts."""
+def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: list[Triple]) -> None:
+    """Append to ``out`` what the class-expression rules derive from the type triple ``t`` and
+    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given."""
+    s = t[0]
+    if rules.intersections:  # cls-int1
+        types = facts.objects(s, _TYPE)
+        for cls, others in rules.intersections:
+            for m in others:
+                if m not in types:
+                    break
+            else:
+                out.append((s, _TYPE, cls))
+    for cls, prop in rules.svf_values:  # cls-svf1, s as the value
+        for x in facts.subjects(prop, s):
+            out.append((x, _TYPE, cls))
+    for prop, filler in rules.avf:  # cls-avf, s as the restricted one
+        for y in facts.objects(s, prop):
+            if not isinstance(y, Literal):
+                out.append((y, _TYPE, filler))
+    for prop, value in rules.hv:  # cls-hv1
+        out.append((s, prop, value))
+    for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
+        held = facts.objects(s, rule[1])
+        if len(held) < 2:
+            continue  # one value or none: nothing to identify
+        values = [y for y in held if qualifies(facts, y, rule)]
+        for i, a in enumerate(values):
+            for b in values[i + 1 :]:
+                _identify(a, b, out)
+    for rule in rules.max_qualified:  # cls-maxqc3, s as a qualified value
+        for x in holders_of_type(facts, rule[1], s, rule[0]):
+            for y in facts.objects(x, rule[1]):
+                if y != s and qualifies(facts, y, rule):
+                    _identify(s, y, out)
+
+
+def value_consequences(
+    t: Triple, facts: TripleIndex, rules: PropertyRules, out: list[Triple]
+) -> None:
+    """Append to ``out`` what the class-expression rules derive from the property triple ``t``
+    and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given (but
+    cls-svf2's types: see the module's docstring)."""
     s, p, o = t
-    if p == _TYPE:
-        for cls in ex.intersections_with.get(o, ()):  # cls-int1
-            types = facts.objects(s, _TYPE)
-            for members in ex.intersections[cls]:
-                if o in members and all(m == o or m in types for m in members):
-                    yield (s, _TYPE, cls)
-        for cls, prop in ex.svf_by_filler.get(o, ()):  # cls-svf1, s as the value
-            for x in facts.subjects(prop, s):
-                yield (x, _TYPE, cls)
-        for prop, filler in ex.avf_of.get(o, ()):  # cls-avf, s as the restricted one
-            for y in facts.objects(s, prop):
-                if not isinstance(y, Literal):
-                    yield (y, _TYPE, filler)
-        for prop, value in ex.hv_of.get(o, ()):  # cls-hv1
-            yield (s, prop, value)
-        for rule in ex.max_by_class.get(o, ()):  # cls-maxc2, cls-maxqc3/4, s restricted
-            if rule[2] == 1:
-                values = [y for y in facts.objects(s, rule[1]) if qualifies(facts, y, rule)]
-                for i, a in enumerate(values):
-                    for b in values[i + 1 :]:
-                        yield from _identify(a, b)
-        for rule in ex.max_by_on_class.get(o, ()):  # cls-maxqc3, s as a qualified value
-            if rule[2] == 1:
-                for x in holders_of_type(facts, rule[1], s, rule[0]):
-                    for y in facts.objects(x, rule[1]):
-                        if y != s and qualifies(facts, y, rule):
-                            yield from _identify(s, y)
-        return
-    for cls, filler in ex.svf_by_prop.get(p, ()):  # cls-svf1, cls-svf2
-        if filler == _THING or has_type(facts, o, filler):
-            yield (s, _TYPE, cls)
-    if not isinstance(o, Literal):
-        for cls, filler in ex.avf_by_prop.get(p, ()):  # cls-avf
-            if cls in facts.objects(s, _TYPE):
-                yield (o, _TYPE, filler)
-    for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv2
+    for cls, filler in rules.svf:  # cls-svf1
+        if has_type(facts, o, filler):
+            out.append((s, _TYPE, cls))
+    types = facts.objects(s, _TYPE) if rules.avf or rules.max_one else _NONE
+    if rules.avf and not isinstance(o, Literal):  # cls-avf
+        for cls, filler in rules.avf:
+            if cls in types:
+                out.append((o, _TYPE, filler))
+    for cls, value in rules.hv:  # cls-hv2
         if same_term(value, o):
-            yield (s, _TYPE, cls)
-    for rule in ex.max_by_prop.get(p, ()):  # cls-maxc2, cls-maxqc3/4, o as a value
-        if rule[2] == 1 and rule[0] in facts.objects(s, _TYPE) and qualifies(facts, o, rule):
-            for y in facts.objects(s, p):
-                if y != o and qualifies(facts, y, rule):
-                    yield from _identify(o, y)
+            out.append((s, _TYPE, cls))
+    if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
+        held = facts.objects(s, p)
+        if len(held) > 1 or (held and o not in held):  # a value besides o
+            for rule in rules.max_one:
+                if rule[0] in types and qualifies(facts, o, rule):
+                    for y in held:
+                        if y != o and qualifies(facts, y, rule):
+                            _identify(o, y, out)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether a class-expression rule derives ``t`` in one step from the facts."""
     s, p, o = t
     if p == _TYPE:
-        types = facts.objects(s, _TYPE)
         for members in ex.intersections.get(o, ()):  # cls-int1
+            types = facts.objects(s, _TYPE)
             if o not in members and all(m in types for m in members):
                 return True
         for prop, filler in ex.svf_of.get(o, ()):  # cls-svf1, cls-svf2
             for y in facts.objects(s, prop):
                 if filler == _THING or has_type(facts, y, filler):
                     return True
-        for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf
-            for _ in holders_of_type(facts, prop, s, cls):
+        for cls, prop in ex.avf_by_filler.get(o, ()):  # cls-avf: a cls holds s as a prop value
+            if not facts.subjects(prop, s).isdisjoint(facts.subjects(_TYPE, cls)):
                 return True
-        # cls-hv2
-        return any(
-            value in facts.objects(s, prop)
-            or (
-                isinstance(value, Literal)
-                and any(same_term(value, v) for v in facts.objects(s, prop))
-            )
-            for prop, value in ex.hv_of.get(o, ())
-        )
+        for prop, value in ex.hv_of.get(o, ()):  # cls-hv2
+            values = facts.objects(s, prop)
+            if value in values or (
+                isinstance(value, Literal) and any(same_term(value, v) for v in values)
+            ):
+                return True
+        return False
     for cls, value in ex.hv_by_prop.get(p, ()):  # cls-hv1
         if value == o and cls in facts.objects(s, _TYPE):
             return True
@@ -159,8 +178,11 @@ def asserted_svf(t: Triple, facts: TripleIndex, asserted: Set[Triple], ex: Expre
     value of the restriction's property asserted, and asserted of the filler (or any value,
     for ``owl:Thing``). Such a type stays whatever inferences go."""
     s, _, o = t
+    held = facts.spo.get(s)
+    if held is None:
+        return False
     for prop, filler in ex.svf_of.get(o, ()):
-        for y in facts.objects(s, prop):
+        for y in held.get(prop, _NONE):
             if (s, prop, y) in asserted and (filler == _THING or (y, _TYPE, filler) in asserted):
                 return True
     return False

@@ -6,24 +6,25 @@
 - prp-key: ``C owl:hasKey (p1 ... pn)``, ``x`` and ``y`` both ``C``s and sharing a value of every
   ``pi`` give ``x owl:sameAs y`` (values may be literals; the individuals are resources).
 
-Called by :mod:`oro_server.rules` only for the properties and classes that have a chain or a
-key (:attr:`~oro_server.owl_axioms.Expressions.property_triggers`, ``class_triggers``).
+Called by :mod:`oro_server.rules` with the chains and keys of the triple's property or class
+(:class:`~oro_server.owl_axioms.PropertyRules`, :class:`~oro_server.owl_axioms.ClassRules`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection
 
 from pyoxigraph import Literal
 
 from oro_server.index import TripleIndex
 from oro_server.namespaces import V
-from oro_server.owl_axioms import Expressions
+from oro_server.owl_axioms import ChainPlace, Expressions
 from oro_server.types import Term, Triple
 
 _TYPE = V.type
 _SAME = V.sameAs
 _EMPTY: frozenset[Term] = frozenset()
+_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def _walk(
@@ -51,28 +52,42 @@ def _walk(
     return frontier
 
 
-def chain_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-spo2 with ``t`` as one link of a chain."""
-    s, p, o = t
-    for prop, chain, k in ex.chains_by_member.get(p, ()):
-        lefts = _walk({s}, chain[:k][::-1], facts, forward=False) if k else (s,)
+def chain_consequences(
+    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...], out: list[Triple]
+) -> None:
+    """Append to ``out`` what prp-spo2 derives with ``t`` as one link of a chain, at each of its
+    property's ``places``."""
+    s, _, o = t
+    for prop, before, after in places:
+        if not before:
+            lefts: Collection[Term] = (s,)
+        elif len(before) == 1:
+            lefts = facts.subjects(before[0], s)
+        else:
+            lefts = _walk({s}, before, facts, forward=False)
         if not lefts:
             continue
-        rights = _walk({o}, chain[k + 1 :], facts, forward=True) if k + 1 < len(chain) else (o,)
-        # the walks may return the index's own sets: read them before anything is added
-        for left in tuple(lefts):
-            for right in tuple(rights):
-                yield (left, prop, right)
+        if not after:
+            rights: Collection[Term] = (o,)
+        elif len(after) == 1:
+            rights = _EMPTY if isinstance(o, Literal) else facts.objects(o, after[0])
+        else:
+            rights = _walk({o}, after, facts, forward=True)
+        for left in lefts:
+            for right in rights:
+                out.append((left, prop, right))
 
 
 def chain_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:
     """Whether some chain of ``t``'s property links its subject to its object."""
     s, p, o = t
     for chain in ex.chains_of.get(p, ()):
-        # walk to the last link's subjects, then look for o among their values
-        before_last = _walk({s}, chain[:-1], facts, forward=True)
-        last = chain[-1]
-        if any(o in facts.objects(z, last) for z in before_last if not isinstance(z, Literal)):
+        # walk to the last link's subjects, and look for one of them among o's holders
+        if len(chain) == 2:  # the common case: one step, the index's own set
+            before_last = facts.objects(s, chain[0])
+        else:
+            before_last = _walk({s}, chain[:-1], facts, forward=True)
+        if before_last and not facts.subjects(chain[-1], o).isdisjoint(before_last):
             return True
     return False
 
@@ -91,15 +106,23 @@ def _same_key(
     cls: Term,
     props: tuple[Term, ...],
     facts: TripleIndex,
+    out: list[Triple],
     through: tuple[Term, Term] | None = None,
-) -> Iterator[Triple]:
-    """Every ``y`` that is a ``cls`` and shares ``x``'s values of the key ``props``; with
+) -> None:
+    """Append ``x owl:sameAs y`` and back to ``out`` for every ``y`` that is a ``cls`` and
+    shares ``x``'s values of the key ``props``; with
     ``through`` (a key property and one value of ``x``'s), only those that share that value.
     The candidates come from the smallest set every such ``y`` is in: the holders of
     ``through``, or of ``x``'s values of the key property it shares with the fewest others."""
-    values_of = [facts.objects(x, prop) for prop in props]
-    if not all(values_of):
-        return  # x lacks a value of the key
+    mine = facts.spo.get(x)
+    if mine is None:
+        return
+    values_of: list[set[Term] | frozenset[Term]] = []
+    for prop in props:
+        held = mine.get(prop)
+        if not held:
+            return  # x lacks a value of the key
+        values_of.append(held)
     best: list[set[Term] | frozenset[Term]] | None = None
     best_size = 0
     if through is not None:
@@ -120,24 +143,43 @@ def _same_key(
                 continue
             seen.add(y)
             if cls in facts.objects(y, _TYPE) and _shares_values(x, y, props, facts):
-                yield (x, _SAME, y)
-                yield (y, _SAME, x)
+                out.append((x, _SAME, y))
+                out.append((y, _SAME, x))
 
 
-def key_consequences(t: Triple, facts: TripleIndex, ex: Expressions) -> Iterator[Triple]:
-    """prp-key with ``t`` as the type of one individual, or as one of its key values (then the
-    other individual shares that very value: a derivation without ``t`` needs no ``t``)."""
+def key_consequences(
+    t: Triple,
+    facts: TripleIndex,
+    keys: tuple[tuple[Term, tuple[Term, ...]], ...],
+    out: list[Triple],
+) -> None:
+    """Append to ``out`` what prp-key derives with ``t`` as one of its subject's key values,
+    for the ``keys`` (class, properties) its property is one property of (then the other
+    individual shares that very value: a derivation without ``t`` needs no ``t``)."""
     s, p, o = t
-    if p == _TYPE:
-        for props in ex.keys_by_class.get(o, ()):
-            yield from _same_key(s, o, props, facts)
-        return
-    holders = facts.subjects(p, o)
-    if not holders or (len(holders) == 1 and s in holders):
-        return  # no one else holds that value
-    for cls, props in ex.keys_by_prop.get(p, ()):
-        if cls in facts.objects(s, _TYPE):
-            yield from _same_key(s, cls, props, facts, (p, o))
+    mine = facts.spo.get(s, _NO_VALUES)
+    holders: set[Term] | frozenset[Term] | None = None
+    for cls, props in keys:
+        for prop in props:
+            if prop not in mine:
+                break  # s lacks a value of the key
+        else:
+            if holders is None:
+                holders = facts.subjects(p, o)
+                if not holders or (len(holders) == 1 and s in holders):
+                    return  # no one else holds that value
+            if cls in facts.objects(s, _TYPE):
+                _same_key(s, cls, props, facts, out, (p, o))
+
+
+def type_key_consequences(
+    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...], out: list[Triple]
+) -> None:
+    """Append to ``out`` what prp-key derives with ``t`` as the type of one individual, for its
+    class's ``keys``."""
+    s, _, o = t
+    for props in keys:
+        _same_key(s, o, props, facts, out)
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:
