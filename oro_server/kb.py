@@ -86,6 +86,7 @@ class KnowledgeBase:
                 flush_every_commits=self.settings.store_flush_every_commits,
                 flush_every_quads=self.settings.store_flush_every_quads,
                 flush_in_background=self.settings.store_flush_in_background,
+                write_behind=self.settings.store_write_behind,
             )
         )
         ontology = load_ontology(

@@ -51,6 +51,7 @@ from oro_server.store import (
     invalid_sparql,
     wrong_query_form,
 )
+from oro_server.store_journal import JOURNAL_NAME, Journal, Record, WriteBehind, read_records
 from oro_server.types import Term, Triple
 
 _log = logging.getLogger(__name__)
@@ -78,6 +79,8 @@ class OxigraphStore:
         flush_every_commits: int | None = None,
         flush_every_quads: int | None = None,
         flush_in_background: bool = False,
+        write_behind: bool = False,
+        max_pending_commits: int = 256,
     ) -> None:
         """The store at ``path`` (in memory for ``None``); on disk, its write buffers are flushed
         after every ``flush_every_commits`` commits, or as soon as the commits since the last
@@ -85,7 +88,12 @@ class OxigraphStore:
         first (``None`` for both: when RocksDB decides). With ``flush_in_background`` that
         flush runs on a thread of its own, so the commit that makes it due returns without
         waiting for it (the commit is already in the write-ahead log); :meth:`idle` waits for
-        it and holds the next back."""
+        it and holds the next back. With ``write_behind`` (on disk only) a commit returns once
+        its record is in the store's journal, and a thread of its own writes it into the
+        graphs (:mod:`oro_server.store_journal`; every read first applies what is pending; at
+        ``max_pending_commits`` waiting, the committing thread applies them). A journal left by
+        a process that did not close the store is applied when it is opened, with or without
+        ``write_behind``."""
         for name, value in (
             ("flush_every_commits", flush_every_commits),
             ("flush_every_quads", flush_every_quads),
@@ -110,6 +118,23 @@ class OxigraphStore:
         except OSError as e:
             raise StorageError(f"cannot open the store at {path}: {e}", path=str(path)) from e
         self._store: pyoxigraph.Store | None = store
+        self._behind: WriteBehind | None = None
+        if path is not None:
+            journal = path / JOURNAL_NAME
+            self._replay(store, journal)
+            if write_behind:
+                self._behind = WriteBehind(
+                    Journal(journal), self._write, max_pending=max_pending_commits
+                )
+
+    def _replay(self, store: pyoxigraph.Store, journal: Path) -> None:
+        """Apply the records of a journal left behind, in order, then empty it."""
+        records = read_records(journal)
+        for record in records:
+            self._run_update(store, record.request, record.needs_functions)
+        if records:
+            _log.info("%d commits applied from the journal %s", len(records), journal)
+            journal.write_bytes(b"")
 
     def __repr__(self) -> str:
         where = str(self.path) if self.path is not None else "memory"
@@ -118,21 +143,38 @@ class OxigraphStore:
     # --- writing -----------------------------------------------------------------------------
 
     def commit(self, tx: Transaction) -> None:
-        store = self._open()
+        self._open()
         check_transaction(tx)
+        behind = self._behind
+        if behind is None:
+            self._write(tx, None)
+            return
+        request, needs_functions = update_request(tx)
+        if request:
+            behind.submit(tx, Record(0, request, needs_functions))
+
+    def _write(self, tx: Transaction, record: Record | None) -> None:
+        """Write ``tx`` into the store, all or nothing (``record``: its update, if written)."""
+        store = self._open()
         if not tx.drop and not any(tx.remove.values()):
             self._extend(store, tx)
             return
-        request, needs_functions = update_request(tx)
+        if record is None:
+            request, needs_functions = update_request(tx)
+        else:
+            request, needs_functions = record.request, record.needs_functions
         if not request:
             return
+        self._run_update(store, request, needs_functions)
+        self._committed(store, tx)
+
+    def _run_update(self, store: pyoxigraph.Store, request: str, needs_functions: bool) -> None:
         try:
             store.update(request, custom_functions=_CUSTOM_FUNCTIONS if needs_functions else None)
         except SyntaxError as e:  # the triples were checked: a term oxigraph cannot write back
             raise InvalidArgument(f"cannot write the transaction: {e}") from e
         except OSError as e:
             raise self._storage_error("cannot commit", e) from e
-        self._committed(store, tx)
 
     def _committed(self, store: pyoxigraph.Store, tx: Transaction) -> None:
         """Count a commit and its quads; flush the write buffers to disk every
@@ -181,9 +223,12 @@ class OxigraphStore:
 
     @contextlib.contextmanager
     def idle(self) -> Iterator[None]:
-        """While held, no background flush runs (one running is waited for): the store does
-        nothing its caller did not ask for (what forking a process that reads it needs)."""
-        with self._flushing:
+        """While held, no background flush runs (one running is waited for) and every commit
+        is written into the graphs (none is being written): the store does nothing its caller
+        did not ask for (what forking a process that reads it needs)."""
+        behind = self._behind
+        held = behind.held() if behind is not None else contextlib.nullcontext()
+        with held, self._flushing:
             yield
 
     def _extend(self, store: pyoxigraph.Store, tx: Transaction) -> None:
@@ -205,7 +250,7 @@ class OxigraphStore:
     # --- reading -----------------------------------------------------------------------------
 
     def triples(self, graph: NamedNode) -> Iterator[Triple]:
-        store = self._open()
+        store = self._settled()
         check_graph(graph)
         try:
             quads = store.quads_for_pattern(None, None, None, graph)
@@ -221,7 +266,7 @@ class OxigraphStore:
             raise self._storage_error("cannot read", e) from e
 
     def count(self, graph: NamedNode) -> int:
-        store = self._open()
+        store = self._settled()
         check_graph(graph)
         try:
             solutions = store.query(_COUNT.format(graph=graph))
@@ -231,7 +276,7 @@ class OxigraphStore:
             raise self._storage_error("cannot count", e) from e
 
     def graphs(self) -> set[NamedNode]:
-        store = self._open()
+        store = self._settled()
         try:
             # oxigraph keeps a graph emptied by DELETE as an empty named graph: skip those
             return {
@@ -307,7 +352,7 @@ class OxigraphStore:
         named_graphs: Sequence[NamedNode] | None,
         base_iri: str | None,
     ) -> pyoxigraph.QuerySolutions | pyoxigraph.QueryBoolean | pyoxigraph.QueryTriples:
-        store = self._open()
+        store = self._settled()
         for graph in (*default_graphs, *(named_graphs or ())):
             check_graph(graph)
         # the query sees the given graphs only, also through GRAPH clauses, and whatever its
@@ -333,6 +378,9 @@ class OxigraphStore:
     # --- lifecycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
+        behind, self._behind = self._behind, None
+        if behind is not None:
+            behind.close()
         flusher = self._flusher
         if flusher is not None:
             flusher.join()
@@ -348,6 +396,13 @@ class OxigraphStore:
         if self._store is None:
             raise StorageError("the store is closed", path=str(self.path))
         return self._store
+
+    def _settled(self) -> pyoxigraph.Store:
+        """The store, once every acknowledged commit is written into it (for a read)."""
+        store = self._open()
+        if self._behind is not None:
+            self._behind.settle()
+        return store
 
     def _storage_error(self, what: str, error: OSError) -> StorageError:
         where = f" at {self.path}" if self.path is not None else ""

@@ -82,6 +82,10 @@ class CoreSettings:
     #: ... on a thread of its own: the commit that makes a flush due does not wait for it (it
     #: is durable already, in the write-ahead log); ``False``: within that commit.
     store_flush_in_background: bool = True
+    #: The durable store acknowledges a commit once its record is in the store's journal, and
+    #: writes it into the graphs on a thread of its own (every read first waits for what is
+    #: pending; see :mod:`oro_server.store_journal`); ``False``: within the commit.
+    store_write_behind: bool = True
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
     #: How large a user query may be (see :class:`QueryLimits`).

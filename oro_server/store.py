@@ -125,6 +125,19 @@ class Transaction:
         self.remove.pop(graph, None)
         self.drop.add(graph)
 
+    def then(self, later: Transaction) -> None:
+        """Make this transaction do what it does, then what ``later`` does: one commit of both
+        (``later`` is left as it is). A triple ``later`` adds is no longer removed first."""
+        for graph in later.drop:
+            self.drop_graph(graph)
+        for graph, triples in later.remove.items():
+            self.remove_triples(graph, triples)
+        for graph, triples in later.add.items():
+            self.add_triples(graph, triples)
+            removed = self.remove.get(graph)
+            if removed:
+                removed -= triples
+
     def __bool__(self) -> bool:
         return bool(self.drop) or any(self.add.values()) or any(self.remove.values())
 
@@ -242,11 +255,16 @@ def check_transaction(tx: Transaction) -> None:
     """
     for graph in tx.drop:
         check_graph(graph)
+    # one change often goes to many graphs (every agent's model): each triple is checked once
+    checked: set[Triple] = set()
     for part in (tx.remove, tx.add):
         for graph, triples in part.items():
             check_graph(graph)
+            if checked and isinstance(triples, set | frozenset):
+                triples = triples - checked
             for triple in triples:
                 check_triple(triple, graph)
+            checked.update(triples)
 
 
 def check_graph(graph: object) -> None:

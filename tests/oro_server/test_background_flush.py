@@ -90,7 +90,9 @@ def test_idle_waits_for_a_running_flush(tmp_path: Path) -> None:
 
 
 def test_no_flush_starts_while_the_knowledge_base_is_quiescent(tmp_path: Path) -> None:
-    settings = CoreSettings(data_dir=tmp_path / "kb", store_flush_every_commits=1)
+    settings = CoreSettings(
+        data_dir=tmp_path / "kb", store_flush_every_commits=1, store_write_behind=False
+    )
     kb = KnowledgeBase(settings)
     store = kb._store
     assert isinstance(store, OxigraphStore)

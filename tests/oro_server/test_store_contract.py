@@ -39,9 +39,10 @@ from oro_server.store import (
     inferred_graph,
     parse_model_graph,
 )
+from oro_server.store_journal import JOURNAL_NAME
 from oro_server.types import Triple
 
-BACKENDS = ["oxigraph-memory", "oxigraph-disk", "rdflib"]
+BACKENDS = ["oxigraph-memory", "oxigraph-disk", "oxigraph-write-behind", "rdflib"]
 
 
 def only(*backends: str) -> pytest.MarkDecorator:
@@ -60,6 +61,8 @@ def open_store(backend: str, path: Path) -> Store:
         return OxigraphStore(None)
     if backend == "oxigraph-disk":
         return OxigraphStore(path)
+    if backend == "oxigraph-write-behind":
+        return OxigraphStore(path, write_behind=True)
     if backend == "rdflib":
         return RdflibStore()
     raise AssertionError(backend)
@@ -314,7 +317,7 @@ def test_canonical_literals_are_left_as_they_are(literal: Literal) -> None:
 RTL = Literal("مرحبا", language="ar", direction=BaseDirection.RTL)
 
 
-@only("oxigraph-memory", "oxigraph-disk")
+@only("oxigraph-memory", "oxigraph-disk", "oxigraph-write-behind")
 def test_oxigraph_keeps_the_base_direction_of_a_literal(store: Store) -> None:
     store.commit(tx_adding(G1, (B1, COLOR, RTL)))
     assert content(store, G1) == {(B1, COLOR, RTL)}
@@ -588,7 +591,7 @@ DURABLE: set[Triple] = {
 }
 
 
-@only("oxigraph-disk")
+@only("oxigraph-disk", "oxigraph-write-behind")
 def test_a_reopened_disk_store_keeps_the_committed_data(store: Store, store_path: Path) -> None:
     store.commit(tx_adding(G1, *DURABLE))
     store.commit(tx_adding(G2, (T1, TYPE, TABLE)))
@@ -653,7 +656,13 @@ CHILD = textwrap.dedent(
     from oro_server.store import Transaction
 
     g = NamedNode(sys.argv[2])
-    store = OxigraphStore(Path(sys.argv[1]))
+    behind = sys.argv[3] == "oxigraph-write-behind"
+    store = OxigraphStore(Path(sys.argv[1]), write_behind=behind)
+    if behind:
+        class Never:
+            def set(self):
+                pass
+        store._behind._wake = Never()  # the applier never runs: the journal alone has them
     first = Transaction()
     first.add_triples(g, [
         (NamedNode("urn:t:a"), NamedNode("urn:t:p"), Literal("gone")),
@@ -670,11 +679,13 @@ CHILD = textwrap.dedent(
 )
 
 
-@only("oxigraph-disk")
-def test_a_commit_survives_the_process_being_killed(store: Store, store_path: Path) -> None:
+@only("oxigraph-disk", "oxigraph-write-behind")
+def test_a_commit_survives_the_process_being_killed(
+    store: Store, store_path: Path, backend: str
+) -> None:
     store.close()  # the child takes the directory's lock
     child = subprocess.Popen(
-        [sys.executable, "-c", CHILD, str(store_path), G1.value],
+        [sys.executable, "-c", CHILD, str(store_path), G1.value, backend],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -690,6 +701,8 @@ def test_a_commit_survives_the_process_being_killed(store: Store, store_path: Pa
             child.kill()
             child.wait()
     assert child.returncode == -signal.SIGKILL
+    if backend == "oxigraph-write-behind":  # acknowledged, not yet in the graphs
+        assert (store_path / JOURNAL_NAME).stat().st_size > 0
 
     reopened = OxigraphStore(store_path)
     try:
@@ -702,7 +715,7 @@ def test_a_commit_survives_the_process_being_killed(store: Store, store_path: Pa
         reopened.close()
 
 
-@only("oxigraph-disk")
+@only("oxigraph-disk", "oxigraph-write-behind")
 def test_opening_a_store_that_is_already_open_is_a_storage_error(
     store: Store, store_path: Path
 ) -> None:
@@ -745,6 +758,24 @@ def test_dropping_a_graph_forgets_what_was_pending_for_it() -> None:
     tx.drop_graph(G1)
     tx.add_triples(G1, [(T1, TYPE, TABLE)])
     assert tx == Transaction(add={G1: {(T1, TYPE, TABLE)}, G2: {(B1, TYPE, BOX)}}, drop={G1})
+
+
+def test_a_transaction_then_another_does_what_both_do_in_turn() -> None:
+    first = Transaction()
+    first.add_triples(G1, [(B1, TYPE, BOX), (B2, TYPE, BOX)])
+    first.remove_triples(G1, [(T1, TYPE, TABLE)])
+    first.add_triples(G2, [(B1, TYPE, BOX)])
+    later = Transaction()
+    later.remove_triples(G1, [(B2, TYPE, BOX)])
+    later.add_triples(G1, [(T1, TYPE, TABLE)])
+    later.drop_graph(G2)
+    first.then(later)
+    assert first == Transaction(
+        add={G1: {(B1, TYPE, BOX), (T1, TYPE, TABLE)}},
+        remove={G1: {(B2, TYPE, BOX)}},
+        drop={G2},
+    )
+    assert later.add == {G1: {(T1, TYPE, TABLE)}}  # left as it was
 
 
 def test_a_transaction_is_true_when_it_changes_something() -> None:
