@@ -298,4 +298,21 @@ class ModelMatcher:
         return list(solutions_using(WithTriples(facts, removed), patterns, variables, removed))
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
+        triple = ground_triple(patterns, binding)
+        if triple is not None:
+            return triple in self._view(model)  # one look-up: no join to compile or run
         return holds_with(self._view(model), patterns, binding)
+
+
+def ground_triple(patterns: Sequence[Pattern], binding: Binding) -> Triple | None:
+    """The triple one pattern is with ``binding`` written in, when it binds every variable of
+    it; ``None`` otherwise (several patterns, a variable left free)."""
+    if len(patterns) != 1:
+        return None
+    terms: list[Term] = []
+    for term in patterns[0]:
+        value = binding.get(term.value) if isinstance(term, Variable) else term
+        if value is None:
+            return None
+        terms.append(value)
+    return (terms[0], terms[1], terms[2])

@@ -25,7 +25,7 @@ from pyoxigraph import Variable
 from oro_server.events import Matcher
 from oro_server.facts import FactView
 from oro_server.index import TripleIndex, UnionFacts
-from oro_server.matching import ModelMatcher
+from oro_server.matching import ModelMatcher, ground_triple
 from oro_server.namespaces import V
 from oro_server.shared_reasoning import SharedReasoning, copies
 from oro_server.types import Binding, Pattern, Term, Triple
@@ -54,6 +54,9 @@ class SharedMatcher:
         return self._inner.solutions(model, patterns)
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
+        if ground_triple(patterns, binding) is not None:
+            # one look-up in the member's own facts (they are its base's, written for it)
+            return self._inner.holds(model, patterns, binding)
         found = self._shared_holds(model, patterns, binding)
         if found is None:
             return self._inner.holds(model, patterns, binding)

@@ -260,11 +260,10 @@ def check_transaction(tx: Transaction) -> None:
     for part in (tx.remove, tx.add):
         for graph, triples in part.items():
             check_graph(graph)
-            if checked and isinstance(triples, set | frozenset):
-                triples = triples - checked
-            for triple in triples:
+            unchecked = triples - checked if isinstance(triples, set | frozenset) else triples
+            for triple in unchecked:
                 check_triple(triple, graph)
-            checked.update(triples)
+            checked.update(unchecked)
 
 
 def check_graph(graph: object) -> None:

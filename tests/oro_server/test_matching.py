@@ -10,7 +10,14 @@ from hypothesis import strategies as st
 from oro_server.facts import SetFacts
 from oro_server.grammar import parse_patterns, pattern_variables
 from oro_server.kb import KnowledgeBase
-from oro_server.matching import WithTriples, holds, holds_with, solutions, solutions_using
+from oro_server.matching import (
+    ModelMatcher,
+    WithTriples,
+    holds,
+    holds_with,
+    solutions,
+    solutions_using,
+)
 from oro_server.namespaces import oro
 from oro_server.queries import build_query, run_ask, run_find
 from oro_server.settings import CoreSettings
@@ -114,3 +121,13 @@ def test_holds_with_a_binding_is_some_solution_agreeing_with_it(
         all(b.get(k, v) == v for k, v in binding.items()) for b in _full(facts, patterns)
     )
     assert holds_with(SetFacts(facts), patterns, binding) is expected
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sets(ground, max_size=10), bgp, st.dictionaries(st.sampled_from(["x", "y"]), part_term))
+def test_the_event_matcher_holds_as_holds_with_does_a_ground_pattern_by_one_look_up(
+    facts: set[Triple], patterns: list[Pattern], binding: dict[str, Term]
+) -> None:
+    view = SetFacts(facts)
+    matcher = ModelMatcher(lambda _model: view)
+    assert matcher.holds("m", patterns, binding) is holds_with(view, patterns, binding)
