@@ -105,6 +105,12 @@ class Matcher(Protocol):
         variables it does not bind are free)."""
         ...
 
+    def holds_each(
+        self, model: str, patterns: Sequence[Pattern], bindings: Sequence[Binding]
+    ) -> list[bool]:
+        """:meth:`holds` for each of ``bindings``, in their order."""
+        ...
+
 
 #: What the bus is given to evaluate patterns with: a :class:`Matcher`, or a plain function
 #: (every evaluation is then a full one).
@@ -559,14 +565,16 @@ class EventBus:
         stored = sub.solutions[model]
         was_true = bool(stored)
         if removed and stored:
-            checked: set[_Key] = set()
+            checked: dict[_Key, Binding] = {}
             for binding in matcher.lost_candidates(model, sub.patterns, removed):
                 key = _key(binding)
-                if key in checked or key not in stored:
-                    continue
-                checked.add(key)
-                if not matcher.holds(model, sub.patterns, binding):
-                    stored.discard(key)
+                if key not in checked and key in stored:
+                    checked[key] = binding
+            if checked:
+                held = matcher.holds_each(model, sub.patterns, list(checked.values()))
+                for key, still in zip(checked, held, strict=True):
+                    if not still:
+                        stored.discard(key)
         new: set[_Key] = set()
         if added:
             for binding in matcher.new_solutions(model, sub.patterns, added):

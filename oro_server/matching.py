@@ -25,6 +25,7 @@ join), with the same answers in the same order as the streaming join here.
 from __future__ import annotations
 
 from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
+from typing import cast
 
 from pyoxigraph import Variable
 
@@ -302,6 +303,48 @@ class ModelMatcher:
         if triple is not None:
             return triple in self._view(model)  # one look-up: no join to compile or run
         return holds_with(self._view(model), patterns, binding)
+
+    def holds_each(
+        self, model: str, patterns: Sequence[Pattern], bindings: Sequence[Binding]
+    ) -> list[bool]:
+        view = self._view(model)
+        triples = ground_triples(patterns, bindings)
+        if triples is None:
+            return [holds_with(view, patterns, binding) for binding in bindings]
+        views = _indexes(view)
+        if views is None:
+            return [triple in view for triple in triples]
+        return [_held(views, triple) for triple in triples]
+
+
+def ground_triples(patterns: Sequence[Pattern], bindings: Sequence[Binding]) -> list[Triple] | None:
+    """The triple one pattern is with each of ``bindings`` written in, when each binds every
+    variable of it; ``None`` otherwise (several patterns, a variable left free)."""
+    if len(patterns) != 1:
+        return None
+    pattern = patterns[0]
+    slots = [(i, t.value) for i, t in enumerate(pattern) if isinstance(t, Variable)]
+    triples: list[Triple] = []
+    for binding in bindings:
+        terms = list(pattern)
+        for i, name in slots:
+            value = binding.get(name)
+            if value is None:
+                return None
+            terms[i] = value
+        triples.append(cast(Triple, (terms[0], terms[1], terms[2])))  # every slot is written
+    return triples
+
+
+def _held(views: tuple[TripleIndex, ...], triple: Triple) -> bool:
+    s, p, o = triple
+    for view in views:
+        inner = view.spo.get(s)
+        if inner is not None:
+            leaf = inner.get(p)
+            if leaf is not None and o in leaf:
+                return True
+    return False
 
 
 def ground_triple(patterns: Sequence[Pattern], binding: Binding) -> Triple | None:

@@ -62,6 +62,15 @@ class SharedMatcher:
             return self._inner.holds(model, patterns, binding)
         return found
 
+    def holds_each(
+        self, model: str, patterns: Sequence[Pattern], bindings: Sequence[Binding]
+    ) -> list[bool]:
+        if len(patterns) == 1:
+            # one pattern: one look-up per binding that grounds it, in the member's own facts
+            # (its base's, written for it), and one small join per other binding
+            return self._inner.holds_each(model, patterns, bindings)
+        return [self.holds(model, patterns, binding) for binding in bindings]
+
     def new_solutions(
         self, model: str, patterns: Sequence[Pattern], added: Collection[Triple]
     ) -> list[Binding]:

@@ -401,6 +401,12 @@ class CountingMatcher:
         self.incremental += 1
         return self.inner.holds(model, patterns, binding)
 
+    def holds_each(
+        self, model: str, patterns: Sequence[Pattern], bindings: Sequence[Binding]
+    ) -> list[bool]:
+        self.incremental += len(bindings)
+        return self.inner.holds_each(model, patterns, bindings)
+
 
 def _oracle(
     world: World, model: str, patterns: Sequence[Pattern]

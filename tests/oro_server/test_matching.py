@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from oro_server.facts import SetFacts
 from oro_server.grammar import parse_patterns, pattern_variables
+from oro_server.index import TripleIndex
 from oro_server.kb import KnowledgeBase
 from oro_server.matching import (
     ModelMatcher,
@@ -131,3 +132,9 @@ def test_the_event_matcher_holds_as_holds_with_does_a_ground_pattern_by_one_look
     view = SetFacts(facts)
     matcher = ModelMatcher(lambda _model: view)
     assert matcher.holds("m", patterns, binding) is holds_with(view, patterns, binding)
+    # and by the batch, over the facts indexed, for this binding and the ones it grounds
+    indexed = ModelMatcher(lambda _model: TripleIndex(facts))
+    bindings = [binding, *_full(facts, patterns)]
+    expected = [holds_with(view, patterns, b) for b in bindings]
+    assert indexed.holds_each("m", patterns, bindings) == expected
+    assert matcher.holds_each("m", patterns, bindings) == expected
