@@ -76,6 +76,51 @@ class TripleIndex:
         self._count -= 1
         return True
 
+    def add_all(self, triples: Iterable[Triple]) -> int:
+        """Insert each (what :meth:`add` does, one triple after the other, in one loop); how
+        many were not there yet."""
+        spo, pos, osp = self.spo, self.pos, self.osp
+        added = 0
+        for s, p, o in triples:
+            inner = spo.get(s)
+            if inner is None:
+                spo[s] = {p: {o}}
+            else:
+                leaf = inner.get(p)
+                if leaf is None:
+                    inner[p] = {o}
+                elif o in leaf:
+                    continue
+                else:
+                    leaf.add(o)
+            _put(pos, p, o, s)
+            _put(osp, o, s, p)
+            added += 1
+        self._count += added
+        return added
+
+    def remove_all(self, triples: Iterable[Triple]) -> int:
+        """Delete each (what :meth:`remove` does, in one loop); how many were there."""
+        spo, pos, osp = self.spo, self.pos, self.osp
+        removed = 0
+        for s, p, o in triples:
+            inner = spo.get(s)
+            if inner is None:
+                continue
+            leaf = inner.get(p)
+            if leaf is None or o not in leaf:
+                continue
+            leaf.discard(o)
+            if not leaf:
+                del inner[p]
+                if not inner:
+                    del spo[s]
+            _drop(pos, p, o, s)
+            _drop(osp, o, s, p)
+            removed += 1
+        self._count -= removed
+        return removed
+
     def __contains__(self, t: object) -> bool:
         if not isinstance(t, tuple) or len(t) != 3:
             return False

@@ -159,15 +159,10 @@ class _Base:
         self._asserted.difference_update(asserted.removed)
         self._asserted.update(asserted.added)
         self._digest = moved_digest(self._digest, asserted.added, asserted.removed)
-        facts = self._facts
         gone = asserted.removed | inferred.removed
         come = asserted.added | inferred.added
-        for t in gone:
-            if t not in come:
-                facts.remove(t)
-        for t in come:
-            if t not in gone:
-                facts.add(t)
+        self._facts.remove_all(gone - come)
+        self._facts.add_all(come - gone)
 
     def without(self, dropped: Triple, term: Term) -> _Base | None:
         """A reasoner of the same kind, over the same T-box, holding these asserted facts but
