@@ -149,6 +149,8 @@ class WriteBehind:
         #: the record of the pending transaction when it is one commit's
         self._single: Record | None = None
         self._count = 0
+        #: some acknowledged commit is not in the store yet (pending, or being written)
+        self._unwritten = False
         self._wake = threading.Event()
         self._closed = False
         self._thread = threading.Thread(target=self._run, name="oro-store-apply", daemon=True)
@@ -166,6 +168,7 @@ class WriteBehind:
                 self._single = None
             self._pending.then(tx)
             self._count += 1
+            self._unwritten = True
             full = self._count >= self._max_pending
         if full:
             self.settle()
@@ -173,7 +176,12 @@ class WriteBehind:
             self._wake.set()
 
     def settle(self) -> None:
-        """Apply what is pending now, in the caller's thread (``StorageError`` if it cannot)."""
+        """Apply what is pending now, in the caller's thread (``StorageError`` if it cannot).
+
+        With everything written already, it returns at once, taking no lock: a process forked
+        while :meth:`held` reads without waiting for the applier it has no thread of."""
+        if not self._unwritten:
+            return
         with self._applying:
             self._apply_pending()
 
@@ -209,6 +217,7 @@ class WriteBehind:
             raise
         with self._lock:
             if self._pending is None:
+                self._unwritten = False
                 self._journal.empty()
 
     def _run(self) -> None:
