@@ -93,8 +93,21 @@ class TripleIndex:
                     continue
                 else:
                     leaf.add(o)
-            _put(pos, p, o, s)
-            _put(osp, o, s, p)
+            # _put into pos and osp, written out (the loop's cost is its calls)
+            inner = pos.get(p)
+            if inner is None:
+                pos[p] = {o: {s}}
+            elif (leaf := inner.get(o)) is None:
+                inner[o] = {s}
+            else:
+                leaf.add(s)
+            inner = osp.get(o)
+            if inner is None:
+                osp[o] = {s: {p}}
+            elif (leaf := inner.get(s)) is None:
+                inner[s] = {p}
+            else:
+                leaf.add(p)
             added += 1
         self._count += added
         return added
@@ -115,8 +128,21 @@ class TripleIndex:
                 del inner[p]
                 if not inner:
                     del spo[s]
-            _drop(pos, p, o, s)
-            _drop(osp, o, s, p)
+            # _drop from pos and osp, written out
+            inner = pos[p]
+            leaf = inner[o]
+            leaf.discard(s)
+            if not leaf:
+                del inner[o]
+                if not inner:
+                    del pos[p]
+            inner = osp[o]
+            leaf = inner[s]
+            leaf.discard(p)
+            if not leaf:
+                del inner[s]
+                if not inner:
+                    del osp[o]
             removed += 1
         self._count -= removed
         return removed

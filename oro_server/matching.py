@@ -324,6 +324,12 @@ def ground_triples(patterns: Sequence[Pattern], bindings: Sequence[Binding]) -> 
         return None
     pattern = patterns[0]
     slots = [(i, t.value) for i, t in enumerate(pattern) if isinstance(t, Variable)]
+    if len(slots) == 3 and len({name for _, name in slots}) == 3:  # ?s ?p ?o: no copying
+        s, p, o = (name for _, name in slots)
+        try:
+            return [(b[s], b[p], b[o]) for b in bindings]
+        except KeyError:
+            return None
     triples: list[Triple] = []
     for binding in bindings:
         terms = list(pattern)
