@@ -63,12 +63,13 @@ class Lines(dict[Triple, str]):
     encoding and the timelines' order need the lines. A set of statements given again (the
     same change in many models) is also sorted and written out once."""
 
-    __slots__ = ("_documents", "_ordered")
+    __slots__ = ("_documents", "_entries", "_ordered")
 
     def __init__(self) -> None:
         super().__init__()
         self._ordered: dict[frozenset[Triple], list[Triple]] = {}
         self._documents: dict[frozenset[Triple], str] = {}
+        self._entries: dict[tuple[object, ...], list[Entry]] = {}
 
     def line(self, triple: Triple) -> str:
         """The line of ``triple`` (``<s> <p> <o> .``), written at the first call."""
@@ -84,6 +85,26 @@ class Lines(dict[Triple, str]):
         found = self._ordered.get(key)
         if found is None:
             found = self._ordered[key] = sorted(key, key=self.line)
+        return found
+
+    def entries(
+        self,
+        revision: int,
+        time: float,
+        kind: ChangeKind,
+        triples: Iterable[Triple],
+        expires_at: float | None,
+    ) -> list[Entry]:
+        """The entries of one change of the statements, in their lines' order (the list and its
+        entries are shared by every timeline the same change is recorded in: do not change
+        it)."""
+        ordered = self.ordered(triples)
+        key = (revision, time, kind, id(ordered), expires_at)
+        found = self._entries.get(key)
+        if found is None:
+            found = self._entries[key] = [
+                Entry(revision, time, kind, triple, expires_at) for triple in ordered
+            ]
         return found
 
     def document(self, triples: Iterable[Triple]) -> str:
@@ -180,12 +201,16 @@ class Timeline:
         self._last_time = time
         if lines is None:
             lines = Lines()
-        for triple in lines.ordered(removed):
-            self._append(Entry(revision, time, ChangeKind.REMOVED, triple, None))
-            self._current.pop(triple, None)
-        for triple in lines.ordered(added):
-            self._append(Entry(revision, time, ChangeKind.ADDED, triple, expires_at))
-            self._current[triple] = expires_at
+        gone = lines.entries(revision, time, ChangeKind.REMOVED, removed, None)
+        come = lines.entries(revision, time, ChangeKind.ADDED, added, expires_at)
+        current = self._current
+        for entry in gone:
+            current.pop(entry.triple, None)
+        for entry in come:
+            current[entry.triple] = expires_at
+        self._entries += gone
+        self._entries += come
+        self._times += [time] * (len(gone) + len(come))
 
     def entries(
         self,
@@ -318,10 +343,6 @@ class Timeline:
             horizon=horizon,
             retention_s=self.retention_s,
         )
-
-    def _append(self, entry: Entry) -> None:
-        self._entries.append(entry)
-        self._times.append(entry.time)
 
 
 def encode_revision(
