@@ -23,6 +23,9 @@ oxigraph keeps the XSD literals it understands by value, in canonical form (see
 Durability: oxigraph commits each transaction to RocksDB's write-ahead log before returning (with
 the default write options: log on, no fsync), so a commit survives the process being killed. It
 does not promise to survive a power cut or an OS crash; :meth:`OxigraphStore.close` flushes.
+With ``write_behind``, a commit is acknowledged once its record is in the store's journal, with
+the same promise, and written into the graphs by a thread of its own
+(:mod:`oro_server.store_journal`).
 RocksDB keeps every change since its last flush in memory too, in write buffers of each index
 that it flushes only when they fill: the store flushes them itself every ``flush_every_commits``
 commits or ``flush_every_quads`` quads written, which bounds that memory and keeps writes fast
