@@ -76,6 +76,77 @@ class TripleIndex:
         self._count -= 1
         return True
 
+    def add_all(self, triples: Iterable[Triple]) -> int:
+        """Insert each (what :meth:`add` does, one triple after the other, in one loop); how
+        many were not there yet."""
+        spo, pos, osp = self.spo, self.pos, self.osp
+        added = 0
+        for s, p, o in triples:
+            inner = spo.get(s)
+            if inner is None:
+                spo[s] = {p: {o}}
+            else:
+                leaf = inner.get(p)
+                if leaf is None:
+                    inner[p] = {o}
+                elif o in leaf:
+                    continue
+                else:
+                    leaf.add(o)
+            # _put into pos and osp, written out (the loop's cost is its calls)
+            inner = pos.get(p)
+            if inner is None:
+                pos[p] = {o: {s}}
+            elif (leaf := inner.get(o)) is None:
+                inner[o] = {s}
+            else:
+                leaf.add(s)
+            inner = osp.get(o)
+            if inner is None:
+                osp[o] = {s: {p}}
+            elif (leaf := inner.get(s)) is None:
+                inner[s] = {p}
+            else:
+                leaf.add(p)
+            added += 1
+        self._count += added
+        return added
+
+    def remove_all(self, triples: Iterable[Triple]) -> int:
+        """Delete each (what :meth:`remove` does, in one loop); how many were there."""
+        spo, pos, osp = self.spo, self.pos, self.osp
+        removed = 0
+        for s, p, o in triples:
+            inner = spo.get(s)
+            if inner is None:
+                continue
+            leaf = inner.get(p)
+            if leaf is None or o not in leaf:
+                continue
+            leaf.discard(o)
+            if not leaf:
+                del inner[p]
+                if not inner:
+                    del spo[s]
+            # _drop from pos and osp, written out
+            inner = pos[p]
+            leaf = inner[o]
+            leaf.discard(s)
+            if not leaf:
+                del inner[o]
+                if not inner:
+                    del pos[p]
+            inner = osp[o]
+            leaf = inner[s]
+            leaf.discard(p)
+            if not leaf:
+                del inner[s]
+                if not inner:
+                    del osp[o]
+            removed += 1
+        self._count -= removed
+        return removed
+
     def __contains__(self, t: object) -> bool:
         if not isinstance(t, tuple) or len(t) != 3:
             return False
