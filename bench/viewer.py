@@ -11,14 +11,27 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
 
 1. paper-fig1 (5 entities, 3 agents);
 2. a generated scene of 200 movable boxes on a table and 10 agents (9 humans and the robot);
-3. the same scene while a writer sends fact updates to PATRICK's model over HTTP at a target
-   rate (each one revision: one fact added, the one added 20 writes before removed): the rate
-   it reached, and the page's frames a second meanwhile. "lag": from the last write's answer
-   to the panel drawn at its revision (its rows and its count: the page is behind by that much
-   when the writes stop);
-   "kept up": the revisions socket stayed open (a reader that falls behind is closed);
-   "server": the share of a core the server took meanwhile (pinned with the bench, it takes
-   it from the browser: ``--server-core N`` moves the big scene's server to core N).
+3. the same scene while a writer (:mod:`bench.fact_writer`: 4 keep-alive connections from
+   this process) sends fact updates to PATRICK's model over HTTP at a target rate (each one
+   revision: one fact added, the one added 20 writes before removed), twice: "with the
+   browser", the server and the writer on the cores the bench runs on (Chromium's), then
+   "apart", both on another core (``--server-core N``, by default the first core the bench
+   may not run on: run it as ``taskset -c 0 python -m bench.viewer``), as a robot's server
+   and a browser on another machine would be. The rate it reached, and the page's frames a
+   second meanwhile. "lag": from the last write's answer to the panel drawn at its revision
+   (its rows and its count: the page is behind by that much when the writes stop);
+   "kept up": the revisions socket stayed open (a reader that falls behind is closed).
+
+The CPU columns: the share of one core each part took during the row's window: the server
+(its processes), the writer's threads, the page's renderer processes, Chromium's GPU process
+(SwiftShader draws the WebGL canvas there, and the frames are composited there), and
+"others": every process on the machine that is not this bench's (other programs take that
+from the browser: the figures of a row with others near a core are the machine's, not the
+page's). A line before the table says where each part ran. ``--trace DIR`` records a
+Chromium trace of each updates row (saved in ``DIR``) and prints, under the table, what the
+page's main thread did (:mod:`bench.chromium_trace`: its tasks' wall and CPU time, its
+scripts' CPU by file, style, layout and paint, its waits for the GPU process); the traced
+rows' figures include the tracing's cost.
 
 ``--against DIR``: another version of the page's static files (``api/viewer/static`` of another
 checkout: ``--against /work/main/api/viewer/static``), served to the browser in place of this
@@ -33,22 +46,21 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import http.client
-import json
 import mimetypes
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from playwright.sync_api import Page, Route, sync_playwright
+from playwright.sync_api import Browser, Page, Route, sync_playwright
 
+from bench import chromium_trace, process_cpu
 from bench._table import Table, machine_line, reference
+from bench.fact_writer import CONNECTIONS, FactWriter
 from bench.server import Server, running_server
 
 TARGET_FPS = 30.0
@@ -188,72 +200,127 @@ def frames_per_second(page: Page, window_s: float) -> tuple[float, str]:
     return float((after[0] - before[0]) / ((after[1] - before[1]) / 1000)), str(after[2])
 
 
-@dataclass
-class Writes:
-    sent: int = 0
-    seconds: float = 0.0
-    last_revision: int = 0
-    last_answered: float = 0.0
+@dataclass(frozen=True, slots=True)
+class Chromium:
+    """The browser's processes by kind: the pages' renderers, the GPU process (where
+    SwiftShader draws WebGL and the frames are composited), and the others."""
+
+    renderer: list[int]
+    gpu: list[int]
+    other: list[int]
+
+    @classmethod
+    def under(cls, parent: int, skip: set[int]) -> Chromium:
+        """The Chromium processes under ``parent`` (the Playwright driver's and the
+        ``skip`` ones left out)."""
+        found = cls([], [], [])
+        for pid in process_cpu.tree(parent)[1:]:
+            if pid in skip or process_cpu.name(pid).startswith("node"):
+                continue
+            line = process_cpu.command_line(pid)
+            kind = found.renderer if "--type=renderer" in line else found.other
+            (found.gpu if "--type=gpu-process" in line else kind).append(pid)
+        return found
 
 
-def write_facts(url: str, rate: float, seconds: float, writes: Writes, tag: str = "") -> None:
-    """``rate`` revisions a second to PATRICK for ``seconds`` (paced by the clock); ``tag``
-    names this run's facts apart from another's."""
-    host, port = url.removeprefix("http://").split(":")
-    connection = http.client.HTTPConnection(host, int(port), timeout=10)
-    start = time.perf_counter()
-    i = 0
-    while (now := time.perf_counter()) - start < seconds:
-        due = start + i / rate
-        if now < due:
-            time.sleep(due - now)
-        fact = f"NOTE{tag}_{i} isOn TABLE"
-        body = {"add": [fact], "remove": [f"NOTE{tag}_{i - 20} isOn TABLE"] if i >= 20 else []}
-        connection.request(
-            "POST",
-            "/models/PATRICK/statements",
-            json.dumps(body),
-            {"Content-Type": "application/json"},
+@dataclass(frozen=True, slots=True)
+class Shares:
+    """The share of one core each part took over a window (``None``: not measured); "others":
+    every process not this bench's (other programs on the machine), all cores together."""
+
+    server: float | None = None
+    writer: float | None = None
+    renderer: float | None = None
+    gpu: float | None = None
+    others: float | None = None
+
+    def cells(self) -> list[str]:
+        parts = (self.server, self.writer, self.renderer, self.gpu, self.others)
+        return ["" if s is None else f"{s:.0%}" for s in parts]
+
+
+class CpuWindow:
+    """The CPU time the server, Chromium's processes and the machine's other programs take
+    from now to :meth:`shares`."""
+
+    def __init__(self, server: Server, chromium: Chromium) -> None:
+        self._groups = {
+            "server": process_cpu.tree(server.pid),
+            "renderer": chromium.renderer,
+            "gpu": chromium.gpu,
+            "bench": process_cpu.tree(os.getpid()),
+        }
+        self._before = {k: process_cpu.cpu_seconds(v) for k, v in self._groups.items()}
+        self._busy = process_cpu.busy_seconds()
+        self._start = time.perf_counter()
+
+    def shares(self, writer_cpu: float | None = None) -> Shares:
+        took = time.perf_counter() - self._start
+        busy = process_cpu.busy_seconds()
+        spent: dict[str, float | None] = {}
+        for key, pids in self._groups.items():
+            before, after = self._before[key], process_cpu.cpu_seconds(pids)
+            spent[key] = None if before is None or after is None or not pids else after - before
+        others = None
+        if busy is not None and self._busy is not None and spent["bench"] is not None:
+            others = max(busy - self._busy - spent["bench"], 0.0)
+        share = {k: None if v is None else v / took for k, v in spent.items()}
+        return Shares(
+            share["server"],
+            None if writer_cpu is None else writer_cpu / took,
+            share["renderer"],
+            share["gpu"],
+            None if others is None else others / took,
         )
-        answer = connection.getresponse()
-        revision = json.loads(answer.read())["revision"]
-        assert answer.status == 200, answer.status
-        writes.last_revision, writes.last_answered = revision, time.perf_counter()
-        i += 1
-    writes.sent, writes.seconds = i, time.perf_counter() - start
-    connection.close()
+
+
+@dataclass(frozen=True, slots=True)
+class Updated:
+    """The updates row's figures: frames a second and pixels, the rate reached, the panel's
+    lag (seconds), whether the page kept up, the CPU shares."""
+
+    fps: float
+    drawn: str
+    rate: float
+    lag: float
+    kept_up: bool
+    shares: Shares
 
 
 def under_updates(
-    page: Page, server: Server, window: float, tag: str
-) -> tuple[float, str, float, float, bool, str]:
-    """The page's frames a second and pixels while :data:`TARGET_UPDATES_S` fact updates a
-    second are written (``tag``: :func:`write_facts`'), the rate reached, the panel's lag
-    (seconds), whether the page kept up, and the share of a core the server took meanwhile."""
-    writes = Writes()
-    writer = threading.Thread(
-        target=write_facts, args=(server.url, TARGET_UPDATES_S, window, writes, tag)
-    )
-    cpu_before = server.cpu_seconds()
-    start = time.perf_counter()
+    page: Page,
+    server: Server,
+    window: float,
+    tag: str,
+    chromium: Chromium,
+    cores: set[int] | None,
+) -> Updated:
+    """The page's frames a second while :data:`TARGET_UPDATES_S` fact updates a second are
+    written (``tag``: :class:`FactWriter`'s) from threads on ``cores`` (``None``: the bench's),
+    and the panel's lag after the last."""
+    writer = FactWriter(server.url, TARGET_UPDATES_S, window, tag, cores=cores)
+    cpu = CpuWindow(server, chromium)
     writer.start()
     fps, drawn = frames_per_second(page, window)
-    writer.join()
-    cpu_after = server.cpu_seconds()
-    took = time.perf_counter() - start
-    share = ""
-    if cpu_before is not None and cpu_after is not None:
-        share = f"{(cpu_after - cpu_before) / took:.0%}"
+    writes = writer.join()
+    shares = cpu.shares(writes.cpu_seconds)
     page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
     lag = time.perf_counter() - writes.last_answered
     kept_up = page.get_attribute("body", "data-status") == "ready"
-    return fps, drawn, writes.sent / writes.seconds, lag, kept_up, share
+    return Updated(fps, drawn, writes.rate, lag, kept_up, shares)
 
 
-def move_server(server: Server, core: int) -> None:
-    """Run every thread of ``server``'s process on ``core`` (Linux)."""
-    for task in Path(f"/proc/{server.pid}/task").iterdir():
-        os.sched_setaffinity(int(task.name), {core})
+def apart_core(wanted: int | None) -> int | None:
+    """The core the server and the writer move to for the rows "apart": ``wanted``, or the
+    first core this process may not run on (``None``: none, the bench is not pinned)."""
+    if wanted is not None:
+        return wanted
+    mine = os.sched_getaffinity(0)
+    return next((c for c in range(os.cpu_count() or 1) if c not in mine), None)
+
+
+def cores_text(cores: set[int]) -> str:
+    return "core" + ("s " if len(cores) > 1 else " ") + ",".join(str(c) for c in sorted(cores))
 
 
 def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Server:
@@ -270,7 +337,11 @@ def start_big_server(stack: contextlib.ExitStack, logs: Path, scene: Path) -> Se
 
 
 def parse_args() -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m bench.viewer", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m bench.viewer",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--quick", action="store_true", help="shorter windows")
     parser.add_argument(
         "--gpu-compositing",
@@ -288,25 +359,99 @@ def parse_args() -> argparse.Namespace:
         "--server-core",
         type=int,
         metavar="N",
-        help="run the big scene's server on core N (default: where the bench runs)",
+        help="the core of the rows 'apart' (default: the first core the bench may not run on)",
+    )
+    parser.add_argument(
+        "--trace",
+        type=Path,
+        metavar="DIR",
+        help="trace Chromium during the updates rows, save the traces in DIR and summarise"
+        " the page's main thread",
     )
     args = parser.parse_args()
     if args.against is not None and not (args.against / "index.html").is_file():
         sys.exit(f"bench.viewer: --against {args.against}: no index.html there")
+    cores = os.cpu_count() or 1
+    if args.server_core is not None and not 0 <= args.server_core < cores:
+        sys.exit(
+            f"bench.viewer: --server-core {args.server_core}: this machine has cores 0-{cores - 1}"
+        )
+    if args.trace is not None:
+        args.trace.mkdir(parents=True, exist_ok=True)
     return args
+
+
+class Rows:
+    """The table's rows, measured on one page of one browser."""
+
+    def __init__(self, browser: Browser, page: Page, args: argparse.Namespace) -> None:
+        self.browser = browser
+        self.page = page
+        self.window = 2.0 if args.quick else 5.0
+        self.trace_dir: Path | None = args.trace
+        self.table = Table(
+            ["scene", "load", "page", "server, writer on", "fps", "drawn at", "target", "met",
+             "lag", "kept up", "server", "writer", "renderer", "GPU", "others"],
+            "llllrrrlrlrrrrr",
+        )  # fmt: skip
+        self.notes: list[str] = []
+        #: processes not Chromium's (the servers')
+        self.skip: set[int] = set()
+
+    def add(
+        self, scene: str, load: str, name: str, on: str, fps: float, drawn: str,
+        lag: str = "", kept_up: str = "", shares: Shares = Shares(),
+    ) -> None:  # fmt: skip
+        met = "yes" if fps >= TARGET_FPS else "no"
+        self.table.add_row(
+            scene, load, name, on, f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}", met, lag,
+            kept_up, *shares.cells(),
+        )  # fmt: skip
+
+    def chromium(self) -> Chromium:
+        return Chromium.under(os.getpid(), self.skip)
+
+    def idle(self, scene: str, server: Server, name: str) -> None:
+        cpu = CpuWindow(server, self.chromium())
+        fps, drawn = frames_per_second(self.page, self.window)
+        self.add(scene, "idle", name, "", fps, drawn, shares=cpu.shares())
+
+    def updates(
+        self, scene: str, server: Server, name: str, tag: str, on: str, cores: set[int]
+    ) -> None:
+        """The updates row, the server and the writer on ``cores`` (``on`` says which)."""
+        process_cpu.pin(process_cpu.tree(server.pid), cores)
+        if self.trace_dir is not None:
+            self.browser.start_tracing(page=self.page, categories=chromium_trace.CATEGORIES)
+        done = under_updates(self.page, server, self.window, tag, self.chromium(), cores)
+        if self.trace_dir is not None:
+            trace = self.browser.stop_tracing()
+            file = self.trace_dir / f"updates-{tag}.json"
+            file.write_bytes(trace)
+            summary = chromium_trace.main_thread(chromium_trace.events(trace))
+            self.notes.append(f"{name}, server and writer on {on} ({file}): {summary.describe()}")
+        self.add(
+            scene, f"{done.rate:.0f} updates/s", name, on, done.fps, done.drawn,
+            f"{done.lag * 1000:.0f} ms", "yes" if done.kept_up else "no", done.shares,
+        )  # fmt: skip
 
 
 def main() -> None:
     args = parse_args()
     flags = [f for f in CHROMIUM_ARGS if not (args.gpu_compositing and "compositing" in f)]
-    window = 2.0 if args.quick else 5.0
     path = chromium_path()
     if path is None:
         sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
-    table = Table(
-        ["scene", "load", "page", "fps", "drawn at", "target", "met", "lag", "kept up", "server"],
-        "lllrrrlrlr",
-    )
+    mine = os.sched_getaffinity(0)
+    apart = apart_core(args.server_core)
+    placements: list[tuple[str, set[int]]] = [(f"{cores_text(mine)}, with the browser", mine)]
+    if apart is not None:
+        placements.append((f"core {apart}, apart", {apart}))
+    load_before = os.getloadavg()
+    pages: list[tuple[str, Path | None]] = [("this", None)]
+    if args.against is not None:
+        pages.insert(0, ("against", args.against))
+    turns = [(r, name, where) for r in range(args.rounds) for name, where in pages]
     with (
         tempfile.TemporaryDirectory() as tmp,
         sync_playwright() as playwright,
@@ -316,55 +461,65 @@ def main() -> None:
         page = browser.new_page(viewport={"width": 1280, "height": 800})
         errors: list[str] = []
         page.on("pageerror", lambda error: errors.append(str(error)))
-
+        rows = Rows(browser, page, args)
         logs = Path(tmp)
         scene = Path(tmp) / "bench-viewer.yaml"
         scene.write_text(big_scene(200, 9))
         # the big scene's server starts first, while no page draws (its start takes a while)
         big = start_big_server(stack, logs, scene)
-        if args.server_core is not None:
-            move_server(big, args.server_core)
-
-        pages: list[tuple[str, Path | None]] = [("this", None)]
-        if args.against is not None:
-            pages.insert(0, ("against", args.against))
-        turns = [(r, name, where) for r in range(args.rounds) for name, where in pages]
-
-        def row(scene_name: str, load: str, name: str, fps: float, drawn: str, *rest: str) -> None:
-            met = "yes" if fps >= TARGET_FPS else "no"
-            table.add_row(
-                scene_name, load, name, f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}", met, *rest
-            )
+        rows.skip = set(process_cpu.tree(big.pid))
 
         progress("paper-fig1")
         fig1 = running_server(logs, {"ORO_SCENARIO": "paper-fig1"}, "fig1", SERVER_START_S)
         with fig1 as server:
+            rows.skip |= set(process_cpu.tree(server.pid))
             for _, name, where in turns:
                 serve_static(page, where)
                 open_view(page, server.url)
-                fps, drawn = frames_per_second(page, window)
-                row("paper-fig1 (5 entities, 3 agents)", "idle", name, fps, drawn, "", "", "")
+                rows.idle("paper-fig1 (5 entities, 3 agents)", server, name)
 
+        big_name = "200 objects, 10 agents"
         for turn, name, where in turns:
-            progress(f"200 objects, 10 agents: {name}")
+            progress(f"{big_name}: {name}")
             serve_static(page, where)
             open_view(page, big.url)
-            fps, drawn = frames_per_second(page, window)
-            row("200 objects, 10 agents", "idle", name, fps, drawn, "", "", "")
-            progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second: {name}")
-            fps, drawn, rate, lag, kept_up, share = under_updates(
-                page, big, window, f"{turn}{name}"
-            )
-            row(
-                "200 objects, 10 agents", f"{rate:.0f} updates/s", name, fps, drawn,
-                f"{lag * 1000:.0f} ms", "yes" if kept_up else "no", share,
-            )  # fmt: skip
+            process_cpu.pin(process_cpu.tree(big.pid), mine)
+            rows.idle(big_name, big, name)
+            for k, (on, cores) in enumerate(placements):
+                progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second, {on}: {name}")
+                rows.updates(big_name, big, name, f"{turn}{name}{k}", on, cores)
         browser.close()
     print(machine_line(["playwright"]) + f", {browser_version(path)}")
     print(reference())
-    print(table.render())
+    print(conditions(mine, apart, load_before, args.trace is not None))
+    print(rows.table.render())
+    for note in rows.notes:
+        print(note)
     if errors:
         print("page errors: " + "; ".join(errors))
+
+
+def conditions(
+    mine: set[int], apart: int | None, load: tuple[float, float, float], traced: bool
+) -> str:
+    """The line saying where each part ran."""
+    text = (
+        f"conditions: Chromium and this bench on {cores_text(mine)}; the updates rows' writer:"
+        f" {CONNECTIONS} keep-alive connections from this process, aiming at"
+        f" {TARGET_UPDATES_S:.0f} revisions a second; 'with the browser': the server and the"
+        " writer share the browser's cores"
+    )
+    if apart is None:
+        text += " (not pinned to a core: run it under `taskset -c 0` for the rows apart)"
+    else:
+        text += (
+            f"; 'apart': they run on core {apart}, as a robot's server and a browser elsewhere"
+            " would"
+        )
+    text += f"; load average before: {load[0]:.2f}. CPU columns: share of one core meanwhile."
+    if traced:
+        text += " Traced: the updates rows' figures include the tracing's cost."
+    return text
 
 
 def browser_version(path: str) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -29,4 +30,12 @@ def test_another_page_to_measure_against_must_be_a_page(
     monkeypatch.setattr("sys.argv", ["bench.viewer", "--against", str(tmp_path)])
 
     with pytest.raises(SystemExit, match=f"--against {tmp_path}: no index.html there"):
+        parse_args()
+
+
+def test_the_core_apart_must_be_one_of_the_machine_s(monkeypatch: pytest.MonkeyPatch) -> None:
+    cores = os.cpu_count() or 1
+    monkeypatch.setattr("sys.argv", ["bench.viewer", "--server-core", str(cores)])
+
+    with pytest.raises(SystemExit, match=f"--server-core {cores}: this machine has cores 0-"):
         parse_args()
