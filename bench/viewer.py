@@ -27,7 +27,11 @@ The CPU columns: the share of one core each part took during the row's window: t
 (SwiftShader draws the WebGL canvas there, and the frames are composited there), and
 "others": every process on the machine that is not this bench's (other programs take that
 from the browser: the figures of a row with others near a core are the machine's, not the
-page's). A line before the table says where each part ran. ``--trace DIR`` records a
+page's). "page CPU/frame": the renderer's and the GPU process's CPU time over the frames
+drawn, what a frame costs the browser however much of a core it got (1000 ms over it: the
+most frames a second the page could draw with a core to itself, the rest of Chromium aside;
+an update's cost shows as the rows under updates above the idle one). A line before the
+table says where each part ran. ``--trace DIR`` records a
 Chromium trace of each updates row (saved in ``DIR``) and prints, under the table, what the
 page's main thread did (:mod:`bench.chromium_trace`: its tasks' wall and CPU time, its
 scripts' CPU by file, style, layout and paint, its waits for the GPU process); the traced
@@ -238,6 +242,13 @@ class Shares:
         parts = (self.server, self.writer, self.renderer, self.gpu, self.others)
         return ["" if s is None else f"{s:.0%}" for s in parts]
 
+    def per_frame(self, fps: float) -> str:
+        """The renderer's and the GPU process's CPU time a frame drawn: what each frame costs
+        the browser, however much of a core it got."""
+        if self.renderer is None or self.gpu is None or fps <= 0:
+            return ""
+        return f"{(self.renderer + self.gpu) / fps * 1e3:.1f} ms"
+
 
 class CpuWindow:
     """The CPU time the server, Chromium's processes and the machine's other programs take
@@ -391,8 +402,8 @@ class Rows:
         self.trace_dir: Path | None = args.trace
         self.table = Table(
             ["scene", "load", "page", "server, writer on", "fps", "drawn at", "target", "met",
-             "lag", "kept up", "server", "writer", "renderer", "GPU", "others"],
-            "llllrrrlrlrrrrr",
+             "lag", "kept up", "server", "writer", "renderer", "GPU", "others", "page CPU/frame"],
+            "llllrrrlrlrrrrrr",
         )  # fmt: skip
         self.notes: list[str] = []
         #: processes not Chromium's (the servers')
@@ -405,7 +416,7 @@ class Rows:
         met = "yes" if fps >= TARGET_FPS else "no"
         self.table.add_row(
             scene, load, name, on, f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}", met, lag,
-            kept_up, *shares.cells(),
+            kept_up, *shares.cells(), shares.per_frame(fps),
         )  # fmt: skip
 
     def chromium(self) -> Chromium:
