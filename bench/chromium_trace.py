@@ -4,7 +4,9 @@
 trace: the time in its tasks (wall, and CPU: the two differ by what it waited for, or the
 time it was ready and not run), the CPU of its scripts' calls by the file they are in (a
 websocket message's handler, an animation frame's callback...), of style and layout, of
-paint, and how long it waited for the GPU process (``WaitForGetOffset``: a WebGL call that
+paint, the style and layout a script forced (computed inside a script's call, because it
+read the layout while it was out of date, rather than once in the frame's update), and how
+long it waited for the GPU process (``WaitForGetOffset``: a WebGL call that
 needs the GPU process's answer). Figures are per second of the trace. The trace needs the
 ``toplevel``, ``devtools.timeline`` and ``gpu`` categories (:data:`CATEGORIES`).
 """
@@ -13,7 +15,7 @@ from __future__ import annotations
 
 import json
 from collections import Counter, defaultdict
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Final
 
@@ -47,6 +49,9 @@ class MainThread:
     style_layout_cpu: float
     paint_cpu: float
     gpu_wait: float
+    #: style and layout computed inside a script's call: how many a second, their CPU (s/s)
+    forced: float = 0.0
+    forced_cpu: float = 0.0
 
     def describe(self) -> str:
         calls = ", ".join(
@@ -55,7 +60,8 @@ class MainThread:
         return (
             f"the page's main thread ({self.seconds:.1f} s traced): in tasks {self.task_wall:.2f}"
             f" s/s wall, {self.task_cpu:.2f} s/s CPU; its scripts' CPU: {calls or 'none'};"
-            f" style and layout {self.style_layout_cpu * 1e3:.0f} ms/s, paint"
+            f" style and layout {self.style_layout_cpu * 1e3:.0f} ms/s (forced by scripts:"
+            f" {self.forced:.0f}/s, {self.forced_cpu * 1e3:.1f} ms/s), paint"
             f" {self.paint_cpu * 1e3:.0f} ms/s; waiting for the GPU process {self.gpu_wait:.2f} s/s"
         )
 
@@ -87,6 +93,24 @@ def _outermost(thread: Iterable[Event]) -> list[Event]:
     return outer
 
 
+STYLE_LAYOUT: Final = frozenset({"UpdateLayoutTree", "Layout"})
+
+
+def _forced(thread: Iterable[Event]) -> list[Event]:
+    """The style and layout events inside a script's call (``FunctionCall``)."""
+    ordered = sorted(thread, key=lambda e: (e["ts"], -e["dur"]))
+    open_calls: list[float] = []  # the ends of the calls the walk is inside
+    found: list[Event] = []
+    for event in ordered:
+        while open_calls and open_calls[-1] <= event["ts"]:
+            open_calls.pop()
+        if event["name"] in STYLE_LAYOUT and open_calls:
+            found.append(event)
+        elif event["name"] == "FunctionCall":
+            open_calls.append(event["ts"] + event["dur"])
+    return found
+
+
 def main_thread(trace: Sequence[Event]) -> MainThread:
     """The summary of the busiest page's main thread (the one that ran the most scripts)."""
     names = {
@@ -108,6 +132,7 @@ def main_thread(trace: Sequence[Event]) -> MainThread:
         raise ValueError("the trace has no page's main thread (CrRendererMain)")
     chosen = max(threads.values(), key=lambda t: sum(e["name"] == "FunctionCall" for e in t))
     tasks = _outermost(chosen)
+    forced = _forced(chosen)
     calls: Counter[str] = Counter()
     cpu: dict[str, float] = defaultdict(float)
     for e in chosen:
@@ -115,7 +140,7 @@ def main_thread(trace: Sequence[Event]) -> MainThread:
             calls[_source(e)] += 1
             cpu[_source(e)] += e.get("tdur", 0)
 
-    def total(kinds: set[str], key: str = "tdur") -> float:
+    def total(kinds: Collection[str], key: str = "tdur") -> float:
         return float(sum(e.get(key, 0) for e in chosen if e["name"] in kinds)) / 1e6 / seconds
 
     return MainThread(
@@ -126,7 +151,9 @@ def main_thread(trace: Sequence[Event]) -> MainThread:
             ScriptCalls(source, calls[source] / seconds, cpu[source] / 1e6 / seconds)
             for source in sorted(cpu, key=lambda s: -cpu[s])
         ],
-        style_layout_cpu=total({"UpdateLayoutTree", "Layout"}),
+        style_layout_cpu=total(STYLE_LAYOUT),
         paint_cpu=total({"Paint"}),
         gpu_wait=total({"CommandBufferProxyImpl::WaitForGetOffset"}, "dur"),
+        forced=len(forced) / seconds,
+        forced_cpu=sum(e.get("tdur", 0) for e in forced) / 1e6 / seconds,
     )

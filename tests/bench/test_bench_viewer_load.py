@@ -164,6 +164,7 @@ def test_the_trace_summary_is_the_busiest_page_s_main_thread_per_second() -> Non
         _x(20, "CommandBufferProxyImpl::WaitForGetOffset", 500_000, 400_000, 1_000),
         _x(20, "RunTask", 1_200_000, 400_000, 300_000),
         _x(20, "FunctionCall", 1_200_000, 200_000, 160_000, functionName="turn"),
+        _x(20, "UpdateLayoutTree", 1_300_000, 8_000, 4_000),  # forced by turn's read
         _x(20, "Layout", 1_400_000, 20_000, 20_000),
         _x(20, "UpdateLayoutTree", 1_420_000, 10_000, 10_000),
         _x(20, "Paint", 1_430_000, 6_000, 6_000),
@@ -177,7 +178,9 @@ def test_the_trace_summary_is_the_busiest_page_s_main_thread_per_second() -> Non
     assert summary.task_cpu == pytest.approx(0.25)
     assert [(s.source, s.calls) for s in summary.scripts] == [("turn", 0.5), ("feed.js", 1.0)]
     assert [s.cpu for s in summary.scripts] == pytest.approx([0.08, 0.07])
-    assert summary.style_layout_cpu == pytest.approx(0.015)
+    assert summary.style_layout_cpu == pytest.approx(0.017)
+    assert summary.forced == 0.5
+    assert summary.forced_cpu == pytest.approx(0.002)
     assert summary.paint_cpu == pytest.approx(0.003)
     assert summary.gpu_wait == pytest.approx(0.2)
     assert "feed.js 1 calls/s 70 ms/s" in summary.describe()

@@ -4,7 +4,10 @@
 // The panel is a window over the sorted facts: only the rows that fit its height (and a few
 // more) are in the page, each of one fixed height, so a model of thousands of facts costs a
 // few dozen rows; the sorted order is patched by each revision's changes, not sorted again.
-// It renders at most once an animation frame however many revisions came in it.
+// It renders at most once an animation frame however many revisions came in it, and reads
+// no layout while it does (the scroll position and the height are kept as the scroll events
+// and the resize observer give them): a read there would make the browser recompute the
+// page's style in the middle of the frame, after the scene's labels moved.
 
 const ROW_PX = 16; // a row's height: style.css's `#fact-list li` has the same
 const OVERSCAN = 8; // rows above and below the window, so that a small scroll shows no gap
@@ -89,10 +92,14 @@ export class FactsPanel {
     this.robot = null;
     this.pending = false;
     this.height = scroller.clientHeight;
+    this.top = scroller.scrollTop;
     filter.addEventListener("input", () => this.changed());
-    scroller.addEventListener("scroll", () => this.changed(), { passive: true });
-    new ResizeObserver(() => {
-      this.height = scroller.clientHeight;
+    scroller.addEventListener("scroll", () => {
+      this.top = scroller.scrollTop; // (read as the scroll is dispatched: the layout is fresh)
+      this.changed();
+    }, { passive: true });
+    new ResizeObserver(([entry]) => {
+      this.height = entry.contentRect.height;
       this.changed();
     }).observe(scroller);
   }
@@ -126,7 +133,7 @@ export class FactsPanel {
     const wanted = needle
       ? statements.filter((statement) => statement.toLowerCase().includes(needle))
       : statements;
-    const first = Math.max(Math.floor(this.scroller.scrollTop / ROW_PX) - OVERSCAN, 0);
+    const first = Math.max(Math.floor(this.top / ROW_PX) - OVERSCAN, 0);
     const end = Math.min(first + Math.ceil(this.height / ROW_PX) + 2 * OVERSCAN, wanted.length);
     this.list.style.height = `${wanted.length * ROW_PX}px`;
     this.list.style.paddingTop = `${first * ROW_PX}px`;

@@ -1,0 +1,60 @@
+"""The facts panel under a stream of revisions while the view turns, traced by Chromium: it
+follows each revision without making the browser compute the page's style or layout inside
+its own script (a read of the layout there, after the scene's labels moved in the same frame,
+would)."""
+
+from __future__ import annotations
+
+import httpx
+from playwright.sync_api import Browser, Page
+
+from bench import chromium_trace
+from tests.viewer.browser import WAIT_MS, Browsing, serving
+
+#: turns the camera a little at every animation frame, as a user dragging the view would (the
+#: labels move at each frame) until ``window.turning`` is false
+TURN_JS = """() => {
+  const { camera, controls } = window.oroViewer.stage;
+  const offset = camera.position.clone().sub(controls.target);
+  window.turning = true;
+  const turn = () => {
+    if (!window.turning) return;
+    offset.applyAxisAngle(camera.up, 0.01);
+    camera.position.copy(controls.target).add(offset);
+    controls.update();
+    window.requestAnimationFrame(turn);
+  };
+  window.requestAnimationFrame(turn);
+}"""
+
+PANEL_AT_JS = "(at) => Number(document.getElementById('fact-list').dataset.revision) >= at"
+
+
+def test_the_panel_follows_revisions_without_forcing_style_or_layout(
+    browser: Browser, page: Page, browsing: Browsing
+) -> None:
+    with serving("--scenario", "paper-fig1") as server, httpx.Client(timeout=10) as http:
+        page.goto(f"{server.url}/viewer/?model=PATRICK")
+        page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
+        page.evaluate(TURN_JS)
+        browser.start_tracing(page=page, categories=chromium_trace.CATEGORIES)
+        for i in range(30):
+            body = {"add": [f"NOTE_{i} isOn TABLE"], "remove": [f"NOTE_{i - 5} isOn TABLE"]}
+            write = http.post(f"{server.url}/models/PATRICK/statements", json=body)
+            assert write.status_code == 200, write.text
+            page.wait_for_function(PANEL_AT_JS, arg=write.json()["revision"], timeout=WAIT_MS)
+        trace = chromium_trace.events(browser.stop_tracing())
+        page.evaluate("window.turning = false")
+        page.fill("#filter", "NOTE_")  # (the panel holds only the rows that fit)
+        page.wait_for_selector('#fact-list li:text-is("NOTE_29 isOn TABLE")', timeout=WAIT_MS)
+        shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
+        browsing.snapshot(page)
+
+    summary = chromium_trace.main_thread(trace)
+    assert "facts.js" in {s.source for s in summary.scripts}  # the panel rendered meanwhile
+    assert "turn" in {s.source for s in summary.scripts}  # and the view turned
+    assert summary.forced == 0, summary.describe()
+    # the facts of the last five writes, each with what it infers, and no others
+    named = {word for fact in shown for word in fact.split() if word.startswith("NOTE_")}
+    assert named == {f"NOTE_{i}" for i in range(25, 30)}
+    browsing.check_clean()
