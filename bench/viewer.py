@@ -21,6 +21,9 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
    second meanwhile. "lag": from the last write's answer to the panel drawn at its revision
    (its rows and its count: the page is behind by that much when the writes stop);
    "kept up": the revisions socket stayed open (a reader that falls behind is closed).
+   Such a row meets its target with the frames a second, 95% of the rate aimed at, a lag
+   within 200 ms (the issue's bound for a fact to reach the panel) and the page kept up;
+   "met" names what missed.
 
 The CPU columns: the share of one core each part took during the row's window: the server
 (its processes), the writer's threads, the page's renderer processes, Chromium's GPU process
@@ -69,6 +72,10 @@ from bench.server import Server, running_server
 
 TARGET_FPS = 30.0
 TARGET_UPDATES_S = 300.0
+#: an updates row meets its target with this share of TARGET_UPDATES_S reached, and a lag
+#: within the issue's 200 ms for a fact to reach the panel
+RATE_SHARE_MET = 0.95
+LAG_MET_S = 0.2
 #: the longest wait on the page (a deadline)
 WAIT_MS = 60_000
 #: the longest a server may take to start (the big scene's replay, on a loaded machine)
@@ -403,7 +410,7 @@ class Rows:
         self.table = Table(
             ["scene", "load", "page", "server, writer on", "fps", "drawn at", "target", "met",
              "lag", "kept up", "server", "writer", "renderer", "GPU", "others", "page CPU/frame"],
-            "llllrrrlrlrrrrrr",
+            "llllrrllrlrrrrrr",
         )  # fmt: skip
         self.notes: list[str] = []
         #: processes not Chromium's (the servers')
@@ -411,12 +418,21 @@ class Rows:
 
     def add(
         self, scene: str, load: str, name: str, on: str, fps: float, drawn: str,
-        lag: str = "", kept_up: str = "", shares: Shares = Shares(),
+        shares: Shares, updated: Updated | None = None,
     ) -> None:  # fmt: skip
-        met = "yes" if fps >= TARGET_FPS else "no"
+        target, missed = f"≥ {TARGET_FPS:.0f}", ["fps"] if fps < TARGET_FPS else []
+        lag = kept_up = ""
+        if updated is not None:
+            rate = TARGET_UPDATES_S * RATE_SHARE_MET
+            target += f", ≥ {rate:.0f}/s, lag ≤ {LAG_MET_S * 1e3:.0f} ms"
+            missed += ["rate"] if updated.rate < rate else []
+            missed += ["lag"] if updated.lag > LAG_MET_S else []
+            missed += ["kept up"] if not updated.kept_up else []
+            lag, kept_up = f"{updated.lag * 1e3:.0f} ms", "yes" if updated.kept_up else "no"
+        met = "no: " + ", ".join(missed) if missed else "yes"
         self.table.add_row(
-            scene, load, name, on, f"{fps:.1f}", drawn, f"≥ {TARGET_FPS:.0f}", met, lag,
-            kept_up, *shares.cells(), shares.per_frame(fps),
+            scene, load, name, on, f"{fps:.1f}", drawn, target, met, lag, kept_up,
+            *shares.cells(), shares.per_frame(fps),
         )  # fmt: skip
 
     def chromium(self) -> Chromium:
@@ -425,7 +441,7 @@ class Rows:
     def idle(self, scene: str, server: Server, name: str) -> None:
         cpu = CpuWindow(server, self.chromium())
         fps, drawn = frames_per_second(self.page, self.window)
-        self.add(scene, "idle", name, "", fps, drawn, shares=cpu.shares())
+        self.add(scene, "idle", name, "", fps, drawn, cpu.shares())
 
     def updates(
         self, scene: str, server: Server, name: str, tag: str, on: str, cores: set[int]
@@ -441,10 +457,8 @@ class Rows:
             file.write_bytes(trace)
             summary = chromium_trace.main_thread(chromium_trace.events(trace))
             self.notes.append(f"{name}, server and writer on {on} ({file}): {summary.describe()}")
-        self.add(
-            scene, f"{done.rate:.0f} updates/s", name, on, done.fps, done.drawn,
-            f"{done.lag * 1000:.0f} ms", "yes" if done.kept_up else "no", done.shares,
-        )  # fmt: skip
+        load = f"{done.rate:.0f} updates/s"
+        self.add(scene, load, name, on, done.fps, done.drawn, done.shares, done)
 
 
 def main() -> None:
