@@ -14,6 +14,7 @@ import httpx
 import pytest
 
 from bench import chromium_trace, process_cpu
+from bench.cpu_shares import Shares
 from bench.fact_writer import CONNECTIONS, KEPT, FactWriter
 from bench.server import Server, running_server
 
@@ -191,3 +192,12 @@ def test_a_trace_without_a_page_is_refused() -> None:
         chromium_trace.main_thread([_thread(30, 1, "CrGpuMain"), _x(30, "RunTask", 0, 5, 5)])
     with pytest.raises(ValueError, match="not a Chromium trace"):
         chromium_trace.events(b'{"traceEvents": 3}')
+
+
+def test_shares_read_as_percentages_of_a_core_and_a_frame_s_cost() -> None:
+    shares = Shares(server=0.25, writer=0.05, renderer=0.1, gpu=0.2, others=1.2)
+
+    assert shares.cells() == ["25%", "5%", "10%", "20%", "120%"]
+    assert shares.per_frame(30.0) == "10.0 ms"  # (0.1 + 0.2) s/s over 30 frames/s
+    assert Shares().cells() == [""] * 5
+    assert Shares().per_frame(30.0) == shares.per_frame(0.0) == ""
