@@ -52,6 +52,9 @@ class MainThread:
     #: style and layout computed inside a script's call: how many a second, their CPU (s/s)
     forced: float = 0.0
     forced_cpu: float = 0.0
+    #: layouts and paints a second (the page's, in its frames or forced)
+    layouts: float = 0.0
+    paints: float = 0.0
 
     def describe(self) -> str:
         calls = ", ".join(
@@ -60,9 +63,10 @@ class MainThread:
         return (
             f"the page's main thread ({self.seconds:.1f} s traced): in tasks {self.task_wall:.2f}"
             f" s/s wall, {self.task_cpu:.2f} s/s CPU; its scripts' CPU: {calls or 'none'};"
-            f" style and layout {self.style_layout_cpu * 1e3:.0f} ms/s (forced by scripts:"
-            f" {self.forced:.0f}/s, {self.forced_cpu * 1e3:.1f} ms/s), paint"
-            f" {self.paint_cpu * 1e3:.0f} ms/s; waiting for the GPU process {self.gpu_wait:.2f} s/s"
+            f" style and layout {self.style_layout_cpu * 1e3:.0f} ms/s ({self.layouts:.0f}"
+            f" layouts/s; forced by scripts: {self.forced:.0f}/s, {self.forced_cpu * 1e3:.1f}"
+            f" ms/s), paint {self.paint_cpu * 1e3:.0f} ms/s ({self.paints:.0f}/s); waiting for"
+            f" the GPU process {self.gpu_wait:.2f} s/s"
         )
 
 
@@ -155,5 +159,7 @@ def main_thread(trace: Sequence[Event]) -> MainThread:
         paint_cpu=total({"Paint"}),
         gpu_wait=total({"CommandBufferProxyImpl::WaitForGetOffset"}, "dur"),
         forced=len(forced) / seconds,
+        layouts=sum(e["name"] == "Layout" for e in chosen) / seconds,
+        paints=sum(e["name"] == "Paint" for e in chosen) / seconds,
         forced_cpu=sum(e.get("tdur", 0) for e in forced) / 1e6 / seconds,
     )

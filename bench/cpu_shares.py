@@ -60,7 +60,14 @@ class Shares:
         the browser, however much of a core it got."""
         if self.renderer is None or self.gpu is None or fps <= 0:
             return ""
-        return f"{(self.renderer + self.gpu) / fps * 1e3:.1f} ms"
+        return f"{(self.renderer + self.gpu) / fps * 1e3:.1f} ms/frame"
+
+    def per_update(self, rate: float) -> str:
+        """The renderer's and the GPU process's CPU time an update (``rate`` a second), with
+        no frame drawn for them: what following an update costs the browser."""
+        if self.renderer is None or self.gpu is None or rate <= 0:
+            return ""
+        return f"{(self.renderer + self.gpu) / rate * 1e6:.0f} µs/update"
 
 
 class CpuWindow:

@@ -21,6 +21,8 @@ buffer then (in software WebGL a moving view is drawn at half resolution). Chrom
    second meanwhile. "lag": from the last write's answer to the panel drawn at its revision
    (its rows and its count: the page is behind by that much when the writes stop);
    "kept up": the revisions socket stayed open (a reader that falls behind is closed).
+   Then once more with the view still ("view still", the last placement): no frame is drawn
+   for facts that move nothing, and "page CPU" is the browser's CPU an update.
    Such a row meets its target with the frames a second, 95% of the rate aimed at, a lag
    within 200 ms (the issue's bound for a fact to reach the panel) and the page kept up;
    "met" names what missed.
@@ -30,10 +32,10 @@ The CPU columns: the share of one core each part took during the row's window: t
 (SwiftShader draws the WebGL canvas there, and the frames are composited there), and
 "others": every process on the machine that is not this bench's (other programs take that
 from the browser: the figures of a row with others near a core are the machine's, not the
-page's). "page CPU/frame": the renderer's and the GPU process's CPU time over the frames
-drawn, what a frame costs the browser however much of a core it got (1000 ms over it: the
-most frames a second the page could draw with a core to itself, the rest of Chromium aside;
-an update's cost shows as the rows under updates above the idle one). A line before the
+page's). "page CPU": the renderer's and the GPU process's CPU time over the frames drawn,
+what a frame costs the browser however much of a core it got (1000 ms over it: the most
+frames a second the page could draw with a core to itself, the rest of Chromium aside); in
+the row with the view still, over the updates. A line before the
 table says where each part ran. ``--trace DIR`` records a
 Chromium trace of each updates row (saved in ``DIR``) and prints, under the table, what the
 page's main thread did (:mod:`bench.chromium_trace`: its tasks' wall and CPU time, its
@@ -201,10 +203,12 @@ COUNTER_JS = """() => {
 }"""
 
 
-def frames_per_second(page: Page, window_s: float) -> tuple[float, str]:
+def frames_per_second(page: Page, window_s: float, turning: bool = True) -> tuple[float, str]:
     """The page's frames drawn a second over ``window_s`` (its own counter) while the camera
-    turns at every animation frame, and the pixels each was drawn at (at the end)."""
-    page.evaluate(ORBIT_JS)
+    turns at every animation frame (``turning``; otherwise the view stands still), and the
+    pixels each was drawn at (at the end)."""
+    if turning:
+        page.evaluate(ORBIT_JS)
     before = page.evaluate(COUNTER_JS)
     page.wait_for_timeout(window_s * 1000)
     after = page.evaluate(COUNTER_JS)
@@ -215,7 +219,7 @@ def frames_per_second(page: Page, window_s: float) -> tuple[float, str]:
 @dataclass(frozen=True, slots=True)
 class Updated:
     """The updates row's figures: frames a second and pixels, the rate reached, the panel's
-    lag (seconds), whether the page kept up, the CPU shares."""
+    lag (seconds), whether the page kept up, the CPU shares, whether the view turned."""
 
     fps: float
     drawn: str
@@ -223,6 +227,7 @@ class Updated:
     lag: float
     kept_up: bool
     shares: Shares
+    turning: bool = True
 
 
 def under_updates(
@@ -232,20 +237,21 @@ def under_updates(
     tag: str,
     chromium: Chromium,
     cores: set[int] | None,
+    turning: bool = True,
 ) -> Updated:
     """The page's frames a second while :data:`TARGET_UPDATES_S` fact updates a second are
     written (``tag``: :class:`FactWriter`'s) from threads on ``cores`` (``None``: the bench's),
-    and the panel's lag after the last."""
+    the view turning or not, and the panel's lag after the last."""
     writer = FactWriter(server.url, TARGET_UPDATES_S, window, tag, cores=cores)
     cpu = CpuWindow(server, chromium)
     writer.start()
-    fps, drawn = frames_per_second(page, window)
+    fps, drawn = frames_per_second(page, window, turning)
     writes = writer.join()
     shares = cpu.shares(writes.cpu_seconds)
     page.wait_for_function(PANEL_AT_JS, arg=writes.last_revision, timeout=WAIT_MS)
     lag = time.perf_counter() - writes.last_answered
     kept_up = page.get_attribute("body", "data-status") == "ready"
-    return Updated(fps, drawn, writes.rate, lag, kept_up, shares)
+    return Updated(fps, drawn, writes.rate, lag, kept_up, shares, turning)
 
 
 def apart_core(wanted: int | None) -> int | None:
@@ -255,6 +261,15 @@ def apart_core(wanted: int | None) -> int | None:
         return wanted
     mine = os.sched_getaffinity(0)
     return next((c for c in range(os.cpu_count() or 1) if c not in mine), None)
+
+
+def placements_of(mine: set[int], apart: int | None) -> list[tuple[str, set[int]]]:
+    """Where the updates rows put the server and the writer: with the browser on ``mine``,
+    then on core ``apart`` (if any), each with the words saying so."""
+    placements = [(f"{cores_text(mine)}, with the browser", mine)]
+    if apart is not None:
+        placements.append((f"core {apart}, apart", {apart}))
+    return placements
 
 
 def cores_text(cores: set[int]) -> str:
@@ -329,7 +344,7 @@ class Rows:
         self.trace_dir: Path | None = args.trace
         self.table = Table(
             ["scene", "load", "page", "server, writer on", "fps", "drawn at", "target", "met",
-             "lag", "kept up", "server", "writer", "renderer", "GPU", "others", "page CPU/frame"],
+             "lag", "kept up", "server", "writer", "renderer", "GPU", "others", "page CPU"],
             "llllrrllrlrrrrrr",
         )  # fmt: skip
         self.notes: list[str] = []
@@ -340,19 +355,23 @@ class Rows:
         self, scene: str, load: str, name: str, on: str, fps: float, drawn: str,
         shares: Shares, updated: Updated | None = None,
     ) -> None:  # fmt: skip
-        target, missed = f"≥ {TARGET_FPS:.0f}", ["fps"] if fps < TARGET_FPS else []
+        turning = updated is None or updated.turning
+        targets = [f"≥ {TARGET_FPS:.0f}"] if turning else []
+        missed = ["fps"] if turning and fps < TARGET_FPS else []
         lag = kept_up = ""
+        cost = shares.per_frame(fps)
         if updated is not None:
             rate = TARGET_UPDATES_S * RATE_SHARE_MET
-            target += f", ≥ {rate:.0f}/s, lag ≤ {LAG_MET_S * 1e3:.0f} ms"
+            targets += [f"≥ {rate:.0f}/s", f"lag ≤ {LAG_MET_S * 1e3:.0f} ms"]
             missed += ["rate"] if updated.rate < rate else []
             missed += ["lag"] if updated.lag > LAG_MET_S else []
             missed += ["kept up"] if not updated.kept_up else []
             lag, kept_up = f"{updated.lag * 1e3:.0f} ms", "yes" if updated.kept_up else "no"
+            cost = cost if turning else shares.per_update(updated.rate)
         met = "no: " + ", ".join(missed) if missed else "yes"
         self.table.add_row(
-            scene, load, name, on, f"{fps:.1f}", drawn, target, met, lag, kept_up,
-            *shares.cells(), shares.per_frame(fps),
+            scene, load, name, on, f"{fps:.1f}", drawn, ", ".join(targets), met, lag, kept_up,
+            *shares.cells(), cost,
         )  # fmt: skip
 
     def chromium(self) -> Chromium:
@@ -364,20 +383,23 @@ class Rows:
         self.add(scene, "idle", name, "", fps, drawn, cpu.shares())
 
     def updates(
-        self, scene: str, server: Server, name: str, tag: str, on: str, cores: set[int]
-    ) -> None:
-        """The updates row, the server and the writer on ``cores`` (``on`` says which)."""
+        self, scene: str, server: Server, name: str, tag: str, on: str, cores: set[int],
+        turning: bool = True,
+    ) -> None:  # fmt: skip
+        """An updates row, the server and the writer on ``cores`` (``on`` says which), the
+        view turning or still."""
         process_cpu.pin(process_cpu.tree(server.pid), cores)
         if self.trace_dir is not None:
             self.browser.start_tracing(page=self.page, categories=chromium_trace.CATEGORIES)
-        done = under_updates(self.page, server, self.window, tag, self.chromium(), cores)
+        chromium = self.chromium()
+        done = under_updates(self.page, server, self.window, tag, chromium, cores, turning)
         if self.trace_dir is not None:
             trace = self.browser.stop_tracing()
             file = self.trace_dir / f"updates-{tag}.json"
             file.write_bytes(trace)
             summary = chromium_trace.main_thread(chromium_trace.events(trace))
             self.notes.append(f"{name}, server and writer on {on} ({file}): {summary.describe()}")
-        load = f"{done.rate:.0f} updates/s"
+        load = f"{done.rate:.0f} updates/s" + ("" if turning else ", view still")
         self.add(scene, load, name, on, done.fps, done.drawn, done.shares, done)
 
 
@@ -389,9 +411,7 @@ def main() -> None:
         sys.exit("bench.viewer: no chromium (apt-get install chromium, or set ORO_CHROMIUM)")
     mine = os.sched_getaffinity(0)
     apart = apart_core(args.server_core)
-    placements: list[tuple[str, set[int]]] = [(f"{cores_text(mine)}, with the browser", mine)]
-    if apart is not None:
-        placements.append((f"core {apart}, apart", {apart}))
+    placements = placements_of(mine, apart)
     load_before = os.getloadavg()
     pages: list[tuple[str, Path | None]] = [("this", None)]
     if args.against is not None:
@@ -433,6 +453,9 @@ def main() -> None:
             for k, (on, cores) in enumerate(placements):
                 progress(f"the same, {TARGET_UPDATES_S:.0f} fact updates a second, {on}: {name}")
                 rows.updates(big_name, big, name, f"{turn}{name}{k}", on, cores)
+            on, cores = placements[-1]
+            progress(f"the same, the view still, {on}: {name}")
+            rows.updates(big_name, big, name, f"{turn}{name}s", on, cores, turning=False)
         browser.close()
     print(machine_line(["playwright"]) + f", {browser_version(path)}")
     print(reference())

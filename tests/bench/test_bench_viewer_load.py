@@ -181,6 +181,7 @@ def test_the_trace_summary_is_the_busiest_page_s_main_thread_per_second() -> Non
     assert [s.cpu for s in summary.scripts] == pytest.approx([0.08, 0.07])
     assert summary.style_layout_cpu == pytest.approx(0.017)
     assert summary.forced == 0.5
+    assert (summary.layouts, summary.paints) == (0.5, 0.5)
     assert summary.forced_cpu == pytest.approx(0.002)
     assert summary.paint_cpu == pytest.approx(0.003)
     assert summary.gpu_wait == pytest.approx(0.2)
@@ -198,6 +199,7 @@ def test_shares_read_as_percentages_of_a_core_and_a_frame_s_cost() -> None:
     shares = Shares(server=0.25, writer=0.05, renderer=0.1, gpu=0.2, others=1.2)
 
     assert shares.cells() == ["25%", "5%", "10%", "20%", "120%"]
-    assert shares.per_frame(30.0) == "10.0 ms"  # (0.1 + 0.2) s/s over 30 frames/s
+    assert shares.per_frame(30.0) == "10.0 ms/frame"  # (0.1 + 0.2) s/s over 30 frames/s
+    assert shares.per_update(300.0) == "1000 µs/update"
     assert Shares().cells() == [""] * 5
-    assert Shares().per_frame(30.0) == shares.per_frame(0.0) == ""
+    assert Shares().per_frame(30.0) == shares.per_frame(0.0) == shares.per_update(0.0) == ""

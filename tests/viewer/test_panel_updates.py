@@ -58,3 +58,36 @@ def test_the_panel_follows_revisions_without_forcing_style_or_layout(
     named = {word for fact in shown for word in fact.split() if word.startswith("NOTE_")}
     assert named == {f"NOTE_{i}" for i in range(25, 30)}
     browsing.check_clean()
+
+
+def test_revisions_that_change_nothing_in_sight_change_nothing_on_the_page(
+    browser: Browser, page: Page, browsing: Browsing
+) -> None:
+    # each write adds a fact and removes one, both sorted after the rows shown (ZZ_...): the
+    # panel follows each revision, and the browser has nothing to lay out or paint again
+    with serving("--scenario", "paper-fig1") as server, httpx.Client(timeout=10) as http:
+        page.goto(f"{server.url}/viewer/?model=PATRICK")
+        page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
+
+        def write(i: int, kept: int = 5) -> None:
+            body = {"add": [f"ZZ_{i} isOn TABLE"], "remove": [f"ZZ_{i - kept} isOn TABLE"]}
+            answer = http.post(f"{server.url}/models/PATRICK/statements", json=body)
+            assert answer.status_code == 200, answer.text
+            page.wait_for_function(PANEL_AT_JS, arg=answer.json()["revision"], timeout=WAIT_MS)
+
+        for i in range(5):
+            write(i)  # (the count grows: the page lays it out)
+        count = page.text_content("#fact-count")
+        browser.start_tracing(page=page, categories=chromium_trace.CATEGORIES)
+        for i in range(5, 25):
+            write(i)
+        trace = chromium_trace.events(browser.stop_tracing())
+        shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")
+        browsing.snapshot(page)
+
+    summary = chromium_trace.main_thread(trace)
+    assert not [s for s in shown if s.startswith("ZZ_")]  # beyond the rows shown
+    assert page.text_content("#fact-count") == count
+    assert "facts.js" in {s.source for s in summary.scripts}  # the panel rendered meanwhile
+    assert (summary.layouts, summary.paints) == (0, 0), summary.describe()
+    browsing.check_clean()

@@ -135,11 +135,18 @@ export class FactsPanel {
       : statements;
     const first = Math.max(Math.floor(this.top / ROW_PX) - OVERSCAN, 0);
     const end = Math.min(first + Math.ceil(this.height / ROW_PX) + 2 * OVERSCAN, wanted.length);
-    this.list.style.height = `${wanted.length * ROW_PX}px`;
-    this.list.style.paddingTop = `${first * ROW_PX}px`;
+    this.write(this.list.style, "height", `${wanted.length * ROW_PX}px`);
+    this.write(this.list.style, "paddingTop", `${first * ROW_PX}px`);
     this.rows(wanted, first, Math.max(end, first));
-    this.count.textContent = `${wanted.length} of ${statements.length} facts`;
+    this.write(this.count, "textContent", `${wanted.length} of ${statements.length} facts`);
     this.list.dataset.revision = String(this.shown.revision);
+  }
+
+  /** Set `target[key]` to `value` unless it holds it already: a revision that changes nothing
+   * in sight (a fact added and one removed beyond the rows shown) changes nothing on the page,
+   * so the browser has no layout to do and nothing to paint again for it. */
+  write(target, key, value) {
+    if (target[key] !== value) target[key] = value;
   }
 
   /** Make the list's rows show `wanted[first..end)`, reusing the rows there: a row's text
