@@ -5,11 +5,14 @@ would)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import httpx
+import pytest
 from playwright.sync_api import Browser, Page
 
 from bench import chromium_trace
-from tests.viewer.browser import WAIT_MS, Browsing, serving
+from tests.viewer.browser import WAIT_MS, Browsing, Server, serving
 
 #: turns the camera a little at every animation frame, as a user dragging the view would (the
 #: labels move at each frame) until ``window.turning`` is false
@@ -30,17 +33,24 @@ TURN_JS = """() => {
 PANEL_AT_JS = "(at) => Number(document.getElementById('fact-list').dataset.revision) >= at"
 
 
+@pytest.fixture(scope="module")
+def fig1() -> Iterator[Server]:
+    """A server after Fig. 1; each test writes facts of its own names to PATRICK."""
+    with serving("--scenario", "paper-fig1") as server:
+        yield server
+
+
 def test_the_panel_follows_revisions_without_forcing_style_or_layout(
-    browser: Browser, page: Page, browsing: Browsing
+    browser: Browser, page: Page, browsing: Browsing, fig1: Server
 ) -> None:
-    with serving("--scenario", "paper-fig1") as server, httpx.Client(timeout=10) as http:
-        page.goto(f"{server.url}/viewer/?model=PATRICK")
+    with httpx.Client(base_url=fig1.url, timeout=10) as http:
+        page.goto(f"{fig1.url}/viewer/?model=PATRICK")
         page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
         page.evaluate(TURN_JS)
         browser.start_tracing(page=page, categories=chromium_trace.CATEGORIES)
         for i in range(30):
             body = {"add": [f"NOTE_{i} isOn TABLE"], "remove": [f"NOTE_{i - 5} isOn TABLE"]}
-            write = http.post(f"{server.url}/models/PATRICK/statements", json=body)
+            write = http.post("/models/PATRICK/statements", json=body)
             assert write.status_code == 200, write.text
             page.wait_for_function(PANEL_AT_JS, arg=write.json()["revision"], timeout=WAIT_MS)
         trace = chromium_trace.events(browser.stop_tracing())
@@ -61,17 +71,17 @@ def test_the_panel_follows_revisions_without_forcing_style_or_layout(
 
 
 def test_revisions_that_change_nothing_in_sight_change_nothing_on_the_page(
-    browser: Browser, page: Page, browsing: Browsing
+    browser: Browser, page: Page, browsing: Browsing, fig1: Server
 ) -> None:
     # each write adds a fact and removes one, both sorted after the rows shown (ZZ_...): the
     # panel follows each revision, and the browser has nothing to lay out or paint again
-    with serving("--scenario", "paper-fig1") as server, httpx.Client(timeout=10) as http:
-        page.goto(f"{server.url}/viewer/?model=PATRICK")
+    with httpx.Client(base_url=fig1.url, timeout=10) as http:
+        page.goto(f"{fig1.url}/viewer/?model=PATRICK")
         page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
 
         def write(i: int, kept: int = 5) -> None:
             body = {"add": [f"ZZ_{i} isOn TABLE"], "remove": [f"ZZ_{i - kept} isOn TABLE"]}
-            answer = http.post(f"{server.url}/models/PATRICK/statements", json=body)
+            answer = http.post("/models/PATRICK/statements", json=body)
             assert answer.status_code == 200, answer.text
             page.wait_for_function(PANEL_AT_JS, arg=answer.json()["revision"], timeout=WAIT_MS)
 
