@@ -20,6 +20,8 @@ from tests.viewer.browser import WAIT_MS, Browsing, Server, demo_serving, servin
 SCENARIOS = ["paper-fig1", "paper-fig2", "paper-fig5"]
 #: what the server logs in the console for each request refused without the token
 REFUSED_401 = "status of 401"
+#: what the browser logs in the console for a request answered 404
+REFUSED_404 = "status of 404"
 
 
 @pytest.fixture(scope="module")
@@ -383,4 +385,33 @@ def test_with_a_token_the_page_asks_once(page: Page, browsing: Browsing) -> None
         assert not page.is_visible("#token-form")  # not asked again
         browsing.snapshot(page)
     browsing.errors = [e for e in browsing.errors if REFUSED_401 not in e]
+    browsing.check_clean()
+
+
+def test_a_model_deleted_while_it_is_viewed_leaves_the_scene_drawn_without_an_error(
+    page: Page, browsing: Browsing
+) -> None:
+    with serving("--scenario", "paper-fig1") as server:
+        open_view(page, server, "PATRICK")
+        assert httpx.delete(f"{server.url}/models/PATRICK", timeout=10).status_code == 200
+        # a fact about a scene's object: the page fetches the world again
+        added = httpx.post(
+            f"{server.url}/models/myself/statements",
+            json={"add": ['W_BOX rdfs:label "the white box"']},
+            timeout=10,
+        )
+        assert added.status_code == 200, added.text
+        # the world fetched after the deletion has no beliefs of PATRICK's
+        page.wait_for_function(
+            "() => { const w = window.oroViewer.state.world;"
+            " return w && w.beliefs.myself && !('PATRICK' in w.beliefs)"
+            " && w.objects.W_BOX !== undefined; }",
+            timeout=WAIT_MS,
+        )
+        message = page.text_content("#messages [data-topic=model]") or ""
+        browsing.snapshot(page)
+    assert 'There is no model "PATRICK"' in message
+    # the one fetch that met the deletion: Chromium logs its 404 itself
+    assert sum(REFUSED_404 in e for e in browsing.errors) == 1
+    browsing.errors = [e for e in browsing.errors if REFUSED_404 not in e]
     browsing.check_clean()

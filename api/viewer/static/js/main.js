@@ -118,6 +118,19 @@ async function loadScene() {
   clear("geometry");
 }
 
+/** `GET /geometry/world` (`query`: its other parameters, each followed by `&`) for the robot
+ * and the selected model. A model deleted since the list was read answers 404: the list is read
+ * again (which says the model is gone) and the world asked once more without it. */
+async function fetchWorld(query) {
+  try {
+    return await getJSON(`geometry/world?${query}${worldQuery()}`);
+  } catch (error) {
+    if (!(error instanceof ApiError) || error.kind !== "unknown_model") throw error;
+    await loadModels();
+    return getJSON(`geometry/world?${query}${worldQuery()}`);
+  }
+}
+
 let worldWanted = false;
 let worldLoading = false;
 
@@ -130,7 +143,7 @@ async function refreshWorld() {
   try {
     while (worldWanted) {
       worldWanted = false;
-      state.world = await getJSON(`geometry/world?${worldQuery()}`);
+      state.world = await fetchWorld("");
       await state.timeline.load();
       drawWorld();
     }
@@ -182,7 +195,7 @@ async function showTime(frame) {
       if (!state.facts.has(model)) continue; // no such model now: none then either
       facts.set(model, new ModelFacts(await getJSON(`models/${model}/state?time=${time}`)));
     }
-    const world = await getJSON(`geometry/world?time=${time}&${worldQuery()}`);
+    const world = await fetchWorld(`time=${time}&`);
     if (state.timeline.picked !== frame) return; // another was picked meanwhile
     state.past = { frame, world, facts };
   }
