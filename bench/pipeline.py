@@ -1,7 +1,11 @@
 """The whole loop at perception rate: frames in over the websocket, every model revised, events out.
 
-Run ``python -m bench.pipeline [--quick] [--rows N[,N...]]`` (pinned: ``taskset -c 1 python -m
-bench.pipeline``; ``--rows 1``: the paper's size alone, the rows numbered as in :data:`ROWS`).
+Run ``python -m bench.pipeline [--quick] [--rows N[,N...]] [--server-cpus CPUS] [--clients-cpus
+CPUS]`` (pinned: ``taskset -c 1 python -m bench.pipeline``; ``--rows 1``: the paper's size alone,
+the rows numbered as in :data:`ROWS`). By default the server's process (this one) runs on the
+first CPU it may run on and the clients' process on the same; ``--server-cpus 0,1
+--clients-cpus 1`` places each on CPUs of its own (``os.sched_setaffinity`` in each process), as
+a robot's server has the whole machine. The header says where each ran.
 It prints one table: per row, the frame time of the geometry worker alone, the end-to-end frame
 time through a real server, the knowledge base's share of it, the delay from a frame to its
 events, the frames that queued, and the server's CPU time per frame, beside the targets of
@@ -53,8 +57,14 @@ The columns:
   applied (the timed frames less the coalesced ones). The clients (the perception client and
   the subscribers, on one uvloop loop) run in a process of their
   own (``multiprocessing``, spawned), which tells the server's when it starts and ends, so
-  their CPU time is not counted and they do not share the server's GIL; pinned with
-  ``taskset``, both processes share the core.
+  their CPU time is not counted and they do not share the server's GIL; by default both
+  processes share the core.
+
+Below the table, per row: the server's CPU time over the run's wall-clock time (above 1: its
+threads ran at once, on more than one core: the GIL released) and its CPU time per applied
+frame by thread (the event loop's ``oro-bench-server``, the worker's ``oro-geometry``, which
+revises the models too, the store's applier ``oro-store-apply``...), from each thread's CPU
+clock (``time.pthread_getcpuclockid``).
 
 Python's collector runs with ``oro serve``'s thresholds (``ServerSettings.gc_thresholds``,
 after a freeze), for the server and the worker alone alike.
@@ -199,6 +209,11 @@ class Config:
     warmup: int = 30
     seed: int = 1
     rows: tuple[Row, ...] = ROWS
+    #: the CPUs of the server's process (this one: the server's threads, the worker alone);
+    #: ``None``: the first CPU this process may run on (:func:`bench.geometry.one_core`)
+    server_cpus: frozenset[int] | None = None
+    #: the CPUs of the clients' process; ``None``: the server's
+    clients_cpus: frozenset[int] | None = None
 
     @classmethod
     def quick_config(cls, **overrides: object) -> Config:
@@ -325,6 +340,14 @@ class Result:
     models: int
     #: model -> why its subscriber's socket closed during the run (its events stopped)
     subscribers_closed: dict[str, str] = field(default_factory=dict)
+    #: the server's process over the timed run: wall-clock and CPU time, seconds (CPU over
+    #: wall above 1: its threads ran at the same time, on more than one core)
+    server_wall: float = 0.0
+    server_cpu: float = 0.0
+    #: the CPUs the clients' process ran on
+    clients_cpus: frozenset[int] = frozenset()
+    #: the server's CPU time per applied frame, per kind of thread (:func:`cpu_between`)
+    threads_per_frame: dict[str, float] = field(default_factory=dict)
 
     @property
     def events_summary(self) -> Summary | None:
@@ -478,6 +501,8 @@ class _Run:
     answered: list[float]
     answers: list[Mapping[str, Any]]
     received: _Received
+    #: the CPUs the clients' process ran on
+    cpus: frozenset[int] = frozenset()
 
 
 async def _through_server(
@@ -549,13 +574,21 @@ async def _wait_for_events(
 
 
 def _clients(
-    conn: Connection, url: str, models: Sequence[str], texts: Sequence[str], warmup: int
+    conn: Connection,
+    url: str,
+    models: Sequence[str],
+    texts: Sequence[str],
+    warmup: int,
+    cpus: frozenset[int] | None,
 ) -> None:
     """The clients' process: :func:`_through_server`, its marks and its result sent on
     ``conn`` as ``("start",)``, ``("end",)``, then ``("done", run)`` or ``("failed", why)``.
-    The clients' loop is uvloop, as the server's: they share its core, so their own cost is
-    kept low (it counts in the end-to-end and events columns, not in the server's CPU)."""
+    ``cpus``: the CPUs it runs on (``None``: those it was started with, the server's).
+    The clients' loop is uvloop, as the server's: by default they share its core, so their own
+    cost is kept low (it counts in the end-to-end and events columns, not in the server's CPU)."""
     try:
+        if cpus is not None:
+            os.sched_setaffinity(0, cpus)
         with asyncio.Runner(loop_factory=uvloop.new_event_loop) as runner:
             run = runner.run(
                 _through_server(url, models, texts, warmup, lambda what: conn.send((what,)))
@@ -563,6 +596,7 @@ def _clients(
     except BaseException as error:
         conn.send(("failed", f"{type(error).__name__}: {error}"))
         raise
+    run.cpus = frozenset(os.sched_getaffinity(0))
     conn.send(("done", run))
 
 
@@ -570,15 +604,52 @@ class RunFailed(RuntimeError):
     """The clients' run failed (a socket closed, a frame refused): why, for the row's status."""
 
 
+def thread_cpu() -> dict[int, tuple[str, float]]:
+    """Every live thread of this process: native id -> (its name, its CPU time so far, s)."""
+    times: dict[int, tuple[str, float]] = {}
+    for thread in threading.enumerate():
+        if thread.ident is None or thread.native_id is None:
+            continue
+        try:
+            clock = time.pthread_getcpuclockid(thread.ident)
+            times[thread.native_id] = (thread.name, time.clock_gettime(clock))
+        except (OSError, ProcessLookupError):  # it ended meanwhile
+            continue
+    return times
+
+
+def _kind(name: str) -> str:
+    """A thread's name without a pool's numbering (``oro-query_3`` -> ``oro-query``)."""
+    base, _, number = name.rpartition("_")
+    return base if base and number.isdigit() else name
+
+
+def cpu_between(
+    before: Mapping[int, tuple[str, float]], after: Mapping[int, tuple[str, float]]
+) -> dict[str, float]:
+    """CPU time per kind of thread (:func:`_kind`) between two :func:`thread_cpu` readings;
+    a thread started between them counts from zero (one that ended between them is lost)."""
+    spent: dict[str, float] = {}
+    for tid, (name, cpu) in after.items():
+        start = before.get(tid, (name, 0.0))[1]
+        kind = _kind(name)
+        spent[kind] = spent.get(kind, 0.0) + cpu - start
+    return dict(sorted(spent.items(), key=lambda item: -item[1]))
+
+
 class _ServerSide:
-    """The server's process while the clients' runs: its CPU time between their marks."""
+    """The server's process while the clients' runs: its CPU time between their marks, in all
+    and per thread, and the wall-clock time between them."""
 
     def __init__(self, pushes: list[float]) -> None:
         self.pushes = pushes
         self.cpu = 0.0
+        self.wall = 0.0
+        self.threads: dict[str, float] = {}
 
     def follow(self, conn: Connection, process: BaseProcess) -> _Run:
-        cpu_before = 0.0
+        cpu_before = wall_before = 0.0
+        threads_before: dict[int, tuple[str, float]] = {}
         while True:
             if not conn.poll(CLIENTS_TIMEOUT_S):
                 raise RuntimeError(f"the clients' process said nothing in {CLIENTS_TIMEOUT_S} s")
@@ -586,9 +657,13 @@ class _ServerSide:
             match message:
                 case ("start",):
                     self.pushes.clear()
+                    threads_before = thread_cpu()
+                    wall_before = time.perf_counter()
                     cpu_before = time.process_time()
                 case ("end",):
                     self.cpu = time.process_time() - cpu_before
+                    self.wall = time.perf_counter() - wall_before
+                    self.threads = cpu_between(threads_before, thread_cpu())
                 case ("done", _Run() as run):
                     process.join()
                     return run
@@ -703,7 +778,7 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result 
                 ours, theirs = context.Pipe()
                 clients = context.Process(
                     target=_clients,
-                    args=(theirs, server.url, models, texts, cfg.warmup),
+                    args=(theirs, server.url, models, texts, cfg.warmup, cfg.clients_cpus),
                     name="oro-bench-clients",
                 )
                 clients.start()
@@ -741,6 +816,10 @@ def bench_row(row: Row, cfg: Config, progress: Callable[[str], None]) -> Result 
         queued=queued,
         coalesced=coalesced,
         server_cpu_per_frame=side.cpu / len(applied),
+        server_wall=side.wall,
+        clients_cpus=run.cpus,
+        server_cpu=side.cpu,
+        threads_per_frame={k: v / len(applied) for k, v in side.threads.items()},
         changes=sum(map(_changes, applied)) / len(applied),
         models=len(models),
         subscribers_closed=dict(run.received.closed),
@@ -811,11 +890,11 @@ def render(results: Sequence[Result | Failed], cfg: Config, elapsed: float, pinn
         machine_line(["numpy", "trimesh", "embreex", "pyoxigraph", "uvicorn", "websockets"]),
         reference(),
         f"caveat: wall-clock timings on a shared {os.cpu_count() or '?'}-core machine are noisy; "
-        "compare figures from one run. The clients run in a process of their own, on the same "
-        "core(s).",
+        "compare figures from one run. The clients run in a process of their own.",
         "",
         table.render(),
         "",
+        *_thread_lines(results),
         "notes: geometry alone = Worker.process into a MemorySink, the same frames, after the",
         "  server run; end-to-end = frame sent on WS /geometry/frames -> its answer; KB = the",
         "  embedded sink's time per frame (every model revised with inference, subscriptions",
@@ -833,6 +912,66 @@ def render(results: Sequence[Result | Failed], cfg: Config, elapsed: float, pinn
     return "\n".join(lines)
 
 
+def _thread_lines(results: Sequence[Result | Failed]) -> list[str]:
+    """Per row run: the server's CPU over wall-clock time and its CPU per applied frame by
+    thread."""
+    lines = []
+    for r in results:
+        if not isinstance(r, Result) or not r.server_wall:
+            continue
+        threads = ", ".join(
+            f"{name} {format_duration(cpu)}" for name, cpu in r.threads_per_frame.items() if cpu
+        )
+        lines.append(
+            f"server threads, {r.row.name}: CPU / wall {r.server_cpu / r.server_wall:.2f}; "
+            f"CPU per applied frame: {threads}"
+        )
+    return [*lines, ""] if lines else []
+
+
+def cpu_list(value: str) -> frozenset[int]:
+    """A CPU list's value (``0,1``, ``0-1``, ``1``): the CPUs, each one this machine has."""
+    cpus: set[int] = set()
+    try:
+        for part in value.split(","):
+            first, _, last = part.partition("-")
+            cpus.update(range(int(first), int(last or first) + 1))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: CPU numbers, comma-separated, or ranges such as 0-1"
+        ) from None
+    count = os.cpu_count() or 1
+    wrong = sorted(c for c in cpus if not 0 <= c < count)
+    if wrong or not cpus:
+        raise argparse.ArgumentTypeError(
+            f"{value!r}: no CPU {wrong[0] if wrong else value} here (CPUs 0-{count - 1})"
+        )
+    return frozenset(cpus)
+
+
+def _cpus_text(cpus: frozenset[int]) -> str:
+    return ("CPU " if len(cpus) == 1 else "CPUs ") + ",".join(map(str, sorted(cpus)))
+
+
+@contextmanager
+def placement(cfg: Config) -> Iterator[str]:
+    """This process (the server's) on ``cfg.server_cpus`` for the block, or on one core as
+    :func:`bench.geometry.one_core` pins it; yields the placement of the server's process and
+    the clients' as the header says it. Threads started in the block inherit it."""
+    if cfg.server_cpus is None:
+        with one_core() as pinned:
+            clients = "the same" if cfg.clients_cpus is None else _cpus_text(cfg.clients_cpus)
+            yield f"server process {pinned}, clients process on {clients}"
+        return
+    before = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, cfg.server_cpus)
+    try:
+        clients = _cpus_text(cfg.clients_cpus or cfg.server_cpus)
+        yield f"server process on {_cpus_text(cfg.server_cpus)}, clients process on {clients}"
+    finally:
+        os.sched_setaffinity(0, before)
+
+
 def parse_args(argv: Sequence[str] | None) -> Config:
     parser = argparse.ArgumentParser(
         prog="python -m bench.pipeline",
@@ -847,8 +986,22 @@ def parse_args(argv: Sequence[str] | None) -> Config:
         + "; ".join(f"{i} {row.name}" for i, row in enumerate(ROWS, 1))
         + ")",
     )
+    parser.add_argument(
+        "--server-cpus",
+        metavar="CPUS",
+        type=cpu_list,
+        help="the CPUs of the server's process (e.g. 0,1 or 0-1); default: this process's "
+        "first CPU alone",
+    )
+    parser.add_argument(
+        "--clients-cpus",
+        metavar="CPUS",
+        type=cpu_list,
+        help="the CPUs of the clients' process (e.g. 1); default: the server's",
+    )
     args = parser.parse_args(argv)
     cfg = Config.quick_config() if args.quick else Config()
+    cfg = replace(cfg, server_cpus=args.server_cpus, clients_cpus=args.clients_cpus)
     if args.rows is not None:
         cfg = replace(cfg, rows=tuple(ROWS[i - 1] for i in args.rows))
     return cfg
@@ -873,7 +1026,7 @@ def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     def progress(message: str) -> None:
         print(f"[{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr, flush=True)
 
-    with one_core() as pinned:
+    with placement(cfg) as pinned:
         results = run(cfg, progress)
     print(render(results, cfg, time.perf_counter() - started, pinned), file=out or sys.stdout)
     return 0

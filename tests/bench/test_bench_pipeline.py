@@ -4,7 +4,9 @@ the table has every row and column (timings unchecked)."""
 
 from __future__ import annotations
 
+import os
 import random
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -13,7 +15,11 @@ from bench import pipeline
 from bench._table import Summary
 from bench.geometry import MAIN, make_frames, make_scene
 
-SMALLEST = pipeline.Config.quick_config(frames=6, warmup=2, rows=pipeline.ROWS[:1])
+#: the CPUs this process may run on (the clients' process is placed on the last of them)
+CPUS = frozenset(os.sched_getaffinity(0))
+SMALLEST = pipeline.Config.quick_config(
+    frames=6, warmup=2, rows=pipeline.ROWS[:1], clients_cpus=frozenset({max(CPUS)})
+)
 
 
 def _cells(line: str) -> list[str]:
@@ -40,6 +46,13 @@ def test_the_smallest_run_prints_every_row_and_column_with_events_for_the_frames
     assert rows[0][-2] == "e2e p99 ≤ 8 ms" and rows[0][-1] in {"ok", "MISSED: e2e"}
     # every frame is answered: applied, or coalesced into a newer one
     assert 0 <= result.coalesced < result.frames and not result.subscribers_closed
+    # the clients' process ran where it was placed; the server's CPU is told per thread
+    assert result.clients_cpus == {max(CPUS)}
+    assert {"oro-geometry", "oro-bench-server"} <= result.threads_per_frame.keys()
+    assert result.server_cpu > 0 and result.server_wall > 0
+    threads = next(line for line in lines if line.startswith("server threads, "))
+    assert threads.startswith("server threads, the paper's size, durable: CPU / wall ")
+    assert "oro-geometry " in threads
 
 
 def _row_cells(report: str, name: str) -> list[str]:
@@ -98,3 +111,43 @@ def test_rows_chooses_the_rows_by_number_and_refuses_one_that_is_not_there(
     with pytest.raises(SystemExit):
         pipeline.parse_args(["--rows", "9"])
     assert f"no row 9 (rows 1-{len(pipeline.ROWS)})" in capsys.readouterr().err
+
+
+def test_cpu_options_take_lists_and_ranges_and_refuse_a_cpu_the_machine_lacks(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    count = os.cpu_count() or 1
+    cfg = pipeline.parse_args(["--server-cpus", f"0-{count - 1}", "--clients-cpus", "0"])
+
+    assert cfg.server_cpus == frozenset(range(count)) and cfg.clients_cpus == frozenset({0})
+    default = pipeline.parse_args([])
+    assert default.server_cpus is None and default.clients_cpus is None
+    with pytest.raises(SystemExit):
+        pipeline.parse_args(["--server-cpus", str(count)])
+    assert f"'{count}': no CPU {count} here (CPUs 0-{count - 1})" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        pipeline.parse_args(["--clients-cpus", "one"])
+    assert "'one': CPU numbers, comma-separated" in capsys.readouterr().err
+
+
+def test_placement_puts_this_process_on_the_server_cpus_for_the_block_and_says_so() -> None:
+    before = os.sched_getaffinity(0)
+    server = frozenset({max(CPUS)})
+    cfg = replace(SMALLEST, server_cpus=server, clients_cpus=None)
+
+    with pipeline.placement(cfg) as placed:
+        assert os.sched_getaffinity(0) == server
+        assert placed == f"server process on CPU {max(CPUS)}, clients process on CPU {max(CPUS)}"
+    assert os.sched_getaffinity(0) == before
+    with pipeline.placement(replace(cfg, server_cpus=None)) as placed:
+        assert len(os.sched_getaffinity(0)) == 1
+        assert placed.startswith("server process pinned to core ")
+        assert placed.endswith(", clients process on the same")
+    assert os.sched_getaffinity(0) == before
+
+
+def test_cpu_between_sums_a_pool_s_threads_and_counts_a_new_thread_from_zero() -> None:
+    before = {1: ("oro-query_0", 1.0), 2: ("oro-geometry_0", 2.0)}
+    after = {1: ("oro-query_0", 1.5), 2: ("oro-geometry_0", 2.25), 3: ("oro-query_1", 0.75)}
+
+    assert pipeline.cpu_between(before, after) == {"oro-query": 1.25, "oro-geometry": 0.25}
