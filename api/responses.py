@@ -24,6 +24,16 @@ DESCRIPTIONS: Final[Mapping[int, str]] = {
     503: "past the server's query time limit (`ORO_QUERY_TIMEOUT_S`), or the store failed",
 }
 
+#: what a route whose query may run in a query process answers besides its own errors
+IN_A_QUERY_PROCESS: Final[tuple[tuple[int, str], ...]] = (
+    (500, "the query's process crashed (the server goes on serving)"),
+    (
+        503,
+        "past the server's query time limit (`ORO_QUERY_TIMEOUT_S`), or waited past it for a"
+        " query process",
+    ),
+)
+
 
 def errors(*statuses: int | tuple[int, str]) -> Responses:
     """The ``responses=`` of a knowledge-server route that can answer ``statuses`` (a status,

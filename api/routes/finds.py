@@ -18,10 +18,9 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from api import terms
 from api.deps import Core
-from api.lean import json_response
-from api.responses import errors
+from api.responses import IN_A_QUERY_PROCESS, errors
+from api.results_json import results_json
 from api.schemas import FindsRequest, FindsResult
 from oro_server.exceptions import QueryTimeout
 from oro_server.find_batch import Answers, Find
@@ -44,12 +43,7 @@ _WHERE = "body.finds"
         (404, "a find's model does not exist (`detail`: `field`, `body.finds.3.model`)"),
         413,
         422,
-        (500, "the query's process crashed (the server goes on serving)"),
-        (
-            503,
-            "past the server's query time limit (`ORO_QUERY_TIMEOUT_S`), or waited past it"
-            " for a query process",
-        ),
+        *IN_A_QUERY_PROCESS,
     ),
     summary="Several finds, each in its model, all answered at one revision (the server's last)",
     description=(
@@ -77,12 +71,7 @@ async def finds(request: FindsRequest, core: Core) -> Response:
 
 
 def _answered(answers: Answers) -> Response:
-    # the response model's shape, sent as is
-    return json_response(
-        {
-            "revision": answers.revision,
-            "results": [
-                {"results": [terms.binding(row) for row in rows]} for rows in answers.results
-            ],
-        }
-    )
+    # the response model's shape, sent as is: each find's answer the bytes its own route sends
+    results = b",".join(results_json(rows) for rows in answers.results)
+    content = b'{"revision":%d,"results":[%b]}' % (answers.revision, results)
+    return Response(content, media_type="application/json")

@@ -7,7 +7,7 @@ from fastapi import APIRouter, Response
 from api.deps import Core
 from api.inline_budget import within_budget
 from api.lean import LeanRoute
-from api.responses import errors
+from api.responses import IN_A_QUERY_PROCESS, errors
 from api.results_json import results_json
 from api.schemas import CheckRequest, CheckResult, FindRequest, FindResult
 from oro_server.exceptions import QueryTimeout
@@ -22,12 +22,7 @@ _ANSWERS = errors(
     (404, "no such model"),
     413,
     422,
-    (500, "the query's process crashed (the server goes on serving)"),
-    (
-        503,
-        "past the server's query time limit (`ORO_QUERY_TIMEOUT_S`), or waited past it"
-        " for a query process",
-    ),
+    *IN_A_QUERY_PROCESS,
 )
 
 
