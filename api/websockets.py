@@ -195,7 +195,8 @@ class EventHub:
         if not self._outbox:
             return
         outbox, self._outbox = self._outbox, []
-        self.loop.call_soon_threadsafe(_run_all, outbox)
+        with contextlib.suppress(RuntimeError):  # the loop has closed: no socket is open
+            self.loop.call_soon_threadsafe(_run_all, outbox)
 
     def _message(self, event: Event) -> EventMessage:
         """The event's message and its text (on the committing thread)."""
@@ -296,8 +297,13 @@ class EventHub:
 
 
 def _run_all(calls: list[Callable[[], None]]) -> None:
+    """Each of a revision's hand-offs, in order (on the loop); one that fails is logged, as the
+    loop logs a callback that raises, and the others still run."""
     for call in calls:
-        call()
+        try:
+            call()
+        except Exception:  # noqa: BLE001 -- one socket's failure must not starve the others
+            _log.exception("handing an event to an events socket failed")
 
 
 @router.websocket("/events")

@@ -791,6 +791,47 @@ def test_a_revisions_events_reach_the_loop_in_one_call_and_in_order(
         loop.close()
 
 
+def test_a_commit_after_the_loop_closed_is_not_failed_by_its_events(
+    server_kb: KnowledgeBase, server_settings: ServerSettings
+) -> None:
+    loop = asyncio.new_event_loop()
+    hub = EventHub(server_kb, loop, server_settings)
+    try:
+        hub.subscribe({"patterns": ["?x rdf:type Box"]}, hub.socket())
+        loop.close()  # the server's loop is gone, its hub not closed yet
+
+        revision = server_kb.add(["W_BOX rdf:type Box"])  # committed: the caller is told so
+
+        assert server_kb.revision == revision.number
+        assert server_kb.check(["W_BOX rdf:type Box"])
+    finally:
+        hub.close()
+
+
+def test_a_socket_failing_on_the_loop_leaves_the_others_their_events(
+    server_kb: KnowledgeBase, server_settings: ServerSettings, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    loop = asyncio.new_event_loop()
+    try:
+        hub = EventHub(server_kb, loop, server_settings)
+        failing, fed = hub.socket(), hub.socket()
+        hub.subscribe({"patterns": ["?x rdf:type Box"]}, failing)
+        kept, _ = hub.subscribe({"patterns": ["?x rdf:type Box"]}, fed)
+
+        def fail(message: dict[str, Any], one_shot: bool) -> None:
+            raise RuntimeError("this socket fails")
+
+        monkeypatch.setattr(failing, "put_event", fail)
+        server_kb.add(["W_BOX rdf:type Box"])  # both events handed to the loop in one call
+        loop.call_soon(loop.stop)
+        loop.run_forever()
+
+        assert fed.queue.get_nowait()["event"] == kept
+    finally:
+        hub.close()
+        loop.close()
+
+
 # --- input that is not Unicode, or nested too deep: an error reply, and the socket stays open ----
 
 
