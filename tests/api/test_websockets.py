@@ -10,13 +10,12 @@ from __future__ import annotations
 import asyncio
 import base64
 import contextlib
-import contextvars
 import json
 import os
 import socket
 import threading
-from collections.abc import Callable, Iterator
-from typing import Any, TypeVarTuple
+from collections.abc import Iterator
+from typing import Any
 
 import httpx
 import pytest
@@ -34,6 +33,7 @@ from api.websockets import EventHub, encode
 from oro_server.kb import KnowledgeBase
 from tests.api.conftest import LiveServer
 from tests.api.rest import SCENE, add
+from tests.counting_loop import CountingLoop
 
 #: the websocket message limit of these tests' server, in bytes
 LIMIT = 1_000
@@ -743,28 +743,10 @@ def test_an_event_on_its_way_when_unsubscribing_is_not_sent(
         loop.close()
 
 
-Ts = TypeVarTuple("Ts")
-
-
-class _CountingLoop(asyncio.SelectorEventLoop):
-    """A loop that counts the calls handed to it from other threads."""
-
-    handed = 0
-
-    def call_soon_threadsafe(
-        self,
-        callback: Callable[[*Ts], object],
-        *args: *Ts,
-        context: contextvars.Context | None = None,
-    ) -> asyncio.Handle:
-        self.handed += 1
-        return super().call_soon_threadsafe(callback, *args, context=context)
-
-
 def test_a_revisions_events_reach_the_loop_in_one_call_and_in_order(
     server_kb: KnowledgeBase, server_settings: ServerSettings
 ) -> None:
-    loop = _CountingLoop()
+    loop = CountingLoop()
     try:
         hub = EventHub(server_kb, loop, server_settings)
         sockets = [hub.socket() for _ in range(3)]

@@ -6,13 +6,12 @@ the worker is busy and frames back up."""
 from __future__ import annotations
 
 import asyncio
-import contextvars
 import json
 import math
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, TypeVarTuple
+from typing import Any
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -25,6 +24,7 @@ from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.types import FactChanges, World
 from geometry.worker import Worker
+from tests.counting_loop import CountingLoop
 from tests.worker.test_live import FIG1, FIRST
 from worker.frame_queue import Coalesced, FrameQueue, Outcome, fold
 from worker.live import FrameIn, LiveWorker, create_live_app, to_frame
@@ -252,24 +252,6 @@ def test_a_call_queued_between_frames_is_never_reached_past() -> None:
     assert not isinstance(after, Coalesced) and after.time == 3.0
 
 
-Ts = TypeVarTuple("Ts")
-
-
-class _CountingLoop(asyncio.SelectorEventLoop):
-    """A loop that counts the calls handed to it from other threads."""
-
-    handed = 0
-
-    def call_soon_threadsafe(
-        self,
-        callback: Callable[[*Ts], object],
-        *args: *Ts,
-        context: contextvars.Context | None = None,
-    ) -> asyncio.Handle:
-        self.handed += 1
-        return super().call_soon_threadsafe(callback, *args, context=context)
-
-
 def test_a_batchs_answers_reach_the_loop_in_one_call_in_the_order_the_frames_came() -> None:
     pool = ThreadPoolExecutor(max_workers=1)
     gate = threading.Event()
@@ -281,7 +263,7 @@ def test_a_batchs_answers_reach_the_loop_in_one_call_in_the_order_the_frames_cam
 
     async def scenario() -> tuple[list[Outcome], int]:
         loop = asyncio.get_running_loop()
-        assert isinstance(loop, _CountingLoop)
+        assert isinstance(loop, CountingLoop)
         pool.submit(gate.wait, 30)  # the worker is busy: the frames wait, as one batch
         waiting = [queue.put(t) for t in (1.0, 2.0, 3.0)]
         gate.set()
@@ -289,7 +271,7 @@ def test_a_batchs_answers_reach_the_loop_in_one_call_in_the_order_the_frames_cam
         return outcomes, loop.handed
 
     try:
-        with asyncio.Runner(loop_factory=_CountingLoop) as runner:
+        with asyncio.Runner(loop_factory=CountingLoop) as runner:
             outcomes, handed = runner.run(scenario())
     finally:
         pool.shutdown()
