@@ -34,7 +34,7 @@ from api.background import BackgroundServer
 from api.settings import ServerSettings
 from bench._table import Summary, Table, format_duration, machine_line, reference
 from clients import KnowledgeClient
-from clients.beliefs import MAX_READS, BeliefSnapshot, _finds, _snapshot, read_beliefs
+from clients.beliefs import MAX_READS, BeliefSnapshot, belief_finds, read_beliefs, snapshot_of
 from clients.errors import Conflict
 from clients.types import Found
 from geometry.scenario.loader import SCENARIOS_DIR
@@ -101,12 +101,12 @@ class Frames:
 def one_by_one(kb: KnowledgeClient) -> BeliefSnapshot:
     """The read of :func:`read_beliefs`'s finds, each a request, checked against the revision
     before and after (:class:`~clients.errors.Conflict` after ``MAX_READS`` reads)."""
-    finds = _finds(HUMANS)
+    finds = belief_finds(HUMANS)
     for _ in range(MAX_READS):
         before = kb.health().revision
         results = tuple(kb.model(f.model or "myself").find(f.patterns, vars=f.vars) for f in finds)
         if kb.health().revision == before:
-            return _snapshot(Found(before, results), HUMANS, HUMANS)
+            return snapshot_of(Found(before, results), HUMANS, HUMANS)
     raise Conflict("conflict", f"the models changed during {MAX_READS} reads")
 
 

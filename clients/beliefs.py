@@ -45,7 +45,9 @@ __all__ = [
     "BeliefSnapshot",
     "Knowledge",
     "Location",
+    "belief_finds",
     "read_beliefs",
+    "snapshot_of",
 ]
 
 #: the predicates that place an object, in the order descriptions use them
@@ -161,9 +163,10 @@ def _location_finds(model: str) -> list[Find]:
     return [*placed, Find(["?o hasKnownLocation false"], vars=["o"], model=model)]
 
 
-def _finds(models: Sequence[str]) -> list[Find]:
-    """The whole read: the robot's model's finds, then each model's locations (the robot's
-    first, then ``models``'s, in order)."""
+def belief_finds(models: Sequence[str]) -> list[Find]:
+    """The finds of one read of ``models``' beliefs (what :func:`read_beliefs` sends, for a
+    reader that sends them another way): the robot's model's finds, then each model's
+    locations (the robot's first, then ``models``'s, in order)."""
     return [*_ROBOT_FINDS, *(f for m in (MYSELF, *models) for f in _location_finds(m))]
 
 
@@ -203,7 +206,7 @@ def read_beliefs(kb: KnowledgeClient, humans: Iterable[str] | None = None) -> Be
     named: tuple[str, ...] = ()  # humans an answer named that the listed models missed
     for _ in range(MAX_READS):
         agents = (*listed, *named)
-        finds = _finds(agents)
+        finds = belief_finds(agents)
         try:
             found = kb.find_each(finds)
         except UnknownModel as error:
@@ -215,7 +218,7 @@ def read_beliefs(kb: KnowledgeClient, humans: Iterable[str] | None = None) -> Be
         known = _values(found.results[_HUMANS], "h")
         missing = tuple(h for h in known if h not in agents)
         if not missing:
-            return _snapshot(found, agents, tuple(known))
+            return snapshot_of(found, agents, tuple(known))
         named = (*named, *missing)  # humans since the list: read them too
     raise client_error(
         Conflict,
@@ -232,7 +235,7 @@ def _agents(kb: KnowledgeClient) -> tuple[str, ...]:
 
 def _read_humans(kb: KnowledgeClient, humans: tuple[str, ...]) -> BeliefSnapshot:
     try:
-        found = kb.find_each(_finds(humans))
+        found = kb.find_each(belief_finds(humans))
     except (UnknownModel, BadRequest) as error:
         index = error.detail.get("find") if isinstance(error.detail, Mapping) else None
         first = len(_ROBOT_FINDS) + len(_location_finds(MYSELF))
@@ -246,7 +249,7 @@ def _read_humans(kb: KnowledgeClient, humans: tuple[str, ...]) -> BeliefSnapshot
     for human in humans:
         if human not in known:
             raise _unknown_human(human, known)
-    return _snapshot(found, humans, humans)
+    return snapshot_of(found, humans, humans)
 
 
 def _unknown_human(human: str, known: Sequence[str]) -> UnknownAgent:
@@ -257,9 +260,10 @@ def _unknown_human(human: str, known: Sequence[str]) -> UnknownAgent:
     )
 
 
-def _snapshot(found: Found, models: Sequence[str], humans: tuple[str, ...]) -> BeliefSnapshot:
+def snapshot_of(found: Found, models: Sequence[str], humans: tuple[str, ...]) -> BeliefSnapshot:
     """The snapshot of the humans ``humans`` (each in ``models``), from the answers to
-    :func:`_finds` of ``models``."""
+    :func:`belief_finds` of ``models`` (all of one revision, or the snapshot mixes them);
+    :class:`~clients.errors.UnknownAgent` when the robot's model names no robot."""
     results = found.results
     robots = [r for r in _values(results[_ROBOT], "r") if r != MYSELF]
     if not robots:
