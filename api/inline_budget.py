@@ -7,7 +7,7 @@ query's budget can go while the server waits for a CPU, not while it evaluates: 
 query to a process (a fork of the server) then costs far more than evaluating it. So
 :func:`within_budget` tries once more, inline, when the attempt that gave up used less than half
 its budget of the loop thread's CPU time; a query that used its budget's worth goes to its
-process at once, as before.
+process at once.
 """
 
 from __future__ import annotations

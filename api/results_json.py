@@ -4,7 +4,8 @@ A find's rows come back find after find with the same terms (a client polling a 
 result growing by a row per write), so each row's text is remembered: a one-variable row by its
 term, any other row put together from its terms' remembered texts. The bytes are those
 ``pydantic_core.to_json`` gives for ``{"results": [terms.binding(row), ...]}`` (compact, UTF-8,
-a non-finite float as a string): what the find route answered before, byte for byte.
+a non-finite float as a string), byte for byte: ``POST /models/{model}/find``'s answer, and each
+find's in ``POST /finds``.
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ socket on a free loopback port; KnowledgeCore 2.8.10 from the ``bench`` extra, a
 :mod:`bench.oro_socket` starts it), and the paths take their turns run after run, so that they
 meet the machine's varying load alike. Paths: pykb 2.5.0 over our socket, a raw socket client,
 our REST client, and pykb against KnowledgeCore; one that cannot start is left out, saying why.
-oro-server 0.8.2 (Java) cannot run here: its figures are the issue's (98.2 and 83.4 rounds/s,
-measured beside KnowledgeCore's 7.0 and 6.4 on this machine class), quoted, not measured.
+oro-server 0.8.2 (Java) cannot run here: its figures are the issue's
+(:data:`ORO_SERVER_QUOTED`, rounds per second), quoted, not measured.
 
 It prints the machine, a speed reference before and after the runs, then per run and path:
 rounds per second, a round's p50 and p99, the server's CPU time per round (``/proc``) and the

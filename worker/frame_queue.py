@@ -11,7 +11,7 @@ never made to wait behind one another. The policy:
   turn against the world the ones before it lead to (what it leaves out carried over from them),
   exactly as if each had been applied; a frame refused gets its own error and changes nothing;
   the others become one frame, the newest's time, that leads the worker to the same world. The
-  worker then runs once, on the world the fold built (not built again): sight, relations,
+  worker then runs once, on the world the fold built (:attr:`Folded.world`): sight, relations,
   beliefs and the knowledge base's revision are done for that world alone;
 - the newest frame of the batch is answered with the changes of the whole batch; each older one
   is answered, in its turn, as *coalesced* (:class:`Coalesced`: its time, and the time of the
