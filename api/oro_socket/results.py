@@ -94,7 +94,8 @@ class Projection:
         return found
 
 
-#: how many one-column rows' texts :func:`rows_json` remembers, per key, before it starts again
+#: how many one-column rows' texts :func:`rows_json` remembers per key, and how many keys, before
+#: it starts again (a key is a variable a client named: any number of them may come)
 _ROW_TEXTS_KEPT = 1 << 16
 #: the key -> (the term -> the text of the row ``{key: term}``)
 _ROW_TEXTS: dict[str, dict[Term, str]] = {}
@@ -109,6 +110,8 @@ def rows_json(shape: Projection, bindings: Iterable[Mapping[str, Term]]) -> str 
     ((variable, key),) = shape.columns
     texts = _ROW_TEXTS.get(key)
     if texts is None or len(texts) >= _ROW_TEXTS_KEPT:
+        if texts is None and len(_ROW_TEXTS) >= _ROW_TEXTS_KEPT:
+            _ROW_TEXTS.clear()
         texts = _ROW_TEXTS[key] = {}
     known = texts.get
     parts: list[str] = []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -51,3 +52,16 @@ def test_the_json_of_one_column_reads_as_its_rows(
 
 def test_several_columns_are_left_to_the_rows() -> None:
     assert results.rows_json(results.projection(["x", "y"]), [{}]) is None
+
+
+def test_a_memo_full_of_keys_starts_again_and_answers_alike(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # each variable a client names is a key of the memo: a client naming ever new ones must
+    # not grow the server without end
+    monkeypatch.setattr(results, "_ROW_TEXTS_KEPT", 2)
+    bindings: list[dict[str, Term]] = [{f"v{i}": NamedNode(ORO + "ball")} for i in range(7)]
+    for i, binding in enumerate(bindings):
+        shape = results.projection([f"v{i}"])
+        assert results.rows_json(shape, [binding]) == framing._ENCODER.encode(shape.rows([binding]))
+    assert len(results._ROW_TEXTS) <= 2
