@@ -7,10 +7,11 @@ between (:meth:`~oro_server.kb.KnowledgeBase.find_each`), and the answer says wh
 
 Each find is answered as ``POST /models/{model}/find`` answers it: in memory when it is quick;
 a batch with filters, or one whose finds together take longer than the inline budget (one
-find's: the event loop is held no longer than by one find), is answered whole by a query
-process, forked at one revision, cut at the query time limit (503). Nothing is answered unless
-everything is: a find that does not fit the schema is a 422, one whose patterns do not parse a
-400, one whose model is not there a 404 (not a model name: a 400), each naming the find's place
+find's: the event loop is held no longer than by one find; a budget lost to waiting for a CPU
+is tried once more, :mod:`api.inline_budget`), is answered whole by a query process, forked
+at one revision, cut at the query time limit (503). Nothing is answered unless everything is: a
+find that does not fit the schema is a 422, one whose patterns do not parse a 400, one whose
+model is not there a 404 (not a model name: a 400), each naming the find's place
 (``body.finds.3.model``).
 """
 
@@ -19,6 +20,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Response
 
 from api.deps import Core
+from api.inline_budget import within_budget
 from api.responses import IN_A_QUERY_PROCESS, errors
 from api.results_json import results_json
 from api.schemas import FindsRequest, FindsResult
@@ -57,10 +59,12 @@ async def finds(request: FindsRequest, core: Core) -> Response:
     kb, settings = core.kb, core.settings
     batch = [Find(f.model, f.patterns, f.vars, f.filters) for f in request.finds]
     if not any(f.filters for f in batch):
+        budget_s = settings.inline_query_budget_s
         try:
-            return _answered(
-                kb.find_each(batch, budget_s=settings.inline_query_budget_s, where=_WHERE)
+            answers = within_budget(
+                lambda: kb.find_each(batch, budget_s=budget_s, where=_WHERE), budget_s
             )
+            return _answered(answers)
         except QueryTimeout:
             pass  # too long for the event loop: the store's engine takes it all, in a process
     prepared = kb.prepare_find_each(batch, where=_WHERE)

@@ -12,6 +12,7 @@ from fastapi.testclient import TestClient
 from api.app import create_app
 from api.settings import ServerSettings
 from oro_server import matching
+from oro_server.exceptions import QueryTimeout
 from oro_server.kb import KnowledgeBase
 from oro_server.settings import CoreSettings
 from tests.api.rest import SCENE, add, error, ok, revision
@@ -84,6 +85,32 @@ def test_a_batch_past_the_inline_budget_is_answered_by_a_query_process() -> None
                 {"model": "NOBODY", "patterns": ["?x isAt TABLE"]},
             )
             assert error(missing, 404, "unknown_model")["detail"]["field"] == "body.finds.1.model"
+
+
+def test_a_batch_whose_budget_went_to_waiting_is_tried_once_more_inline(
+    scene: TestClient, server_kb: KnowledgeBase, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As a find's route does (:mod:`api.inline_budget`): a batch that gave up having used
+    next to none of the loop's CPU time is answered in memory, not forked for."""
+    find_each: Callable[..., Any] = server_kb.find_each
+    calls: list[int] = []
+
+    def gives_up_at_once_the_first_time(*args: Any, **kwargs: Any) -> Any:
+        calls.append(len(calls))
+        if len(calls) == 1:
+            raise QueryTimeout("the batch's in-memory evaluation took more than 0 s", budget_s=0)
+        return find_each(*args, **kwargs)
+
+    def no_process(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("the batch went to a query process")
+
+    monkeypatch.setattr(server_kb, "find_each", gives_up_at_once_the_first_time)
+    monkeypatch.setattr(server_kb, "prepare_find_each", no_process)
+
+    answer = ok(finds(scene, {"model": "PATRICK", "patterns": ["?x isAt TABLE"]}))
+
+    assert answer["results"] == [{"results": [{"x": "W_BOX"}]}]
+    assert len(calls) == 2
 
 
 # -- bad finds: nothing answered, the find named ------------------------------------------------

@@ -1,5 +1,5 @@
 """A query whose budget went to waiting for a CPU is tried once more inline; one that used its
-budget's worth of the loop's CPU time goes to its process as before."""
+budget's worth of the loop's CPU time goes to its process at once."""
 
 from __future__ import annotations
 
