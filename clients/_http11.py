@@ -1,10 +1,9 @@
 """A keep-alive HTTP/1.1 transport for httpx over the standard library's ``http.client``.
 
-httpx's default transport (httpcore over h11, pure Python) costs a sync client about as much
-CPU per request as all the rest of httpx does; ``http.client`` reads a response's head in C.
-:class:`KeepAliveTransport` is what :class:`~clients.knowledge.KnowledgeClient` sends its
-``http://`` requests through unless it is given a transport or an http client (``https://``
-goes through httpx's own). What it promises:
+httpx's default transport reads HTTP in pure Python (httpcore over h11); ``http.client`` reads
+a response's head in C. :class:`KeepAliveTransport` is what
+:class:`~clients.knowledge.KnowledgeClient` sends its ``http://`` requests through unless it is
+given a transport or an http client (``https://`` goes through httpx's own). What it promises:
 
 - **A pool, safe across threads.** A request takes an idle connection to its host and port (or
   opens one) and gives it back once its response is read whole; threads at once each get their
@@ -14,10 +13,13 @@ goes through httpx's own). What it promises:
   httpcore checks. A response that says the connection closes (``Connection: close``, HTTP/1.0)
   leaves it closed.
 - **httpx's timeouts and errors.** The request's own timeouts (``connect`` to open a connection,
-  ``read`` then ``write`` for each socket operation); failures raise httpx's exceptions
-  (:class:`httpx.ConnectTimeout`, :class:`httpx.ConnectError`, :class:`httpx.ReadTimeout`,
-  :class:`httpx.ReadError`, :class:`httpx.RemoteProtocolError`), so the client maps them as it
-  maps httpcore's. A connection a request failed on is closed, never given back.
+  ``write`` for each socket operation sending the request, ``read`` for each reading its
+  response); failures raise httpx's exceptions (:class:`httpx.ConnectTimeout`,
+  :class:`httpx.ConnectError`, :class:`httpx.WriteTimeout`, :class:`httpx.WriteError`,
+  :class:`httpx.ReadTimeout`, :class:`httpx.ReadError`, :class:`httpx.RemoteProtocolError`, and
+  :class:`httpx.LocalProtocolError` for a request HTTP cannot carry), so the client maps them as
+  it maps httpcore's. A connection a request failed on is closed, never
+  given back.
 - **The request as httpx built it.** Its headers, in order, and its body (read whole, sent with
   its length); the response's status, headers and body, which httpx decodes as it decodes
   httpcore's.
@@ -177,6 +179,8 @@ def _exchange(
         raise httpx.WriteTimeout(str(error) or "write timed out", request=request) from error
     except OSError as error:
         raise httpx.WriteError(str(error) or type(error).__name__, request=request) from error
+    except (ValueError, http.client.HTTPException) as error:  # a header HTTP cannot carry
+        raise httpx.LocalProtocolError(str(error), request=request) from error
     try:
         sock.settimeout(timeouts.get("read"))
         return _Answer(connection.getresponse())

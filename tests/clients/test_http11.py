@@ -125,6 +125,26 @@ def test_the_client_speaks_through_it_and_reports_its_failures(server: _Server) 
         kb.models()
 
 
+def test_a_header_http_cannot_carry_is_the_clients_error_as_over_httpxs_own(
+    server: _Server,
+) -> None:
+    own = httpx.HTTPTransport()
+    with (
+        KnowledgeClient(server.url, token="a\nb", transport=own) as kb,
+        pytest.raises(TransportError, match="header"),
+    ):
+        kb.models()
+    with KnowledgeClient(server.url, token="a\nb") as kb:
+        assert isinstance(kb._conn.http._transport, KeepAliveTransport)
+        with pytest.raises(TransportError, match="header"):
+            kb.models()
+    with httpx.Client(transport=KeepAliveTransport(), base_url=server.url) as http:
+        with pytest.raises(httpx.LocalProtocolError):
+            http.post("/a", json=1, headers={"x-probe": "a\r\nb"})
+        assert http.post("/after", json=2).json()["echo"] == 2  # on a fresh connection
+    assert [path for path, _, _ in server.seen] == ["/after"]
+
+
 def test_https_is_left_to_httpx() -> None:
     with KnowledgeClient("https://127.0.0.1:1") as kb:
         assert not isinstance(kb._conn.http._transport, KeepAliveTransport)
