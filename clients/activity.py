@@ -126,7 +126,8 @@ class ActivityClient:
 
     def post(self, *entries: ActivityEntry) -> list[LoggedEntry]:
         """Append ``entries``, in order; returns them as the server keeps them (a long text's
-        entry as its pieces)."""
+        entry as its pieces). More than one post holds go in several posts, one after the
+        other: one refused or failed raises, the posts before it staying logged."""
         postable = list(_postable(entries))
         logged: list[LoggedEntry] = []
         for first in range(0, len(postable), ACTIVITY_ENTRIES_PER_POST):

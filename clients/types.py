@@ -149,24 +149,6 @@ class Event:
     bindings: tuple[Binding, ...] = ()
 
 
-__all__ = [
-    "JSON",
-    "Binding",
-    "Change",
-    "Consistency",
-    "Difference",
-    "Discrimination",
-    "Event",
-    "Health",
-    "HistoryEntry",
-    "Inconsistency",
-    "LookupResult",
-    "Revision",
-    "Similarity",
-    "Value",
-]
-
-
 @dataclass(frozen=True, slots=True)
 class Find:
     """One find of :meth:`~clients.KnowledgeClient.find_each`: its patterns (one string, or
@@ -188,3 +170,23 @@ class Found:
     revision: int
     #: each find's solutions, as :meth:`~clients.KnowledgeClient.find` gives them
     results: tuple[list[Binding], ...]
+
+
+__all__ = [
+    "JSON",
+    "Binding",
+    "Change",
+    "Consistency",
+    "Difference",
+    "Discrimination",
+    "Event",
+    "Find",
+    "Found",
+    "Health",
+    "HistoryEntry",
+    "Inconsistency",
+    "LookupResult",
+    "Revision",
+    "Similarity",
+    "Value",
+]
