@@ -127,8 +127,8 @@ class ClassRules:
     max_qualified: tuple[MaxRule, ...]
     #: ``C``'s keys (prp-key)
     keys: tuple[tuple[Term, ...], ...]
-    #: whether a class-expression rule (not a key) fires
-    class_rules: bool
+    #: whether any of the class-expression rules above fires (the keys' rule aside)
+    fires_expressions: bool
 
 
 @dataclass(frozen=True, slots=True)
@@ -149,9 +149,9 @@ class PropertyRules:
     chains: tuple[ChainPlace, ...]
     #: (class, properties) of each key ``P`` is one property of (prp-key)
     keys: tuple[tuple[Term, tuple[Term, ...]], ...]
-    #: whether a class-expression rule that reads other facts fires (not cls-svf2, a chain or
-    #: a key)
-    class_rules: bool
+    #: whether a class-expression rule that reads other facts fires (svf, avf, hv, max: not
+    #: cls-svf2, a chain or a key)
+    fires_expressions: bool
 
 
 @dataclass(frozen=True, slots=True)
@@ -466,15 +466,29 @@ def _forward_rules(
 
     classes: dict[Term, ClassRules] = {}
     for c in {*c_int, *c_svf, *c_avf, *c_hv, *c_max, *c_maxq, *c_keys}:
-        class_tables = (get(c_int, c), get(c_svf, c), get(c_avf, c), get(c_hv, c))
-        max_tables = (get(c_max, c), get(c_maxq, c))
+        intersects, svf_values, avf, hv = get(c_int, c), get(c_svf, c), get(c_avf, c), get(c_hv, c)
+        max_restricted, max_qualified = get(c_max, c), get(c_maxq, c)
         classes[c] = ClassRules(
-            *class_tables, *max_tables, get(c_keys, c), any((*class_tables, *max_tables))
+            intersections=intersects,
+            svf_values=svf_values,
+            avf=avf,
+            hv=hv,
+            max_restricted=max_restricted,
+            max_qualified=max_qualified,
+            keys=get(c_keys, c),
+            fires_expressions=any((intersects, svf_values, avf, hv, max_restricted, max_qualified)),
         )
     properties: dict[Term, PropertyRules] = {}
     for p in {*p_any, *p_svf, *p_avf, *p_hv, *p_max, *p_chains, *p_keys}:
-        prop_tables = (get(p_svf, p), get(p_avf, p), get(p_hv, p), get(p_max, p))
+        svf, avf, hv, max_one = get(p_svf, p), get(p_avf, p), get(p_hv, p), get(p_max, p)
         properties[p] = PropertyRules(
-            get(p_any, p), *prop_tables, get(p_chains, p), get(p_keys, p), any(prop_tables)
+            svf_any=get(p_any, p),
+            svf=svf,
+            avf=avf,
+            hv=hv,
+            max_one=max_one,
+            chains=get(p_chains, p),
+            keys=get(p_keys, p),
+            fires_expressions=any((svf, avf, hv, max_one)),
         )
     return classes, properties

@@ -156,7 +156,7 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
             emit((s, _TYPE, d))
         class_rules = ex.by_class.get(o)
         if class_rules is not None:
-            if class_rules.class_rules:
+            if class_rules.fires_expressions:
                 class_consequences(t, facts, class_rules, out)
             if class_rules.keys:
                 type_key_consequences(t, facts, class_rules.keys, out)
@@ -165,7 +165,7 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
         if rules is not None:
             for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
                 emit((s, _TYPE, c))
-            if rules.class_rules:
+            if rules.fires_expressions:
                 value_consequences(t, facts, rules, out)
             if rules.chains:
                 chain_consequences(t, facts, rules.chains, out)
