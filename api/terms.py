@@ -62,8 +62,7 @@ def models_known(given: str | None, kb: KnowledgeBase) -> frozenset[str] | None:
     given, raises what a model's own route answers for it (404 ``unknown_model``; 400
     ``invalid_model_name`` for no model name, or a chain the server allows no model for), its
     ``detail["field"]`` the parameter, ``models``."""
-    asked = models_asked(given)
-    if given is None or asked is None:
+    if given is None or given == "":
         return None
     for name in given.split(","):
         try:
@@ -71,4 +70,4 @@ def models_known(given: str | None, kb: KnowledgeBase) -> frozenset[str] | None:
         except OroError as error:
             error.detail = {**error.detail, "field": "models"}
             raise
-    return asked
+    return models_asked(given)

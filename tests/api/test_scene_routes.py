@@ -109,6 +109,18 @@ def test_a_model_the_server_has_not_is_404_as_on_its_own_routes(fig1: TestClient
     assert fig1.get("/geometry/world", params={"models": "NOBODY", "time": 0}).status_code == 404
 
 
+def test_the_first_model_asked_that_is_not_is_named_in_the_parameter(fig1: TestClient) -> None:
+    unknown_first = fig1.get("/geometry/world", params={"models": "NOBODY,no spaces"})
+    assert error(unknown_first, 404, "unknown_model")["detail"]["model"] == "NOBODY"
+
+    bad = error(
+        fig1.get("/geometry/world", params={"models": "no spaces"}), 400, "invalid_model_name"
+    )
+    own = error(fig1.get("/models/no spaces/facts"), 400, "invalid_model_name")
+    assert bad["message"] == own["message"]
+    assert bad["detail"] == {**own["detail"], "field": "models"}
+
+
 @pytest.mark.parametrize(
     ("models", "status", "kind"),
     [
