@@ -3,7 +3,9 @@
 httpx's default transport reads HTTP in pure Python (httpcore over h11); ``http.client`` reads
 a response's head in C. :class:`KeepAliveTransport` is what
 :class:`~clients.knowledge.KnowledgeClient` sends its ``http://`` requests through unless it is
-given a transport or an http client (``https://`` goes through httpx's own). What it promises:
+given a transport or an http client, and only where it reaches the server directly
+(:func:`reaches_directly`: ``https://``, or a proxy of the environment, go through httpx's own).
+What it promises:
 
 - **A pool, safe across threads.** A request takes an idle connection to its host and port (or
   opens one) and gives it back once its response is read whole; threads at once each get their
@@ -31,6 +33,7 @@ import http.client
 import select
 import socket
 import threading
+import urllib.request
 from typing import Final
 
 import httpx
@@ -41,6 +44,19 @@ _Key = tuple[str, int]
 #: request headers this transport writes itself (the body is always sent whole, with its length)
 _OWN_HEADERS: Final = frozenset({b"content-length", b"transfer-encoding"})
 _WITH_BODY: Final = frozenset({"POST", "PUT", "PATCH"})
+
+
+def reaches_directly(base_url: str) -> bool:
+    """Whether ``base_url`` is ``http://`` reached directly: no proxy of the environment
+    (``HTTP_PROXY``, ``ALL_PROXY``, unless ``NO_PROXY`` names the host) applies to it, so the
+    kept-alive ``http.client`` transport may carry it; otherwise httpx's own does, proxy and
+    all."""
+    if not base_url.startswith("http://"):
+        return False
+    proxies = urllib.request.getproxies_environment()
+    if not (proxies.get("http") or proxies.get("all")):
+        return True
+    return bool(urllib.request.proxy_bypass(httpx.URL(base_url).host))
 
 
 class KeepAliveTransport(httpx.BaseTransport):

@@ -18,7 +18,6 @@ from __future__ import annotations
 import asyncio
 import queue
 import threading
-import urllib.request
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Self, TypeVar
 
@@ -26,7 +25,7 @@ import httpx
 
 from clients import _protocol as P
 from clients import _sugar as S
-from clients._http11 import KeepAliveTransport
+from clients._http11 import KeepAliveTransport, reaches_directly
 from clients._protocol import ALL, DEFAULT_URL, MYSELF, Call, Models, Statements
 from clients._sugar import Key
 from clients.errors import TransportError
@@ -90,19 +89,6 @@ class _Endpoint:
             raise TransportError("closed", f"this client of {self.base_url} is closed", {})
 
 
-def _direct_http(base_url: str) -> bool:
-    """Whether ``base_url`` is ``http://`` reached directly: no proxy of the environment
-    (``HTTP_PROXY``, ``ALL_PROXY``, unless ``NO_PROXY`` names the host) applies to it, so the
-    kept-alive ``http.client`` transport may carry it; otherwise httpx's own does, proxy and
-    all."""
-    if not base_url.startswith("http://"):
-        return False
-    proxies = urllib.request.getproxies_environment()
-    if not (proxies.get("http") or proxies.get("all")):
-        return True
-    return bool(urllib.request.proxy_bypass(httpx.URL(base_url).host))
-
-
 class _SyncConnection(_Endpoint):
     def __init__(
         self,
@@ -117,7 +103,7 @@ class _SyncConnection(_Endpoint):
         self.owned = http is None
         if http is None:
             base_url = base_url or DEFAULT_URL
-            if transport is None and _direct_http(base_url):
+            if transport is None and reaches_directly(base_url):
                 transport = KeepAliveTransport()  # httpx's own costs more CPU a request
             http = httpx.Client(transport=transport, timeout=timeout)
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
