@@ -51,11 +51,17 @@ class _Server(ThreadingHTTPServer):
         super().__init__(("127.0.0.1", 0), _Handler)
         self.seen: list[tuple[str, str | None, bytes]] = []
         self.connections = 0
+        #: released once for each connection the server has closed
+        self.closed = threading.Semaphore(0)
         self.release = threading.Event()
 
     def process_request(self, request: object, client_address: object) -> None:
         self.connections += 1
         super().process_request(request, client_address)  # type: ignore[arg-type]
+
+    def shutdown_request(self, request: object) -> None:
+        super().shutdown_request(request)  # type: ignore[arg-type]
+        self.closed.release()
 
     def handle_error(self, request: object, client_address: object) -> None:
         pass  # a client that gave up (the timeout's) is gone when its answer is written
@@ -99,6 +105,7 @@ def test_requests_go_over_one_kept_connection_as_httpx_built_them(
 
 def test_a_connection_the_server_dropped_is_not_reused(server: _Server, http: httpx.Client) -> None:
     assert http.post("/drop", json=1).json()["echo"] == 1
+    assert server.closed.acquire(timeout=10)  # dropped now (a bound only against a hang)
     assert http.post("/after", json=2).json()["echo"] == 2  # not a dead connection's error
     assert http.post("/close", json=3).json()["echo"] == 3  # it said so
     assert http.post("/last", json=4).json()["echo"] == 4
