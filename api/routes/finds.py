@@ -7,10 +7,11 @@ between (:meth:`~oro_server.kb.KnowledgeBase.find_each`), and the answer says wh
 
 Each find is answered as ``POST /models/{model}/find`` answers it: in memory when it is quick;
 a batch with filters, or one whose finds together take longer than the inline budget (one
-find's: the event loop is held no longer than by one find), is answered whole by a query
-process, forked at one revision, cut at the query time limit (503). Nothing is answered unless
-everything is: a find that does not fit the schema is a 422, one whose patterns do not parse a
-400, one whose model is not there a 404 (not a model name: a 400), each naming the find's place
+find's: the event loop is held no longer than by one find; a budget lost to waiting for a CPU
+is tried once more, :mod:`api.inline_budget`), is answered whole by a query process, forked
+at one revision, cut at the query time limit (503). Nothing is answered unless everything is: a
+find that does not fit the schema is a 422, one whose patterns do not parse a 400, one whose
+model is not there a 404 (not a model name: a 400), each naming the find's place
 (``body.finds.3.model``).
 """
 
@@ -18,10 +19,10 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from api import terms
 from api.deps import Core
-from api.lean import json_response
-from api.responses import errors
+from api.inline_budget import within_budget
+from api.responses import IN_A_QUERY_PROCESS, errors
+from api.results_json import results_json
 from api.schemas import FindsRequest, FindsResult
 from oro_server.exceptions import QueryTimeout
 from oro_server.find_batch import Answers, Find
@@ -44,12 +45,7 @@ _WHERE = "body.finds"
         (404, "a find's model does not exist (`detail`: `field`, `body.finds.3.model`)"),
         413,
         422,
-        (500, "the query's process crashed (the server goes on serving)"),
-        (
-            503,
-            "past the server's query time limit (`ORO_QUERY_TIMEOUT_S`), or waited past it"
-            " for a query process",
-        ),
+        *IN_A_QUERY_PROCESS,
     ),
     summary="Several finds, each in its model, all answered at one revision (the server's last)",
     description=(
@@ -63,10 +59,12 @@ async def finds(request: FindsRequest, core: Core) -> Response:
     kb, settings = core.kb, core.settings
     batch = [Find(f.model, f.patterns, f.vars, f.filters) for f in request.finds]
     if not any(f.filters for f in batch):
+        budget_s = settings.inline_query_budget_s
         try:
-            return _answered(
-                kb.find_each(batch, budget_s=settings.inline_query_budget_s, where=_WHERE)
+            answers = within_budget(
+                lambda: kb.find_each(batch, budget_s=budget_s, where=_WHERE), budget_s
             )
+            return _answered(answers)
         except QueryTimeout:
             pass  # too long for the event loop: the store's engine takes it all, in a process
     prepared = kb.prepare_find_each(batch, where=_WHERE)
@@ -77,12 +75,7 @@ async def finds(request: FindsRequest, core: Core) -> Response:
 
 
 def _answered(answers: Answers) -> Response:
-    # the response model's shape, sent as is
-    return json_response(
-        {
-            "revision": answers.revision,
-            "results": [
-                {"results": [terms.binding(row) for row in rows]} for rows in answers.results
-            ],
-        }
-    )
+    # the response model's shape, sent as is: each find's answer the bytes its own route sends
+    results = b",".join(results_json(rows) for rows in answers.results)
+    content = b'{"revision":%d,"results":[%b]}' % (answers.revision, results)
+    return Response(content, media_type="application/json")
