@@ -158,7 +158,8 @@ class WriteBehind:
 
     def submit(self, tx: Transaction, record: Record) -> None:
         """Journal a commit (``record``: the update that applies it), durable when this returns,
-        and leave it for the applier."""
+        and leave it for the applier (at ``max_pending``, write what waits now; a write that
+        fails is logged and kept pending, not raised: the commit is acknowledged already)."""
         with self._lock:
             self._journal.append(record.request, record.needs_functions)
             if self._pending is None:
@@ -170,10 +171,15 @@ class WriteBehind:
             self._count += 1
             self._unwritten = True
             full = self._count >= self._max_pending
-        if full:
-            self.settle()
-        else:
+        if not full:
             self._wake.set()
+            return
+        try:
+            self.settle()
+        except (StorageError, InvalidArgument) as e:
+            # the commit is journaled (acknowledged): raising would have its caller undo it
+            # while the store still writes it; kept pending, the next read or commit retries
+            _log.warning("cannot apply the journal %s yet: %s", self._journal.path, e)
 
     def settle(self) -> None:
         """Apply what is pending now, in the caller's thread (``StorageError`` if it cannot).

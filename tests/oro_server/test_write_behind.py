@@ -125,6 +125,20 @@ def test_a_failed_write_keeps_the_commit_for_the_next_read(store: OxigraphStore)
     assert len(held.writes) == 1
 
 
+def test_a_commit_journaled_is_acknowledged_when_writing_what_waits_fails(
+    tmp_path: Path,
+) -> None:
+    store = OxigraphStore(tmp_path / "kb", write_behind=True, max_pending_commits=1)
+    try:
+        held = HeldWrites(store, fail_first=True)
+        store.commit(_adding(_thing(0)))  # journaled: the failed write is not the commit's
+        assert len(held.writes) == 0
+        assert len(read_records(tmp_path / "kb" / JOURNAL_NAME)) == 1
+        assert set(store.triples(GRAPH)) == {_thing(0)}  # kept pending: the read writes it
+    finally:
+        store.close()
+
+
 def test_a_journal_left_behind_is_applied_in_order_when_the_store_opens(tmp_path: Path) -> None:
     path = tmp_path / "kb"
     store = OxigraphStore(path, write_behind=True)
