@@ -67,17 +67,30 @@ class Journal:
         self._sequence = 0
 
     def append(self, request: str, needs_functions: bool) -> None:
-        """Write one record, in one ``write`` (``StorageError`` if it cannot be written)."""
+        """Write one record, in one ``write`` (``StorageError`` if it cannot be written: what
+        was written of it is cut off again)."""
         body = request.encode()
         self._sequence += 1
         header = f"{self._sequence} {int(needs_functions)} {len(body)}\n".encode()
         data = header + body + b"\n"
         try:
+            end = os.fstat(self._fd).st_size
+        except OSError as e:
+            raise StorageError(f"cannot write the journal {self.path}: {e}") from e
+        try:
             written = os.write(self._fd, data)
             while written < len(data):
                 written += os.write(self._fd, data[written:])
         except OSError as e:
+            self._cut_back(end)
             raise StorageError(f"cannot write the journal {self.path}: {e}") from e
+
+    def _cut_back(self, end: int) -> None:
+        """Drop a record written in part, so that the records appended after it can be read."""
+        try:
+            os.ftruncate(self._fd, end)
+        except OSError as e:
+            _log.warning("cannot cut the journal %s back: %s", self.path, e)
 
     def empty(self) -> None:
         """Forget every record (they are all applied)."""

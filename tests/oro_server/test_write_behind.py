@@ -5,6 +5,8 @@ backend too, and kills a process whose commits are in the journal only)."""
 
 from __future__ import annotations
 
+import errno
+import os
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,7 +20,7 @@ from oro_server.namespaces import oro
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.settings import CoreSettings
 from oro_server.store import Transaction, asserted_graph
-from oro_server.store_journal import JOURNAL_NAME, Record, read_records
+from oro_server.store_journal import JOURNAL_NAME, Journal, Record, read_records
 from oro_server.types import Triple
 
 GRAPH = asserted_graph("myself")
@@ -160,6 +162,35 @@ def test_a_journal_left_behind_is_applied_in_order_when_the_store_opens(tmp_path
         assert (path / JOURNAL_NAME).read_bytes() == b""
     finally:
         again.close()
+
+
+def test_a_record_written_in_part_does_not_hide_the_commits_journaled_after_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "kb"
+    path.mkdir()
+    journal = Journal(path / JOURNAL_NAME)
+    write = os.write
+    calls: list[int] = []
+
+    def disk_full_midway(fd: int, data: bytes) -> int:
+        if fd != journal._fd:
+            return write(fd, data)
+        calls.append(fd)
+        if len(calls) == 1:
+            return write(fd, data[: len(data) // 2])
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return write(fd, data)
+
+    monkeypatch.setattr(os, "write", disk_full_midway)
+    with pytest.raises(StorageError, match=JOURNAL_NAME):
+        journal.append("INSERT DATA { <urn:a> <urn:b> <urn:c> }", False)
+    journal.append("INSERT DATA { <urn:d> <urn:e> <urn:f> }", False)
+    journal.close()
+    assert [r.request for r in read_records(path / JOURNAL_NAME)] == [
+        "INSERT DATA { <urn:d> <urn:e> <urn:f> }"
+    ]
 
 
 def test_a_malformed_journal_is_a_storage_error_naming_it(tmp_path: Path) -> None:
