@@ -381,9 +381,10 @@ class OxigraphStore:
     # --- lifecycle ---------------------------------------------------------------------------
 
     def close(self) -> None:
-        behind, self._behind = self._behind, None
+        behind = self._behind
         if behind is not None:
-            behind.close()
+            behind.close()  # a failure leaves it open: reads still see what is pending
+            self._behind = None
         flusher = self._flusher
         if flusher is not None:
             flusher.join()

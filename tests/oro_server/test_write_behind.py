@@ -141,6 +141,24 @@ def test_a_commit_journaled_is_acknowledged_when_writing_what_waits_fails(
         store.close()
 
 
+def test_a_close_that_cannot_write_what_waits_leaves_it_for_the_reads(
+    store: OxigraphStore,
+) -> None:
+    behind = store._behind
+    assert behind is not None
+    write = behind._apply
+
+    def disk_full(tx: Transaction, record: Record | None) -> None:
+        raise StorageError("the disk is full")
+
+    behind._apply = disk_full
+    store.commit(_adding(_thing(0)))
+    with pytest.raises(StorageError, match="disk is full"):
+        store.close()
+    behind._apply = write
+    assert set(store.triples(GRAPH)) == {_thing(0)}
+
+
 def test_a_journal_left_behind_is_applied_in_order_when_the_store_opens(tmp_path: Path) -> None:
     path = tmp_path / "kb"
     store = OxigraphStore(path, write_behind=True)
