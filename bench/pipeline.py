@@ -106,6 +106,7 @@ from api.background import START_TIMEOUT_S, ServerDidNotStart
 from api.cli import uvicorn_config
 from api.geometry import EmbeddedGeometry
 from api.settings import ServerSettings
+from bench import process_cpu
 from bench._table import Summary, Table, format_duration, machine_line, reference, time_steps
 from bench.geometry import (
     CASES,
@@ -346,7 +347,8 @@ class Result:
     server_cpu: float = 0.0
     #: the CPUs the clients' process ran on
     clients_cpus: frozenset[int] = frozenset()
-    #: the server's CPU time per applied frame, per kind of thread (:func:`cpu_between`)
+    #: the server's CPU time per applied frame, per kind of thread
+    #: (:func:`bench.process_cpu.thread_cpu_between`)
     threads_per_frame: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -604,39 +606,6 @@ class RunFailed(RuntimeError):
     """The clients' run failed (a socket closed, a frame refused): why, for the row's status."""
 
 
-def thread_cpu() -> dict[int, tuple[str, float]]:
-    """Every live thread of this process: native id -> (its name, its CPU time so far, s)."""
-    times: dict[int, tuple[str, float]] = {}
-    for thread in threading.enumerate():
-        if thread.ident is None or thread.native_id is None:
-            continue
-        try:
-            clock = time.pthread_getcpuclockid(thread.ident)
-            times[thread.native_id] = (thread.name, time.clock_gettime(clock))
-        except (OSError, ProcessLookupError):  # it ended meanwhile
-            continue
-    return times
-
-
-def _kind(name: str) -> str:
-    """A thread's name without a pool's numbering (``oro-query_3`` -> ``oro-query``)."""
-    base, _, number = name.rpartition("_")
-    return base if base and number.isdigit() else name
-
-
-def cpu_between(
-    before: Mapping[int, tuple[str, float]], after: Mapping[int, tuple[str, float]]
-) -> dict[str, float]:
-    """CPU time per kind of thread (:func:`_kind`) between two :func:`thread_cpu` readings;
-    a thread started between them counts from zero (one that ended between them is lost)."""
-    spent: dict[str, float] = {}
-    for tid, (name, cpu) in after.items():
-        start = before.get(tid, (name, 0.0))[1]
-        kind = _kind(name)
-        spent[kind] = spent.get(kind, 0.0) + cpu - start
-    return dict(sorted(spent.items(), key=lambda item: -item[1]))
-
-
 class _ServerSide:
     """The server's process while the clients' runs: its CPU time between their marks, in all
     and per thread, and the wall-clock time between them."""
@@ -657,13 +626,15 @@ class _ServerSide:
             match message:
                 case ("start",):
                     self.pushes.clear()
-                    threads_before = thread_cpu()
+                    threads_before = process_cpu.thread_cpu()
                     wall_before = time.perf_counter()
                     cpu_before = time.process_time()
                 case ("end",):
                     self.cpu = time.process_time() - cpu_before
                     self.wall = time.perf_counter() - wall_before
-                    self.threads = cpu_between(threads_before, thread_cpu())
+                    self.threads = process_cpu.thread_cpu_between(
+                        threads_before, process_cpu.thread_cpu()
+                    )
                 case ("done", _Run() as run):
                     process.join()
                     return run

@@ -2,14 +2,17 @@
 
 What a benchmark needs to say who took the CPU during a window and to place the processes it
 started: :func:`tree` lists a process and its descendants, :func:`cpu_seconds` adds up their
-user and system time, :func:`pin` moves every thread of processes onto a set of cores. Off
-Linux (no ``/proc``) :func:`cpu_seconds` is ``None`` and the trees are empty.
+user and system time, :func:`pin` moves every thread of processes onto a set of cores;
+:func:`thread_cpu` and :func:`thread_cpu_between` say which threads of this process took it.
+Off Linux (no ``/proc``) :func:`cpu_seconds` is ``None`` and the trees are empty.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Collection, Iterable
+import threading
+import time
+from collections.abc import Collection, Iterable, Mapping
 from pathlib import Path
 
 PROC = Path("/proc")
@@ -95,3 +98,36 @@ def busy_seconds() -> float | None:
         return None
     ticks = [int(t) for t in line.split()[1:]]
     return (sum(ticks[:8]) - ticks[3] - ticks[4]) / os.sysconf("SC_CLK_TCK")
+
+
+def thread_cpu() -> dict[int, tuple[str, float]]:
+    """Every live thread of this process: native id -> (its name, its CPU time so far, s)."""
+    times: dict[int, tuple[str, float]] = {}
+    for thread in threading.enumerate():
+        if thread.ident is None or thread.native_id is None:
+            continue
+        try:
+            clock = time.pthread_getcpuclockid(thread.ident)
+            times[thread.native_id] = (thread.name, time.clock_gettime(clock))
+        except (OSError, ProcessLookupError):  # it ended meanwhile
+            continue
+    return times
+
+
+def thread_kind(name: str) -> str:
+    """A thread's name without a pool's numbering (``oro-query_3`` -> ``oro-query``)."""
+    base, _, number = name.rpartition("_")
+    return base if base and number.isdigit() else name
+
+
+def thread_cpu_between(
+    before: Mapping[int, tuple[str, float]], after: Mapping[int, tuple[str, float]]
+) -> dict[str, float]:
+    """CPU time per kind of thread (:func:`thread_kind`) between two :func:`thread_cpu` readings;
+    a thread started between them counts from zero (one that ended between them is lost)."""
+    spent: dict[str, float] = {}
+    for tid, (name, cpu) in after.items():
+        start = before.get(tid, (name, 0.0))[1]
+        kind = thread_kind(name)
+        spent[kind] = spent.get(kind, 0.0) + cpu - start
+    return dict(sorted(spent.items(), key=lambda item: -item[1]))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from bench import pipeline
+from bench import pipeline, process_cpu
 from bench._table import Summary
 from bench.geometry import MAIN, make_frames, make_scene
 
@@ -146,8 +146,11 @@ def test_placement_puts_this_process_on_the_server_cpus_for_the_block_and_says_s
     assert os.sched_getaffinity(0) == before
 
 
-def test_cpu_between_sums_a_pool_s_threads_and_counts_a_new_thread_from_zero() -> None:
+def test_thread_cpu_between_sums_a_pool_s_threads_and_counts_a_new_thread_from_zero() -> None:
     before = {1: ("oro-query_0", 1.0), 2: ("oro-geometry_0", 2.0)}
     after = {1: ("oro-query_0", 1.5), 2: ("oro-geometry_0", 2.25), 3: ("oro-query_1", 0.75)}
 
-    assert pipeline.cpu_between(before, after) == {"oro-query": 1.25, "oro-geometry": 0.25}
+    assert process_cpu.thread_cpu_between(before, after) == {
+        "oro-query": 1.25,
+        "oro-geometry": 0.25,
+    }
