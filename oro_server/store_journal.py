@@ -67,17 +67,30 @@ class Journal:
         self._sequence = 0
 
     def append(self, request: str, needs_functions: bool) -> None:
-        """Write one record, in one ``write`` (``StorageError`` if it cannot be written)."""
+        """Write one record, in one ``write`` (``StorageError`` if it cannot be written: what
+        was written of it is cut off again)."""
         body = request.encode()
         self._sequence += 1
         header = f"{self._sequence} {int(needs_functions)} {len(body)}\n".encode()
         data = header + body + b"\n"
         try:
+            end = os.fstat(self._fd).st_size
+        except OSError as e:
+            raise StorageError(f"cannot write the journal {self.path}: {e}") from e
+        try:
             written = os.write(self._fd, data)
             while written < len(data):
                 written += os.write(self._fd, data[written:])
         except OSError as e:
+            self._cut_back(end)
             raise StorageError(f"cannot write the journal {self.path}: {e}") from e
+
+    def _cut_back(self, end: int) -> None:
+        """Drop a record written in part, so that the records appended after it can be read."""
+        try:
+            os.ftruncate(self._fd, end)
+        except OSError as e:
+            _log.warning("cannot cut the journal %s back: %s", self.path, e)
 
     def empty(self) -> None:
         """Forget every record (they are all applied)."""
@@ -158,7 +171,8 @@ class WriteBehind:
 
     def submit(self, tx: Transaction, record: Record) -> None:
         """Journal a commit (``record``: the update that applies it), durable when this returns,
-        and leave it for the applier."""
+        and leave it for the applier (at ``max_pending``, write what waits now; a write that
+        fails is logged and kept pending, not raised: the commit is acknowledged already)."""
         with self._lock:
             self._journal.append(record.request, record.needs_functions)
             if self._pending is None:
@@ -170,10 +184,15 @@ class WriteBehind:
             self._count += 1
             self._unwritten = True
             full = self._count >= self._max_pending
-        if full:
-            self.settle()
-        else:
+        if not full:
             self._wake.set()
+            return
+        try:
+            self.settle()
+        except (StorageError, InvalidArgument) as e:
+            # the commit is journaled (acknowledged): raising would have its caller undo it
+            # while the store still writes it; kept pending, the next read or commit retries
+            _log.warning("cannot apply the journal %s yet: %s", self._journal.path, e)
 
     def settle(self) -> None:
         """Apply what is pending now, in the caller's thread (``StorageError`` if it cannot).

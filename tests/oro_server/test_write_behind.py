@@ -5,6 +5,8 @@ backend too, and kills a process whose commits are in the journal only)."""
 
 from __future__ import annotations
 
+import errno
+import os
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,7 +20,7 @@ from oro_server.namespaces import oro
 from oro_server.oxigraph_store import OxigraphStore
 from oro_server.settings import CoreSettings
 from oro_server.store import Transaction, asserted_graph
-from oro_server.store_journal import JOURNAL_NAME, Record, read_records
+from oro_server.store_journal import JOURNAL_NAME, Journal, Record, read_records
 from oro_server.types import Triple
 
 GRAPH = asserted_graph("myself")
@@ -125,6 +127,38 @@ def test_a_failed_write_keeps_the_commit_for_the_next_read(store: OxigraphStore)
     assert len(held.writes) == 1
 
 
+def test_a_commit_journaled_is_acknowledged_when_writing_what_waits_fails(
+    tmp_path: Path,
+) -> None:
+    store = OxigraphStore(tmp_path / "kb", write_behind=True, max_pending_commits=1)
+    try:
+        held = HeldWrites(store, fail_first=True)
+        store.commit(_adding(_thing(0)))  # journaled: the failed write is not the commit's
+        assert len(held.writes) == 0
+        assert len(read_records(tmp_path / "kb" / JOURNAL_NAME)) == 1
+        assert set(store.triples(GRAPH)) == {_thing(0)}  # kept pending: the read writes it
+    finally:
+        store.close()
+
+
+def test_a_close_that_cannot_write_what_waits_leaves_it_for_the_reads(
+    store: OxigraphStore,
+) -> None:
+    behind = store._behind
+    assert behind is not None
+    write = behind._apply
+
+    def disk_full(tx: Transaction, record: Record | None) -> None:
+        raise StorageError("the disk is full")
+
+    behind._apply = disk_full
+    store.commit(_adding(_thing(0)))
+    with pytest.raises(StorageError, match="disk is full"):
+        store.close()
+    behind._apply = write
+    assert set(store.triples(GRAPH)) == {_thing(0)}
+
+
 def test_a_journal_left_behind_is_applied_in_order_when_the_store_opens(tmp_path: Path) -> None:
     path = tmp_path / "kb"
     store = OxigraphStore(path, write_behind=True)
@@ -146,6 +180,35 @@ def test_a_journal_left_behind_is_applied_in_order_when_the_store_opens(tmp_path
         assert (path / JOURNAL_NAME).read_bytes() == b""
     finally:
         again.close()
+
+
+def test_a_record_written_in_part_does_not_hide_the_commits_journaled_after_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "kb"
+    path.mkdir()
+    journal = Journal(path / JOURNAL_NAME)
+    write = os.write
+    calls: list[int] = []
+
+    def disk_full_midway(fd: int, data: bytes) -> int:
+        if fd != journal._fd:
+            return write(fd, data)
+        calls.append(fd)
+        if len(calls) == 1:
+            return write(fd, data[: len(data) // 2])
+        if len(calls) == 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return write(fd, data)
+
+    monkeypatch.setattr(os, "write", disk_full_midway)
+    with pytest.raises(StorageError, match=JOURNAL_NAME):
+        journal.append("INSERT DATA { <urn:a> <urn:b> <urn:c> }", False)
+    journal.append("INSERT DATA { <urn:d> <urn:e> <urn:f> }", False)
+    journal.close()
+    assert [r.request for r in read_records(path / JOURNAL_NAME)] == [
+        "INSERT DATA { <urn:d> <urn:e> <urn:f> }"
+    ]
 
 
 def test_a_malformed_journal_is_a_storage_error_naming_it(tmp_path: Path) -> None:
