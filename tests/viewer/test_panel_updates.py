@@ -12,25 +12,8 @@ import pytest
 from playwright.sync_api import Browser, Page
 
 from bench import chromium_trace
+from bench.viewer import ORBIT_JS, PANEL_AT_JS
 from tests.viewer.browser import WAIT_MS, Browsing, Server, serving
-
-#: turns the camera a little at every animation frame, as a user dragging the view would (the
-#: labels move at each frame) until ``window.turning`` is false
-TURN_JS = """() => {
-  const { camera, controls } = window.oroViewer.stage;
-  const offset = camera.position.clone().sub(controls.target);
-  window.turning = true;
-  const turn = () => {
-    if (!window.turning) return;
-    offset.applyAxisAngle(camera.up, 0.01);
-    camera.position.copy(controls.target).add(offset);
-    controls.update();
-    window.requestAnimationFrame(turn);
-  };
-  window.requestAnimationFrame(turn);
-}"""
-
-PANEL_AT_JS = "(at) => Number(document.getElementById('fact-list').dataset.revision) >= at"
 
 
 @pytest.fixture(scope="module")
@@ -46,7 +29,7 @@ def test_the_panel_follows_revisions_without_forcing_style_or_layout(
     with httpx.Client(base_url=fig1.url, timeout=10) as http:
         page.goto(f"{fig1.url}/viewer/?model=PATRICK")
         page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
-        page.evaluate(TURN_JS)
+        page.evaluate(ORBIT_JS)
         browser.start_tracing(page=page, categories=chromium_trace.CATEGORIES)
         for i in range(30):
             body = {"add": [f"NOTE_{i} isOn TABLE"], "remove": [f"NOTE_{i - 5} isOn TABLE"]}
@@ -54,7 +37,7 @@ def test_the_panel_follows_revisions_without_forcing_style_or_layout(
             assert write.status_code == 200, write.text
             page.wait_for_function(PANEL_AT_JS, arg=write.json()["revision"], timeout=WAIT_MS)
         trace = chromium_trace.events(browser.stop_tracing())
-        page.evaluate("window.turning = false")
+        page.evaluate("window.benchOrbit = false")
         page.fill("#filter", "NOTE_")  # (the panel holds only the rows that fit)
         page.wait_for_selector('#fact-list li:text-is("NOTE_29 isOn TABLE")', timeout=WAIT_MS)
         shown = page.eval_on_selector_all("#fact-list li", "els => els.map(e => e.textContent)")

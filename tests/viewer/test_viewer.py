@@ -15,6 +15,7 @@ import httpx
 import pytest
 from playwright.sync_api import Page
 
+from bench.viewer import ORBIT_JS
 from tests.viewer.browser import WAIT_MS, Browsing, Server, demo_serving, serving
 
 SCENARIOS = ["paper-fig1", "paper-fig2", "paper-fig5"]
@@ -184,20 +185,6 @@ def test_the_selected_agent_s_field_of_view_is_a_cone_the_others_outlines(
     browsing.check_clean()
 
 
-#: turns the camera a little at every animation frame while ``window.turning`` (a drag would)
-TURN_JS = """() => {
-  const { camera, controls } = window.oroViewer.stage;
-  const offset = camera.position.clone().sub(controls.target);
-  window.turning = true;
-  const turn = () => {
-    if (!window.turning) return;
-    offset.applyAxisAngle(camera.up, 0.01);
-    camera.position.copy(controls.target).add(offset);
-    controls.update();
-    window.requestAnimationFrame(turn);
-  };
-  window.requestAnimationFrame(turn);
-}"""
 #: the canvas's drawing buffer as wide as it is on the page
 SHARP_JS = (
     "() => { const c = oroViewer.stage.renderer.domElement; return c.width === c.clientWidth; }"
@@ -211,10 +198,10 @@ def test_a_turning_view_is_drawn_coarser_then_sharp_once_still(
     assert page.evaluate("window.oroViewer.stage.software")  # (SwiftShader: the tests' WebGL)
     page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
 
-    page.evaluate(TURN_JS)
+    page.evaluate(ORBIT_JS)
     page.wait_for_function(f"() => !({SHARP_JS})()", timeout=WAIT_MS)  # half the pixels
     coarse = page.evaluate("() => window.oroViewer.stage.renderer.domElement.width")
-    page.evaluate("window.turning = false")
+    page.evaluate("window.benchOrbit = false")
     page.wait_for_function(SHARP_JS, timeout=WAIT_MS)
 
     width = page.evaluate("() => window.oroViewer.stage.renderer.domElement.clientWidth")
