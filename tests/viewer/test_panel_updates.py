@@ -12,7 +12,7 @@ import pytest
 from playwright.sync_api import Browser, Page
 
 from bench import chromium_trace
-from bench.viewer import ORBIT_JS, PANEL_AT_JS
+from bench.viewer import ORBIT_JS, PANEL_AT_JS, open_view
 from tests.viewer.browser import WAIT_MS, Browsing, Server, serving
 
 
@@ -27,8 +27,7 @@ def test_the_panel_follows_revisions_without_forcing_style_or_layout(
     browser: Browser, page: Page, browsing: Browsing, fig1: Server
 ) -> None:
     with httpx.Client(base_url=fig1.url, timeout=10) as http:
-        page.goto(f"{fig1.url}/viewer/?model=PATRICK")
-        page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
+        open_view(page, fig1.url)
         page.evaluate(ORBIT_JS)
         browser.start_tracing(page=page, categories=chromium_trace.CATEGORIES)
         for i in range(30):
@@ -59,8 +58,7 @@ def test_revisions_that_change_nothing_in_sight_change_nothing_on_the_page(
     # each write adds a fact and removes one, both sorted after the rows shown (ZZ_...): the
     # panel follows each revision, and the browser has nothing to lay out or paint again
     with httpx.Client(base_url=fig1.url, timeout=10) as http:
-        page.goto(f"{fig1.url}/viewer/?model=PATRICK")
-        page.wait_for_selector("body[data-status=ready]", timeout=WAIT_MS)
+        open_view(page, fig1.url)
 
         def write(i: int, kept: int = 5) -> None:
             body = {"add": [f"ZZ_{i} isOn TABLE"], "remove": [f"ZZ_{i - kept} isOn TABLE"]}
