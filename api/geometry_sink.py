@@ -23,19 +23,26 @@ from oro_server.triple_edits import TermTriple, TripleEdit
 from oro_server.types import NamedNode, Triple
 
 _PREDICATES: dict[str, Predicate] = {p.value: p for p in Predicate}
+#: sets of facts met in one push, and their facts, sorted
+_Written = dict[frozenset[ModelFact], list[TermTriple]]
 
 
-def _edit(change: FactChanges) -> TripleEdit:
+def _edit(change: FactChanges, written: _Written) -> TripleEdit:
+    """One model's change as an edit; ``written``: the facts of the sets of facts met so far in
+    the push (most models of a frame are given the same ones), each sorted once."""
     return TripleEdit(
-        add=_facts(change.added),
-        remove=_facts(change.removed),
+        add=_facts(change.added, written),
+        remove=_facts(change.removed, written),
         add_statements=_statements(change.added),
         remove_statements=_statements(change.removed),
     )
 
 
-def _facts(facts: frozenset[ModelFact]) -> list[TermTriple]:
-    return sorted(f for f in facts if is_fact(f))
+def _facts(facts: frozenset[ModelFact], written: _Written) -> list[TermTriple]:
+    found = written.get(facts)
+    if found is None:
+        found = written[facts] = sorted(f for f in facts if is_fact(f))
+    return found
 
 
 def _statements(facts: frozenset[ModelFact]) -> list[str]:
@@ -59,7 +66,8 @@ class KnowledgeBaseSink:
         self._created: set[str] = set()
 
     def push(self, changes: Mapping[str, FactChanges]) -> None:
-        edits = {model: _edit(c) for model, c in non_empty(changes).items()}
+        written: _Written = {}
+        edits = {model: _edit(c, written) for model, c in non_empty(changes).items()}
         if not edits:
             return
         for model in creation_order(edits.keys() - self._created):

@@ -38,7 +38,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import threading
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Final, cast
 
@@ -419,8 +419,9 @@ def update_request(tx: Transaction) -> tuple[str, bool]:
     ``""`` for an empty transaction.
     """
     operations = [f"DROP SILENT GRAPH {graph}" for graph in tx.drop]
-    # the same statements often go to many graphs (one change in every agent's model)
-    written: dict[Triple, str] = {}
+    # the same statements often go to many graphs (one change in every agent's model): each
+    # statement is written once, and so is each set of statements given to several graphs
+    written = _Written()
     delete_data, delete_rows = _split(tx.remove, written)
     insert_data, insert_rows = _split(tx.add, written)
     if delete_data:
@@ -437,28 +438,53 @@ def update_request(tx: Transaction) -> tuple[str, bool]:
 _BNODE_TEMPLATE: Final = "{ GRAPH ?g { ?S ?p ?O } }"
 
 
-def _split(
-    part: Mapping[NamedNode, set[Triple]], written: dict[Triple, str]
-) -> tuple[str, list[str]]:
+class _Written:
+    """The text of the statements written so far, and of the sets of them, each once."""
+
+    __slots__ = ("lines", "sets")
+
+    def __init__(self) -> None:
+        #: a ground statement -> ``<s> <p> <o> .``
+        self.lines: dict[Triple, str] = {}
+        #: a set of statements -> the lines of its ground ones, and its others
+        self.sets: dict[frozenset[Triple], tuple[str, list[Triple]]] = {}
+
+    def of(self, triples: Iterable[Triple]) -> tuple[str, list[Triple]]:
+        """The lines of the ground statements of ``triples``, joined, and the statements that
+        hold a blank node."""
+        key = frozenset(triples)
+        found = self.sets.get(key)
+        if found is not None:
+            return found
+        lines = self.lines
+        ground: list[str] = []
+        blank: list[Triple] = []
+        for triple in key:
+            text = lines.get(triple)
+            if text is None:
+                s, p, o = triple
+                if isinstance(s, BlankNode) or isinstance(o, BlankNode):
+                    blank.append(triple)
+                    continue
+                text = lines[triple] = f"{s} {p} {o} ."
+            ground.append(text)
+        found = self.sets[key] = (" ".join(ground), blank)
+        return found
+
+
+def _split(part: Mapping[NamedNode, set[Triple]], written: _Written) -> tuple[str, list[str]]:
     """The ``GRAPH <g> { ... }`` blocks of the ground triples and the VALUES rows of the others
-    (``written``: the ground triples' text so far, each written once)."""
+    (``written``: the text written so far)."""
     blocks: list[str] = []
     rows: list[str] = []
     for graph, triples in part.items():
-        ground: list[str] = []
-        for triple in triples:
-            text = written.get(triple)
-            if text is not None:
-                ground.append(text)
-                continue
-            s, p, o = triple
-            if isinstance(s, BlankNode) or isinstance(o, BlankNode):
-                rows.append(f"({graph} {_cells(s)} {p} {_cells(o)})")
-            else:
-                text = written[triple] = f"{s} {p} {o} ."
-                ground.append(text)
+        if not triples:
+            continue
+        ground, blank = written.of(triples)
+        for s, p, o in blank:
+            rows.append(f"({graph} {_cells(s)} {p} {_cells(o)})")
         if ground:
-            blocks.append(f"GRAPH {graph} {{ {' '.join(ground)} }}")
+            blocks.append(f"GRAPH {graph} {{ {ground} }}")
     return " ".join(blocks), rows
 
 

@@ -151,18 +151,30 @@ class _Base:
     def is_inferred(self, t: Triple) -> bool:
         return t in self._facts and t not in self._asserted
 
-    def absorb(self, asserted: Delta, inferred: Delta) -> None:
+    def absorb(
+        self,
+        asserted: Delta,
+        inferred: Delta,
+        *,
+        net: tuple[Collection[Triple], Collection[Triple], int] | None = None,
+    ) -> None:
         """Apply a change worked out elsewhere, as :meth:`apply` would have made and returned
         it (the inverse of :meth:`revert`): the caller vouches that these are this reasoner's
         deltas for that change (:mod:`oro_server.shared_reasoning` derives them from a
-        reasoner whose state mirrors this one's). No rule runs."""
+        reasoner whose state mirrors this one's). No rule runs. ``net``, when the caller has
+        it (one change given to many reasoners): the facts the deltas bring to the closure,
+        those they take from it, and ``moved_digest(0, asserted.added, asserted.removed)``,
+        as this method would work them out from the deltas."""
         self._asserted.difference_update(asserted.removed)
         self._asserted.update(asserted.added)
-        self._digest = moved_digest(self._digest, asserted.added, asserted.removed)
-        gone = asserted.removed | inferred.removed
-        come = asserted.added | inferred.added
-        self._facts.remove_all(gone - come)
-        self._facts.add_all(come - gone)
+        if net is None:
+            gone = asserted.removed | inferred.removed
+            come = asserted.added | inferred.added
+            net = (come - gone, gone - come, moved_digest(0, asserted.added, asserted.removed))
+        come_net, gone_net, step = net
+        self._digest = (self._digest + step) & _MASK
+        self._facts.remove_all(gone_net)
+        self._facts.add_all(come_net)
 
     def without(self, dropped: Triple, term: Term) -> _Base | None:
         """A reasoner of the same kind, over the same T-box, holding these asserted facts but

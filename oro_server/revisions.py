@@ -169,15 +169,20 @@ class RevisionWriter:
         now = max(now, self._last_time)
         # statements added again while asserted, with another lifespan: the latest addition sets
         # when they expire, so they are recorded (in the history, hence durably) as added again
-        renewed = {
-            model.name: frozenset(
-                t
-                for t in plan.add
-                if t in model.reasoner.asserted
-                and self._expiry.deadline_of(model.name, t) != expires_at
-            )
-            for model, plan in plans
-        }
+        # (with no lifespan and nothing scheduled to expire, nothing added again is renewed)
+        renewed = (
+            {
+                model.name: frozenset(
+                    t
+                    for t in plan.add
+                    if t in model.reasoner.asserted
+                    and self._expiry.deadline_of(model.name, t) != expires_at
+                )
+                for model, plan in plans
+            }
+            if expires_at is not None or len(self._expiry)
+            else {}
+        )
         applied: list[tuple[Model, Delta, Delta]] = []
         new_models: list[Model] = list(created)
         try:

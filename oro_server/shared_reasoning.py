@@ -50,6 +50,8 @@ _MYSELF = V.myself
 _SAME = V.sameAs
 _Key = tuple[frozenset[Triple], frozenset[Triple]]
 _Applied = tuple[Model, Delta, Delta]
+#: a member's deltas for its family's change, and what :meth:`_Base.absorb` takes as ``net``
+_Shared = tuple[Delta, Delta, tuple[frozenset[Triple], frozenset[Triple], int]]
 
 
 @dataclass(slots=True, eq=False)
@@ -95,7 +97,7 @@ class SharedReasoning:
         :meth:`rollback`)."""
         self._undo.clear()
         self.generation += 1
-        shared: dict[str, tuple[Delta, Delta]] = {}
+        shared: dict[str, _Shared] = {}
         if len(plans) > 1 or self._family_of:  # one plan may still split a family
             self._share(plans, shared)
         for model, plan in plans:
@@ -103,10 +105,10 @@ class SharedReasoning:
             if found is None:
                 asserted, inferred = model.reasoner.apply(plan.add, plan.remove)
             else:
-                asserted, inferred = found
+                asserted, inferred, net = found
                 reasoner = model.reasoner
                 assert isinstance(reasoner, _Base)
-                reasoner.absorb(asserted, inferred)
+                reasoner.absorb(asserted, inferred, net=net)
             applied.append((model, asserted, inferred))
 
     def rollback(self) -> None:
@@ -125,9 +127,7 @@ class SharedReasoning:
 
     # -- internals -----------------------------------------------------------------------------
 
-    def _share(
-        self, plans: Sequence[tuple[Model, Plan]], shared: dict[str, tuple[Delta, Delta]]
-    ) -> None:
+    def _share(self, plans: Sequence[tuple[Model, Plan]], shared: dict[str, _Shared]) -> None:
         keys: dict[str, _Key] = {}
         models: dict[str, Model] = {}
         for model, plan in plans:
@@ -227,7 +227,10 @@ class SharedReasoning:
             return None
         return family
 
-    def _advance(self, family: _Family, key: _Key, shared: dict[str, tuple[Delta, Delta]]) -> None:
+    def _advance(self, family: _Family, key: _Key, shared: dict[str, _Shared]) -> None:
+        """The base reasons once; each member is given the base's deltas with the copies of
+        the facts that name its agent, and what its closure gains and loses by them (worked
+        out here once for all, what each member's :meth:`_Base.absorb` would otherwise)."""
         add, remove = key
         base = family.base
         asserted, inferred = base.apply(add, remove)
@@ -237,18 +240,22 @@ class SharedReasoning:
             return
         come = (asserted.added | inferred.added) - (asserted.removed | inferred.removed)
         gone = (asserted.removed | inferred.removed) - (asserted.added | inferred.added)
+        step = moved_digest(0, asserted.added, asserted.removed)
         for name, agent in list(family.members.items()):
             if _same_as_touches(base, agent):
                 self._leave(family, name)  # it reasons on its own, from the state it holds
                 continue
             more, fewer = copies(come, agent), copies(gone, agent)
             if more or fewer:
+                # the copies name myself, which nothing the base holds or changes does: they
+                # are new to the closure (or leave it) as the triples they copy are
                 shared[name] = (
                     asserted,
                     Delta(inferred.added | more, inferred.removed | fewer),
+                    (come | more, gone | fewer, step),
                 )
             else:
-                shared[name] = (asserted, inferred)
+                shared[name] = (asserted, inferred, (come, gone, step))
         if len(family.members) < 2:
             for name in family.members:
                 shared.pop(name, None)  # the last one applies the change itself

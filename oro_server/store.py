@@ -125,6 +125,14 @@ class Transaction:
         self.remove.pop(graph, None)
         self.drop.add(graph)
 
+    def copy(self) -> Transaction:
+        """A transaction that does what this one does, sharing no set with it."""
+        return Transaction(
+            {graph: set(triples) for graph, triples in self.add.items()},
+            {graph: set(triples) for graph, triples in self.remove.items()},
+            set(self.drop),
+        )
+
     def then(self, later: Transaction) -> None:
         """Make this transaction do what it does, then what ``later`` does: one commit of both
         (``later`` is left as it is). A triple ``later`` adds is no longer removed first."""

@@ -176,11 +176,11 @@ class WriteBehind:
         with self._lock:
             self._journal.append(record.request, record.needs_functions)
             if self._pending is None:
-                self._pending = Transaction()
+                self._pending = tx.copy()
                 self._single = record
             else:
                 self._single = None
-            self._pending.then(tx)
+                self._pending.then(tx)
             self._count += 1
             self._unwritten = True
             full = self._count >= self._max_pending
