@@ -137,6 +137,25 @@ def test_a_commit_removes_triples_from_their_graph_only(store: Store) -> None:
     assert content(store, G2) == {(B1, TYPE, BOX)}
 
 
+def test_one_set_of_triples_given_to_several_graphs_reaches_each(store: Store) -> None:
+    # one change in every agent's model: the same statements, blank nodes among them, added to
+    # several graphs in one commit and removed from some of them in the next
+    node = BlankNode("shared")
+    same: set[Triple] = {(B1, TYPE, BOX), (node, ON, T1), (B2, COLOR, Literal("blue"))}
+    tx = Transaction()
+    for graph in (G1, G2, G3):
+        tx.add_triples(graph, same)
+    store.commit(tx)
+    tx = Transaction()
+    for graph in (G1, G3):
+        tx.remove_triples(graph, same)
+    tx.add_triples(G3, {(B1, TYPE, BOX)})
+    store.commit(tx)
+    assert content(store, G1) == set()
+    assert content(store, G2) == same
+    assert content(store, G3) == {(B1, TYPE, BOX)}
+
+
 def test_removing_then_adding_the_same_triple_in_one_transaction_keeps_it(store: Store) -> None:
     store.commit(tx_adding(G1, (B1, TYPE, BOX)))
 
@@ -776,6 +795,19 @@ def test_a_transaction_then_another_does_what_both_do_in_turn() -> None:
         drop={G2},
     )
     assert later.add == {G1: {(T1, TYPE, TABLE)}}  # left as it was
+
+
+def test_a_copy_of_a_transaction_does_the_same_and_shares_no_set() -> None:
+    tx = Transaction()
+    tx.add_triples(G1, [(B1, TYPE, BOX)])
+    tx.remove_triples(G2, [(B2, TYPE, BOX)])
+    tx.drop_graph(G3)
+    copy = tx.copy()
+    assert copy == tx
+    copy.add_triples(G1, [(T1, TYPE, TABLE)])
+    copy.remove_triples(G2, [(B1, TYPE, BOX)])
+    copy.drop_graph(G1)
+    assert tx == Transaction(add={G1: {(B1, TYPE, BOX)}}, remove={G2: {(B2, TYPE, BOX)}}, drop={G3})
 
 
 def test_a_transaction_is_true_when_it_changes_something() -> None:
