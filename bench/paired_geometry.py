@@ -10,8 +10,10 @@ sides run side by side, a drift of the machine's speed falls on both: the paired
 tree's time over the other's, round by round) is the figure to quote, with its spread.
 
 Each side runs its tree's own :class:`~geometry.worker.Worker` into a ``MemorySink``, as
-:mod:`bench.geometry` does; only names both trees have are used (``bench.geometry``'s
-``MAIN``, ``CASES``, ``make_scene``, ``make_frames``, ``everyone_knows``, and
+:mod:`bench.geometry` does: the story's chains of beliefs as deep as its row's (every story
+here is 1 agent deep, Algorithm 2's agents alone), every agent knowing the room at the start.
+Only names both trees have are used (``bench.geometry``'s ``MAIN``, ``CASES``, ``make_scene``,
+``make_frames``, ``everyone_knows``, and ``geometry.settings.GeometrySettings``,
 ``geometry.sinks.MemorySink``, ``geometry.worker.Worker``).
 """
 
@@ -45,14 +47,17 @@ SIDE: Final = """
 import gc, random, sys, tempfile, time
 from pathlib import Path
 from bench.geometry import CASES, MAIN, everyone_knows, make_frames, make_scene
+from geometry.settings import GeometrySettings
 from geometry.sinks import MemorySink
 from geometry.worker import Worker
 name, per, rounds = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-case = next(c for c in (MAIN, *CASES) if c.name == name)
+case = next(c for c in (MAIN, *CASES) if c.name == name and c.depth == 1)
 rng = random.Random(1)
 bench = make_scene(case, Path(tempfile.mkdtemp()), rng)
 frames = make_frames(bench, case, per * rounds + 1, rng)
-worker = Worker(bench.scene, MemorySink())
+# the row's depth (the default settings' chains go deeper, each deeper one then starting
+# with no beliefs: another story, with a view of its own per chain)
+worker = Worker(bench.scene, MemorySink(), settings=GeometrySettings(belief_depth=case.depth))
 worker.beliefs = everyone_knows(bench.scene)
 worker.process(frames[0])
 print("ready", flush=True)
