@@ -1,8 +1,10 @@
 """The geometry worker, this tree against another, frame by frame in one run: a paired A/B.
 
-Run ``taskset -c 1 python -m bench.paired_geometry OTHER_TREE [--rounds N] [--per-turn K]``,
-``OTHER_TREE`` a checkout of another version (with its compiled kernels built in place:
-``python setup.py build_ext --inplace``). For each story of :mod:`bench.geometry` two processes
+Run ``taskset -c 1 python -m bench.paired_geometry OTHER [--rounds N] [--per-turn K]``,
+``OTHER`` a checkout of another version (with its compiled kernels built in place:
+``python setup.py build_ext --inplace``), or a git revision of this repository (``main``):
+that one is checked out into a temporary worktree, its kernels built there, and the worktree
+removed at the end (:func:`checkout`). For each story of :mod:`bench.geometry` two processes
 are started, one per tree (``PYTHONPATH`` set to it), each with the story's scene and frames made
 from the same seed. They then take turns, ``K`` frames each, for ``N`` rounds (the order
 alternating every round), and each reports the thread time its frames took. Because the two
@@ -20,12 +22,15 @@ Only names both trees have are used (``bench.geometry``'s ``MAIN``, ``CASES``, `
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import statistics
 import subprocess
 import sys
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import Final, TextIO
 
@@ -131,7 +136,49 @@ def compare(other: Path, story: str, per: int, rounds: int) -> Pair:
     return Pair(story, times[a], times[b])
 
 
-def render(pairs: Sequence[Pair], other: Path, per: int, rounds: int) -> str:
+class CheckoutError(RuntimeError):
+    """A revision could not be checked out, or its kernels not built (the git or build
+    output says why)."""
+
+
+@contextlib.contextmanager
+def checkout(other: str) -> Iterator[Path]:
+    """The tree to compare with: ``other`` itself if it is a directory; else ``other`` as a
+    git revision of this repository, checked out (detached) into a temporary worktree with its
+    compiled kernels built in place, removed when the block ends.
+
+    :raises CheckoutError: not a revision git knows, or its kernels fail to build (this tree's
+        are compiled: the two sides would not cast with the same kernels)
+    """
+    if Path(other).is_dir():
+        yield Path(other).resolve()
+        return
+    with tempfile.TemporaryDirectory(prefix="oro-paired-") as parent:
+        tree = Path(parent) / "tree"
+        added = _run(["git", "-C", str(HERE), "worktree", "add", "--detach", str(tree), other])
+        if added.returncode != 0:
+            raise CheckoutError(f"{other!r}: not a directory nor a revision: {added.stderr}")
+        try:
+            built = _run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=tree)
+            if built.returncode != 0 or (_compiled(HERE) and not _compiled(tree)):
+                # (an optional extension that fails to build leaves the exit status 0)
+                raise CheckoutError(f"{other!r}: its kernels did not build: {built.stderr}")
+            yield tree
+        finally:
+            _run(["git", "-C", str(HERE), "worktree", "remove", "--force", str(tree)])
+
+
+def _compiled(tree: Path) -> bool:
+    """Whether a tree has its compiled sight kernels built in place."""
+    sight = tree / "geometry" / "sight"
+    return any((sight / f"_kernels{suffix}").exists() for suffix in EXTENSION_SUFFIXES)
+
+
+def _run(command: list[str], cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, check=False)
+
+
+def render(pairs: Sequence[Pair], other: Path | str, per: int, rounds: int) -> str:
     table = Table(
         ["story", "turns", "other p50 (min)", "this p50 (min)", "ratio p50", "ratio IQR"],
         "lrrrrr",
@@ -160,14 +207,19 @@ def render(pairs: Sequence[Pair], other: Path, per: int, rounds: int) -> str:
 
 def main(argv: Sequence[str] | None = None, out: TextIO | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.paired_geometry")
-    parser.add_argument("other", type=Path, help="the other source tree")
+    parser.add_argument("other", help="the other source tree, or a git revision (main)")
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--per-turn", type=int, default=3)
+    parser.add_argument("--only", metavar="TEXT", help="only the stories whose name holds TEXT")
     args = parser.parse_args(argv)
+    stories = [s for s in STORIES if args.only is None or args.only in s]
+    if not stories:
+        parser.error(f"--only {args.only!r}: no story holds it (stories: {', '.join(STORIES)})")
     pairs = []
-    for story in STORIES:
-        print(f"comparing {story} ...", file=sys.stderr, flush=True)
-        pairs.append(compare(args.other.resolve(), story, args.per_turn, args.rounds))
+    with checkout(args.other) as tree:
+        for story in stories:
+            print(f"comparing {story} ...", file=sys.stderr, flush=True)
+            pairs.append(compare(tree, story, args.per_turn, args.rounds))
     print(render(pairs, args.other, args.per_turn, args.rounds), file=out or sys.stdout)
     return 0
 
