@@ -34,6 +34,23 @@ baselines (at subscribe time, when a model is created, and for a model the revis
 are full evaluations. A plain evaluation function (:data:`EvaluateFn`) is accepted in place of a
 matcher: then every revision that may touch the patterns re-evaluates them in full.
 
+A subscription to one pattern keeps no solutions when its matcher is a :class:`DeltaMatcher`
+(it says which facts every model's view holds whatever the model's own: the T-box), and, for
+``NEW_MATCHES``, when the pattern has no ``*`` (:mod:`oro_server.single_pattern`: a solution is
+then the binding of one triple). Its solutions are the model's triples that match, so:
+
+* its new matches are the bindings of the matching triples the changes made visible (a
+  change's ``visible_added``, less what the view held anyway through the T-box);
+* it holds whether any solution exists: it goes from none to some only through a matching
+  triple made visible, and from some to none only when one that matched is gone (then one
+  look-up, :meth:`Matcher.holds`, tells); ``BECOMES_TRUE`` then lists the solutions in full.
+
+This reads a revision's changes as exact, which :class:`~oro_server.types.ModelChange`
+promises (what is visibly added did not hold, what is visibly removed did) and the knowledge
+base's reasoners give. Several changes in a row (a nested delivery, below) are taken together:
+a triple is added by them when the first that names it adds it and the last one too, removed
+when the first and the last remove it.
+
 A callback may commit during a delivery: the bus is then called again, before the outer
 delivery goes on. The subscriptions the outer delivery has not visited yet catch up with both
 revisions at once in the nested one (their added triples still present, their removed ones, all
@@ -57,13 +74,15 @@ from __future__ import annotations
 
 import logging
 import uuid
-from collections.abc import Callable, Collection, Iterable, Sequence
+from collections.abc import Callable, Collection, Iterable, Sequence, Set
 from dataclasses import dataclass
 from typing import Protocol, cast, runtime_checkable
+from weakref import WeakValueDictionary
 
 from contracts.enums import Trigger
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
+from oro_server.single_pattern import SinglePattern
 from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Triple
 
 _log = logging.getLogger(__name__)
@@ -112,8 +131,19 @@ class Matcher(Protocol):
         ...
 
 
+@runtime_checkable
+class DeltaMatcher(Matcher, Protocol):
+    """A :class:`Matcher` that also says what a model's view holds whatever its facts: with it,
+    a one-pattern subscription is delivered from the changes alone (module docstring)."""
+
+    def fixed(self, model: str) -> Set[Triple]:
+        """The triples ``model``'s view holds whatever the model's own facts (what every view
+        adds: the T-box); no change to the model makes them visible or takes them away."""
+        ...
+
+
 #: What the bus is given to evaluate patterns with: a :class:`Matcher`, or a plain function
-#: (every evaluation is then a full one).
+#: (every evaluation is then a full one). The bus expects the same one at every call.
 Evaluate = Matcher | EvaluateFn
 
 
@@ -157,6 +187,8 @@ def _by_seq(sub: _Subscription) -> int:
     return sub.seq
 
 
+_TYPE = V.type
+
 _SortKey = tuple[tuple[str, str], ...]
 #: how many bindings' sort keys :class:`_SortKeys` remembers before it starts again
 _SORT_KEYS_KEPT = 65_536
@@ -190,6 +222,7 @@ class _Subscription:
         "pending",
         "predicates",
         "seq",
+        "single",
         "solutions",
         "trigger",
         "type_objects",
@@ -205,6 +238,7 @@ class _Subscription:
         trigger: Trigger,
         one_shot: bool,
         all_models: bool,
+        single: SinglePattern | None = None,
     ) -> None:
         self.id = sub_id
         #: the subscription's rank in subscription order (the order events are delivered in)
@@ -214,8 +248,12 @@ class _Subscription:
         self.trigger = trigger
         self.one_shot = one_shot
         self.all_models = all_models
-        #: model -> the current solutions, kept up to date (insertion order = watch order)
-        self.solutions: dict[str, set[_Key]] = {}
+        #: its one pattern, when it keeps no solutions (delivered from the changes alone)
+        self.single = single
+        #: model -> the current solutions, kept up to date (insertion order = watch order); for
+        #: a subscription that keeps none (``single``), whether any solution holds, or, with
+        #: ``NEW_MATCHES``, nothing (``None``): see :meth:`kept`
+        self.solutions: dict[str, set[_Key] | bool | None] = {}
         #: model -> the changes of the revisions being delivered not yet applied to its
         #: solutions (more than one when a callback commits during a delivery); ``None``: the
         #: model was created by the revision, its solutions are to be evaluated in full
@@ -238,6 +276,14 @@ class _Subscription:
                 predicates.add(p)
         self.predicates = frozenset(predicates)
         self.type_objects = frozenset(type_objects)
+
+    def kept(self, current: set[_Key]) -> set[_Key] | bool | None:
+        """What the subscription keeps of its ``current`` solutions: them; with one pattern,
+        whether there are any (``BECOMES_TRUE``, ``BECOMES_FALSE``) or nothing
+        (``NEW_MATCHES``: its events come from the changes alone)."""
+        if self.single is None:
+            return current
+        return None if self.trigger is Trigger.NEW_MATCHES else bool(current)
 
     def may_be_affected(self, touched: _Touched) -> bool:
         if self.any_predicate:
@@ -266,18 +312,18 @@ class _Touched:
     __slots__ = ("added", "has_type", "predicates", "removed", "type_objects")
 
     def __init__(self, change: ModelChange) -> None:
-        self.added = change.visible_added
-        self.removed = change.visible_removed
-        predicates: set[Term] = set()
-        type_objects: set[Term] = set()
-        for triples in (self.added, self.removed):
-            for _, p, o in triples:
-                predicates.add(p)
-                if p == V.type:
-                    type_objects.add(o)
+        self.added = added = change.visible_added
+        self.removed = removed = change.visible_removed
+        predicates = {p for _, p, _ in added}
+        predicates.update(p for _, p, _ in removed)
         self.predicates = frozenset(predicates)
-        self.type_objects = frozenset(type_objects)
-        self.has_type = bool(type_objects)
+        if _TYPE in predicates:
+            self.type_objects = frozenset(
+                [o for _, p, o in added if p == _TYPE] + [o for _, p, o in removed if p == _TYPE]
+            )
+        else:
+            self.type_objects = frozenset()
+        self.has_type = bool(self.type_objects)
 
 
 class _Index:
@@ -335,15 +381,31 @@ class _Index:
 
 #: Whether a type is a :class:`Matcher`, by type: a runtime protocol check inspects the
 #: attributes each time (tens of microseconds), and the bus is given the same evaluator always.
-_MATCHER_TYPES: dict[type, bool] = {}
+_MATCHER_TYPES: dict[type, tuple[bool, bool]] = {}
 
 
-def _matcher(evaluate: Evaluate) -> Matcher | None:
+def _kinds(evaluate: Evaluate) -> tuple[bool, bool]:
+    """Whether ``evaluate`` is a :class:`Matcher`, and a :class:`DeltaMatcher`."""
     kind = type(evaluate)
     known = _MATCHER_TYPES.get(kind)
     if known is None:
-        known = _MATCHER_TYPES[kind] = isinstance(evaluate, Matcher)
-    return cast(Matcher, evaluate) if known else None
+        known = _MATCHER_TYPES[kind] = (
+            isinstance(evaluate, Matcher),
+            isinstance(evaluate, DeltaMatcher),
+        )
+    return known
+
+
+def _matcher(evaluate: Evaluate) -> Matcher | None:
+    return cast(Matcher, evaluate) if _kinds(evaluate)[0] else None
+
+
+def _delta_matcher(evaluate: Evaluate) -> DeltaMatcher | None:
+    return cast(DeltaMatcher, evaluate) if _kinds(evaluate)[1] else None
+
+
+#: what a view holds whatever a model's facts, when the evaluator does not say: nothing
+_NOTHING_FIXED: frozenset[Triple] = frozenset()
 
 
 class EventBus:
@@ -365,6 +427,11 @@ class EventBus:
         #: model of a frame gains the same facts, and its events share one tuple (a binding is
         #: a read-only mapping)
         self._shared: dict[frozenset[_Key], tuple[Binding, ...]] = {}
+        #: the same for the subscriptions that keep no solutions, by pattern and triples
+        self._shared_rows: dict[tuple[SinglePattern, Collection[Triple]], tuple[Binding, ...]] = {}
+        #: one :class:`SinglePattern` per pattern subscribed to alone (while a subscription
+        #: holds it), so that every model's subscription shares what it works out per triple
+        self._singles: WeakValueDictionary[Pattern, SinglePattern] = WeakValueDictionary()
 
     def subscribe(
         self,
@@ -399,9 +466,10 @@ class EventBus:
             trigger=trigger,
             one_shot=one_shot,
             all_models=all_models,
+            single=self._single(pattern_tuple, trigger, evaluate),
         )
         for model in model_list:
-            sub.solutions[model] = self._evaluate(evaluate, model, sub)
+            sub.solutions[model] = self._baseline(evaluate, model, sub)
         self._subscriptions[sub.id] = sub
         if all_models:
             self._all_models[sub.id] = sub
@@ -444,7 +512,7 @@ class EventBus:
         now). Watching a model already watched changes nothing."""
         for sub in list(self._all_models.values()):
             if model not in sub.solutions:
-                sub.solutions[model] = self._evaluate(evaluate, model, sub)
+                sub.solutions[model] = self._baseline(evaluate, model, sub)
 
     def model_deleted(self, model: str) -> None:
         """Stop watching ``model``. A subscription left watching nothing, that would not pick up
@@ -454,8 +522,10 @@ class EventBus:
             sub.pending.pop(model, None)
             if not sub.pending:
                 self._pending.pop(sub_id, None)
-            if sub.solutions.pop(model, None) is not None and not (sub.solutions or sub.all_models):
-                self._drop(sub_id)
+            if model in sub.solutions:
+                del sub.solutions[model]
+                if not (sub.solutions or sub.all_models):
+                    self._drop(sub_id)
 
     def notify(self, revision: Revision, evaluate: Evaluate) -> list[Event]:
         """Deliver the events one revision causes; returns them, in delivery order.
@@ -470,6 +540,7 @@ class EventBus:
         if not self._subscriptions:
             return []  # nobody to tell: nothing to compute
         self._shared = {}
+        self._shared_rows = {}
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
         matcher = _matcher(evaluate)
         subscriptions = self._candidates(revision, touched)
@@ -482,7 +553,7 @@ class EventBus:
             if sub.all_models:
                 created = [m for m in revision.created_models if m not in sub.solutions]
                 for model in created:
-                    sub.solutions[model] = set()
+                    sub.solutions[model] = sub.kept(set())
             for model, touch in touched:
                 if model not in sub.solutions:
                     continue
@@ -507,7 +578,11 @@ class EventBus:
                     self._pending.pop(sub.id, None)
                 if model not in sub.solutions:
                     continue
-                if waiting is None or matcher is None:
+                if waiting is None:
+                    event = self._compare(sub, model, revision.number, evaluate)
+                elif sub.single is not None:
+                    event = self._shift(sub, sub.single, model, revision.number, waiting, evaluate)
+                elif matcher is None:
                     event = self._compare(sub, model, revision.number, evaluate)
                 else:
                     event = self._update(sub, model, revision.number, waiting, matcher)
@@ -531,19 +606,99 @@ class EventBus:
             self._every_model.candidates(touch, found)
         return sorted(found.values(), key=_by_seq)
 
+    def _single(
+        self, patterns: tuple[Pattern, ...], trigger: Trigger, evaluate: Evaluate
+    ) -> SinglePattern | None:
+        """The subscription's one pattern, if it is to keep no solutions (module docstring)."""
+        if len(patterns) != 1 or _delta_matcher(evaluate) is None:
+            return None
+        single = self._singles.get(patterns[0]) or SinglePattern(patterns[0])
+        if trigger is Trigger.NEW_MATCHES and not single.one_to_one:
+            return None  # a solution may have several supports: its solutions are kept
+        self._singles[patterns[0]] = single
+        return single
+
+    def _baseline(
+        self, evaluate: Evaluate, model: str, sub: _Subscription
+    ) -> set[_Key] | bool | None:
+        """What a subscription starts with in a model (:meth:`_Subscription.kept`); with one
+        pattern, one look-up (an unknown model raises either way)."""
+        if sub.single is None:
+            return self._evaluate(evaluate, model, sub)
+        holds = self._holds(evaluate, model, sub.patterns)
+        return None if sub.trigger is Trigger.NEW_MATCHES else holds
+
     def _evaluate(self, evaluate: Evaluate, model: str, sub: _Subscription) -> set[_Key]:
         matcher = _matcher(evaluate)
         full = matcher.solutions if matcher is not None else cast(EvaluateFn, evaluate)
         return {_key(binding) for binding in full(model, sub.patterns)}
 
+    @staticmethod
+    def _holds(evaluate: Evaluate, model: str, patterns: Sequence[Pattern]) -> bool:
+        """Whether the patterns have a solution in the model."""
+        matcher = _matcher(evaluate)
+        if matcher is None:
+            return bool(cast(EvaluateFn, evaluate)(model, patterns))
+        return matcher.holds(model, patterns, {})
+
     def _compare(
         self, sub: _Subscription, model: str, revision: int, evaluate: Evaluate
     ) -> Event | None:
-        """A full evaluation, diffed with the stored solutions."""
-        before = sub.solutions[model]
+        """A full evaluation, diffed with the stored solutions (with none, when the
+        subscription keeps none: the model is new to it)."""
+        stored = sub.solutions[model]
+        before = stored if isinstance(stored, set) else set()
         current = self._evaluate(evaluate, model, sub)
-        sub.solutions[model] = current
-        return self._event(sub, model, revision, bool(before), current - before)
+        sub.solutions[model] = sub.kept(current)
+        return self._event(sub, model, revision, bool(before), current - before, current)
+
+    def _shift(
+        self,
+        sub: _Subscription,
+        single: SinglePattern,
+        model: str,
+        revision: int,
+        touches: list[_Touched],
+        evaluate: Evaluate,
+    ) -> Event | None:
+        """The event of a subscription that keeps no solutions, from the changes alone
+        (module docstring)."""
+        delta = _delta_matcher(evaluate)
+        fixed = delta.fixed(model) if delta is not None else _NOTHING_FIXED
+        added, removed = _net(touches)
+        came = _visible(single.matching(added), fixed)
+        trigger = sub.trigger
+        if trigger is Trigger.NEW_MATCHES:
+            if not came:
+                return None
+            return Event(sub.id, model, revision, self._rows(single, came), trigger)
+        was_true = bool(sub.solutions[model])
+        if was_true:
+            # still true unless a solution went, and then unless another is left
+            gone = _visible(single.matching(removed), fixed)
+            now_true = not gone or self._holds(evaluate, model, sub.patterns)
+        else:
+            now_true = bool(came)
+        sub.solutions[model] = now_true
+        if trigger is Trigger.BECOMES_TRUE:
+            if was_true or not now_true:
+                return None
+            bindings = self._bindings(self._evaluate(evaluate, model, sub))
+        else:
+            if not was_true or now_true:
+                return None
+            bindings = ()
+        return Event(sub.id, model, revision, bindings, trigger)
+
+    def _rows(self, single: SinglePattern, triples: Collection[Triple]) -> tuple[Binding, ...]:
+        """The bindings of ``triples`` in the events' order (the same tuple for the same
+        pattern and triples within a revision)."""
+        held = triples if isinstance(triples, frozenset) else frozenset(triples)
+        key = (single, held)
+        found = self._shared_rows.get(key)
+        if found is None:
+            found = self._shared_rows[key] = single.rows(held)
+        return found
 
     def _update(
         self,
@@ -563,6 +718,7 @@ class EventBus:
             added = frozenset[Triple]().union(*(touch.added for touch in touches))
             removed = frozenset[Triple]().union(*(touch.removed for touch in touches))
         stored = sub.solutions[model]
+        assert isinstance(stored, set)  # a subscription that keeps solutions
         was_true = bool(stored)
         if removed and stored:
             checked: dict[_Key, Binding] = {}
@@ -582,13 +738,18 @@ class EventBus:
                 if key not in stored:
                     stored.add(key)
                     new.add(key)
-        return self._event(sub, model, revision, was_true, new)
+        return self._event(sub, model, revision, was_true, new, stored)
 
     def _event(
-        self, sub: _Subscription, model: str, revision: int, was_true: bool, new: set[_Key]
+        self,
+        sub: _Subscription,
+        model: str,
+        revision: int,
+        was_true: bool,
+        new: set[_Key],
+        current: set[_Key],
     ) -> Event | None:
-        """What the trigger makes of the stored solutions now, given what they were."""
-        current = sub.solutions[model]
+        """What the trigger makes of the solutions now (``current``), given what they were."""
         keys: Iterable[_Key]
         if sub.trigger is Trigger.NEW_MATCHES:
             if not new:
@@ -634,3 +795,30 @@ class EventBus:
                 event.model,
                 event.revision,
             )
+
+
+def _net(touches: Sequence[_Touched]) -> tuple[Collection[Triple], Collection[Triple]]:
+    """What changes in a row (each exact) add and remove together: a triple is added when the
+    first change that names it adds it and so does the last, removed when both remove it."""
+    if len(touches) == 1:
+        return touches[0].added, touches[0].removed
+    first: dict[Triple, bool] = {}
+    last: dict[Triple, bool] = {}
+    for touch in touches:
+        for triple in touch.removed:
+            first.setdefault(triple, False)
+            last[triple] = False
+        for triple in touch.added:
+            first.setdefault(triple, True)
+            last[triple] = True
+    added = [t for t, came in first.items() if came and last[t]]
+    removed = [t for t, came in first.items() if not came and not last[t]]
+    return added, removed
+
+
+def _visible(triples: Collection[Triple], fixed: Set[Triple]) -> Collection[Triple]:
+    """The triples a change to a model's facts makes visible or takes away: not the fixed
+    ones (``triples`` itself when none is)."""
+    if not triples or fixed.isdisjoint(triples):  # between sets: no triple hashed again
+        return triples
+    return [t for t in triples if t not in fixed]

@@ -12,12 +12,14 @@ of any of the variables bound to ``A``, and a binding holds in a member when, ``
 ``A``, it holds in the base (or, for one pattern, matches ``myself owl:sameAs A`` or its
 converse). :class:`SharedMatcher` evaluates the base once per revision, patterns and change (or
 binding), and answers each member from it; anything else (full evaluations, models in no
-family, a change not so written, a T-box naming the agent) goes to the matcher it wraps.
+family, a change not so written, a T-box naming the agent) goes to the matcher it wraps. It
+also gives the bus the T-box (:meth:`SharedMatcher.fixed`), so that subscriptions to one
+pattern are delivered from the changes alone, in every model.
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Sequence, Set
 from itertools import product
 
 from pyoxigraph import Variable
@@ -43,6 +45,7 @@ class SharedMatcher:
         self._inner = inner
         self._sharing = sharing
         self._tbox = tbox
+        self._fixed = frozenset(tbox)  # the T-box does not change
         self._bases: dict[int, FactView] = {}
         self._base_matcher = ModelMatcher(self._base_view)
         self._memo: _Memo = {}
@@ -52,6 +55,11 @@ class SharedMatcher:
 
     def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
         return self._inner.solutions(model, patterns)
+
+    def fixed(self, model: str) -> Set[Triple]:
+        """The T-box: every model's view holds it whatever the model's facts (what makes this
+        a :class:`~oro_server.events.DeltaMatcher`)."""
+        return self._fixed
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
         if ground_triple(patterns, binding) is not None:

@@ -419,7 +419,9 @@ def _oracle(
 
 
 def _stored(bus: EventBus, sub: str, model: str) -> set[frozenset[tuple[str, Term]]]:
-    return set(bus._subscriptions[sub].solutions[model])  # what the bus keeps, to compare
+    stored = bus._subscriptions[sub].solutions[model]  # what the bus keeps, to compare
+    assert isinstance(stored, set)
+    return stored
 
 
 def _keys(event: Event) -> set[frozenset[tuple[str, Term]]]:

@@ -467,7 +467,8 @@ def test_incremental_events_equal_full_re_evaluation_with_inference(
     subscriptions: list[list[str]], changes: list[tuple[bool, list[str]]]
 ) -> None:
     """After every revision (inferences added and withdrawn too), each subscription keeps what a
-    full evaluation gives, and NEW_MATCHES fires with exactly the difference."""
+    full evaluation gives (or, on one pattern, whether it holds), and each trigger fires as the
+    full evaluations before and after say."""
     with KnowledgeBase(CoreSettings()) as kb:
         model = kb._registry.get("myself")
 
@@ -476,21 +477,34 @@ def test_incremental_events_equal_full_re_evaluation_with_inference(
             rows = matching.solutions(kb._view(model), query.patterns, query.variables)
             return {frozenset(row.items()) for row in rows}
 
-        subs: list[tuple[str, list[str], Recorder]] = []
+        subs: list[tuple[str, list[str], Trigger, Recorder]] = []
         for patterns in subscriptions:
-            seen = Recorder()
-            subs.append((kb.subscribe(patterns, seen), patterns, seen))
+            for trigger in Trigger:
+                seen = Recorder()
+                subs.append(
+                    (kb.subscribe(patterns, seen, trigger=trigger), patterns, trigger, seen)
+                )
         for add, statements in changes:
-            before = [full(patterns) for _, patterns, _ in subs]
-            for _, _, seen in subs:
+            before = [full(patterns) for _, patterns, _, _ in subs]
+            for *_, seen in subs:
                 seen.events.clear()
             if add:
                 kb.add(statements)
             else:
                 kb.remove(statements)
-            for (sub, patterns, seen), was in zip(subs, before, strict=True):
+            for (sub, patterns, trigger, seen), was in zip(subs, before, strict=True):
                 now = full(patterns)
-                assert set(kb._bus._subscriptions[sub].solutions["myself"]) == now
-                new = now - was
+                stored = kb._bus._subscriptions[sub].solutions["myself"]
+                if isinstance(stored, set):
+                    assert stored == now
+                else:  # one pattern: nothing kept (new matches), or whether one holds
+                    assert len(patterns) == 1
+                    assert stored is None if trigger is Trigger.NEW_MATCHES else stored == bool(now)
                 fired = [{frozenset(b.items()) for b in e.bindings} for e in seen.events]
-                assert fired == ([new] if new else [])
+                if trigger is Trigger.NEW_MATCHES:
+                    new = now - was
+                    assert fired == ([new] if new else [])
+                elif trigger is Trigger.BECOMES_TRUE:
+                    assert fired == ([now] if now and not was else [])
+                else:
+                    assert fired == ([set()] if was and not now else [])
