@@ -287,7 +287,7 @@ class _Subscription:
 
     def may_be_affected(self, touched: _Touched) -> bool:
         if self.any_predicate:
-            return bool(touched.predicates)
+            return touched.any
         if self.any_type and touched.has_type:
             return True
         return not (
@@ -307,23 +307,45 @@ class _Subscription:
 
 
 class _Touched:
-    """What the visible part of one model change touches, computed once per change."""
+    """What the visible part of one model change touches, worked out once per change, and
+    only when asked: a subscription whose predicate is a variable needs only to know that the
+    change touches something (``any``)."""
 
-    __slots__ = ("added", "has_type", "predicates", "removed", "type_objects")
+    __slots__ = ("_predicates", "_type_objects", "added", "any", "removed")
 
     def __init__(self, change: ModelChange) -> None:
-        self.added = added = change.visible_added
-        self.removed = removed = change.visible_removed
-        predicates = {p for _, p, _ in added}
-        predicates.update(p for _, p, _ in removed)
-        self.predicates = frozenset(predicates)
-        if _TYPE in predicates:
-            self.type_objects = frozenset(
-                [o for _, p, o in added if p == _TYPE] + [o for _, p, o in removed if p == _TYPE]
-            )
-        else:
-            self.type_objects = frozenset()
-        self.has_type = bool(self.type_objects)
+        self.added = change.visible_added
+        self.removed = change.visible_removed
+        self.any = bool(self.added or self.removed)
+        self._predicates: frozenset[Term] | None = None
+        self._type_objects: frozenset[Term] | None = None
+
+    @property
+    def predicates(self) -> frozenset[Term]:
+        """The predicates of the triples added and removed."""
+        if self._predicates is None:
+            predicates = {p for _, p, _ in self.added}
+            predicates.update(p for _, p, _ in self.removed)
+            self._predicates = frozenset(predicates)
+        return self._predicates
+
+    @property
+    def type_objects(self) -> frozenset[Term]:
+        """The classes of the ``rdf:type`` triples added and removed."""
+        if self._type_objects is None:
+            if _TYPE in self.predicates:
+                self._type_objects = frozenset(
+                    [o for _, p, o in self.added if p == _TYPE]
+                    + [o for _, p, o in self.removed if p == _TYPE]
+                )
+            else:
+                self._type_objects = frozenset()
+        return self._type_objects
+
+    @property
+    def has_type(self) -> bool:
+        """Whether an ``rdf:type`` triple is added or removed."""
+        return bool(self.type_objects)
 
 
 class _Index:
@@ -366,9 +388,11 @@ class _Index:
     def candidates(self, touched: _Touched, into: dict[str, _Subscription]) -> None:
         """Add to ``into`` every subscription here that ``touched`` may affect (a superset of
         those :meth:`_Subscription.may_be_affected` accepts)."""
-        if not touched.predicates:
+        if not touched.any:
             return
         into.update(self.any_predicate)
+        if not (self.by_predicate or self.by_type or self.any_type):
+            return  # what the change touches can add nobody else
         if touched.has_type:
             into.update(self.any_type)
             for cls in touched.type_objects:
