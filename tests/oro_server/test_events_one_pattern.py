@@ -292,6 +292,46 @@ def test_a_subscription_made_after_some_changes_starts_from_them() -> None:
     assert events == []
 
 
+def test_deleting_the_only_model_drops_a_subscription_that_keeps_nothing() -> None:
+    world = World("myself", "bob")
+    matcher = FromChanges(world)
+    bus = EventBus()
+    sub = bus.subscribe([(X, IS_IN, Y)], ["bob"], lambda e: None, matcher)
+    assert bus._subscriptions[sub].solutions == {"bob": None}
+
+    bus.model_deleted("bob")
+
+    assert len(bus) == 0
+    assert bus.unsubscribe(sub) is False
+
+
+def test_a_model_created_by_a_revision_fires_what_it_was_created_with() -> None:
+    world = World("myself")
+    matcher = FromChanges(world)
+    bus = EventBus()
+    new: list[Event] = []
+    true: list[Event] = []
+    bus.subscribe([(X, IS_IN, Y)], ["myself"], new.append, matcher, all_models=True)
+    bus.subscribe(
+        [(X, IS_IN, Y)],
+        ["myself"],
+        true.append,
+        matcher,
+        trigger=Trigger.BECOMES_TRUE,
+        all_models=True,
+    )
+    world.facts["bob"] = set()
+    created = world.commit("bob", [(CUP, IS_IN, TABLE)])
+    bus.notify(Revision(created.number, created.time, created.changes, ("bob",)), matcher)
+    bus.notify(world.commit("bob", [(BOOK, IS_IN, TABLE)]), matcher)
+
+    assert [(e.model, e.revision, e.bindings) for e in new] == [
+        ("bob", 1, ({"x": CUP, "y": TABLE},)),
+        ("bob", 2, ({"x": BOOK, "y": TABLE},)),
+    ]
+    assert [(e.model, e.revision) for e in true] == [("bob", 1)]  # true since
+
+
 # Random single patterns, random exact changes: the bus that keeps nothing fires as the one
 # that keeps every solution, and as full evaluations before and after say.
 
