@@ -99,7 +99,7 @@ class KnowledgeBase:
         self._bus = EventBus()
         sharing = SharedReasoning(self.settings.robot_id)
         self._matcher = SharedMatcher(
-            matching.ModelMatcher(self._model_facts), sharing, self._tbox_facts
+            matching.ModelMatcher(self._model_facts), sharing, self._tbox_facts, self.tbox
         )
         self._expiry = ExpiryQueue()
         self._registry = ModelRegistry(

@@ -29,7 +29,9 @@ from oro_server.facts import FactView
 from oro_server.index import TripleIndex, UnionFacts
 from oro_server.matching import ModelMatcher, ground_triple
 from oro_server.namespaces import V
+from oro_server.reasoner import IncrementalReasoner
 from oro_server.shared_reasoning import SharedReasoning, copies
+from oro_server.tbox import CompiledTBox
 from oro_server.types import Binding, Pattern, Term, Triple
 
 _MYSELF = V.myself
@@ -39,13 +41,19 @@ _Memo = dict[tuple[str, int, tuple[Pattern, ...], frozenset[Triple]], list[Bindi
 
 class SharedMatcher:
     """A :class:`~oro_server.events.Matcher` that answers a family's members from their base
-    (see the module docstring); ``tbox`` is the facts every model's view adds (the T-box)."""
+    (see the module docstring); ``tbox`` is the facts every model's view adds (the T-box),
+    ``schema`` the T-box compiled, as every model's reasoner holds it."""
 
-    def __init__(self, inner: Matcher, sharing: SharedReasoning, tbox: TripleIndex) -> None:
+    def __init__(
+        self, inner: Matcher, sharing: SharedReasoning, tbox: TripleIndex, schema: CompiledTBox
+    ) -> None:
         self._inner = inner
         self._sharing = sharing
         self._tbox = tbox
-        self._fixed = frozenset(tbox)  # the T-box does not change
+        # what every model's view holds, whatever its facts: the T-box, and the facts the
+        # T-box alone entails (an owl:oneOf's members' types), held by every model from its
+        # creation on (a reasoner holding nothing else holds them); neither changes
+        self._fixed = frozenset(tbox) | frozenset(IncrementalReasoner(schema).facts)
         self._bases: dict[int, FactView] = {}
         self._base_matcher = ModelMatcher(self._base_view)
         self._memo: _Memo = {}
@@ -57,8 +65,8 @@ class SharedMatcher:
         return self._inner.solutions(model, patterns)
 
     def fixed(self, model: str) -> Set[Triple]:
-        """The T-box: every model's view holds it whatever the model's facts (what makes this
-        a :class:`~oro_server.events.DeltaMatcher`)."""
+        """The T-box and what it alone entails: every model's view holds them whatever the
+        model's facts (what makes this a :class:`~oro_server.events.DeltaMatcher`)."""
         return self._fixed
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:

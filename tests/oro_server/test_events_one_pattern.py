@@ -9,6 +9,7 @@ bus gives when it keeps every solution (a plain :class:`~oro_server.events.Match
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence, Set
+from pathlib import Path
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -20,6 +21,7 @@ from oro_server.grammar import is_generated_variable
 from oro_server.kb import KnowledgeBase
 from oro_server.matching import ModelMatcher
 from oro_server.namespaces import V, oro
+from oro_server.settings import CoreSettings
 from oro_server.single_pattern import SinglePattern
 from oro_server.types import Binding, Delta, ModelChange, Pattern, Revision, Term, Triple, Variable
 
@@ -450,3 +452,40 @@ def test_kb_one_pattern_subscriptions_keep_no_solutions(kb: KnowledgeBase) -> No
         frozenset({("x", oro("CUP"))}),
         frozenset({("x", oro("BOOK"))}),
     }
+
+
+POSTURES = """<?xml version="1.0"?>
+<rdf:RDF xmlns:rdf="http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+         xmlns:owl="http://www.w3.org/2002/07/owl#">
+    <owl:Class rdf:about="http://kb.openrobots.org#Posture">
+        <owl:equivalentClass>
+            <owl:Class>
+                <owl:oneOf rdf:parseType="Collection">
+                    <rdf:Description rdf:about="http://kb.openrobots.org#sitting"/>
+                    <rdf:Description rdf:about="http://kb.openrobots.org#standing"/>
+                </owl:oneOf>
+            </owl:Class>
+        </owl:equivalentClass>
+    </owl:Class>
+</rdf:RDF>
+"""
+
+
+def test_kb_what_every_model_holds_from_the_t_box_alone_never_fires(tmp_path: Path) -> None:
+    """``sitting rdf:type Posture`` holds in every model from its creation (an ``owl:oneOf``):
+    a model reopened with no assertion of its own reports it with its first change again."""
+    ontology = tmp_path / "postures.owl"
+    ontology.write_text(POSTURES)
+    settings = CoreSettings(data_dir=tmp_path / "kb", ontology_files=(ontology,))
+    with KnowledgeBase(settings) as kb:
+        kb.remove(["myself owl:sameAs ROBOT"])  # nothing asserted left
+    with KnowledgeBase(settings) as kb:
+        new, false = Recorder(), Recorder()
+        kb.subscribe(["?x rdf:type Posture"], new)
+        kb.subscribe(["?x rdf:type Posture"], false, trigger=Trigger.BECOMES_FALSE)
+
+        kb.add(["CUP isOn TABLE"])
+        kb.add(["lying rdf:type Posture"])
+
+        assert [[dict(b) for b in e.bindings] for e in new.events] == [[{"x": oro("lying")}]]
+        assert false.events == []
