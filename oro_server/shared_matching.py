@@ -12,12 +12,14 @@ of any of the variables bound to ``A``, and a binding holds in a member when, ``
 ``A``, it holds in the base (or, for one pattern, matches ``myself owl:sameAs A`` or its
 converse). :class:`SharedMatcher` evaluates the base once per revision, patterns and change (or
 binding), and answers each member from it; anything else (full evaluations, models in no
-family, a change not so written, a T-box naming the agent) goes to the matcher it wraps.
+family, a change not so written, a T-box naming the agent) goes to the matcher it wraps. It
+also gives the bus the T-box (:meth:`SharedMatcher.fixed`), so that subscriptions to one
+pattern are delivered from the changes alone, in every model.
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Sequence, Set
 from itertools import product
 
 from pyoxigraph import Variable
@@ -27,7 +29,9 @@ from oro_server.facts import FactView
 from oro_server.index import TripleIndex, UnionFacts
 from oro_server.matching import ModelMatcher, ground_triple
 from oro_server.namespaces import V
+from oro_server.reasoner import IncrementalReasoner
 from oro_server.shared_reasoning import SharedReasoning, copies
+from oro_server.tbox import CompiledTBox
 from oro_server.types import Binding, Pattern, Term, Triple
 
 _MYSELF = V.myself
@@ -37,12 +41,19 @@ _Memo = dict[tuple[str, int, tuple[Pattern, ...], frozenset[Triple]], list[Bindi
 
 class SharedMatcher:
     """A :class:`~oro_server.events.Matcher` that answers a family's members from their base
-    (see the module docstring); ``tbox`` is the facts every model's view adds (the T-box)."""
+    (see the module docstring); ``tbox`` is the facts every model's view adds (the T-box),
+    ``schema`` the T-box compiled, as every model's reasoner holds it."""
 
-    def __init__(self, inner: Matcher, sharing: SharedReasoning, tbox: TripleIndex) -> None:
+    def __init__(
+        self, inner: Matcher, sharing: SharedReasoning, tbox: TripleIndex, schema: CompiledTBox
+    ) -> None:
         self._inner = inner
         self._sharing = sharing
         self._tbox = tbox
+        # what every model's view holds, whatever its facts: the T-box, and the facts the
+        # T-box alone entails (an owl:oneOf's members' types), held by every model from its
+        # creation on (a reasoner holding nothing else holds them); neither changes
+        self._fixed = frozenset(tbox) | frozenset(IncrementalReasoner(schema).facts)
         self._bases: dict[int, FactView] = {}
         self._base_matcher = ModelMatcher(self._base_view)
         self._memo: _Memo = {}
@@ -52,6 +63,11 @@ class SharedMatcher:
 
     def solutions(self, model: str, patterns: Sequence[Pattern]) -> list[Binding]:
         return self._inner.solutions(model, patterns)
+
+    def fixed(self, model: str) -> Set[Triple]:
+        """The T-box and what it alone entails: every model's view holds them whatever the
+        model's facts (what makes this a :class:`~oro_server.events.DeltaMatcher`)."""
+        return self._fixed
 
     def holds(self, model: str, patterns: Sequence[Pattern], binding: Binding) -> bool:
         if ground_triple(patterns, binding) is not None:
