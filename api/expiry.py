@@ -4,7 +4,8 @@ After every revision (whichever thread made it) the timer is re-armed for the ea
 when it fires, the knowledge base retracts what is due, which is itself a revision that re-arms it.
 A revision made on the loop's own thread (every request's) re-arms it there and then; one made on
 another thread (the geometry worker's frames) hands the re-arming to the loop only when it moved
-the earliest deadline, so a frame that gives nothing a lifespan does not wake the loop for it.
+the earliest deadline, so a frame that gives nothing a lifespan does not wake the loop for it
+(and with the other calls waiting for the loop: :func:`serving.loop_calls.calls_on`).
 """
 
 from __future__ import annotations
@@ -15,12 +16,14 @@ import time
 
 from oro_server.kb import KnowledgeBase
 from oro_server.types import Revision
+from serving.loop_calls import calls_on
 
 
 class ExpiryTimer:
     def __init__(self, kb: KnowledgeBase, loop: asyncio.AbstractEventLoop) -> None:
         self._kb = kb
         self._loop = loop
+        self._calls = calls_on(loop)
         self._handle: asyncio.TimerHandle | None = None
         #: the deadline the timer is armed for (``None``: none), as of the last re-arming
         self._armed_for: float | None = None
@@ -35,7 +38,7 @@ class ExpiryTimer:
         if threading.get_ident() == self._loop_thread:
             self._arm()  # no hand-off (and no wake-up of the loop) needed
         elif self._kb.next_expiry() != self._armed_for:
-            self._loop.call_soon_threadsafe(self._arm)
+            self._calls.post(self._arm)
 
     def _arm(self) -> None:
         if self._handle is not None:

@@ -24,6 +24,7 @@ can connect again and start from ``/state``. With a token, the handshake needs i
 from __future__ import annotations
 
 import asyncio
+from functools import partial
 from typing import Any
 
 from fastapi import APIRouter, WebSocket
@@ -37,6 +38,7 @@ from contracts.errors import OroError
 from oro_server.kb import KnowledgeBase
 from oro_server.types import Revision
 from serving.auth import unauthorized_response
+from serving.loop_calls import calls_on
 
 router = APIRouter()
 
@@ -72,12 +74,13 @@ class _Reader(SendQueue):
         self, loop: asyncio.AbstractEventLoop, models: frozenset[str] | None, limit: int
     ) -> None:
         super().__init__(limit)
-        self.loop = loop
+        self._calls = calls_on(loop)
         self.models = models
 
     def on_revision(self, revision: Revision) -> None:
-        """On the committing thread: hand the revision to the loop (nothing else here)."""
-        self.loop.call_soon_threadsafe(self._put, revision)
+        """On the committing thread: hand the revision to the loop (nothing else here;
+        :func:`serving.loop_calls.calls_on`: with the other calls waiting for the loop)."""
+        self._calls.post(partial(self._put, revision))
 
     def _put(self, revision: Revision) -> None:
         if self.overflowed:

@@ -36,10 +36,12 @@ Resources, all in :class:`~api.settings.ServerSettings`:
 A closed socket drops its subscriptions. The core calls subscribers on the committing thread;
 the hub writes each event's JSON text there (the text of its bindings once for the events of a
 revision that share them: every model a frame changed the same way) and hands the revision's
-events, every socket's, to the event loop in one thread-safe call once the core has delivered
-them all (:meth:`EventHub.hand_off`, a revision listener: one wake-up of the loop per revision,
-not one per event), where each goes to its socket's queue in the order the core delivered them;
-a failure writing one closes its socket with 1011, as a failure sending it does.
+events, every socket's, to the event loop in one call once the core has delivered them all
+(:meth:`EventHub.hand_off`, a revision listener, through :func:`serving.loop_calls.calls_on`:
+one wake-up of the loop for the calls waiting, not one per event; a geometry frame's events
+wait for the frame's work to end, and follow its answer), where each goes to its socket's queue
+in the order the core delivered them; a failure writing one closes its socket with 1011, as a
+failure sending it does.
 """
 
 from __future__ import annotations
@@ -68,6 +70,7 @@ from oro_server.exceptions import InvalidArgument
 from oro_server.kb import KnowledgeBase
 from oro_server.types import Binding, Revision
 from serving.auth import unauthorized_response
+from serving.loop_calls import calls_on
 
 router = APIRouter()
 
@@ -187,6 +190,7 @@ class EventHub:
         #: what the revision being delivered brings for the loop, in delivery order (on the
         #: committing thread, under the core's lock: commits come one at a time)
         self._outbox: list[Callable[[], None]] = []
+        self._calls = calls_on(loop)
         kb.add_revision_listener(self.hand_off)
 
     def hand_off(self, revision: Revision) -> None:
@@ -195,8 +199,7 @@ class EventHub:
         if not self._outbox:
             return
         outbox, self._outbox = self._outbox, []
-        with contextlib.suppress(RuntimeError):  # the loop has closed: no socket is open
-            self.loop.call_soon_threadsafe(_run_all, outbox)
+        self._calls.post(partial(_run_all, outbox))  # a closed loop drops it: no socket is open
 
     def _message(self, event: Event) -> EventMessage:
         """The event's message and its text (on the committing thread)."""

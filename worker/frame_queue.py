@@ -23,7 +23,10 @@ never made to wait behind one another. The policy:
   that came before it and before those that come after it: a batch never reaches past one.
 
 Frames are not acknowledged writes until answered: an answer (changes, or coalesced) means the
-frame's content is in the world the worker holds and in the models. The count of frames
+frame's content is in the world the worker holds and in the models. A batch's answers go to the
+event loop in one call, with what its revisions leave for the loop (their events: the worker's
+thread holds them, :meth:`serving.loop_calls.LoopCalls.held`), in one wake-up of the loop once
+the batch is done, the answers first. The count of frames
 coalesced, and of those waiting, are in ``GET /state``.
 
 The queue is unbounded in itself; each caller bounds what it has outstanding (the websocket, its
@@ -38,6 +41,7 @@ import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor, Future
 from dataclasses import dataclass
+from functools import partial
 from typing import Generic, TypeVar
 
 from geometry.exceptions import InvalidFrame
@@ -45,6 +49,7 @@ from geometry.scene.frames import apply_frame
 from geometry.settings import GeometrySettings
 from geometry.types import Frame, Scene, World
 from geometry.worker import FrameResult
+from serving.loop_calls import calls_on
 
 __all__ = ["Coalesced", "Folded", "FrameQueue", "Outcome", "fold"]
 
@@ -148,7 +153,7 @@ def _settle(future: asyncio.Future[Outcome], outcome: Outcome | BaseException) -
 
 
 def _settle_all(settled: list[tuple[asyncio.Future[Outcome], Outcome | BaseException]]) -> None:
-    """A batch's outcomes, in the order its frames came (on the loop: one hand-off a batch)."""
+    """A batch's outcomes, in the order its frames came (on the loop: one call a batch)."""
     for future, outcome in settled:
         _settle(future, outcome)
 
@@ -223,14 +228,16 @@ class FrameQueue(Generic[T]):
             batch.taken = True
             items = list(batch.items)
             self._waiting -= len(items)
-        outcomes: list[Outcome | Exception]
-        try:
-            outcomes = self._apply([item for item, _ in items])
-        except Exception as error:  # noqa: BLE001 -- every frame of the batch is told
-            outcomes = [error] * len(items)
-        self.coalesced += sum(isinstance(o, Coalesced) for o in outcomes)
-        settled: list[tuple[asyncio.Future[Outcome], Outcome | BaseException]] = [
-            (future, outcome) for (_, future), outcome in zip(items, outcomes, strict=True)
-        ]
-        with contextlib.suppress(RuntimeError):  # the loop has closed: nobody is waiting
-            loop.call_soon_threadsafe(_settle_all, settled)
+        calls = calls_on(loop)
+        # what the batch's revisions hand the loop (their events) waits for the answers
+        with calls.held():
+            outcomes: list[Outcome | Exception]
+            try:
+                outcomes = self._apply([item for item, _ in items])
+            except Exception as error:  # noqa: BLE001 -- every frame of the batch is told
+                outcomes = [error] * len(items)
+            self.coalesced += sum(isinstance(o, Coalesced) for o in outcomes)
+            settled: list[tuple[asyncio.Future[Outcome], Outcome | BaseException]] = [
+                (future, outcome) for (_, future), outcome in zip(items, outcomes, strict=True)
+            ]
+            calls.post(partial(_settle_all, settled), first=True)

@@ -581,7 +581,7 @@ def live_router(
         await websocket.accept()
         # every message is read as it comes and queued for the worker; its answer waits here,
         # in order, for the writer (the module docstring)
-        answers: asyncio.Queue[Awaitable[dict[str, Any]]] = asyncio.Queue(max_waiting_frames)
+        answers: asyncio.Queue[Answer] = asyncio.Queue(max_waiting_frames)
         writer = asyncio.create_task(_write_answers(websocket, answers))
         try:
             while True:
@@ -589,26 +589,42 @@ def live_router(
                 if message["type"] == "websocket.disconnect":
                     break
                 text = message.get("text")
-                answer: Awaitable[dict[str, Any]]
+                answer: Answer
                 if text is None:
-                    refused = body("invalid_argument", "send JSON in text messages, not binary", {})
-                    answer = _ready(refused)
+                    answer = body("invalid_argument", "send JSON in text messages, not binary", {})
                 else:
                     answer = _answer(live, text, max_message_bytes, max_json_depth)
                 if not await _queued(answer, answers, writer):
+                    _forget(answer)
                     break  # the writer stopped: the client went away
         finally:
             writer.cancel()
             with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect):
                 await writer
+            while not answers.empty():  # the client went away: nobody reads these answers
+                _forget(answers.get_nowait())
 
     return router
 
 
+#: a websocket message's answer: an error body at once, or the frame's outcome to come
+Answer = dict[str, Any] | asyncio.Future[Outcome]
+
+
+def _forget(answer: Answer) -> None:
+    """An answer nobody will send (the client went away): a frame's outcome to come is
+    cancelled (the worker applies the frame all the same: :mod:`worker.frame_queue`), one that
+    came is dropped, its error, if any, never raised."""
+    if isinstance(answer, dict):
+        return
+    if not answer.done():
+        answer.cancel()
+    elif not answer.cancelled():
+        answer.exception()  # retrieved: asyncio does not log it as never retrieved
+
+
 async def _queued(
-    answer: Awaitable[dict[str, Any]],
-    answers: asyncio.Queue[Awaitable[dict[str, Any]]],
-    writer: asyncio.Task[None],
+    answer: Answer, answers: asyncio.Queue[Answer], writer: asyncio.Task[None]
 ) -> bool:
     """``answer`` queued for the writer, once there is room (``False``: the writer stopped)."""
     if writer.done():
@@ -624,19 +640,13 @@ async def _queued(
     return False
 
 
-async def _write_answers(
-    websocket: WebSocket, answers: asyncio.Queue[Awaitable[dict[str, Any]]]
-) -> None:
-    """Send each message's answer as it comes, in the order the messages came."""
+async def _write_answers(websocket: WebSocket, answers: asyncio.Queue[Answer]) -> None:
+    """Send each message's answer as it comes, in the order the messages came. A frame's
+    outcome is awaited here, in this task: its answer is written as soon as the loop runs the
+    call that settles it (no task between them)."""
     while True:
         answer = await answers.get()
-        await websocket.send_json(await answer)
-
-
-def _ready(reply: dict[str, Any]) -> asyncio.Future[dict[str, Any]]:
-    done: asyncio.Future[dict[str, Any]] = asyncio.get_running_loop().create_future()
-    done.set_result(reply)
-    return done
+        await websocket.send_json(answer if isinstance(answer, dict) else await _outcome(answer))
 
 
 async def _changes_of(call: Awaitable[Outcome]) -> JSONResponse:
@@ -649,24 +659,23 @@ async def _changes_of(call: Awaitable[Outcome]) -> JSONResponse:
     return JSONResponse(frame_out(result))
 
 
-def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> Awaitable[dict[str, Any]]:
+def _answer(live: LiveWorker, text: str, limit: int, max_depth: int) -> Answer:
     """One websocket message, read and queued for the worker now (on the loop, so frames are
-    queued in the order they came); its answer to await: the frame's changes, coalesced, or an
-    error body (a message over the size limit, nested deeper than ``max_depth``, not JSON, of
-    the wrong shape, or refused)."""
+    queued in the order they came); its answer: an error body (a message over the size limit,
+    nested deeper than ``max_depth``, not JSON, of the wrong shape), or the frame's outcome to
+    await (its changes, coalesced, or the error refusing it: :func:`_outcome`)."""
     if len(text.encode("utf-8", "surrogatepass")) > limit:
-        refused = body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
-        return _ready(refused)
+        return body("too_large", f"message over the {limit} byte limit", {"limit_bytes": limit})
     too_deep = json_too_deep(text, max_depth)
     if too_deep is not None:
-        return _ready(body_of(too_deep))
+        return body_of(too_deep)
     try:
         data = _frame_in(text)
     except json.JSONDecodeError as error:
-        return _ready(body("parse_error", f"not JSON: {error}", {"column": error.colno}))
+        return body("parse_error", f"not JSON: {error}", {"column": error.colno})
     except ValidationError as error:
-        return _ready(schema_body(error.errors(include_url=False)))
-    return asyncio.ensure_future(_outcome(live.submit(data)))
+        return schema_body(error.errors(include_url=False))
+    return live.submit(data)
 
 
 def _frame_in(text: str) -> FrameIn:
