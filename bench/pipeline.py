@@ -549,7 +549,10 @@ async def _through_server(
 
             async def receive() -> None:
                 for i in range(len(timed)):
-                    message = await asyncio.wait_for(frames.recv(), ANSWER_TIMEOUT_S)
+                    # awaited in this task (no task of its own, as wait_for makes): the answer
+                    # is timed as soon as the client's loop reads it
+                    async with asyncio.timeout(ANSWER_TIMEOUT_S):
+                        message = await frames.recv()
                     answered[i] = time.perf_counter()
                     answers.append(_checked(json.loads(message), warmup + i))
 
