@@ -277,3 +277,29 @@ def test_a_batchs_answers_reach_the_loop_in_one_call_in_the_order_the_frames_cam
         pool.shutdown()
     assert outcomes == [Coalesced(1.0, 3.0), Coalesced(2.0, 3.0), Coalesced(3.0, 3.0)]
     assert handed == 1
+
+
+def test_a_client_gone_with_its_frames_unanswered_leaves_them_applied() -> None:
+    sink = GatedSink()
+    worker = Worker(SCENE, sink)
+    frames = [_moved(1.0, "W_BOX", 0.5), _moved(2.0, "NO_SUCH_BOX", 0.4), _moved(3.0, "B_BOX", 0.3)]
+    with BackgroundServer(create_live_app(worker)) as server:
+        url = server.url.replace("http", "ws") + "/frames"
+        with connect(url) as socket:
+            socket.send(json.dumps(FIRST))
+            assert json.loads(socket.recv(timeout=10))["time"] == 0.0
+            sink.hold = True
+            socket.send(json.dumps(_moved(0.5, "W_BOX", 0.55)))
+            assert sink.entered.wait(timeout=10)
+            for frame in frames:  # one refused among them: its error is never read
+                socket.send(json.dumps(frame))
+            assert socket.ping().wait(timeout=10)  # read by the server: queued for the worker
+        sink.gate.set()  # the client has gone; the worker goes on
+        with connect(url) as socket:
+            socket.send(json.dumps(_moved(4.0, "W_BOX", 0.6)))
+            answer = json.loads(socket.recv(timeout=10))
+    assert answer["time"] == 4.0 and "coalesced_into" not in answer
+    assert worker.world is not None
+    # every frame the client sent before it went away was applied, the refused one excepted
+    assert worker.world.objects["B_BOX"].position == (0.3, -0.25, 0.81)
+    assert worker.world.objects["W_BOX"].position == (0.6, -0.25, 0.81)
