@@ -10,7 +10,9 @@ stand-alone geometry worker (``oro worker --listen``) run the same plumbing.
 - :mod:`serving.body_limit`: a body's size, media type, encoding and depth, checked before any
   route reads it (:class:`~serving.body_limit.BodyLimit`);
 - :mod:`serving.head`: ``HEAD`` answered wherever ``GET`` is (:class:`~serving.head.HeadAsGet`);
-- :mod:`serving.http_protocol`: uvicorn's HTTP/1.1 layer, its own refusals in JSON.
+- :mod:`serving.http_protocol`: uvicorn's HTTP/1.1 layer, its own refusals in JSON;
+- :mod:`serving.loop_calls`: calls handed to the event loop from other threads, in order, one
+  wake-up for many (a geometry frame's answer and its events together, the answer first).
 
 This package imports :mod:`contracts` and third-party packages (Starlette, FastAPI, pydantic,
 uvicorn), never the core, a server, the worker or the client.
