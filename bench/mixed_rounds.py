@@ -160,16 +160,29 @@ def _knowledge_core(logs: Path, rounds: int, cpus: frozenset[int] | None) -> Run
         return _timed(server, route, server.port, rounds)
 
 
-def run(rounds: int, runs: int, server_cpus: frozenset[int] | None = None) -> str:
-    """Every path's rounds, ``runs`` times over, each on a fresh server (its threads kept on
-    ``server_cpus``, if given); the table."""
+#: the short names ``--paths`` takes, for each path
+PATH_NAMES: Final = {"pykb": PYKB, "raw": RAW, "rest": REST, "kc": KNOWLEDGE_CORE}
+
+
+def run(
+    rounds: int,
+    runs: int,
+    server_cpus: frozenset[int] | None = None,
+    only: frozenset[str] | None = None,
+) -> str:
+    """Every path's rounds (or those of ``only``), ``runs`` times over, each on a fresh server
+    (its threads kept on ``server_cpus``, if given); the table."""
     skipped: list[str] = []
-    paths = [p for p in OUR_PATHS if p != PYKB or importlib.util.find_spec("kb") is not None]
-    if PYKB not in paths:
+    wanted = set(PATH_NAMES.values()) if only is None else only
+    has_pykb = importlib.util.find_spec("kb") is not None
+    paths = [p for p in OUR_PATHS if p in wanted and (p != PYKB or has_pykb)]
+    if PYKB in wanted and not has_pykb:
         skipped.append(f"{PYKB}: pykb is not installed (it needs Python <= 3.11)")
-    with_kc = importlib.util.find_spec("kb") is not None
-    if not with_kc:
+    with_kc = KNOWLEDGE_CORE in wanted and has_pykb
+    if KNOWLEDGE_CORE in wanted and not has_pykb:
         skipped.append(f"{KNOWLEDGE_CORE}: pykb is not installed")
+    elif KNOWLEDGE_CORE not in wanted:
+        skipped.append(f"{KNOWLEDGE_CORE}: not asked for (--paths)")
     done: list[list[Run]] = []
     before = reference()
     with TemporaryDirectory() as directory:
@@ -286,6 +299,17 @@ def cpu_set(text: str) -> frozenset[int]:
     return cpus
 
 
+def path_set(text: str) -> frozenset[str]:
+    """``rest,pykb``: the paths to run, by their short names (:data:`PATH_NAMES`)."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in PATH_NAMES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: paths are {', '.join(PATH_NAMES)}, joined by commas"
+        )
+    return frozenset(PATH_NAMES[n] for n in names)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.mixed_rounds", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="3 rounds per client, one run")
@@ -297,12 +321,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="the CPUs every server's threads are kept on, e.g. 0 or 0,1 (default: this"
         " process's, which taskset sets)",
     )
+    parser.add_argument(
+        "--paths",
+        type=path_set,
+        default=None,
+        help=f"only these paths, e.g. rest,pykb (of {', '.join(PATH_NAMES)}; default: all)",
+    )
     args = parser.parse_args(argv)
     rounds = 3 if args.quick else ROUNDS
     runs = args.runs if args.runs is not None else (1 if args.quick else 2)
     if runs < 1:
         parser.error(f"--runs must be at least 1, got {runs}")
-    print(run(rounds, runs, args.server_cpus))
+    print(run(rounds, runs, args.server_cpus, args.paths))
     return 0
 
 

@@ -1,11 +1,12 @@
-"""A keep-alive HTTP/1.1 transport for httpx over the standard library's ``http.client``.
+"""A keep-alive HTTP/1.1 transport for httpx, and the client's direct way over it.
 
-httpx's default transport reads HTTP in pure Python (httpcore over h11); ``http.client`` reads
-a response's head in C. :class:`KeepAliveTransport` is what
-:class:`~clients.knowledge.KnowledgeClient` sends its ``http://`` requests through unless it is
-given a transport or an http client, and only where it reaches the server directly
-(:func:`reaches_directly`: ``https://``, or a proxy of the environment, go through httpx's own).
-What it promises:
+httpx's default transport reads HTTP in pure Python (httpcore over h11), and building an
+``httpx.Request`` then sending it through ``httpx.Client`` costs more than the exchange itself.
+:class:`KeepAliveTransport` is what :class:`~clients.knowledge.KnowledgeClient` sends its
+``http://`` requests through unless it is given a transport or an http client, and only where it
+reaches the server directly (:func:`reaches_directly`: ``https://``, or a proxy of the
+environment, go through httpx's own); such a client sends through :meth:`Origin.request`, past
+``httpx.Client``, over the same pool. What it promises:
 
 - **A pool, safe across threads.** A request takes an idle connection to its host and port (or
   opens one) and gives it back once its response is read whole; threads at once each get their
@@ -20,30 +21,35 @@ What it promises:
   :class:`httpx.ConnectError`, :class:`httpx.WriteTimeout`, :class:`httpx.WriteError`,
   :class:`httpx.ReadTimeout`, :class:`httpx.ReadError`, :class:`httpx.RemoteProtocolError`, and
   :class:`httpx.LocalProtocolError` for a request HTTP cannot carry), so the client maps them as
-  it maps httpcore's. A connection a request failed on is closed, never
-  given back.
+  it maps httpcore's. A connection a request failed on is closed, never given back.
 - **The request as httpx built it.** Its headers, in order, and its body (read whole, sent with
-  its length); the response's status, headers and body, which httpx decodes as it decodes
-  httpcore's.
+  its length); the response's status, headers and body (:mod:`clients._http_wire` reads it), as
+  an ``httpx.Response``.
+- **The direct way sends what httpx would**, for the server's purposes: ``Host``,
+  ``Accept: */*`` (unless the call names its own), a JSON body compact and UTF-8 as httpx encodes
+  it with ``Content-Type: application/json``, the query parameters form-encoded; no
+  ``Accept-Encoding``, so the answer comes uncompressed.
 """
 
 from __future__ import annotations
 
-import http.client
-import select
-import socket
+import json
 import threading
 import urllib.request
-from typing import Final
+from collections.abc import Mapping
+from typing import Any, Final
+from urllib.parse import urlencode
 
 import httpx
+
+from clients._http_wire import Answer, Wire, header_lines, request_head
 
 #: idle connections kept per host and port, by default
 MAX_IDLE: Final = 20
 _Key = tuple[str, int]
 #: request headers this transport writes itself (the body is always sent whole, with its length)
 _OWN_HEADERS: Final = frozenset({b"content-length", b"transfer-encoding"})
-_WITH_BODY: Final = frozenset({"POST", "PUT", "PATCH"})
+_USER_AGENT: Final = "oro-shoes-client"
 
 
 def reaches_directly(base_url: str) -> bool:
@@ -61,11 +67,11 @@ def reaches_directly(base_url: str) -> bool:
 
 class KeepAliveTransport(httpx.BaseTransport):
     """``httpx.Client(transport=KeepAliveTransport())``: ``http://`` over kept-alive
-    ``http.client`` connections (module doc)."""
+    connections (module doc)."""
 
     def __init__(self, max_idle: int = MAX_IDLE) -> None:
         self.max_idle = max_idle
-        self._idle: dict[_Key, list[http.client.HTTPConnection]] = {}
+        self._idle: dict[_Key, list[Wire]] = {}
         self._lock = threading.Lock()
         self._closed = False
 
@@ -76,24 +82,35 @@ class KeepAliveTransport(httpx.BaseTransport):
                 f"this transport speaks http:// only, not {url.scheme}://", request=request
             )
         timeouts: dict[str, float | None] = request.extensions.get("timeout", {})
-        key = (url.host, url.port or 80)
-        connection = self._take(key) or _open(key, timeouts.get("connect"), request)
-        try:
-            response = _exchange(connection, request, timeouts)
-        except BaseException:
-            connection.close()
-            raise
-        if response.will_close:
-            connection.close()
-        else:
-            self._give(key, connection)
-        return httpx.Response(
-            response.status,
-            headers=response.headers,
-            content=response.content,
-            extensions={"http_version": b"HTTP/1.1", "reason_phrase": response.reason.encode()},
-            request=request,
+        body = request.read()
+        lines = header_lines(
+            (name, value) for name, value in request.headers.raw if name.lower() not in _OWN_HEADERS
         )
+        head = request_head(request.method, url.raw_path.decode("ascii"), lines, body)
+        answer = self.exchange((url.host, url.port or 80), request.method, head, body, timeouts)
+        return _response(answer, request)
+
+    def exchange(
+        self,
+        key: _Key,
+        method: str,
+        head: bytes,
+        body: bytes | None,
+        timeouts: Mapping[str, float | None],
+    ) -> Answer:
+        """One request (its head built by :func:`~clients._http_wire.request_head`) over a kept
+        connection to ``key`` (or a new one), its response read whole."""
+        wire = self._take(key) or Wire.open(*key, timeouts.get("connect"))
+        try:
+            answer = wire.exchange(method, head, body, timeouts.get("write"), timeouts.get("read"))
+        except BaseException:
+            wire.close()
+            raise
+        if answer.will_close:
+            wire.close()
+        else:
+            self._give(key, wire)
+        return answer
 
     def close(self) -> None:
         with self._lock:
@@ -103,7 +120,7 @@ class KeepAliveTransport(httpx.BaseTransport):
             for connection in connections:
                 connection.close()
 
-    def _take(self, key: _Key) -> http.client.HTTPConnection | None:
+    def _take(self, key: _Key) -> Wire | None:
         """An idle connection to ``key`` still open and quiet, if one is kept."""
         while True:
             with self._lock:
@@ -111,11 +128,11 @@ class KeepAliveTransport(httpx.BaseTransport):
                 if not kept:
                     return None
                 connection = kept.pop()
-            if _quiet(connection):
+            if connection.quiet():
                 return connection
             connection.close()
 
-    def _give(self, key: _Key, connection: http.client.HTTPConnection) -> None:
+    def _give(self, key: _Key, connection: Wire) -> None:
         with self._lock:
             kept = self._idle.setdefault(key, [])
             if not self._closed and len(kept) < self.max_idle:
@@ -124,86 +141,105 @@ class KeepAliveTransport(httpx.BaseTransport):
         connection.close()
 
 
-class _Answer:
-    """A response read whole: what :class:`httpx.Response` is built from."""
-
-    __slots__ = ("content", "headers", "reason", "status", "will_close")
-
-    def __init__(self, response: http.client.HTTPResponse) -> None:
-        self.content = response.read()
-        self.status = response.status
-        self.reason = response.reason
-        self.headers = response.getheaders()
-        self.will_close = response.will_close
+def _response(answer: Answer, request: httpx.Request) -> httpx.Response:
+    return httpx.Response(
+        answer.status,
+        headers=answer.headers,
+        content=answer.content,
+        extensions={"http_version": b"HTTP/1.1", "reason_phrase": answer.reason.encode()},
+        request=request,
+    )
 
 
-def _open(key: _Key, timeout: float | None, request: httpx.Request) -> http.client.HTTPConnection:
-    host, port = key
-    connection = http.client.HTTPConnection(host, port, timeout=timeout)
-    try:
-        connection.connect()
-    except TimeoutError as error:
-        connection.close()
-        raise httpx.ConnectTimeout(
-            f"connecting to {host}:{port}: {error}", request=request
-        ) from error
-    except OSError as error:
-        connection.close()
-        raise httpx.ConnectError(
-            f"connecting to {host}:{port}: {error}", request=request
-        ) from error
-    assert connection.sock is not None
-    connection.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-    return connection
+class _DirectResponse(httpx.Response):
+    """An answer of :meth:`Origin.request`: its ``request`` (method and URL) made only when
+    asked for (few parsers ask)."""
+
+    _asked: tuple[str, str] | None = None
+
+    @property
+    def request(self) -> httpx.Request:
+        if self._request is None and self._asked is not None:
+            self._request = httpx.Request(*self._asked)
+        return super().request
+
+    @request.setter
+    def request(self, value: httpx.Request) -> None:
+        self._request = value
 
 
-def _quiet(connection: http.client.HTTPConnection) -> bool:
-    """Whether a kept connection is still open with nothing to read (an idle one that is
-    readable has been closed by the server, or holds bytes no request asked for)."""
-    sock = connection.sock
-    if sock is None:
-        return False
-    poller = select.poll()
-    poller.register(sock, select.POLLIN | select.POLLPRI)
-    return not poller.poll(0)
+class Origin:
+    """The direct way to one server (``base_url``, ``http://``) over a transport's pool:
+    requests built as bytes, answers as ``httpx.Response`` (module doc)."""
 
+    def __init__(
+        self,
+        transport: KeepAliveTransport,
+        base_url: str,
+        headers: Mapping[str, str],
+        timeout: float | None,
+    ) -> None:
+        url = httpx.URL(base_url)
+        if url.scheme != "http":
+            raise ValueError(f"the direct way speaks http:// only, not {base_url!r}")
+        self._transport = transport
+        self._key: _Key = (url.host, url.port or 80)
+        self._prefix = url.raw_path.decode("ascii").rstrip("/")
+        self._base = base_url.rstrip("/")
+        self._timeouts = {"connect": timeout, "write": timeout, "read": timeout}
+        host = url.netloc.decode("ascii")
+        self._defaults = {"host": ("Host", host), "accept": ("Accept", "*/*")}
+        self._defaults["user-agent"] = ("User-Agent", _USER_AGENT)
+        for name, value in headers.items():
+            self._defaults[name.lower()] = (name, value)
+        #: the head's lines when a call adds no header of its own (checked once, on first use)
+        self._lines: dict[bool, bytes] = {}
 
-def _exchange(
-    connection: http.client.HTTPConnection,
-    request: httpx.Request,
-    timeouts: dict[str, float | None],
-) -> _Answer:
-    """Send ``request`` and read its response whole, failures as httpx's exceptions."""
-    body = request.read()
-    sock = connection.sock
-    assert sock is not None
-    try:
-        sock.settimeout(timeouts.get("write"))
-        connection.putrequest(
-            request.method,
-            request.url.raw_path.decode("ascii"),
-            skip_host=True,
-            skip_accept_encoding=True,
+    def request(
+        self,
+        method: str,
+        path: str,
+        *,
+        params: Mapping[str, str] | None = None,
+        json_body: Any = None,
+        content: bytes | None = None,
+        headers: Mapping[str, str] | None = None,
+    ) -> httpx.Response:
+        """``method`` ``path`` (under the base URL's path) with the query ``params``, a JSON
+        body (``json_body``, unless ``content`` is given) and the call's own ``headers``."""
+        target = self._prefix + path
+        if params:
+            target += "?" + urlencode(params)
+        body = content
+        as_json = body is None and json_body is not None
+        if as_json:
+            body = json.dumps(
+                json_body, ensure_ascii=False, separators=(",", ":"), allow_nan=False
+            ).encode("utf-8")
+        lines = self._header_lines(as_json, headers)
+        head = request_head(method, target, lines, body)
+        answer = self._transport.exchange(self._key, method, head, body, self._timeouts)
+        response = _DirectResponse(
+            answer.status,
+            headers=answer.headers,
+            content=answer.content,
+            extensions={"http_version": b"HTTP/1.1", "reason_phrase": answer.reason.encode()},
         )
-        for name, value in request.headers.raw:
-            if name.lower() not in _OWN_HEADERS:
-                connection.putheader(name, value)
-        if body or request.method in _WITH_BODY:
-            connection.putheader(b"Content-Length", str(len(body)).encode("ascii"))
-        connection.endheaders(body or None)
-    except TimeoutError as error:
-        raise httpx.WriteTimeout(str(error) or "write timed out", request=request) from error
-    except OSError as error:
-        raise httpx.WriteError(str(error) or type(error).__name__, request=request) from error
-    except (ValueError, http.client.HTTPException) as error:  # a header HTTP cannot carry
-        raise httpx.LocalProtocolError(str(error), request=request) from error
-    try:
-        sock.settimeout(timeouts.get("read"))
-        return _Answer(connection.getresponse())
-    except TimeoutError as error:
-        raise httpx.ReadTimeout(str(error) or "read timed out", request=request) from error
-    except http.client.HTTPException as error:
-        message = str(error) or type(error).__name__
-        raise httpx.RemoteProtocolError(message, request=request) from error
-    except OSError as error:
-        raise httpx.ReadError(str(error) or type(error).__name__, request=request) from error
+        response._asked = (method, self._base + target)
+        return response
+
+    def _header_lines(self, as_json: bool, headers: Mapping[str, str] | None) -> bytes:
+        if not headers:
+            kept = self._lines.get(as_json)
+            if kept is None:
+                kept = self._lines[as_json] = header_lines(self._merged(as_json, {}))
+            return kept
+        return header_lines(self._merged(as_json, headers))
+
+    def _merged(self, as_json: bool, headers: Mapping[str, str]) -> list[tuple[str, str]]:
+        merged = dict(self._defaults)
+        if as_json:
+            merged["content-type"] = ("Content-Type", "application/json")
+        for name, value in headers.items():
+            merged[name.lower()] = (name, value)
+        return list(merged.values())

@@ -25,7 +25,7 @@ import httpx
 
 from clients import _protocol as P
 from clients import _sugar as S
-from clients._http11 import KeepAliveTransport, reaches_directly
+from clients._http11 import KeepAliveTransport, Origin, reaches_directly
 from clients._protocol import ALL, DEFAULT_URL, MYSELF, Call, Models, Statements
 from clients._sugar import Key
 from clients.errors import TransportError
@@ -101,13 +101,18 @@ class _SyncConnection(_Endpoint):
         if http is not None and transport is not None:
             raise ValueError("give a transport or an http client, not both")
         self.owned = http is None
+        #: the direct way past httpx.Client, with the default transport (:mod:`clients._http11`)
+        self.direct: Origin | None = None
+        keep_alive: KeepAliveTransport | None = None
         if http is None:
             base_url = base_url or DEFAULT_URL
             if transport is None and reaches_directly(base_url):
-                transport = KeepAliveTransport()  # httpx's own costs more CPU a request
+                transport = keep_alive = KeepAliveTransport()  # httpx's own costs more CPU
             http = httpx.Client(transport=transport, timeout=timeout)
         super().__init__(base_url, str(http.base_url).rstrip("/"), token, timeout)
         self.http = http
+        if keep_alive is not None:
+            self.direct = Origin(keep_alive, self.base_url, self.headers, timeout)
         self.stream: EventStream | None = None
         self._opening = threading.Lock()  # two threads subscribing at once open one socket
         #: the events of subscriptions made without a callback
@@ -115,6 +120,19 @@ class _SyncConnection(_Endpoint):
 
     def send(self, call: Call[T]) -> T:
         self.check_open()
+        if self.direct is not None:
+            try:
+                response = self.direct.request(
+                    call.method,
+                    call.path,
+                    params=call.params,
+                    json_body=call.json,
+                    content=call.content,
+                    headers=call.headers,
+                )
+            except httpx.TransportError as error:
+                raise P.transport_error(error, self.url(call), self.timeout) from error
+            return P.finish(call, response)
         url = self.url(call)
         try:
             response = self.http.request(
