@@ -16,7 +16,7 @@ from fastapi import FastAPI
 from api import activity, docs, viewer
 from api.auth import require_token
 from api.expiry import ExpiryTimer
-from api.hot_paths import HotPaths
+from api.hot_paths import HotApp
 from api.oro_socket.server import OroSocketServer, refusal
 from api.oro_socket.session import Services
 from api.query_process import QueryProcesses
@@ -77,7 +77,7 @@ def create_app(
                 base.close()
 
     protected = bool(settings.token)
-    app = FastAPI(
+    app = HotApp(
         title="oro-shoes knowledge server",
         summary="One RDF model per agent, OWL-RL inference, beliefs, events.",
         version="0.1.0",
@@ -90,8 +90,9 @@ def create_app(
     app.state.settings = settings
     errors.install(app)
     # the last added runs first: HEAD as GET, the token (before anything reads the request or
-    # tells which routes exist), the body limit, the hot routes, then FastAPI's routing
-    app.add_middleware(HotPaths, routes=HOT_ROUTES, exception_handlers=app.exception_handlers)
+    # tells which routes exist), the body limit, then FastAPI's routing; the hot routes are
+    # answered ahead of FastAPI's own layers, through these same ones (api.hot_paths)
+    app.answer_first(HOT_ROUTES)
     app.add_middleware(
         BodyLimit, max_bytes=settings.max_body_bytes, max_json_depth=settings.max_json_depth
     )

@@ -32,8 +32,10 @@ from fastapi.params import Depends
 from fastapi.routing import APIRoute
 from pydantic import BaseModel, ValidationError
 from starlette.exceptions import HTTPException
+from starlette.requests import ClientDisconnect
 
 from api.auth import check_token, is_token_check
+from api.settings import ServerSettings
 from contracts.errors import JsonTooDeep
 
 Dependency = Callable[[Request], Awaitable[Any]]
@@ -70,7 +72,9 @@ class LeanRoute(APIRoute):
         call = _CallPlan.of(self.endpoint, set(self.param_convertors))
 
         async def handler(request: Request) -> Response:
-            check_token(request)
+            settings: ServerSettings = request.app.state.settings
+            if settings.token:  # without a token there is nothing to check
+                check_token(request)
             response = await call(request)
             if not isinstance(response, Response):
                 raise TypeError(f"lean route {self.path}: the endpoint must return a Response")
@@ -126,12 +130,35 @@ class _CallPlan:
                 arguments[name] = given[name]
         if self._body is not None:
             name, model = self._body
-            arguments[name] = parse_body(
-                model, await request.body(), request.headers.get("content-type")
-            )
+            arguments[name] = parse_body(model, await read_body(request), _content_type(request))
         for name, dependency in self._dependencies:
             arguments[name] = await dependency(request)
         return await self._endpoint(**arguments)
+
+
+async def read_body(request: Request) -> bytes:
+    """The request's body, read whole from its ``receive`` (kept on the request, so that its
+    ``body()`` gives it again); a client gone meanwhile is Starlette's ``ClientDisconnect``."""
+    chunks: list[bytes] = []
+    receive = request.receive
+    while True:
+        message = await receive()
+        if message["type"] == "http.disconnect":
+            raise ClientDisconnect()
+        chunks.append(message.get("body", b""))
+        if not message.get("more_body", False):
+            break
+    body = chunks[0] if len(chunks) == 1 else b"".join(chunks)
+    request._body = body  # what Request.body() reads first
+    return body
+
+
+def _content_type(request: Request) -> str | None:
+    for name, value in request.scope["headers"]:
+        if name == b"content-type":
+            text: str = value.decode("latin-1")
+            return text
+    return None
 
 
 def _dependency(hint: object) -> Dependency | None:

@@ -11,7 +11,8 @@ find's in ``POST /finds``.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Final
+from operator import itemgetter
+from typing import Final, cast
 
 import pydantic_core
 
@@ -64,6 +65,38 @@ def _one_column(name: str) -> dict[Term, str]:
 
 def results_json(rows: Sequence[Mapping[str, Term]]) -> bytes:
     """``{"results": [row, ...]}`` as JSON bytes, each row an object variable -> value."""
+    texts = _column_texts(rows)
+    if texts is None:
+        texts = _texts(rows)
+    return ('{"results":[' + ",".join(texts) + "]}").encode()
+
+
+def _column_texts(rows: Sequence[Mapping[str, Term]]) -> list[str] | None:
+    """Each row's text when every row binds the one variable the first binds (a find of one
+    variable), looked up in that variable's memo in one pass; ``None`` for any other rows."""
+    if not rows or len(rows[0]) != 1:
+        return None
+    (name,) = rows[0]
+    try:
+        column = list(map(itemgetter(name), rows))
+    except KeyError:
+        return None
+    if max(map(len, rows)) != 1:
+        return None
+    memo = _one_column(name)
+    texts = list(map(memo.get, column))
+    if None in texts:
+        key = _key(name)
+        for i, text in enumerate(texts):
+            if text is None:
+                term = column[i]
+                if len(memo) >= KEPT:
+                    memo.clear()
+                texts[i] = memo[term] = "{" + key + value_json(term) + "}"
+    return cast(list[str], texts)
+
+
+def _texts(rows: Sequence[Mapping[str, Term]]) -> list[str]:
     parts: list[str] = []
     append = parts.append
     texts: dict[Term, str] = {}
@@ -81,4 +114,4 @@ def results_json(rows: Sequence[Mapping[str, Term]]) -> bytes:
                 texts.clear()
             text = texts[term] = "{" + _key(name) + value_json(term) + "}"
         append(text)
-    return ('{"results":[' + ",".join(parts) + "]}").encode()
+    return parts
