@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any, Final
+
 from fastapi import APIRouter, Response
 
 from api import terms
@@ -12,12 +15,11 @@ from api.schemas import (
     Consistency,
     Facts,
     InconsistencyOut,
-    ModelChanges,
     RevisionRequest,
     RevisionResult,
     StatementsRequest,
 )
-from oro_server.types import Edit, Revision
+from oro_server.types import Edit, Revision, Triple
 
 router = APIRouter(tags=["statements"])
 #: the hot routes (a client's writes; the geometry worker's, at every frame): their requests
@@ -31,20 +33,42 @@ def targets(model: str) -> str | list[str]:
     return names[0] if len(names) == 1 else names
 
 
-def revision_result(revision: Revision) -> RevisionResult:
-    return RevisionResult(
-        revision=revision.number,
-        created_models=list(revision.created_models),
-        changes={
-            change.model: ModelChanges(
-                added=terms.statements(change.asserted.added),
-                removed=terms.statements(change.asserted.removed),
-                inferred_added=terms.statements(change.inferred.added),
-                inferred_removed=terms.statements(change.inferred.removed),
-            )
+#: how many statements' texts :func:`statement_texts` remembers before it starts again
+_KEPT: Final = 1 << 16
+_TEXTS: dict[Triple, str] = {}
+
+
+def statement_texts(triples: Iterable[Triple]) -> list[str]:
+    """:func:`api.terms.statements`, each triple's text remembered: a revision's answer
+    names the same statements as the events and finds around it."""
+    texts = []
+    for triple in triples:
+        text = _TEXTS.get(triple)
+        if text is None:
+            if len(_TEXTS) >= _KEPT:
+                _TEXTS.clear()
+            text = _TEXTS[triple] = terms.statement(triple)
+        texts.append(text)
+    texts.sort()
+    return texts
+
+
+def revision_result(revision: Revision) -> dict[str, Any]:
+    """The answer of a revision, as plain data in :class:`RevisionResult`'s shape and key order
+    (what the model would serialise, without building it on this hot path)."""
+    return {
+        "revision": revision.number,
+        "created_models": list(revision.created_models),
+        "changes": {
+            change.model: {
+                "added": statement_texts(change.asserted.added),
+                "removed": statement_texts(change.asserted.removed),
+                "inferred_added": statement_texts(change.inferred.added),
+                "inferred_removed": statement_texts(change.inferred.removed),
+            }
             for change in revision.changes
         },
-    )
+    }
 
 
 @hot_router.post(
