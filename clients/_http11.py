@@ -219,12 +219,15 @@ class Origin:
         lines = self._header_lines(as_json, headers)
         head = request_head(method, target, lines, body)
         answer = self._transport.exchange(self._key, method, head, body, self._timeouts)
+        # the body is read already: given as a stream, and kept as read, as httpx keeps it
         response = _DirectResponse(
             answer.status,
             headers=answer.headers,
-            content=answer.content,
+            stream=httpx.ByteStream(answer.content),
             extensions={"http_version": b"HTTP/1.1", "reason_phrase": answer.reason.encode()},
         )
+        response._content = answer.content
+        response.is_stream_consumed = response.is_closed = True
         response._asked = (method, self._base + target)
         return response
 
