@@ -10,15 +10,18 @@ import pytest
 from fastapi import APIRouter, FastAPI, Response
 from fastapi.testclient import TestClient
 
-from api.hot_paths import HotPaths
+from api.hot_paths import HotApp, HotPaths
 from api.lean import LeanRoute, json_response
 from api.schemas import FindRequest
 from api.settings import ServerSettings
 from oro_server.exceptions import UnknownModel
 from serving import errors
+from serving.body_limit import BodyLimit
 from tests.api.test_lean import BODIES
 
 CALLS: list[str] = []
+#: the body limit of the app whose hot routes are answered first
+MAX_BYTES = 1000
 
 
 async def find(model: str, request: FindRequest) -> Response:
@@ -30,9 +33,11 @@ async def find(model: str, request: FindRequest) -> Response:
     return json_response({"model": model, "patterns": request.patterns})
 
 
-def _app() -> FastAPI:
-    """``find`` as FastAPI routes it (``/fastapi``) and as a hot path (``/hot``)."""
-    app = FastAPI()
+def _app(first: bool = False) -> FastAPI:
+    """``find`` as FastAPI routes it (``/fastapi``) and as a hot path (``/hot``): through the
+    :class:`HotPaths` middleware, or (``first``) answered by :class:`HotApp` ahead of FastAPI's
+    own layers, through the app's middleware; with a body limit either way."""
+    app = HotApp() if first else FastAPI()
     errors.install(app)
     app.state.settings = ServerSettings(memory=True)
     plain = APIRouter(prefix="/fastapi")
@@ -42,14 +47,33 @@ def _app() -> FastAPI:
     app.include_router(plain)
     app.include_router(hot)
     routes = [r for r in hot.routes if isinstance(r, LeanRoute)]
-    app.add_middleware(HotPaths, routes=routes, exception_handlers=app.exception_handlers)
+    if isinstance(app, HotApp):
+        app.answer_first(routes)
+    else:
+        app.add_middleware(HotPaths, routes=routes, exception_handlers=app.exception_handlers)
+    app.add_middleware(BodyLimit, max_bytes=MAX_BYTES)  # outside the hot paths, as in the app
     return app
 
 
-@pytest.fixture(scope="module")
-def client() -> Iterator[TestClient]:
-    with TestClient(_app(), raise_server_exceptions=False) as c:
+@pytest.fixture(scope="module", params=["middleware", "first"])
+def client(request: pytest.FixtureRequest) -> Iterator[TestClient]:
+    with TestClient(_app(request.param == "first"), raise_server_exceptions=False) as c:
         yield c
+
+
+def test_ahead_of_fastapi_the_apps_middleware_still_holds(client: TestClient) -> None:
+    CALLS.clear()
+    big = json.dumps({"patterns": ["?x isOn TABLE" * 100]}).encode()
+    headers = {"content-type": "application/json"}
+
+    answers = [
+        client.post(f"/{prefix}/W_BOX/find", content=big, headers=headers)
+        for prefix in ("fastapi", "hot")
+    ]
+
+    assert [a.status_code for a in answers] == [413, 413]
+    assert answers[0].json() == answers[1].json()
+    assert CALLS == []
 
 
 def _answers(
