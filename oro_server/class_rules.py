@@ -36,6 +36,7 @@ _TYPE = V.type
 _SAME = V.sameAs
 _THING = V.Thing
 _NONE: frozenset[Term] = frozenset()
+_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
@@ -83,30 +84,36 @@ def _identify(a: Term, b: Term, out: list[Triple]) -> None:
 
 def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: list[Triple]) -> None:
     """Append to ``out`` what the class-expression rules derive from the type triple ``t`` and
-    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given."""
+    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given. The subject's
+    values are read from its own entry of the index, once."""
     s = t[0]
+    held = facts.spo.get(s, _NO_VALUES)
     if rules.intersections:  # cls-int1
-        types = facts.objects(s, _TYPE)
+        types = held.get(_TYPE, _NONE)
         for cls, others in rules.intersections:
             for m in others:
                 if m not in types:
                     break
             else:
                 out.append((s, _TYPE, cls))
-    for cls, prop in rules.svf_values:  # cls-svf1, s as the value
-        for x in facts.subjects(prop, s):
-            out.append((x, _TYPE, cls))
+    if rules.svf_values:  # cls-svf1, s as the value
+        by_value = facts.pos
+        for cls, prop in rules.svf_values:
+            holders = by_value.get(prop)
+            if holders is not None:
+                for x in holders.get(s, _NONE):
+                    out.append((x, _TYPE, cls))
     for prop, filler in rules.avf:  # cls-avf, s as the restricted one
-        for y in facts.objects(s, prop):
+        for y in held.get(prop, _NONE):
             if not isinstance(y, Literal):
                 out.append((y, _TYPE, filler))
     for prop, value in rules.hv:  # cls-hv1
         out.append((s, prop, value))
     for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
-        held = facts.objects(s, rule[1])
-        if len(held) < 2:
+        values_held = held.get(rule[1], _NONE)
+        if len(values_held) < 2:
             continue  # one value or none: nothing to identify
-        values = [y for y in held if qualifies(facts, y, rule)]
+        values = [y for y in values_held if qualifies(facts, y, rule)]
         for i, a in enumerate(values):
             for b in values[i + 1 :]:
                 _identify(a, b, out)
@@ -122,27 +129,39 @@ def value_consequences(
 ) -> None:
     """Append to ``out`` what the class-expression rules derive from the property triple ``t``
     and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given (but
-    cls-svf2's types: see the module's docstring)."""
+    cls-svf2's types: see the module's docstring). The subject's and the value's entries of
+    the index are read once each."""
     s, p, o = t
-    for cls, filler in rules.svf:  # cls-svf1
-        if has_type(facts, o, filler):
-            out.append((s, _TYPE, cls))
-    types = facts.objects(s, _TYPE) if rules.avf or rules.max_one else _NONE
-    if rules.avf and not isinstance(o, Literal):  # cls-avf
-        for cls, filler in rules.avf:
-            if cls in types:
-                out.append((o, _TYPE, filler))
+    spo = facts.spo
+    o_is_literal = isinstance(o, Literal)
+    if rules.svf:  # cls-svf1
+        if o_is_literal:
+            for cls, filler in rules.svf:
+                if has_type(facts, o, filler):
+                    out.append((s, _TYPE, cls))
+        else:
+            o_types = spo.get(o, _NO_VALUES).get(_TYPE, _NONE)
+            for cls, filler in rules.svf:
+                if filler in o_types:
+                    out.append((s, _TYPE, cls))
+    if rules.avf or rules.max_one:
+        held = spo.get(s, _NO_VALUES)
+        types = held.get(_TYPE, _NONE)
+        if rules.avf and not o_is_literal:  # cls-avf
+            for cls, filler in rules.avf:
+                if cls in types:
+                    out.append((o, _TYPE, filler))
+        if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
+            values = held.get(p, _NONE)
+            if len(values) > 1 or (values and o not in values):  # a value besides o
+                for rule in rules.max_one:
+                    if rule[0] in types and qualifies(facts, o, rule):
+                        for y in values:
+                            if y != o and qualifies(facts, y, rule):
+                                _identify(o, y, out)
     for cls, value in rules.hv:  # cls-hv2
         if same_term(value, o):
             out.append((s, _TYPE, cls))
-    if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
-        held = facts.objects(s, p)
-        if len(held) > 1 or (held and o not in held):  # a value besides o
-            for rule in rules.max_one:
-                if rule[0] in types and qualifies(facts, o, rule):
-                    for y in held:
-                        if y != o and qualifies(facts, y, rule):
-                            _identify(o, y, out)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:

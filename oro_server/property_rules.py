@@ -62,7 +62,10 @@ def chain_consequences(
         if not before:
             lefts: Collection[Term] = (s,)
         elif len(before) == 1:
-            lefts = facts.subjects(before[0], s)
+            holders = facts.pos.get(before[0])
+            if holders is None:
+                continue
+            lefts = holders.get(s, _EMPTY)
         else:
             lefts = _walk({s}, before, facts, forward=False)
         if not lefts:
@@ -70,7 +73,11 @@ def chain_consequences(
         if not after:
             rights: Collection[Term] = (o,)
         elif len(after) == 1:
-            rights = _EMPTY if isinstance(o, Literal) else facts.objects(o, after[0])
+            rights = (
+                _EMPTY
+                if isinstance(o, Literal)
+                else facts.spo.get(o, _NO_VALUES).get(after[0], _EMPTY)
+            )
         else:
             rights = _walk({o}, after, facts, forward=True)
         for left in lefts:
@@ -168,7 +175,7 @@ def key_consequences(
                 holders = facts.subjects(p, o)
                 if not holders or (len(holders) == 1 and s in holders):
                     return  # no one else holds that value
-            if cls in facts.objects(s, _TYPE):
+            if cls in mine.get(_TYPE, _EMPTY):
                 _same_key(s, cls, props, facts, out, (p, o))
 
 
@@ -178,8 +185,15 @@ def type_key_consequences(
     """Append to ``out`` what prp-key derives with ``t`` as the type of one individual, for its
     class's ``keys``."""
     s, _, o = t
+    mine = facts.spo.get(s)
+    if mine is None:
+        return
     for props in keys:
-        _same_key(s, o, props, facts, out)
+        for prop in props:
+            if prop not in mine:
+                break  # s lacks a value of the key: no one shares them all
+        else:
+            _same_key(s, o, props, facts, out)
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:

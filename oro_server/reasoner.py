@@ -229,16 +229,18 @@ class _Base:
         self._facts = facts
 
     def _saturate(
-        self, facts: TripleIndex, queue: list[Triple], log: dict[Triple, bool] | None = None
+        self, facts: TripleIndex, queue: list[Triple], added: list[Triple] | None = None
     ) -> None:
+        """Add the consequences of the queued triples to ``facts`` until nothing new comes,
+        appending to ``added`` each triple it adds."""
         tbox = self._tbox
         while queue:
             t = queue.pop()
             for c in consequences(t, facts, tbox):
                 if facts.add(c):  # new to the closure
-                    if log is not None and c not in log:
-                        log[c] = False
                     queue.append(c)
+                    if added is not None:
+                        added.append(c)
 
     def _schema_change(self, add: Collection[Triple], remove: Collection[Triple]) -> bool:
         return any(is_schema_triple(t) for t in add) or any(
@@ -297,21 +299,19 @@ class IncrementalReasoner(_Base):
         asserted = self._asserted
         tbox = self._tbox
         schema = self._protected  # held by the T-box: no A-box change withdraws them
-        # For every triple whose closure membership changes: was it in the closure before?
-        log: dict[Triple, bool] = {}
         add_set = set(add)
         gone = [t for t in remove if t in asserted and t not in add_set]
-        added_asserted = [t for t in add_set if t not in asserted]
+        added_asserted = {t for t in add_set if t not in asserted}
         removed_asserted = set(gone)
+        # what went from the closure, and what came into it (back, or new) in either step
+        doomed: set[Triple] = set()
+        came: list[Triple] = []
 
         if gone:
             asserted.difference_update(gone)
             # 1. over-delete: everything derivable from what goes, using the old closure
             # what the T-box alone entails stays, and so does what it supports
-            doomed = {t for t in gone if t not in schema}
-            for t in gone:
-                if t in schema:
-                    log[t] = True  # held before, and still: now as an inference
+            doomed = removed_asserted - schema if schema else set(removed_asserted)
             queue = list(doomed)
             # a someValuesFrom type that asserted facts alone give stays: not over-deleted, so
             # neither are its consequences (a neighbour's type, when a new neighbour goes)
@@ -320,56 +320,54 @@ class IncrementalReasoner(_Base):
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
-                    if c not in doomed and c in facts and c not in asserted and c not in schema:
-                        if svf and c[1] == _TYPE and c[2] in svf:
-                            if c in kept:
-                                continue
-                            if asserted_svf(c, facts, asserted, tbox.expressions):
-                                kept.add(c)
-                                continue
-                        doomed.add(c)
-                        queue.append(c)
-            for t in doomed:
-                log[t] = True
-                facts.remove(t)
+                    if c in doomed or c in asserted or (schema and c in schema) or c not in facts:
+                        continue
+                    if svf and c[1] == _TYPE and c[2] in svf:
+                        if c in kept:
+                            continue
+                        if asserted_svf(c, facts, asserted, tbox.expressions):
+                            kept.add(c)
+                            continue
+                    doomed.add(c)
+                    queue.append(c)
+            facts.remove_all(doomed)
             # 2. re-derive what still has a one-step derivation from what is left, then propagate
-            survivors = [t for t in doomed if derivable(t, facts, tbox)]
-            for t in survivors:
-                facts.add(t)
-            self._saturate(facts, survivors, log)
+            # (a term no fact mentions any more gets nothing: see rules.derivable)
+            spo, osp = facts.spo, facts.osp
+            survivors = [
+                t for t in doomed if (t[0] in spo or t[0] in osp) and derivable(t, facts, tbox)
+            ]
+            facts.add_all(survivors)
+            came.extend(survivors)
+            self._saturate(facts, survivors, came)
 
         if added_asserted:
             asserted.update(added_asserted)
-            queue = []
-            for t in added_asserted:
-                if t not in facts:
-                    log.setdefault(t, False)
-                    facts.add(t)
-                    queue.append(t)
-            self._saturate(facts, queue, log)
+            queue = [t for t in added_asserted if facts.add(t)]
+            came.extend(queue)
+            self._saturate(facts, queue, came)
 
         self._digest = moved_digest(self._digest, added_asserted, removed_asserted)
-        return self._deltas(log, set(added_asserted), removed_asserted)
+        return self._deltas(doomed, set(came), added_asserted, removed_asserted)
 
     def _deltas(
-        self, log: dict[Triple, bool], added_asserted: set[Triple], removed_asserted: set[Triple]
+        self,
+        doomed: set[Triple],
+        came: set[Triple],
+        added_asserted: set[Triple],
+        removed_asserted: set[Triple],
     ) -> tuple[Delta, Delta]:
-        facts = self._facts
-        asserted = self._asserted
-        inferred_added: set[Triple] = set()
-        inferred_removed: set[Triple] = set()
-        for t, was_held in log.items():
-            was_asserted = (t in asserted and t not in added_asserted) or t in removed_asserted
-            was_inferred = was_held and not was_asserted
-            now_inferred = t in facts and t not in asserted
-            if now_inferred and not was_inferred:
-                inferred_added.add(t)
-            elif was_inferred and not now_inferred:
-                inferred_removed.add(t)
-        for t in added_asserted:
-            # an assertion of something that was inferred: it is no longer (only) inferred
-            if t not in log and t in facts:
-                inferred_removed.add(t)
+        """The change's deltas, from what went from the closure (``doomed``: the asserted
+        triples that went, and inferences, none of them asserted then), what came into it
+        (``came``: back or new) and what the assertions gained and lost."""
+        inferred_gone = doomed - removed_asserted  # inferences, every one of them
+        # still inferred: back, and not asserted now
+        inferred_removed = inferred_gone - (came - added_asserted)
+        # asserted now, held (as an inference) before and since: not over-deleted, not new
+        inferred_removed |= added_asserted - doomed - came
+        inferred_added = (came - added_asserted) - inferred_gone
+        # asserted before, still held: by the T-box alone (never over-deleted), now inferred
+        inferred_added |= removed_asserted - doomed
         return (
             Delta(frozenset(added_asserted), frozenset(removed_asserted)),
             Delta(frozenset(inferred_added), frozenset(inferred_removed)),

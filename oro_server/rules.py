@@ -145,86 +145,96 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
     """Every triple one rule derives with ``t`` as a premise and the facts as the others (which
     may or may not hold ``t``), all read before the caller adds any. cax-sco goes a step of the
     class hierarchy at a time (the types further up follow from the step's: the closure is the
-    same, and no type is derived once per path to it)."""
+    same, and no type is derived once per path to it). What the T-box's rules fire comes from
+    the class's or the property's plan (:mod:`oro_server.forward_plans`)."""
     s, p, o = t
     out: list[Triple] = []
     emit = out.append
     o_is_resource = not isinstance(o, Literal)
-    ex = tbox.expressions
     if p == _TYPE:
-        for d in tbox.direct_superclasses.get(o, _NONE):  # cax-sco, one step of the hierarchy
-            emit((s, _TYPE, d))
-        class_rules = ex.by_class.get(o)
-        if class_rules is not None:
-            if class_rules.fires_expressions:
-                class_consequences(t, facts, class_rules, out)
-            if class_rules.keys:
-                type_key_consequences(t, facts, class_rules.keys, out)
+        class_plan = tbox.class_plans.get(o)
+        if class_plan is not None:
+            for d in class_plan.superclasses:  # cax-sco, one step of the hierarchy
+                emit((s, _TYPE, d))
+            if class_plan.expressions is not None:
+                class_consequences(t, facts, class_plan.expressions, out)
+            if class_plan.keys:
+                type_key_consequences(t, facts, class_plan.keys, out)
     else:
-        rules = ex.by_property.get(p)
-        if rules is not None:
-            for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
+        plan = tbox.property_plans.get(p)
+        if plan is not None:
+            rules = plan.expressions
+            if rules is not None:
+                for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
+                    emit((s, _TYPE, c))
+                if rules.fires_expressions:
+                    value_consequences(t, facts, rules, out)
+                if rules.chains:
+                    chain_consequences(t, facts, rules.chains, out)
+                if rules.keys:
+                    key_consequences(t, facts, rules.keys, out)
+            for q in plan.superproperties:
+                emit((s, q, o))
+            for c in plan.domains:
                 emit((s, _TYPE, c))
-            if rules.fires_expressions:
-                value_consequences(t, facts, rules, out)
-            if rules.chains:
-                chain_consequences(t, facts, rules.chains, out)
-            if rules.keys:
-                key_consequences(t, facts, rules.keys, out)
-        for q in tbox.superproperties.get(p, _NONE):
-            emit((s, q, o))
-        for c in tbox.domains.get(p, _NONE):
-            emit((s, _TYPE, c))
-        if o_is_resource:
-            for q in tbox.inverses.get(p, _NONE):
-                emit((o, q, s))
-            if p in tbox.symmetric:
-                emit((o, p, s))
-            for c in tbox.ranges.get(p, _NONE):
-                emit((o, _TYPE, c))
-        if p in tbox.transitive:
-            for z in facts.objects(o, p):
-                emit((s, p, z))
-            for x in facts.subjects(p, s):
-                emit((x, p, o))
-        if p in tbox.functional:
-            for o2 in facts.objects(s, p):
-                if o2 != o and o_is_resource and not isinstance(o2, Literal):
-                    emit((o, _SAME, o2))
-                    emit((o2, _SAME, o))
-        if p in tbox.inverse_functional:
-            for s2 in facts.subjects(p, o):
-                if s2 != s:
-                    emit((s, _SAME, s2))
-                    emit((s2, _SAME, s))
-    if p == _SAME:
-        if s != o:
-            emit((o, _SAME, s))
-        for z in facts.objects(o, _SAME):
-            if z != s:
-                emit((s, _SAME, z))
-        for x in facts.subjects(_SAME, s):
-            if x != o:
-                emit((x, _SAME, o))
-        # eq-rep-s / eq-rep-o / eq-rep-p with this equality as the premise
-        for p2, o2 in facts.with_subject(s):
-            if not (p2 == _SAME and o2 == o):
-                emit((o, p2, o2))
-        for s2, p2 in facts.with_object(s):
-            if not (p2 == _SAME and s2 == o):
-                emit((s2, p2, o))
-        for s2, o2 in facts.with_predicate(s):
-            emit((s2, o, o2))
-    # eq-rep-s / eq-rep-o / eq-rep-p with this triple as the premise that gets rewritten
-    for s2 in facts.objects(s, _SAME):
-        if not (p == _SAME and o == s2):
-            emit((s2, p, o))
+            if plan.reverses and o_is_resource:
+                for q in plan.inverses:
+                    emit((o, q, s))
+                if plan.symmetric:
+                    emit((o, p, s))
+                for c in plan.ranges:
+                    emit((o, _TYPE, c))
+            if plan.transitive:
+                for z in facts.objects(o, p):
+                    emit((s, p, z))
+                for x in facts.subjects(p, s):
+                    emit((x, p, o))
+            if plan.functional:
+                for o2 in facts.objects(s, p):
+                    if o2 != o and o_is_resource and not isinstance(o2, Literal):
+                        emit((o, _SAME, o2))
+                        emit((o2, _SAME, o))
+            if plan.inverse_functional:
+                for s2 in facts.subjects(p, o):
+                    if s2 != s:
+                        emit((s, _SAME, s2))
+                        emit((s2, _SAME, s))
+        if p == _SAME:
+            if s != o:
+                emit((o, _SAME, s))
+            for z in facts.objects(o, _SAME):
+                if z != s:
+                    emit((s, _SAME, z))
+            for x in facts.subjects(_SAME, s):
+                if x != o:
+                    emit((x, _SAME, o))
+            # eq-rep-s / eq-rep-o / eq-rep-p with this equality as the premise
+            for p2, o2 in facts.with_subject(s):
+                if not (p2 == _SAME and o2 == o):
+                    emit((o, p2, o2))
+            for s2, p2 in facts.with_object(s):
+                if not (p2 == _SAME and s2 == o):
+                    emit((s2, p2, o))
+            for s2, o2 in facts.with_predicate(s):
+                emit((s2, o, o2))
+    # eq-rep-s / eq-rep-o / eq-rep-p with this triple as the premise that gets rewritten: the
+    # terms the same as s, o and p, read from each one's own entry in the index
+    spo = facts.spo
+    held = spo.get(s)
+    if held is not None and (same := held.get(_SAME)):
+        for s2 in same:
+            if not (p == _SAME and o == s2):
+                emit((s2, p, o))
     if o_is_resource:
-        for o2 in facts.objects(o, _SAME):
-            if not (p == _SAME and s == o2):
-                emit((s, p, o2))
-    for p2 in facts.objects(p, _SAME):
-        emit((s, p2, o))
+        held = spo.get(o)
+        if held is not None and (same := held.get(_SAME)):
+            for o2 in same:
+                if not (p == _SAME and s == o2):
+                    emit((s, p, o2))
+    held = spo.get(p)
+    if held is not None and (same := held.get(_SAME)):
+        for p2 in same:
+            emit((s, p2, o))
     return out
 
 

@@ -32,10 +32,11 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from pyoxigraph import NamedNode
 
+from oro_server.forward_plans import ClassPlan, PropertyPlan, forward_plans
 from oro_server.namespaces import OWL, RDFS, V
 from oro_server.owl_axioms import (
     EXPRESSION_PREDICATES,
@@ -185,6 +186,10 @@ class CompiledTBox:
     #: the classes declared ``owl:Class``, and the object and datatype properties declared
     declared_classes: frozenset[Term] = frozenset()
     declared_properties: frozenset[Term] = frozenset()
+    #: class -> what ``x rdf:type`` it fires forward; property -> what its triples fire forward
+    #: (:mod:`oro_server.forward_plans`: the tables above, sliced per term)
+    class_plans: Mapping[Term, ClassPlan] = field(default_factory=dict)
+    property_plans: Mapping[Term, PropertyPlan] = field(default_factory=dict)
 
     @property
     def seeds(self) -> frozenset[Triple]:
@@ -306,9 +311,25 @@ class CompiledTBox:
             expressions=expressions,
             entailed=frozenset(),
         )
+        class_plans, property_plans = forward_plans(
+            tables.direct_superclasses,
+            tables.superproperties,
+            tables.domains,
+            tables.ranges,
+            tables.inverses,
+            {
+                "transitive": tables.transitive,
+                "symmetric": tables.symmetric,
+                "functional": tables.functional,
+                "inverse_functional": tables.inverse_functional,
+            },
+            expressions,
+        )
         return replace(
             tables,
             entailed=frozenset(tables._entail()),
+            class_plans=class_plans,
+            property_plans=property_plans,
             declared_classes=frozenset(characteristics.get(V.OwlClass, ())),
             declared_properties=frozenset(
                 characteristics.get(V.ObjectProperty, set())
