@@ -21,7 +21,7 @@ a ``hasValue`` literal matches any literal of the same value (dt-eq).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Set
+from collections.abc import Iterator, Mapping, Set
 
 from pyoxigraph import Literal
 
@@ -36,7 +36,6 @@ _TYPE = V.type
 _SAME = V.sameAs
 _THING = V.Thing
 _NONE: frozenset[Term] = frozenset()
-_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def has_type(facts: TripleIndex, y: Term, cls: Term) -> bool:
@@ -82,12 +81,17 @@ def _identify(a: Term, b: Term, out: list[Triple]) -> None:
         out.append((b, _SAME, a))
 
 
-def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: list[Triple]) -> None:
+def class_consequences(
+    t: Triple,
+    facts: TripleIndex,
+    rules: ClassRules,
+    out: list[Triple],
+    held: Mapping[Term, Set[Term]],
+) -> None:
     """Append to ``out`` what the class-expression rules derive from the type triple ``t`` and
-    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given. The subject's
-    values are read from its own entry of the index, once."""
+    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given, and ``held``, the
+    subject's entry of the index (its values by property)."""
     s = t[0]
-    held = facts.spo.get(s, _NO_VALUES)
     if rules.intersections:  # cls-int1
         types = held.get(_TYPE, _NONE)
         for cls, others in rules.intersections:
@@ -125,14 +129,18 @@ def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: li
 
 
 def value_consequences(
-    t: Triple, facts: TripleIndex, rules: PropertyRules, out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    rules: PropertyRules,
+    out: list[Triple],
+    held: Mapping[Term, Set[Term]],
+    held_o: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what the class-expression rules derive from the property triple ``t``
     and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given (but
-    cls-svf2's types: see the module's docstring). The subject's and the value's entries of
-    the index are read once each."""
+    cls-svf2's types: see the module's docstring), and the subject's and the value's entries
+    of the index (``held``, ``held_o``: empty for a literal)."""
     s, p, o = t
-    spo = facts.spo
     o_is_literal = isinstance(o, Literal)
     if rules.svf:  # cls-svf1
         if o_is_literal:
@@ -140,12 +148,11 @@ def value_consequences(
                 if has_type(facts, o, filler):
                     out.append((s, _TYPE, cls))
         else:
-            o_types = spo.get(o, _NO_VALUES).get(_TYPE, _NONE)
+            o_types = held_o.get(_TYPE, _NONE)
             for cls, filler in rules.svf:
                 if filler in o_types:
                     out.append((s, _TYPE, cls))
     if rules.avf or rules.max_one:
-        held = spo.get(s, _NO_VALUES)
         types = held.get(_TYPE, _NONE)
         if rules.avf and not o_is_literal:  # cls-avf
             for cls, filler in rules.avf:

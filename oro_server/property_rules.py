@@ -12,7 +12,7 @@ Called by :mod:`oro_server.rules` with the chains and keys of the triple's prope
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Mapping, Set
 
 from pyoxigraph import Literal
 
@@ -24,7 +24,6 @@ from oro_server.types import Term, Triple
 _TYPE = V.type
 _SAME = V.sameAs
 _EMPTY: frozenset[Term] = frozenset()
-_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def _walk(
@@ -53,10 +52,15 @@ def _walk(
 
 
 def chain_consequences(
-    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...], out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    places: tuple[ChainPlace, ...],
+    out: list[Triple],
+    held_o: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-spo2 derives with ``t`` as one link of a chain, at each of its
-    property's ``places``."""
+    property's ``places``, given ``held_o``, the object's entry of the index (its values by
+    property: empty for a literal)."""
     s, _, o = t
     for prop, before, after in places:
         if not before:
@@ -73,11 +77,7 @@ def chain_consequences(
         if not after:
             rights: Collection[Term] = (o,)
         elif len(after) == 1:
-            rights = (
-                _EMPTY
-                if isinstance(o, Literal)
-                else facts.spo.get(o, _NO_VALUES).get(after[0], _EMPTY)
-            )
+            rights = held_o.get(after[0], _EMPTY)
         else:
             rights = _walk({o}, after, facts, forward=True)
         for left in lefts:
@@ -159,12 +159,13 @@ def key_consequences(
     facts: TripleIndex,
     keys: tuple[tuple[Term, tuple[Term, ...]], ...],
     out: list[Triple],
+    mine: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-key derives with ``t`` as one of its subject's key values,
     for the ``keys`` (class, properties) its property is one property of (then the other
-    individual shares that very value: a derivation without ``t`` needs no ``t``)."""
+    individual shares that very value: a derivation without ``t`` needs no ``t``), given
+    ``mine``, the subject's entry of the index."""
     s, p, o = t
-    mine = facts.spo.get(s, _NO_VALUES)
     holders: set[Term] | frozenset[Term] | None = None
     for cls, props in keys:
         for prop in props:
@@ -180,14 +181,15 @@ def key_consequences(
 
 
 def type_key_consequences(
-    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...], out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    keys: tuple[tuple[Term, ...], ...],
+    out: list[Triple],
+    mine: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-key derives with ``t`` as the type of one individual, for its
-    class's ``keys``."""
+    class's ``keys``, given ``mine``, the individual's entry of the index."""
     s, _, o = t
-    mine = facts.spo.get(s)
-    if mine is None:
-        return
     for props in keys:
         for prop in props:
             if prop not in mine:

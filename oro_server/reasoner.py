@@ -236,7 +236,7 @@ class _Base:
         tbox = self._tbox
         while queue:
             t = queue.pop()
-            for c in consequences(t, facts, tbox):
+            for c in consequences(t, facts, tbox, new_only=True):
                 if facts.add(c):  # new to the closure
                     queue.append(c)
                     if added is not None:
@@ -309,8 +309,10 @@ class IncrementalReasoner(_Base):
 
         if gone:
             asserted.difference_update(gone)
-            # 1. over-delete: everything derivable from what goes, using the old closure
-            # what the T-box alone entails stays, and so does what it supports
+            # 1. over-delete: everything derivable from what goes, using the old closure;
+            # what the T-box alone entails stays (it is taken out of the doomed at the end:
+            # what it supports, over-deleted with it when the over-deletion reaches it, is
+            # re-derived from it in step 2)
             doomed = removed_asserted - schema if schema else set(removed_asserted)
             queue = list(doomed)
             # a someValuesFrom type that asserted facts alone give stays: not over-deleted, so
@@ -320,7 +322,7 @@ class IncrementalReasoner(_Base):
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
-                    if c in doomed or c in asserted or (schema and c in schema) or c not in facts:
+                    if c in doomed or c in asserted or c not in facts:
                         continue
                     if svf and c[1] == _TYPE and c[2] in svf:
                         if c in kept:
@@ -330,6 +332,8 @@ class IncrementalReasoner(_Base):
                             continue
                     doomed.add(c)
                     queue.append(c)
+            if schema:
+                doomed -= schema
             facts.remove_all(doomed)
             # 2. re-derive what still has a one-step derivation from what is left, then propagate
             # (a term no fact mentions any more gets nothing: see rules.derivable)

@@ -55,6 +55,8 @@ from oro_server.types import Inconsistency, Term, Triple
 _TYPE = V.type
 _SAME = V.sameAs
 _NONE: frozenset[Term] = frozenset()
+#: the entry of a term the index holds nothing about
+_NO_VALUES: Mapping[Term, set[Term]] = {}
 
 #: Every rule of the OWL 2 RL/RDF tables applied here, and where (see the module's docstring).
 RULES: Final[Mapping[str, str]] = {
@@ -140,50 +142,79 @@ RULES: Final[Mapping[str, str]] = {
 
 
 def consequences(  # noqa: PLR0915 one block per rule, in one pass
-    t: Triple, facts: TripleIndex, tbox: CompiledTBox
+    t: Triple, facts: TripleIndex, tbox: CompiledTBox, *, new_only: bool = False
 ) -> list[Triple]:
     """Every triple one rule derives with ``t`` as a premise and the facts as the others (which
     may or may not hold ``t``), all read before the caller adds any. cax-sco goes a step of the
     class hierarchy at a time (the types further up follow from the step's: the closure is the
     same, and no type is derived once per path to it). What the T-box's rules fire comes from
-    the class's or the property's plan (:mod:`oro_server.forward_plans`)."""
+    the class's or the property's plan (:mod:`oro_server.forward_plans`).
+
+    With ``new_only`` (an insertion, which adds what is new), the rules that read nothing but
+    the T-box (cax-sco, cls-svf2, prp-dom, prp-rng, prp-symp, prp-inv) leave out the triples
+    the facts hold already: the subject's types, the value's, the reverse triples. The others
+    may still give such triples."""
     s, p, o = t
     out: list[Triple] = []
     emit = out.append
     o_is_resource = not isinstance(o, Literal)
+    # the subject's and the object's entries in the index, read once for every rule
+    spo = facts.spo
+    held_s = spo.get(s, _NO_VALUES)
+    held_o = spo.get(o, _NO_VALUES) if o_is_resource else _NO_VALUES
+    # the subject's types, which need not be derived again (new_only)
+    types = held_s.get(_TYPE, _NONE) if new_only else None
     if p == _TYPE:
         class_plan = tbox.class_plans.get(o)
         if class_plan is not None:
-            for d in class_plan.superclasses:  # cax-sco, one step of the hierarchy
-                emit((s, _TYPE, d))
+            if types is None:
+                for d in class_plan.superclasses:  # cax-sco, one step of the hierarchy
+                    emit((s, _TYPE, d))
+            else:
+                for d in class_plan.superclasses:
+                    if d not in types:
+                        emit((s, _TYPE, d))
             if class_plan.expressions is not None:
-                class_consequences(t, facts, class_plan.expressions, out)
+                class_consequences(t, facts, class_plan.expressions, out, held_s)
             if class_plan.keys:
-                type_key_consequences(t, facts, class_plan.keys, out)
+                type_key_consequences(t, facts, class_plan.keys, out, held_s)
     else:
         plan = tbox.property_plans.get(p)
         if plan is not None:
             rules = plan.expressions
             if rules is not None:
                 for c in rules.svf_any:  # cls-svf2: the holder of any value is an instance
-                    emit((s, _TYPE, c))
+                    if types is None or c not in types:
+                        emit((s, _TYPE, c))
                 if rules.fires_expressions:
-                    value_consequences(t, facts, rules, out)
+                    value_consequences(t, facts, rules, out, held_s, held_o)
                 if rules.chains:
-                    chain_consequences(t, facts, rules.chains, out)
+                    chain_consequences(t, facts, rules.chains, out, held_o)
                 if rules.keys:
-                    key_consequences(t, facts, rules.keys, out)
+                    key_consequences(t, facts, rules.keys, out, held_s)
             for q in plan.superproperties:
                 emit((s, q, o))
             for c in plan.domains:
-                emit((s, _TYPE, c))
+                if types is None or c not in types:
+                    emit((s, _TYPE, c))
             if plan.reverses and o_is_resource:
-                for q in plan.inverses:
-                    emit((o, q, s))
-                if plan.symmetric:
-                    emit((o, p, s))
-                for c in plan.ranges:
-                    emit((o, _TYPE, c))
+                if new_only:
+                    for q in plan.inverses:
+                        if s not in held_o.get(q, _NONE):
+                            emit((o, q, s))
+                    if plan.symmetric and s not in held_o.get(p, _NONE):
+                        emit((o, p, s))
+                    o_types = held_o.get(_TYPE, _NONE)
+                    for c in plan.ranges:
+                        if c not in o_types:
+                            emit((o, _TYPE, c))
+                else:
+                    for q in plan.inverses:
+                        emit((o, q, s))
+                    if plan.symmetric:
+                        emit((o, p, s))
+                    for c in plan.ranges:
+                        emit((o, _TYPE, c))
             if plan.transitive:
                 for z in facts.objects(o, p):
                     emit((s, p, z))
@@ -219,18 +250,14 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
                 emit((s2, o, o2))
     # eq-rep-s / eq-rep-o / eq-rep-p with this triple as the premise that gets rewritten: the
     # terms the same as s, o and p, read from each one's own entry in the index
-    spo = facts.spo
-    held = spo.get(s)
-    if held is not None and (same := held.get(_SAME)):
+    if same := held_s.get(_SAME):
         for s2 in same:
             if not (p == _SAME and o == s2):
                 emit((s2, p, o))
-    if o_is_resource:
-        held = spo.get(o)
-        if held is not None and (same := held.get(_SAME)):
-            for o2 in same:
-                if not (p == _SAME and s == o2):
-                    emit((s, p, o2))
+    if same := held_o.get(_SAME):
+        for o2 in same:
+            if not (p == _SAME and s == o2):
+                emit((s, p, o2))
     held = spo.get(p)
     if held is not None and (same := held.get(_SAME)):
         for p2 in same:
