@@ -145,8 +145,12 @@ class PropertyRules:
     hv: _Pairs
     #: the max (qualified) cardinality 1 restrictions on ``P`` (cls-maxc2, cls-maxqc3/4)
     max_one: tuple[MaxRule, ...]
-    #: each place of ``P`` in a chain (prp-spo2)
+    #: each place of ``P`` in a chain of three links or more (prp-spo2)
     chains: tuple[ChainPlace, ...]
+    #: (chain property, the second link) of each two-link chain ``P`` is the first link of
+    chain_next: _Pairs
+    #: (chain property, the first link) of each two-link chain ``P`` is the second link of
+    chain_prev: _Pairs
     #: (class, properties) of each key ``P`` is one property of (prp-key)
     keys: tuple[tuple[Term, tuple[Term, ...]], ...]
     #: whether a class-expression rule that reads other facts fires (svf, avf, hv, max: not
@@ -453,7 +457,13 @@ def _forward_rules(
         c_max[rule[0]].append(rule)
         if rule[3] is not None and rule[3] != V.Thing:
             c_maxq[rule[3]].append(rule)
+    p_next: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
+    p_prev: dict[Term, list[tuple[Term, Term]]] = defaultdict(list)
     for prop, chain in chains:
+        if len(chain) == 2:
+            p_next[chain[0]].append((prop, chain[1]))
+            p_prev[chain[1]].append((prop, chain[0]))
+            continue
         for k, member in enumerate(chain):
             p_chains[member].append((prop, chain[:k][::-1], chain[k + 1 :]))
     for cls, props in keys:
@@ -479,7 +489,7 @@ def _forward_rules(
             fires_expressions=any((intersects, svf_values, avf, hv, max_restricted, max_qualified)),
         )
     properties: dict[Term, PropertyRules] = {}
-    for p in {*p_any, *p_svf, *p_avf, *p_hv, *p_max, *p_chains, *p_keys}:
+    for p in {*p_any, *p_svf, *p_avf, *p_hv, *p_max, *p_chains, *p_next, *p_prev, *p_keys}:
         svf, avf, hv, max_one = get(p_svf, p), get(p_avf, p), get(p_hv, p), get(p_max, p)
         properties[p] = PropertyRules(
             svf_any=get(p_any, p),
@@ -488,6 +498,8 @@ def _forward_rules(
             hv=hv,
             max_one=max_one,
             chains=get(p_chains, p),
+            chain_next=get(p_next, p),
+            chain_prev=get(p_prev, p),
             keys=get(p_keys, p),
             fires_expressions=any((svf, avf, hv, max_one)),
         )

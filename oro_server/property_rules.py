@@ -8,6 +8,9 @@
 
 Called by :mod:`oro_server.rules` with the chains and keys of the triple's property or class
 (:class:`~oro_server.owl_axioms.PropertyRules`, :class:`~oro_server.owl_axioms.ClassRules`).
+A two-link chain, one step to either side of the triple, is joined forward by
+:func:`oro_server.rules.consequences` itself, from the record's ``chain_next`` and
+``chain_prev``; :func:`chain_consequences` takes the longer ones.
 """
 
 from __future__ import annotations

@@ -188,7 +188,17 @@ def consequences(  # noqa: PLR0915 one block per rule, in one pass
                         emit((s, _TYPE, c))
                 if rules.fires_expressions:
                     value_consequences(t, facts, rules, out, held_s, held_o)
-                if rules.chains:
+                for chain, link in rules.chain_next:  # prp-spo2, t the first of two links
+                    for right in held_o.get(link, _NONE):
+                        emit((s, chain, right))
+                if rules.chain_prev:  # prp-spo2, t the second of two links
+                    by_value = facts.pos
+                    for chain, link in rules.chain_prev:
+                        holders = by_value.get(link)
+                        if holders is not None:
+                            for left in holders.get(s, _NONE):
+                                emit((left, chain, o))
+                if rules.chains:  # prp-spo2, longer chains
                     chain_consequences(t, facts, rules.chains, out, held_o)
                 if rules.keys:
                     key_consequences(t, facts, rules.keys, out, held_s)
