@@ -234,13 +234,22 @@ class _Base:
         """Add the consequences of the queued triples to ``facts`` until nothing new comes,
         appending to ``added`` each triple it adds."""
         tbox = self._tbox
+        spo = facts.spo
         while queue:
             t = queue.pop()
+            fresh = []  # what the closure does not hold yet, read from its entries
             for c in consequences(t, facts, tbox, new_only=True):
-                if facts.add(c):  # new to the closure
-                    queue.append(c)
-                    if added is not None:
-                        added.append(c)
+                held = spo.get(c[0])
+                if held is None or (values := held.get(c[1])) is None or c[2] not in values:
+                    fresh.append(c)
+            if not fresh:
+                continue
+            # all of them at once (consequences read the facts before any is added)
+            if facts.add_all(fresh) != len(fresh):
+                fresh = list(dict.fromkeys(fresh))  # one rule's triple given by another too
+            queue.extend(fresh)
+            if added is not None:
+                added.extend(fresh)
 
     def _schema_change(self, add: Collection[Triple], remove: Collection[Triple]) -> bool:
         return any(is_schema_triple(t) for t in add) or any(
@@ -319,11 +328,15 @@ class IncrementalReasoner(_Base):
             # neither are its consequences (a neighbour's type, when a new neighbour goes)
             svf = tbox.expressions.svf_of
             kept: set[Triple] = set()  # such types found so far (asserted facts stay meanwhile)
+            spo = facts.spo  # whether the closure holds a triple, read from its entries
             while queue:
                 t = queue.pop()
                 for c in consequences(t, facts, tbox):
-                    if c in doomed or c in asserted or c not in facts:
+                    if c in doomed or c in asserted:
                         continue
+                    held = spo.get(c[0])
+                    if held is None or (values := held.get(c[1])) is None or c[2] not in values:
+                        continue  # not in the closure
                     if svf and c[1] == _TYPE and c[2] in svf:
                         if c in kept:
                             continue
@@ -337,7 +350,7 @@ class IncrementalReasoner(_Base):
             facts.remove_all(doomed)
             # 2. re-derive what still has a one-step derivation from what is left, then propagate
             # (a term no fact mentions any more gets nothing: see rules.derivable)
-            spo, osp = facts.spo, facts.osp
+            osp = facts.osp
             survivors = [
                 t for t in doomed if (t[0] in spo or t[0] in osp) and derivable(t, facts, tbox)
             ]
