@@ -370,6 +370,21 @@ def test_prp_spo2_a_chain_of_any_length_makes_its_property(build: Build) -> None
     assert (X, S, W) not in r.facts
 
 
+def test_prp_spo2_a_two_link_chain_whichever_link_comes_last(build: Build) -> None:
+    r = build(":s owl:propertyChainAxiom (:p :q) .")
+    add(r, (X, P, Y))
+    add(r, (Y, Q, Z))  # the second link last: joined to the left
+    assert (X, S, Z) in r.facts
+    remove(r, (X, P, Y))
+    assert (X, S, Z) not in r.facts
+    add(r, (X, P, Y))  # the first link last: joined to the right
+    assert (X, S, Z) in r.facts
+    remove(r, (Y, Q, Z))
+    assert (X, S, Z) not in r.facts
+    add(r, (Z, P, Y))  # a link alone makes nothing
+    assert not list(r.facts.match(None, S, None))
+
+
 def test_prp_spo2_a_chain_of_one_property_repeated(build: Build) -> None:
     r = build(":s owl:propertyChainAxiom (:p :p) .")
     add(r, (X, P, Y), (Y, P, Z))
