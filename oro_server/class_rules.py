@@ -107,25 +107,29 @@ def class_consequences(
             if holders is not None:
                 for x in holders.get(s, _NONE):
                     out.append((x, _TYPE, cls))
-    for prop, filler in rules.avf:  # cls-avf, s as the restricted one
-        for y in held.get(prop, _NONE):
-            if not isinstance(y, Literal):
-                out.append((y, _TYPE, filler))
-    for prop, value in rules.hv:  # cls-hv1
-        out.append((s, prop, value))
-    for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
-        values_held = held.get(rule[1], _NONE)
-        if len(values_held) < 2:
-            continue  # one value or none: nothing to identify
-        values = [y for y in values_held if qualifies(facts, y, rule)]
-        for i, a in enumerate(values):
-            for b in values[i + 1 :]:
-                _identify(a, b, out)
-    for rule in rules.max_qualified:  # cls-maxqc3, s as a qualified value
-        for x in holders_of_type(facts, rule[1], s, rule[0]):
-            for y in facts.objects(x, rule[1]):
-                if y != s and qualifies(facts, y, rule):
-                    _identify(s, y, out)
+    if rules.avf:  # cls-avf, s as the restricted one
+        for prop, filler in rules.avf:
+            for y in held.get(prop, _NONE):
+                if not isinstance(y, Literal):
+                    out.append((y, _TYPE, filler))
+    if rules.hv:  # cls-hv1
+        for prop, value in rules.hv:
+            out.append((s, prop, value))
+    if rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
+        for rule in rules.max_restricted:
+            values_held = held.get(rule[1], _NONE)
+            if len(values_held) < 2:
+                continue  # one value or none: nothing to identify
+            values = [y for y in values_held if qualifies(facts, y, rule)]
+            for i, a in enumerate(values):
+                for b in values[i + 1 :]:
+                    _identify(a, b, out)
+    if rules.max_qualified:  # cls-maxqc3, s as a qualified value
+        for rule in rules.max_qualified:
+            for x in holders_of_type(facts, rule[1], s, rule[0]):
+                for y in facts.objects(x, rule[1]):
+                    if y != s and qualifies(facts, y, rule):
+                        _identify(s, y, out)
 
 
 def value_consequences(

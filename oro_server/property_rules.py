@@ -169,16 +169,15 @@ def key_consequences(
     individual shares that very value: a derivation without ``t`` needs no ``t``), given
     ``mine``, the subject's entry of the index."""
     s, p, o = t
-    holders: set[Term] | frozenset[Term] | None = None
+    by_value = facts.pos.get(p)
+    holders = _EMPTY if by_value is None else by_value.get(o, _EMPTY)
+    if not holders or (len(holders) == 1 and s in holders):
+        return  # no one else holds that value
     for cls, props in keys:
         for prop in props:
             if prop not in mine:
                 break  # s lacks a value of the key
         else:
-            if holders is None:
-                holders = facts.subjects(p, o)
-                if not holders or (len(holders) == 1 and s in holders):
-                    return  # no one else holds that value
             if cls in mine.get(_TYPE, _EMPTY):
                 _same_key(s, cls, props, facts, out, (p, o))
 
