@@ -237,7 +237,7 @@ class _Base:
         spo = facts.spo
         while queue:
             t = queue.pop()
-            fresh = []  # what the closure does not hold yet, read from its entries
+            fresh: list[Triple] = []  # what the closure does not hold yet, read from its entries
             for c in consequences(t, facts, tbox, new_only=True):
                 held = spo.get(c[0])
                 if held is None or (values := held.get(c[1])) is None or c[2] not in values:
@@ -378,11 +378,13 @@ class IncrementalReasoner(_Base):
         triples that went, and inferences, none of them asserted then), what came into it
         (``came``: back or new) and what the assertions gained and lost."""
         inferred_gone = doomed - removed_asserted  # inferences, every one of them
-        # still inferred: back, and not asserted now
-        inferred_removed = inferred_gone - (came - added_asserted)
+        came_inferred = came - added_asserted  # held now, and not asserted
+        # inferences that went and did not come back as inferences
+        inferred_removed = inferred_gone - came_inferred
         # asserted now, held (as an inference) before and since: not over-deleted, not new
         inferred_removed |= added_asserted - doomed - came
-        inferred_added = (came - added_asserted) - inferred_gone
+        # inferences now that were not before: new, or asserted before
+        inferred_added = came_inferred - inferred_gone
         # asserted before, still held: by the T-box alone (never over-deleted), now inferred
         inferred_added |= removed_asserted - doomed
         return (
