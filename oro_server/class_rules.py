@@ -21,7 +21,7 @@ a ``hasValue`` literal matches any literal of the same value (dt-eq).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Set
+from collections.abc import Iterator, Mapping, Set
 
 from pyoxigraph import Literal
 
@@ -81,68 +81,98 @@ def _identify(a: Term, b: Term, out: list[Triple]) -> None:
         out.append((b, _SAME, a))
 
 
-def class_consequences(t: Triple, facts: TripleIndex, rules: ClassRules, out: list[Triple]) -> None:
+def class_consequences(
+    t: Triple,
+    facts: TripleIndex,
+    rules: ClassRules,
+    out: list[Triple],
+    held: Mapping[Term, Set[Term]],
+) -> None:
     """Append to ``out`` what the class-expression rules derive from the type triple ``t`` and
-    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given."""
+    the facts, its class's :class:`~oro_server.owl_axioms.ClassRules` given, and ``held``, the
+    subject's entry of the index (its values by property)."""
     s = t[0]
     if rules.intersections:  # cls-int1
-        types = facts.objects(s, _TYPE)
+        types = held.get(_TYPE, _NONE)
         for cls, others in rules.intersections:
             for m in others:
                 if m not in types:
                     break
             else:
                 out.append((s, _TYPE, cls))
-    for cls, prop in rules.svf_values:  # cls-svf1, s as the value
-        for x in facts.subjects(prop, s):
-            out.append((x, _TYPE, cls))
-    for prop, filler in rules.avf:  # cls-avf, s as the restricted one
-        for y in facts.objects(s, prop):
-            if not isinstance(y, Literal):
-                out.append((y, _TYPE, filler))
-    for prop, value in rules.hv:  # cls-hv1
-        out.append((s, prop, value))
-    for rule in rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
-        held = facts.objects(s, rule[1])
-        if len(held) < 2:
-            continue  # one value or none: nothing to identify
-        values = [y for y in held if qualifies(facts, y, rule)]
-        for i, a in enumerate(values):
-            for b in values[i + 1 :]:
-                _identify(a, b, out)
-    for rule in rules.max_qualified:  # cls-maxqc3, s as a qualified value
-        for x in holders_of_type(facts, rule[1], s, rule[0]):
-            for y in facts.objects(x, rule[1]):
-                if y != s and qualifies(facts, y, rule):
-                    _identify(s, y, out)
+    if rules.svf_values:  # cls-svf1, s as the value
+        by_value = facts.pos
+        for cls, prop in rules.svf_values:
+            holders = by_value.get(prop)
+            if holders is not None:
+                for x in holders.get(s, _NONE):
+                    out.append((x, _TYPE, cls))
+    if rules.avf:  # cls-avf, s as the restricted one
+        for prop, filler in rules.avf:
+            for y in held.get(prop, _NONE):
+                if not isinstance(y, Literal):
+                    out.append((y, _TYPE, filler))
+    if rules.hv:  # cls-hv1
+        for prop, value in rules.hv:
+            out.append((s, prop, value))
+    if rules.max_restricted:  # cls-maxc2, cls-maxqc3/4, s restricted
+        for rule in rules.max_restricted:
+            values_held = held.get(rule[1], _NONE)
+            if len(values_held) < 2:
+                continue  # one value or none: nothing to identify
+            values = [y for y in values_held if qualifies(facts, y, rule)]
+            for i, a in enumerate(values):
+                for b in values[i + 1 :]:
+                    _identify(a, b, out)
+    if rules.max_qualified:  # cls-maxqc3, s as a qualified value
+        for rule in rules.max_qualified:
+            for x in holders_of_type(facts, rule[1], s, rule[0]):
+                for y in facts.objects(x, rule[1]):
+                    if y != s and qualifies(facts, y, rule):
+                        _identify(s, y, out)
 
 
 def value_consequences(
-    t: Triple, facts: TripleIndex, rules: PropertyRules, out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    rules: PropertyRules,
+    out: list[Triple],
+    held: Mapping[Term, Set[Term]],
+    held_o: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what the class-expression rules derive from the property triple ``t``
     and the facts, its property's :class:`~oro_server.owl_axioms.PropertyRules` given (but
-    cls-svf2's types: see the module's docstring)."""
+    cls-svf2's types: see the module's docstring), and the subject's and the value's entries
+    of the index (``held``, ``held_o``: empty for a literal)."""
     s, p, o = t
-    for cls, filler in rules.svf:  # cls-svf1
-        if has_type(facts, o, filler):
-            out.append((s, _TYPE, cls))
-    types = facts.objects(s, _TYPE) if rules.avf or rules.max_one else _NONE
-    if rules.avf and not isinstance(o, Literal):  # cls-avf
-        for cls, filler in rules.avf:
-            if cls in types:
-                out.append((o, _TYPE, filler))
+    o_is_literal = isinstance(o, Literal)
+    if rules.svf:  # cls-svf1
+        if o_is_literal:
+            for cls, filler in rules.svf:
+                if has_type(facts, o, filler):
+                    out.append((s, _TYPE, cls))
+        else:
+            o_types = held_o.get(_TYPE, _NONE)
+            for cls, filler in rules.svf:
+                if filler in o_types:
+                    out.append((s, _TYPE, cls))
+    if rules.avf or rules.max_one:
+        types = held.get(_TYPE, _NONE)
+        if rules.avf and not o_is_literal:  # cls-avf
+            for cls, filler in rules.avf:
+                if cls in types:
+                    out.append((o, _TYPE, filler))
+        if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
+            values = held.get(p, _NONE)
+            if len(values) > 1 or (values and o not in values):  # a value besides o
+                for rule in rules.max_one:
+                    if rule[0] in types and qualifies(facts, o, rule):
+                        for y in values:
+                            if y != o and qualifies(facts, y, rule):
+                                _identify(o, y, out)
     for cls, value in rules.hv:  # cls-hv2
         if same_term(value, o):
             out.append((s, _TYPE, cls))
-    if rules.max_one:  # cls-maxc2, cls-maxqc3/4, o as a value
-        held = facts.objects(s, p)
-        if len(held) > 1 or (held and o not in held):  # a value besides o
-            for rule in rules.max_one:
-                if rule[0] in types and qualifies(facts, o, rule):
-                    for y in held:
-                        if y != o and qualifies(facts, y, rule):
-                            _identify(o, y, out)
 
 
 def class_derivable(t: Triple, facts: TripleIndex, ex: Expressions) -> bool:

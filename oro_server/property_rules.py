@@ -8,11 +8,14 @@
 
 Called by :mod:`oro_server.rules` with the chains and keys of the triple's property or class
 (:class:`~oro_server.owl_axioms.PropertyRules`, :class:`~oro_server.owl_axioms.ClassRules`).
+A two-link chain, one step to either side of the triple, is joined forward by
+:func:`oro_server.rules.consequences` itself, from the record's ``chain_next`` and
+``chain_prev``; :func:`chain_consequences` takes the longer ones.
 """
 
 from __future__ import annotations
 
-from collections.abc import Collection
+from collections.abc import Collection, Mapping, Set
 
 from pyoxigraph import Literal
 
@@ -24,7 +27,6 @@ from oro_server.types import Term, Triple
 _TYPE = V.type
 _SAME = V.sameAs
 _EMPTY: frozenset[Term] = frozenset()
-_NO_VALUES: dict[Term, set[Term]] = {}
 
 
 def _walk(
@@ -53,16 +55,24 @@ def _walk(
 
 
 def chain_consequences(
-    t: Triple, facts: TripleIndex, places: tuple[ChainPlace, ...], out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    places: tuple[ChainPlace, ...],
+    out: list[Triple],
+    held_o: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-spo2 derives with ``t`` as one link of a chain, at each of its
-    property's ``places``."""
+    property's ``places``, given ``held_o``, the object's entry of the index (its values by
+    property: empty for a literal)."""
     s, _, o = t
     for prop, before, after in places:
         if not before:
             lefts: Collection[Term] = (s,)
         elif len(before) == 1:
-            lefts = facts.subjects(before[0], s)
+            holders = facts.pos.get(before[0])
+            if holders is None:
+                continue
+            lefts = holders.get(s, _EMPTY)
         else:
             lefts = _walk({s}, before, facts, forward=False)
         if not lefts:
@@ -70,7 +80,7 @@ def chain_consequences(
         if not after:
             rights: Collection[Term] = (o,)
         elif len(after) == 1:
-            rights = _EMPTY if isinstance(o, Literal) else facts.objects(o, after[0])
+            rights = held_o.get(after[0], _EMPTY)
         else:
             rights = _walk({o}, after, facts, forward=True)
         for left in lefts:
@@ -152,34 +162,42 @@ def key_consequences(
     facts: TripleIndex,
     keys: tuple[tuple[Term, tuple[Term, ...]], ...],
     out: list[Triple],
+    mine: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-key derives with ``t`` as one of its subject's key values,
     for the ``keys`` (class, properties) its property is one property of (then the other
-    individual shares that very value: a derivation without ``t`` needs no ``t``)."""
+    individual shares that very value: a derivation without ``t`` needs no ``t``), given
+    ``mine``, the subject's entry of the index."""
     s, p, o = t
-    mine = facts.spo.get(s, _NO_VALUES)
-    holders: set[Term] | frozenset[Term] | None = None
+    by_value = facts.pos.get(p)
+    holders = _EMPTY if by_value is None else by_value.get(o, _EMPTY)
+    if not holders or (len(holders) == 1 and s in holders):
+        return  # no one else holds that value
     for cls, props in keys:
         for prop in props:
             if prop not in mine:
                 break  # s lacks a value of the key
         else:
-            if holders is None:
-                holders = facts.subjects(p, o)
-                if not holders or (len(holders) == 1 and s in holders):
-                    return  # no one else holds that value
-            if cls in facts.objects(s, _TYPE):
+            if cls in mine.get(_TYPE, _EMPTY):
                 _same_key(s, cls, props, facts, out, (p, o))
 
 
 def type_key_consequences(
-    t: Triple, facts: TripleIndex, keys: tuple[tuple[Term, ...], ...], out: list[Triple]
+    t: Triple,
+    facts: TripleIndex,
+    keys: tuple[tuple[Term, ...], ...],
+    out: list[Triple],
+    mine: Mapping[Term, Set[Term]],
 ) -> None:
     """Append to ``out`` what prp-key derives with ``t`` as the type of one individual, for its
-    class's ``keys``."""
+    class's ``keys``, given ``mine``, the individual's entry of the index."""
     s, _, o = t
     for props in keys:
-        _same_key(s, o, props, facts, out)
+        for prop in props:
+            if prop not in mine:
+                break  # s lacks a value of the key: no one shares them all
+        else:
+            _same_key(s, o, props, facts, out)
 
 
 def key_identifies(a: Term, b: Term, facts: TripleIndex, ex: Expressions) -> bool:
