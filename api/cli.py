@@ -19,11 +19,13 @@ from typing import TYPE_CHECKING, Any
 
 import uvicorn
 from fastapi import FastAPI
+from pydantic import ValidationError
 
 from api.app import create_app
 from api.oro_socket.server import OroSocketServer, refusal
 from api.settings import LOOPBACK, ServerSettings
 from contracts.errors import OroError
+from oro_server.exceptions import InvalidArgument
 from oro_server.kb import KnowledgeBase
 from serving.http_protocol import HttpProtocol
 
@@ -124,7 +126,25 @@ def settings_from(args: argparse.Namespace) -> ServerSettings:
     }
     if args.ontology:
         given["ontology"] = tuple(args.ontology)
-    return ServerSettings(**given)
+    try:
+        return ServerSettings(**given)
+    except ValidationError as e:
+        raise InvalidArgument(_refused(e, given), field=_first_field(e)) from None
+
+
+def _refused(error: ValidationError, given: dict[str, Any]) -> str:
+    """Each refused setting, named as it was given (its flag or its variable), and why."""
+    parts = []
+    for item in error.errors():
+        name = str(item["loc"][0]) if item["loc"] else "settings"
+        source = "on the command line" if name in given else f"ORO_{name.upper()}"
+        parts.append(f"{name} ({source}): {item['msg']}, not {item['input']!r}")
+    return "; ".join(parts)
+
+
+def _first_field(error: ValidationError) -> str:
+    loc = error.errors()[0]["loc"]
+    return str(loc[0]) if loc else "settings"
 
 
 def serve(args: argparse.Namespace) -> int:

@@ -8,7 +8,7 @@ import pytest
 
 from api.cli import serve, settings_from, startup_lines
 from api.settings import ServerSettings
-from oro_server.cli import build_parser
+from oro_server.cli import build_parser, main
 
 
 def test_a_data_dir_that_cannot_hold_the_store_is_exit_1_with_the_reason(
@@ -66,6 +66,14 @@ def test_a_history_retention_that_is_not_a_positive_time_is_refused_by_name(
     assert "--history-retention" in capsys.readouterr().err
 
 
+def test_the_store_writers_priority_comes_from_the_environment(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    assert settings_from(build_parser().parse_args(["serve"])).core().store_writer_nice == 19
+    monkeypatch.setenv("ORO_STORE_WRITER_NICE", "0")
+    assert settings_from(build_parser().parse_args(["serve"])).core().store_writer_nice == 0
+
+
 SCENARIO = """\
 entities:
   - id: TABLE
@@ -98,4 +106,29 @@ def test_a_scenario_fact_the_knowledge_base_refuses_is_exit_2_before_start_up(
     err = capsys.readouterr().err
     assert err.startswith(f"oro serve: --scenario: {path}: entities[0].facts: ")
     assert reason in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("variable", "value", "named"),
+    [
+        ("ORO_STORE_WRITER_NICE", "25", "store_writer_nice (ORO_STORE_WRITER_NICE)"),
+        ("ORO_HISTORY_RETENTION_S", "-1", "history_retention_s (ORO_HISTORY_RETENTION_S)"),
+        ("ORO_PORT", "http", "port (ORO_PORT)"),
+    ],
+)
+def test_a_setting_refused_from_the_environment_is_named_without_a_traceback(
+    variable: str,
+    value: str,
+    named: str,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    monkeypatch.setenv(variable, value)
+
+    assert main(["serve", "--memory"]) == 2
+
+    err = capsys.readouterr().err
+    assert err.startswith(f"oro serve: {named}: ")
+    assert repr(value) in err
     assert "Traceback" not in err
