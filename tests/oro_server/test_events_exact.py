@@ -1,0 +1,202 @@
+"""The bus's events through the knowledge base equal a full evaluation before and after each
+revision, over random revisions of several models.
+
+One-pattern subscriptions are delivered from the revision's changes alone, so every path that
+makes changes must make exact ones: the incremental reasoner (additions, removals of supported
+inferences, T-box axioms told at run time), shared reasoning (families forming, absorbing,
+splitting), lifespans expiring, a model created later, and a knowledge base reopened from its
+durable store. Each subscription watches every model, for every trigger.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from contracts.enums import Trigger
+from oro_server import matching
+from oro_server.clock import FakeClock
+from oro_server.events import Event
+from oro_server.grammar import parse_patterns
+from oro_server.kb import KnowledgeBase
+from oro_server.models import ALL
+from oro_server.queries import build_query
+from oro_server.settings import CoreSettings
+from oro_server.types import Revision, Term, Triple
+from tests.oro_server.reasoning_fixtures import TBOX
+from tests.oro_server.test_shared_reasoning import EXPRESSIONS
+
+AGENTS = ["PATRICK rdf:type Human", "BOB rdf:type Human"]
+MODELS = ("myself", "BOB", "PATRICK")
+NAMES = ["A", "B", "BOB", "PATRICK", "myself"]
+PROPERTIES = ["isOn", "isIn", "isAt", "isUnder", "isNextTo", "isPartOf", "hasOwner", "likes"]
+CLASSES = ["Box", "Container", "Human", "Agent", "Pair", "Toy", "NearAHuman"]
+#: T-box axioms a model may be told at run time
+AXIOMS = [
+    "Box rdfs:subClassOf Container",
+    "Toy rdfs:subClassOf Box",
+    "likes rdfs:subPropertyOf isNextTo",
+    "likes rdf:type owl:TransitiveProperty",
+    "isAt owl:inverseOf hosts",
+    "Toy owl:equivalentClass Pair",
+]
+
+fact = st.one_of(
+    st.builds(
+        lambda s, p, o: f"{s} {p} {o}",
+        st.sampled_from(NAMES),
+        st.sampled_from(PROPERTIES),
+        st.sampled_from(NAMES),
+    ),
+    st.builds(lambda s, c: f"{s} rdf:type {c}", st.sampled_from(NAMES), st.sampled_from(CLASSES)),
+    st.sampled_from(AXIOMS),
+)
+slot = st.sampled_from(["?x", "?y", "*"])
+term = st.one_of(slot, st.sampled_from(NAMES))
+pattern = st.one_of(
+    st.builds(
+        lambda s, p, o: f"{s} {p} {o}",
+        term,
+        st.one_of(st.sampled_from(["?p", "*"]), st.sampled_from([*PROPERTIES, "rdfs:subClassOf"])),
+        term,
+    ),
+    st.builds(lambda s, c: f"{s} rdf:type {c}", term, st.one_of(slot, st.sampled_from(CLASSES))),
+)
+targets = st.lists(st.sampled_from(MODELS), min_size=1, max_size=3, unique=True)
+operation = st.one_of(
+    st.tuples(
+        st.just("add"), targets, st.lists(fact, min_size=1, max_size=3), st.sampled_from([None, 5])
+    ),
+    st.tuples(st.just("remove"), targets, st.lists(fact, min_size=1, max_size=3), st.none()),
+    st.tuples(st.just("remove"), targets, st.just(["?s ?p ?o"]), st.none()),
+    st.tuples(st.just("expire"), st.just([]), st.just([]), st.none()),
+    st.tuples(st.just("create"), st.just([]), st.just([]), st.none()),
+    st.tuples(st.just("reopen"), st.just([]), st.just([]), st.none()),
+)
+
+_Keys = set[frozenset[tuple[str, Term]]]
+
+
+@dataclass
+class Watch:
+    patterns: list[str]
+    trigger: Trigger
+    events: list[Event] = field(default_factory=list)
+
+
+class Harness:
+    """A durable knowledge base, its subscriptions, and the full evaluations to compare with."""
+
+    def __init__(self, folder: Path, subscriptions: Sequence[list[str]]) -> None:
+        ontology = folder / "tbox.ttl"
+        ontology.write_text("".join(f"{s} {p} {o} .\n" for s, p, o in TBOX) + EXPRESSIONS)
+        self.settings = CoreSettings(
+            data_dir=folder / "kb", ontology_files=(ontology,), belief_depth=2
+        )
+        self.clock = FakeClock()
+        self.subscriptions = subscriptions
+        self.kb = KnowledgeBase(self.settings, clock=self.clock)
+        self.kb.add(AGENTS)
+        self.kb.revise(add=AGENTS, models=list(MODELS[1:]))
+        self.watches: list[Watch] = []
+        self.subscribe()
+
+    def subscribe(self) -> None:
+        self.watches = []
+        for patterns in self.subscriptions:
+            for trigger in Trigger:
+                watch = Watch(patterns, trigger)
+                self.kb.subscribe(patterns, watch.events.append, models=ALL, trigger=trigger)
+                self.watches.append(watch)
+
+    def reopen(self) -> None:
+        self.kb.close()
+        self.kb = KnowledgeBase(self.settings, clock=self.clock)
+        self.subscribe()
+
+    def full(self, model: str, patterns: list[str]) -> _Keys:
+        query = build_query(parse_patterns(patterns), None, ())
+        view = self.kb._view(self.kb._registry.get(model))
+        rows = matching.solutions(view, query.patterns, query.variables)
+        return {frozenset(row.items()) for row in rows}
+
+    def facts(self) -> dict[str, set[Triple]]:
+        """Every model's own facts (its reasoner's: asserted and inferred, no T-box)."""
+        return {m: set(self.kb._registry.get(m).reasoner.facts) for m in self.kb.models()}
+
+    def state(self) -> dict[tuple[int, str], _Keys]:
+        return {
+            (i, model): self.full(model, watch.patterns)
+            for i, watch in enumerate(self.watches)
+            for model in self.kb.models()
+        }
+
+    def run(self, kind: str, models: list[str], statements: list[str], life: int | None) -> None:
+        before = self.state()
+        held = self.facts()
+        for watch in self.watches:
+            watch.events.clear()
+        revisions: list[Revision] = []
+        self.kb.add_revision_listener(revisions.append)
+        if kind == "add":
+            self.kb.revise(add=statements, models=models, lifespan_s=life)
+        elif kind == "remove":
+            self.kb.revise(remove=statements, models=models)
+        elif kind == "expire":
+            self.clock.advance(6)
+            self.kb.expire()
+        elif kind == "create":
+            self.kb.create_model("BOB~PATRICK")
+        self.kb.remove_revision_listener(revisions.append)
+        assert len(revisions) <= 1  # one revision: the events are its own
+        # the revision's changes are exact: what each says appeared did not hold, and so on
+        now_held = self.facts()
+        changes = {c.model: c for r in revisions for c in r.changes}
+        for model, facts in now_held.items():
+            was_held = held.get(model, set())
+            change = changes.get(model)
+            added = set(change.visible_added) if change else set()
+            removed = set(change.visible_removed) if change else set()
+            assert added == facts - was_held, (kind, model)
+            assert removed == was_held - facts, (kind, model)
+        after = self.state()
+        for i, watch in enumerate(self.watches):
+            fired: dict[str, list[_Keys]] = {}
+            for event in watch.events:
+                fired.setdefault(event.model, []).append(
+                    {frozenset(b.items()) for b in event.bindings}
+                )
+            for model in self.kb.models():
+                was, now = before.get((i, model), set()), after[(i, model)]
+                if watch.trigger is Trigger.NEW_MATCHES:
+                    expected = [now - was] if now - was else []
+                elif watch.trigger is Trigger.BECOMES_TRUE:
+                    expected = [now] if now and not was else []
+                else:
+                    expected = [set()] if was and not now else []
+                assert fired.get(model, []) == expected, (kind, watch, model, was, now)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.lists(pattern, min_size=1, max_size=2), min_size=1, max_size=3),
+    st.lists(operation, min_size=1, max_size=8),
+)
+def test_every_event_is_what_full_evaluations_before_and_after_give(
+    subscriptions: list[list[str]], operations: list[tuple[str, list[str], list[str], int | None]]
+) -> None:
+    with tempfile.TemporaryDirectory() as folder:
+        harness = Harness(Path(folder), subscriptions)
+        try:
+            for kind, models, statements, life in operations:
+                if kind == "reopen":
+                    harness.reopen()
+                else:
+                    harness.run(kind, models, statements, life)
+        finally:
+            harness.kb.close()
