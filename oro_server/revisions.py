@@ -134,8 +134,9 @@ class RevisionWriter:
                 _log.warning("model %r kept, though no longer a valid name: %s", name, problem)
             model = self._registry.restore(name)
             asserted = set(self._store.triples(asserted_graph(name)))
-            if asserted:
-                model.reasoner.apply(asserted, [])
+            # applied even when empty: a reasoner's first change reports what its T-box alone
+            # entails, which the model held before it closed; its changes from here on are exact
+            model.reasoner.apply(asserted, [])
             # the closure is re-derived, so a changed ontology or an interrupted write is healed
             stored_inferred = set(self._store.triples(inferred_graph(name)))
             inferred = {t for t in model.reasoner.facts if t not in model.reasoner.asserted}

@@ -200,3 +200,16 @@ def test_every_event_is_what_full_evaluations_before_and_after_give(
                     harness.run(kind, models, statements, life)
         finally:
             harness.kb.close()
+
+
+def test_a_model_reopened_with_no_assertions_reports_only_what_its_first_change_makes(
+    tmp_path: Path,
+) -> None:
+    harness = Harness(tmp_path, [["?x rdf:type Pair"]])
+    try:
+        harness.run("remove", ["BOB"], ["?s ?p ?o"], None)
+        assert not harness.kb._registry.get("BOB").reasoner.asserted
+        harness.reopen()
+        harness.run("add", ["BOB"], ["A isOn B"], None)
+    finally:
+        harness.kb.close()
