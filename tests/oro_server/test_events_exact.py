@@ -76,6 +76,7 @@ operation = st.one_of(
     st.tuples(st.just("remove"), targets, st.just(["?s ?p ?o"]), st.none()),
     st.tuples(st.just("expire"), st.just([]), st.just([]), st.none()),
     st.tuples(st.just("create"), st.just([]), st.just([]), st.none()),
+    st.tuples(st.just("delete"), st.just([]), st.just([]), st.none()),
     st.tuples(st.just("reopen"), st.just([]), st.just([]), st.none()),
 )
 
@@ -89,10 +90,21 @@ class Watch:
     events: list[Event] = field(default_factory=list)
 
 
-class Harness:
-    """A durable knowledge base, its subscriptions, and the full evaluations to compare with."""
+#: a nested commit: the models it edits, whether it adds (or removes), its statements
+Nested = tuple[list[str], bool, list[str]]
 
-    def __init__(self, folder: Path, subscriptions: Sequence[list[str]]) -> None:
+
+class Harness:
+    """A durable knowledge base, its subscriptions, and the full evaluations to compare with.
+
+    The first subscription (``?s ?p ?o`` on every model) commits ``nested`` from its callback
+    at the first event of an operation: every other subscription, visited after it, then
+    catches up with both revisions in one event, which must be what full evaluations before
+    and after the operation give."""
+
+    def __init__(
+        self, folder: Path, subscriptions: Sequence[list[str]], nested: Nested | None = None
+    ) -> None:
         ontology = folder / "tbox.ttl"
         ontology.write_text("".join(f"{s} {p} {o} .\n" for s, p, o in TBOX) + EXPRESSIONS)
         self.settings = CoreSettings(
@@ -100,13 +112,26 @@ class Harness:
         )
         self.clock = FakeClock()
         self.subscriptions = subscriptions
+        self.nested = nested
+        self.nesting = False
         self.kb = KnowledgeBase(self.settings, clock=self.clock)
         self.kb.add(AGENTS)
         self.kb.revise(add=AGENTS, models=list(MODELS[1:]))
         self.watches: list[Watch] = []
         self.subscribe()
 
+    def commit_nested(self, event: Event) -> None:
+        if self.nested is None or self.nesting:
+            return
+        self.nesting = True
+        models, add, statements = self.nested
+        if add:
+            self.kb.revise(add=statements, models=models)
+        else:
+            self.kb.revise(remove=statements, models=models)
+
     def subscribe(self) -> None:
+        self.kb.subscribe(["?s ?p ?o"], self.commit_nested, models=ALL)
         self.watches = []
         for patterns in self.subscriptions:
             for trigger in Trigger:
@@ -141,6 +166,7 @@ class Harness:
         held = self.facts()
         for watch in self.watches:
             watch.events.clear()
+        self.nesting = False
         revisions: list[Revision] = []
         self.kb.add_revision_listener(revisions.append)
         if kind == "add":
@@ -152,18 +178,20 @@ class Harness:
             self.kb.expire()
         elif kind == "create":
             self.kb.create_model("BOB~PATRICK")
+        elif kind == "delete" and self.kb.has_model("BOB~PATRICK"):
+            self.kb.delete_model("BOB~PATRICK")
         self.kb.remove_revision_listener(revisions.append)
-        assert len(revisions) <= 1  # one revision: the events are its own
-        # the revision's changes are exact: what each says appeared did not hold, and so on
+        assert len(revisions) <= 2  # the operation's, and a nested one
+        # each revision's changes are exact: what one says appeared did not hold, and so on
+        for revision in sorted(revisions, key=lambda r: r.number):
+            for change in revision.changes:
+                facts = held.setdefault(change.model, set())
+                assert facts.isdisjoint(change.visible_added), (kind, change.model)
+                assert change.visible_removed <= facts, (kind, change.model)
+                facts |= change.visible_added
+                facts -= change.visible_removed
         now_held = self.facts()
-        changes = {c.model: c for r in revisions for c in r.changes}
-        for model, facts in now_held.items():
-            was_held = held.get(model, set())
-            change = changes.get(model)
-            added = set(change.visible_added) if change else set()
-            removed = set(change.visible_removed) if change else set()
-            assert added == facts - was_held, (kind, model)
-            assert removed == was_held - facts, (kind, model)
+        assert {m: held.get(m, set()) for m in now_held} == now_held, kind
         after = self.state()
         for i, watch in enumerate(self.watches):
             fired: dict[str, list[_Keys]] = {}
@@ -182,16 +210,24 @@ class Harness:
                 assert fired.get(model, []) == expected, (kind, watch, model, was, now)
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+nested = st.one_of(
+    st.none(), st.tuples(targets, st.booleans(), st.lists(fact, min_size=1, max_size=3))
+)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(st.lists(pattern, min_size=1, max_size=2), min_size=1, max_size=3),
     st.lists(operation, min_size=1, max_size=8),
+    nested,
 )
 def test_every_event_is_what_full_evaluations_before_and_after_give(
-    subscriptions: list[list[str]], operations: list[tuple[str, list[str], list[str], int | None]]
+    subscriptions: list[list[str]],
+    operations: list[tuple[str, list[str], list[str], int | None]],
+    nested: Nested | None,
 ) -> None:
     with tempfile.TemporaryDirectory() as folder:
-        harness = Harness(Path(folder), subscriptions)
+        harness = Harness(Path(folder), subscriptions, nested)
         try:
             for kind, models, statements, life in operations:
                 if kind == "reopen":
@@ -211,5 +247,19 @@ def test_a_model_reopened_with_no_assertions_reports_only_what_its_first_change_
         assert not harness.kb._registry.get("BOB").reasoner.asserted
         harness.reopen()
         harness.run("add", ["BOB"], ["A isOn B"], None)
+    finally:
+        harness.kb.close()
+
+
+def test_a_nested_commit_is_caught_up_with_in_one_event(tmp_path: Path) -> None:
+    harness = Harness(
+        tmp_path,
+        [["?x isOn ?y"], ["?x isOn *"], ["?x rdf:type Box"]],
+        (["myself"], True, ["B isOn A", "A rdf:type Toy"]),
+    )
+    try:
+        harness.run("add", ["myself", "BOB"], ["A likes B", "A isOn B"], None)
+        harness.run("remove", ["myself"], ["A isOn B", "A likes B"], None)
+        harness.run("add", ["myself"], ["A likes B"], None)
     finally:
         harness.kb.close()
