@@ -36,20 +36,9 @@ matcher: then every revision that may touch the patterns re-evaluates them in fu
 
 A subscription to one pattern keeps no solutions when its matcher is a :class:`DeltaMatcher`
 (it says which facts every model's view holds whatever the model's own: the T-box), and, for
-``NEW_MATCHES``, when the pattern has no ``*`` (:mod:`oro_server.single_pattern`: a solution is
-then the binding of one triple). Its solutions are the model's triples that match, so:
-
-* its new matches are the bindings of the matching triples the changes made visible (a
-  change's ``visible_added``, less what the view held anyway through the T-box);
-* it holds whether any solution exists: it goes from none to some only through a matching
-  triple made visible, and from some to none only when one that matched is gone (then one
-  look-up, :meth:`Matcher.holds`, tells); ``BECOMES_TRUE`` then lists the solutions in full.
-
-This reads a revision's changes as exact, which :class:`~oro_server.types.ModelChange`
-promises (what is visibly added did not hold, what is visibly removed did) and the knowledge
-base's reasoners give. Several changes in a row (a nested delivery, below) are taken together:
-a triple is added by them when the first that names it adds it and the last one too, removed
-when the first and the last remove it.
+``NEW_MATCHES``, when the pattern has no ``*``: its events are read off the revision's changes
+alone, which must then be exact (:mod:`oro_server.one_pattern_events`); ``BECOMES_TRUE`` then
+lists the solutions in full.
 
 A callback may commit during a delivery: the bus is then called again, before the outer
 delivery goes on. The subscriptions the outer delivery has not visited yet catch up with both
@@ -77,11 +66,11 @@ import uuid
 from collections.abc import Callable, Collection, Iterable, Sequence, Set
 from dataclasses import dataclass
 from typing import Protocol, cast, runtime_checkable
-from weakref import WeakValueDictionary
 
 from contracts.enums import Trigger
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
+from oro_server.one_pattern_events import OnePatternEvents, net
 from oro_server.single_pattern import SinglePattern
 from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Triple
 
@@ -451,11 +440,8 @@ class EventBus:
         #: model of a frame gains the same facts, and its events share one tuple (a binding is
         #: a read-only mapping)
         self._shared: dict[frozenset[_Key], tuple[Binding, ...]] = {}
-        #: the same for the subscriptions that keep no solutions, by pattern and triples
-        self._shared_rows: dict[tuple[SinglePattern, Collection[Triple]], tuple[Binding, ...]] = {}
-        #: one :class:`SinglePattern` per pattern subscribed to alone (while a subscription
-        #: holds it), so that every model's subscription shares what it works out per triple
-        self._singles: WeakValueDictionary[Pattern, SinglePattern] = WeakValueDictionary()
+        #: the subscriptions that keep no solutions: their patterns, and the same sharing
+        self._one = OnePatternEvents()
 
     def subscribe(
         self,
@@ -564,7 +550,7 @@ class EventBus:
         if not self._subscriptions:
             return []  # nobody to tell: nothing to compute
         self._shared = {}
-        self._shared_rows = {}
+        self._one.new_revision()
         touched = [(change.model, _Touched(change)) for change in revision.changes if change]
         matcher = _matcher(evaluate)
         subscriptions = self._candidates(revision, touched)
@@ -636,11 +622,7 @@ class EventBus:
         """The subscription's one pattern, if it is to keep no solutions (module docstring)."""
         if len(patterns) != 1 or _delta_matcher(evaluate) is None:
             return None
-        single = self._singles.get(patterns[0]) or SinglePattern(patterns[0])
-        if trigger is Trigger.NEW_MATCHES and not single.one_to_one:
-            return None  # a solution may have several supports: its solutions are kept
-        self._singles[patterns[0]] = single
-        return single
+        return self._one.single(patterns[0], trigger)
 
     def _baseline(
         self, evaluate: Evaluate, model: str, sub: _Subscription
@@ -689,20 +671,20 @@ class EventBus:
         (module docstring)."""
         delta = _delta_matcher(evaluate)
         fixed = delta.fixed(model) if delta is not None else _NOTHING_FIXED
-        added, removed = _net(touches)
-        came = _visible(single.matching(added), fixed)
+        added, removed = net(touches)
         trigger = sub.trigger
         if trigger is Trigger.NEW_MATCHES:
-            if not came:
-                return None
-            return Event(sub.id, model, revision, self._rows(single, came), trigger)
+            rows = self._one.new_matches(single, added, fixed)
+            return Event(sub.id, model, revision, rows, trigger) if rows else None
         was_true = bool(sub.solutions[model])
-        if was_true:
-            # still true unless a solution went, and then unless another is left
-            gone = _visible(single.matching(removed), fixed)
-            now_true = not gone or self._holds(evaluate, model, sub.patterns)
-        else:
-            now_true = bool(came)
+        now_true = self._one.holds_after(
+            single,
+            was_true,
+            added,
+            removed,
+            fixed,
+            lambda: self._holds(evaluate, model, sub.patterns),
+        )
         sub.solutions[model] = now_true
         if trigger is Trigger.BECOMES_TRUE:
             if was_true or not now_true:
@@ -713,16 +695,6 @@ class EventBus:
                 return None
             bindings = ()
         return Event(sub.id, model, revision, bindings, trigger)
-
-    def _rows(self, single: SinglePattern, triples: Collection[Triple]) -> tuple[Binding, ...]:
-        """The bindings of ``triples`` in the events' order (the same tuple for the same
-        pattern and triples within a revision)."""
-        held = triples if isinstance(triples, frozenset) else frozenset(triples)
-        key = (single, held)
-        found = self._shared_rows.get(key)
-        if found is None:
-            found = self._shared_rows[key] = single.rows(held)
-        return found
 
     def _update(
         self,
@@ -819,30 +791,3 @@ class EventBus:
                 event.model,
                 event.revision,
             )
-
-
-def _net(touches: Sequence[_Touched]) -> tuple[Collection[Triple], Collection[Triple]]:
-    """What changes in a row (each exact) add and remove together: a triple is added when the
-    first change that names it adds it and so does the last, removed when both remove it."""
-    if len(touches) == 1:
-        return touches[0].added, touches[0].removed
-    first: dict[Triple, bool] = {}
-    last: dict[Triple, bool] = {}
-    for touch in touches:
-        for triple in touch.removed:
-            first.setdefault(triple, False)
-            last[triple] = False
-        for triple in touch.added:
-            first.setdefault(triple, True)
-            last[triple] = True
-    added = [t for t, came in first.items() if came and last[t]]
-    removed = [t for t, came in first.items() if not came and not last[t]]
-    return added, removed
-
-
-def _visible(triples: Collection[Triple], fixed: Set[Triple]) -> Collection[Triple]:
-    """The triples a change to a model's facts makes visible or takes away: not the fixed
-    ones (``triples`` itself when none is)."""
-    if not triples or fixed.isdisjoint(triples):  # between sets: no triple hashed again
-        return triples
-    return [t for t in triples if t not in fixed]
