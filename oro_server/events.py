@@ -8,13 +8,11 @@ bus first decides cheaply whether the change can touch the patterns at all (the 
 visible changes against the predicates of the patterns, and the classes for ``rdf:type``
 patterns), and only then updates the stored solutions.
 
-That decision is made through an index, not by asking every subscription: per watched model (and
-one for the subscriptions on every model), the subscriptions by the constant predicates of their
-patterns, by the constant classes of their ``rdf:type`` patterns, and the few whose patterns have
-a variable predicate or class. A revision visits only the subscriptions the index gives for the
-predicates and classes it touches (plus, when it creates models, those on every model, and those
-still catching up with an outer delivery, below): what a write costs does not grow with the
-subscriptions it cannot touch. The candidates are visited in subscription order, as before.
+That decision is made through an index, not by asking every subscription
+(:mod:`oro_server.event_index`, one per watched model and one for the subscriptions on every
+model): a revision visits only the subscriptions the index gives for the predicates and classes
+it touches (plus, when it creates models, those on every model, and those still catching up with
+an outer delivery, below), in subscription order.
 
 The update is incremental (semi-naive, as in incremental view maintenance), so a revision costs
 what it changes, not what the subscription already matches:
@@ -68,11 +66,12 @@ from dataclasses import dataclass
 from typing import Protocol, cast, runtime_checkable
 
 from contracts.enums import Trigger
+from oro_server.event_index import Filter, SubscriptionIndex, Touched
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
 from oro_server.one_pattern_events import OnePatternEvents, net
 from oro_server.single_pattern import SinglePattern
-from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Triple
+from oro_server.types import Binding, Pattern, Revision, Term, Triple
 
 _log = logging.getLogger(__name__)
 
@@ -199,22 +198,17 @@ class _SortKeys(dict[_Key, _SortKey]):
         return found
 
 
-class _Subscription:
+class _Subscription(Filter):
     __slots__ = (
         "all_models",
-        "any_predicate",
-        "any_type",
         "callback",
-        "id",
         "one_shot",
         "patterns",
         "pending",
-        "predicates",
         "seq",
         "single",
         "solutions",
         "trigger",
-        "type_objects",
     )
 
     def __init__(
@@ -229,7 +223,7 @@ class _Subscription:
         all_models: bool,
         single: SinglePattern | None = None,
     ) -> None:
-        self.id = sub_id
+        super().__init__(sub_id, patterns)
         #: the subscription's rank in subscription order (the order events are delivered in)
         self.seq = seq
         self.patterns = patterns
@@ -246,25 +240,7 @@ class _Subscription:
         #: model -> the changes of the revisions being delivered not yet applied to its
         #: solutions (more than one when a callback commits during a delivery); ``None``: the
         #: model was created by the revision, its solutions are to be evaluated in full
-        self.pending: dict[str, list[_Touched] | None] = {}
-        # The cheap filter. A pattern whose predicate is not a constant IRI may match anything.
-        self.any_predicate = False
-        # An rdf:type pattern whose class is not a constant: any rdf:type change may matter.
-        self.any_type = False
-        predicates: set[Term] = set()
-        type_objects: set[Term] = set()
-        for _, p, o in patterns:
-            if not isinstance(p, NamedNode):
-                self.any_predicate = True
-            elif p == V.type:
-                if isinstance(o, NamedNode):
-                    type_objects.add(o)
-                else:
-                    self.any_type = True
-            else:
-                predicates.add(p)
-        self.predicates = frozenset(predicates)
-        self.type_objects = frozenset(type_objects)
+        self.pending: dict[str, list[Touched] | None] = {}
 
     def kept(self, current: set[_Key]) -> set[_Key] | bool | None:
         """What the subscription keeps of its ``current`` solutions: them; with one pattern,
@@ -273,16 +249,6 @@ class _Subscription:
         if self.single is None:
             return current
         return None if self.trigger is Trigger.NEW_MATCHES else bool(current)
-
-    def may_be_affected(self, touched: _Touched) -> bool:
-        if self.any_predicate:
-            return touched.any
-        if self.any_type and touched.has_type:
-            return True
-        return not (
-            self.predicates.isdisjoint(touched.predicates)
-            and self.type_objects.isdisjoint(touched.type_objects)
-        )
 
     def info(self) -> SubscriptionInfo:
         return SubscriptionInfo(
@@ -293,103 +259,6 @@ class _Subscription:
             one_shot=self.one_shot,
             all_models=self.all_models,
         )
-
-
-class _Touched:
-    """What the visible part of one model change touches, worked out once per change, and
-    only when asked: a subscription whose predicate is a variable needs only to know that the
-    change touches something (``any``)."""
-
-    __slots__ = ("_predicates", "_type_objects", "added", "any", "removed")
-
-    def __init__(self, change: ModelChange) -> None:
-        self.added = change.visible_added
-        self.removed = change.visible_removed
-        self.any = bool(self.added or self.removed)
-        self._predicates: frozenset[Term] | None = None
-        self._type_objects: frozenset[Term] | None = None
-
-    @property
-    def predicates(self) -> frozenset[Term]:
-        """The predicates of the triples added and removed."""
-        if self._predicates is None:
-            predicates = {p for _, p, _ in self.added}
-            predicates.update(p for _, p, _ in self.removed)
-            self._predicates = frozenset(predicates)
-        return self._predicates
-
-    @property
-    def type_objects(self) -> frozenset[Term]:
-        """The classes of the ``rdf:type`` triples added and removed."""
-        if self._type_objects is None:
-            if _TYPE in self.predicates:
-                self._type_objects = frozenset(
-                    [o for _, p, o in self.added if p == _TYPE]
-                    + [o for _, p, o in self.removed if p == _TYPE]
-                )
-            else:
-                self._type_objects = frozenset()
-        return self._type_objects
-
-    @property
-    def has_type(self) -> bool:
-        """Whether an ``rdf:type`` triple is added or removed."""
-        return bool(self.type_objects)
-
-
-class _Index:
-    """Subscriptions by what a change must touch for them to be affected (the cheap filter's
-    terms), so that a change finds its candidates without visiting the others."""
-
-    __slots__ = ("any_predicate", "any_type", "by_predicate", "by_type")
-
-    def __init__(self) -> None:
-        self.by_predicate: dict[Term, dict[str, _Subscription]] = {}
-        self.by_type: dict[Term, dict[str, _Subscription]] = {}
-        self.any_type: dict[str, _Subscription] = {}
-        self.any_predicate: dict[str, _Subscription] = {}
-
-    def add(self, sub: _Subscription) -> None:
-        if sub.any_predicate:
-            self.any_predicate[sub.id] = sub
-            return  # every change may touch it: the other entries would add nothing
-        if sub.any_type:
-            self.any_type[sub.id] = sub
-        for predicate in sub.predicates:
-            self.by_predicate.setdefault(predicate, {})[sub.id] = sub
-        for cls in sub.type_objects:
-            self.by_type.setdefault(cls, {})[sub.id] = sub
-
-    def remove(self, sub: _Subscription) -> None:
-        self.any_predicate.pop(sub.id, None)
-        self.any_type.pop(sub.id, None)
-        for table, terms in ((self.by_predicate, sub.predicates), (self.by_type, sub.type_objects)):
-            for term in terms:
-                entry = table.get(term)
-                if entry is not None:
-                    entry.pop(sub.id, None)
-                    if not entry:
-                        del table[term]
-
-    def __bool__(self) -> bool:
-        return bool(self.by_predicate or self.by_type or self.any_type or self.any_predicate)
-
-    def candidates(self, touched: _Touched, into: dict[str, _Subscription]) -> None:
-        """Add to ``into`` every subscription here that ``touched`` may affect (a superset of
-        those :meth:`_Subscription.may_be_affected` accepts)."""
-        if not touched.any:
-            return
-        into.update(self.any_predicate)
-        if not (self.by_predicate or self.by_type or self.any_type):
-            return  # what the change touches can add nobody else
-        if touched.has_type:
-            into.update(self.any_type)
-            for cls in touched.type_objects:
-                if (found := self.by_type.get(cls)) is not None:
-                    into.update(found)
-        for predicate in touched.predicates:
-            if (found := self.by_predicate.get(predicate)) is not None:
-                into.update(found)
 
 
 #: Whether a type is a :class:`Matcher`, by type: a runtime protocol check inspects the
@@ -429,9 +298,9 @@ class EventBus:
         self._subscriptions: dict[str, _Subscription] = {}
         self._seq = 0
         #: model -> the index of the subscriptions watching it (not those on every model)
-        self._indexes: dict[str, _Index] = {}
+        self._indexes: dict[str, SubscriptionIndex[_Subscription]] = {}
         #: the subscriptions on every model (``all_models``), indexed once for all models
-        self._every_model = _Index()
+        self._every_model = SubscriptionIndex[_Subscription]()
         self._all_models: dict[str, _Subscription] = {}
         #: the subscriptions with changes still pending (a delivery in progress)
         self._pending: dict[str, _Subscription] = {}
@@ -486,7 +355,7 @@ class EventBus:
             self._every_model.add(sub)
         else:
             for model in sub.solutions:
-                self._indexes.setdefault(model, _Index()).add(sub)
+                self._indexes.setdefault(model, SubscriptionIndex[_Subscription]()).add(sub)
         return sub.id
 
     def unsubscribe(self, subscription_id: str) -> bool:
@@ -551,7 +420,7 @@ class EventBus:
             return []  # nobody to tell: nothing to compute
         self._shared = {}
         self._one.new_revision()
-        touched = [(change.model, _Touched(change)) for change in revision.changes if change]
+        touched = [(change.model, Touched(change)) for change in revision.changes if change]
         matcher = _matcher(evaluate)
         subscriptions = self._candidates(revision, touched)
         # First, every subscription is told what it has to catch up with. A callback that
@@ -602,7 +471,7 @@ class EventBus:
         return delivered
 
     def _candidates(
-        self, revision: Revision, touched: Sequence[tuple[str, _Touched]]
+        self, revision: Revision, touched: Sequence[tuple[str, Touched]]
     ) -> list[_Subscription]:
         """The subscriptions ``revision`` may concern, in subscription order: those the indexes
         give for what it touches, those on every model when it creates models, and those still
@@ -664,7 +533,7 @@ class EventBus:
         single: SinglePattern,
         model: str,
         revision: int,
-        touches: list[_Touched],
+        touches: list[Touched],
         evaluate: Evaluate,
     ) -> Event | None:
         """The event of a subscription that keeps no solutions, from the changes alone
@@ -701,7 +570,7 @@ class EventBus:
         sub: _Subscription,
         model: str,
         revision: int,
-        touches: list[_Touched],
+        touches: list[Touched],
         matcher: Matcher,
     ) -> Event | None:
         """The stored solutions brought up to date from the changes alone (module docstring).

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from contracts.enums import Trigger
 from oro_server import events as events_module
+from oro_server.event_index import Touched
 from oro_server.events import Event, EventBus
 from oro_server.exceptions import InvalidArgument
 from oro_server.facts import SetFacts
@@ -625,7 +626,7 @@ def _count_filter_calls(monkeypatch: pytest.MonkeyPatch) -> list[str]:
     asked: list[str] = []
     original = events_module._Subscription.may_be_affected
 
-    def counting(self: events_module._Subscription, touched: events_module._Touched) -> bool:
+    def counting(self: events_module._Subscription, touched: Touched) -> bool:
         asked.append(self.id)
         return original(self, touched)
 
