@@ -473,7 +473,7 @@ POSTURES = """<?xml version="1.0"?>
 
 def test_kb_what_every_model_holds_from_the_t_box_alone_never_fires(tmp_path: Path) -> None:
     """``sitting rdf:type Posture`` holds in every model from its creation (an ``owl:oneOf``):
-    a model reopened with no assertion of its own reports it with its first change again."""
+    neither a model reopened with no assertion of its own nor its first change fires it."""
     ontology = tmp_path / "postures.owl"
     ontology.write_text(POSTURES)
     settings = CoreSettings(data_dir=tmp_path / "kb", ontology_files=(ontology,))
