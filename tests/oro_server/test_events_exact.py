@@ -4,12 +4,14 @@ revision, over random revisions of several models.
 One-pattern subscriptions are delivered from the revision's changes alone, so every path that
 makes changes must make exact ones: the incremental reasoner (additions, removals of supported
 inferences, T-box axioms told at run time), shared reasoning (families forming, absorbing,
-splitting), lifespans expiring, a model created later, and a knowledge base reopened from its
-durable store. Each subscription watches every model, for every trigger.
+splitting, a change refused as inconsistent undone), lifespans expiring, a model created later,
+and a knowledge base reopened from its durable store. Each subscription watches every model,
+for every trigger.
 """
 
 from __future__ import annotations
 
+import contextlib
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -22,6 +24,7 @@ from contracts.enums import Trigger
 from oro_server import matching
 from oro_server.clock import FakeClock
 from oro_server.events import Event
+from oro_server.exceptions import InconsistentChange
 from oro_server.grammar import parse_patterns
 from oro_server.kb import KnowledgeBase
 from oro_server.models import ALL
@@ -35,7 +38,7 @@ AGENTS = ["PATRICK rdf:type Human", "BOB rdf:type Human"]
 MODELS = ("myself", "BOB", "PATRICK")
 NAMES = ["A", "B", "BOB", "PATRICK", "myself"]
 PROPERTIES = ["isOn", "isIn", "isAt", "isUnder", "isNextTo", "isPartOf", "hasOwner", "likes"]
-CLASSES = ["Box", "Container", "Human", "Agent", "Pair", "Toy", "NearAHuman"]
+CLASSES = ["Box", "Container", "Human", "Agent", "Furniture", "Pair", "Toy", "NearAHuman"]
 #: T-box axioms a model may be told at run time
 AXIOMS = [
     "Box rdfs:subClassOf Container",
@@ -72,6 +75,7 @@ operation = st.one_of(
     st.tuples(
         st.just("add"), targets, st.lists(fact, min_size=1, max_size=3), st.sampled_from([None, 5])
     ),
+    st.tuples(st.just("refused?"), targets, st.lists(fact, min_size=1, max_size=3), st.none()),
     st.tuples(st.just("remove"), targets, st.lists(fact, min_size=1, max_size=3), st.none()),
     st.tuples(st.just("remove"), targets, st.just(["?s ?p ?o"]), st.none()),
     st.tuples(st.just("expire"), st.just([]), st.just([]), st.none()),
@@ -173,6 +177,9 @@ class Harness:
             self.kb.revise(add=statements, models=models, lifespan_s=life)
         elif kind == "remove":
             self.kb.revise(remove=statements, models=models)
+        elif kind == "refused?":  # nothing changes when the change makes a model inconsistent
+            with contextlib.suppress(InconsistentChange):
+                self.kb.revise(add=statements, models=models, refuse_inconsistent=True)
         elif kind == "expire":
             self.clock.advance(6)
             self.kb.expire()
@@ -261,5 +268,20 @@ def test_a_nested_commit_is_caught_up_with_in_one_event(tmp_path: Path) -> None:
         harness.run("add", ["myself", "BOB"], ["A likes B", "A isOn B"], None)
         harness.run("remove", ["myself"], ["A isOn B", "A likes B"], None)
         harness.run("add", ["myself"], ["A likes B"], None)
+    finally:
+        harness.kb.close()
+
+
+def test_a_change_refused_in_a_family_leaves_the_next_changes_exact(tmp_path: Path) -> None:
+    harness = Harness(tmp_path, [["?x rdf:type Agent"], ["?x rdf:type *"]])
+    every = list(MODELS)
+    try:
+        harness.run("add", every, ["A isOn B"], None)
+        revision = harness.kb.revision
+        harness.run("refused?", every, ["A rdf:type Human", "A rdf:type Furniture"], None)
+        assert harness.kb.revision == revision  # refused: nothing changed
+        harness.run("add", every, ["A rdf:type Human"], None)
+        assert [set(f) for f in harness.kb._writer._sharing.families()] == [set(MODELS)]
+        harness.run("remove", every, ["A rdf:type Human"], None)
     finally:
         harness.kb.close()
