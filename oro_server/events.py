@@ -8,13 +8,11 @@ bus first decides cheaply whether the change can touch the patterns at all (the 
 visible changes against the predicates of the patterns, and the classes for ``rdf:type``
 patterns), and only then updates the stored solutions.
 
-That decision is made through an index, not by asking every subscription: per watched model (and
-one for the subscriptions on every model), the subscriptions by the constant predicates of their
-patterns, by the constant classes of their ``rdf:type`` patterns, and the few whose patterns have
-a variable predicate or class. A revision visits only the subscriptions the index gives for the
-predicates and classes it touches (plus, when it creates models, those on every model, and those
-still catching up with an outer delivery, below): what a write costs does not grow with the
-subscriptions it cannot touch. The candidates are visited in subscription order, as before.
+That decision is made through an index, not by asking every subscription
+(:mod:`oro_server.event_index`, one per watched model and one for the subscriptions on every
+model): a revision visits only the subscriptions the index gives for the predicates and classes
+it touches (plus, when it creates models, those on every model, and those still catching up with
+an outer delivery, below), in subscription order.
 
 The update is incremental (semi-naive, as in incremental view maintenance), so a revision costs
 what it changes, not what the subscription already matches:
@@ -36,20 +34,9 @@ matcher: then every revision that may touch the patterns re-evaluates them in fu
 
 A subscription to one pattern keeps no solutions when its matcher is a :class:`DeltaMatcher`
 (it says which facts every model's view holds whatever the model's own: the T-box), and, for
-``NEW_MATCHES``, when the pattern has no ``*`` (:mod:`oro_server.single_pattern`: a solution is
-then the binding of one triple). Its solutions are the model's triples that match, so:
-
-* its new matches are the bindings of the matching triples the changes made visible (a
-  change's ``visible_added``, less what the view held anyway through the T-box);
-* it holds whether any solution exists: it goes from none to some only through a matching
-  triple made visible, and from some to none only when one that matched is gone (then one
-  look-up, :meth:`Matcher.holds`, tells); ``BECOMES_TRUE`` then lists the solutions in full.
-
-This reads a revision's changes as exact, which :class:`~oro_server.types.ModelChange`
-promises (what is visibly added did not hold, what is visibly removed did) and the knowledge
-base's reasoners give. Several changes in a row (a nested delivery, below) are taken together:
-a triple is added by them when the first that names it adds it and the last one too, removed
-when the first and the last remove it.
+``NEW_MATCHES``, when the pattern has no ``*``: its events are read off the revision's changes
+alone, which must then be exact (:mod:`oro_server.one_pattern_events`); ``BECOMES_TRUE`` then
+lists the solutions in full.
 
 A callback may commit during a delivery: the bus is then called again, before the outer
 delivery goes on. The subscriptions the outer delivery has not visited yet catch up with both
@@ -77,13 +64,14 @@ import uuid
 from collections.abc import Callable, Collection, Iterable, Sequence, Set
 from dataclasses import dataclass
 from typing import Protocol, cast, runtime_checkable
-from weakref import WeakValueDictionary
 
 from contracts.enums import Trigger
+from oro_server.event_index import Filter, SubscriptionIndex, Touched
 from oro_server.exceptions import InvalidArgument
 from oro_server.namespaces import V
+from oro_server.one_pattern_events import OnePatternEvents, net
 from oro_server.single_pattern import SinglePattern
-from oro_server.types import Binding, ModelChange, NamedNode, Pattern, Revision, Term, Triple
+from oro_server.types import Binding, Pattern, Revision, Term, Triple
 
 _log = logging.getLogger(__name__)
 
@@ -210,22 +198,17 @@ class _SortKeys(dict[_Key, _SortKey]):
         return found
 
 
-class _Subscription:
+class _Subscription(Filter):
     __slots__ = (
         "all_models",
-        "any_predicate",
-        "any_type",
         "callback",
-        "id",
         "one_shot",
         "patterns",
         "pending",
-        "predicates",
         "seq",
         "single",
         "solutions",
         "trigger",
-        "type_objects",
     )
 
     def __init__(
@@ -240,7 +223,7 @@ class _Subscription:
         all_models: bool,
         single: SinglePattern | None = None,
     ) -> None:
-        self.id = sub_id
+        super().__init__(sub_id, patterns)
         #: the subscription's rank in subscription order (the order events are delivered in)
         self.seq = seq
         self.patterns = patterns
@@ -257,25 +240,7 @@ class _Subscription:
         #: model -> the changes of the revisions being delivered not yet applied to its
         #: solutions (more than one when a callback commits during a delivery); ``None``: the
         #: model was created by the revision, its solutions are to be evaluated in full
-        self.pending: dict[str, list[_Touched] | None] = {}
-        # The cheap filter. A pattern whose predicate is not a constant IRI may match anything.
-        self.any_predicate = False
-        # An rdf:type pattern whose class is not a constant: any rdf:type change may matter.
-        self.any_type = False
-        predicates: set[Term] = set()
-        type_objects: set[Term] = set()
-        for _, p, o in patterns:
-            if not isinstance(p, NamedNode):
-                self.any_predicate = True
-            elif p == V.type:
-                if isinstance(o, NamedNode):
-                    type_objects.add(o)
-                else:
-                    self.any_type = True
-            else:
-                predicates.add(p)
-        self.predicates = frozenset(predicates)
-        self.type_objects = frozenset(type_objects)
+        self.pending: dict[str, list[Touched] | None] = {}
 
     def kept(self, current: set[_Key]) -> set[_Key] | bool | None:
         """What the subscription keeps of its ``current`` solutions: them; with one pattern,
@@ -284,16 +249,6 @@ class _Subscription:
         if self.single is None:
             return current
         return None if self.trigger is Trigger.NEW_MATCHES else bool(current)
-
-    def may_be_affected(self, touched: _Touched) -> bool:
-        if self.any_predicate:
-            return touched.any
-        if self.any_type and touched.has_type:
-            return True
-        return not (
-            self.predicates.isdisjoint(touched.predicates)
-            and self.type_objects.isdisjoint(touched.type_objects)
-        )
 
     def info(self) -> SubscriptionInfo:
         return SubscriptionInfo(
@@ -304,103 +259,6 @@ class _Subscription:
             one_shot=self.one_shot,
             all_models=self.all_models,
         )
-
-
-class _Touched:
-    """What the visible part of one model change touches, worked out once per change, and
-    only when asked: a subscription whose predicate is a variable needs only to know that the
-    change touches something (``any``)."""
-
-    __slots__ = ("_predicates", "_type_objects", "added", "any", "removed")
-
-    def __init__(self, change: ModelChange) -> None:
-        self.added = change.visible_added
-        self.removed = change.visible_removed
-        self.any = bool(self.added or self.removed)
-        self._predicates: frozenset[Term] | None = None
-        self._type_objects: frozenset[Term] | None = None
-
-    @property
-    def predicates(self) -> frozenset[Term]:
-        """The predicates of the triples added and removed."""
-        if self._predicates is None:
-            predicates = {p for _, p, _ in self.added}
-            predicates.update(p for _, p, _ in self.removed)
-            self._predicates = frozenset(predicates)
-        return self._predicates
-
-    @property
-    def type_objects(self) -> frozenset[Term]:
-        """The classes of the ``rdf:type`` triples added and removed."""
-        if self._type_objects is None:
-            if _TYPE in self.predicates:
-                self._type_objects = frozenset(
-                    [o for _, p, o in self.added if p == _TYPE]
-                    + [o for _, p, o in self.removed if p == _TYPE]
-                )
-            else:
-                self._type_objects = frozenset()
-        return self._type_objects
-
-    @property
-    def has_type(self) -> bool:
-        """Whether an ``rdf:type`` triple is added or removed."""
-        return bool(self.type_objects)
-
-
-class _Index:
-    """Subscriptions by what a change must touch for them to be affected (the cheap filter's
-    terms), so that a change finds its candidates without visiting the others."""
-
-    __slots__ = ("any_predicate", "any_type", "by_predicate", "by_type")
-
-    def __init__(self) -> None:
-        self.by_predicate: dict[Term, dict[str, _Subscription]] = {}
-        self.by_type: dict[Term, dict[str, _Subscription]] = {}
-        self.any_type: dict[str, _Subscription] = {}
-        self.any_predicate: dict[str, _Subscription] = {}
-
-    def add(self, sub: _Subscription) -> None:
-        if sub.any_predicate:
-            self.any_predicate[sub.id] = sub
-            return  # every change may touch it: the other entries would add nothing
-        if sub.any_type:
-            self.any_type[sub.id] = sub
-        for predicate in sub.predicates:
-            self.by_predicate.setdefault(predicate, {})[sub.id] = sub
-        for cls in sub.type_objects:
-            self.by_type.setdefault(cls, {})[sub.id] = sub
-
-    def remove(self, sub: _Subscription) -> None:
-        self.any_predicate.pop(sub.id, None)
-        self.any_type.pop(sub.id, None)
-        for table, terms in ((self.by_predicate, sub.predicates), (self.by_type, sub.type_objects)):
-            for term in terms:
-                entry = table.get(term)
-                if entry is not None:
-                    entry.pop(sub.id, None)
-                    if not entry:
-                        del table[term]
-
-    def __bool__(self) -> bool:
-        return bool(self.by_predicate or self.by_type or self.any_type or self.any_predicate)
-
-    def candidates(self, touched: _Touched, into: dict[str, _Subscription]) -> None:
-        """Add to ``into`` every subscription here that ``touched`` may affect (a superset of
-        those :meth:`_Subscription.may_be_affected` accepts)."""
-        if not touched.any:
-            return
-        into.update(self.any_predicate)
-        if not (self.by_predicate or self.by_type or self.any_type):
-            return  # what the change touches can add nobody else
-        if touched.has_type:
-            into.update(self.any_type)
-            for cls in touched.type_objects:
-                if (found := self.by_type.get(cls)) is not None:
-                    into.update(found)
-        for predicate in touched.predicates:
-            if (found := self.by_predicate.get(predicate)) is not None:
-                into.update(found)
 
 
 #: Whether a type is a :class:`Matcher`, by type: a runtime protocol check inspects the
@@ -440,9 +298,9 @@ class EventBus:
         self._subscriptions: dict[str, _Subscription] = {}
         self._seq = 0
         #: model -> the index of the subscriptions watching it (not those on every model)
-        self._indexes: dict[str, _Index] = {}
+        self._indexes: dict[str, SubscriptionIndex[_Subscription]] = {}
         #: the subscriptions on every model (``all_models``), indexed once for all models
-        self._every_model = _Index()
+        self._every_model = SubscriptionIndex[_Subscription]()
         self._all_models: dict[str, _Subscription] = {}
         #: the subscriptions with changes still pending (a delivery in progress)
         self._pending: dict[str, _Subscription] = {}
@@ -451,11 +309,8 @@ class EventBus:
         #: model of a frame gains the same facts, and its events share one tuple (a binding is
         #: a read-only mapping)
         self._shared: dict[frozenset[_Key], tuple[Binding, ...]] = {}
-        #: the same for the subscriptions that keep no solutions, by pattern and triples
-        self._shared_rows: dict[tuple[SinglePattern, Collection[Triple]], tuple[Binding, ...]] = {}
-        #: one :class:`SinglePattern` per pattern subscribed to alone (while a subscription
-        #: holds it), so that every model's subscription shares what it works out per triple
-        self._singles: WeakValueDictionary[Pattern, SinglePattern] = WeakValueDictionary()
+        #: the subscriptions that keep no solutions: their patterns, and the same sharing
+        self._one = OnePatternEvents()
 
     def subscribe(
         self,
@@ -500,7 +355,7 @@ class EventBus:
             self._every_model.add(sub)
         else:
             for model in sub.solutions:
-                self._indexes.setdefault(model, _Index()).add(sub)
+                self._indexes.setdefault(model, SubscriptionIndex[_Subscription]()).add(sub)
         return sub.id
 
     def unsubscribe(self, subscription_id: str) -> bool:
@@ -564,8 +419,8 @@ class EventBus:
         if not self._subscriptions:
             return []  # nobody to tell: nothing to compute
         self._shared = {}
-        self._shared_rows = {}
-        touched = [(change.model, _Touched(change)) for change in revision.changes if change]
+        self._one.new_revision()
+        touched = [(change.model, Touched(change)) for change in revision.changes if change]
         matcher = _matcher(evaluate)
         subscriptions = self._candidates(revision, touched)
         # First, every subscription is told what it has to catch up with. A callback that
@@ -616,7 +471,7 @@ class EventBus:
         return delivered
 
     def _candidates(
-        self, revision: Revision, touched: Sequence[tuple[str, _Touched]]
+        self, revision: Revision, touched: Sequence[tuple[str, Touched]]
     ) -> list[_Subscription]:
         """The subscriptions ``revision`` may concern, in subscription order: those the indexes
         give for what it touches, those on every model when it creates models, and those still
@@ -636,11 +491,7 @@ class EventBus:
         """The subscription's one pattern, if it is to keep no solutions (module docstring)."""
         if len(patterns) != 1 or _delta_matcher(evaluate) is None:
             return None
-        single = self._singles.get(patterns[0]) or SinglePattern(patterns[0])
-        if trigger is Trigger.NEW_MATCHES and not single.one_to_one:
-            return None  # a solution may have several supports: its solutions are kept
-        self._singles[patterns[0]] = single
-        return single
+        return self._one.single(patterns[0], trigger)
 
     def _baseline(
         self, evaluate: Evaluate, model: str, sub: _Subscription
@@ -682,27 +533,27 @@ class EventBus:
         single: SinglePattern,
         model: str,
         revision: int,
-        touches: list[_Touched],
+        touches: list[Touched],
         evaluate: Evaluate,
     ) -> Event | None:
         """The event of a subscription that keeps no solutions, from the changes alone
         (module docstring)."""
         delta = _delta_matcher(evaluate)
         fixed = delta.fixed(model) if delta is not None else _NOTHING_FIXED
-        added, removed = _net(touches)
-        came = _visible(single.matching(added), fixed)
+        added, removed = net(touches)
         trigger = sub.trigger
         if trigger is Trigger.NEW_MATCHES:
-            if not came:
-                return None
-            return Event(sub.id, model, revision, self._rows(single, came), trigger)
+            rows = self._one.new_matches(single, added, fixed)
+            return Event(sub.id, model, revision, rows, trigger) if rows else None
         was_true = bool(sub.solutions[model])
-        if was_true:
-            # still true unless a solution went, and then unless another is left
-            gone = _visible(single.matching(removed), fixed)
-            now_true = not gone or self._holds(evaluate, model, sub.patterns)
-        else:
-            now_true = bool(came)
+        now_true = self._one.holds_after(
+            single,
+            was_true,
+            added,
+            removed,
+            fixed,
+            lambda: self._holds(evaluate, model, sub.patterns),
+        )
         sub.solutions[model] = now_true
         if trigger is Trigger.BECOMES_TRUE:
             if was_true or not now_true:
@@ -714,22 +565,12 @@ class EventBus:
             bindings = ()
         return Event(sub.id, model, revision, bindings, trigger)
 
-    def _rows(self, single: SinglePattern, triples: Collection[Triple]) -> tuple[Binding, ...]:
-        """The bindings of ``triples`` in the events' order (the same tuple for the same
-        pattern and triples within a revision)."""
-        held = triples if isinstance(triples, frozenset) else frozenset(triples)
-        key = (single, held)
-        found = self._shared_rows.get(key)
-        if found is None:
-            found = self._shared_rows[key] = single.rows(held)
-        return found
-
     def _update(
         self,
         sub: _Subscription,
         model: str,
         revision: int,
-        touches: list[_Touched],
+        touches: list[Touched],
         matcher: Matcher,
     ) -> Event | None:
         """The stored solutions brought up to date from the changes alone (module docstring).
@@ -819,30 +660,3 @@ class EventBus:
                 event.model,
                 event.revision,
             )
-
-
-def _net(touches: Sequence[_Touched]) -> tuple[Collection[Triple], Collection[Triple]]:
-    """What changes in a row (each exact) add and remove together: a triple is added when the
-    first change that names it adds it and so does the last, removed when both remove it."""
-    if len(touches) == 1:
-        return touches[0].added, touches[0].removed
-    first: dict[Triple, bool] = {}
-    last: dict[Triple, bool] = {}
-    for touch in touches:
-        for triple in touch.removed:
-            first.setdefault(triple, False)
-            last[triple] = False
-        for triple in touch.added:
-            first.setdefault(triple, True)
-            last[triple] = True
-    added = [t for t, came in first.items() if came and last[t]]
-    removed = [t for t, came in first.items() if not came and not last[t]]
-    return added, removed
-
-
-def _visible(triples: Collection[Triple], fixed: Set[Triple]) -> Collection[Triple]:
-    """The triples a change to a model's facts makes visible or takes away: not the fixed
-    ones (``triples`` itself when none is)."""
-    if not triples or fixed.isdisjoint(triples):  # between sets: no triple hashed again
-        return triples
-    return [t for t in triples if t not in fixed]
