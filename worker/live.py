@@ -72,6 +72,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import json
+import logging
 import os
 import sys
 from collections.abc import AsyncIterator, Awaitable, Callable, Iterable, Mapping, Sequence
@@ -114,6 +115,8 @@ from serving.body_limit import BodyLimit
 from serving.head import HeadAsGet
 from serving.http_protocol import HttpProtocol
 from worker.frame_queue import Coalesced, FrameQueue, Outcome, fold
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "ActionIn",
@@ -691,13 +694,18 @@ def _frame_in(text: str) -> FrameIn:
 
 
 async def _outcome(outcome: Awaitable[Outcome]) -> dict[str, Any]:
-    """A queued frame's answer: its changes (or coalesced), or the error refusing it."""
+    """A queued frame's answer: its changes (or coalesced), or the error refusing it; a failure
+    no error of the project names is logged and answered ``internal`` (the socket's later
+    answers still go: the client waiting on this one is not left waiting)."""
     try:
         return frame_out(await outcome)
     except OroError as error:
         return body_of(error)
     except OroClientError as error:
         return body_of(_client_error(error))
+    except Exception as error:  # noqa: BLE001 -- answered, and the writer carries on
+        _log.exception("a frame failed")
+        return body("internal", f"the frame failed: {type(error).__name__}: {error}", {})
 
 
 # --- the stand-alone app -----------------------------------------------------------------------
