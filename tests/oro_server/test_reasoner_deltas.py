@@ -6,18 +6,38 @@ changes the model in steps that add and remove at once: facts, the rest of the T
 schema axioms, and what is asserted already. After each step the closure must be the one a new
 model makes of what is asserted, and the reported deltas exactly what became and stopped being
 visible: an asserted triple added or removed, an inference new or gone (a triple that moves
-between asserted and inferred is reported on both sides).
+between asserted and inferred is reported on both sides); reverting the change (as a failed
+revision does) gives back the model as it was.
 """
 
 from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pyoxigraph import Literal
 
+from oro_server.namespaces import V
 from oro_server.reasoner import IncrementalReasoner
 from oro_server.tbox import CompiledTBox
 from oro_server.types import Triple
-from tests.oro_server.test_owl_rules_owlrl import fact, ontology
+from tests.oro_server.test_owl_rules_owlrl import axiom, cls, fact, person, prop
+
+#: what the generated ontologies of test_owl_rules_owlrl leave out: the hierarchies' other
+#: axioms, and properties' domains, ranges and identifying characteristics
+_more = st.one_of(
+    st.tuples(prop, st.just(V.domain), cls),
+    st.tuples(prop, st.just(V.range), cls),
+    st.tuples(prop, st.just(V.equivalentProperty), prop),
+    st.tuples(cls, st.just(V.equivalentClass), cls),
+    st.tuples(
+        prop, st.just(V.type), st.sampled_from([V.FunctionalProperty, V.InverseFunctionalProperty])
+    ),
+).map(lambda t: [t])
+ontology = st.lists(axiom(keys=True) | _more, min_size=1, max_size=6).map(
+    lambda xs: [t for x in xs for t in x]
+)
+#: facts as the owlrl comparison draws them, and literal values
+fact = fact | st.tuples(person, prop, st.sampled_from([Literal("1"), Literal("2")]))
 
 
 def _inferred(r: IncrementalReasoner) -> set[Triple]:
@@ -25,7 +45,7 @@ def _inferred(r: IncrementalReasoner) -> set[Triple]:
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(ontology(keys=True), st.data())
+@given(ontology, st.data())
 def test_each_change_s_deltas_are_what_became_and_stopped_being_visible(
     tbox: list[Triple], data: st.DataObject
 ) -> None:
@@ -43,7 +63,14 @@ def test_each_change_s_deltas_are_what_became_and_stopped_being_visible(
         # the first change reports what the T-box alone entails, as new inferences
         inferred_before = _inferred(reasoner) if reasoner.settled else set()
 
+        facts_before, settled = set(reasoner.facts), reasoner.settled
         asserted, inferred = reasoner.apply(add, remove)
+        if settled:  # the first change's report of what the T-box alone entails is not undone
+            # undone, the model is as it was (a failed revision reverts its change), then redone
+            reasoner.revert(asserted, inferred)
+            assert set(reasoner.facts) == facts_before
+            assert set(reasoner.asserted) == asserted_before
+            assert reasoner.apply(add, remove) == (asserted, inferred)
 
         fresh = IncrementalReasoner(shared, reasoner.asserted)
         assert set(reasoner.facts) == set(fresh.facts)
