@@ -37,6 +37,8 @@ _READ_BYTES: Final = 256 * 1024
 #: a field name: an RFC 9110 token
 _TOKEN: Final = re.compile(rb"[!#$%&'*+\-.^_`|~0-9A-Za-z]+")
 _BAD_VALUE: Final = re.compile(rb"[\r\n\x00]")
+#: a chunk's size: hex digits (RFC 9112's chunk-size)
+_HEX: Final = re.compile(rb"[0-9A-Fa-f]+")
 _NO_BODY_STATUSES: Final = frozenset({204, 304})
 
 
@@ -235,11 +237,10 @@ class Wire:
         while True:
             size_line = self._line("in a chunked body")
             size_text = size_line.split(b";", 1)[0].strip()
-            try:
-                size = int(size_text, 16)
-            except ValueError:
+            if _HEX.fullmatch(size_text) is None:  # int(text, 16) takes "-2", "0x2", "1_0" too
                 problem = f"a chunk size that is no size: {size_line!r:.200}"
-                raise httpx.RemoteProtocolError(problem) from None
+                raise httpx.RemoteProtocolError(problem)
+            size = int(size_text, 16)
             if size == 0:
                 while self._line("in a chunked body's trailers"):
                     pass

@@ -138,6 +138,21 @@ def test_header_fields_as_sent_a_folded_line_joined() -> None:
         (b"HTTP/1.1 200 OK\r\nno colon here\r\n\r\n", "not a header field"),
         (b"HTTP/1.1 200 OK\r\nContent-Length: 9\r\nConnection: close\r\n\r\nshort", "body"),
         (b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n", "chunk size"),
+        # what Python's int(text, 16) takes, and HTTP's chunk-size (hex digits only) does not
+        (
+            b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n0x2\r\nab\r\n0\r\n\r\n",
+            "chunk size",
+        ),
+        (
+            b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n-2\r\nab\r\n0\r\n\r\n",
+            "chunk size",
+        ),
+        (
+            b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n1_0\r\n"
+            + b"a" * 16
+            + b"\r\n0\r\n\r\n",
+            "chunk size",
+        ),
     ],
 )
 def test_a_wrong_or_cut_answer_is_a_remote_protocol_error(
