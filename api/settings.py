@@ -135,8 +135,6 @@ class ServerSettings(BaseSettings):
     #: each model's history keeps the changes of the last this many seconds (older ones are
     #: forgotten, never the facts held now); ``None`` keeps every change
     history_retention_s: float | None = Field(default=None, gt=0, allow_inf_nan=False)
-    #: how many nice steps lower the durable store's writer thread runs (0: the same priority)
-    store_writer_nice: int = Field(default=CoreSettings().store_writer_nice, ge=0, le=19)
 
     def core(self) -> CoreSettings:
         data_dir = None if self.memory else (self.data_dir or default_data_dir())
@@ -147,7 +145,6 @@ class ServerSettings(BaseSettings):
             ontology_files=tuple(self.ontology),
             query_limits=self.query_limits(),
             history_retention_s=self.history_retention_s,
-            store_writer_nice=self.store_writer_nice,
         )
 
     def query_limits(self) -> QueryLimits:

@@ -88,7 +88,6 @@ class KnowledgeBase:
                 flush_every_quads=self.settings.store_flush_every_quads,
                 flush_in_background=self.settings.store_flush_in_background,
                 write_behind=self.settings.store_write_behind,
-                writer_nice=self.settings.store_writer_nice,
             )
         )
         ontology = load_ontology(

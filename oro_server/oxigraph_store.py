@@ -84,7 +84,6 @@ class OxigraphStore:
         flush_in_background: bool = False,
         write_behind: bool = False,
         max_pending_commits: int = 256,
-        writer_nice: int = 0,
     ) -> None:
         """The store at ``path`` (in memory for ``None``); on disk, its write buffers are flushed
         after every ``flush_every_commits`` commits, or as soon as the commits since the last
@@ -95,8 +94,7 @@ class OxigraphStore:
         it and holds the next back. With ``write_behind`` (on disk only) a commit returns once
         its record is in the store's journal, and a thread of its own writes it into the
         graphs (:mod:`oro_server.store_journal`; every read first applies what is pending; at
-        ``max_pending_commits`` waiting, the committing thread applies them; the thread runs
-        ``writer_nice`` nice steps lower than the others, on Linux). A journal left by
+        ``max_pending_commits`` waiting, the committing thread applies them). A journal left by
         a process that did not close the store is applied when it is opened, with or without
         ``write_behind``."""
         for name, value in (
@@ -129,10 +127,7 @@ class OxigraphStore:
             self._replay(store, journal)
             if write_behind:
                 self._behind = WriteBehind(
-                    Journal(journal),
-                    self._write,
-                    max_pending=max_pending_commits,
-                    nice=writer_nice,
+                    Journal(journal), self._write, max_pending=max_pending_commits
                 )
 
     def _replay(self, store: pyoxigraph.Store, journal: Path) -> None:

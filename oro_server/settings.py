@@ -86,10 +86,6 @@ class CoreSettings:
     #: writes it into the graphs on a thread of its own (every read first waits for what is
     #: pending; see :mod:`oro_server.store_journal`); ``False``: within the commit.
     store_write_behind: bool = True
-    #: How much lower (Linux nice steps, 0 to 19) the store's writer thread runs than the
-    #: thread that commits: it then takes the CPU the worker and the event loop leave, and
-    #: waits rather than delays a frame's answer. 0: the same priority.
-    store_writer_nice: int = 19
     #: The longest a statement, pattern or filter may be, in characters.
     max_statement_chars: int = 10_000
     #: How large a user query may be (see :class:`QueryLimits`).

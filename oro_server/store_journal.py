@@ -30,7 +30,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-import sys
 import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -39,9 +38,6 @@ from typing import Final
 
 from oro_server.exceptions import InvalidArgument, StorageError
 from oro_server.store import Transaction
-
-#: the lowest priority a thread can be given, in nice steps
-_MAX_NICE: Final = 19
 
 _log = logging.getLogger(__name__)
 
@@ -149,19 +145,12 @@ class WriteBehind:
         apply: Callable[[Transaction, Record | None], None],
         *,
         max_pending: int,
-        nice: int = 0,
     ) -> None:
         if max_pending < 1:
             raise InvalidArgument(
                 f"max_pending_commits must be at least 1, not {max_pending}",
                 field="max_pending_commits",
             )
-        if not 0 <= nice <= _MAX_NICE:
-            raise InvalidArgument(
-                f"store_writer_nice must be from 0 to {_MAX_NICE}, not {nice}",
-                field="store_writer_nice",
-            )
-        self._nice = nice
         self._journal = journal
         self._apply = apply
         self._max_pending = max_pending
@@ -179,8 +168,6 @@ class WriteBehind:
         self._closed = False
         self._thread = threading.Thread(target=self._run, name="oro-store-apply", daemon=True)
         self._thread.start()
-        if nice:
-            _lower_priority(self._thread, nice)
 
     def submit(self, tx: Transaction, record: Record) -> None:
         """Journal a commit (``record``: the update that applies it), durable when this returns,
@@ -262,17 +249,3 @@ class WriteBehind:
                 self.settle()
             except Exception as e:  # noqa: BLE001 -- kept pending: the next read or commit retries
                 _log.warning("cannot apply the journal %s yet: %s", self._journal.path, e)
-
-
-def _lower_priority(thread: threading.Thread, steps: int) -> None:
-    """Run a started ``thread`` ``steps`` nice steps lower, where threads have a priority of
-    their own (Linux); elsewhere, and if the system refuses, it keeps the one it has."""
-    tid = thread.native_id
-    if not sys.platform.startswith("linux") or tid is None:
-        return
-    try:
-        os.setpriority(
-            os.PRIO_PROCESS, tid, min(os.getpriority(os.PRIO_PROCESS, tid) + steps, _MAX_NICE)
-        )
-    except OSError as e:
-        _log.info("the store's writer keeps its priority: %s", e)

@@ -66,14 +66,6 @@ def test_a_history_retention_that_is_not_a_positive_time_is_refused_by_name(
     assert "--history-retention" in capsys.readouterr().err
 
 
-def test_the_store_writers_priority_comes_from_the_environment(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    assert settings_from(build_parser().parse_args(["serve"])).core().store_writer_nice == 19
-    monkeypatch.setenv("ORO_STORE_WRITER_NICE", "0")
-    assert settings_from(build_parser().parse_args(["serve"])).core().store_writer_nice == 0
-
-
 SCENARIO = """\
 entities:
   - id: TABLE
@@ -112,7 +104,7 @@ def test_a_scenario_fact_the_knowledge_base_refuses_is_exit_2_before_start_up(
 @pytest.mark.parametrize(
     ("variable", "value", "named"),
     [
-        ("ORO_STORE_WRITER_NICE", "25", "store_writer_nice (ORO_STORE_WRITER_NICE)"),
+        ("ORO_BELIEF_DEPTH", "9", "belief_depth (ORO_BELIEF_DEPTH)"),
         ("ORO_HISTORY_RETENTION_S", "-1", "history_retention_s (ORO_HISTORY_RETENTION_S)"),
         ("ORO_PORT", "http", "port (ORO_PORT)"),
     ],

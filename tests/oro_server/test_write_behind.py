@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import errno
 import os
-import sys
 import threading
 from collections.abc import Iterator
 from pathlib import Path
@@ -15,7 +14,7 @@ from pathlib import Path
 import pytest
 from pyoxigraph import NamedNode
 
-from oro_server.exceptions import InvalidArgument, StorageError
+from oro_server.exceptions import StorageError
 from oro_server.kb import KnowledgeBase
 from oro_server.namespaces import oro
 from oro_server.oxigraph_store import OxigraphStore
@@ -233,34 +232,3 @@ def test_a_quiescent_knowledge_base_has_every_revision_in_its_store(tmp_path: Pa
             (q.subject, q.predicate, q.object) for q in quads
         }
     kb.close()
-
-
-def _priority(thread: threading.Thread) -> int:
-    assert thread.native_id is not None
-    return os.getpriority(os.PRIO_PROCESS, thread.native_id)
-
-
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="threads have priorities on Linux")
-def test_the_writer_runs_the_settings_nice_steps_below_the_committing_thread(
-    tmp_path: Path,
-) -> None:
-    kb = KnowledgeBase(CoreSettings(data_dir=tmp_path / "data", store_writer_nice=7))
-    try:
-        store = kb._store
-        assert isinstance(store, OxigraphStore) and store._behind is not None
-        mine = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
-        assert _priority(store._behind._thread) == min(mine + 7, 19)
-        kb.add(["BOX isOn TABLE"])
-        assert kb.find(["BOX isOn ?x"]) == [{"x": oro("TABLE")}]
-        with kb.quiescent():
-            assert (oro("BOX"), oro("isOn"), oro("TABLE")) in _raw(store)
-    finally:
-        kb.close()
-
-
-def test_a_writer_nice_past_the_lowest_priority_is_refused_naming_the_setting(
-    tmp_path: Path,
-) -> None:
-    with pytest.raises(InvalidArgument, match="store_writer_nice") as refused:
-        OxigraphStore(tmp_path / "kb", write_behind=True, writer_nice=20)
-    assert refused.value.detail == {"field": "store_writer_nice"}
