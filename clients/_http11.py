@@ -54,9 +54,8 @@ _USER_AGENT: Final = "oro-shoes-client"
 
 def reaches_directly(base_url: str) -> bool:
     """Whether ``base_url`` is ``http://`` reached directly: no proxy of the environment
-    (``HTTP_PROXY``, ``ALL_PROXY``, unless ``NO_PROXY`` names the host) applies to it, so the
-    kept-alive ``http.client`` transport may carry it; otherwise httpx's own does, proxy and
-    all."""
+    (``HTTP_PROXY``, ``ALL_PROXY``, unless ``NO_PROXY`` names the host) applies to it, so
+    :class:`KeepAliveTransport` may carry it; otherwise httpx's own does, proxy and all."""
     if not base_url.startswith("http://"):
         return False
     proxies = urllib.request.getproxies_environment()
